@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Quick-start command 1: set up, build, and run the main experiment (Table 1).
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+"$root/scripts/setup.sh"
+"$root/scripts/build.sh"
+cd "$root"
+exec "${CURIO_BUILD_DIR:-$root/build}/bin/curio-run" experiments/table1.yaml "$@"
