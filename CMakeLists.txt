@@ -1,0 +1,63 @@
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.20)
+project(curio VERSION 1.0.0 DESCRIPTION "Learning to ask questions to learn visual recognition"
+        LANGUAGES CXX)
+
+option(CURIO_BUILD_TESTS "Build the test suite" ON)
+option(CURIO_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Plug-ins land in <build>/plugins, where the tools look when run from the build tree.
+set(CURIO_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+set(CURIO_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_LIBDIR}/curio/plugins)
+set(CURIO_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/curio)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+include(cmake/curioPluginHelpers.cmake)
+
+add_subdirectory(framework)
+add_subdirectory(plugins)
+
+if(CURIO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CURIO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+# ---- install and CMake package -------------------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(DIRECTORY framework/include/curio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "engine" EXCLUDE)
+install(DIRECTORY experiments/schemas DESTINATION ${CURIO_INSTALL_DATA_DIR})
+install(TARGETS curio_sdk EXPORT curioTargets)
+install(EXPORT curioTargets NAMESPACE curio:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/curio)
+export(EXPORT curioTargets NAMESPACE curio:: FILE ${CMAKE_BINARY_DIR}/curioTargets.cmake)
+configure_package_config_file(cmake/curioConfig.cmake.in
+  ${CMAKE_BINARY_DIR}/curioConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/curio)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/curioConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/curioConfig.cmake ${CMAKE_BINARY_DIR}/curioConfigVersion.cmake
+              cmake/curioPluginHelpers.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/curio)

@@ -1,0 +1,41 @@
+# SPDX-License-Identifier: MIT
+# curio::sdk    - header-only plug-in SDK (the only thing an out-of-tree plug-in links)
+# curio_core    - parsing, program execution and question composition (static, PIC: the
+#                 in-tree plug-ins link it too)
+# curio_engine  - host side: plug-in loader, experiment files, rollout, results
+# apps/*.cpp    - one tool each; apps/curio_run.cpp becomes bin/curio-run
+
+add_library(curio_sdk INTERFACE)
+add_library(curio::sdk ALIAS curio_sdk)
+target_include_directories(curio_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(curio_sdk INTERFACE Eigen3::Eigen)
+target_compile_features(curio_sdk INTERFACE cxx_std_17)
+
+file(GLOB_RECURSE curio_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+add_library(curio_core STATIC ${curio_core_sources})
+set_target_properties(curio_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(curio_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(curio_core PUBLIC curio_sdk nlohmann_json::nlohmann_json yaml-cpp)
+target_compile_definitions(curio_core PUBLIC
+  CURIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CURIO_INSTALL_DATA_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_DATA_DIR}")
+
+file(GLOB_RECURSE curio_engine_sources CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp)
+add_library(curio_engine STATIC ${curio_engine_sources})
+target_include_directories(curio_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(curio_engine PUBLIC curio_core spdlog::spdlog CLI11::CLI11
+                                          Threads::Threads ${CMAKE_DL_LIBS})
+
+file(GLOB curio_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+foreach(app_source ${curio_apps})
+  get_filename_component(app_stem ${app_source} NAME_WE)
+  string(REPLACE "_" "-" app_name ${app_stem})
+  add_executable(${app_name} ${app_source})
+  target_link_libraries(${app_name} PRIVATE curio_engine)
+  target_include_directories(${app_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  install(TARGETS ${app_name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()

@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: MIT
+// curio/params.hpp: declared plug-in parameters and the validated values a plug-in receives.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <curio/errors.hpp>
+
+namespace curio {
+
+enum class ParamType : int { boolean = 0, integer, number, string, path };
+
+inline const char* param_type_name(ParamType t) {
+  static const char* const names[] = {"boolean", "integer", "number", "string", "path"};
+  return names[static_cast<int>(t)];
+}
+
+/// One parameter a plug-in accepts under `params:`. The host checks names and types against
+/// these before configure() (unknown, missing and mistyped keys are located errors).
+struct ParamSpec {
+  std::string name;           ///< snake_case key
+  ParamType type = ParamType::number;
+  std::string default_value;  ///< YAML scalar text used when the key is absent
+  bool required = false;      ///< when true, default_value is ignored and the key must be set
+  std::string doc;            ///< one line: meaning, units
+};
+
+/// A validated parameter value. `where` is "file:line:column" of the YAML value, or
+/// "default" when it came from the spec.
+struct ParamValue {
+  ParamType type = ParamType::number;
+  bool boolean = false;
+  int64_t integer = 0;
+  double number = 0.0;
+  std::string text;  ///< the value as written (always set); resolved path for ParamType::path
+  std::string where;
+};
+
+/// How a plug-in reports progress: a C-style callback so that no logging library's
+/// registry is duplicated inside a shared object.
+struct Logger {
+  enum Level : int { debug = 1, info = 2, warn = 3, error = 4 };
+  void (*sink)(void* context, int level, const char* message) = nullptr;
+  void* context = nullptr;
+
+  void log(int level, const std::string& message) const {
+    if (sink) sink(context, level, message.c_str());
+  }
+  void debug_msg(const std::string& m) const { log(debug, m); }
+  void info_msg(const std::string& m) const { log(info, m); }
+  void warn_msg(const std::string& m) const { log(warn, m); }
+};
+
+/// Everything a plug-in is configured with: its name in the experiment, its validated
+/// parameters (every declared key is present), a seed and a logger.
+class PluginConfig {
+ public:
+  std::string plugin_name;
+  std::string base_dir;  ///< directory relative paths were resolved against
+  std::string cache_dir; ///< a directory the plug-in may write caches into
+  uint64_t seed = 0;
+  Logger logger;
+  std::map<std::string, ParamValue> values;
+
+  bool has(const std::string& key) const { return values.count(key) != 0; }
+  const ParamValue& at(const std::string& key) const {
+    auto it = values.find(key);
+    if (it == values.end())
+      throw ConfigError("plug-in '" + plugin_name + "' read undeclared parameter '" + key + "'");
+    return it->second;
+  }
+  bool get_bool(const std::string& key) const { return at(key).boolean; }
+  int64_t get_int(const std::string& key) const { return at(key).integer; }
+  double get_double(const std::string& key) const { return at(key).number; }
+  const std::string& get_string(const std::string& key) const { return at(key).text; }
+
+  /// A ConfigError located at the value of `key`, for semantic checks in configure():
+  /// `throw config.error("hidden", "must be positive")`.
+  ConfigError error(const std::string& key, const std::string& message) const {
+    const std::string where = has(key) ? at(key).where : std::string();
+    const std::string text = "params." + key + ": " + message;
+    return ConfigError(where.empty() || where == "default" ? text : where + ": " + text);
+  }
+};
+
+}  // namespace curio

@@ -1,0 +1,13 @@
+// SPDX-License-Identifier: MIT
+// curio/version.hpp: the package version and the plug-in ABI version.
+#pragma once
+
+/// Package version (semver). The major version moves with CURIO_PLUGIN_ABI_VERSION.
+#define CURIO_VERSION_MAJOR 1
+#define CURIO_VERSION_MINOR 0
+#define CURIO_VERSION_PATCH 0
+#define CURIO_VERSION_STRING "1.0.0"
+
+/// Bumped on any change to an SDK header that a plug-in compiles against (types crossing
+/// the plug-in boundary, virtual tables, PluginInfo). Hosts refuse plug-ins built for another.
+#define CURIO_PLUGIN_ABI_VERSION 1u
