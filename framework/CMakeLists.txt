@@ -27,6 +27,8 @@ file(GLOB_RECURSE curio_engine_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp)
 add_library(curio_engine STATIC ${curio_engine_sources})
 target_include_directories(curio_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(curio_engine PRIVATE
+  CURIO_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_PLUGIN_DIR}")
 target_link_libraries(curio_engine PUBLIC curio_core spdlog::spdlog CLI11::CLI11
                                           Threads::Threads ${CMAKE_DL_LIBS})
 

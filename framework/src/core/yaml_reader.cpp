@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: MIT
+// YAML access with located errors (curio/engine/yaml_reader.hpp).
+#include <curio/engine/yaml_reader.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+namespace curio {
+namespace {
+
+std::string join(const std::vector<std::string>& items) {
+  std::string s;
+  for (const auto& i : items) s += (s.empty() ? "" : ", ") + i;
+  return s;
+}
+
+// yaml-cpp accepts "0x10" and similar through as<int>(); curio wants plain decimals, and
+// wants "1.5" rejected for an integer rather than truncated.
+bool parse_integer(const std::string& s, long long& out) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtoll(s.c_str(), &end, 10);
+  return errno == 0 && end && *end == '\0';
+}
+
+bool parse_number(const std::string& s, double& out) {
+  if (s.empty()) return false;
+  if (s == ".inf" || s == "+.inf") { out = INFINITY; return true; }
+  if (s == "-.inf") { out = -INFINITY; return true; }
+  errno = 0;
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return errno == 0 && end && *end == '\0' && std::isfinite(out);
+}
+
+}  // namespace
+
+YAML::Node load_yaml_string(const std::string& text, const std::string& source_name) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    // yaml-cpp's marks are 0-based.
+    throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1,
+                      "invalid YAML: " + e.msg);
+  }
+}
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return load_yaml_string(buffer.str(), path);
+}
+
+std::string yaml_where(const std::string& file, const YAML::Node& node) {
+  if (!node.IsDefined() || node.Mark().is_null()) return file;
+  return file + ":" + std::to_string(node.Mark().line + 1) + ":" +
+         std::to_string(node.Mark().column + 1);
+}
+
+ConfigError yaml_error(const std::string& file, const YAML::Node& node,
+                       const std::string& message) {
+  if (!node.IsDefined() || node.Mark().is_null()) return ConfigError(file, 0, 0, message);
+  return ConfigError(file, node.Mark().line + 1, node.Mark().column + 1, message);
+}
+
+std::string yaml_describe(const YAML::Node& node) {
+  if (!node.IsDefined() || node.IsNull()) return "nothing";
+  if (node.IsMap()) return "a mapping";
+  if (node.IsSequence()) return "a list";
+  return "'" + node.Scalar() + "'";
+}
+
+std::string yaml_as_string(const std::string& file, const YAML::Node& n, const std::string& what) {
+  if (!n.IsScalar())
+    throw yaml_error(file, n, what + ": expected a string, got " + yaml_describe(n));
+  return n.Scalar();
+}
+
+long long yaml_as_int(const std::string& file, const YAML::Node& n, const std::string& what) {
+  long long v = 0;
+  if (!n.IsScalar() || !parse_integer(n.Scalar(), v))
+    throw yaml_error(file, n, what + ": expected an integer, got " + yaml_describe(n));
+  return v;
+}
+
+double yaml_as_double(const std::string& file, const YAML::Node& n, const std::string& what) {
+  double v = 0;
+  if (!n.IsScalar() || !parse_number(n.Scalar(), v))
+    throw yaml_error(file, n, what + ": expected a number, got " + yaml_describe(n));
+  return v;
+}
+
+bool yaml_as_bool(const std::string& file, const YAML::Node& n, const std::string& what) {
+  if (n.IsScalar()) {
+    const std::string& s = n.Scalar();
+    if (s == "true" || s == "True" || s == "yes") return true;
+    if (s == "false" || s == "False" || s == "no") return false;
+  }
+  throw yaml_error(file, n, what + ": expected true or false, got " + yaml_describe(n));
+}
+
+YamlMap::YamlMap(std::string file, YAML::Node node, std::string path,
+                 std::vector<std::string> known)
+    : file_(std::move(file)), node_(std::move(node)), path_(std::move(path)),
+      known_(std::move(known)) {
+  const std::string what = path_.empty() ? "the document" : "'" + path_ + "'";
+  if (!node_.IsMap())
+    throw yaml_error(file_, node_, what + ": expected a mapping, got " + yaml_describe(node_));
+  for (const auto& kv : node_) {
+    const std::string key = kv.first.Scalar();
+    bool ok = false;
+    for (const auto& k : known_) ok = ok || k == key;
+    if (!ok)
+      throw yaml_error(file_, kv.first,
+                       "unknown key '" + key + "' in " + what + "; known keys: " + join(known_));
+  }
+}
+
+std::string YamlMap::key_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+bool YamlMap::has(const std::string& key) const {
+  return node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+YAML::Node YamlMap::optional(const std::string& key) const {
+  if (!has(key)) return YAML::Node(YAML::NodeType::Undefined);
+  return node_[key];
+}
+
+YAML::Node YamlMap::required(const std::string& key) const {
+  if (!has(key)) {
+    const std::string what = path_.empty() ? "the document" : "'" + path_ + "'";
+    throw yaml_error(file_, node_, "missing key '" + key + "' in " + what);
+  }
+  return node_[key];
+}
+
+std::string YamlMap::get_string(const std::string& key) const {
+  return yaml_as_string(file_, required(key), key_path(key));
+}
+std::string YamlMap::get_string(const std::string& key, const std::string& fallback) const {
+  return has(key) ? get_string(key) : fallback;
+}
+long long YamlMap::get_int(const std::string& key) const {
+  return yaml_as_int(file_, required(key), key_path(key));
+}
+long long YamlMap::get_int(const std::string& key, long long fallback) const {
+  return has(key) ? get_int(key) : fallback;
+}
+double YamlMap::get_double(const std::string& key) const {
+  return yaml_as_double(file_, required(key), key_path(key));
+}
+double YamlMap::get_double(const std::string& key, double fallback) const {
+  return has(key) ? get_double(key) : fallback;
+}
+bool YamlMap::get_bool(const std::string& key) const {
+  return yaml_as_bool(file_, required(key), key_path(key));
+}
+bool YamlMap::get_bool(const std::string& key, bool fallback) const {
+  return has(key) ? get_bool(key) : fallback;
+}
+
+std::vector<std::string> YamlMap::get_string_list(const std::string& key) const {
+  const YAML::Node n = required(key);
+  if (!n.IsSequence())
+    throw yaml_error(file_, n, key_path(key) + ": expected a list, got " + yaml_describe(n));
+  std::vector<std::string> out;
+  for (size_t i = 0; i < n.size(); ++i)
+    out.push_back(yaml_as_string(file_, n[i], key_path(key) + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+ConfigError YamlMap::error(const std::string& key, const std::string& message) const {
+  const YAML::Node n = has(key) ? node_[key] : node_;
+  return yaml_error(file_, n, key_path(key) + ": " + message);
+}
+
+}  // namespace curio

@@ -1,0 +1,208 @@
+// SPDX-License-Identifier: MIT
+// Plug-in loading with the checks of curio/engine/plugin_loader.hpp.
+#include <curio/engine/plugin_loader.hpp>
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <set>
+
+namespace curio {
+namespace fs = std::filesystem;
+namespace {
+
+// The host reads these two fields before trusting anything else in PluginInfo.
+struct InfoPrefix {
+  uint32_t abi_version;
+  uint32_t info_size;
+};
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+std::string executable_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.parent_path().string();
+}
+
+}  // namespace
+
+LoadedPlugin open_plugin(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw PluginLoadError(path, "cannot load '" + path + "': no such file");
+  dlerror();
+  // RTLD_NOW: fail here on unresolved symbols rather than at the first call. RTLD_LOCAL:
+  // plug-ins do not see each other's symbols (each may carry its own copy of curio_core).
+  void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!handle) {
+    const char* err = dlerror();
+    throw PluginLoadError(path, "cannot load '" + path + "': " + (err ? err : "dlopen failed"));
+  }
+  std::shared_ptr<void> library(handle, [](void* h) { dlclose(h); });
+  dlerror();
+  void* symbol = dlsym(handle, CURIO_PLUGIN_ENTRY_SYMBOL);
+  if (!symbol || dlerror())
+    throw PluginLoadError(path, "'" + path + "' is not a curio plug-in: it exports no '" +
+                                    CURIO_PLUGIN_ENTRY_SYMBOL +
+                                    "' (missing CURIO_REGISTER_* line, or symbols hidden?)");
+  using Entry = const void* (*)();
+  const void* raw = reinterpret_cast<Entry>(symbol)();
+  if (!raw) throw PluginLoadError(path, "cannot load '" + path + "': its entry returned null");
+  const auto* prefix = static_cast<const InfoPrefix*>(raw);
+  if (prefix->abi_version != CURIO_PLUGIN_ABI_VERSION)
+    throw PluginLoadError(
+        path, "cannot load '" + path + "': built for plug-in ABI " +
+                  std::to_string(prefix->abi_version) + ", this curio speaks ABI " +
+                  std::to_string(CURIO_PLUGIN_ABI_VERSION) + "; rebuild it with find_package(curio " +
+                  std::to_string(CURIO_VERSION_MAJOR) + ")");
+  if (prefix->info_size != sizeof(PluginInfo))
+    throw PluginLoadError(path, "cannot load '" + path + "': its PluginInfo is " +
+                                    std::to_string(prefix->info_size) +
+                                    " bytes, this curio expects " +
+                                    std::to_string(sizeof(PluginInfo)) +
+                                    "; rebuild it against this curio's SDK headers");
+  const auto* info = static_cast<const PluginInfo*>(raw);
+  if (info->kind != PluginKind::policy && info->kind != PluginKind::visual_system &&
+      info->kind != PluginKind::oracle)
+    throw PluginLoadError(path, "cannot load '" + path + "': unknown plug-in kind " +
+                                    std::to_string(static_cast<uint32_t>(info->kind)));
+  if (!info->name || !*info->name)
+    throw PluginLoadError(path, "cannot load '" + path + "': the plug-in has an empty name");
+  if (!info->create || !info->destroy)
+    throw PluginLoadError(path, "cannot load '" + path + "': create or destroy is null");
+  LoadedPlugin p;
+  p.path = fs::absolute(path).lexically_normal().string();
+  p.kind = info->kind;
+  p.name = info->name;
+  p.version = info->version ? info->version : "";
+  p.summary = info->summary ? info->summary : "";
+  p.sdk_version = info->sdk_version ? info->sdk_version : "";
+  p.compiler = info->compiler ? info->compiler : "";
+  p.abi_version = info->abi_version;
+  p.library = std::move(library);
+  p.create = info->create;
+  p.destroy = info->destroy;
+  return p;
+}
+
+void check_plugin_kind(const LoadedPlugin& plugin, PluginKind kind) {
+  if (plugin.kind != kind)
+    throw PluginLoadError(plugin.path, "'" + plugin.path + "' is a " +
+                                           plugin_kind_name(plugin.kind) + " plug-in ('" +
+                                           plugin.name + "'), but this slot needs a " +
+                                           plugin_kind_name(kind) + " plug-in");
+}
+
+PluginRegistry::PluginRegistry(std::vector<std::string> directories)
+    : directories_(std::move(directories)) {
+  std::set<std::pair<PluginKind, std::string>> seen;
+  for (const auto& dir : directories_) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string file = e.path().filename().string();
+      if (file.rfind("libcurio_", 0) == 0 && e.path().extension() == ".so")
+        files.push_back(e.path());
+    }
+    std::sort(files.begin(), files.end());  // directory order is not stable
+    for (const auto& f : files) {
+      try {
+        LoadedPlugin p = open_plugin(f.string());
+        if (!seen.insert({p.kind, p.name}).second) {
+          rejected_.push_back({p.path, "shadowed by an earlier " +
+                                           std::string(plugin_kind_name(p.kind)) + " named '" +
+                                           p.name + "'"});
+          continue;
+        }
+        plugins_.push_back(std::move(p));
+      } catch (const PluginLoadError& e) {
+        rejected_.push_back({f.string(), e.what()});
+      }
+    }
+  }
+}
+
+std::vector<std::string> PluginRegistry::default_directories() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("CURIO_PLUGIN_PATH"); env && *env) {
+    std::string s = env;
+    size_t start = 0;
+    while (start <= s.size()) {
+      const size_t end = s.find(':', start);
+      const std::string d = s.substr(start, end == std::string::npos ? end : end - start);
+      if (!d.empty()) dirs.push_back(d);
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+  }
+  const std::string exe = executable_dir();
+  if (!exe.empty()) {
+    dirs.push_back((fs::path(exe) / ".." / "plugins").lexically_normal().string());
+    dirs.push_back((fs::path(exe) / ".." / "lib" / "curio" / "plugins").lexically_normal().string());
+  }
+#ifdef CURIO_INSTALL_PLUGIN_DIR
+  dirs.push_back(CURIO_INSTALL_PLUGIN_DIR);
+#endif
+  return dirs;
+}
+
+std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
+  std::vector<std::string> out;
+  for (const auto& p : plugins_)
+    if (p.kind == kind) out.push_back(p.name);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& name) const {
+  for (const auto& p : plugins_)
+    if (p.kind == kind && p.name == name) return p;
+  const std::vector<std::string> available = names(kind);
+  std::string msg = std::string("no ") + plugin_kind_name(kind) + " named '" + name +
+                    "'; available: " + (available.empty() ? "none" : join(available));
+  std::string best;
+  size_t best_d = 3;  // suggest only close misspellings
+  for (const auto& a : available) {
+    const size_t d = edit_distance(a, name);
+    if (d < best_d) best_d = d, best = a;
+  }
+  if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+  msg += "; searched: " + (directories_.empty() ? std::string("nothing") : join(directories_, ":"));
+  throw PluginLoadError("", msg);
+}
+
+LoadedPlugin resolve_plugin(const PluginRegistry& registry, PluginKind kind,
+                            const std::string& name, const std::string& path,
+                            const std::string& base_dir) {
+  if (!path.empty()) {
+    fs::path p(path);
+    if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
+    LoadedPlugin plugin = open_plugin(p.lexically_normal().string());
+    check_plugin_kind(plugin, kind);
+    return plugin;
+  }
+  return registry.find(kind, name);
+}
+
+}  // namespace curio

@@ -1,0 +1,1 @@
+curio_add_plugin(NAME random KIND policy SOURCES random_policy.cpp)

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+// The Random baseline (paper section 5.2): every part of the question uniformly at random.
+//
+//   target object k ~ U{0..K-1}, concept a ~ U{0..|A|-1},
+//   reference j ~ U({none} u {0..K-1} \ {k})   (K equally likely options).
+//
+// It ignores beliefs entirely, including entries that are already known.
+#include <curio/plugin.hpp>
+
+namespace {
+
+class RandomPolicy final : public curio::Policy {
+ public:
+  std::vector<curio::ParamSpec> param_specs() const override {
+    return {{"one_hop", curio::ParamType::boolean, "true", false,
+             "may pick a reference object (false: zero-hop questions only)"}};
+  }
+  void configure(const curio::PluginConfig& config) override {
+    one_hop_ = config.get_bool("one_hop");
+  }
+  curio::QuestionChoice choose(const curio::RoundState& state, curio::Rng& rng) override {
+    const int k = state.memory->num_objects();
+    curio::QuestionChoice c;
+    c.target = rng.below(k);
+    c.concept_index = rng.below(state.memory->num_concepts());
+    if (one_hop_ && k > 1) {
+      // Draw among K options: the K-1 other objects and "none" (which takes the target's
+      // own slot), so each option has probability 1/K.
+      const int r = rng.below(k);
+      c.reference = r == c.target ? -1 : r;
+    }
+    return c;
+  }
+  curio::PolicyTraits traits() const override { return {one_hop_, false}; }
+
+ private:
+  bool one_hop_ = true;
+};
+
+}  // namespace
+
+CURIO_REGISTER_POLICY(RandomPolicy, "random", "1.0.0",
+                      "target, concept and reference uniformly at random (paper baseline)")

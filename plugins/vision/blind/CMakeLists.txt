@@ -1,0 +1,1 @@
+curio_add_plugin(NAME blind KIND vision SOURCES blind_vision.cpp)

@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: MIT
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Paths the tests read: the repository, the shared reference data beside it, the build tree.
+set(CURIO_TEST_DEFINITIONS
+  CURIO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CURIO_TEST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  CURIO_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  CURIO_TEST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  CURIO_TEST_PLUGIN_DIR="${CURIO_PLUGIN_OUTPUT_DIR}")
+
+# curio_add_test(<name> SOURCES <files...> [LINK <targets...>]): target curio_<name>_test.
+function(curio_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
+  set(target curio_${name}_test)
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE curio_engine GTest::gtest GTest::gtest_main ${ARG_LINK})
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/framework/src
+                                               ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${target} PRIVATE ${CURIO_TEST_DEFINITIONS})
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# Every tests/unit/<unit>_test.cpp is its own test program; tests/e2e/*_test.cpp too.
+file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+foreach(test_source ${unit_tests})
+  get_filename_component(stem ${test_source} NAME_WE)
+  string(REGEX REPLACE "_test$" "" unit ${stem})
+  curio_add_test(${unit} SOURCES ${test_source})
+endforeach()
+
+# Extra test wiring (plug-in fixtures, compile-fail and install tests) lives beside them.
+foreach(sub plugins compile_fail cmake_export)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

@@ -1,0 +1,22 @@
+# SPDX-License-Identifier: MIT
+# Deliberately broken plug-ins, one per loader check, and the loader test that uses them.
+# They go to <build>/test-plugins, out of the tools' search path.
+set(fixture_dir ${CMAKE_BINARY_DIR}/test-plugins)
+set(fixture_defs)
+set(fixture_targets)
+foreach(fixture good_policy bad_abi_version bad_info_size no_entry_symbol wrong_kind
+                empty_name throws_in_configure throws_in_choose throws_in_constructor)
+  add_library(fixture_${fixture} MODULE EXCLUDE_FROM_ALL ${fixture}.cpp)
+  target_link_libraries(fixture_${fixture} PRIVATE curio::sdk)
+  set_target_properties(fixture_${fixture} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${fixture_dir} PREFIX "lib" OUTPUT_NAME curio_fixture_${fixture}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  string(TOUPPER ${fixture} upper)
+  list(APPEND fixture_defs FIXTURE_${upper}="$<TARGET_FILE:fixture_${fixture}>")
+  list(APPEND fixture_targets fixture_${fixture})
+endforeach()
+
+curio_add_test(plugin_loader SOURCES plugin_loader_test.cpp)
+target_compile_definitions(curio_plugin_loader_test PRIVATE ${fixture_defs}
+                           FIXTURE_DIR="${fixture_dir}")
+add_dependencies(curio_plugin_loader_test ${fixture_targets})
