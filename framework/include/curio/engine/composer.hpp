@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/composer.hpp: turns a policy's choice into an English question and its
+// program, from the agent's own beliefs (design.md section 3, "Question composition").
+#pragma once
+
+#include <vector>
+
+#include <curio/beliefs.hpp>
+#include <curio/box.hpp>
+#include <curio/policy.hpp>
+#include <curio/question.hpp>
+#include <curio/schema.hpp>
+
+namespace curio {
+
+/// Zero-hop:  "What <a> is the <P> <known adjectives of k> <noun of k | thing>?"
+///   scene -> [leftmost|rightmost|closest|farthest] -> filter_<c>[state] for each one-hot
+///   concept c != a of k (adjective order) -> unique -> query_<a>
+/// One-hop:   "What <a> is the [closest] <k's words> that is <R> the <j's words>?"
+///   scene -> filter_<c>[state] for each one-hot concept of j -> unique -> relate[R]
+///   -> [closest_to(., unique_j)] -> filters of k (c != a) -> unique -> query_<a>
+/// where P, R and L come from the boxes (curio/spatial.hpp). Composition is deterministic.
+class BeliefComposer final : public QuestionComposer {
+ public:
+  /// Points the composer at one image's beliefs and boxes; both must outlive its use.
+  void bind(const AttributeSchema& schema, const GraphMemory& memory,
+            const std::vector<Box>& boxes, int image_width, int image_height);
+
+  /// Composes the question for `choice`; throws curio::Error on out-of-range indices or a
+  /// reference equal to the target.
+  const Question& compose(const QuestionChoice& choice) override;
+
+ private:
+  void add_filters(int object, int skip_concept, int input);
+  std::string describe(int object, int skip_concept) const;
+  int push(const char* function, std::vector<int> inputs, std::vector<std::string> values = {});
+
+  const AttributeSchema* schema_ = nullptr;
+  const GraphMemory* memory_ = nullptr;
+  const std::vector<Box>* boxes_ = nullptr;
+  int width_ = 0, height_ = 0;
+  Question question_;
+};
+
+/// The words of a relation in a question ("left of", "in front of", ...).
+const char* relation_words(Relation r);
+
+}  // namespace curio

@@ -1,0 +1,112 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/experiment.hpp: experiment files (YAML), validated against one key table.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include <curio/params.hpp>
+
+namespace curio {
+
+/// One plug-in slot: `type:` (a registry name) or `path:` (a .so file), never both.
+struct PluginSlot {
+  std::string label;    ///< display name (policies); defaults to the type
+  std::string type;
+  std::string path;     ///< resolved against the experiment file's directory
+  YAML::Node params;    ///< the raw `params:` mapping (validated against the plug-in's specs)
+  std::string file;     ///< the YAML file the slot came from, for located errors
+  std::string where;    ///< file:line:column of the slot
+};
+
+/// How to render an embedded synthetic dataset when its path does not exist yet.
+struct GenerateSpec {
+  std::string split;        ///< standard | novel | mixed
+  std::string subset;       ///< train | val | test
+  int count = 0;
+  uint64_t seed = 0;
+  int width = 480;
+  int height = 320;
+};
+
+/// A dataset declared under `datasets:`.
+struct DatasetSpec {
+  std::string name;
+  std::string path;          ///< a curio dataset directory (scenes.json + images/)
+  bool has_generate = false;
+  GenerateSpec generate;
+  std::string schema;        ///< schema name or file; empty: from scenes.json / the split
+  std::string where;
+};
+
+/// The evaluation protocol (paper section 5.2) and the dialog budget.
+struct Protocol {
+  int folds = 12;
+  int images_per_fold = 50;
+  int rounds = 50;                       ///< T
+  std::vector<int> recall_at{10, 20, 50};
+  bool stop_when_all_known = true;
+  double threshold_floor = 0.9;          ///< tau_i = max(floor, exp(-i/n))
+  int recognition_every = 5;             ///< visual-recognition accuracy every k images
+};
+
+/// The visual system's update schedule after each image (paper appendix).
+struct VisionTraining {
+  bool enabled = true;                   ///< false: "w/o V", the visual system never learns
+  int steps = 50;
+  double learning_rate = 1e-4;
+  double lr_decay = 0.99;                ///< per image
+  int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
+};
+
+struct Experiment {
+  std::string file;        ///< the experiment file as given
+  std::string base_dir;    ///< its directory
+  std::string name;
+  uint64_t seed = 0;
+  int threads = 0;         ///< 0: one per core
+  std::string output_dir = "results";
+  std::vector<DatasetSpec> datasets;
+  std::vector<std::string> evaluate;
+  Protocol protocol;
+  VisionTraining training;
+  PluginSlot vision, oracle;
+  std::vector<PluginSlot> policies;
+  bool write_tables = true;
+  bool write_plots = true;
+  YAML::Node resolved;     ///< the document after extends and --set, for the manifest
+
+  const DatasetSpec& dataset(const std::string& name) const;
+};
+
+/// One documented key of the experiment schema.
+struct ExperimentKey {
+  const char* path;      ///< dotted; "*" stands for any dataset name, "[]" for list items
+  const char* type;
+  const char* default_value;
+  const char* meaning;
+};
+/// Every key an experiment file may contain (experiments/KEYS.md is generated from it).
+const std::vector<ExperimentKey>& experiment_keys();
+/// experiments/KEYS.md's text.
+std::string experiment_keys_markdown();
+
+/// Reads an experiment file, applies `extends:` (one level) and then each "key=value" of
+/// `overrides` (dotted keys, list items by index: policies.0.params.x=1; values are YAML),
+/// and validates everything. Every violation is a ConfigError naming file:line:column.
+Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides);
+
+/// Checks a `params:` mapping against a plug-in's specs and fills every declared key
+/// (defaults for absent ones). Unknown keys, missing required keys and wrong types are
+/// located errors that list the known keys.
+std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& specs,
+                                                  const YAML::Node& params,
+                                                  const std::string& file,
+                                                  const std::string& where_path,
+                                                  const std::string& base_dir);
+
+}  // namespace curio

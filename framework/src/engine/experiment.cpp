@@ -1,0 +1,444 @@
+// SPDX-License-Identifier: MIT
+// Experiment files: key table, extends, --set overrides, validation (curio/engine/experiment.hpp).
+#include <curio/engine/experiment.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <curio/engine/yaml_reader.hpp>
+
+namespace curio {
+namespace fs = std::filesystem;
+namespace {
+
+// The single source of truth for the experiment schema: validation derives its known-key
+// lists from here, and experiments/KEYS.md is generated from it.
+const std::vector<ExperimentKey> kKeys = {
+    {"schema_version", "integer", "(required)", "experiment file format; must be 1"},
+    {"experiment", "string", "(required)", "name; results go to <output_dir>/<experiment>/"},
+    {"extends", "path", "", "a base file whose top-level keys this file's keys replace (one level)"},
+    {"seed", "integer", "0", "master seed; every fold, image and plug-in seed derives from it"},
+    {"threads", "integer", "0", "worker threads for folds (0: one per core); results do not depend on it"},
+    {"output_dir", "path", "results", "where results/<experiment>/ is written (relative to the working directory)"},
+    {"datasets", "mapping", "(required)", "named datasets; each a path, or how to generate it"},
+    {"datasets.*.path", "path", "(cache)", "a curio dataset directory (scenes.json + images/); relative to this file"},
+    {"datasets.*.schema", "string", "(from scenes.json)", "attribute schema name or .yaml file"},
+    {"datasets.*.generate", "mapping", "", "render the dataset when its path does not exist"},
+    {"datasets.*.generate.split", "string", "(required)", "standard | novel | mixed (paper section 5.1)"},
+    {"datasets.*.generate.subset", "string", "test", "train | val | test (900/300/600 images)"},
+    {"datasets.*.generate.count", "integer", "(subset size)", "number of images"},
+    {"datasets.*.generate.seed", "integer", "2018", "renderer seed"},
+    {"datasets.*.generate.width", "integer", "480", "image width in pixels"},
+    {"datasets.*.generate.height", "integer", "320", "image height in pixels"},
+    {"evaluate", "list of strings", "(required)", "dataset names to evaluate every policy on"},
+    {"protocol", "mapping", "", "evaluation protocol (paper section 5.2)"},
+    {"protocol.folds", "integer", "12", "folds per test set; each fold is one episode with a fresh visual system"},
+    {"protocol.images_per_fold", "integer", "50", "images per fold (episode length n)"},
+    {"protocol.rounds", "integer", "50", "dialog budget T per image"},
+    {"protocol.recall_at", "list of integers", "[10, 20, 50]", "rounds K reported as R@K"},
+    {"protocol.stop_when_all_known", "boolean", "true", "end a dialog once every memory entry is one-hot"},
+    {"protocol.threshold_floor", "number", "0.9", "f_v threshold tau_i = max(floor, exp(-i/n))"},
+    {"protocol.recognition_every", "integer", "5", "measure the visual system on the other folds every k images"},
+    {"training", "mapping", "", "visual-system updates after each image (paper appendix)"},
+    {"training.enabled", "boolean", "true", "false: the visual system never learns (Ours w/o V)"},
+    {"training.steps", "integer", "50", "gradient steps per update"},
+    {"training.learning_rate", "number", "1.0e-4", "Adam step size at the first image"},
+    {"training.lr_decay", "number", "0.99", "learning-rate factor per image"},
+    {"training.min_labels_per_state", "integer", "5", "a concept trains once it has this many x n_a labels"},
+    {"vision", "slot", "(required)", "visual-system plug-in: {type: NAME | path: FILE, params: {...}}"},
+    {"oracle", "slot", "{type: clevr}", "Oracle plug-in"},
+    {"policies", "list of slots", "(required)", "question policies, each {label, type | path, params}"},
+    {"outputs", "mapping", "", "what to write besides the CSVs and summary.json"},
+    {"outputs.tables", "boolean", "true", "Markdown and LaTeX tables"},
+    {"outputs.plots", "boolean", "true", "PNG and SVG plots"},
+};
+
+const std::vector<std::string> kSlotKeys = {"label", "type", "path", "params"};
+
+std::vector<std::string> children(const std::string& prefix) {
+  std::vector<std::string> out;
+  for (const auto& k : kKeys) {
+    const std::string p = k.path;
+    if (prefix.empty()) {
+      if (p.find('.') == std::string::npos) out.push_back(p);
+    } else if (p.rfind(prefix + ".", 0) == 0) {
+      const std::string rest = p.substr(prefix.size() + 1);
+      if (rest.find('.') == std::string::npos) out.push_back(rest);
+    }
+  }
+  return out;
+}
+
+const ExperimentKey* find_key(const std::string& pattern) {
+  for (const auto& k : kKeys)
+    if (pattern == k.path) return &k;
+  return nullptr;
+}
+
+std::vector<std::string> split_dots(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  std::string part;
+  while (std::getline(ss, part, '.')) parts.push_back(part);
+  return parts;
+}
+
+bool is_index(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The key-table pattern of a concrete dotted key ("datasets.real.path" -> "datasets.*.path").
+std::string pattern_of(const std::vector<std::string>& parts) {
+  std::string p;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    std::string part = parts[i];
+    if (i == 1 && parts[0] == "datasets") part = "*";
+    p += (i ? "." : "") + part;
+  }
+  return p;
+}
+
+// Checks an override's value against the key table, so that a bad --set fails with the
+// option in the message rather than a location in the file.
+void check_override_type(const std::string& option, const std::vector<std::string>& parts,
+                         const YAML::Node& value) {
+  const ExperimentKey* key = find_key(pattern_of(parts));
+  if (!key) return;  // plug-in params and list items are checked later, against their specs
+  const std::string type = key->type;
+  const std::string where = "--set " + option;
+  try {
+    if (type == "integer") yaml_as_int(where, value, parts.back());
+    if (type == "number") yaml_as_double(where, value, parts.back());
+    if (type == "boolean") yaml_as_bool(where, value, parts.back());
+    if (type == "string" || type == "path") yaml_as_string(where, value, parts.back());
+  } catch (const ConfigError& e) {
+    throw ConfigError(where + ": expected " +
+                      (type == "integer" ? std::string("an integer")
+                       : type == "number" ? std::string("a number")
+                       : type == "boolean" ? std::string("true or false")
+                                           : std::string("a string")) +
+                      ", got " + yaml_describe(value));
+  }
+}
+
+void apply_override(YAML::Node& root, const std::string& option) {
+  const size_t eq = option.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set " + option + ": expected key=value (e.g. protocol.folds=2)");
+  const std::string key = option.substr(0, eq);
+  const std::string text = option.substr(eq + 1);
+  const std::vector<std::string> parts = split_dots(key);
+  YAML::Node value;
+  // Lists and mappings are written in YAML flow style; a plain scalar stays a string node
+  // without a file mark, so errors about it name the option instead of a line.
+  if (!text.empty() && (text.front() == '[' || text.front() == '{'))
+    value = load_yaml_string(text, "--set " + option);
+  else
+    value = YAML::Node(text);
+  check_override_type(option, parts, value);
+  // yaml-cpp's operator[] on a non-const node creates missing maps, which we want: the
+  // validator then reports unknown keys against the known ones.
+  std::vector<YAML::Node> chain{root};
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    if (cur.IsSequence()) {
+      if (!is_index(parts[i]) || std::stoul(parts[i]) >= cur.size())
+        throw ConfigError("--set " + option + ": '" + parts[i] + "' is not an index of '" +
+                          key.substr(0, key.find(parts[i]) - 1) + "' (it has " +
+                          std::to_string(cur.size()) + " items)");
+      chain.push_back(cur[std::stoul(parts[i])]);
+    } else {
+      if (cur.IsScalar())
+        throw ConfigError("--set " + option + ": '" + parts[i - 1] + "' is not a mapping");
+      chain.push_back(cur[parts[i]]);
+    }
+  }
+  YAML::Node parent = chain.back();
+  if (parent.IsSequence()) {
+    if (!is_index(parts.back()) || std::stoul(parts.back()) >= parent.size())
+      throw ConfigError("--set " + option + ": '" + parts.back() + "' is not a list index");
+    parent[std::stoul(parts.back())] = value;
+  } else {
+    parent[parts.back()] = value;
+  }
+}
+
+PluginSlot read_slot(const std::string& file, const YAML::Node& node, const std::string& path,
+                     const std::string& base_dir, bool with_label) {
+  std::vector<std::string> known = kSlotKeys;
+  if (!with_label) known.erase(known.begin());
+  const YamlMap m(file, node, path, known);
+  PluginSlot s;
+  s.file = file;
+  s.where = yaml_where(file, node);
+  s.type = m.get_string("type", "");
+  s.path = m.get_string("path", "");
+  if (s.type.empty() == s.path.empty())
+    throw yaml_error(file, node, "'" + path + "': give exactly one of 'type' (a plug-in name) or "
+                                 "'path' (a .so file)");
+  if (!s.path.empty() && fs::path(s.path).is_relative())
+    s.path = (fs::path(base_dir) / s.path).lexically_normal().string();
+  s.label = with_label ? m.get_string("label", s.type.empty() ? fs::path(s.path).stem().string()
+                                                              : s.type)
+                       : s.type;
+  s.params = m.optional("params");
+  if (s.params.IsDefined() && !s.params.IsMap())
+    throw m.error("params", "expected a mapping, got " + yaml_describe(s.params));
+  return s;
+}
+
+std::vector<int> read_int_list(const YamlMap& m, const std::string& key) {
+  const YAML::Node n = m.required(key);
+  if (!n.IsSequence()) throw m.error(key, "expected a list of integers, got " + yaml_describe(n));
+  std::vector<int> out;
+  for (size_t i = 0; i < n.size(); ++i)
+    out.push_back(static_cast<int>(
+        yaml_as_int(m.file(), n[i], m.key_path(key) + "[" + std::to_string(i) + "]")));
+  return out;
+}
+
+void require_positive(const YamlMap& m, const std::string& key, long long v) {
+  if (v <= 0) throw m.error(key, "must be positive, got " + std::to_string(v));
+}
+
+}  // namespace
+
+const std::vector<ExperimentKey>& experiment_keys() { return kKeys; }
+
+std::string experiment_keys_markdown() {
+  std::string s =
+      "# Experiment file keys\n\n"
+      "Generated by `curio-run --print-keys` from the key table in "
+      "`framework/src/engine/experiment.cpp`; do not edit by hand.\n"
+      "`*` stands for a dataset name. Unknown keys are errors.\n\n"
+      "| key | type | default | meaning |\n| --- | --- | --- | --- |\n";
+  for (const auto& k : kKeys)
+    s += std::string("| `") + k.path + "` | " + k.type + " | " + k.default_value + " | " +
+         k.meaning + " |\n";
+  s += "\nA slot is `{type: NAME}` or `{path: FILE.so}` with optional `params:` (and `label:` "
+       "for policies); each plug-in declares and validates its own `params:` "
+       "(`curio-run --list-plugins --verbose` shows them).\n";
+  return s;
+}
+
+const DatasetSpec& Experiment::dataset(const std::string& dataset_name) const {
+  for (const auto& d : datasets)
+    if (d.name == dataset_name) return d;
+  throw ConfigError(file + ": no dataset named '" + dataset_name + "'");
+}
+
+std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& specs,
+                                                  const YAML::Node& params,
+                                                  const std::string& file,
+                                                  const std::string& where_path,
+                                                  const std::string& base_dir) {
+  std::vector<std::string> known;
+  for (const auto& s : specs) known.push_back(s.name);
+  std::map<std::string, ParamValue> out;
+  YAML::Node node = params.IsDefined() && !params.IsNull() ? params : YAML::Node(YAML::NodeType::Map);
+  if (!node.IsMap())
+    throw yaml_error(file, node, where_path + ": expected a mapping, got " + yaml_describe(node));
+  for (const auto& kv : node) {
+    const std::string key = kv.first.Scalar();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw yaml_error(file, kv.first, "unknown key '" + key + "' in '" + where_path +
+                                           "'; known keys: " + (list.empty() ? "none" : list));
+    }
+  }
+  for (const auto& spec : specs) {
+    ParamValue v;
+    v.type = spec.type;
+    YAML::Node value = node[spec.name];
+    if (!value.IsDefined() || value.IsNull()) {
+      if (spec.required)
+        throw yaml_error(file, node, "missing key '" + spec.name + "' in '" + where_path + "'");
+      value = YAML::Node(spec.default_value);
+      v.where = "default";
+    } else {
+      v.where = yaml_where(file, value);
+    }
+    const std::string what = where_path + "." + spec.name;
+    switch (spec.type) {
+      case ParamType::boolean: v.boolean = yaml_as_bool(file, value, what); break;
+      case ParamType::integer:
+        v.integer = yaml_as_int(file, value, what);
+        v.number = static_cast<double>(v.integer);
+        break;
+      case ParamType::number: v.number = yaml_as_double(file, value, what); break;
+      case ParamType::string: break;
+      case ParamType::path: break;
+    }
+    v.text = yaml_as_string(file, value, what);
+    if (spec.type == ParamType::path && !v.text.empty() && fs::path(v.text).is_relative() &&
+        v.where != "default")
+      v.text = (fs::path(base_dir) / v.text).lexically_normal().string();
+    out[spec.name] = v;
+  }
+  return out;
+}
+
+Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
+  YAML::Node root = load_yaml_file(path);
+  Experiment e;
+  e.file = path;
+  e.base_dir = fs::path(path).parent_path().string();
+  if (e.base_dir.empty()) e.base_dir = ".";
+  if (!root.IsMap()) throw yaml_error(path, root, "expected a mapping at the top of the file");
+
+  // extends: the base's top-level keys, each replaced whole by the child's.
+  if (root["extends"].IsDefined()) {
+    const std::string base_rel = yaml_as_string(path, root["extends"], "extends");
+    const std::string base_path = (fs::path(e.base_dir) / base_rel).lexically_normal().string();
+    if (!fs::exists(base_path))
+      throw yaml_error(path, root["extends"], "extends: no such file '" + base_path + "'");
+    YAML::Node base = load_yaml_file(base_path);
+    if (!base.IsMap()) throw yaml_error(base_path, base, "expected a mapping at the top");
+    if (base["extends"].IsDefined())
+      throw yaml_error(base_path, base["extends"],
+                       "extends: a base file cannot extend another (one level only)");
+    YAML::Node merged(YAML::NodeType::Map);
+    for (const auto& kv : base) merged[kv.first.Scalar()] = kv.second;
+    for (const auto& kv : root)
+      if (kv.first.Scalar() != "extends") merged[kv.first.Scalar()] = kv.second;
+    root = merged;
+  }
+  for (const auto& o : overrides) apply_override(root, o);
+  e.resolved = root;
+
+  const std::string& f = path;
+  const YamlMap doc(f, root, "", children(""));
+  const long long version = doc.get_int("schema_version");
+  if (version != 1)
+    throw doc.error("schema_version", "this curio reads schema_version 1, got " +
+                                          std::to_string(version));
+  e.name = doc.get_string("experiment");
+  if (e.name.empty() || e.name.find('/') != std::string::npos)
+    throw doc.error("experiment", "must be a non-empty name without '/'");
+  e.seed = static_cast<uint64_t>(doc.get_int("seed", 0));
+  e.threads = static_cast<int>(doc.get_int("threads", 0));
+  if (e.threads < 0) throw doc.error("threads", "must be 0 (one per core) or positive");
+  e.output_dir = doc.get_string("output_dir", "results");
+
+  // datasets
+  const YAML::Node ds = doc.required("datasets");
+  if (!ds.IsMap() || ds.size() == 0)
+    throw doc.error("datasets", "expected a mapping of dataset names, got " + yaml_describe(ds));
+  for (const auto& kv : ds) {
+    DatasetSpec d;
+    d.name = kv.first.Scalar();
+    const YamlMap m(f, kv.second, "datasets." + d.name, children("datasets.*"));
+    d.where = yaml_where(f, kv.second);
+    d.path = m.get_string("path", "");
+    if (!d.path.empty() && fs::path(d.path).is_relative())
+      d.path = (fs::path(e.base_dir) / d.path).lexically_normal().string();
+    d.schema = m.get_string("schema", "");
+    if (m.has("generate")) {
+      const YamlMap g(f, m.required("generate"), m.key_path("generate"),
+                      children("datasets.*.generate"));
+      d.has_generate = true;
+      d.generate.split = g.get_string("split");
+      if (d.generate.split != "standard" && d.generate.split != "novel" &&
+          d.generate.split != "mixed")
+        throw g.error("split", "expected standard, novel or mixed, got '" + d.generate.split + "'");
+      d.generate.subset = g.get_string("subset", "test");
+      const int sizes[] = {900, 300, 600};
+      const char* subsets[] = {"train", "val", "test"};
+      int default_count = -1;
+      for (int i = 0; i < 3; ++i)
+        if (d.generate.subset == subsets[i]) default_count = sizes[i];
+      if (default_count < 0)
+        throw g.error("subset", "expected train, val or test, got '" + d.generate.subset + "'");
+      d.generate.count = static_cast<int>(g.get_int("count", default_count));
+      require_positive(g, "count", d.generate.count);
+      d.generate.seed = static_cast<uint64_t>(g.get_int("seed", 2018));
+      d.generate.width = static_cast<int>(g.get_int("width", 480));
+      d.generate.height = static_cast<int>(g.get_int("height", 320));
+      require_positive(g, "width", d.generate.width);
+      require_positive(g, "height", d.generate.height);
+    } else if (d.path.empty()) {
+      throw yaml_error(f, kv.second, "'datasets." + d.name +
+                                         "': give a 'path', or 'generate' to render it "
+                                         "(e.g. --set datasets." + d.name + ".path=DIR)");
+    }
+    e.datasets.push_back(d);
+  }
+  e.evaluate = doc.get_string_list("evaluate");
+  if (e.evaluate.empty()) throw doc.error("evaluate", "name at least one dataset");
+  for (size_t i = 0; i < e.evaluate.size(); ++i) {
+    bool found = false;
+    std::string names;
+    for (const auto& d : e.datasets) {
+      found = found || d.name == e.evaluate[i];
+      names += (names.empty() ? "" : ", ") + d.name;
+    }
+    if (!found)
+      throw yaml_error(f, doc.required("evaluate")[i],
+                       "evaluate: no dataset named '" + e.evaluate[i] + "'; declared: " + names);
+  }
+
+  if (doc.has("protocol")) {
+    const YamlMap p(f, doc.required("protocol"), "protocol", children("protocol"));
+    Protocol& pr = e.protocol;
+    pr.folds = static_cast<int>(p.get_int("folds", pr.folds));
+    require_positive(p, "folds", pr.folds);
+    pr.images_per_fold = static_cast<int>(p.get_int("images_per_fold", pr.images_per_fold));
+    require_positive(p, "images_per_fold", pr.images_per_fold);
+    pr.rounds = static_cast<int>(p.get_int("rounds", pr.rounds));
+    require_positive(p, "rounds", pr.rounds);
+    if (p.has("recall_at")) pr.recall_at = read_int_list(p, "recall_at");
+    for (int k : pr.recall_at)
+      if (k < 0 || k > pr.rounds)
+        throw p.error("recall_at", "each K must lie in 0..rounds (" + std::to_string(pr.rounds) +
+                                       "), got " + std::to_string(k));
+    pr.stop_when_all_known = p.get_bool("stop_when_all_known", pr.stop_when_all_known);
+    pr.threshold_floor = p.get_double("threshold_floor", pr.threshold_floor);
+    pr.recognition_every = static_cast<int>(p.get_int("recognition_every", pr.recognition_every));
+    require_positive(p, "recognition_every", pr.recognition_every);
+  }
+  if (doc.has("training")) {
+    const YamlMap t(f, doc.required("training"), "training", children("training"));
+    VisionTraining& tr = e.training;
+    tr.enabled = t.get_bool("enabled", tr.enabled);
+    tr.steps = static_cast<int>(t.get_int("steps", tr.steps));
+    require_positive(t, "steps", tr.steps);
+    tr.learning_rate = t.get_double("learning_rate", tr.learning_rate);
+    if (!(tr.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
+    tr.lr_decay = t.get_double("lr_decay", tr.lr_decay);
+    if (!(tr.lr_decay > 0 && tr.lr_decay <= 1)) throw t.error("lr_decay", "must lie in (0, 1]");
+    tr.min_labels_per_state =
+        static_cast<int>(t.get_int("min_labels_per_state", tr.min_labels_per_state));
+    if (tr.min_labels_per_state < 0) throw t.error("min_labels_per_state", "must be >= 0");
+  }
+
+  e.vision = read_slot(f, doc.required("vision"), "vision", e.base_dir, false);
+  if (doc.has("oracle")) {
+    e.oracle = read_slot(f, doc.required("oracle"), "oracle", e.base_dir, false);
+  } else {
+    e.oracle.type = e.oracle.label = "clevr";
+    e.oracle.file = f;
+  }
+  const YAML::Node pol = doc.required("policies");
+  if (!pol.IsSequence() || pol.size() == 0)
+    throw doc.error("policies", "expected a non-empty list of policy slots, got " +
+                                    yaml_describe(pol));
+  std::set<std::string> labels;
+  for (size_t i = 0; i < pol.size(); ++i) {
+    PluginSlot s = read_slot(f, pol[i], "policies[" + std::to_string(i) + "]", e.base_dir, true);
+    if (!labels.insert(s.label).second)
+      throw yaml_error(f, pol[i], "policies[" + std::to_string(i) + "]: duplicate label '" +
+                                      s.label + "'");
+    e.policies.push_back(s);
+  }
+  if (doc.has("outputs")) {
+    const YamlMap o(f, doc.required("outputs"), "outputs", children("outputs"));
+    e.write_tables = o.get_bool("tables", true);
+    e.write_plots = o.get_bool("plots", true);
+  }
+  return e;
+}
+
+}  // namespace curio

@@ -1,0 +1,235 @@
+// SPDX-License-Identifier: MIT
+// Unit under test: experiment files (load_experiment, --set overrides, validate_params).
+#include <curio/engine/experiment.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace curio {
+namespace {
+namespace fs = std::filesystem;
+
+class ExperimentTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("curio_experiment_test_" + std::to_string(::getpid()) +
+                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string error_of(const std::string& file, const std::vector<std::string>& sets = {}) {
+    try {
+      load_experiment(file, sets);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+
+  static constexpr const char* kValid =
+      "schema_version: 1\n"
+      "experiment: tiny\n"
+      "seed: 7\n"
+      "datasets:\n"
+      "  toy: {path: data/toy}\n"
+      "  std_test: {generate: {split: standard, subset: test, count: 20}}\n"
+      "evaluate: [toy]\n"
+      "protocol: {folds: 2, images_per_fold: 3, rounds: 5, recall_at: [1, 5]}\n"
+      "vision: {type: blind}\n"
+      "policies:\n"
+      "  - {label: Random, type: random, params: {one_hop: false}}\n"
+      "  - {path: ../lib/libmine.so}\n";
+  fs::path dir_;
+};
+
+TEST_F(ExperimentTest, ReadsAValidFileWithDefaults) {
+  const Experiment e = load_experiment(write("e.yaml", kValid), {});
+  EXPECT_EQ(e.name, "tiny");
+  EXPECT_EQ(e.seed, 7u);
+  ASSERT_EQ(e.datasets.size(), 2u);
+  EXPECT_EQ(e.datasets[0].name, "toy");
+  EXPECT_EQ(e.datasets[0].path, (dir_ / "data/toy").string());
+  EXPECT_TRUE(e.datasets[1].has_generate);
+  EXPECT_EQ(e.datasets[1].generate.count, 20);
+  EXPECT_EQ(e.datasets[1].generate.width, 480);
+  EXPECT_EQ(e.protocol.folds, 2);
+  EXPECT_EQ(e.protocol.recall_at, (std::vector<int>{1, 5}));
+  EXPECT_DOUBLE_EQ(e.protocol.threshold_floor, 0.9);
+  EXPECT_EQ(e.training.steps, 50);
+  EXPECT_DOUBLE_EQ(e.training.learning_rate, 1e-4);
+  EXPECT_EQ(e.oracle.type, "clevr");
+  ASSERT_EQ(e.policies.size(), 2u);
+  EXPECT_EQ(e.policies[0].label, "Random");
+  EXPECT_EQ(e.policies[1].label, "libmine");
+  EXPECT_EQ(e.policies[1].path, (dir_.parent_path() / "lib/libmine.so").lexically_normal().string());
+}
+
+TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
+  std::string text = kValid;
+  text.replace(text.find("folds: 2"), 8, "fold: 2");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; known keys: folds, "
+                             "images_per_fold, rounds, recall_at, stop_when_all_known, "
+                             "threshold_floor, recognition_every");
+}
+
+TEST_F(ExperimentTest, UnknownTopLevelKey) {
+  const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
+  EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; known keys: "
+                             "schema_version, experiment, extends, seed, threads, output_dir, "
+                             "datasets, evaluate, protocol, training, vision, oracle, policies, "
+                             "outputs");
+}
+
+TEST_F(ExperimentTest, MissingKey) {
+  std::string text = kValid;
+  text.replace(text.find("vision: {type: blind}\n"), 22, "");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":1:1: missing key 'vision' in the document");
+}
+
+TEST_F(ExperimentTest, WrongType) {
+  std::string text = kValid;
+  text.replace(text.find("rounds: 5"), 9, "rounds: five");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":8:49: protocol.rounds: expected an integer, got 'five'");
+}
+
+TEST_F(ExperimentTest, SlotNeedsExactlyOneOfTypeAndPath) {
+  std::string text = kValid;
+  text.replace(text.find("{type: blind}"), 13, "{type: blind, path: x.so}");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":9:9: 'vision': give exactly one of 'type' (a plug-in name) or "
+                             "'path' (a .so file)");
+}
+
+TEST_F(ExperimentTest, EvaluateNamesADeclaredDataset) {
+  std::string text = kValid;
+  text.replace(text.find("evaluate: [toy]"), 15, "evaluate: [toy, novel]");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":7:17: evaluate: no dataset named 'novel'; declared: toy, std_test");
+}
+
+TEST_F(ExperimentTest, BadYamlSyntaxIsLocated) {
+  const std::string f = write("e.yaml", "schema_version: 1\nexperiment: [unclosed\n");
+  const std::string msg = error_of(f);
+  EXPECT_EQ(msg.rfind(f + ":3:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("invalid YAML"), std::string::npos) << msg;
+}
+
+TEST_F(ExperimentTest, MissingFile) {
+  EXPECT_EQ(error_of((dir_ / "nope.yaml").string()), (dir_ / "nope.yaml").string() +
+                                                         ": cannot open file");
+}
+
+TEST_F(ExperimentTest, SetOverridesAnyKey) {
+  const std::string f = write("e.yaml", kValid);
+  const Experiment e =
+      load_experiment(f, {"protocol.folds=4", "datasets.std_test.path=/data/mine",
+                          "policies.0.params.one_hop=true", "protocol.recall_at=[2, 3]",
+                          "seed=11"});
+  EXPECT_EQ(e.protocol.folds, 4);
+  EXPECT_EQ(e.dataset("std_test").path, "/data/mine");
+  EXPECT_TRUE(e.dataset("std_test").has_generate);
+  EXPECT_EQ(e.protocol.recall_at, (std::vector<int>{2, 3}));
+  EXPECT_EQ(e.seed, 11u);
+  EXPECT_EQ(e.policies[0].params["one_hop"].Scalar(), "true");
+  EXPECT_EQ(e.resolved["protocol"]["folds"].Scalar(), "4");
+}
+
+TEST_F(ExperimentTest, BadSetValuesNameTheOption) {
+  const std::string f = write("e.yaml", kValid);
+  EXPECT_EQ(error_of(f, {"protocol.folds=many"}),
+            "--set protocol.folds=many: expected an integer, got 'many'");
+  EXPECT_EQ(error_of(f, {"protocol"}), "--set protocol: expected key=value (e.g. protocol.folds=2)");
+  EXPECT_EQ(error_of(f, {"policies.5.type=x"}),
+            "--set policies.5.type=x: '5' is not an index of 'policies' (it has 2 items)");
+  const std::string msg = error_of(f, {"protocol.foldz=3"});
+  EXPECT_NE(msg.find("unknown key 'foldz' in 'protocol'; known keys: folds"), std::string::npos)
+      << msg;
+}
+
+TEST_F(ExperimentTest, ExtendsReplacesTopLevelKeys) {
+  write("base.yaml", kValid);
+  const std::string f = write("child.yaml",
+                              "extends: base.yaml\nexperiment: child\n"
+                              "protocol: {rounds: 9}\n");
+  const Experiment e = load_experiment(f, {});
+  EXPECT_EQ(e.name, "child");
+  EXPECT_EQ(e.protocol.rounds, 9);
+  EXPECT_EQ(e.protocol.folds, 12);  // the whole protocol section was replaced
+  EXPECT_EQ(e.seed, 7u);
+}
+
+TEST_F(ExperimentTest, ExtendsIsOneLevelOnly) {
+  write("a.yaml", "schema_version: 1\n");
+  const std::string b = write("b.yaml", "extends: a.yaml\n");
+  const std::string c = write("c.yaml", "extends: b.yaml\n");
+  EXPECT_EQ(error_of(c), b + ":1:10: extends: a base file cannot extend another (one level only)");
+}
+
+TEST_F(ExperimentTest, DatasetNeedsPathOrGenerate) {
+  std::string text = kValid;
+  text.replace(text.find("{path: data/toy}"), 16, "{schema: standard}");
+  const std::string f = write("e.yaml", text);
+  EXPECT_EQ(error_of(f), f + ":5:8: 'datasets.toy': give a 'path', or 'generate' to render it "
+                             "(e.g. --set datasets.toy.path=DIR)");
+}
+
+TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
+  const std::vector<ParamSpec> specs = {
+      {"hidden", ParamType::integer, "64", false, "units"},
+      {"rate", ParamType::number, "0.5", false, ""},
+      {"checkpoint", ParamType::path, "", true, ""},
+  };
+  const YAML::Node ok = YAML::Load("{hidden: 32, checkpoint: w.bin}");
+  const auto v = validate_params(specs, ok, "e.yaml", "policies[0].params", "/base");
+  EXPECT_EQ(v.at("hidden").integer, 32);
+  EXPECT_DOUBLE_EQ(v.at("rate").number, 0.5);
+  EXPECT_EQ(v.at("rate").where, "default");
+  EXPECT_EQ(v.at("checkpoint").text, "/base/w.bin");
+  EXPECT_EQ(v.at("hidden").where, "e.yaml:1:10");
+
+  try {
+    validate_params(specs, YAML::Load("{hiden: 3, checkpoint: x}"), "e.yaml", "policies[0].params",
+                    "/");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "e.yaml:1:2: unknown key 'hiden' in 'policies[0].params'; known keys: "
+                           "hidden, rate, checkpoint");
+  }
+  try {
+    validate_params(specs, YAML::Load("{hidden: 3}"), "e.yaml", "policies[0].params", "/");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "e.yaml:1:1: missing key 'checkpoint' in 'policies[0].params'");
+  }
+  try {
+    validate_params(specs, YAML::Load("{hidden: 2.5, checkpoint: x}"), "e.yaml", "p", "/");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "e.yaml:1:10: p.hidden: expected an integer, got '2.5'");
+  }
+}
+
+TEST(ExperimentKeysTest, KeysMarkdownIsCheckedIn) {
+  std::ifstream in(std::string(CURIO_TEST_SOURCE_DIR) + "/experiments/KEYS.md");
+  ASSERT_TRUE(in) << "experiments/KEYS.md is missing; run curio-run --print-keys";
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(ss.str(), experiment_keys_markdown())
+      << "experiments/KEYS.md is stale; regenerate it with curio-run --print-keys";
+}
+
+}  // namespace
+}  // namespace curio
