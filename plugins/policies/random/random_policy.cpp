@@ -2,9 +2,11 @@
 // The Random baseline (paper section 5.2): every part of the question uniformly at random.
 //
 //   target object k ~ U{0..K-1}, concept a ~ U{0..|A|-1},
-//   reference j ~ U({none} u {0..K-1} \ {k})   (K equally likely options).
+//   use a reference with probability 1/2 (when K > 1), then j ~ U({0..K-1} \ {k}).
 //
-// It ignores beliefs entirely, including entries that are already known.
+// The coin flip mirrors the structure of the question generator (a use-reference decision,
+// then which reference); drawing "none" as one of K options instead would make almost
+// every question one-hop. It ignores beliefs entirely, including entries already known.
 #include <curio/plugin.hpp>
 
 namespace {
@@ -24,10 +26,10 @@ class RandomPolicy final : public curio::Policy {
     c.target = rng.below(k);
     c.concept_index = rng.below(state.memory->num_concepts());
     if (one_hop_ && k > 1) {
-      // Draw among K options: the K-1 other objects and "none" (which takes the target's
-      // own slot), so each option has probability 1/K.
-      const int r = rng.below(k);
-      c.reference = r == c.target ? -1 : r;
+      if (rng.uniform() < 0.5) {
+        const int r = rng.below(k - 1);  // skip the target's own index
+        c.reference = r >= c.target ? r + 1 : r;
+      }
     }
     return c;
   }

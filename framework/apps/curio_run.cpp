@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: MIT
+// curio-run: runs an experiment file end to end and writes its results.
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include <curio/engine/evaluation.hpp>
+#include <curio/engine/experiment.hpp>
+#include <curio/engine/plugin_host.hpp>
+#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/tool.hpp>
+#include <curio/version.hpp>
+
+namespace {
+
+void list_plugins(bool verbose) {
+  const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
+  std::printf("search path:\n");
+  for (const auto& d : registry.directories()) std::printf("  %s\n", d.c_str());
+  std::printf("\n%-8s %-18s %-8s %-4s %s\n", "kind", "name", "version", "abi", "file");
+  for (const auto& p : registry.plugins()) {
+    std::printf("%-8s %-18s %-8s %-4u %s\n", curio::plugin_kind_name(p.kind), p.name.c_str(),
+                p.version.c_str(), p.abi_version, p.path.c_str());
+    if (verbose) {
+      std::printf("         %s\n", p.summary.c_str());
+      std::vector<curio::ParamSpec> specs;
+      try {
+        if (p.kind == curio::PluginKind::policy)
+          specs = curio::instantiate<curio::Policy>(p)->param_specs();
+        else if (p.kind == curio::PluginKind::oracle)
+          specs = curio::instantiate<curio::Oracle>(p)->param_specs();
+        else
+          specs = curio::instantiate<curio::VisualSystem>(p)->param_specs();
+      } catch (const std::exception& e) {
+        std::printf("         (cannot list parameters: %s)\n", e.what());
+      }
+      for (const auto& s : specs)
+        std::printf("         params.%s (%s, default %s)%s: %s\n", s.name.c_str(),
+                    curio::param_type_name(s.type), s.default_value.c_str(),
+                    s.required ? " required" : "", s.doc.c_str());
+    }
+  }
+  if (!registry.rejected().empty()) {
+    std::printf("\nrefused:\n");
+    for (const auto& r : registry.rejected())
+      std::printf("  %s\n    %s\n", r.path.c_str(), r.reason.c_str());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"curio-run: runs a curio experiment (policies x datasets x folds) and writes "
+               "results/<experiment>/: per-fold CSVs, summary.json, tables and a manifest.\n"
+               "Example: curio-run experiments/table1.yaml --set protocol.folds=2"};
+  std::string file;
+  std::vector<std::string> sets;
+  int threads = -1;
+  bool list = false, verbose = false, print_keys = false, quiet = false, version = false;
+  std::string log_level = "info";
+  app.add_option("experiment", file, "experiment YAML file (see experiments/KEYS.md)");
+  app.add_option("--set", sets, "override a key: --set protocol.folds=2 (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--threads", threads, "worker threads (0: one per core; default: the file's)");
+  app.add_flag("--list-plugins", list, "list the plug-ins found, and why any were refused");
+  app.add_flag("--verbose", verbose, "with --list-plugins: summaries and parameters");
+  app.add_flag("--print-keys", print_keys, "print the experiment-file keys (KEYS.md) and exit");
+  app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_option("--log-level", log_level, "debug, info, warn or error")
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  app.add_flag("--version", version, "print the version and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  return curio::run_tool("curio-run", [&]() -> int {
+    curio::setup_logging(quiet ? "warn" : log_level);
+    if (version) {
+      std::printf("curio-run %s (plug-in ABI %u)\n", CURIO_VERSION_STRING, CURIO_PLUGIN_ABI_VERSION);
+      return 0;
+    }
+    if (print_keys) {
+      std::cout << curio::experiment_keys_markdown();
+      return 0;
+    }
+    if (list) {
+      list_plugins(verbose);
+      return 0;
+    }
+    if (file.empty()) throw CLI::RequiredError("experiment");
+    const curio::Experiment e = curio::load_experiment(file, sets);
+    curio::RunOptions options;
+    options.threads = threads;
+    options.progress = !quiet;
+    const int failed = curio::run_experiment(e, options);
+    if (failed > 0) {
+      std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",
+                   failed, e.output_dir.c_str(), e.name.c_str());
+      return 2;
+    }
+    return 0;
+  });
+}

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/metrics.hpp: graph-recall metrics of the paper's protocol (section 5.2).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <curio/engine/rollout.hpp>
+
+namespace curio {
+
+/// What the metrics need of one fold: recall after rounds 0..T per image, and the
+/// recognition curve. Built from an EpisodeLog or read back from a fold's CSV files.
+struct FoldCurves {
+  std::vector<std::vector<double>> recall;  ///< [image][round 0..T]
+  std::vector<RecognitionPoint> recognition;
+  int rounds() const { return recall.empty() ? 0 : static_cast<int>(recall[0].size()) - 1; }
+};
+
+FoldCurves curves_of(const EpisodeLog& log, int rounds);
+
+/// R@K of a fold: mean over its images of the recall after round K.
+double recall_at(const FoldCurves& fold, int k);
+/// Area under the recall-vs-round curve over rounds 0..T (trapezoids), divided by T, so it
+/// lies in [0, 1]; mean over images.
+double recall_auc(const FoldCurves& fold);
+/// The fold's mean recall curve over rounds 0..T.
+std::vector<double> mean_curve(const FoldCurves& fold);
+
+/// Mean, sample standard deviation and the half-width of the 95% confidence interval of
+/// the mean (Student t with n - 1 degrees of freedom) over folds.
+struct Statistic {
+  double mean = 0.0, std = 0.0, ci95 = 0.0;
+  int n = 0;
+};
+Statistic statistic(const std::vector<double>& values);
+
+/// Two-sided 97.5% quantile of Student's t with `dof` degrees of freedom.
+double student_t975(int dof);
+
+}  // namespace curio

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/results.hpp: the results files of an experiment (docs/results-format.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <curio/engine/metrics.hpp>
+#include <curio/engine/rollout.hpp>
+#include <curio/schema.hpp>
+
+namespace curio {
+
+inline constexpr int kResultsSchemaVersion = 1;
+
+/// The CSV of one fold: a header line, then one row per image and round 0..T.
+std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema);
+/// The recognition curve of one fold: images_seen,accuracy.
+std::string recognition_csv(const EpisodeLog& log, int fold);
+/// Reads a fold back (for curio-report); located errors on malformed files.
+FoldCurves read_fold_curves(const std::string& fold_csv_path,
+                            const std::string& recognition_csv_path);
+
+/// "fold_03.csv" and "fold_03_recognition.csv".
+std::string fold_file_name(int fold);
+std::string recognition_file_name(int fold);
+/// A label as a directory name: "Entropy+Context" -> "entropy_context".
+std::string label_directory(const std::string& label);
+
+/// One cell of summary.json.
+struct SummaryEntry {
+  std::string policy;
+  std::string dataset;
+  std::string metric;  ///< R@K, AUC, VR@final
+  Statistic stat;
+  int n_failed = 0;
+};
+
+/// R@K for each K, AUC and VR@final of one (policy, dataset) from its folds.
+std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
+                                    const std::vector<FoldCurves>& folds,
+                                    const std::vector<int>& recall_at, int n_failed);
+
+std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries);
+std::vector<SummaryEntry> read_summary_json(const std::string& path);
+
+/// Table 1's layout: one row per policy; per dataset the columns R@K... and AUC. Recalls in
+/// percent with one decimal, AUC with two, as the paper prints them.
+std::string table_markdown(const std::vector<SummaryEntry>& entries,
+                           const std::vector<std::string>& policies,
+                           const std::vector<std::string>& datasets,
+                           const std::vector<int>& recall_at);
+std::string table_latex(const std::vector<SummaryEntry>& entries,
+                        const std::vector<std::string>& policies,
+                        const std::vector<std::string>& datasets,
+                        const std::vector<int>& recall_at);
+
+}  // namespace curio

@@ -1,0 +1,84 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/rollout.hpp: the paper's Algorithm 1 on one episode of images.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <curio/engine/dataset.hpp>
+#include <curio/engine/experiment.hpp>
+#include <curio/plugin.hpp>
+
+namespace curio {
+
+/// What a rollout does besides the dialog; the defaults are the paper's.
+struct RolloutOptions {
+  int rounds = 50;                   ///< T
+  bool stop_when_all_known = true;
+  double threshold_floor = 0.9;
+  VisionTraining training;
+  int recognition_every = 5;         ///< 0: never measure recognition
+  bool training_policy = false;      ///< EpisodeInfo::training for the policy
+};
+
+/// One row of a fold's CSV: the state after round `round` of one image (round 0: after f_v).
+struct RoundRecord {
+  int image = 0;            ///< position in the episode, 0-based
+  int dataset_index = 0;    ///< index of the image in its dataset
+  int round = 0;
+  bool played = false;      ///< false for round 0 and for rounds after the dialog ended
+  QuestionChoice choice{-1, -1, -1};
+  ReplyKind kind = ReplyKind::invalid_question;
+  std::string question;
+  std::string answer;
+  double recall = 0.0;      ///< S_t
+  double reward = 0.0;      ///< S_t - S_{t-1} (0 when not played)
+  int known_bottom_up = 0;  ///< entries one-hot from f_v (right or wrong)
+  int known_top_down = 0;   ///< entries one-hot from answers
+  int correct_bottom_up = 0;
+  int correct_top_down = 0;
+};
+
+/// Per image of the episode.
+struct ImageRecord {
+  int image = 0;
+  int dataset_index = 0;
+  int num_objects = 0;
+  int dialog_length = 0;  ///< rounds played
+  double threshold = 0.0; ///< tau_i used by f_v
+};
+
+/// Accuracy of the visual system's argmax predictions on held-out images.
+struct RecognitionPoint {
+  int images_seen = 0;
+  double accuracy = 0.0;
+};
+
+struct EpisodeLog {
+  std::vector<RoundRecord> rounds;   ///< (T + 1) rows per image, image-major
+  std::vector<ImageRecord> images;
+  std::vector<RecognitionPoint> recognition;
+};
+
+/// The plug-in instances of one episode and their names (for error messages).
+struct Agent {
+  Policy* policy = nullptr;
+  VisualSystem* vision = nullptr;
+  Oracle* oracle = nullptr;
+  std::string policy_name, vision_name, oracle_name;
+};
+
+/// Runs Algorithm 1 on `images` (indices into `data`): per image, f_v from the visual
+/// system, up to T rounds of policy -> composed question -> Oracle -> f_o, then one update
+/// of the visual system on every final memory so far. `heldout` (indices into `data`) is
+/// where recognition accuracy is measured. Deterministic in `seed`.
+EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, const Agent& agent,
+                       const RolloutOptions& options, uint64_t seed,
+                       const std::vector<int>& heldout = {});
+
+/// Share of (object, concept) entries of `images` whose visual argmax is the true state.
+double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
+                            VisualSystem& vision, const std::string& vision_name);
+
+}  // namespace curio

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/tool.hpp: what every curio command-line tool shares (logging, error exit).
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace curio {
+
+/// Sets up the named spdlog loggers (curio.engine, curio.loader, curio.plugin, curio.data)
+/// on stderr at `level` ("debug", "info", "warn", "error").
+void setup_logging(const std::string& level);
+
+/// Runs a tool's body: any exception becomes one line "<tool>: <message>" on stderr and
+/// exit code 1; otherwise the body's return value.
+int run_tool(const char* tool, const std::function<int()>& body);
+
+}  // namespace curio

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+// Dataset directories (curio/engine/dataset.hpp).
+#include <curio/engine/dataset.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/scene_io.hpp>
+#include <curio/engine/schema_io.hpp>
+#include <curio/errors.hpp>
+
+namespace curio {
+namespace fs = std::filesystem;
+
+std::string fnv1a_hex(const std::string& bytes) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
+                     const std::string& name, bool require_images) {
+  const fs::path scenes_path = fs::path(directory) / "scenes.json";
+  std::ifstream in(scenes_path, std::ios::binary);
+  if (!in)
+    throw ConfigError(scenes_path.string() + ": cannot open file (is '" + directory +
+                      "' a curio dataset directory?)");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string bytes = buffer.str();
+
+  std::string schema_name = schema_name_or_path;
+  if (schema_name.empty()) {
+    // Only the top-level field is needed here; scene_io reports malformed JSON precisely.
+    const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
+    if (j.is_object() && j.contains("schema") && j["schema"].is_string())
+      schema_name = j["schema"].get<std::string>();
+    if (schema_name.empty())
+      throw ConfigError(scenes_path.string() +
+                        ": no top-level \"schema\" field; name the schema in the experiment "
+                        "(datasets.<name>.schema)");
+  }
+  Dataset d;
+  d.name = name;
+  d.directory = directory;
+  d.schema = load_schema(schema_name);
+  d.content_hash = fnv1a_hex(bytes);
+  d.scenes = parse_scene_json(bytes, scenes_path.string(), d.schema).scenes;
+  d.view.id = name + "@" + d.content_hash;
+  d.view.directory = directory;
+  for (size_t i = 0; i < d.scenes.size(); ++i) {
+    const Scene& s = d.scenes[i];
+    ImageRef ref;
+    ref.dataset_id = d.view.id;
+    ref.image_path = (fs::path(directory) / "images" / s.image_filename).string();
+    ref.index = static_cast<int>(i);
+    ref.width = s.width;
+    ref.height = s.height;
+    for (size_t k = 0; k < s.objects.size(); ++k) {
+      if (!s.objects[k].has_box)
+        throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) + "].objects[" +
+                          std::to_string(k) + "]: no \"bbox\"; the agent needs a box per object");
+      ref.boxes.push_back(s.objects[k].box);
+    }
+    if (s.objects.empty())
+      throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) +
+                        "]: a scene needs at least one object");
+    if (require_images && !fs::exists(ref.image_path))
+      throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) +
+                        "]: image '" + ref.image_path + "' does not exist");
+    d.view.images.push_back(std::move(ref));
+  }
+  return d;
+}
+
+}  // namespace curio

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// Recall metrics and fold statistics (curio/engine/metrics.hpp).
+#include <curio/engine/metrics.hpp>
+
+#include <cmath>
+
+namespace curio {
+
+FoldCurves curves_of(const EpisodeLog& log, int rounds) {
+  FoldCurves f;
+  const size_t per_image = static_cast<size_t>(rounds) + 1;
+  for (size_t i = 0; i + per_image <= log.rounds.size(); i += per_image) {
+    std::vector<double> r(per_image);
+    for (size_t t = 0; t < per_image; ++t) r[t] = log.rounds[i + t].recall;
+    f.recall.push_back(std::move(r));
+  }
+  f.recognition = log.recognition;
+  return f;
+}
+
+double recall_at(const FoldCurves& fold, int k) {
+  if (fold.recall.empty()) return 0.0;
+  double s = 0.0;
+  for (const auto& r : fold.recall) s += r[std::min<size_t>(k, r.size() - 1)];
+  return s / static_cast<double>(fold.recall.size());
+}
+
+double recall_auc(const FoldCurves& fold) {
+  if (fold.recall.empty() || fold.rounds() == 0) return 0.0;
+  double s = 0.0;
+  for (const auto& r : fold.recall) {
+    double area = 0.0;
+    for (size_t t = 1; t < r.size(); ++t) area += 0.5 * (r[t - 1] + r[t]);
+    s += area / static_cast<double>(r.size() - 1);
+  }
+  return s / static_cast<double>(fold.recall.size());
+}
+
+std::vector<double> mean_curve(const FoldCurves& fold) {
+  std::vector<double> c(fold.rounds() + 1, 0.0);
+  for (const auto& r : fold.recall)
+    for (size_t t = 0; t < c.size(); ++t) c[t] += r[t];
+  for (double& v : c) v /= fold.recall.empty() ? 1.0 : static_cast<double>(fold.recall.size());
+  return c;
+}
+
+double student_t975(int dof) {
+  static const double table[] = {0,      12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
+                                 2.306,  2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+                                 2.120,  2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069,
+                                 2.064,  2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
+  if (dof <= 0) return 0.0;
+  if (dof <= 30) return table[dof];
+  return 1.959964 + 2.4 / dof;  // close to the true quantile for dof > 30
+}
+
+Statistic statistic(const std::vector<double>& values) {
+  Statistic s;
+  s.n = static_cast<int>(values.size());
+  if (s.n == 0) return s;
+  for (double v : values) s.mean += v;
+  s.mean /= s.n;
+  if (s.n > 1) {
+    double ss = 0.0;
+    for (double v : values) ss += (v - s.mean) * (v - s.mean);
+    s.std = std::sqrt(ss / (s.n - 1));
+    s.ci95 = student_t975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
+  }
+  return s;
+}
+
+}  // namespace curio

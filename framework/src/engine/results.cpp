@@ -1,0 +1,301 @@
+// SPDX-License-Identifier: MIT
+// Results files (curio/engine/results.hpp).
+#include <curio/engine/results.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/file_util.hpp>
+#include <curio/errors.hpp>
+
+namespace curio {
+namespace {
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// Splits one CSV line, honouring double quotes.
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool in_quotes = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (in_quotes) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+      else if (c == '"') in_quotes = false;
+      else cur += c;
+    } else if (c == '"') {
+      in_quotes = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+const char* kFoldHeader =
+    "fold,image,dataset_index,round,played,target,concept,reference,hops,answer_kind,recall,"
+    "reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,question,answer";
+
+const Statistic* find(const std::vector<SummaryEntry>& entries, const std::string& policy,
+                      const std::string& dataset, const std::string& metric) {
+  for (const auto& e : entries)
+    if (e.policy == policy && e.dataset == dataset && e.metric == metric) return &e.stat;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string fold_file_name(int fold) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fold_%02d.csv", fold);
+  return buf;
+}
+std::string recognition_file_name(int fold) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "fold_%02d_recognition.csv", fold);
+  return buf;
+}
+
+std::string label_directory(const std::string& label) {
+  std::string d;
+  for (char c : label) {
+    if (std::isalnum(static_cast<unsigned char>(c))) d += static_cast<char>(std::tolower(c));
+    else if (!d.empty() && d.back() != '_') d += '_';
+  }
+  while (!d.empty() && d.back() == '_') d.pop_back();
+  return d.empty() ? "policy" : d;
+}
+
+std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema) {
+  std::string s = kFoldHeader;
+  s += "\n";
+  for (const auto& r : log.rounds) {
+    s += std::to_string(fold) + "," + std::to_string(r.image) + "," +
+         std::to_string(r.dataset_index) + "," + std::to_string(r.round) + "," +
+         (r.played ? "1" : "0") + ",";
+    if (r.played) {
+      s += std::to_string(r.choice.target) + "," + schema.concepts[r.choice.concept_index].name +
+           "," + std::to_string(r.choice.reference) + "," + (r.choice.one_hop() ? "1" : "0") +
+           "," + reply_kind_name(r.kind) + ",";
+    } else {
+      s += ",,,,,";
+    }
+    s += fixed(r.recall, 6) + "," + fixed(r.reward, 6) + "," + std::to_string(r.known_bottom_up) +
+         "," + std::to_string(r.known_top_down) + "," + std::to_string(r.correct_bottom_up) + "," +
+         std::to_string(r.correct_top_down) + "," + (r.played ? quoted(r.question) : "") + "," +
+         (r.played ? quoted(r.answer) : "") + "\n";
+  }
+  return s;
+}
+
+std::string recognition_csv(const EpisodeLog& log, int fold) {
+  std::string s = "fold,images_seen,accuracy\n";
+  for (const auto& p : log.recognition)
+    s += std::to_string(fold) + "," + std::to_string(p.images_seen) + "," + fixed(p.accuracy, 6) +
+         "\n";
+  return s;
+}
+
+FoldCurves read_fold_curves(const std::string& fold_csv_path,
+                            const std::string& recognition_csv_path) {
+  FoldCurves f;
+  std::ifstream in(fold_csv_path);
+  if (!in) throw ConfigError(fold_csv_path + ": cannot open file");
+  std::string line;
+  std::getline(in, line);
+  if (line != kFoldHeader)
+    throw ConfigError(fold_csv_path, 1, 1, "not a curio fold CSV (unexpected header)");
+  int line_no = 1;
+  int last_image = -1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const auto cells = split_csv(line);
+    if (cells.size() != 18)
+      throw ConfigError(fold_csv_path, line_no, 1,
+                        "expected 18 columns, got " + std::to_string(cells.size()));
+    int image = 0;
+    double recall = 0;
+    try {
+      image = std::stoi(cells[1]);
+      recall = std::stod(cells[10]);
+    } catch (const std::exception&) {
+      throw ConfigError(fold_csv_path, line_no, 1, "image or recall is not a number");
+    }
+    if (image != last_image) {
+      f.recall.emplace_back();
+      last_image = image;
+    }
+    f.recall.back().push_back(recall);
+  }
+  if (!recognition_csv_path.empty()) {
+    std::ifstream rin(recognition_csv_path);
+    if (rin) {
+      std::getline(rin, line);
+      line_no = 1;
+      while (std::getline(rin, line)) {
+        ++line_no;
+        if (line.empty()) continue;
+        const auto cells = split_csv(line);
+        if (cells.size() != 3)
+          throw ConfigError(recognition_csv_path, line_no, 1, "expected 3 columns");
+        f.recognition.push_back({std::stoi(cells[1]), std::stod(cells[2])});
+      }
+    }
+  }
+  return f;
+}
+
+std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
+                                    const std::vector<FoldCurves>& folds,
+                                    const std::vector<int>& recall_at, int n_failed) {
+  std::vector<SummaryEntry> out;
+  auto add = [&](const std::string& metric, const std::vector<double>& values) {
+    out.push_back({policy, dataset, metric, statistic(values), n_failed});
+  };
+  for (int k : recall_at) {
+    std::vector<double> v;
+    for (const auto& f : folds) v.push_back(curio::recall_at(f, k));
+    add("R@" + std::to_string(k), v);
+  }
+  std::vector<double> auc, vr;
+  for (const auto& f : folds) {
+    auc.push_back(recall_auc(f));
+    if (!f.recognition.empty()) vr.push_back(f.recognition.back().accuracy);
+  }
+  add("AUC", auc);
+  add("VR@final", vr);
+  return out;
+}
+
+std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries) {
+  nlohmann::ordered_json j;
+  j["schema_version"] = kResultsSchemaVersion;
+  j["experiment"] = experiment;
+  j["results"] = nlohmann::ordered_json::array();
+  for (const auto& e : entries) {
+    nlohmann::ordered_json r;
+    r["policy"] = e.policy;
+    r["split"] = e.dataset;
+    r["metric"] = e.metric;
+    r["mean"] = e.stat.mean;
+    r["std"] = e.stat.std;
+    r["ci95"] = e.stat.ci95;
+    r["n"] = e.stat.n;
+    r["n_failed"] = e.n_failed;
+    j["results"].push_back(r);
+  }
+  return j.dump(2) + "\n";
+}
+
+std::vector<SummaryEntry> read_summary_json(const std::string& path) {
+  const std::string bytes = read_file(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(bytes);
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path + ": invalid JSON: " + e.what());
+  }
+  std::vector<SummaryEntry> out;
+  try {
+    for (const auto& r : j.at("results")) {
+      SummaryEntry e;
+      e.policy = r.at("policy").get<std::string>();
+      e.dataset = r.at("split").get<std::string>();
+      e.metric = r.at("metric").get<std::string>();
+      e.stat.mean = r.at("mean").get<double>();
+      e.stat.std = r.at("std").get<double>();
+      e.stat.ci95 = r.at("ci95").get<double>();
+      e.stat.n = r.at("n").get<int>();
+      e.n_failed = r.value("n_failed", 0);
+      out.push_back(e);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path + ": not a curio summary.json: " + e.what());
+  }
+  return out;
+}
+
+std::string table_markdown(const std::vector<SummaryEntry>& entries,
+                           const std::vector<std::string>& policies,
+                           const std::vector<std::string>& datasets,
+                           const std::vector<int>& recall_at) {
+  std::string head = "| Model |", rule = "| --- |";
+  for (const auto& d : datasets) {
+    for (int k : recall_at) head += " " + d + " R@" + std::to_string(k) + " |", rule += " ---: |";
+    head += " " + d + " AUC |", rule += " ---: |";
+  }
+  std::string s = head + "\n" + rule + "\n";
+  for (const auto& p : policies) {
+    s += "| " + p + " |";
+    for (const auto& d : datasets) {
+      for (int k : recall_at) {
+        const Statistic* st = find(entries, p, d, "R@" + std::to_string(k));
+        s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
+      }
+      const Statistic* st = find(entries, p, d, "AUC");
+      s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
+    }
+    s += "\n";
+  }
+  int n = 0;
+  for (const auto& e : entries) n = std::max(n, e.stat.n);
+  s += "\nRecall in percent (mean ± 95% CI over " + std::to_string(n) +
+       " folds); AUC of recall over rounds 0..T, normalised to [0, 1].\n";
+  return s;
+}
+
+std::string table_latex(const std::vector<SummaryEntry>& entries,
+                        const std::vector<std::string>& policies,
+                        const std::vector<std::string>& datasets,
+                        const std::vector<int>& recall_at) {
+  const size_t per = recall_at.size() + 1;
+  std::string s = "\\begin{tabular}{l" + std::string(per * datasets.size(), 'c') + "}\n\\toprule\n";
+  for (const auto& d : datasets)
+    s += " & \\multicolumn{" + std::to_string(per) + "}{c}{\\textit{" + d + "}}";
+  s += " \\\\\nModel";
+  for (size_t i = 0; i < datasets.size(); ++i) {
+    for (int k : recall_at) s += " & R@" + std::to_string(k);
+    s += " & AUC";
+  }
+  s += " \\\\\n\\midrule\n";
+  for (const auto& p : policies) {
+    std::string name = p;
+    std::string escaped;
+    for (char c : name) escaped += (c == '&' || c == '%' || c == '_' || c == '#') ? std::string("\\") + c : std::string(1, c);
+    s += "\\textbf{" + escaped + "}";
+    for (const auto& d : datasets) {
+      for (int k : recall_at) {
+        const Statistic* st = find(entries, p, d, "R@" + std::to_string(k));
+        s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
+      }
+      const Statistic* st = find(entries, p, d, "AUC");
+      s += st ? " & " + fixed(st->mean, 2) : " & --";
+    }
+    s += " \\\\\n";
+  }
+  s += "\\bottomrule\n\\end{tabular}\n";
+  return s;
+}
+
+}  // namespace curio

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// Shared tool plumbing (curio/engine/tool.hpp).
+#include <curio/engine/tool.hpp>
+
+#include <cstdio>
+#include <exception>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+namespace curio {
+
+void setup_logging(const std::string& level) {
+  auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  const spdlog::level::level_enum lv = spdlog::level::from_str(level);
+  for (const char* name : {"curio.engine", "curio.loader", "curio.plugin", "curio.data"}) {
+    if (spdlog::get(name)) continue;
+    auto logger = std::make_shared<spdlog::logger>(name, sink);
+    logger->set_pattern("[%H:%M:%S] %n: %v");
+    logger->set_level(lv);
+    spdlog::register_logger(logger);
+  }
+  auto def = std::make_shared<spdlog::logger>("curio", sink);
+  def->set_pattern("[%H:%M:%S] %v");
+  def->set_level(lv);
+  spdlog::set_default_logger(def);
+}
+
+int run_tool(const char* tool, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "%s: unknown error\n", tool);
+    return 1;
+  }
+}
+
+}  // namespace curio
