@@ -7,6 +7,7 @@
 
 add_library(curio_sdk INTERFACE)
 add_library(curio::sdk ALIAS curio_sdk)
+set_target_properties(curio_sdk PROPERTIES EXPORT_NAME sdk)
 target_include_directories(curio_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -18,7 +19,7 @@ add_library(curio_core STATIC ${curio_core_sources})
 set_target_properties(curio_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(curio_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(curio_core PUBLIC curio_sdk nlohmann_json::nlohmann_json yaml-cpp)
+target_link_libraries(curio_core PUBLIC curio_sdk nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})
 target_compile_definitions(curio_core PUBLIC
   CURIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CURIO_INSTALL_DATA_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_DATA_DIR}")

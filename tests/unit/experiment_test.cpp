@@ -102,7 +102,7 @@ TEST_F(ExperimentTest, WrongType) {
   std::string text = kValid;
   text.replace(text.find("rounds: 5"), 9, "rounds: five");
   const std::string f = write("e.yaml", text);
-  EXPECT_EQ(error_of(f), f + ":8:49: protocol.rounds: expected an integer, got 'five'");
+  EXPECT_EQ(error_of(f), f + ":8:50: protocol.rounds: expected an integer, got 'five'");
 }
 
 TEST_F(ExperimentTest, SlotNeedsExactlyOneOfTypeAndPath) {
@@ -163,10 +163,10 @@ TEST_F(ExperimentTest, ExtendsReplacesTopLevelKeys) {
   write("base.yaml", kValid);
   const std::string f = write("child.yaml",
                               "extends: base.yaml\nexperiment: child\n"
-                              "protocol: {rounds: 9}\n");
+                              "protocol: {rounds: 60}\n");
   const Experiment e = load_experiment(f, {});
   EXPECT_EQ(e.name, "child");
-  EXPECT_EQ(e.protocol.rounds, 9);
+  EXPECT_EQ(e.protocol.rounds, 60);
   EXPECT_EQ(e.protocol.folds, 12);  // the whole protocol section was replaced
   EXPECT_EQ(e.seed, 7u);
 }

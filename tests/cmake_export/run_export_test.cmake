@@ -1,0 +1,59 @@
+# SPDX-License-Identifier: MIT
+# Script for the cmake_export test (cmake -P): install, build out of tree, run.
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(last_output "${out}${err}" PARENT_SCOPE)
+endfunction()
+
+run(${CMAKE_COMMAND} --install ${CURIO_BUILD_DIR} --prefix ${prefix})
+foreach(f bin/curio-run include/curio/plugin.hpp lib/cmake/curio/curioConfig.cmake
+          lib/cmake/curio/curioPluginHelpers.cmake lib/curio/plugins/libcurio_oracle_clevr.so)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "install is missing ${f}")
+  endif()
+endforeach()
+if(EXISTS ${prefix}/include/curio/engine)
+  message(FATAL_ERROR "engine headers must not be installed as SDK")
+endif()
+
+run(${CMAKE_COMMAND} -S ${PROJECT_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${prefix}
+    -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+set(so ${WORK_DIR}/build/libcurio_policy_first_unknown.so)
+if(NOT EXISTS ${so})
+  message(FATAL_ERROR "the out-of-tree plug-in was not built at ${so}")
+endif()
+
+file(WRITE ${WORK_DIR}/tiny.yaml "schema_version: 1
+experiment: export
+seed: 3
+output_dir: ${WORK_DIR}/results
+datasets:
+  tiny: {generate: {split: standard, subset: test, count: 4, width: 96, height: 64}}
+evaluate: [tiny]
+protocol: {folds: 2, images_per_fold: 2, rounds: 8, recall_at: [4, 8]}
+vision: {type: blind}
+policies:
+  - {label: First unknown, path: build/libcurio_policy_first_unknown.so}
+")
+set(ENV{CURIO_CACHE_DIR} ${WORK_DIR}/cache)
+run(${prefix}/bin/curio-run ${WORK_DIR}/tiny.yaml --quiet)
+run(${prefix}/bin/curio-run --list-plugins)
+if(NOT last_output MATCHES "policy +random")
+  message(FATAL_ERROR "installed curio-run does not list its plug-ins:\n${last_output}")
+endif()
+file(READ ${WORK_DIR}/results/export/manifest.json manifest)
+if(NOT manifest MATCHES "\"name\": \"first_unknown\"")
+  message(FATAL_ERROR "manifest does not name the out-of-tree policy:\n${manifest}")
+endif()
+file(READ ${WORK_DIR}/results/export/first_unknown/tiny/fold_00.csv csv)
+if(NOT csv MATCHES ",answer,")
+  message(FATAL_ERROR "the out-of-tree policy got no valid answer:\n${csv}")
+endif()
+message(STATUS "out-of-tree policy ran through the installed curio-run")
