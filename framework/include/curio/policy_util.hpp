@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+// curio/policy_util.hpp: quantities heuristic policies share (entropies, spatial affinity).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <curio/beliefs.hpp>
+#include <curio/box.hpp>
+#include <curio/spatial.hpp>
+
+namespace curio {
+
+/// H(p_k^a) / log(n_a): 1 for a uniform belief, 0 for a one-hot one.
+inline double normalized_entropy(const GraphMemory& m, int k, int a) {
+  const int n = m.beliefs().num_states(a);
+  return n > 1 ? m.entropy(k, a) / std::log(static_cast<double>(n)) : 0.0;
+}
+
+/// Mean normalised entropy of object k over concepts: 0 when everything about it is known.
+inline double object_uncertainty(const GraphMemory& m, int k) {
+  double s = 0.0;
+  for (int a = 0; a < m.num_concepts(); ++a) s += normalized_entropy(m, k, a);
+  return m.num_concepts() ? s / m.num_concepts() : 0.0;
+}
+
+/// The largest box-centre distance between two objects of the image (0 for one object).
+inline double max_center_distance(const std::vector<Box>& boxes) {
+  double d = 0.0;
+  for (size_t i = 0; i < boxes.size(); ++i)
+    for (size_t j = i + 1; j < boxes.size(); ++j) d = std::max(d, center_distance(boxes[i], boxes[j]));
+  return d;
+}
+
+/// The paper's spatial affinity exp(-d_kj / d_max) (1 when d_max is 0).
+inline double spatial_affinity(const std::vector<Box>& boxes, int k, int j, double d_max) {
+  return d_max > 0 ? std::exp(-center_distance(boxes[k], boxes[j]) / d_max) : 1.0;
+}
+
+}  // namespace curio

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// The Entropy baseline (paper section 5.2): uncertain entries are likelier targets, certain
+// objects likelier references.
+//
+//   P(target k, concept a)  ∝  H(p_k^a)                      (known entries: never)
+//   use a reference with probability `reference_rate` (default 1/2)
+//   P(reference j | k)      ∝  1 - U_j + eps,   j != k
+//
+// with U_j = mean_a H(p_j^a) / log n_a the object's normalised uncertainty and eps = 1e-3
+// (so that a wholly unknown object keeps a small chance). When every entry is known the
+// target falls back to uniform (the engine normally ends the dialog first).
+#include <curio/plugin.hpp>
+#include <curio/policy_util.hpp>
+
+namespace {
+
+class EntropyPolicy final : public curio::Policy {
+ public:
+  std::vector<curio::ParamSpec> param_specs() const override {
+    return {{"reference_rate", curio::ParamType::number, "0.5", false,
+             "probability of asking a one-hop question"}};
+  }
+  void configure(const curio::PluginConfig& config) override {
+    reference_rate_ = config.get_double("reference_rate");
+    if (reference_rate_ < 0 || reference_rate_ > 1)
+      throw config.error("reference_rate", "must lie in [0, 1]");
+  }
+  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
+    const curio::GraphMemory& m = *s.memory;
+    const int objects = m.num_objects(), concepts = m.num_concepts();
+    weights_.assign(static_cast<size_t>(objects) * concepts, 0.0);
+    for (int k = 0; k < objects; ++k)
+      for (int a = 0; a < concepts; ++a) weights_[k * concepts + a] = m.entropy(k, a);
+    const int slot = rng.categorical(weights_);
+    curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
+    if (objects > 1 && rng.uniform() < reference_rate_) {
+      ref_weights_.assign(objects, 0.0);
+      for (int j = 0; j < objects; ++j)
+        if (j != c.target) ref_weights_[j] = 1.0 - curio::object_uncertainty(m, j) + 1e-3;
+      c.reference = rng.categorical(ref_weights_);
+    }
+    return c;
+  }
+
+ private:
+  double reference_rate_ = 0.5;
+  std::vector<double> weights_, ref_weights_;
+};
+
+}  // namespace
+
+CURIO_REGISTER_POLICY(EntropyPolicy, "entropy", "1.0.0",
+                      "targets in proportion to entropy, low-entropy references (paper baseline)")

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: MIT
+// The Entropy+Context baseline (paper section 5.2): uncertain targets that have a reliable
+// (low-entropy) object nearby, which is then used as the reference, so that questions are
+// grounded on objects with little ambiguity.
+//
+//   reliability  r_j    = 1 - U_j                (U_j: mean normalised entropy of object j)
+//   context      c_k    = max_{j != k} r_j * exp(-d_kj / d_max)   (d: box-centre distance)
+//   P(target k, concept a)  ∝  (H(p_k^a) / log n_a) * (eps + c_k),  eps = `context_floor`
+//   reference    j*     = argmax_{j != k} r_j * exp(-d_kj / d_max)  if c_k >= `min_context`,
+//                         else none (a zero-hop question)
+//
+// Ties in j* go to the lowest index. Early in a dialog (nothing known) every c_k is 0 and it
+// behaves like Entropy with zero-hop questions; as neighbours become known it grounds on
+// them. It cannot tell whether the reference's own description is unambiguous, which is
+// where it falls off (the paper's observation).
+#include <curio/plugin.hpp>
+#include <curio/policy_util.hpp>
+
+namespace {
+
+class EntropyContextPolicy final : public curio::Policy {
+ public:
+  std::vector<curio::ParamSpec> param_specs() const override {
+    return {{"context_floor", curio::ParamType::number, "0.05", false,
+             "target weight kept by objects without reliable neighbours"},
+            {"min_context", curio::ParamType::number, "0.2", false,
+             "smallest reliability x affinity that makes a neighbour a reference"}};
+  }
+  void configure(const curio::PluginConfig& config) override {
+    floor_ = config.get_double("context_floor");
+    min_context_ = config.get_double("min_context");
+    if (floor_ < 0) throw config.error("context_floor", "must be >= 0");
+    if (min_context_ < 0 || min_context_ > 1) throw config.error("min_context", "must lie in [0, 1]");
+  }
+  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
+    const curio::GraphMemory& m = *s.memory;
+    const std::vector<curio::Box>& boxes = *s.boxes;
+    const int objects = m.num_objects(), concepts = m.num_concepts();
+    const double d_max = curio::max_center_distance(boxes);
+    reliability_.resize(objects);
+    for (int j = 0; j < objects; ++j) reliability_[j] = 1.0 - curio::object_uncertainty(m, j);
+    best_ref_.assign(objects, -1);
+    context_.assign(objects, 0.0);
+    for (int k = 0; k < objects; ++k)
+      for (int j = 0; j < objects; ++j) {
+        if (j == k) continue;
+        const double v = reliability_[j] * curio::spatial_affinity(boxes, k, j, d_max);
+        if (v > context_[k]) context_[k] = v, best_ref_[k] = j;
+      }
+    weights_.assign(static_cast<size_t>(objects) * concepts, 0.0);
+    for (int k = 0; k < objects; ++k)
+      for (int a = 0; a < concepts; ++a)
+        weights_[k * concepts + a] = curio::normalized_entropy(m, k, a) * (floor_ + context_[k]);
+    const int slot = rng.categorical(weights_);
+    curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
+    if (best_ref_[c.target] >= 0 && context_[c.target] >= min_context_)
+      c.reference = best_ref_[c.target];
+    return c;
+  }
+
+ private:
+  double floor_ = 0.05, min_context_ = 0.2;
+  std::vector<double> reliability_, context_, weights_;
+  std::vector<int> best_ref_;
+};
+
+}  // namespace
+
+CURIO_REGISTER_POLICY(EntropyContextPolicy, "entropy_context", "1.0.0",
+                      "uncertain targets grounded on reliable nearby references (paper baseline)")
