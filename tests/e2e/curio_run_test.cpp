@@ -1,0 +1,154 @@
+// SPDX-License-Identifier: MIT
+// End to end: the curio-run tool on a tiny experiment (formats, determinism, errors).
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = 0;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class CurioRunTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("curio_run_test_" + std::to_string(::getpid()));
+    fs::create_directories(root_);
+    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static std::string tiny() { return std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml"; }
+  static std::string common(const std::string& out) {
+    return " --quiet --set datasets.tiny.path=" + (root_ / "data").string() +
+           " --set output_dir=" + (root_ / out).string();
+  }
+  static fs::path root_;
+};
+fs::path CurioRunTest::root_;
+
+TEST_F(CurioRunTest, WritesEveryResultFile) {
+  const Result r = run(tiny() + common("a"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path out = root_ / "a" / "tiny";
+  for (const char* f : {"manifest.json", "summary.json", "table.md", "table.tex",
+                        "random/tiny/fold_00.csv", "random/tiny/fold_01.csv",
+                        "random/tiny/fold_00_recognition.csv",
+                        "entropy_context/tiny/fold_01.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+
+  const std::string csv = slurp(out / "random/tiny/fold_00.csv");
+  std::istringstream lines(csv);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header,
+            "fold,image,dataset_index,round,played,target,concept,reference,hops,answer_kind,"
+            "recall,reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,"
+            "question,answer");
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) ++rows;
+  EXPECT_EQ(rows, 3 * 6);  // 3 images x rounds 0..5
+
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(summary["schema_version"], 1);
+  std::set<std::string> metrics;
+  for (const auto& e : summary["results"]) {
+    metrics.insert(e["metric"].get<std::string>());
+    for (const char* key : {"policy", "split", "metric", "mean", "std", "ci95", "n"})
+      EXPECT_TRUE(e.contains(key)) << key;
+    EXPECT_EQ(e["n"], 2);
+  }
+  EXPECT_EQ(metrics, (std::set<std::string>{"R@1", "R@5", "AUC", "VR@final"}));
+
+  const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
+  EXPECT_EQ(manifest["experiment"], "tiny");
+  EXPECT_EQ(manifest["seed"], 5);
+  EXPECT_EQ(manifest["plugins"]["policies"][0]["name"], "random");
+  EXPECT_EQ(manifest["plugins"]["policies"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(manifest["config"]["protocol"]["rounds"], "5");
+  EXPECT_TRUE(fs::exists(root_ / "data" / "scenes.json")) << "the dataset was rendered on first use";
+}
+
+TEST_F(CurioRunTest, SameSeedSameBytesAtAnyThreadCount) {
+  ASSERT_EQ(run(tiny() + common("t1") + " --threads 1").code, 0);
+  ASSERT_EQ(run(tiny() + common("t2") + " --threads 2").code, 0);
+  for (const char* f : {"random/tiny/fold_00.csv", "random/tiny/fold_01.csv",
+                        "entropy_context/tiny/fold_00.csv", "entropy_context/tiny/fold_01.csv",
+                        "summary.json"})
+    EXPECT_EQ(slurp(root_ / "t1/tiny" / f), slurp(root_ / "t2/tiny" / f)) << f;
+  ASSERT_EQ(run(tiny() + common("s9") + " --set seed=9").code, 0);
+  EXPECT_NE(slurp(root_ / "t1/tiny/random/tiny/fold_00.csv"),
+            slurp(root_ / "s9/tiny/random/tiny/fold_00.csv"));
+}
+
+TEST_F(CurioRunTest, HelpAndVersion) {
+  const Result h = run("--help");
+  EXPECT_EQ(h.code, 0);
+  EXPECT_NE(h.output.find("--list-plugins"), std::string::npos);
+  EXPECT_NE(h.output.find("--set"), std::string::npos);
+  EXPECT_EQ(run("--version").code, 0);
+}
+
+TEST_F(CurioRunTest, ListPluginsShowsTheShippedOnes) {
+  const Result r = run("--list-plugins --verbose");
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"random", "entropy", "entropy_context", "belief_greedy", "clevr", "blind"})
+    EXPECT_NE(r.output.find(std::string(" ") + name + " "), std::string::npos) << name;
+  EXPECT_NE(r.output.find("params.reading (string, default optimistic)"), std::string::npos);
+}
+
+TEST_F(CurioRunTest, BadInputGivesOneLineAndExitCode1) {
+  const Result missing = run((root_ / "nope.yaml").string());
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_EQ(missing.output, "curio-run: " + (root_ / "nope.yaml").string() + ": cannot open file\n");
+
+  const Result bad_policy = run(tiny() + common("x") + " --set policies.0.type=entopy");
+  EXPECT_EQ(bad_policy.code, 1);
+  EXPECT_NE(bad_policy.output.find("no policy named 'entopy'; available: "), std::string::npos)
+      << bad_policy.output;
+  EXPECT_NE(bad_policy.output.find("(did you mean 'entropy'?)"), std::string::npos);
+
+  const Result bad_param = run(tiny() + common("x") + " --set policies.1.params.min_contxt=1");
+  EXPECT_EQ(bad_param.code, 1);
+  EXPECT_NE(bad_param.output.find("unknown key 'min_contxt' in 'policies[1].params'; known keys: "
+                                  "context_floor, min_context"),
+            std::string::npos)
+      << bad_param.output;
+
+  const Result too_few = run(tiny() + common("x") + " --set protocol.folds=3");
+  EXPECT_EQ(too_few.code, 1);
+  EXPECT_NE(too_few.output.find("dataset 'tiny' has 6 images, but protocol needs 3 folds x 3 images"),
+            std::string::npos)
+      << too_few.output;
+  EXPECT_FALSE(fs::exists(root_ / "x")) << "nothing may be written for a rejected experiment";
+}
+
+}  // namespace
