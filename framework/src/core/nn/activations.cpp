@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: MIT
+// Element-wise nonlinearities and their backward passes.
+#include <curio/nn/activations.hpp>
+
+namespace curio::nn {
+
+void apply_activation(Activation act, Matrix& y) {
+  switch (act) {
+    case Activation::kNone:
+      return;
+    case Activation::kRelu:
+      y = y.cwiseMax(0.0);
+      return;
+    case Activation::kTanh:
+      y = y.array().tanh();
+      return;
+    case Activation::kSigmoid:
+      y = y.unaryExpr([](double v) { return sigmoid(v); });
+      return;
+  }
+}
+
+void activation_backward(Activation act, const Matrix& y, Matrix& dy) {
+  switch (act) {
+    case Activation::kNone:
+      return;
+    case Activation::kRelu:
+      // relu'(0) is taken as 0: the output is exactly 0 on the whole closed half-line.
+      dy = (y.array() > 0.0).select(dy, 0.0);
+      return;
+    case Activation::kTanh:
+      dy.array() *= 1.0 - y.array().square();
+      return;
+    case Activation::kSigmoid:
+      dy.array() *= y.array() * (1.0 - y.array());
+      return;
+  }
+}
+
+}  // namespace curio::nn
