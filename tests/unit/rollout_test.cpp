@@ -1,0 +1,211 @@
+// SPDX-License-Identifier: MIT
+// Unit under test: run_episode (Algorithm 1) with scripted plug-ins on a hand-made scene.
+#include <curio/engine/rollout.hpp>
+
+#include <gtest/gtest.h>
+
+#include <curio/engine/executor.hpp>
+#include <curio/engine/metrics.hpp>
+
+#include "support/fixtures.hpp"
+
+namespace curio {
+namespace {
+
+class ScriptedPolicy final : public Policy {
+ public:
+  explicit ScriptedPolicy(std::vector<QuestionChoice> script) : script_(std::move(script)) {}
+  QuestionChoice choose(const RoundState& s, Rng&) override {
+    rounds_seen.push_back(s.round);
+    return script_.at(next_++);
+  }
+  void observe(const RoundOutcome& o) override { rewards.push_back(o.reward); }
+  std::vector<int> rounds_seen;
+  std::vector<double> rewards;
+
+ private:
+  std::vector<QuestionChoice> script_;
+  size_t next_ = 0;
+};
+
+// Confident about the listed entries (0.95 on one state), uniform elsewhere.
+class ScriptedVision final : public VisualSystem {
+ public:
+  struct Belief {
+    int object, concept_index, state;
+  };
+  explicit ScriptedVision(std::vector<Belief> beliefs) : beliefs_(std::move(beliefs)) {}
+  void configure(const PluginConfig&, const AttributeSchema& schema) override { schema_ = schema; }
+  void prepare(const DatasetRef&) override {}
+  void reset(uint64_t) override { ++resets; }
+  void predict(const ImageRef& image, VisualGraph& out) override {
+    out.resize(schema_, static_cast<int>(image.boxes.size()));
+    for (const auto& b : beliefs_) {
+      auto row = out.row(b.object, b.concept_index);
+      row.setConstant(0.05 / (row.size() - 1));
+      row(b.state) = 0.95;
+    }
+  }
+  void train(const TrainingRequest& r) override {
+    ++trains;
+    last_examples = r.examples.size();
+    last_lr = r.learning_rate;
+    last_active = r.concept_active;
+  }
+  int resets = 0, trains = 0;
+  size_t last_examples = 0;
+  double last_lr = 0;
+  std::vector<bool> last_active;
+
+ private:
+  AttributeSchema schema_;
+  std::vector<Belief> beliefs_;
+};
+
+class ProgramOracle final : public Oracle {
+ public:
+  Answer answer(const Question& q, const Scene& truth) override {
+    return execute_program(q.program, truth);
+  }
+};
+
+Dataset one_image_dataset() {
+  Dataset d;
+  d.name = "toy";
+  d.scenes = {testing::four_object_scene()};
+  d.schema = d.scenes[0].schema;
+  ImageRef ref;
+  ref.width = 480;
+  ref.height = 320;
+  ref.boxes = testing::boxes_of(d.scenes[0]);
+  d.view.images = {ref};
+  return d;
+}
+
+// Concept indices of the Standard schema: size 0, color 1, material 2, shape 3.
+TEST(RolloutTest, ScriptedDialogGivesHandComputedRecalls) {
+  const Dataset data = one_image_dataset();
+  ScriptedPolicy policy({{0, 3, -1},    // "What shape is the left-most metal thing?" -> cube
+                         {1, 0, -1},    // "... the closest red thing?": object 1 is blue: invalid
+                         {3, 1, 2},     // reference described by nothing: ambiguous
+                         {2, 1, -1},    // "What color is the right-most thing?" -> red
+                         {3, 3, 2},     // "... left of the red thing": two red things: ambiguous
+                         {0, 1, -1}});  // "What color is the left-most metal cube?" -> red
+  // f_v: object 0 is metal (right), object 1 is red (wrong: it is blue).
+  ScriptedVision vision({{0, 2, 1}, {1, 1, 1}});
+  vision.configure(PluginConfig{}, *data.schema);
+  ProgramOracle oracle;
+  RolloutOptions options;
+  options.rounds = 6;
+  options.training.min_labels_per_state = 0;
+  options.recognition_every = 0;
+  Agent agent{&policy, &vision, &oracle, "scripted", "scripted_vision", "program"};
+  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+
+  ASSERT_EQ(log.rounds.size(), 7u);
+  const double expected[] = {1, 2, 2, 2, 3, 3, 4};
+  for (int t = 0; t <= 6; ++t) EXPECT_DOUBLE_EQ(log.rounds[t].recall, expected[t] / 16) << t;
+  EXPECT_EQ(log.rounds[1].question, "What shape is the left-most metal thing?");
+  EXPECT_EQ(log.rounds[1].answer, "cube");
+  EXPECT_EQ(log.rounds[2].question, "What size is the closest red thing?");
+  EXPECT_EQ(log.rounds[2].kind, ReplyKind::invalid_question);
+  EXPECT_EQ(log.rounds[3].kind, ReplyKind::ambiguous_question);
+  EXPECT_EQ(log.rounds[4].answer, "red");
+  EXPECT_EQ(log.rounds[5].question, "What shape is the closest thing that is left of the red thing?");
+  EXPECT_EQ(log.rounds[5].kind, ReplyKind::ambiguous_question);
+  EXPECT_EQ(log.rounds[6].question, "What color is the left-most metal cube?");
+  EXPECT_EQ(log.rounds[0].known_bottom_up, 2);
+  EXPECT_EQ(log.rounds[0].correct_bottom_up, 1);
+  EXPECT_EQ(log.rounds[6].known_top_down, 3);
+  EXPECT_EQ(log.rounds[6].correct_top_down, 3);
+  EXPECT_EQ(policy.rewards, (std::vector<double>{1.0 / 16, 0, 0, 1.0 / 16, 0, 1.0 / 16}));
+  EXPECT_EQ(log.images[0].dialog_length, 6);
+  EXPECT_DOUBLE_EQ(log.images[0].threshold, 0.9);  // max(0.9, exp(-1/1))
+
+  // V trains once on the final memory: objects 0, 1 and 2 have one-hot entries.
+  EXPECT_EQ(vision.resets, 1);
+  EXPECT_EQ(vision.trains, 1);
+  EXPECT_EQ(vision.last_examples, 3u);
+  EXPECT_DOUBLE_EQ(vision.last_lr, 1e-4);
+}
+
+TEST(RolloutTest, DialogEndsWhenEverythingIsKnownAndRecallStays) {
+  const Dataset data = one_image_dataset();
+  std::vector<ScriptedVision::Belief> all;
+  for (int k = 0; k < 4; ++k)
+    for (int a = 0; a < 4; ++a) all.push_back({k, a, data.scenes[0].objects[k].states[a]});
+  ScriptedVision vision(all);
+  vision.configure(PluginConfig{}, *data.schema);
+  ScriptedPolicy policy({});  // would throw if asked
+  ProgramOracle oracle;
+  RolloutOptions options;
+  options.rounds = 4;
+  options.recognition_every = 0;
+  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
+  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+  ASSERT_EQ(log.rounds.size(), 5u);
+  for (const auto& r : log.rounds) {
+    EXPECT_DOUBLE_EQ(r.recall, 1.0);
+    EXPECT_FALSE(r.played);
+  }
+  EXPECT_TRUE(policy.rounds_seen.empty());
+  EXPECT_EQ(log.images[0].dialog_length, 0);
+}
+
+TEST(RolloutTest, ConceptsWaitForEnoughLabels) {
+  const Dataset data = one_image_dataset();
+  ScriptedVision vision({{0, 2, 1}});  // one material label from f_v
+  vision.configure(PluginConfig{}, *data.schema);
+  ScriptedPolicy policy({{2, 1, -1}});  // one color label from an answer
+  ProgramOracle oracle;
+  RolloutOptions options;
+  options.rounds = 1;
+  options.recognition_every = 0;
+  options.training.min_labels_per_state = 0;
+  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
+  run_episode(data, {0}, agent, options, 1);
+  EXPECT_EQ(vision.last_active, (std::vector<bool>{true, true, true, true}));
+
+  ScriptedPolicy policy2({{2, 1, -1}});
+  options.training.min_labels_per_state = 1;  // material needs 2 labels, color needs 6
+  Agent agent2{&policy2, &vision, &oracle, "scripted", "v", "o"};
+  const int trains_before = vision.trains;
+  run_episode(data, {0}, agent2, options, 1);
+  EXPECT_EQ(vision.trains, trains_before) << "no concept has 1 x n_a labels yet";
+}
+
+TEST(RolloutTest, IllegalChoiceNamesThePolicy) {
+  const Dataset data = one_image_dataset();
+  ScriptedVision vision({});
+  vision.configure(PluginConfig{}, *data.schema);
+  ScriptedPolicy policy({{9, 0, -1}});
+  ProgramOracle oracle;
+  RolloutOptions options;
+  options.rounds = 1;
+  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
+  try {
+    run_episode(data, {0}, agent, options, 1);
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_STREQ(e.what(), "plug-in 'scripted': choose() returned an illegal choice (target 9, "
+                           "concept 0, reference -1) for 4 objects and 4 concepts");
+  }
+}
+
+TEST(MetricsTest, RecallAtAucAndStatistics) {
+  FoldCurves f;
+  f.recall = {{0.0, 0.5, 1.0}, {0.0, 0.0, 0.5}};
+  EXPECT_DOUBLE_EQ(recall_at(f, 0), 0.0);
+  EXPECT_DOUBLE_EQ(recall_at(f, 1), 0.25);
+  EXPECT_DOUBLE_EQ(recall_at(f, 2), 0.75);
+  // Image 1: (0.25 + 0.75) / 2 = 0.5; image 2: (0 + 0.25) / 2 = 0.125.
+  EXPECT_DOUBLE_EQ(recall_auc(f), 0.3125);
+  const Statistic s = statistic({0.2, 0.4, 0.6});
+  EXPECT_DOUBLE_EQ(s.mean, 0.4);
+  EXPECT_NEAR(s.std, 0.2, 1e-12);
+  EXPECT_NEAR(s.ci95, 4.303 * 0.2 / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(s.n, 3);
+}
+
+}  // namespace
+}  // namespace curio
