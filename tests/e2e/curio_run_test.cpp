@@ -97,6 +97,26 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   EXPECT_TRUE(fs::exists(root_ / "data" / "scenes.json")) << "the dataset was rendered on first use";
 }
 
+TEST_F(CurioRunTest, ReportRedrawsFromFilesAlone) {
+  ASSERT_EQ(run(tiny() + common("r")).code, 0);
+  const fs::path out = root_ / "r" / "tiny";
+  for (const char* f : {"recall_vs_round_tiny.png", "recall_vs_round_tiny.svg", "report.html"})
+    ASSERT_TRUE(fs::exists(out / f)) << f;
+  const std::string table = slurp(out / "table.md");
+  const std::string svg = slurp(out / "recall_vs_round_tiny.svg");
+  EXPECT_NE(svg.find("Entropy+Context (n=2)"), std::string::npos);
+  fs::remove(out / "table.md");
+  fs::remove(out / "recall_vs_round_tiny.svg");
+  const std::string report =
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-report " + out.string() + " > /dev/null";
+  ASSERT_EQ(std::system(report.c_str()), 0);
+  EXPECT_EQ(slurp(out / "table.md"), table);
+  EXPECT_EQ(slurp(out / "recall_vs_round_tiny.svg"), svg);
+  const std::string bad = std::string(CURIO_TEST_BIN_DIR) + "/curio-report " +
+                          (root_ / "nothing").string() + " 2> /dev/null";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+}
+
 TEST_F(CurioRunTest, SameSeedSameBytesAtAnyThreadCount) {
   ASSERT_EQ(run(tiny() + common("t1") + " --threads 1").code, 0);
   ASSERT_EQ(run(tiny() + common("t2") + " --threads 2").code, 0);

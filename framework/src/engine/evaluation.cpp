@@ -19,6 +19,7 @@
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/plugin_host.hpp>
+#include <curio/engine/report.hpp>
 #include <curio/engine/results.hpp>
 #include <curio/engine/rollout.hpp>
 #include <curio/version.hpp>
@@ -242,9 +243,6 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   const fs::path out = fs::path(e.output_dir) / e.name;
   std::vector<SummaryEntry> entries;
   int failed_total = 0;
-  std::vector<std::string> labels, dataset_names;
-  for (const auto& p : e.policies) labels.push_back(p.label);
-  for (const auto& d : datasets) dataset_names.push_back(d.name);
   for (size_t p = 0; p < policies.size(); ++p)
     for (size_t d = 0; d < datasets.size(); ++d) {
       std::vector<FoldCurves> folds;
@@ -271,13 +269,6 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
       entries.insert(entries.end(), s.begin(), s.end());
     }
   write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries));
-  if (e.write_tables) {
-    write_file_atomic((out / "table.md").string(),
-                      table_markdown(entries, labels, dataset_names, e.protocol.recall_at));
-    write_file_atomic((out / "table.tex").string(),
-                      table_latex(entries, labels, dataset_names, e.protocol.recall_at));
-  }
-
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   nlohmann::ordered_json m;
@@ -311,6 +302,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["answer_kinds"] = {"answer", "ambiguous_question", "invalid_question"};
   m["failed_folds"] = failed_total;
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
+  write_report(out.string(), ReportOptions{e.write_tables, e.write_plots});
   engine_log()->info("results in {} ({} folds, {} failed, {})", out.string(), units.size(),
                      failed_total, hms(wall));
   return failed_total;

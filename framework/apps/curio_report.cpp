@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: MIT
+// curio-report: redraws the tables, plots and HTML page of a results directory from its
+// files alone.
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include <curio/engine/report.hpp>
+#include <curio/engine/tool.hpp>
+
+int main(int argc, char** argv) {
+  CLI::App app{"curio-report: redraws table.md, table.tex, the recall and recognition plots "
+               "(PNG and SVG) and report.html of a curio results directory from its files "
+               "(manifest.json, summary.json, fold CSVs), without re-running anything.\n"
+               "Example: curio-report results/table1"};
+  std::string dir;
+  bool no_plots = false;
+  app.add_option("results", dir, "a results directory written by curio-run")->required();
+  app.add_flag("--no-plots", no_plots, "tables and HTML only");
+  CLI11_PARSE(app, argc, argv);
+  return curio::run_tool("curio-report", [&] {
+    curio::setup_logging("warn");
+    for (const auto& f : curio::write_report(dir, {true, !no_plots})) std::printf("%s\n", f.c_str());
+    return 0;
+  });
+}

@@ -1,0 +1,21 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/report.hpp: tables, plots and an HTML page drawn from a results directory's
+// files alone (manifest.json, summary.json and the fold CSVs), never by re-running.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace curio {
+
+struct ReportOptions {
+  bool tables = true;
+  bool plots = true;
+};
+
+/// Writes table.md, table.tex, recall_vs_round_<dataset>.{png,svg},
+/// recognition_<dataset>.{png,svg} and report.html into `results_dir`. Returns the files
+/// written. Throws ConfigError naming the file when an input is missing or malformed.
+std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options);
+
+}  // namespace curio

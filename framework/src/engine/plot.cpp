@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: MIT
+// Line charts as SVG and PNG (curio/engine/plot.hpp). Both outputs share one layout so
+// that the PNG is a faithful raster of the SVG.
+#include <curio/engine/plot.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace curio {
+namespace {
+
+// Colour-blind-safe palette (Okabe-Ito), as RGB.
+const int kColors[][3] = {{0, 114, 178}, {213, 94, 0},  {0, 158, 115}, {204, 121, 167},
+                          {230, 159, 0}, {86, 180, 233}, {240, 228, 66}, {0, 0, 0}};
+
+struct Layout {
+  double width = 640, height = 420;
+  double left = 64, right = 170, top = 40, bottom = 56;
+  double x0, x1;  // data range
+  double y0, y1;
+  double px(double x) const {
+    return left + (x - x0) / (x1 - x0 > 0 ? x1 - x0 : 1) * (width - left - right);
+  }
+  double py(double y) const {
+    y = std::clamp(y, y0, y1);  // bands may reach past the axis range
+    return height - bottom - (y - y0) / (y1 - y0 > 0 ? y1 - y0 : 1) * (height - top - bottom);
+  }
+};
+
+Layout layout_of(const Chart& c) {
+  Layout l;
+  l.x0 = 1e300, l.x1 = -1e300;
+  for (const auto& s : c.series)
+    for (double x : s.x) l.x0 = std::min(l.x0, x), l.x1 = std::max(l.x1, x);
+  if (l.x0 > l.x1) l.x0 = 0, l.x1 = 1;
+  l.y0 = c.y_min;
+  l.y1 = c.y_max;
+  return l;
+}
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+std::string tick_label(double v) {
+  char b[32];
+  if (std::fabs(v - std::round(v)) < 1e-9) std::snprintf(b, sizeof b, "%.0f", v);
+  else std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+std::vector<double> ticks(double lo, double hi, int target) {
+  const double span = hi - lo > 0 ? hi - lo : 1;
+  const double raw = span / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (m * mag >= raw) { step = m * mag; break; }
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9; v += step) t.push_back(v);
+  return t;
+}
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    if (ch == '&') o += "&amp;";
+    else if (ch == '<') o += "&lt;";
+    else if (ch == '>') o += "&gt;";
+    else o += ch;
+  }
+  return o;
+}
+
+std::string rgb(int i) {
+  const int* c = kColors[i % 8];
+  char b[32];
+  std::snprintf(b, sizeof b, "rgb(%d,%d,%d)", c[0], c[1], c[2]);
+  return b;
+}
+
+}  // namespace
+
+std::string chart_svg(const Chart& c) {
+  const Layout l = layout_of(c);
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"640\" height=\"420\" "
+                  "viewBox=\"0 0 640 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
+                  "<rect width=\"640\" height=\"420\" fill=\"white\"/>\n";
+  s += "<text x=\"" + fmt(l.left) + "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" +
+       escape(c.title) + "</text>\n";
+  for (double t : ticks(l.y0, l.y1, 5)) {
+    s += "<line x1=\"" + fmt(l.left) + "\" x2=\"" + fmt(l.width - l.right) + "\" y1=\"" +
+         fmt(l.py(t)) + "\" y2=\"" + fmt(l.py(t)) + "\" stroke=\"#ddd\"/>\n";
+    s += "<text x=\"" + fmt(l.left - 6) + "\" y=\"" + fmt(l.py(t) + 4) +
+         "\" font-size=\"11\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
+  }
+  for (double t : ticks(l.x0, l.x1, 8))
+    s += "<text x=\"" + fmt(l.px(t)) + "\" y=\"" + fmt(l.height - l.bottom + 16) +
+         "\" font-size=\"11\" text-anchor=\"middle\">" + tick_label(t) + "</text>\n";
+  s += "<rect x=\"" + fmt(l.left) + "\" y=\"" + fmt(l.top) + "\" width=\"" +
+       fmt(l.width - l.left - l.right) + "\" height=\"" + fmt(l.height - l.top - l.bottom) +
+       "\" fill=\"none\" stroke=\"#333\"/>\n";
+  s += "<text x=\"" + fmt((l.left + l.width - l.right) / 2) + "\" y=\"" + fmt(l.height - 20) +
+       "\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.x_label) + "</text>\n";
+  s += "<text transform=\"translate(16," + fmt((l.top + l.height - l.bottom) / 2) +
+       ") rotate(-90)\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.y_label) +
+       "</text>\n";
+  for (size_t i = 0; i < c.series.size(); ++i) {
+    const Series& se = c.series[i];
+    if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
+      std::string pts;
+      for (size_t j = 0; j < se.x.size(); ++j) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.hi[j])) + " ";
+      for (size_t j = se.x.size(); j-- > 0;) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.lo[j])) + " ";
+      s += "<polygon points=\"" + pts + "\" fill=\"" + rgb(static_cast<int>(i)) +
+           "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
+    }
+    std::string pts;
+    for (size_t j = 0; j < se.x.size(); ++j) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.y[j])) + " ";
+    s += "<polyline points=\"" + pts + "\" fill=\"none\" stroke=\"" + rgb(static_cast<int>(i)) +
+         "\" stroke-width=\"2\"/>\n";
+    const double ly = l.top + 14 + 20.0 * i;
+    s += "<line x1=\"" + fmt(l.width - l.right + 12) + "\" x2=\"" + fmt(l.width - l.right + 32) +
+         "\" y1=\"" + fmt(ly - 4) + "\" y2=\"" + fmt(ly - 4) + "\" stroke=\"" +
+         rgb(static_cast<int>(i)) + "\" stroke-width=\"3\"/>\n";
+    s += "<text x=\"" + fmt(l.width - l.right + 38) + "\" y=\"" + fmt(ly) +
+         "\" font-size=\"11\">" + escape(se.label) + "</text>\n";
+  }
+  if (!c.footnote.empty())
+    s += "<text x=\"" + fmt(l.left) + "\" y=\"" + fmt(l.height - 4) + "\" font-size=\"10\" "
+         "fill=\"#555\">" + escape(c.footnote) + "</text>\n";
+  return s + "</svg>\n";
+}
+
+// OpenCV's Hershey fonts are ASCII only.
+static std::string ascii(const std::string& s) {
+  std::string o;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s.compare(i, 2, "\u00b1") == 0) {
+      o += "+/-";
+      ++i;
+    } else if (static_cast<unsigned char>(s[i]) < 0x80) {
+      o += s[i];
+    }
+  }
+  return o;
+}
+
+std::string chart_png(const Chart& chart) {
+  Chart c = chart;
+  c.title = ascii(c.title);
+  c.x_label = ascii(c.x_label);
+  c.y_label = ascii(c.y_label);
+  c.footnote = ascii(c.footnote);
+  for (auto& se : c.series) se.label = ascii(se.label);
+  const Layout l = layout_of(c);
+  const double k = 2.0;  // PNG pixels per SVG unit
+  cv::Mat img(static_cast<int>(l.height * k), static_cast<int>(l.width * k), CV_8UC3,
+              cv::Scalar(255, 255, 255));
+  auto P = [&](double x, double y) { return cv::Point(static_cast<int>(x * k), static_cast<int>(y * k)); };
+  auto color = [](size_t i) {
+    const int* c3 = kColors[i % 8];
+    return cv::Scalar(c3[2], c3[1], c3[0]);
+  };
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  cv::putText(img, c.title, P(l.left, 26), font, 0.9, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+  for (double t : ticks(l.y0, l.y1, 5)) {
+    cv::line(img, P(l.left, l.py(t)), P(l.width - l.right, l.py(t)), cv::Scalar(221, 221, 221), 1);
+    const std::string s = tick_label(t);
+    int base = 0;
+    const cv::Size sz = cv::getTextSize(s, font, 0.6, 1, &base);
+    cv::putText(img, s, cv::Point(static_cast<int>((l.left - 6) * k) - sz.width,
+                                  static_cast<int>((l.py(t) + 4) * k)),
+                font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (double t : ticks(l.x0, l.x1, 8)) {
+    const std::string s = tick_label(t);
+    int base = 0;
+    const cv::Size sz = cv::getTextSize(s, font, 0.6, 1, &base);
+    cv::putText(img, s, cv::Point(static_cast<int>(l.px(t) * k) - sz.width / 2,
+                                  static_cast<int>((l.height - l.bottom + 18) * k)),
+                font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  for (size_t i = 0; i < c.series.size(); ++i) {
+    const Series& se = c.series[i];
+    if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
+      std::vector<cv::Point> poly;
+      for (size_t j = 0; j < se.x.size(); ++j) poly.push_back(P(l.px(se.x[j]), l.py(se.hi[j])));
+      for (size_t j = se.x.size(); j-- > 0;) poly.push_back(P(l.px(se.x[j]), l.py(se.lo[j])));
+      cv::Mat overlay = img.clone();
+      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, color(i), cv::LINE_AA);
+      cv::addWeighted(overlay, 0.18, img, 0.82, 0, img);
+    }
+  }
+  for (size_t i = 0; i < c.series.size(); ++i) {
+    const Series& se = c.series[i];
+    for (size_t j = 1; j < se.x.size(); ++j)
+      cv::line(img, P(l.px(se.x[j - 1]), l.py(se.y[j - 1])), P(l.px(se.x[j]), l.py(se.y[j])),
+               color(i), 3, cv::LINE_AA);
+    const double ly = l.top + 14 + 20.0 * i;
+    cv::line(img, P(l.width - l.right + 12, ly - 4), P(l.width - l.right + 32, ly - 4), color(i), 5);
+    cv::putText(img, se.label, P(l.width - l.right + 38, ly), font, 0.55, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+  }
+  cv::rectangle(img, P(l.left, l.top), P(l.width - l.right, l.height - l.bottom),
+                cv::Scalar(51, 51, 51), 1);
+  int base = 0;
+  const cv::Size xs = cv::getTextSize(c.x_label, font, 0.65, 1, &base);
+  cv::putText(img, c.x_label,
+              cv::Point(static_cast<int>((l.left + l.width - l.right) / 2 * k) - xs.width / 2,
+                        static_cast<int>((l.height - 22) * k)),
+              font, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  // The y label, drawn horizontally and rotated into place.
+  const cv::Size ys = cv::getTextSize(c.y_label, font, 0.65, 1, &base);
+  cv::Mat label(ys.height + base + 4, ys.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(label, c.y_label, cv::Point(2, ys.height + 1), font, 0.65, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
+  cv::Mat rotated;
+  cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const int cy = static_cast<int>((l.top + l.height - l.bottom) / 2 * k) - rotated.rows / 2;
+  if (cy >= 0 && cy + rotated.rows <= img.rows && rotated.cols + 8 < img.cols)
+    rotated.copyTo(img(cv::Rect(8, cy, rotated.cols, rotated.rows)));
+  if (!c.footnote.empty())
+    cv::putText(img, c.footnote, P(l.left, l.height - 5), font, 0.5, cv::Scalar(85, 85, 85), 1,
+                cv::LINE_AA);
+  std::vector<unsigned char> buf;
+  cv::imencode(".png", img, buf, {cv::IMWRITE_PNG_COMPRESSION, 6});
+  return std::string(buf.begin(), buf.end());
+}
+
+}  // namespace curio

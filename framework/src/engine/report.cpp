@@ -1,0 +1,147 @@
+// SPDX-License-Identifier: MIT
+// Report generation from results files (curio/engine/report.hpp).
+#include <curio/engine/report.hpp>
+
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/file_util.hpp>
+#include <curio/engine/metrics.hpp>
+#include <curio/engine/plot.hpp>
+#include <curio/engine/results.hpp>
+#include <curio/errors.hpp>
+
+namespace curio {
+namespace fs = std::filesystem;
+namespace {
+
+struct RunInfo {
+  std::string experiment;
+  std::vector<std::string> policies;  ///< labels
+  std::vector<std::string> datasets;
+  std::vector<int> recall_at;
+  int folds = 0;
+};
+
+RunInfo read_manifest(const fs::path& dir) {
+  const fs::path path = dir / "manifest.json";
+  if (!fs::exists(path))
+    throw ConfigError(path.string() + ": not found; is '" + dir.string() +
+                      "' a curio results directory?");
+  nlohmann::json m;
+  try {
+    m = nlohmann::json::parse(read_file(path.string()));
+    RunInfo info;
+    info.experiment = m.at("experiment").get<std::string>();
+    for (const auto& p : m.at("plugins").at("policies")) info.policies.push_back(p.at("label"));
+    for (const auto& d : m.at("datasets")) info.datasets.push_back(d.at("name"));
+    const auto& protocol = m.at("config").value("protocol", nlohmann::json::object());
+    if (protocol.contains("recall_at"))
+      for (const auto& k : protocol["recall_at"]) info.recall_at.push_back(std::stoi(k.get<std::string>()));
+    else
+      info.recall_at = {10, 20, 50};
+    info.folds = protocol.contains("folds") ? std::stoi(protocol["folds"].get<std::string>()) : 12;
+    return info;
+  } catch (const std::exception& e) {
+    throw ConfigError(path.string() + ": not a curio manifest: " + e.what());
+  }
+}
+
+// Every fold of one (policy, dataset) that has a CSV (failed folds have none).
+std::vector<FoldCurves> read_folds(const fs::path& dir, int folds) {
+  std::vector<FoldCurves> out;
+  for (int f = 0; f < folds; ++f) {
+    const fs::path csv = dir / fold_file_name(f);
+    if (!fs::exists(csv)) continue;
+    out.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
+  }
+  return out;
+}
+
+Series band(const std::string& label, const std::vector<std::vector<double>>& per_fold,
+            const std::vector<double>& x) {
+  Series s;
+  s.label = label;
+  s.x = x;
+  for (size_t t = 0; t < x.size(); ++t) {
+    std::vector<double> v;
+    for (const auto& f : per_fold)
+      if (t < f.size()) v.push_back(f[t]);
+    const Statistic st = statistic(v);
+    s.y.push_back(st.mean);
+    s.lo.push_back(st.mean - st.ci95);
+    s.hi.push_back(st.mean + st.ci95);
+  }
+  return s;
+}
+
+void write_chart(const fs::path& dir, const std::string& stem, const Chart& chart, bool plots,
+                 std::vector<std::string>& written) {
+  if (!plots) return;
+  write_file_atomic((dir / (stem + ".svg")).string(), chart_svg(chart));
+  write_file_atomic((dir / (stem + ".png")).string(), chart_png(chart));
+  written.push_back((dir / (stem + ".svg")).string());
+  written.push_back((dir / (stem + ".png")).string());
+}
+
+}  // namespace
+
+std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
+  const fs::path dir(results_dir);
+  const RunInfo info = read_manifest(dir);
+  const std::vector<SummaryEntry> entries = read_summary_json((dir / "summary.json").string());
+  std::vector<std::string> written;
+  if (options.tables) {
+    write_file_atomic((dir / "table.md").string(),
+                      table_markdown(entries, info.policies, info.datasets, info.recall_at));
+    write_file_atomic((dir / "table.tex").string(),
+                      table_latex(entries, info.policies, info.datasets, info.recall_at));
+    written.push_back((dir / "table.md").string());
+    written.push_back((dir / "table.tex").string());
+  }
+  std::string figures;
+  for (const auto& d : info.datasets) {
+    Chart recall{"Graph recall on " + d, "dialog round", "graph recall", {}, 0.0, 1.0,
+                 "mean ± 95% CI over folds"};
+    Chart recog{"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
+                "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
+    for (const auto& p : info.policies) {
+      const auto folds = read_folds(dir / label_directory(p) / d, info.folds);
+      if (folds.empty()) continue;
+      std::vector<std::vector<double>> curves, vr;
+      for (const auto& f : folds) {
+        curves.push_back(mean_curve(f));
+        std::vector<double> acc;
+        for (const auto& r : f.recognition) acc.push_back(r.accuracy);
+        if (!acc.empty()) vr.push_back(acc);
+      }
+      std::vector<double> rounds(curves[0].size());
+      for (size_t t = 0; t < rounds.size(); ++t) rounds[t] = static_cast<double>(t);
+      recall.series.push_back(band(p + " (n=" + std::to_string(folds.size()) + ")", curves, rounds));
+      if (!vr.empty() && !folds[0].recognition.empty()) {
+        std::vector<double> seen;
+        for (const auto& r : folds[0].recognition) seen.push_back(r.images_seen);
+        recog.series.push_back(band(p, vr, seen));
+      }
+    }
+    write_chart(dir, "recall_vs_round_" + d, recall, options.plots, written);
+    write_chart(dir, "recognition_" + d, recog, options.plots && !recog.series.empty(), written);
+    if (options.plots)
+      figures += "<h2>" + d + "</h2>\n<img src=\"recall_vs_round_" + d + ".svg\" width=\"640\">\n" +
+                 (recog.series.empty() ? "" : "<img src=\"recognition_" + d + ".svg\" width=\"640\">\n");
+  }
+  std::string table = table_markdown(entries, info.policies, info.datasets, info.recall_at);
+  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>curio: " +
+                     info.experiment + "</title>\n<style>body{font-family:sans-serif;max-width:"
+                     "1400px;margin:2em auto}pre{background:#f4f4f4;padding:1em;overflow:auto}"
+                     "</style></head><body>\n<h1>" + info.experiment + "</h1>\n<pre>" + table +
+                     "</pre>\n" + figures + "<p>Files: manifest.json (what ran), summary.json, "
+                     "per-fold CSVs (docs/results-format.md).</p>\n</body></html>\n";
+  write_file_atomic((dir / "report.html").string(), html);
+  written.push_back((dir / "report.html").string());
+  return written;
+}
+
+}  // namespace curio
