@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include <curio/errors.hpp>  // curio::Error, which every nn function throws
+
 namespace curio::nn {
 
 /// Every tensor in curio::nn is a dense double matrix; a batch is a set of ROWS (N x features).
