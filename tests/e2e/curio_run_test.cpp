@@ -70,7 +70,7 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   std::string header;
   std::getline(lines, header);
   EXPECT_EQ(header,
-            "fold,image,dataset_index,round,played,target,concept,reference,hops,answer_kind,"
+            "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,"
             "recall,reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,"
             "question,answer");
   int rows = 0;

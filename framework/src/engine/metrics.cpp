@@ -15,6 +15,20 @@ FoldCurves curves_of(const EpisodeLog& log, int rounds) {
     f.recall.push_back(std::move(r));
   }
   f.recognition = log.recognition;
+  for (const auto& r : log.rounds) {
+    FoldRow row;
+    row.image = r.image;
+    row.num_objects = r.num_objects;
+    row.round = r.round;
+    row.played = r.played;
+    row.one_hop = r.played && r.choice.one_hop();
+    row.kind = r.played ? static_cast<int>(r.kind) : -1;
+    row.known_bottom_up = r.known_bottom_up;
+    row.known_top_down = r.known_top_down;
+    row.correct_bottom_up = r.correct_bottom_up;
+    row.correct_top_down = r.correct_top_down;
+    f.rows.push_back(row);
+  }
   return f;
 }
 

@@ -77,6 +77,44 @@ Series band(const std::string& label, const std::vector<std::vector<double>>& pe
   return s;
 }
 
+// A per-fold statistic keyed by x: within a fold, values at the same x are averaged; the
+// band is over folds. `emit(fold, add)` calls add(x, value) for every observation.
+template <class Emit>
+Series keyed_band(const std::string& label, const std::vector<FoldCurves>& folds, Emit emit) {
+  std::map<double, std::vector<double>> over_folds;
+  for (const auto& f : folds) {
+    std::map<double, std::pair<double, int>> acc;
+    emit(f, [&](double x, double v) {
+      acc[x].first += v;
+      ++acc[x].second;
+    });
+    for (const auto& [x, sv] : acc) over_folds[x].push_back(sv.first / sv.second);
+  }
+  Series s;
+  s.label = label;
+  for (const auto& [x, values] : over_folds) {
+    const Statistic st = statistic(values);
+    s.x.push_back(x);
+    s.y.push_back(st.mean);
+    s.lo.push_back(st.mean - st.ci95);
+    s.hi.push_back(st.mean + st.ci95);
+  }
+  return s;
+}
+
+// The rows of each image's last round, where the per-image quantities are final.
+template <class F>
+void for_each_final_row(const FoldCurves& f, F fn) {
+  for (size_t i = 0; i < f.rows.size(); ++i)
+    if (i + 1 == f.rows.size() || f.rows[i + 1].image != f.rows[i].image) fn(f.rows[i]);
+}
+
+int dialog_length(const FoldCurves& f, int image) {
+  int n = 0;
+  for (const auto& r : f.rows) n += r.image == image && r.played;
+  return n;
+}
+
 void write_chart(const fs::path& dir, const std::string& stem, const Chart& chart, bool plots,
                  std::vector<std::string>& written) {
   if (!plots) return;
@@ -126,11 +164,72 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
         recog.series.push_back(band(p, vr, seen));
       }
     }
+    // Figure 4 of the paper: question types, object counts, reply kinds, and the share of
+    // the memory that vision and answers fill over the episode.
+    Chart one_hop{"One-hop questions by round on " + d, "dialog round", "share of questions",
+                  {}, 0.0, 1.0, "mean ± 95% CI over folds"};
+    Chart by_k{"Final recall by number of objects on " + d, "objects in the image",
+               "graph recall after the dialog", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
+    Chart length_k{"Dialog length by number of objects on " + d, "objects in the image",
+                   "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
+    Chart valid_k{"Valid answers by number of objects on " + d, "objects in the image",
+                  "share of replies that answer", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
+    Chart bottom_up{"Memory filled bottom-up over the episode on " + d, "image in the fold",
+                    "share of entries right from vision", {}, 0.0, 1.0,
+                    "at the end of each dialog; the rest of the recall comes from answers"};
+    Chart length_t{"Dialog length over the episode on " + d, "image in the fold",
+                   "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
+    for (const auto& p : info.policies) {
+      const auto folds = read_folds(dir / label_directory(p) / d, info.folds);
+      if (folds.empty()) continue;
+      length_k.y_max = length_t.y_max = static_cast<double>(folds[0].rounds());
+      one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for (const auto& r : f.rows)
+          if (r.played) add(r.round, r.one_hop ? 1.0 : 0.0);
+      }));
+      by_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for (size_t i = 0; i < f.recall.size(); ++i) {
+          int k = 0;
+          for (const auto& r : f.rows)
+            if (r.image == static_cast<int>(i)) k = r.num_objects;
+          add(k, f.recall[i].back());
+        }
+      }));
+      length_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for_each_final_row(f, [&](const FoldRow& r) { add(r.num_objects, dialog_length(f, r.image)); });
+      }));
+      valid_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for (const auto& r : f.rows)
+          if (r.played) add(r.num_objects, r.kind == 0 ? 1.0 : 0.0);
+      }));
+      bottom_up.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for_each_final_row(f, [&](const FoldRow& r) {
+          // recall = correct entries / all entries, so the bottom-up share of all entries
+          // is recall scaled by the bottom-up share of the correct ones.
+          const int correct = r.correct_bottom_up + r.correct_top_down;
+          add(r.image, correct > 0 ? f.recall[r.image].back() * r.correct_bottom_up / correct : 0.0);
+        });
+      }));
+      length_t.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+        for_each_final_row(f, [&](const FoldRow& r) { add(r.image, dialog_length(f, r.image)); });
+      }));
+    }
     write_chart(dir, "recall_vs_round_" + d, recall, options.plots, written);
+    write_chart(dir, "one_hop_by_round_" + d, one_hop, options.plots, written);
+    write_chart(dir, "recall_by_objects_" + d, by_k, options.plots, written);
+    write_chart(dir, "dialog_length_by_objects_" + d, length_k, options.plots, written);
+    write_chart(dir, "valid_by_objects_" + d, valid_k, options.plots, written);
+    write_chart(dir, "bottom_up_over_episode_" + d, bottom_up, options.plots, written);
+    write_chart(dir, "dialog_length_over_episode_" + d, length_t, options.plots, written);
     write_chart(dir, "recognition_" + d, recog, options.plots && !recog.series.empty(), written);
     if (options.plots)
       figures += "<h2>" + d + "</h2>\n<img src=\"recall_vs_round_" + d + ".svg\" width=\"640\">\n" +
                  (recog.series.empty() ? "" : "<img src=\"recognition_" + d + ".svg\" width=\"640\">\n");
+    if (options.plots)
+      for (const char* stem : {"one_hop_by_round_", "recall_by_objects_", "dialog_length_by_objects_",
+                               "valid_by_objects_", "bottom_up_over_episode_",
+                               "dialog_length_over_episode_"})
+        figures += std::string("<img src=\"") + stem + d + ".svg\" width=\"640\">\n";
   }
   std::string table = table_markdown(entries, info.policies, info.datasets, info.recall_at);
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>curio: " +

@@ -53,7 +53,7 @@ std::vector<std::string> split_csv(const std::string& line) {
 }
 
 const char* kFoldHeader =
-    "fold,image,dataset_index,round,played,target,concept,reference,hops,answer_kind,recall,"
+    "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,recall,"
     "reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,question,answer";
 
 const Statistic* find(const std::vector<SummaryEntry>& entries, const std::string& policy,
@@ -91,7 +91,8 @@ std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& sch
   s += "\n";
   for (const auto& r : log.rounds) {
     s += std::to_string(fold) + "," + std::to_string(r.image) + "," +
-         std::to_string(r.dataset_index) + "," + std::to_string(r.round) + "," +
+         std::to_string(r.dataset_index) + "," + std::to_string(r.num_objects) + "," +
+         std::to_string(r.round) + "," +
          (r.played ? "1" : "0") + ",";
     if (r.played) {
       s += std::to_string(r.choice.target) + "," + schema.concepts[r.choice.concept_index].name +
@@ -131,22 +132,33 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
     ++line_no;
     if (line.empty()) continue;
     const auto cells = split_csv(line);
-    if (cells.size() != 18)
+    if (cells.size() != 19)
       throw ConfigError(fold_csv_path, line_no, 1,
-                        "expected 18 columns, got " + std::to_string(cells.size()));
-    int image = 0;
+                        "expected 19 columns, got " + std::to_string(cells.size()));
+    FoldRow row;
     double recall = 0;
     try {
-      image = std::stoi(cells[1]);
-      recall = std::stod(cells[10]);
+      row.image = std::stoi(cells[1]);
+      row.num_objects = std::stoi(cells[3]);
+      row.round = std::stoi(cells[4]);
+      row.played = cells[5] == "1";
+      row.one_hop = cells[9] == "1";
+      for (int k = 0; k < 3; ++k)
+        if (cells[10] == reply_kind_name(static_cast<ReplyKind>(k))) row.kind = k;
+      recall = std::stod(cells[11]);
+      row.known_bottom_up = std::stoi(cells[13]);
+      row.known_top_down = std::stoi(cells[14]);
+      row.correct_bottom_up = std::stoi(cells[15]);
+      row.correct_top_down = std::stoi(cells[16]);
     } catch (const std::exception&) {
-      throw ConfigError(fold_csv_path, line_no, 1, "image or recall is not a number");
+      throw ConfigError(fold_csv_path, line_no, 1, "a numeric column is not a number");
     }
-    if (image != last_image) {
+    if (row.image != last_image) {
       f.recall.emplace_back();
-      last_image = image;
+      last_image = row.image;
     }
     f.recall.back().push_back(recall);
+    f.rows.push_back(row);
   }
   if (!recognition_csv_path.empty()) {
     std::ifstream rin(recognition_csv_path);

@@ -117,6 +117,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
     RoundRecord row;
     row.image = i;
     row.dataset_index = index;
+    row.num_objects = k_objects;
     row.recall = memory.recall(truth);
     count_known(memory, truth, row);
     log.rounds.push_back(row);
@@ -129,6 +130,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       RoundRecord r;
       r.image = i;
       r.dataset_index = index;
+      r.num_objects = k_objects;
       r.round = t;
       over = over || (options.stop_when_all_known && memory.all_one_hot());
       if (over) {

@@ -9,11 +9,20 @@
 
 namespace curio {
 
-/// What the metrics need of one fold: recall after rounds 0..T per image, and the
-/// recognition curve. Built from an EpisodeLog or read back from a fold's CSV files.
+/// The numeric part of one fold-CSV row (what the figures need besides recall).
+struct FoldRow {
+  int image = 0, num_objects = 0, round = 0;
+  bool played = false, one_hop = false;
+  int kind = -1;  ///< ReplyKind as int, -1 when not played
+  int known_bottom_up = 0, known_top_down = 0, correct_bottom_up = 0, correct_top_down = 0;
+};
+
+/// What the metrics need of one fold: recall after rounds 0..T per image, the recognition
+/// curve, and every row. Built from an EpisodeLog or read back from a fold's CSV files.
 struct FoldCurves {
   std::vector<std::vector<double>> recall;  ///< [image][round 0..T]
   std::vector<RecognitionPoint> recognition;
+  std::vector<FoldRow> rows;
   int rounds() const { return recall.empty() ? 0 : static_cast<int>(recall[0].size()) - 1; }
 };
 

@@ -26,6 +26,7 @@ struct RolloutOptions {
 struct RoundRecord {
   int image = 0;            ///< position in the episode, 0-based
   int dataset_index = 0;    ///< index of the image in its dataset
+  int num_objects = 0;      ///< K of the image
   int round = 0;
   bool played = false;      ///< false for round 0 and for rounds after the dialog ended
   QuestionChoice choice{-1, -1, -1};
