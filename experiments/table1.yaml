@@ -16,4 +16,7 @@ vision: {type: blind}
 oracle: {type: clevr}
 policies:
   - {label: Random, type: random}
+  - {label: Entropy, type: entropy}
+  - {label: Entropy+Context, type: entropy_context}
+  - {label: Belief greedy, type: belief_greedy}
   # - {label: My baseline, path: ../build/libcurio_policy_mine.so}
