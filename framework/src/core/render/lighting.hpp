@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: MIT
+// render/lighting.hpp: CLEVR-like lamps, ambient light and the three materials' shading.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <curio/engine/render.hpp>
+
+#include "core/render/raycaster.hpp"
+#include "core/render/vec3.hpp"
+
+namespace curio::render {
+
+/// A round area lamp that faces the world origin (CLEVR's lamps track the scene centre).
+struct Lamp {
+  Vec3 position;
+  Vec3 axis;           ///< unit emission direction (towards the origin)
+  double size = 0.5;   ///< radius of the emitting disk, world units
+  Vec3 power;          ///< linear RGB; irradiance = power * cos / distance^2
+};
+
+/// Everything that lights a scene.
+struct LightRig {
+  std::array<Lamp, kNumLamps> lamps;
+  Vec3 ambient;  ///< irradiance from the environment, before occlusion
+};
+
+LightRig make_light_rig(const SampledScene& scene);
+
+/// Per-object surface description, linear RGB.
+struct SurfaceInfo {
+  Vec3 albedo;
+  Material material = Material::rubber;
+};
+std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene);
+
+/// Which stratified light sample a shading call uses: sample `index` of `count` for the
+/// pixel with hash `pixel_hash` (a fixed function of the pixel, never of time or threads).
+struct SampleSlot {
+  uint32_t pixel_hash = 0;
+  int index = 0;
+  int count = 1;
+  int shadow_rays = 1;  ///< shadow rays per lamp for this shading call
+};
+
+/// Radiance (linear RGB) leaving `hit` towards the viewer along -dir. `depth` counts the
+/// mirror bounces already taken (metal reflects once).
+Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<SurfaceInfo>& surf,
+           const Hit& hit, const Vec3& dir, const SampleSlot& slot, int depth);
+
+/// True when no object can shadow any lamp at the ground point p, even from `slack` away:
+/// the ground there is smooth, so one sample per pixel shades it as well as many.
+bool lamps_clear(const RayCaster& caster, const LightRig& rig, const Vec3& p, double slack);
+
+/// Radiance of the environment seen along `dir` (what metal reflects where nothing is).
+Vec3 sky_radiance(const Vec3& dir);
+
+/// sRGB transfer of a linear value in [0, 1].
+double linear_to_srgb(double v);
+
+}  // namespace curio::render
