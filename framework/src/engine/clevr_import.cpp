@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: MIT
+// Real CLEVR import (curio/engine/clevr_import.hpp).
+#include <curio/engine/clevr_import.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/file_util.hpp>
+#include <curio/engine/render.hpp>
+#include <curio/errors.hpp>
+
+#include "core/json_util.hpp"
+
+namespace curio {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kDepthWeight = 100.0;  // pz is unrounded, px/py are rounded to integers
+
+Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects,
+                          const Eigen::Vector3d& c, int width, int height) {
+  const render::Camera cam = render::look_at_camera({c.x(), c.y(), c.z()}, width, height);
+  Eigen::VectorXd r(3 * objects.size());
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const render::Point3 p = cam.project(objects[i].position);
+    r(3 * i) = objects[i].pixel[0] - p[0];
+    r(3 * i + 1) = objects[i].pixel[1] - p[1];
+    r(3 * i + 2) = kDepthWeight * (objects[i].pixel[2] - p[2]);
+  }
+  return r;
+}
+
+render::Shape shape_of(const std::string& name) {
+  render::Shape s;
+  if (!render::parse_shape(name, &s)) throw Error("unknown CLEVR shape '" + name + "'");
+  return s;
+}
+
+}  // namespace
+
+CameraFit fit_clevr_camera(const std::vector<ClevrObjectGeometry>& objects, int width, int height) {
+  if (objects.empty()) throw Error("cannot fit a camera to a scene without objects");
+  Eigen::Vector3d c(render::kBaseCameraCenter[0], render::kBaseCameraCenter[1],
+                    render::kBaseCameraCenter[2]);
+  double lambda = 1e-3;
+  Eigen::VectorXd r = residuals(objects, c, width, height);
+  CameraFit fit;
+  for (int it = 0; it < 50; ++it) {
+    fit.iterations = it + 1;
+    Eigen::MatrixXd J(r.size(), 3);
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d d = Eigen::Vector3d::Zero();
+      d(k) = 1e-6;
+      J.col(k) = (residuals(objects, c + d, width, height) - residuals(objects, c - d, width, height)) / 2e-6;
+    }
+    const Eigen::Matrix3d JtJ = J.transpose() * J;
+    const Eigen::Vector3d g = J.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 10 && !improved; ++tries) {
+      Eigen::Matrix3d A = JtJ;
+      A.diagonal() *= 1.0 + lambda;
+      const Eigen::Vector3d step = A.ldlt().solve(-g);
+      const Eigen::VectorXd r_new = residuals(objects, c + step, width, height);
+      if (r_new.squaredNorm() < r.squaredNorm()) {
+        c += step;
+        r = r_new;
+        lambda = std::max(1e-9, lambda * 0.3);
+        improved = true;
+        if (step.norm() < 1e-9) it = 50;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) break;
+  }
+  double ss = 0.0;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const double e = std::hypot(r(3 * i), r(3 * i + 1));
+    ss += e * e;
+    fit.max_px = std::max(fit.max_px, e);
+  }
+  fit.rms_px = std::sqrt(ss / objects.size());
+  fit.center = {c.x(), c.y(), c.z()};
+  return fit;
+}
+
+std::array<double, 4> clevr_object_box(const ClevrObjectGeometry& o, const CameraFit& fit,
+                                       int width, int height) {
+  render::SampledObject s;
+  s.shape = shape_of(o.shape);
+  s.radius = o.position[2];
+  s.position = o.position;
+  s.rotation = o.rotation;
+  const render::Camera cam = render::look_at_camera(fit.center, width, height);
+  const Box b = render::clip_box(render::project_box(s, cam, render::BoxModel::rendered), width, height);
+  return {b.x1, b.y1, b.x2, b.y2};
+}
+
+ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
+                                const std::string& out_dir) {
+  constexpr int kWidth = 480, kHeight = 320;  // CLEVR v1.0's render size
+  nlohmann::json file = json_util::parse(json_util::read_file(scenes_json), scenes_json);
+  const std::string name = fs::path(scenes_json).filename().string();
+  if (!file.is_object() || !file.contains("scenes") || !file["scenes"].is_array())
+    throw ConfigError(name + ": expected an object with a \"scenes\" list (a CLEVR scene file)");
+  const fs::path tmp = out_dir + ".partial." + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp / "images");
+  ClevrImportSummary summary;
+  std::vector<double> rms;
+  try {
+    for (size_t i = 0; i < file["scenes"].size(); ++i) {
+      nlohmann::json& scene = file["scenes"][i];
+      const std::string where = name + ": scenes[" + std::to_string(i) + "]";
+      if (!scene.is_object() || !scene.contains("objects") || !scene["objects"].is_array() ||
+          !scene.contains("image_filename") || !scene["image_filename"].is_string())
+        throw ConfigError(where + ": expected \"image_filename\" and an \"objects\" list");
+      const std::string image = scene["image_filename"].get<std::string>();
+      const fs::path src = fs::path(images_dir) / image;
+      if (!fs::exists(src)) throw ConfigError(where + ": image '" + src.string() + "' not found");
+      std::vector<ClevrObjectGeometry> geometry;
+      for (size_t k = 0; k < scene["objects"].size(); ++k) {
+        const nlohmann::json& o = scene["objects"][k];
+        const std::string at = where + ".objects[" + std::to_string(k) + "]";
+        ClevrObjectGeometry g;
+        try {
+          g.shape = o.at("shape").get<std::string>();
+          const auto p = o.at("3d_coords").get<std::vector<double>>();
+          const auto px = o.at("pixel_coords").get<std::vector<double>>();
+          if (p.size() != 3 || px.size() != 3) throw std::runtime_error("need 3 numbers");
+          g.position = {p[0], p[1], p[2]};
+          g.pixel = {px[0], px[1], px[2]};
+          g.rotation = o.at("rotation").get<double>();
+          shape_of(g.shape);
+        } catch (const std::exception& e) {
+          throw ConfigError(at + ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
+                                 "and rotation (" + e.what() + ")");
+        }
+        geometry.push_back(g);
+      }
+      if (geometry.empty()) throw ConfigError(where + ": a scene needs at least one object");
+      const CameraFit fit = fit_clevr_camera(geometry, kWidth, kHeight);
+      rms.push_back(fit.rms_px);
+      summary.max_px = std::max(summary.max_px, fit.max_px);
+      for (size_t k = 0; k < geometry.size(); ++k) {
+        const auto b = clevr_object_box(geometry[k], fit, kWidth, kHeight);
+        scene["objects"][k]["bbox"] = {b[0], b[1], b[2], b[3]};
+      }
+      scene["image_size"] = {{"width", kWidth}, {"height", kHeight}};
+      scene["camera_center"] = {fit.center[0], fit.center[1], fit.center[2]};
+      fs::copy_file(src, tmp / "images" / image, fs::copy_options::overwrite_existing);
+      ++summary.scenes;
+      summary.objects += static_cast<int>(geometry.size());
+    }
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  file["schema"] = "clevr";
+  write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
+  fs::remove_all(out_dir, ec);
+  if (fs::path(out_dir).has_parent_path()) fs::create_directories(fs::path(out_dir).parent_path());
+  fs::rename(tmp, out_dir, ec);
+  if (ec) throw Error("cannot move the imported dataset to '" + out_dir + "': " + ec.message());
+  std::sort(rms.begin(), rms.end());
+  summary.median_rms_px = rms.empty() ? 0.0 : rms[rms.size() / 2];
+  return summary;
+}
+
+}  // namespace curio
