@@ -67,6 +67,9 @@ class AttributeHeads {
 
   /// The parameters of concept c's head: layer 0 weight, bias, layer 1 weight, bias.
   ParameterSet parameters(int concept_index);
+  /// Forgets concept c's Adam moments and step count (weights kept), for a caller that wants
+  /// a fresh optimiser per update instead of one per episode.
+  void clear_optimizer(int concept_index) { adam_.at(static_cast<size_t>(concept_index)).reset(); }
   /// Concept c's optimiser.
   const Adam& optimizer(int concept_index) const { return adam_[static_cast<size_t>(concept_index)]; }
 
