@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+// Boxes-and-labels import (curio/engine/boxes_import.hpp).
+#include <curio/engine/boxes_import.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <curio/engine/file_util.hpp>
+#include <curio/errors.hpp>
+#include <curio/spatial.hpp>
+
+#include "core/json_util.hpp"
+
+namespace curio {
+namespace fs = std::filesystem;
+
+BoxesImportSummary import_boxes(const std::string& labels_json, const std::string& images_dir,
+                                const AttributeSchema& schema, const std::string& schema_ref,
+                                const std::string& out_dir) {
+  const nlohmann::json in = json_util::parse(json_util::read_file(labels_json), labels_json);
+  const std::string name = fs::path(labels_json).filename().string();
+  if (!in.is_object() || !in.contains("images") || !in["images"].is_array())
+    throw ConfigError(name + ": expected an object with an \"images\" list");
+  const fs::path tmp = out_dir + ".partial." + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp / "images");
+  BoxesImportSummary summary;
+  nlohmann::ordered_json scenes = nlohmann::ordered_json::array();
+  try {
+    for (size_t i = 0; i < in["images"].size(); ++i) {
+      const nlohmann::json& im = in["images"][i];
+      const std::string where = name + ": images[" + std::to_string(i) + "]";
+      if (!im.is_object() || !im.contains("file") || !im["file"].is_string())
+        throw ConfigError(where + ": expected {\"file\": ..., \"objects\": [...]}");
+      if (!im.contains("objects") || !im["objects"].is_array() || im["objects"].empty())
+        throw ConfigError(where + ".objects: expected a non-empty list of objects");
+      const std::string file = im["file"].get<std::string>();
+      const fs::path src = fs::path(images_dir) / file;
+      const cv::Mat pixels = cv::imread(src.string(), cv::IMREAD_COLOR);
+      if (pixels.empty())
+        throw ConfigError(where + ".file: image '" + src.string() + "' is missing or unreadable");
+      const std::string target = fs::path(file).filename().string();
+      if (fs::exists(tmp / "images" / target))
+        throw ConfigError(where + ".file: a second image named '" + target + "'");
+      fs::copy_file(src, tmp / "images" / target);
+      nlohmann::ordered_json scene;
+      scene["split"] = "import";
+      scene["image_index"] = static_cast<int>(i);
+      scene["image_filename"] = target;
+      scene["image_size"] = {{"width", pixels.cols}, {"height", pixels.rows}};
+      std::vector<Box> boxes;
+      nlohmann::ordered_json objects = nlohmann::ordered_json::array();
+      for (size_t k = 0; k < im["objects"].size(); ++k) {
+        const nlohmann::json& o = im["objects"][k];
+        const std::string at = where + ".objects[" + std::to_string(k) + "]";
+        if (!o.is_object() || !o.contains("bbox") || !o["bbox"].is_array() || o["bbox"].size() != 4)
+          throw ConfigError(at + ".bbox: expected [x1, y1, x2, y2] in pixels");
+        Box b;
+        try {
+          b = {o["bbox"][0].get<double>(), o["bbox"][1].get<double>(), o["bbox"][2].get<double>(),
+               o["bbox"][3].get<double>()};
+        } catch (const std::exception&) {
+          throw ConfigError(at + ".bbox: expected four numbers");
+        }
+        if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= pixels.cols && b.y2 <= pixels.rows &&
+              b.x1 < b.x2 && b.y1 < b.y2))
+          throw ConfigError(at + ".bbox: [" + std::to_string(b.x1) + ", " + std::to_string(b.y1) +
+                            ", " + std::to_string(b.x2) + ", " + std::to_string(b.y2) +
+                            "] is not a non-empty box inside the " + std::to_string(pixels.cols) +
+                            "x" + std::to_string(pixels.rows) + " image");
+        if (!o.contains("labels") || !o["labels"].is_object())
+          throw ConfigError(at + ".labels: expected an object of concept: state");
+        nlohmann::ordered_json obj;
+        for (const auto& [key, value] : o["labels"].items())
+          if (schema.index_of(key) < 0)
+            throw ConfigError(at + ".labels." + key + ": schema '" + schema.name +
+                              "' has no concept '" + key + "'");
+        for (const Concept& c : schema.concepts) {
+          if (!o["labels"].contains(c.name) || !o["labels"][c.name].is_string())
+            throw ConfigError(at + ".labels: missing a state for '" + c.name + "'");
+          const std::string state = o["labels"][c.name].get<std::string>();
+          if (c.index_of(state) < 0) {
+            std::string known;
+            for (const auto& s : c.states) known += (known.empty() ? "" : ", ") + s;
+            throw ConfigError(at + ".labels." + c.name + ": unknown state '" + state +
+                              "'; known: " + known);
+          }
+          obj[c.name] = state;
+        }
+        obj["bbox"] = {b.x1, b.y1, b.x2, b.y2};
+        boxes.push_back(b);
+        objects.push_back(obj);
+      }
+      scene["objects"] = objects;
+      const auto rel = relationships_from_boxes(boxes);
+      for (int r = 0; r < kNumRelations; ++r)
+        scene["relationships"][relation_name(static_cast<Relation>(r))] = rel[r];
+      scenes.push_back(scene);
+      ++summary.images;
+      summary.objects += static_cast<int>(objects.size());
+    }
+  } catch (...) {
+    fs::remove_all(tmp, ec);
+    throw;
+  }
+  nlohmann::ordered_json file;
+  file["info"] = {{"split", "import"}, {"version", "1.0"}, {"source", name}};
+  file["schema"] = schema_ref.empty() ? schema.name : schema_ref;
+  file["scenes"] = scenes;
+  write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
+  fs::remove_all(out_dir, ec);
+  if (fs::path(out_dir).has_parent_path()) fs::create_directories(fs::path(out_dir).parent_path());
+  fs::rename(tmp, out_dir, ec);
+  if (ec) throw Error("cannot move the imported dataset to '" + out_dir + "': " + ec.message());
+  return summary;
+}
+
+}  // namespace curio
