@@ -16,7 +16,7 @@ namespace curio::render {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kTraceEps = 1e-6;  // sphere-tracing convergence, in units of r
+constexpr double kTraceEps = 1e-4;  // sphere-tracing convergence, in units of r (0.002 px)
 constexpr int kTraceSteps = 80;
 
 struct LocalHit {
