@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <curio/beliefs.hpp>
@@ -83,6 +84,9 @@ class Policy {
   virtual void observe(const RoundOutcome& outcome) { (void)outcome; }
   /// End of an episode; a trainable policy updates itself here when training.
   virtual void end_episode() {}
+  /// Named figures of the last training update (e.g. {"entropy", 1.2}, {"value_loss", 0.1}),
+  /// logged by curio-train into its curves; empty for policies that do not learn.
+  virtual std::vector<std::pair<std::string, double>> training_stats() const { return {}; }
   virtual PolicyTraits traits() const { return {}; }
   /// Learned state (weights, optimiser moments) as bytes, for checkpoints.
   virtual std::string save_state() const { return {}; }

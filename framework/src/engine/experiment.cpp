@@ -50,6 +50,16 @@ const std::vector<ExperimentKey> kKeys = {
     {"vision", "slot", "(required)", "visual-system plug-in: {type: NAME | path: FILE, params: {...}}"},
     {"oracle", "slot", "{type: clevr}", "Oracle plug-in"},
     {"policies", "list of slots", "(required)", "question policies, each {label, type | path, params}"},
+    {"train", "mapping", "", "curio-train only: Algorithm 2 for one learning policy"},
+    {"train.policy", "string", "(first policy)", "label of the policy slot to train"},
+    {"train.dataset", "string", "(required)", "dataset the training episodes are sampled from"},
+    {"train.episodes", "integer", "200", "training episodes"},
+    {"train.images_per_episode", "integer", "100", "images per episode (n)"},
+    {"train.validation_dataset", "string", "", "dataset for validation (greedy policy); empty: none"},
+    {"train.validate_every", "integer", "10", "validate every k episodes (and after the last)"},
+    {"train.validation_folds", "integer", "2", "validation folds"},
+    {"train.validation_images_per_fold", "integer", "50", "images per validation fold"},
+    {"train.checkpoint", "path", "(required)", "where the best policy checkpoint is written; relative to this file"},
     {"outputs", "mapping", "", "what to write besides the CSVs and summary.json"},
     {"outputs.tables", "boolean", "true", "Markdown and LaTeX tables"},
     {"outputs.plots", "boolean", "true", "PNG and SVG plots"},
@@ -432,6 +442,37 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
       throw yaml_error(f, pol[i], "policies[" + std::to_string(i) + "]: duplicate label '" +
                                       s.label + "'");
     e.policies.push_back(s);
+  }
+  if (doc.has("train")) {
+    const YamlMap t(f, doc.required("train"), "train", children("train"));
+    TrainingSpec& tr = e.train;
+    tr.present = true;
+    tr.policy = t.get_string("policy", e.policies[0].label);
+    bool known_policy = false;
+    for (const auto& p : e.policies) known_policy = known_policy || p.label == tr.policy;
+    if (!known_policy) throw t.error("policy", "no policy labelled '" + tr.policy + "'");
+    auto dataset_name = [&](const std::string& key) {
+      const std::string name = t.get_string(key);
+      for (const auto& d : e.datasets)
+        if (d.name == name) return name;
+      throw t.error(key, "no dataset named '" + name + "'");
+    };
+    tr.dataset = dataset_name("dataset");
+    tr.episodes = static_cast<int>(t.get_int("episodes", tr.episodes));
+    require_positive(t, "episodes", tr.episodes);
+    tr.images_per_episode = static_cast<int>(t.get_int("images_per_episode", tr.images_per_episode));
+    require_positive(t, "images_per_episode", tr.images_per_episode);
+    if (t.has("validation_dataset")) tr.validation_dataset = dataset_name("validation_dataset");
+    tr.validate_every = static_cast<int>(t.get_int("validate_every", tr.validate_every));
+    require_positive(t, "validate_every", tr.validate_every);
+    tr.validation_folds = static_cast<int>(t.get_int("validation_folds", tr.validation_folds));
+    require_positive(t, "validation_folds", tr.validation_folds);
+    tr.validation_images_per_fold =
+        static_cast<int>(t.get_int("validation_images_per_fold", tr.validation_images_per_fold));
+    require_positive(t, "validation_images_per_fold", tr.validation_images_per_fold);
+    tr.checkpoint = t.get_string("checkpoint");
+    if (fs::path(tr.checkpoint).is_relative())
+      tr.checkpoint = (fs::path(e.base_dir) / tr.checkpoint).lexically_normal().string();
   }
   if (doc.has("outputs")) {
     const YamlMap o(f, doc.required("outputs"), "outputs", children("outputs"));

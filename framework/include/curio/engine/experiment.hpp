@@ -63,6 +63,20 @@ struct VisionTraining {
   int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
 };
 
+/// Algorithm 2: how curio-train trains a learning policy (the `train:` section).
+struct TrainingSpec {
+  bool present = false;
+  std::string policy;              ///< label of the policy slot to train
+  std::string dataset;             ///< episodes are sampled from this dataset
+  int episodes = 200;
+  int images_per_episode = 100;
+  std::string validation_dataset;  ///< empty: no validation
+  int validate_every = 10;         ///< episodes
+  int validation_folds = 2;
+  int validation_images_per_fold = 50;
+  std::string checkpoint;          ///< where the best policy checkpoint is written
+};
+
 struct Experiment {
   std::string file;        ///< the experiment file as given
   std::string base_dir;    ///< its directory
@@ -76,6 +90,7 @@ struct Experiment {
   VisionTraining training;
   PluginSlot vision, oracle;
   std::vector<PluginSlot> policies;
+  TrainingSpec train;
   bool write_tables = true;
   bool write_plots = true;
   YAML::Node resolved;     ///< the document after extends and --set, for the manifest

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+// curio-train: trains a learning question policy (the paper's Algorithm 2).
+#include <cstdio>
+
+#include <CLI/CLI.hpp>
+
+#include <curio/engine/experiment.hpp>
+#include <curio/engine/tool.hpp>
+#include <curio/engine/trainer.hpp>
+
+int main(int argc, char** argv) {
+  CLI::App app{"curio-train: trains the policy named by the experiment's `train:` section over "
+               "episodes of images (visual system reset each episode, A2C update after each), "
+               "validates it, and writes the best checkpoint. The training state is saved "
+               "after every episode; --resume continues a killed run exactly.\n"
+               "Example: curio-train experiments/train_learned.yaml --set train.episodes=20"};
+  std::string file;
+  std::vector<std::string> sets;
+  bool resume = false, quiet = false;
+  int stop_after = -1;
+  app.add_option("experiment", file, "experiment YAML with a train: section")->required();
+  app.add_option("--set", sets, "override a key: --set train.episodes=20 (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_flag("--resume", resume, "continue from <output>/<experiment>/train_state.bin");
+  app.add_flag("--quiet", quiet, "no progress lines");
+  app.add_option("--stop-after", stop_after, "stop after N episodes of this call (to test --resume)");
+  CLI11_PARSE(app, argc, argv);
+  std::string command;
+  for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  return curio::run_tool("curio-train", [&] {
+    curio::setup_logging(quiet ? "warn" : "info");
+    const curio::Experiment e = curio::load_experiment(file, sets);
+    curio::TrainOptions options;
+    options.resume = resume;
+    options.progress = !quiet;
+    options.command = command;
+    options.stop_after = stop_after;
+    const curio::TrainSummary s = curio::train_policy(e, options);
+    std::printf("episodes %d, best episode %d, best validation recall %.4f\n", s.episodes_done,
+                s.best_episode, s.best_validation);
+    return 0;
+  });
+}
