@@ -25,4 +25,8 @@ inline double sigmoid(double x) {
   return e / (1.0 + e);
 }
 
+/// tanh(x) = 2 sigmoid(2x) - 1: one std::exp instead of std::tanh, about twice as fast with
+/// glibc, and within a few ulp of 1 in absolute terms (all that gradients need).
+inline double fast_tanh(double x) { return 2.0 * sigmoid(2.0 * x) - 1.0; }
+
 }  // namespace curio::nn

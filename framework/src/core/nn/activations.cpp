@@ -12,7 +12,7 @@ void apply_activation(Activation act, Matrix& y) {
       y = y.cwiseMax(0.0);
       return;
     case Activation::kTanh:
-      y = y.array().tanh();
+      y = y.unaryExpr([](double v) { return fast_tanh(v); });
       return;
     case Activation::kSigmoid:
       y = y.unaryExpr([](double v) { return sigmoid(v); });

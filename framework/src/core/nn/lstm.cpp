@@ -53,15 +53,17 @@ void LstmCell::forward(const ConstRef& x, const ConstRef& h_prev, const ConstRef
   s.gates.noalias() = s.xh * weight_.value.transpose();
   s.gates.rowwise() += bias_.value.row(0);
   // Activate in place: i, f (sigmoid), g (tanh), o (sigmoid).
+  // (Scalar exp-based forms: Eigen's double tanh is scalar std::tanh, twice as slow.)
   auto sig = [](double v) { return sigmoid(v); };
+  auto tanh = [](double v) { return fast_tanh(v); };
   s.gates.leftCols(2 * h) = s.gates.leftCols(2 * h).unaryExpr(sig);
-  s.gates.middleCols(2 * h, h) = s.gates.middleCols(2 * h, h).array().tanh();
+  s.gates.middleCols(2 * h, h) = s.gates.middleCols(2 * h, h).unaryExpr(tanh);
   s.gates.rightCols(h) = s.gates.rightCols(h).unaryExpr(sig);
   s.c.resize(k, h);
   s.c.array() = s.gates.middleCols(h, h).array() * s.c_prev.array() +
                 s.gates.leftCols(h).array() * s.gates.middleCols(2 * h, h).array();
   s.tanh_c.resize(k, h);
-  s.tanh_c.array() = s.c.array().tanh();
+  s.tanh_c = s.c.unaryExpr(tanh);
   s.h.resize(k, h);
   s.h.array() = s.gates.rightCols(h).array() * s.tanh_c.array();
 }
