@@ -30,7 +30,8 @@ class Linear {
   int in_features() const { return static_cast<int>(weight_.value.cols()); }
   int out_features() const { return static_cast<int>(weight_.value.rows()); }
 
-  /// y = x W^T + b. `y` is resized only when its shape differs (no allocation when reused).
+  /// y = x W^T + b. `y` is resized only when its shape differs (no allocation when reused);
+  /// it must not be `x` itself.
   void forward(const ConstRef& x, Matrix& y) const;
 
   /// Adds dL/dW and dL/db to the gradients, and writes dL/dx (N x in) into *dx unless null.

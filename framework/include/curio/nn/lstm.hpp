@@ -84,7 +84,8 @@ class LstmCell {
   /// Appends one step to `trace` with input x (K x I) and returns h_t.
   const Matrix& step(const ConstRef& x, LstmTrace& trace) const;
 
-  /// Back-propagation through the whole recorded sequence. dh[t] = dL/dh_t coming from the
+  /// Back-propagation through the whole recorded sequence (uses buffers of this cell: not
+  /// for concurrent calls on one instance). dh[t] = dL/dh_t coming from the
   /// outputs at step t (K x H each, trace.length of them). Accumulates parameter gradients;
   /// writes dL/dx_t into (*dx)[t] and dL/dh_0, dL/dc_0 into *dh0, *dc0 unless null.
   void backward_through_time(LstmTrace& trace, const std::vector<Matrix>& dh,

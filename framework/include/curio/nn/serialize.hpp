@@ -70,10 +70,10 @@ class ByteReader {
 };
 
 /// Payload pieces, for writers of composite blobs (e.g. AttributeHeads, a policy checkpoint).
-/// Parameters are written with their names and shapes; reading checks both against `params`
-/// and throws naming the first mismatch. Reading fills a copy first, so a failed read leaves
-/// `params` unchanged only if the caller reads into temporaries: use load_parameters() below
-/// for the all-or-nothing version.
+/// Parameters are written with their names and shapes; read_parameters() checks both against
+/// `params`, throws naming the first mismatch, and assigns only once the whole section has
+/// been read. A composite reader that must be all-or-nothing across several sections reads
+/// into a temporary object and swaps it in at the end (as AttributeHeads::load() does).
 void write_parameters(ByteWriter& w, const ParameterSet& params);
 void read_parameters(ByteReader& r, const ParameterSet& params);
 void write_adam(ByteWriter& w, const Adam& adam);
