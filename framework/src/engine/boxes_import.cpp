@@ -2,8 +2,6 @@
 // Boxes-and-labels import (curio/engine/boxes_import.hpp).
 #include <curio/engine/boxes_import.hpp>
 
-#include <unistd.h>
-
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
@@ -25,13 +23,12 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
   const std::string name = fs::path(labels_json).filename().string();
   if (!in.is_object() || !in.contains("images") || !in["images"].is_array())
     throw ConfigError(name + ": expected an object with an \"images\" list");
-  const fs::path tmp = out_dir + ".partial." + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
+  StagingDirectory staging(out_dir);
+  const fs::path tmp(staging.path());
   fs::create_directories(tmp / "images");
   BoxesImportSummary summary;
   nlohmann::ordered_json scenes = nlohmann::ordered_json::array();
-  try {
+  {
     for (size_t i = 0; i < in["images"].size(); ++i) {
       const nlohmann::json& im = in["images"][i];
       const std::string where = name + ": images[" + std::to_string(i) + "]";
@@ -104,19 +101,13 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
       ++summary.images;
       summary.objects += static_cast<int>(objects.size());
     }
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
   }
   nlohmann::ordered_json file;
   file["info"] = {{"split", "import"}, {"version", "1.0"}, {"source", name}};
   file["schema"] = schema_ref.empty() ? schema.name : schema_ref;
   file["scenes"] = scenes;
   write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
-  fs::remove_all(out_dir, ec);
-  if (fs::path(out_dir).has_parent_path()) fs::create_directories(fs::path(out_dir).parent_path());
-  fs::rename(tmp, out_dir, ec);
-  if (ec) throw Error("cannot move the imported dataset to '" + out_dir + "': " + ec.message());
+  staging.commit();
   return summary;
 }
 

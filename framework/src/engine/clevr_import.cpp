@@ -2,8 +2,6 @@
 // Real CLEVR import (curio/engine/clevr_import.hpp).
 #include <curio/engine/clevr_import.hpp>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -109,13 +107,12 @@ ClevrImportSummary import_clevr(const std::string& scenes_json, const std::strin
   const std::string name = fs::path(scenes_json).filename().string();
   if (!file.is_object() || !file.contains("scenes") || !file["scenes"].is_array())
     throw ConfigError(name + ": expected an object with a \"scenes\" list (a CLEVR scene file)");
-  const fs::path tmp = out_dir + ".partial." + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
+  StagingDirectory staging(out_dir);
+  const fs::path tmp(staging.path());
   fs::create_directories(tmp / "images");
   ClevrImportSummary summary;
   std::vector<double> rms;
-  try {
+  {
     for (size_t i = 0; i < file["scenes"].size(); ++i) {
       nlohmann::json& scene = file["scenes"][i];
       const std::string where = name + ": scenes[" + std::to_string(i) + "]";
@@ -159,16 +156,10 @@ ClevrImportSummary import_clevr(const std::string& scenes_json, const std::strin
       ++summary.scenes;
       summary.objects += static_cast<int>(geometry.size());
     }
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
   }
   file["schema"] = "clevr";
   write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
-  fs::remove_all(out_dir, ec);
-  if (fs::path(out_dir).has_parent_path()) fs::create_directories(fs::path(out_dir).parent_path());
-  fs::rename(tmp, out_dir, ec);
-  if (ec) throw Error("cannot move the imported dataset to '" + out_dir + "': " + ec.message());
+  staging.commit();
   std::sort(rms.begin(), rms.end());
   summary.median_rms_px = rms.empty() ? 0.0 : rms[rms.size() / 2];
   return summary;

@@ -36,6 +36,29 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   }
 }
 
+StagingDirectory::StagingDirectory(std::string target)
+    : target_(std::move(target)), staging_(target_ + ".partial." + std::to_string(::getpid())) {
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+  fs::create_directories(staging_);
+}
+
+StagingDirectory::~StagingDirectory() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void StagingDirectory::commit() {
+  std::error_code ec;
+  const fs::path target(target_);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
+  fs::remove_all(target, ec);
+  fs::rename(staging_, target, ec);
+  if (ec) throw Error("cannot move '" + staging_ + "' to '" + target_ + "': " + ec.message());
+  committed_ = true;
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read '" + path + "'");

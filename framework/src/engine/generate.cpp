@@ -2,8 +2,6 @@
 // Rendering embedded splits into dataset directories (curio/engine/generate.hpp).
 #include <curio/engine/generate.hpp>
 
-#include <unistd.h>
-
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
@@ -35,10 +33,8 @@ void generate_dataset(const GenerateSpec& spec, const std::string& directory) {
   } catch (const std::exception& e) {
     throw ConfigError(std::string("generate: ") + e.what());
   }
-  const fs::path target(directory);
-  const fs::path tmp = target.string() + ".partial." + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
+  StagingDirectory staging(directory);
+  const fs::path tmp(staging.path());
   fs::create_directories(tmp / "images");
 
   // Each image has its own stream, derived from (seed, subset, index): the files do not
@@ -76,17 +72,11 @@ void generate_dataset(const GenerateSpec& spec, const std::string& directory) {
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  if (!error.empty()) {
-    fs::remove_all(tmp, ec);
-    throw Error("generate " + spec.split + "/" + spec.subset + ": " + error);
-  }
+  if (!error.empty()) throw Error("generate " + spec.split + "/" + spec.subset + ": " + error);
   const nlohmann::json file =
       render::scene_file_json(std::move(scenes), spec.subset, spec.split, spec.width, spec.height);
   write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  fs::remove_all(target, ec);
-  fs::rename(tmp, target, ec);
-  if (ec) throw Error("cannot move the rendered dataset to '" + directory + "': " + ec.message());
+  staging.commit();
 }
 
 }  // namespace curio
