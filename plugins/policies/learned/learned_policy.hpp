@@ -1,0 +1,315 @@
+// SPDX-License-Identifier: MIT
+// The learned question policy (paper sections 3.2-3.3, Algorithm 2): PolicyNet driven through
+// the Policy interface, trained by advantage actor-critic across episodes.
+//
+// Acting: per round one LSTM step and the target branch give pi over the K x |A| slots; the
+// reference branch, run for the chosen target, gives rho over the other objects and the
+// use-reference probability. In training the behaviour policy is the epsilon mixture
+// mu = (1 - epsilon) pi + epsilon uniform (the paper's epsilon = 0.1 exploration); its
+// log-probability is what the update differentiates, so the update is on-policy. At test
+// (EpisodeInfo::training false) every choice is the argmax (use a reference when p >= 1/2).
+//
+// Learning: after each image's dialog, the loss of its rounds is back-propagated through
+// time and the gradients are summed; end_episode() scales them by 1 / (rounds played),
+// clips their global norm and takes one Adam step. The parameters are fixed within an
+// episode, so this equals one update on the whole episode's loss, in bounded memory.
+#pragma once
+
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <curio/nn/adam.hpp>
+#include <curio/nn/sampling.hpp>
+#include <curio/nn/serialize.hpp>
+#include <curio/policy.hpp>
+#include <curio/policy_util.hpp>
+
+#include "learned_net.hpp"
+
+namespace curio::learned {
+
+/// Checkpoint blob kind and payload version (inside the curio::nn blob envelope).
+inline constexpr char kCheckpointKind[] = "learned_policy";
+inline constexpr uint32_t kCheckpointVersion = 1;
+
+/// The `learned` policy plug-in.
+class LearnedPolicy final : public Policy {
+ public:
+  std::vector<ParamSpec> param_specs() const override {
+    return {
+        {"checkpoint", ParamType::path, "", false,
+         "policy checkpoint to start from (curio-train's train.checkpoint); empty: random init"},
+        {"learning_rate", ParamType::number, "0.001", false, "Adam step size per episode"},
+        {"gamma", ParamType::number, "0.99", false, "discount of rewards within a dialog"},
+        {"entropy_weight", ParamType::number, "0.01", false, "weight of the entropy bonus"},
+        {"value_weight", ParamType::number, "0.5", false, "weight of the value loss"},
+        {"epsilon", ParamType::number, "0.1", false, "uniform exploration share in training"},
+        {"hidden", ParamType::integer, "64", false,
+         "LSTM units per object at 4 concepts (hidden / 4 per concept slot)"},
+        {"mask_known", ParamType::boolean, "false", false,
+         "never pick a one-hot entry as target (false: the network learns to avoid them)"},
+        {"reward", ParamType::string, "entries", false,
+         "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
+        {"grad_clip", ParamType::number, "5", false,
+         "clip the episode gradient's global norm to this (0: no clipping)"},
+    };
+  }
+
+  void configure(const PluginConfig& config) override {
+    NetConfig net;
+    net.hidden = static_cast<int>(config.get_int("hidden"));
+    if (net.hidden < 4 || net.hidden % 4 != 0)
+      throw config.error("hidden", "must be a positive multiple of 4");
+    net.mask_known = config.get_bool("mask_known");
+    loss_.gamma = config.get_double("gamma");
+    loss_.entropy_weight = config.get_double("entropy_weight");
+    loss_.value_weight = config.get_double("value_weight");
+    loss_.epsilon = config.get_double("epsilon");
+    learning_rate_ = config.get_double("learning_rate");
+    grad_clip_ = config.get_double("grad_clip");
+    const std::string reward = config.get_string("reward");
+    if (reward != "entries" && reward != "recall")
+      throw config.error("reward", "expected entries or recall, got '" + reward + "'");
+    reward_per_entry_ = reward == "entries";
+    if (!(loss_.gamma >= 0 && loss_.gamma <= 1)) throw config.error("gamma", "must lie in [0, 1]");
+    if (!(loss_.epsilon >= 0 && loss_.epsilon < 1))
+      throw config.error("epsilon", "must lie in [0, 1)");
+    if (!(learning_rate_ > 0)) throw config.error("learning_rate", "must be positive");
+    if (!(loss_.entropy_weight >= 0)) throw config.error("entropy_weight", "must be >= 0");
+    if (!(loss_.value_weight >= 0)) throw config.error("value_weight", "must be >= 0");
+    if (!(grad_clip_ >= 0)) throw config.error("grad_clip", "must be >= 0");
+    net_ = std::make_unique<PolicyNet>(net);
+    Rng init(config.seed ^ 0x6c6561726e6564ull);  // "learned"
+    net_->init(init);
+    adam_ = nn::Adam();
+    updates_ = 0;
+    const std::string& path = config.get_string("checkpoint");
+    if (!path.empty()) {
+      std::ifstream in(path, std::ios::binary);
+      if (!in) throw config.error("checkpoint", "cannot read '" + path + "'");
+      std::stringstream bytes;
+      bytes << in.rdbuf();
+      try {
+        load_state(bytes.str());
+      } catch (const Error& e) {
+        throw config.error("checkpoint", e.what());
+      }
+    }
+  }
+
+  void begin_episode(const EpisodeInfo& episode) override {
+    training_ = episode.training;
+    image_open_ = false;
+    net_->parameters().zero_grad();
+    episode_ = EpisodeSums{};
+  }
+
+  void begin_image(int num_objects, int num_concepts) override {
+    finish_image();
+    objects_ = num_objects;
+    concepts_ = num_concepts;
+    image_open_ = false;  // the network starts at the first choose(), which has the boxes
+  }
+
+  QuestionChoice choose(const RoundState& s, Rng& rng) override {
+    const GraphMemory& m = *s.memory;
+    if (!image_open_) open_image(s);
+    for (int k = 0; k < objects_; ++k)
+      for (int a = 0; a < concepts_; ++a) entropy_(k, a) = normalized_entropy(m, k, a);
+    RoundInput in{&entropy_, last_slot_, last_reference_, last_valid_};
+    RoundCache& r = net_->forward_target(in);
+    const double eps = training_ ? loss_.epsilon : 0.0;
+    RoundAction act;
+    if (!training_) {
+      act.slot = nn::argmax(r.pi);
+    } else if (eps > 0 && rng.uniform() < eps) {
+      int pick = rng.below(r.num_choosable);
+      for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
+        if (r.choosable[q] && pick-- == 0) {
+          act.slot = q;
+          break;
+        }
+    } else {
+      act.slot = nn::sample_categorical(r.pi, rng);
+    }
+    const int target = act.slot / concepts_;
+    if (objects_ > 1) {
+      net_->forward_reference(act.slot);
+      if (!training_) {
+        act.use_reference = r.p_use >= 0.5;
+      } else if (eps > 0 && rng.uniform() < eps) {
+        act.use_reference = rng.uniform() < 0.5;
+      } else {
+        act.use_reference = nn::sample_bernoulli(r.p_use, rng);
+      }
+      if (act.use_reference) {
+        int ci;
+        if (!training_) {
+          ci = nn::argmax(r.rho);
+        } else if (eps > 0 && rng.uniform() < eps) {
+          ci = rng.below(objects_ - 1);
+        } else {
+          ci = nn::sample_categorical(r.rho, rng);
+        }
+        act.reference = PolicyNet::candidate_object(ci, target);
+      }
+    }
+    r.action = act;
+    return {target, act.slot % concepts_, act.reference};
+  }
+
+  void observe(const RoundOutcome& outcome) override {
+    RoundCache& r = net_->round(net_->rounds() - 1);
+    r.reward = outcome.reward * (reward_per_entry_ ? objects_ * concepts_ : 1.0);
+    last_slot_ = r.action.slot;
+    last_reference_ = r.action.reference;
+    last_valid_ = outcome.answer != nullptr && outcome.answer->valid();
+    if (outcome.dialog_over) finish_image();
+  }
+
+  void end_episode() override {
+    finish_image();
+    if (!training_ || episode_.rounds == 0) return;
+    const nn::ParameterSet& p = net_->parameters();
+    const double scale = 1.0 / episode_.rounds;
+    double norm2 = 0.0;
+    for (nn::Parameter* q : p) {
+      q->grad *= scale;
+      norm2 += q->grad.squaredNorm();
+    }
+    grad_norm_ = std::sqrt(norm2);
+    if (grad_clip_ > 0 && grad_norm_ > grad_clip_)
+      for (nn::Parameter* q : p) q->grad *= grad_clip_ / grad_norm_;
+    adam_.step(p, learning_rate_);
+    p.zero_grad();
+    ++updates_;
+    const double n = episode_.rounds;
+    stats_ = {{"policy_entropy", episode_.target_entropy / n},
+              {"value_loss", episode_.loss.value / n},
+              {"mean_advantage", episode_.loss.advantage / n},
+              {"mean_return", episode_.loss.ret / n},
+              {"one_hop_share", episode_.one_hop / n},
+              {"grad_norm", grad_norm_}};
+  }
+
+  std::vector<std::pair<std::string, double>> training_stats() const override { return stats_; }
+  PolicyTraits traits() const override { return {true, true}; }
+
+  std::string save_state() const override {
+    nn::ByteWriter w(kCheckpointKind);
+    w.u32(kCheckpointVersion);
+    const NetConfig& c = net_->config();
+    w.u32(static_cast<uint32_t>(c.hidden));
+    w.u32(static_cast<uint32_t>(c.target_width));
+    w.u32(static_cast<uint32_t>(c.reference_width));
+    w.i64(updates_);
+    nn::write_parameters(w, net_->parameters());
+    nn::write_adam(w, adam_);
+    return w.finish();
+  }
+
+  void load_state(const std::string& bytes) override {
+    nn::ByteReader r(bytes, kCheckpointKind, "learned policy checkpoint");
+    if (const uint32_t v = r.u32(); v != kCheckpointVersion)
+      r.fail("payload version " + std::to_string(v) + " is not supported (this build reads " +
+             std::to_string(kCheckpointVersion) + ")");
+    const NetConfig& c = net_->config();
+    const int hidden = static_cast<int>(r.u32());
+    const int tw = static_cast<int>(r.u32());
+    const int rw = static_cast<int>(r.u32());
+    if (hidden != c.hidden || tw != c.target_width || rw != c.reference_width)
+      r.fail("written by a network with hidden " + std::to_string(hidden) + " (widths " +
+             std::to_string(tw) + ", " + std::to_string(rw) + "), this one has hidden " +
+             std::to_string(c.hidden) + "; set params.hidden to match");
+    const int64_t updates = r.i64();
+    // Read into copies first, so that a bad blob changes nothing.
+    PolicyNet scratch(c);
+    nn::read_parameters(r, scratch.parameters());
+    nn::Adam adam;
+    nn::read_adam(r, adam);
+    r.expect_end();
+    const nn::ParameterSet& mine = net_->parameters();
+    for (int i = 0; i < mine.size(); ++i) mine[i].value = scratch.parameters()[i].value;
+    adam_ = std::move(adam);
+    updates_ = updates;
+  }
+
+  /// For tests and tools: the network and the number of updates taken.
+  PolicyNet& net() { return *net_; }
+  int64_t updates() const { return updates_; }
+
+ private:
+  struct EpisodeSums {
+    ImageLoss loss;
+    double target_entropy = 0.0, one_hop = 0.0;
+    int rounds = 0;
+  };
+
+  void open_image(const RoundState& s) {
+    const auto& boxes = *s.boxes;
+    if (static_cast<int>(boxes.size()) != objects_ || s.memory->num_concepts() != concepts_) {
+      objects_ = static_cast<int>(boxes.size());
+      concepts_ = s.memory->num_concepts();
+    }
+    const double w = s.image_width > 0 ? s.image_width : 1.0;
+    const double h = s.image_height > 0 ? s.image_height : 1.0;
+    box_rows_.resize(objects_, 4);
+    centres_.resize(objects_, 2);
+    for (int k = 0; k < objects_; ++k) {
+      const Box& b = boxes[k];
+      box_rows_(k, 0) = b.x1 / w;
+      box_rows_(k, 1) = b.y1 / h;
+      box_rows_(k, 2) = b.x2 / w;
+      box_rows_(k, 3) = b.y2 / h;
+      centres_(k, 0) = b.center_x();
+      centres_(k, 1) = b.center_y();
+    }
+    entropy_.resize(objects_, concepts_);
+    net_->begin_image(box_rows_, centres_, concepts_, training_, s.budget);
+    last_slot_ = -1;
+    last_reference_ = -1;
+    last_valid_ = false;
+    image_open_ = true;
+  }
+
+  // Back-propagates the open image's dialog (training) and closes it.
+  void finish_image() {
+    if (!image_open_) return;
+    image_open_ = false;
+    if (!training_ || net_->rounds() == 0) return;
+    const ImageLoss l = net_->finish_image(loss_, true);
+    episode_.loss.total += l.total;
+    episode_.loss.value += l.value;
+    episode_.loss.advantage += l.advantage;
+    episode_.loss.ret += l.ret;
+    episode_.rounds += l.rounds;
+    for (int t = 0; t < net_->rounds(); ++t) {
+      const RoundCache& r = net_->round(t);
+      for (int q = 0; q < r.pi.size(); ++q)
+        if (r.pi(q) > 0) episode_.target_entropy -= r.pi(q) * std::log(r.pi(q));
+      episode_.one_hop += r.action.use_reference ? 1.0 : 0.0;
+    }
+  }
+
+  std::unique_ptr<PolicyNet> net_;
+  nn::Adam adam_;
+  LossOptions loss_;
+  double learning_rate_ = 1e-3, grad_clip_ = 5.0, grad_norm_ = 0.0;
+  bool reward_per_entry_ = true;
+  int64_t updates_ = 0;
+
+  bool training_ = false, image_open_ = false;
+  int objects_ = 0, concepts_ = 0;
+  int last_slot_ = -1, last_reference_ = -1;
+  bool last_valid_ = false;
+  Matrix box_rows_, centres_, entropy_;
+  EpisodeSums episode_;
+  std::vector<std::pair<std::string, double>> stats_;
+};
+
+}  // namespace curio::learned

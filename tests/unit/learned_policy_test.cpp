@@ -1,0 +1,456 @@
+// SPDX-License-Identifier: MIT
+// Unit under test: the learned policy (plugins/policies/learned): the full actor-critic loss
+// gradient by finite differences, legal and reproducible choices, checkpoints.
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../../plugins/policies/learned/learned_policy.hpp"
+#include "support/fixtures.hpp"
+#include "support/nn_grad_check.hpp"
+
+namespace curio::learned {
+namespace {
+
+using curio::testing::gradient_matches;
+using curio::testing::random_matrix;
+
+// A schema with C concepts of 2..5 states (names do not matter to the policy).
+AttributeSchema schema_with(int concepts) {
+  AttributeSchema s;
+  s.name = "test";
+  for (int a = 0; a < concepts; ++a) {
+    Concept c;
+    c.name = "c" + std::to_string(a);
+    for (int l = 0; l < 2 + a; ++l) c.states.push_back("s" + std::to_string(l));
+    s.concepts.push_back(c);
+  }
+  s.noun = concepts - 1;
+  return s;
+}
+
+std::vector<Box> random_boxes(Rng& rng, int k, double w = 480, double h = 320) {
+  std::vector<Box> boxes;
+  for (int i = 0; i < k; ++i) {
+    const double x = rng.uniform(0, 0.9 * w), y = rng.uniform(0, 0.9 * h);
+    boxes.push_back({x, y, x + rng.uniform(0.02, 0.1) * w, y + rng.uniform(0.02, 0.1) * h});
+  }
+  return boxes;
+}
+
+// Every declared parameter at its default, then `overrides` (name -> YAML text).
+PluginConfig config_for(const Policy& p, uint64_t seed,
+                        const std::vector<std::pair<std::string, std::string>>& overrides = {}) {
+  PluginConfig c;
+  c.plugin_name = "learned";
+  c.seed = seed;
+  for (const ParamSpec& s : p.param_specs()) {
+    std::string text = s.default_value;
+    for (const auto& [k, v] : overrides)
+      if (k == s.name) text = v;
+    ParamValue v;
+    v.type = s.type;
+    v.text = text;
+    v.where = "test";
+    if (s.type == ParamType::boolean) v.boolean = text == "true";
+    if (s.type == ParamType::integer) v.integer = std::stoll(text), v.number = v.integer;
+    if (s.type == ParamType::number) v.number = std::stod(text);
+    c.values[s.name] = v;
+  }
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------
+// Finite differences of the whole A2C loss of one dialog.
+
+struct Dialog {
+  Matrix boxes, centres;
+  std::vector<Matrix> entropy;
+  std::vector<RoundInput> inputs;
+  std::vector<RoundAction> actions;
+  std::vector<double> rewards;
+};
+
+// Plays `rounds` rounds on K objects x C concepts with sampled actions and random rewards;
+// round inputs follow the actions (last target/reference, random validity).
+Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_share) {
+  Dialog d;
+  d.boxes.resize(k, 4);
+  d.centres.resize(k, 2);
+  const std::vector<Box> bs = random_boxes(rng, k, 1, 1);
+  for (int i = 0; i < k; ++i) {
+    d.boxes.row(i) << bs[i].x1, bs[i].y1, bs[i].x2, bs[i].y2;
+    d.centres.row(i) << bs[i].center_x(), bs[i].center_y();
+  }
+  d.entropy.resize(rounds);
+  for (auto& e : d.entropy) {
+    e.resize(k, c);
+    for (int q = 0; q < e.size(); ++q) e.data()[q] = rng.uniform() < known_share ? 0.0 : rng.uniform(0.2, 1.0);
+  }
+  net.begin_image(d.boxes, d.centres, c, true, rounds);
+  RoundInput in{nullptr, -1, -1, false};
+  for (int t = 0; t < rounds; ++t) {
+    in.entropy = &d.entropy[t];
+    d.inputs.push_back(in);
+    RoundCache& r = net.forward_target(in);
+    RoundAction a;
+    a.slot = nn::sample_categorical(r.pi, rng);
+    if (k > 1) {
+      net.forward_reference(a.slot);
+      a.use_reference = t % 2 == 0;  // both kinds of round
+      if (a.use_reference)
+        a.reference = PolicyNet::candidate_object(nn::sample_categorical(r.rho, rng), a.slot / c);
+    }
+    r.action = a;
+    r.reward = rng.uniform(-0.2, 1.0);
+    d.actions.push_back(a);
+    d.rewards.push_back(r.reward);
+    in.last_target_slot = a.slot;
+    in.last_reference = a.reference;
+    in.last_valid = rng.uniform() < 0.5;
+  }
+  return d;
+}
+
+// Replays the same inputs and actions at the current parameters.
+void replay(PolicyNet& net, const Dialog& d, int c) {
+  net.begin_image(d.boxes, d.centres, c, true, static_cast<int>(d.inputs.size()));
+  for (size_t t = 0; t < d.inputs.size(); ++t) {
+    RoundCache& r = net.forward_target(d.inputs[t]);
+    if (d.boxes.rows() > 1) net.forward_reference(d.actions[t].slot);
+    r.action = d.actions[t];
+    r.reward = d.rewards[t];
+  }
+}
+
+void check_full_gradient(int k, int c, int rounds, bool mask_known, uint64_t seed) {
+  NetConfig cfg;
+  cfg.hidden = 8;  // 2 units per slot: small enough for finite differences of every weight
+  cfg.target_width = 4;
+  cfg.reference_width = 6;
+  cfg.mask_known = mask_known;
+  PolicyNet net(cfg);
+  Rng rng(seed);
+  net.init(rng);
+  const Dialog d = play(net, rng, k, c, rounds, 0.3);
+  LossOptions o;
+  o.gamma = 0.9;
+  o.entropy_weight = 0.05;
+  o.value_weight = 0.7;
+  o.epsilon = 0.1;
+  // The advantages are detached in A2C: hold them at their values at these parameters.
+  const Advantages adv = net.advantages(o.gamma);
+  net.parameters().zero_grad();
+  const double scale = 0.37;
+  net.finish_image(o, true, scale, &adv);
+  auto loss = [&] {
+    replay(net, d, c);
+    return scale * net.finish_image(o, false, 1.0, &adv).total;
+  };
+  for (nn::Parameter* p : net.parameters()) {
+    const Matrix analytic = p->grad;
+    if (analytic.cwiseAbs().maxCoeff() < 1e-12) {
+      // Exactly zero in theory, e.g. the bias of a softmax's score layer (softmax ignores a
+      // shift): the loss must not move either.
+      const double saved = p->value(0, 0);
+      const double l0 = loss();
+      p->value(0, 0) = saved + 1e-3;
+      EXPECT_NEAR(loss(), l0, 1e-9) << p->name;
+      p->value(0, 0) = saved;
+      continue;
+    }
+    EXPECT_TRUE(gradient_matches(p->name, p->value, analytic, loss, 1e-5, 1e-5));
+  }
+  // The check must have checked something in every part of the network.
+  for (const char* name : {"loc.0.weight", "lstm.weight", "target.conv1.self.weight",
+                           "target.conv1.nb.weight", "target.head.1.weight",
+                           "target.value.1.weight"}) {
+    ASSERT_NE(net.parameters().find(name), nullptr) << name;
+    EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
+  }
+  if (k > 1) {
+    for (const char* name : {"reference.conv1.self.weight", "reference.conv2.nb.weight",
+                             "reference.head.1.weight", "use.conv1.nb.weight",
+                             "use.head.1.weight", "reference.value.1.weight"})
+      EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
+  }
+}
+
+TEST(LearnedNet, FullLossGradientMatchesFiniteDifferences) {
+  check_full_gradient(4, 3, 5, false, 11);
+}
+
+TEST(LearnedNet, FullLossGradientWithMaskAndFourConcepts) {
+  check_full_gradient(3, 4, 4, true, 12);
+}
+
+TEST(LearnedNet, FullLossGradientForOneObject) { check_full_gradient(1, 3, 3, false, 13); }
+
+TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
+  NetConfig cfg;
+  cfg.mask_known = true;
+  PolicyNet net(cfg);
+  Rng rng(3);
+  net.init(rng);
+  const Matrix boxes = random_matrix(rng, 6, 4).cwiseAbs();
+  const Matrix centres = random_matrix(rng, 6, 2);
+  Matrix entropy = Matrix::Constant(6, 4, 0.5);
+  entropy(2, 1) = entropy(0, 0) = 0.0;
+  net.begin_image(boxes, centres, 4, false, 10);
+  RoundInput in{&entropy, -1, -1, false};
+  for (int t = 0; t < 5; ++t) {
+    const RoundCache& r = net.forward_target(in);
+    EXPECT_NEAR(r.pi.sum(), 1.0, 1e-12);
+    EXPECT_EQ(r.pi(0), 0.0);
+    EXPECT_EQ(r.pi(2 * 4 + 1), 0.0);
+    EXPECT_EQ(r.num_choosable, 22);
+    const RoundCache& rr = net.forward_reference(5);
+    EXPECT_EQ(rr.rho.size(), 5);
+    EXPECT_NEAR(rr.rho.sum(), 1.0, 1e-12);
+    EXPECT_GT(rr.p_use, 0.0);
+    EXPECT_LT(rr.p_use, 1.0);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// The Policy interface.
+
+struct Played {
+  std::vector<QuestionChoice> choices;
+};
+
+// Plays `images` images of random K in 1..10 with C concepts through `p`; memory entries
+// become one-hot as if every answer were valid, so that masks and entropies change.
+Played play_episode(LearnedPolicy& p, uint64_t seed, bool training, int images, int concepts,
+                    int rounds = 12, bool check_legal = true) {
+  Played out;
+  Rng env(seed);
+  Rng rng(seed + 1);
+  const AttributeSchema schema = schema_with(concepts);
+  p.begin_episode({images, training, seed});
+  for (int i = 0; i < images; ++i) {
+    const int k = 1 + env.below(10);
+    const std::vector<Box> boxes = random_boxes(env, k);
+    GraphMemory m(schema, k);
+    for (int q = 0; q < k * concepts; ++q)
+      if (env.uniform() < 0.3) m.apply_answer(q / concepts, q % concepts, 0);
+    p.begin_image(k, concepts);
+    Question question;
+    Answer answer;
+    for (int t = 1; t <= rounds; ++t) {
+      RoundState s;
+      s.memory = &m;
+      s.boxes = &boxes;
+      s.image_width = 480;
+      s.image_height = 320;
+      s.round = t;
+      s.budget = rounds;
+      const QuestionChoice c = p.choose(s, rng);
+      if (check_legal) {
+        EXPECT_GE(c.target, 0);
+        EXPECT_LT(c.target, k);
+        EXPECT_GE(c.concept_index, 0);
+        EXPECT_LT(c.concept_index, concepts);
+        EXPECT_GE(c.reference, -1);
+        EXPECT_LT(c.reference, k);
+        EXPECT_NE(c.reference, c.target);
+      }
+      out.choices.push_back(c);
+      const bool valid = env.uniform() < 0.5;
+      answer.kind = valid ? ReplyKind::answer : ReplyKind::ambiguous_question;
+      double reward = 0.0;
+      if (valid && !m.is_one_hot(c.target, c.concept_index)) {
+        m.apply_answer(c.target, c.concept_index, 0);
+        reward = 1.0 / (k * concepts);
+      }
+      question.choice = c;
+      RoundOutcome o;
+      o.question = &question;
+      o.answer = &answer;
+      o.reward = reward;
+      o.dialog_over = t == rounds || m.all_one_hot();
+      p.observe(o);
+      if (o.dialog_over) break;
+    }
+  }
+  p.end_episode();
+  return out;
+}
+
+TEST(LearnedPolicy, ChoicesAreAlwaysLegal) {
+  for (int concepts : {3, 4}) {
+    for (bool training : {true, false}) {
+      LearnedPolicy p;
+      p.configure(config_for(p, 7));
+      play_episode(p, 100 + concepts, training, 25, concepts);
+      EXPECT_EQ(p.updates(), training ? 1 : 0);
+    }
+  }
+}
+
+TEST(LearnedPolicy, AnyConceptCountWorksWithOneNetwork) {
+  // Trained (one update) on 4 concepts, then acting on 3 and 5: shared weights, no error.
+  LearnedPolicy p;
+  p.configure(config_for(p, 8));
+  play_episode(p, 1, true, 5, 4);
+  play_episode(p, 2, false, 5, 3);
+  play_episode(p, 3, false, 5, 5);
+}
+
+TEST(LearnedPolicy, MaskKnownNeverTargetsAKnownEntry) {
+  LearnedPolicy p;
+  p.configure(config_for(p, 9, {{"mask_known", "true"}}));
+  for (bool training : {true, false}) {
+    const AttributeSchema schema = schema_with(4);
+    Rng env(5), rng(6);
+    p.begin_episode({1, training, 0});
+    for (int trial = 0; trial < 30; ++trial) {
+      const int k = 2 + env.below(8);
+      const std::vector<Box> boxes = random_boxes(env, k);
+      GraphMemory m(schema, k);
+      for (int q = 0; q < k * 4 - 1; ++q)
+        if (env.uniform() < 0.8) m.apply_answer(q / 4, q % 4, 1);
+      p.begin_image(k, 4);
+      RoundState s;
+      s.memory = &m;
+      s.boxes = &boxes;
+      s.image_width = 480;
+      s.image_height = 320;
+      const QuestionChoice c = p.choose(s, rng);
+      EXPECT_FALSE(m.is_one_hot(c.target, c.concept_index));
+      Answer a;
+      Question q;
+      p.observe({&q, &a, 0.0, 0.0, true});
+    }
+    p.end_episode();
+  }
+}
+
+TEST(LearnedPolicy, DeterministicUnderASeed) {
+  LearnedPolicy a, b, c;
+  a.configure(config_for(a, 21));
+  b.configure(config_for(b, 21));
+  c.configure(config_for(c, 22));
+  const Played pa = play_episode(a, 5, true, 10, 4);
+  const Played pb = play_episode(b, 5, true, 10, 4);
+  EXPECT_EQ(pa.choices, pb.choices);
+  EXPECT_EQ(a.save_state(), b.save_state());
+  // Another initialisation seed gives another network.
+  EXPECT_NE(a.save_state(), c.save_state());
+  // Training changed the weights, and identically.
+  const Played qa = play_episode(a, 6, true, 10, 4);
+  const Played qb = play_episode(b, 6, true, 10, 4);
+  EXPECT_EQ(qa.choices, qb.choices);
+  EXPECT_EQ(a.save_state(), b.save_state());
+}
+
+TEST(LearnedPolicy, GreedyPlayIgnoresTheRng) {
+  LearnedPolicy p;
+  p.configure(config_for(p, 4));
+  // Same environment, different policy Rng streams: play_episode derives rng from seed + 1,
+  // so drive two environments that share the layout but not the Rng.
+  const AttributeSchema schema = schema_with(4);
+  Rng env(77);
+  const int k = 7;
+  const std::vector<Box> boxes = random_boxes(env, k);
+  std::vector<std::vector<QuestionChoice>> runs;
+  for (uint64_t stream : {1u, 2u, 3u}) {
+    Rng rng(stream);
+    GraphMemory m(schema, k);
+    p.begin_episode({1, false, stream});
+    p.begin_image(k, 4);
+    std::vector<QuestionChoice> choices;
+    Answer answer;
+    Question question;
+    for (int t = 1; t <= 10; ++t) {
+      RoundState s;
+      s.memory = &m;
+      s.boxes = &boxes;
+      s.image_width = 480;
+      s.image_height = 320;
+      s.round = t;
+      s.budget = 10;
+      choices.push_back(p.choose(s, rng));
+      answer.kind = t % 3 ? ReplyKind::answer : ReplyKind::invalid_question;
+      if (answer.valid()) m.apply_answer(choices.back().target, choices.back().concept_index, 0);
+      p.observe({&question, &answer, 0.0, 0.0, t == 10});
+    }
+    p.end_episode();
+    runs.push_back(choices);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+  EXPECT_EQ(runs[0], runs[2]);
+  // The dialog moved on: not ten times the same question.
+  std::vector<QuestionChoice> distinct;
+  for (const auto& c : runs[0])
+    if (std::find(distinct.begin(), distinct.end(), c) == distinct.end()) distinct.push_back(c);
+  EXPECT_GT(distinct.size(), 1u);
+}
+
+TEST(LearnedPolicy, SaveLoadRoundTrip) {
+  LearnedPolicy a;
+  a.configure(config_for(a, 31));
+  play_episode(a, 9, true, 8, 4);
+  play_episode(a, 10, true, 8, 4);
+  const std::string bytes = a.save_state();
+  LearnedPolicy b;
+  b.configure(config_for(b, 99));  // another init, then overwritten
+  EXPECT_NE(b.save_state(), bytes);
+  b.load_state(bytes);
+  EXPECT_EQ(b.save_state(), bytes);
+  EXPECT_EQ(b.updates(), 2);
+  // Same greedy play, and the same next update (Adam moments came along).
+  EXPECT_EQ(play_episode(a, 11, false, 6, 4).choices, play_episode(b, 11, false, 6, 4).choices);
+  play_episode(a, 12, true, 6, 4);
+  play_episode(b, 12, true, 6, 4);
+  EXPECT_EQ(a.save_state(), b.save_state());
+}
+
+TEST(LearnedPolicy, RejectsBadCheckpoints) {
+  LearnedPolicy a;
+  a.configure(config_for(a, 1));
+  const std::string good = a.save_state();
+  const std::string before = a.save_state();
+  std::string corrupt = good;
+  corrupt[corrupt.size() / 2] ^= 0x20;
+  EXPECT_THROW(a.load_state(corrupt), Error);
+  EXPECT_THROW(a.load_state(good.substr(0, good.size() - 9)), Error);
+  EXPECT_THROW(a.load_state("not a checkpoint"), Error);
+  EXPECT_EQ(a.save_state(), before);  // nothing changed
+  LearnedPolicy wide;
+  wide.configure(config_for(wide, 1, {{"hidden", "32"}}));
+  try {
+    wide.load_state(good);
+    FAIL() << "a hidden-64 checkpoint loaded into a hidden-32 network";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("hidden 64"), std::string::npos) << e.what();
+  }
+}
+
+TEST(LearnedPolicy, RejectsBadParameters) {
+  LearnedPolicy p;
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"hidden", "30"}})), ConfigError);
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"epsilon", "1.5"}})), ConfigError);
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"reward", "points"}})), ConfigError);
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"checkpoint", "/nonexistent/x.ckpt"}})),
+               ConfigError);
+  EXPECT_TRUE(p.traits().trainable);
+  EXPECT_TRUE(p.traits().asks_one_hop);
+}
+
+TEST(LearnedPolicy, TrainingStatsAfterAnUpdate) {
+  LearnedPolicy p;
+  p.configure(config_for(p, 2));
+  EXPECT_TRUE(p.training_stats().empty());
+  play_episode(p, 3, true, 6, 4);
+  const auto stats = p.training_stats();
+  ASSERT_FALSE(stats.empty());
+  for (const auto& [name, v] : stats) EXPECT_TRUE(std::isfinite(v)) << name;
+  EXPECT_EQ(stats[0].first, "policy_entropy");
+  EXPECT_GT(stats[0].second, 0.0);
+}
+
+}  // namespace
+}  // namespace curio::learned
