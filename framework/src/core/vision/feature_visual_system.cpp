@@ -1,0 +1,183 @@
+// SPDX-License-Identifier: MIT
+// vision/feature_visual_system.cpp: frozen features + attribute heads as a VisualSystem.
+#include <curio/vision/feature_visual_system.hpp>
+
+#include <sstream>
+
+#include <curio/errors.hpp>
+
+namespace curio::vision {
+namespace {
+
+constexpr char kStateMagic[] = "curio-vision-state 1\n";
+
+}  // namespace
+
+FeatureVisualSystem::FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extractor)
+    : extractor_(std::move(extractor)) {
+  if (!extractor_) throw Error("FeatureVisualSystem: no feature extractor");
+}
+
+std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
+  return {
+      {"hidden", ParamType::integer, "64", false,
+       "hidden units of each concept's MLP (features -> hidden -> states)"},
+      {"weight_decay", ParamType::number, "0", false, "L2 penalty on the heads' parameters"},
+      {"batch_size", ParamType::integer, "0", false,
+       "rows per gradient step; 0: all labelled rows (full batch)"},
+      {"cache", ParamType::boolean, "true", false,
+       "keep the features of each dataset on disk under the cache directory"},
+      {"threads", ParamType::integer, "0", false,
+       "feature-extraction threads in prepare(); 0: all cores"},
+  };
+}
+
+void FeatureVisualSystem::configure(const PluginConfig& config, const AttributeSchema& schema) {
+  const int64_t hidden = config.get_int("hidden");
+  if (hidden < 1 || hidden > 4096) throw config.error("hidden", "must be in 1..4096");
+  const double decay = config.get_double("weight_decay");
+  if (!(decay >= 0.0)) throw config.error("weight_decay", "must be >= 0");
+  const int64_t batch = config.get_int("batch_size");
+  if (batch < 0) throw config.error("batch_size", "must be >= 0");
+  const int64_t threads = config.get_int("threads");
+  if (threads < 0) throw config.error("threads", "must be >= 0");
+
+  schema_ = schema;
+  std::vector<int> states;
+  for (const Concept& c : schema.concepts) {
+    if (c.size() < 2)
+      throw ConfigError("vision '" + config.plugin_name + "': concept '" + c.name +
+                        "' has fewer than 2 states");
+    states.push_back(c.size());
+  }
+  nn::HeadsOptions ho;
+  ho.hidden = static_cast<int>(hidden);
+  ho.weight_decay = decay;
+  ho.batch_size = static_cast<int>(batch);
+  heads_ = nn::AttributeHeads(extractor_->dimension(), states, ho);
+  heads_.reset(config.seed);
+
+  plugin_name_ = config.plugin_name;
+  options_.cache_dir = config.cache_dir;
+  options_.use_cache = config.get_bool("cache");
+  options_.threads = static_cast<int>(threads);
+  const Logger logger = config.logger;
+  options_.log = [logger](int level, const std::string& m) { logger.log(level, m); };
+  configured_ = true;
+}
+
+void FeatureVisualSystem::prepare(const DatasetRef& dataset) {
+  if (!configured_) throw Error("vision: prepare() before configure()");
+  datasets_[dataset.id] = dataset_features(*extractor_, dataset, options_);
+}
+
+void FeatureVisualSystem::reset(uint64_t seed) { heads_.reset(seed); }
+
+std::shared_ptr<const DatasetFeatures> FeatureVisualSystem::features(
+    const std::string& dataset_id) const {
+  auto it = datasets_.find(dataset_id);
+  return it == datasets_.end() ? nullptr : it->second;
+}
+
+const DatasetFeatures& FeatureVisualSystem::prepared(const ImageRef& image) const {
+  auto it = datasets_.find(image.dataset_id);
+  if (it == datasets_.end())
+    throw Error("vision '" + plugin_name_ + "': dataset '" + image.dataset_id +
+                "' was not prepared");
+  const DatasetFeatures& f = *it->second;
+  if (image.index < 0 || image.index >= f.num_images())
+    throw Error("vision '" + plugin_name_ + "': image index " + std::to_string(image.index) +
+                " is outside dataset '" + image.dataset_id + "' (" +
+                std::to_string(f.num_images()) + " images)");
+  if (f.num_boxes(image.index) != static_cast<int>(image.boxes.size()))
+    throw Error("vision '" + plugin_name_ + "': image " + std::to_string(image.index) + " of '" +
+                image.dataset_id + "' has " + std::to_string(image.boxes.size()) +
+                " boxes, but " + std::to_string(f.num_boxes(image.index)) + " were prepared");
+  return f;
+}
+
+void FeatureVisualSystem::predict(const ImageRef& image, VisualGraph& out) {
+  const DatasetFeatures& f = prepared(image);
+  const int k = static_cast<int>(image.boxes.size());
+  out.resize(schema_, k);
+  if (k == 0) return;
+  rows_ = f.rows.middleRows(f.row_offset[image.index], k).cast<double>();
+  heads_.predict(rows_, probs_);
+  for (int a = 0; a < schema_.num_concepts(); ++a) out.concept_matrix(a) = probs_[a];
+}
+
+void FeatureVisualSystem::train(const TrainingRequest& request) {
+  const int n = static_cast<int>(request.examples.size());
+  const int concepts = schema_.num_concepts();
+  if (static_cast<int>(request.concept_active.size()) != concepts)
+    throw Error("vision '" + plugin_name_ + "': concept_active has " +
+                std::to_string(request.concept_active.size()) + " entries, schema has " +
+                std::to_string(concepts) + " concepts");
+  if (n == 0) return;
+  rows_.resize(n, extractor_->dimension());
+  labels_.resize(concepts);
+  for (auto& l : labels_) l.assign(n, -1);
+  for (int r = 0; r < n; ++r) {
+    const TrainingExample& ex = request.examples[r];
+    if (!ex.image) throw Error("vision '" + plugin_name_ + "': training example without image");
+    const DatasetFeatures& f = prepared(*ex.image);
+    if (ex.object < 0 || ex.object >= f.num_boxes(ex.image->index))
+      throw Error("vision '" + plugin_name_ + "': training example object " +
+                  std::to_string(ex.object) + " is not a box of image " +
+                  std::to_string(ex.image->index));
+    if (static_cast<int>(ex.labels.size()) != concepts)
+      throw Error("vision '" + plugin_name_ + "': training example has " +
+                  std::to_string(ex.labels.size()) + " labels, schema has " +
+                  std::to_string(concepts) + " concepts");
+    rows_.row(r) = f.row(ex.image->index, ex.object).cast<double>();
+    for (int a = 0; a < concepts; ++a) {
+      const int l = ex.labels[a];
+      if (l >= schema_.concepts[a].size())
+        throw Error("vision '" + plugin_name_ + "': label " + std::to_string(l) +
+                    " is not a state of concept '" + schema_.concepts[a].name + "'");
+      labels_[a][r] = l < 0 ? -1 : l;
+    }
+  }
+  heads_.train(rows_, labels_, request.concept_active, request.steps, request.learning_rate);
+}
+
+std::string FeatureVisualSystem::save_state() const {
+  std::ostringstream header;
+  header << kStateMagic << extractor_->name() << "\n"
+         << extractor_->version() << "\n"
+         << extractor_->dimension() << "\n";
+  return header.str() + heads_.save();
+}
+
+void FeatureVisualSystem::load_state(const std::string& bytes) {
+  const std::string magic = kStateMagic;
+  if (bytes.compare(0, magic.size(), magic) != 0)
+    throw Error("vision '" + plugin_name_ + "': not a feature visual-system state");
+  size_t pos = magic.size();
+  auto line = [&]() {
+    const size_t eol = bytes.find('\n', pos);
+    if (eol == std::string::npos) throw Error("vision state: truncated header");
+    std::string s = bytes.substr(pos, eol - pos);
+    pos = eol + 1;
+    return s;
+  };
+  const std::string name = line(), version = line(), dim = line();
+  if (name != extractor_->name() || version != extractor_->version() ||
+      dim != std::to_string(extractor_->dimension()))
+    throw Error("vision '" + plugin_name_ + "': the state was trained on features '" + name +
+                "' version " + version + " (" + dim + " dims), this is '" + extractor_->name() +
+                "' version " + extractor_->version());
+  nn::AttributeHeads loaded;
+  loaded.load(bytes.substr(pos));
+  if (loaded.feature_dim() != extractor_->dimension() ||
+      loaded.num_concepts() != schema_.num_concepts())
+    throw Error("vision '" + plugin_name_ + "': the state's heads do not fit this schema");
+  for (int a = 0; a < schema_.num_concepts(); ++a)
+    if (loaded.num_states(a) != schema_.concepts[a].size())
+      throw Error("vision '" + plugin_name_ + "': the state's concept " + std::to_string(a) +
+                  " has " + std::to_string(loaded.num_states(a)) + " states, schema '" +
+                  schema_.name + "' has " + std::to_string(schema_.concepts[a].size()));
+  heads_ = std::move(loaded);
+}
+
+}  // namespace curio::vision
