@@ -24,10 +24,16 @@ void activation_backward(Activation act, const Matrix& y, Matrix& dy) {
   switch (act) {
     case Activation::kNone:
       return;
-    case Activation::kRelu:
+    case Activation::kRelu: {
       // relu'(0) is taken as 0: the output is exactly 0 on the whole closed half-line.
-      dy = (y.array() > 0.0).select(dy, 0.0);
+      // A branch-free loop: Eigen's select() compiled to a data-dependent branch here and
+      // cost as much as a sixth of a heads training step on random signs.
+      double* d = dy.data();
+      const double* out = y.data();
+      const Eigen::Index n = dy.size();
+      for (Eigen::Index i = 0; i < n; ++i) d[i] = out[i] > 0.0 ? d[i] : 0.0;
       return;
+    }
     case Activation::kTanh:
       dy.array() *= 1.0 - y.array().square();
       return;
