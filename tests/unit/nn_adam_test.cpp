@@ -135,5 +135,23 @@ TEST(NnAdamTest, RejectsAChangedLayout) {
   EXPECT_THROW(adam.step(one, 0.1), curio::Error);
 }
 
+TEST(NnParamTest, ClipGradNormScalesOnlyWhenAboveTheLimit) {
+  Parameter a("a", 1, 2), b("b", 1, 1);
+  a.grad << 3.0, 0.0;
+  b.grad << 4.0;  // joint norm 5
+  ParameterSet set;
+  set.add(a);
+  set.add(b);
+  EXPECT_DOUBLE_EQ(clip_grad_norm(set, 10.0), 5.0);
+  EXPECT_EQ(a.grad(0, 0), 3.0) << "below the limit nothing changes";
+  EXPECT_DOUBLE_EQ(clip_grad_norm(set, 1.0), 5.0);
+  EXPECT_NEAR(grad_norm(set), 1.0, 1e-15);
+  EXPECT_NEAR(a.grad(0, 0), 0.6, 1e-15);
+  EXPECT_NEAR(b.grad(0, 0), 0.8, 1e-15);
+  EXPECT_EQ(set.num_scalars(), 3);
+  EXPECT_EQ(set.find("b"), &b);
+  EXPECT_EQ(set.find("c"), nullptr);
+}
+
 }  // namespace
 }  // namespace curio::nn

@@ -2,6 +2,7 @@
 // curio/nn/param.hpp: named trainable tensors (value + gradient) and ordered sets of them.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -75,5 +76,23 @@ class ParameterSet {
  private:
   std::vector<Parameter*> params_;
 };
+
+/// Euclidean norm of all gradients of `set` taken together.
+inline double grad_norm(const ParameterSet& set) {
+  double sq = 0.0;
+  for (const Parameter* p : set) sq += p->grad.squaredNorm();
+  return std::sqrt(sq);
+}
+
+/// Scales all gradients of `set` so that their joint norm is at most `max_norm` (the usual
+/// safeguard of actor-critic training); returns the norm before clipping.
+inline double clip_grad_norm(const ParameterSet& set, double max_norm) {
+  const double norm = grad_norm(set);
+  if (norm > max_norm && norm > 0.0) {
+    const double scale = max_norm / norm;
+    for (Parameter* p : set) p->grad *= scale;
+  }
+  return norm;
+}
 
 }  // namespace curio::nn
