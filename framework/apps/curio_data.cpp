@@ -109,8 +109,9 @@ Timing generate_subset(const GenerateOptions& opt, const render::SplitSpec& spec
         const cv::Mat image = render::render_scene(scene, ropt);
         const auto t2 = std::chrono::steady_clock::now();
         std::vector<uchar> png;
-        // An explicit compression level keeps the bytes stable across OpenCV defaults.
-        if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 6}))
+        // An explicit compression level keeps the bytes stable across OpenCV defaults; 3
+        // encodes twice as fast as 6 for files 20% larger.
+        if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 3}))
           throw curio::Error("cannot encode a PNG image");
         const std::string name = image_name(spec.name, index);
         curio::write_file_atomic((dir / "images" / name).string(),

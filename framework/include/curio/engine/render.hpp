@@ -176,7 +176,7 @@ Relationships compute_relationships(const std::vector<SampledObject>& objects,
 struct RenderOptions {
   int width = 480;
   int height = 320;
-  int supersample = 2;     ///< n x n samples per pixel (anti-aliasing, shadow softness)
+  int supersample = 2;     ///< n x n samples per pixel (anti-aliasing), 1..8
   int shadow_samples = 2;  ///< shadow rays per lamp per sample (soft area-lamp shadows)
   /// Rows are spread over this many threads (0: hardware concurrency). Every pixel is
   /// computed from its own coordinates only, so the image does not depend on this.

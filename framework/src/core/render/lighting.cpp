@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace curio::render {
 
@@ -50,8 +51,13 @@ constexpr double kBleed = 0.8;
 // darker than the sky above); lit rubber came out 5 sRGB levels too bright without it.
 constexpr double kGroundBounce = 0.6;
 
-constexpr double kRubberSheen = 0.04;  // CLEVR's rubber has a faint, broad sheen
-constexpr double kRubberSheenExp = 16;
+constexpr double kRubberSheen = 0.04;  // CLEVR's rubber has a faint, broad sheen (cos^16)
+double pow16(double x) {
+  x *= x;
+  x *= x;
+  x *= x;
+  return x * x;
+}
 
 constexpr double kMetalDiffuse = 0.02;  // metal is nearly all mirror
 constexpr double kFresnel = 0.5;        // damped Schlick term: real metal stays saturated
@@ -68,6 +74,10 @@ constexpr double kBackLo = -0.3;
 constexpr double kBackHi = 0.5;
 constexpr double kElevLo = 0.45;
 constexpr double kElevHi = 0.8;
+
+// Shadow-ray counts from which a lamp's rays may stop after the first half (see
+// lamp_arrival).
+constexpr int kEarlyOutRays = 8;
 
 constexpr double kRayOffset = 1e-5;  // world units: keeps secondary rays off their surface
 
@@ -99,16 +109,31 @@ uint32_t hash32(uint32_t x) {
 }
 double to_unit(uint32_t x) { return (x >> 8) * (1.0 / 16777216.0); }
 
-double radical_inverse2(uint32_t i) {
-  i = (i << 16) | (i >> 16);
-  i = ((i & 0x00ff00ffU) << 8) | ((i & 0xff00ff00U) >> 8);
-  i = ((i & 0x0f0f0f0fU) << 4) | ((i & 0xf0f0f0f0U) >> 4);
-  i = ((i & 0x33333333U) << 2) | ((i & 0xccccccccU) >> 2);
-  i = ((i & 0x55555555U) << 1) | ((i & 0xaaaaaaaaU) >> 1);
-  return i * (1.0 / 4294967296.0);
+double frac(double v) { return v - std::floor(v); }
+
+/// cos and sin of the golden-angle spiral's m-th angle, 2 pi frac(m / phi), tabulated:
+/// shadow rays need them by the million.
+std::pair<double, double> spiral_angle(int m) {
+  constexpr double kInvPhi = 0.6180339887498949;
+  auto angle = [](int i) { return 2.0 * M_PI * frac(i * kInvPhi); };
+  constexpr int kTable = 1024;
+  static const std::vector<std::pair<double, double>> table = [&] {
+    std::vector<std::pair<double, double>> t(kTable);
+    for (int i = 0; i < kTable; ++i) t[i] = {std::cos(angle(i)), std::sin(angle(i))};
+    return t;
+  }();
+  if (m < kTable) return table[m];
+  return {std::cos(angle(m)), std::sin(angle(m))};
 }
 
-double frac(double v) { return v - std::floor(v); }
+/// Bit-reversed k among `n` (a power of two), so that any leading half of the order is
+/// spread over the whole spiral; identity otherwise.
+int spread_order(int k, int n) {
+  if (n & (n - 1)) return k;
+  int r = 0;
+  for (int bit = 1; bit < n; bit <<= 1) r = (r << 1) | ((k & bit) ? 1 : 0);
+  return r;
+}
 
 /// Two orthonormal vectors perpendicular to unit w.
 void basis(const Vec3& w, Vec3* u, Vec3* v) {
@@ -118,6 +143,18 @@ void basis(const Vec3& w, Vec3* u, Vec3* v) {
 }
 
 // ---- light transport pieces -----------------------------------------------------------------
+
+/// The objects in `within` that might block a shadow ray from `origin` (or from within
+/// `extra` of it) to any point of the lamp's disk. `self` is the surface origin lies on.
+ObjectMask lamp_candidates(const RayCaster& caster, const Lamp& lamp, int lamp_index,
+                           const Vec3& origin, int self, double extra, ObjectMask within) {
+  if (lamp_index < caster.target_count()) {
+    if (self == kGround) return caster.near_ground_segment(lamp_index, origin, extra, within);
+    if (self >= 0 && extra == 0.0)
+      return caster.near_object_segment(lamp_index, self, origin, within);
+  }
+  return caster.near_segment(origin, lamp.position, lamp.size + extra, extra, within);
+}
 
 /// Irradiance-like lamp term without the surface cosine: power * lobe / d^2 times the
 /// unoccluded share of the lamp disk. *to_lamp receives the unit direction to the lamp.
@@ -131,30 +168,42 @@ Vec3 lamp_arrival(const RayCaster& caster, const Lamp& lamp, int lamp_index, con
   const double lobe = std::max(0.0, -dot(lamp.axis, l));
   if (lobe <= 0) return {};
   const Vec3 origin = p + n * kRayOffset;
-  const ObjectMask near = caster.near_segment(origin, lamp.position, lamp.size);
+  // A superset of the blockers gives the same answer (every candidate is ray-tested).
+  const ObjectMask near = self == kGround && slot.ground_candidates
+                              ? slot.ground_candidates[lamp_index]
+                              : lamp_candidates(caster, lamp, lamp_index, origin, self, 0.0,
+                                                kAllObjects);
   double visible = 1.0;
   if (near) {
-    // Stratified points on the lamp disk (Hammersley, rotated per pixel and lamp).
+    // Stratified points on the lamp disk (Vogel's golden-angle spiral: radius from
+    // m / total, angle m / phi), shifted and rotated per pixel and lamp so that neighbouring
+    // pixels sample the disk differently.
     Vec3 bu, bv;
     basis(l, &bu, &bv);
     const uint32_t h = hash32(slot.pixel_hash ^ (0x9e3779b9U * (lamp_index + 1)));
     const double r1 = to_unit(h), r2 = to_unit(hash32(h));
+    const double rot_c = std::cos(2.0 * M_PI * r2), rot_s = std::sin(2.0 * M_PI * r2);
     const int rays = slot.shadow_rays;
     const int total = slot.count * rays;
-    int open = 0;
+    const int skip = self >= 0 && caster.primitives()[self].convex ? self : -1;
+    int open = 0, cast = 0;
     for (int k = 0; k < rays; ++k) {
-      const int m = slot.index * rays + k;
-      const double e1 = frac((m + 0.5) / total + r1);
-      const double e2 = frac(radical_inverse2(static_cast<uint32_t>(m)) + r2);
-      const double rad = lamp.size * std::sqrt(e1), ang = 2.0 * M_PI * e2;
-      const Vec3 target = lamp.position + bu * (rad * std::cos(ang)) + bv * (rad * std::sin(ang));
+      // With many rays, stop after the first half when it agrees: the point is fully lit
+      // or fully shadowed (the conservative candidate test marks far more ground than the
+      // true penumbrae).
+      if (k == rays / 2 && rays >= kEarlyOutRays && (open == 0 || open == cast)) break;
+      const int m = slot.index * rays + spread_order(k, rays);
+      const double rad = lamp.size * std::sqrt(frac((m + 0.5) / total + r1));
+      const auto [c0, s0] = spiral_angle(m);
+      const double c = c0 * rot_c - s0 * rot_s, s = s0 * rot_c + c0 * rot_s;
+      const Vec3 target = lamp.position + bu * (rad * c) + bv * (rad * s);
       Vec3 sd = target - origin;
       const double sl = length(sd);
       sd = sd / sl;
-      const int skip = self >= 0 && caster.primitives()[self].convex ? self : -1;
+      ++cast;
       if (!caster.occluded(origin, sd, 0.0, sl, near, skip)) ++open;
     }
-    visible = static_cast<double>(open) / rays;
+    visible = static_cast<double>(open) / cast;
   }
   return lamp.power * (lobe * visible / dist2);
 }
@@ -217,6 +266,10 @@ Vec3 reflect(const Vec3& d, const Vec3& n) { return d - n * (2.0 * dot(d, n)); }
 
 }  // namespace
 
+void register_lamps(const LightRig& rig, RayCaster* caster) {
+  for (const Lamp& lamp : rig.lamps) caster->add_target(lamp.position, lamp.size);
+}
+
 LightRig make_light_rig(const SampledScene& scene) {
   LightRig rig;
   for (int i = 0; i < kNumLamps; ++i) {
@@ -249,14 +302,15 @@ std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene) {
   return out;
 }
 
-bool lamps_clear(const RayCaster& caster, const LightRig& rig, const Vec3& p, double slack) {
-  for (const Lamp& lamp : rig.lamps) {
-    // near_segment widens its test towards the lamp by the lamp size; the slack for the
-    // pixel footprint is added everywhere by growing the start of the segment too.
-    const Vec3 start = p + Vec3(0, 0, kRayOffset);
-    if (caster.near_segment(start, lamp.position, lamp.size + slack, slack)) return false;
-  }
-  return true;
+void ground_lamp_candidates(const RayCaster& caster, const LightRig& rig, const Vec3& p,
+                            double slack, const ObjectMask within[kNumLamps],
+                            ObjectMask out[kNumLamps]) {
+  const Vec3 start = p + Vec3(0, 0, kRayOffset);
+  for (int i = 0; i < kNumLamps; ++i)
+    out[i] = within && within[i] == 0
+                 ? 0
+                 : lamp_candidates(caster, rig.lamps[i], i, start, kGround, slack,
+                                   within ? within[i] : kAllObjects);
 }
 
 Vec3 sky_radiance(const Vec3& dir) {
@@ -280,6 +334,20 @@ double linear_to_srgb(double v) {
   return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
+uint8_t linear_to_srgb8(double v) {
+  // 2^16 steps of linear light are finer than one 8-bit sRGB step everywhere (the curve's
+  // steepest slope, 12.92 at 0, makes an 8-bit step 1/3295 of linear range).
+  constexpr int kSteps = 1 << 16;
+  static const std::vector<uint8_t> table = [] {
+    std::vector<uint8_t> t(kSteps + 1);
+    for (int i = 0; i <= kSteps; ++i)
+      t[i] = static_cast<uint8_t>(std::lround(linear_to_srgb(double(i) / kSteps) * 255.0));
+    return t;
+  }();
+  v = std::clamp(v, 0.0, 1.0);
+  return table[static_cast<int>(v * kSteps + 0.5)];
+}
+
 Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<SurfaceInfo>& surf,
            const Hit& hit, const Vec3& dir, const SampleSlot& slot, int depth) {
   if (hit.object == kNoHit) return sky_radiance(dir);
@@ -299,7 +367,7 @@ Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<Surfa
       const Vec3 h = normalize(light.dir[i] + view);
       const double nh = dot(n, h);
       if (nh > 0 && dot(n, light.dir[i]) > 0)
-        out += light.arrival[i] * (kRubberSheen * std::pow(nh, kRubberSheenExp));
+        out += light.arrival[i] * (kRubberSheen * pow16(nh));
     }
     return out;
   }
@@ -307,14 +375,16 @@ Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<Surfa
   // Metal: a coloured mirror (a damped Schlick Fresnel term whitens grazing angles a
   // little), a trace of diffuse colour, and the lamps' mirror images.
   const double cos_v = std::clamp(dot(n, view), 0.0, 1.0);
-  const double fw = kFresnel * std::pow(1.0 - cos_v, 5.0);
+  const double g = 1.0 - cos_v;
+  const double fw = kFresnel * (g * g) * (g * g) * g;
   const Vec3 fresnel = s.albedo * (1.0 - fw) + Vec3(fw, fw, fw);
   const Vec3 rdir = normalize(reflect(dir, n));
   Hit rhit;
   const int skip = caster.primitives()[self].convex ? self : -1;
   caster.nearest(p + n * kRayOffset, rdir, 0.0, 1e9, kAllObjects, skip, &rhit);
   SampleSlot inner = slot;
-  inner.shadow_rays = 1;  // reflected shadows need less precision
+  inner.shadow_rays = 1;           // reflected shadows need less precision
+  inner.ground_candidates = nullptr;  // the mirrored ground point is elsewhere
   const Vec3 reflected = shade(caster, rig, surf, rhit, rdir, inner, depth + 1);
   Vec3 out = mul(fresnel, reflected) + mul(s.albedo, light.diffuse) * kMetalDiffuse;
   // The lamps seen in the mirror: a disk of the lamp's radiance, with a soft rim for the

@@ -28,6 +28,9 @@ struct LightRig {
 };
 
 LightRig make_light_rig(const SampledScene& scene);
+/// Lets `caster` precompute the ground's shadow-candidate boxes for the rig's lamps (an
+/// optional speed-up of shading; the image is the same without it).
+void register_lamps(const LightRig& rig, RayCaster* caster);
 
 /// Per-object surface description, linear RGB.
 struct SurfaceInfo {
@@ -43,6 +46,9 @@ struct SampleSlot {
   int index = 0;
   int count = 1;
   int shadow_rays = 1;  ///< shadow rays per lamp for this shading call
+  /// When set: for each lamp, a superset of the objects that can shadow it from ground
+  /// points of this pixel (see ground_lamp_candidates); saves recomputing them per sample.
+  const ObjectMask* ground_candidates = nullptr;
 };
 
 /// Radiance (linear RGB) leaving `hit` towards the viewer along -dir. `depth` counts the
@@ -50,14 +56,20 @@ struct SampleSlot {
 Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<SurfaceInfo>& surf,
            const Hit& hit, const Vec3& dir, const SampleSlot& slot, int depth);
 
-/// True when no object can shadow any lamp at the ground point p, even from `slack` away:
-/// the ground there is smooth, so one sample per pixel shades it as well as many.
-bool lamps_clear(const RayCaster& caster, const LightRig& rig, const Vec3& p, double slack);
+/// For each lamp, the objects (of within[lamp], when given: a superset computed for a
+/// larger area) that can shadow it from any ground point within `slack` of the ground
+/// point p. All zero: the ground there is smooth, and one sample per pixel shades it as
+/// well as many.
+void ground_lamp_candidates(const RayCaster& caster, const LightRig& rig, const Vec3& p,
+                            double slack, const ObjectMask within[kNumLamps],
+                            ObjectMask out[kNumLamps]);
 
 /// Radiance of the environment seen along `dir` (what metal reflects where nothing is).
 Vec3 sky_radiance(const Vec3& dir);
 
-/// sRGB transfer of a linear value in [0, 1].
+/// sRGB transfer of a linear value (clamped to [0, 1]).
 double linear_to_srgb(double v);
+/// The same, rounded to 8 bits (a table lookup).
+uint8_t linear_to_srgb8(double v);
 
 }  // namespace curio::render

@@ -42,11 +42,24 @@ class RayCaster {
   bool occluded(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask,
                 int skip) const;
 
-  /// The objects whose bounding sphere comes near the segment a-b, within a tolerance that
-  /// grows linearly from `slack_a` at a to `slack_b` at b: the only ones that can block a
-  /// ray from a point within slack_a of a to a point within slack_b of b.
-  ObjectMask near_segment(const Vec3& a, const Vec3& b, double slack_b,
-                          double slack_a = 0.0) const;
+  /// The objects in `within` whose bounding sphere comes near the segment a-b, within a
+  /// tolerance that grows linearly from `slack_a` at a to `slack_b` at b: the only ones that
+  /// can block a ray from a point within slack_a of a to a point within slack_b of b.
+  ObjectMask near_segment(const Vec3& a, const Vec3& b, double slack_b, double slack_a = 0.0,
+                          ObjectMask within = kAllObjects) const;
+
+  /// Registers a point (a lamp) that shadow rays run to, with the lamp's `slack` (its
+  /// radius); returns its index for the two queries below, which give the same masks as
+  /// near_segment but rule most objects out first with precomputed bounds.
+  int add_target(const Vec3& target, double slack);
+  int target_count() const { return static_cast<int>(targets_.size()); }
+  /// near_segment(a, target, slack + extra, extra, within) for a point a on (just above)
+  /// the ground.
+  ObjectMask near_ground_segment(int target, const Vec3& a, double extra,
+                                 ObjectMask within = kAllObjects) const;
+  /// near_segment(a, target, slack, 0, within) for a point a on object `object`.
+  ObjectMask near_object_segment(int target, int object, const Vec3& a,
+                                 ObjectMask within = kAllObjects) const;
 
   /// Image boxes (pixel-edge coordinates, slightly grown) of every object under `camera`,
   /// for culling primary rays.
@@ -60,6 +73,19 @@ class RayCaster {
   std::vector<SampledObject> objects_;
   std::vector<Primitive> prims_;
   std::vector<Box> screen_boxes_;
+
+  struct GroundBox {
+    double x0 = 0, x1 = 0, y0 = 0, y1 = 0;
+    double grow = 1;  ///< how much an extra slack widens the box
+    bool always = false, never = false;
+  };
+  struct Target {
+    Vec3 target;
+    double slack = 0;
+    std::vector<GroundBox> ground_boxes;   ///< per object: where ground rays can pass it
+    std::vector<ObjectMask> from_object;   ///< per object: who can block rays leaving it
+  };
+  std::vector<Target> targets_;
 };
 
 }  // namespace curio::render
