@@ -208,6 +208,7 @@ BENCHMARK(BM_PaperPolicyForward);
 
 // The visual system's update after an image: 50 full-batch Adam steps of the four heads
 // (3, 6, 2, 2 states; hidden 64) on 750 labelled objects with 128-d features.
+// Argument 1: HeadsOptions::float_products.
 void BM_HeadsTrain50(benchmark::State& state) {
   Rng rng(4);
   const Matrix features = random_matrix(rng, 750, 128);
@@ -215,11 +216,13 @@ void BM_HeadsTrain50(benchmark::State& state) {
   std::vector<std::vector<int>> labels(states.size());
   for (size_t c = 0; c < states.size(); ++c)
     for (int r = 0; r < 750; ++r) labels[c].push_back(rng.below(states[c]));
-  AttributeHeads heads(128, states);
+  HeadsOptions options;
+  options.float_products = state.range(0) != 0;
+  AttributeHeads heads(128, states, options);
   heads.reset(5);
   for (auto _ : state) heads.train(features, labels, {true, true, true, true}, 50, 1e-4);
 }
-BENCHMARK(BM_HeadsTrain50)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeadsTrain50)->ArgName("float")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_HeadsPredict750(benchmark::State& state) {
   Rng rng(6);

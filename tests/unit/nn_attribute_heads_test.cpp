@@ -96,6 +96,35 @@ TEST(NnAttributeHeadsTest, MiniBatchesLearnToo) {
     EXPECT_GT(accuracy(probs[static_cast<size_t>(c)], test.labels[static_cast<size_t>(c)]), 0.95);
 }
 
+TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn) {
+  const Synthetic train = make_problem(kStates, 32, 600, 12);
+  const Synthetic test = make_problem(kStates, 32, 300, 13);
+  HeadsOptions fast;
+  fast.float_products = true;
+  AttributeHeads exact(32, kStates), approx(32, kStates, fast);
+  exact.reset(21);
+  approx.reset(21);
+  for (int c = 0; c < 4; ++c) {
+    const double l_exact = exact.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
+    const double l_approx = approx.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
+    EXPECT_NEAR(l_exact, l_approx, 1e-5 * l_exact);
+    const ParameterSet pe = exact.parameters(c), pa = approx.parameters(c);
+    for (int i = 0; i < pe.size(); ++i) {
+      const double scale = pe[i].grad.cwiseAbs().maxCoeff();
+      ASSERT_GT(scale, 0.0);
+      EXPECT_LT((pe[i].grad - pa[i].grad).cwiseAbs().maxCoeff() / scale, 1e-5) << pe[i].name;
+    }
+  }
+  approx.train(train.features, train.labels, {true, true, true, true}, 150, 1e-2);
+  std::vector<Matrix> probs;
+  approx.predict(test.features, probs);
+  for (int c = 0; c < 4; ++c)
+    EXPECT_GT(accuracy(probs[static_cast<size_t>(c)], test.labels[static_cast<size_t>(c)]), 0.95);
+  AttributeHeads loaded;
+  loaded.load(approx.save());
+  EXPECT_TRUE(loaded.options().float_products);
+}
+
 TEST(NnAttributeHeadsTest, InactiveConceptIsNotTouched) {
   const Synthetic train = make_problem(kStates, 16, 100, 5);
   AttributeHeads heads(16, kStates), untouched(16, kStates);

@@ -17,6 +17,10 @@ struct HeadsOptions {
   int hidden = 64;            ///< hidden width of every head (feature -> hidden -> n_c)
   double weight_decay = 0.0;  ///< coupled L2 on all head parameters (Adam's weight_decay)
   int batch_size = 0;         ///< rows per Adam step; 0 = all labelled rows (full batch)
+  /// Compute the two large products of a training step (features x W1^T forward, and
+  /// dW1 = dH^T features) in single precision: about twice as fast, gradients within about
+  /// 1e-6 relative of the double ones. Weights, Adam state and predict() stay double.
+  bool float_products = false;
 };
 
 /// The visual system's classifiers: for concept c, an MLP feature_dim -> hidden (ReLU) -> n_c
@@ -61,7 +65,8 @@ class AttributeHeads {
              const std::vector<bool>& active, int steps, double learning_rate);
 
   /// Mean cross-entropy of concept c over rows with labels[row] >= 0; REPLACES that head's
-  /// gradients with dL/dparams (for tests and diagnostics). 0 with zero gradient if none.
+  /// gradients with dL/dparams, computed as train() does (in float products if the option is
+  /// set), for tests and diagnostics. 0 with zero gradient if no row is labelled.
   double loss_and_gradient(const Eigen::MatrixXd& features, const std::vector<int>& labels,
                            int concept_index);
 
@@ -84,6 +89,7 @@ class AttributeHeads {
   void gather_rows(const Eigen::MatrixXd& features, const std::vector<int>& labels,
                    Matrix& x, std::vector<int>& y) const;
   double head_gradient(int c, const ConstRef& x, const std::vector<int>& y);
+  double head_gradient_float(int c, const Eigen::MatrixXf& x, const std::vector<int>& y);
 
   int feature_dim_ = 0;
   std::vector<int> states_;
@@ -95,6 +101,9 @@ class AttributeHeads {
   MlpCache cache_;
   Matrix probs_, dlogits_, batch_x_;
   std::vector<int> batch_y_;
+  // Scratch of the float_products path.
+  Eigen::MatrixXf xf_, batch_xf_, w0f_, hf_, dhf_, dw0f_;
+  Matrix hidden_, logits_, dhidden_;
 };
 
 }  // namespace curio::nn

@@ -98,6 +98,35 @@ double AttributeHeads::head_gradient(int c, const ConstRef& x, const std::vector
   return loss;
 }
 
+double AttributeHeads::head_gradient_float(int c, const Eigen::MatrixXf& x,
+                                           const std::vector<int>& y) {
+  Mlp& head = heads_[static_cast<size_t>(c)];
+  ParameterSet set;
+  head.collect(set);
+  set.zero_grad();
+  if (y.empty()) return 0.0;
+  // The same network as Mlp::forward/backward, written out so that only the two
+  // N x feature_dim x hidden products run in float; everything small stays double.
+  Linear& l0 = head.layer(0);
+  Linear& l1 = head.layer(1);
+  w0f_ = l0.weight().value.cast<float>();
+  hf_.resize(x.rows(), w0f_.rows());
+  hf_.noalias() = x * w0f_.transpose();
+  hidden_ = hf_.cast<double>();
+  hidden_.rowwise() += l0.bias().value.row(0);
+  apply_activation(Activation::kRelu, hidden_);
+  l1.forward(hidden_, logits_);
+  const double loss = cross_entropy_rows(logits_, y, probs_, &dlogits_);
+  l1.backward(hidden_, dlogits_, &dhidden_);
+  activation_backward(Activation::kRelu, hidden_, dhidden_);
+  l0.bias().grad.row(0) += dhidden_.colwise().sum();
+  dhf_ = dhidden_.cast<float>();
+  dw0f_.resize(dhf_.cols(), x.cols());
+  dw0f_.noalias() = dhf_.transpose() * x;
+  l0.weight().grad += dw0f_.cast<double>();
+  return loss;
+}
+
 double AttributeHeads::loss_and_gradient(const Eigen::MatrixXd& features,
                                          const std::vector<int>& labels, int concept_index) {
   if (concept_index < 0 || concept_index >= num_concepts())
@@ -106,6 +135,10 @@ double AttributeHeads::loss_and_gradient(const Eigen::MatrixXd& features,
   Matrix x;
   std::vector<int> y;
   gather_rows(features, labels, x, y);
+  if (options_.float_products) {
+    xf_ = x.cast<float>();
+    return head_gradient_float(concept_index, xf_, y);
+  }
   return head_gradient(concept_index, x, y);
 }
 
@@ -135,10 +168,16 @@ void AttributeHeads::train(const Eigen::MatrixXd& features,
     const int n = static_cast<int>(y.size());
     if (n == 0) continue;
     const ParameterSet set = parameters(static_cast<int>(c));
+    const bool use_float = options_.float_products;
+    if (use_float) xf_ = x.cast<float>();  // once per call: the rows are fixed
     const int batch = options_.batch_size > 0 && options_.batch_size < n ? options_.batch_size : n;
     if (batch < n) {
       order.resize(static_cast<size_t>(n));
-      batch_x_.resize(batch, feature_dim_);
+      if (use_float) {
+        batch_xf_.resize(batch, feature_dim_);
+      } else {
+        batch_x_.resize(batch, feature_dim_);
+      }
       batch_y_.resize(static_cast<size_t>(batch));
     }
     for (int s = 0; s < steps; ++s) {
@@ -148,10 +187,21 @@ void AttributeHeads::train(const Eigen::MatrixXd& features,
         for (int i = 0; i < batch; ++i) {
           const int j = i + batch_rng_.below(n - i);
           std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(j)]);
-          batch_x_.row(i) = x.row(order[static_cast<size_t>(i)]);
-          batch_y_[static_cast<size_t>(i)] = y[static_cast<size_t>(order[static_cast<size_t>(i)])];
+          const int row = order[static_cast<size_t>(i)];
+          if (use_float) {
+            batch_xf_.row(i) = xf_.row(row);
+          } else {
+            batch_x_.row(i) = x.row(row);
+          }
+          batch_y_[static_cast<size_t>(i)] = y[static_cast<size_t>(row)];
         }
-        head_gradient(static_cast<int>(c), batch_x_, batch_y_);
+        if (use_float) {
+          head_gradient_float(static_cast<int>(c), batch_xf_, batch_y_);
+        } else {
+          head_gradient(static_cast<int>(c), batch_x_, batch_y_);
+        }
+      } else if (use_float) {
+        head_gradient_float(static_cast<int>(c), xf_, y);
       } else {
         head_gradient(static_cast<int>(c), x, y);
       }
@@ -168,6 +218,7 @@ std::string AttributeHeads::save() const {
   w.u32(static_cast<uint32_t>(options_.hidden));
   w.f64(options_.weight_decay);
   w.u32(static_cast<uint32_t>(options_.batch_size));
+  w.u8(options_.float_products ? 1 : 0);
   write_rng(w, batch_rng_);
   for (size_t c = 0; c < heads_.size(); ++c) {
     // collect() needs non-const access to hand out pointers; writing only reads through them.
@@ -188,6 +239,7 @@ void AttributeHeads::load(const std::string& bytes) {
   options.hidden = static_cast<int>(r.u32());
   options.weight_decay = r.f64();
   options.batch_size = static_cast<int>(r.u32());
+  options.float_products = r.u8() != 0;
   // Build into a temporary so that a failure leaves *this untouched.
   AttributeHeads loaded;
   try {
