@@ -88,7 +88,7 @@ TEST_F(ExperimentTest, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; known keys: "
                              "schema_version, experiment, extends, seed, threads, output_dir, "
                              "datasets, evaluate, protocol, training, vision, oracle, policies, "
-                             "outputs");
+                             "train, outputs");
 }
 
 TEST_F(ExperimentTest, MissingKey) {
