@@ -91,15 +91,17 @@ bool ground_footprint(const Camera& cam, double u0, double v0, double u1, double
 struct StripCover {
   bool valid = false;
   ObjectMask lamps[kNumLamps] = {};
+  ObjectMask ambient = kAllObjects;
 };
 
-StripCover cover_strip(const Camera& cam, const RayCaster& caster, const LightRig& rig, int x0,
-                       int x1, int y) {
+StripCover cover_strip(const Camera& cam, const RayCaster& caster, const LightRig& rig,
+                       const std::vector<SurfaceInfo>& surf, int x0, int x1, int y) {
   StripCover c;
   Vec3 center;
   double slack;
   if (!ground_footprint(cam, x0, y, x1, y + 1.0, &center, &slack)) return c;
   ground_lamp_candidates(caster, rig, center, slack, nullptr, c.lamps);
+  c.ambient = ambient_candidates(surf, center, slack);
   c.valid = true;
   return c;
 }
@@ -144,13 +146,16 @@ cv::Mat render_scene(const SampledScene& scene, const RenderOptions& opt) {
     StripCover strip;
     for (int x = 0; x < opt.width; ++x) {
       if (x % kStrip == 0)
-        strip = cover_strip(cam, caster, rig, x, std::min(x + kStrip, opt.width), y);
+        strip = cover_strip(cam, caster, rig, surf, x, std::min(x + kStrip, opt.width), y);
       SampleSlot slot;
       slot.pixel_hash = pixel_hash(x, y);
       slot.shadow_rays = shadow_rays;
       Vec3 sum;
       const PixelCover cover = cover_pixel(cam, caster, rig, strip, x, y);
-      if (cover.ground_footprint) slot.ground_candidates = cover.lamps;
+      if (cover.ground_footprint) {
+        slot.ground_candidates = cover.lamps;
+        slot.ground_ao = strip.ambient;  // the strip holds the pixel, so a superset
+      }
       if (ss > 1 && cover.smooth()) {
         // Bare, unshadowed ground varies slowly: one sample is as good as ss x ss.
         const Vec3 dir = primary_dir(cam, x + 0.5, y + 0.5);

@@ -45,6 +45,7 @@ constexpr double kLampSize = 0.6;
 // sphere form factor, cos * (R / d)^2, darkens the ground too far out compared with the
 // real renders, which are dark right at the contact and clear a radius away.
 constexpr double kMaxOcclusion = 0.9;
+constexpr double kAoRange = 8.0;  // occluders further than this many radii are ignored
 // An occluding object returns this share of its albedo in place of the sky it hides.
 constexpr double kBleed = 0.8;
 // A surface facing straight down gets this share of the ambient light (the ground below is
@@ -210,26 +211,26 @@ Vec3 lamp_arrival(const RayCaster& caster, const Lamp& lamp, int lamp_index, con
 
 /// Ambient light reaching p: objects block the environment (analytic sphere occluders) and
 /// send back some of their own colour in its place (the colour bleeding of the real renders).
-Vec3 ambient_light(const RayCaster& caster, const std::vector<SurfaceInfo>& surf,
-                   const LightRig& rig, const Vec3& p, const Vec3& n, int self) {
+Vec3 ambient_light(const std::vector<SurfaceInfo>& surf, const LightRig& rig, const Vec3& p,
+                   const Vec3& n, int self, ObjectMask within) {
   double occ = 0;
   Vec3 bleed;
-  const auto& prims = caster.primitives();
-  for (int i = 0; i < caster.size(); ++i) {
-    if (i == self) continue;
-    const Primitive& prim = prims[i];
-    const Occluder oc = occluder_of(prim.shape);
-    const Vec3 c = prim.center + Vec3(0, 0, oc.z * prim.radius);
-    const Vec3 w = c - p;
+  const size_t count = surf.size();
+  within &= count >= 64 ? kAllObjects : (ObjectMask{1} << count) - 1;  // kAllObjects: 64 bits
+  if (self >= 0) within &= surf[self].ao_near & ~(ObjectMask{1} << self);
+  for (ObjectMask m = within; m; m &= m - 1) {
+    const int i = __builtin_ctzll(m);
+    const SurfaceInfo& o = surf[i];
+    const Vec3 w = o.ao_center - p;
     const double d2 = dot(w, w);
-    const double rad = oc.k * prim.radius;
-    if (d2 > 64 * rad * rad) continue;  // too far to matter
+    const double rad2 = o.ao_radius * o.ao_radius;
+    if (d2 > kAoRange * kAoRange * rad2) continue;  // too far to matter
     const double cos_t = dot(n, w) / std::sqrt(d2);
     if (cos_t <= 0) continue;
-    const double f = std::min(1.0, rad * rad / d2);
-    const double o = cos_t * f * f;
-    occ += o;
-    bleed += surf[i].albedo * (o * kBleed);
+    const double f = std::min(1.0, rad2 / d2);
+    const double share = cos_t * f * f;
+    occ += share;
+    bleed += o.albedo * (share * kBleed);
   }
   if (occ > kMaxOcclusion) {
     bleed *= kMaxOcclusion / occ;
@@ -253,7 +254,8 @@ LightAtPoint gather(const RayCaster& caster, const LightRig& rig,
                     const std::vector<SurfaceInfo>& surf, const Vec3& p, const Vec3& n, int self,
                     const SampleSlot& slot) {
   LightAtPoint out;
-  out.diffuse = ambient_light(caster, surf, rig, p, n, self);
+  out.diffuse = ambient_light(surf, rig, p, n, self,
+                              self == kGround ? slot.ground_ao : kAllObjects);
   for (int i = 0; i < kNumLamps; ++i) {
     out.arrival[i] = lamp_arrival(caster, rig.lamps[i], i, p, n, self, slot, &out.dir[i]);
     const double cos_s = dot(n, out.dir[i]);
@@ -291,15 +293,38 @@ std::array<Point3, kNumLamps> base_lamp_positions() {
 
 std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene) {
   std::vector<SurfaceInfo> out;
+  std::vector<Primitive> prims;
   for (const auto& obj : scene.objects) {
     // CLEVR hands c / 255 to Blender as a linear colour; the renders bear this out (lit
     // rubber is a constant fraction of c / 255 per channel, in linear light).
     SurfaceInfo s;
     s.albedo = Vec3(obj.srgb[0] / 255.0, obj.srgb[1] / 255.0, obj.srgb[2] / 255.0);
     s.material = obj.material;
+    const Occluder oc = occluder_of(obj.shape);
+    s.ao_center = Vec3(obj.position) + Vec3(0, 0, oc.z * obj.radius);
+    s.ao_radius = oc.k * obj.radius;
     out.push_back(s);
+    prims.push_back(make_primitive(obj));
   }
+  // Who can occlude whom: j's occlusion range must reach i's bounding sphere.
+  for (size_t i = 0; i < out.size(); ++i)
+    for (size_t j = 0; j < out.size(); ++j) {
+      const double reach = kAoRange * out[j].ao_radius + prims[i].bound_radius;
+      const Vec3 d = out[j].ao_center - prims[i].bound_center;
+      if (dot(d, d) <= reach * reach) out[i].ao_near |= ObjectMask{1} << j;
+    }
   return out;
+}
+
+ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p,
+                              double slack) {
+  ObjectMask mask = 0;
+  for (size_t i = 0; i < surf.size(); ++i) {
+    const double reach = kAoRange * surf[i].ao_radius + slack;
+    const Vec3 d = surf[i].ao_center - p;
+    if (dot(d, d) <= reach * reach) mask |= ObjectMask{1} << i;
+  }
+  return mask;
 }
 
 void ground_lamp_candidates(const RayCaster& caster, const LightRig& rig, const Vec3& p,
@@ -385,6 +410,7 @@ Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<Surfa
   SampleSlot inner = slot;
   inner.shadow_rays = 1;           // reflected shadows need less precision
   inner.ground_candidates = nullptr;  // the mirrored ground point is elsewhere
+  inner.ground_ao = kAllObjects;
   const Vec3 reflected = shade(caster, rig, surf, rhit, rdir, inner, depth + 1);
   Vec3 out = mul(fresnel, reflected) + mul(s.albedo, light.diffuse) * kMetalDiffuse;
   // The lamps seen in the mirror: a disk of the lamp's radiance, with a soft rim for the

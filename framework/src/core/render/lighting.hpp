@@ -36,8 +36,14 @@ void register_lamps(const LightRig& rig, RayCaster* caster);
 struct SurfaceInfo {
   Vec3 albedo;
   Material material = Material::rubber;
+  Vec3 ao_center;         ///< the sphere that stands in for the object as an occluder
+  double ao_radius = 1;
+  ObjectMask ao_near = 0;  ///< objects close enough to occlude light on this one
 };
 std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene);
+/// The objects that can occlude ambient light at some point within `slack` of p.
+ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p,
+                              double slack);
 
 /// Which stratified light sample a shading call uses: sample `index` of `count` for the
 /// pixel with hash `pixel_hash` (a fixed function of the pixel, never of time or threads).
@@ -49,6 +55,8 @@ struct SampleSlot {
   /// When set: for each lamp, a superset of the objects that can shadow it from ground
   /// points of this pixel (see ground_lamp_candidates); saves recomputing them per sample.
   const ObjectMask* ground_candidates = nullptr;
+  /// For ground points of this pixel: a superset of the objects that occlude ambient light.
+  ObjectMask ground_ao = kAllObjects;
 };
 
 /// Radiance (linear RGB) leaving `hit` towards the viewer along -dir. `depth` counts the
