@@ -22,9 +22,9 @@ Matrix random_matrix(Rng& rng, Eigen::Index rows, Eigen::Index cols) {
   return m;
 }
 
-constexpr int kObjects = 10;   // K
-constexpr int kConcepts = 4;   // |A|
-constexpr int kRounds = 50;    // T
+constexpr int kObjects = 10;  // K
+constexpr int kConcepts = 4;  // |A|
+constexpr int kRounds = 50;   // T
 
 // Target branch of the paper's policy: K x 32 -> LSTM(32 -> 64) -> K x (4 x 16) -> 2 GCN
 // (16 -> 16, shared over the 4 concept blocks) -> (4K) x 16 -> MLP 16-16-1 -> softmax.

@@ -38,7 +38,5 @@ inline ::testing::AssertionResult matrix_near(const char* a_expr, const char* b_
 
 }  // namespace curio::testing
 
-#define EXPECT_MATRIX_NEAR(a, b, tol) \
-  EXPECT_PRED_FORMAT3(::curio::testing::matrix_near, a, b, tol)
-#define ASSERT_MATRIX_NEAR(a, b, tol) \
-  ASSERT_PRED_FORMAT3(::curio::testing::matrix_near, a, b, tol)
+#define EXPECT_MATRIX_NEAR(a, b, tol) EXPECT_PRED_FORMAT3(::curio::testing::matrix_near, a, b, tol)
+#define ASSERT_MATRIX_NEAR(a, b, tol) ASSERT_PRED_FORMAT3(::curio::testing::matrix_near, a, b, tol)

@@ -65,9 +65,9 @@ inline ::testing::AssertionResult gradient_matches(const std::string& what, Eige
   if (!(rel < tol)) {
     std::ostringstream out;
     out.precision(12);
-    out << what << ": relative error " << rel << " >= " << tol << " at ("
-        << worst % x.rows() << ", " << worst / x.rows() << "): analytic "
-        << analytic.data()[worst] << ", numeric " << numeric.data()[worst];
+    out << what << ": relative error " << rel << " >= " << tol << " at (" << worst % x.rows()
+        << ", " << worst / x.rows() << "): analytic " << analytic.data()[worst] << ", numeric "
+        << numeric.data()[worst];
     return ::testing::AssertionFailure() << out.str();
   }
   return ::testing::AssertionSuccess() << what << ": relative error " << rel;

@@ -27,7 +27,8 @@ std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
 
 inline void count() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed))
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
 }
 
 // Counts allocations made while alive (on any thread, so keep the window tight).

@@ -78,7 +78,8 @@ TEST(NnAttributeHeadsTest, LearnsASeparableProblem) {
         << "untrained heads should not already know concept " << c;
     EXPECT_GT(accuracy(probs[static_cast<size_t>(c)], test.labels[static_cast<size_t>(c)]), 0.95)
         << "concept " << c;
-    for (int r = 0; r < 400; ++r) EXPECT_NEAR(probs[static_cast<size_t>(c)].row(r).sum(), 1.0, 1e-12);
+    for (int r = 0; r < 400; ++r)
+      EXPECT_NEAR(probs[static_cast<size_t>(c)].row(r).sum(), 1.0, 1e-12);
   }
 }
 
@@ -105,8 +106,10 @@ TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn
   exact.reset(21);
   approx.reset(21);
   for (int c = 0; c < 4; ++c) {
-    const double l_exact = exact.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
-    const double l_approx = approx.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
+    const double l_exact =
+        exact.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
+    const double l_approx =
+        approx.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
     EXPECT_NEAR(l_exact, l_approx, 1e-5 * l_exact);
     const ParameterSet pe = exact.parameters(c), pa = approx.parameters(c);
     for (int i = 0; i < pe.size(); ++i) {
@@ -216,7 +219,8 @@ TEST(NnAttributeHeadsTest, SameSeedSameResultDifferentSeedDifferent) {
   a.reset(1);
   b.reset(1);
   c.reset(2);
-  for (AttributeHeads* h : {&a, &b, &c}) h->train(p.features, p.labels, {true, true, true, true}, 10, 1e-2);
+  for (AttributeHeads* h : {&a, &b, &c})
+    h->train(p.features, p.labels, {true, true, true, true}, 10, 1e-2);
   EXPECT_EQ(a.save(), b.save());
   EXPECT_FALSE(same_weights(a, c, 0));
 }
@@ -239,7 +243,8 @@ TEST(NnAttributeHeadsTest, SaveLoadRoundTripPredictsAndTrainsIdentically) {
   std::vector<Matrix> pa, pb;
   heads.predict(p.features, pa);
   loaded.predict(p.features, pb);
-  for (int c = 0; c < 4; ++c) EXPECT_MATRIX_NEAR(pa[static_cast<size_t>(c)], pb[static_cast<size_t>(c)], 0.0);
+  for (int c = 0; c < 4; ++c)
+    EXPECT_MATRIX_NEAR(pa[static_cast<size_t>(c)], pb[static_cast<size_t>(c)], 0.0);
   // Adam moments and the mini-batch sampler came along: continuing gives the same result.
   heads.train(p.features, p.labels, {true, true, true, true}, 5, 1e-2);
   loaded.train(p.features, p.labels, {true, true, true, true}, 5, 1e-2);

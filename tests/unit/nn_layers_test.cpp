@@ -92,7 +92,8 @@ void check_mlp(const std::vector<int>& sizes, Activation out_act, uint64_t seed)
   ParameterSet params;
   mlp.collect(params);
   for (Parameter* p : params)
-    if (p->name.find("bias") != std::string::npos) p->value = random_matrix(rng, 1, p->value.cols(), 0.1);
+    if (p->name.find("bias") != std::string::npos)
+      p->value = random_matrix(rng, 1, p->value.cols(), 0.1);
   Matrix x = random_matrix(rng, 6, sizes.front());
   const Matrix r = random_matrix(rng, 6, sizes.back());
   auto loss = [&] {
@@ -112,9 +113,15 @@ void check_mlp(const std::vector<int>& sizes, Activation out_act, uint64_t seed)
   EXPECT_TRUE(gradient_matches("dx", x, dx, loss));
 }
 
-TEST(NnMlpTest, GradientsMatchFiniteDifferences_4_4_2) { check_mlp({4, 4, 2}, Activation::kNone, 3); }
-TEST(NnMlpTest, GradientsMatchFiniteDifferences_16_16_1) { check_mlp({16, 16, 1}, Activation::kNone, 4); }
-TEST(NnMlpTest, GradientsMatchFiniteDifferences_64_32_1) { check_mlp({64, 32, 1}, Activation::kNone, 5); }
+TEST(NnMlpTest, GradientsMatchFiniteDifferences_4_4_2) {
+  check_mlp({4, 4, 2}, Activation::kNone, 3);
+}
+TEST(NnMlpTest, GradientsMatchFiniteDifferences_16_16_1) {
+  check_mlp({16, 16, 1}, Activation::kNone, 4);
+}
+TEST(NnMlpTest, GradientsMatchFiniteDifferences_64_32_1) {
+  check_mlp({64, 32, 1}, Activation::kNone, 5);
+}
 TEST(NnMlpTest, GradientsMatchFiniteDifferences_DeepWithTanhOutput) {
   check_mlp({5, 7, 6, 3}, Activation::kTanh, 6);
 }
@@ -213,7 +220,8 @@ void check_bptt(int steps, int k, int in, int hidden, uint64_t seed) {
     tr.h0 = h0;
     tr.c0 = c0;
     double l = 0.0;
-    for (int t = 0; t < steps; ++t) l += weighted_sum(rs[static_cast<size_t>(t)], cell.step(xs[static_cast<size_t>(t)], tr));
+    for (int t = 0; t < steps; ++t)
+      l += weighted_sum(rs[static_cast<size_t>(t)], cell.step(xs[static_cast<size_t>(t)], tr));
     return l;
   };
   auto loss = [&] {
@@ -350,8 +358,12 @@ void check_gcn(int k, int in, int out, int groups, Activation act, uint64_t seed
   EXPECT_TRUE(gradient_matches("dalpha", alpha, dalpha, loss));
 }
 
-TEST(NnGraphConvTest, GradientsMatchFiniteDifferencesRelu) { check_gcn(5, 4, 3, 1, Activation::kRelu, 16); }
-TEST(NnGraphConvTest, GradientsMatchFiniteDifferencesTanh) { check_gcn(4, 3, 5, 1, Activation::kTanh, 17); }
+TEST(NnGraphConvTest, GradientsMatchFiniteDifferencesRelu) {
+  check_gcn(5, 4, 3, 1, Activation::kRelu, 16);
+}
+TEST(NnGraphConvTest, GradientsMatchFiniteDifferencesTanh) {
+  check_gcn(4, 3, 5, 1, Activation::kTanh, 17);
+}
 TEST(NnGraphConvTest, GradientsMatchFiniteDifferencesGrouped) {
   check_gcn(6, 4, 4, 4, Activation::kRelu, 18);
 }
@@ -371,7 +383,8 @@ TEST(NnGraphConvTest, ForwardIsAffinityWeightedSumOfProjections) {
   for (int i = 0; i < 4; ++i)
     for (int g = 0; g < 2; ++g) {
       Eigen::RowVectorXd sum = Eigen::RowVectorXd::Zero(2);
-      for (int j = 0; j < 4; ++j) sum += alpha(i, j) * (w * z.block(j, 3 * g, 1, 3).transpose()).transpose();
+      for (int j = 0; j < 4; ++j)
+        sum += alpha(i, j) * (w * z.block(j, 3 * g, 1, 3).transpose()).transpose();
       EXPECT_MATRIX_NEAR(Matrix(c.out.block(i, 2 * g, 1, 2)), Matrix(sum), 1e-13);
     }
 }

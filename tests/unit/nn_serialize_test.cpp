@@ -26,7 +26,8 @@ bool bitwise_equal(const Matrix& a, const Matrix& b) {
   try {
     f();
   } catch (const curio::Error& e) {
-    if (std::string(e.what()).find(needle) != std::string::npos) return ::testing::AssertionSuccess();
+    if (std::string(e.what()).find(needle) != std::string::npos)
+      return ::testing::AssertionSuccess();
     return ::testing::AssertionFailure() << "message '" << e.what() << "' lacks '" << needle << "'";
   }
   return ::testing::AssertionFailure() << "nothing thrown";
@@ -79,10 +80,10 @@ TEST_F(NnSerializeTest, LayoutIsLittleEndianWithMagicAndVersion) {
   const std::string blob = save_parameters(params_);
   ASSERT_GT(blob.size(), 16u);
   EXPECT_EQ(blob.substr(0, 8), std::string("CURIONN\n"));
-  EXPECT_EQ(blob.substr(8, 4), std::string("\x01\x00\x00\x00", 4));           // version 1
-  EXPECT_EQ(blob.substr(12, 4), std::string("\x0a\x00\x00\x00", 4));          // kind length
+  EXPECT_EQ(blob.substr(8, 4), std::string("\x01\x00\x00\x00", 4));   // version 1
+  EXPECT_EQ(blob.substr(12, 4), std::string("\x0a\x00\x00\x00", 4));  // kind length
   EXPECT_EQ(blob.substr(16, 10), "parameters");
-  EXPECT_EQ(blob.substr(26, 4), std::string("\x04\x00\x00\x00", 4));          // 4 tensors
+  EXPECT_EQ(blob.substr(26, 4), std::string("\x04\x00\x00\x00", 4));  // 4 tensors
   ByteWriter w("x");
   w.f64(1.0);  // 0x3FF0000000000000, least significant byte first
   const std::string one = w.finish();

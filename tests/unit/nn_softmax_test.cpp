@@ -31,7 +31,9 @@ TEST(NnSoftmaxTest, RowsAreDistributionsAndStableForHugeLogits) {
   ASSERT_TRUE(lp.allFinite());
   for (int r = 0; r < 3; ++r) EXPECT_NEAR(p.row(r).sum(), 1.0, 1e-15);
   EXPECT_NEAR(p(1, 0), 0.5, 1e-15);
-  EXPECT_NEAR(p(0, 3), std::exp(4.0) / (std::exp(1.0) + std::exp(2.0) + std::exp(3.0) + std::exp(4.0)), 1e-15);
+  EXPECT_NEAR(p(0, 3),
+              std::exp(4.0) / (std::exp(1.0) + std::exp(2.0) + std::exp(3.0) + std::exp(4.0)),
+              1e-15);
   // log-softmax stays exact where softmax underflows to 0.
   EXPECT_EQ(p(1, 2), 0.0);
   EXPECT_NEAR(lp(1, 2), -2000.0 - std::log(2.0), 1e-9);
@@ -179,7 +181,8 @@ class CompositeLossTest : public ::testing::Test {
     head_.collect(params_);
     value_.collect(params_);
     for (Parameter* p : params_)
-      if (p->name.find("bias") != std::string::npos) p->value = random_matrix(rng, 1, p->value.cols(), 0.2);
+      if (p->name.find("bias") != std::string::npos)
+        p->value = random_matrix(rng, 1, p->value.cols(), 0.2);
     spatial_affinity(random_matrix(rng, kK, 2), alpha_);
     for (int t = 0; t < kSteps; ++t) {
       xs_.push_back(random_matrix(rng, kK, 16));
@@ -215,7 +218,8 @@ class CompositeLossTest : public ::testing::Test {
       value_.forward(c.pooled, c.value);
       const double v = c.value.out(0, 0);
       loss += -advantages_[static_cast<size_t>(t)] * lp(actions_[static_cast<size_t>(t)]) -
-              kBeta * entropy(c.p) + (v - returns_[static_cast<size_t>(t)]) * (v - returns_[static_cast<size_t>(t)]);
+              kBeta * entropy(c.p) +
+              (v - returns_[static_cast<size_t>(t)]) * (v - returns_[static_cast<size_t>(t)]);
     }
     return loss;
   }

@@ -43,8 +43,7 @@ class Adam {
   const std::vector<Matrix>& second_moments() const { return v_; }
 
   /// Replaces the whole state (used by checkpoint loading); m and v must have equal shapes.
-  void set_state(AdamOptions options, int64_t steps, std::vector<Matrix> m,
-                 std::vector<Matrix> v);
+  void set_state(AdamOptions options, int64_t steps, std::vector<Matrix> m, std::vector<Matrix> v);
 
  private:
   AdamOptions options_;

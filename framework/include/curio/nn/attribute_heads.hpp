@@ -76,7 +76,9 @@ class AttributeHeads {
   /// a fresh optimiser per update instead of one per episode.
   void clear_optimizer(int concept_index) { adam_.at(static_cast<size_t>(concept_index)).reset(); }
   /// Concept c's optimiser.
-  const Adam& optimizer(int concept_index) const { return adam_[static_cast<size_t>(concept_index)]; }
+  const Adam& optimizer(int concept_index) const {
+    return adam_[static_cast<size_t>(concept_index)];
+  }
 
   /// Versioned binary state: shapes, options, weights, Adam states, sampler Rng.
   std::string save() const;
@@ -86,8 +88,8 @@ class AttributeHeads {
 
  private:
   void build();
-  void gather_rows(const Eigen::MatrixXd& features, const std::vector<int>& labels,
-                   Matrix& x, std::vector<int>& y) const;
+  void gather_rows(const Eigen::MatrixXd& features, const std::vector<int>& labels, Matrix& x,
+                   std::vector<int>& y) const;
   double head_gradient(int c, const ConstRef& x, const std::vector<int>& y);
   double head_gradient_float(int c, const Eigen::MatrixXf& x, const std::vector<int>& y);
 

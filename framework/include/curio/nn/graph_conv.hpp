@@ -20,10 +20,10 @@ void spatial_affinity(const ConstRef& centres, Matrix& alpha, bool row_normalize
 
 /// Cache of one GraphConv forward pass (reuse per call site / time step).
 struct GraphConvCache {
-  Matrix mixed;  ///< K x (G*in): alpha z
-  Matrix out;    ///< K x (G*out): the layer output, after the activation
-  Matrix dpre;   ///< backward scratch: dL/d(pre-activation)
-  Matrix dmixed; ///< backward scratch: dL/d(mixed)
+  Matrix mixed;   ///< K x (G*in): alpha z
+  Matrix out;     ///< K x (G*out): the layer output, after the activation
+  Matrix dpre;    ///< backward scratch: dL/d(pre-activation)
+  Matrix dmixed;  ///< backward scratch: dL/d(mixed)
 };
 
 /// One graph-convolution layer over K nodes (rows). With groups = G, each row holds G feature

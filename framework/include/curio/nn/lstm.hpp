@@ -12,12 +12,12 @@ namespace curio::nn {
 
 /// Everything one LSTM step needs for its backward pass (K rows, hidden size H, input size I).
 struct LstmStep {
-  Matrix xh;     ///< K x (I + H): [x_t, h_{t-1}], the input of the single gate product
-  Matrix c_prev; ///< K x H
-  Matrix gates;  ///< K x 4H, activated: [i | f | g | o] (sigmoid, sigmoid, tanh, sigmoid)
-  Matrix c;      ///< K x H: c_t
-  Matrix tanh_c; ///< K x H
-  Matrix h;      ///< K x H: h_t = o * tanh(c_t)
+  Matrix xh;      ///< K x (I + H): [x_t, h_{t-1}], the input of the single gate product
+  Matrix c_prev;  ///< K x H
+  Matrix gates;   ///< K x 4H, activated: [i | f | g | o] (sigmoid, sigmoid, tanh, sigmoid)
+  Matrix c;       ///< K x H: c_t
+  Matrix tanh_c;  ///< K x H
+  Matrix h;       ///< K x H: h_t = o * tanh(c_t)
 };
 
 /// Scratch for one backward step (reused; no allocation after the first use).
@@ -32,9 +32,9 @@ struct LstmBackwardScratch {
 /// trace reused for many dialogs allocates only while it first grows.
 struct LstmTrace {
   std::vector<LstmStep> steps;
-  int length = 0;         ///< steps taken since begin()
-  bool record = true;     ///< false: keep only the last two steps (inference, O(1) memory)
-  Matrix h0, c0;          ///< initial state (zeros unless the caller sets them after begin())
+  int length = 0;      ///< steps taken since begin()
+  bool record = true;  ///< false: keep only the last two steps (inference, O(1) memory)
+  Matrix h0, c0;       ///< initial state (zeros unless the caller sets them after begin())
   LstmBackwardScratch scratch;
 
   /// Starts a new sequence over `rows` rows of a cell with `hidden` units.
@@ -89,8 +89,7 @@ class LstmCell {
   /// outputs at step t (K x H each, trace.length of them). Accumulates parameter gradients;
   /// writes dL/dx_t into (*dx)[t] and dL/dh_0, dL/dc_0 into *dh0, *dc0 unless null.
   void backward_through_time(LstmTrace& trace, const std::vector<Matrix>& dh,
-                             std::vector<Matrix>* dx, Matrix* dh0 = nullptr,
-                             Matrix* dc0 = nullptr);
+                             std::vector<Matrix>* dx, Matrix* dh0 = nullptr, Matrix* dc0 = nullptr);
 
   void collect(ParameterSet& set) {
     set.add(weight_);

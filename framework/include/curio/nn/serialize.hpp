@@ -86,7 +86,6 @@ std::string save_parameters(const ParameterSet& params, const Adam* adam = nullp
 /// Loads a save_parameters() blob into `params` (names, order and shapes must match) and, when
 /// `adam` is given, the optimiser state (an error if the blob has none). All or nothing: on
 /// any error nothing is changed. Throws curio::Error.
-void load_parameters(const std::string& bytes, const ParameterSet& params,
-                     Adam* adam = nullptr);
+void load_parameters(const std::string& bytes, const ParameterSet& params, Adam* adam = nullptr);
 
 }  // namespace curio::nn

@@ -30,8 +30,7 @@ void entropy_backward_rows(const ConstRef& p, const ConstVectorRef& dh, Matrix& 
 /// such rows contribute nothing). Fills p = softmax(z) and, unless null, dz = dL/dz
 /// ((p - onehot) / count on labelled rows, 0 elsewhere). Returns 0 (and dz = 0) when no row
 /// is labelled. Labels must be < n.
-double cross_entropy_rows(const ConstRef& z, const std::vector<int>& labels, Matrix& p,
-                          Matrix* dz);
+double cross_entropy_rows(const ConstRef& z, const std::vector<int>& labels, Matrix& p, Matrix* dz);
 
 /// Single-distribution versions (z, p: n x 1).
 void softmax(const ConstVectorRef& z, Vector& p);

@@ -35,8 +35,8 @@ void AttributeHeads::build() {
   AdamOptions adam_options;
   adam_options.weight_decay = options_.weight_decay;
   for (size_t c = 0; c < states_.size(); ++c) {
-    heads_.emplace_back("heads." + std::to_string(c), std::vector<int>{feature_dim_, options_.hidden,
-                                                                      states_[c]});
+    heads_.emplace_back("heads." + std::to_string(c),
+                        std::vector<int>{feature_dim_, options_.hidden, states_[c]});
     adam_.emplace_back(adam_options);
   }
 }

@@ -9,15 +9,16 @@ namespace curio::nn {
 void init_weight(Matrix& w, Init init, Rng& rng) {
   const double fan_out = static_cast<double>(w.rows());
   const double fan_in = static_cast<double>(w.cols());
-  const double std_dev = init == Init::kHe ? std::sqrt(2.0 / fan_in)
-                                           : std::sqrt(2.0 / (fan_in + fan_out));
+  const double std_dev =
+      init == Init::kHe ? std::sqrt(2.0 / fan_in) : std::sqrt(2.0 / (fan_in + fan_out));
   // Column by column, row by row: a fixed order so that a seed gives the same weights.
   for (Eigen::Index j = 0; j < w.cols(); ++j)
     for (Eigen::Index i = 0; i < w.rows(); ++i) w(i, j) = std_dev * rng.normal();
 }
 
 Linear::Linear(const std::string& name, int in_features, int out_features)
-    : weight_(name + ".weight", out_features, in_features), bias_(name + ".bias", 1, out_features) {}
+    : weight_(name + ".weight", out_features, in_features),
+      bias_(name + ".bias", 1, out_features) {}
 
 void Linear::init(Rng& rng, Init init) {
   init_weight(weight_.value, init, rng);

@@ -116,8 +116,7 @@ void LstmCell::backward_through_time(LstmTrace& trace, const std::vector<Matrix>
   if (static_cast<int>(dh.size()) < t_len)
     throw Error("nn::LstmCell: backward_through_time got " + std::to_string(dh.size()) +
                 " output gradients for " + std::to_string(t_len) + " steps");
-  if (dx != nullptr && static_cast<int>(dx->size()) < t_len)
-    dx->resize(static_cast<size_t>(t_len));
+  if (dx != nullptr && static_cast<int>(dx->size()) < t_len) dx->resize(static_cast<size_t>(t_len));
   if (t_len == 0) {
     if (dh0 != nullptr) dh0->setZero(trace.h0.rows(), trace.h0.cols());
     if (dc0 != nullptr) dc0->setZero(trace.c0.rows(), trace.c0.cols());

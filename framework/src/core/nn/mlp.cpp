@@ -8,7 +8,8 @@ namespace curio::nn {
 
 Mlp::Mlp(const std::string& name, std::vector<int> sizes, Activation output_activation)
     : sizes_(std::move(sizes)), output_activation_(output_activation) {
-  if (sizes_.size() < 2) throw Error("nn::Mlp '" + name + "': needs at least an input and an output size");
+  if (sizes_.size() < 2)
+    throw Error("nn::Mlp '" + name + "': needs at least an input and an output size");
   for (size_t i = 0; i + 1 < sizes_.size(); ++i)
     layers_.emplace_back(name + "." + std::to_string(i), sizes_[i], sizes_[i + 1]);
 }

@@ -67,8 +67,7 @@ std::string ByteWriter::finish() {
   return out;
 }
 
-ByteReader::ByteReader(const std::string& bytes, const std::string& expected_kind,
-                       std::string what)
+ByteReader::ByteReader(const std::string& bytes, const std::string& expected_kind, std::string what)
     : bytes_(bytes), what_(std::move(what)) {
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     fail("not a curio nn file (bad magic)");
@@ -84,8 +83,7 @@ ByteReader::ByteReader(const std::string& bytes, const std::string& expected_kin
     fail("checksum mismatch: the file is corrupted or truncated");
   pos_ = kHeaderBytes;
   const std::string kind = str();
-  if (kind != expected_kind)
-    fail("holds '" + kind + "', expected '" + expected_kind + "'");
+  if (kind != expected_kind) fail("holds '" + kind + "', expected '" + expected_kind + "'");
 }
 
 void ByteReader::fail(const std::string& message) const { throw Error(what_ + ": " + message); }
@@ -135,8 +133,9 @@ Matrix ByteReader::matrix() {
   const uint32_t cols = u32();
   const uint64_t count = static_cast<uint64_t>(rows) * cols;
   // Check the size before allocating, so a corrupt shape cannot ask for gigabytes.
-  if (count > (end_ - pos_) / 8) fail("matrix of " + std::to_string(rows) + " x " +
-                                      std::to_string(cols) + " runs past the end of the data");
+  if (count > (end_ - pos_) / 8)
+    fail("matrix of " + std::to_string(rows) + " x " + std::to_string(cols) +
+         " runs past the end of the data");
   Matrix m(rows, cols);
   for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = f64();
   return m;
@@ -161,8 +160,7 @@ namespace {
 std::vector<Matrix> read_parameter_values(ByteReader& r, const ParameterSet& params) {
   const uint32_t n = r.u32();
   if (n != static_cast<uint32_t>(params.size()))
-    r.fail("holds " + std::to_string(n) + " parameters, expected " +
-           std::to_string(params.size()));
+    r.fail("holds " + std::to_string(n) + " parameters, expected " + std::to_string(params.size()));
   std::vector<Matrix> values;
   values.reserve(n);
   for (int i = 0; i < params.size(); ++i) {
@@ -208,7 +206,8 @@ AdamBlob read_adam_blob(ByteReader& r) {
 
 void read_parameters(ByteReader& r, const ParameterSet& params) {
   std::vector<Matrix> values = read_parameter_values(r, params);
-  for (int i = 0; i < params.size(); ++i) params[i].value = std::move(values[static_cast<size_t>(i)]);
+  for (int i = 0; i < params.size(); ++i)
+    params[i].value = std::move(values[static_cast<size_t>(i)]);
 }
 
 void write_adam(ByteWriter& w, const Adam& adam) {
@@ -271,8 +270,10 @@ void load_parameters(const std::string& bytes, const ParameterSet& params, Adam*
         r.fail("Adam state of '" + params[i].name + "' has the wrong shape");
   }
   // Everything checked: commit.
-  for (int i = 0; i < params.size(); ++i) params[i].value = std::move(values[static_cast<size_t>(i)]);
-  if (adam != nullptr) adam->set_state(blob.options, blob.steps, std::move(blob.m), std::move(blob.v));
+  for (int i = 0; i < params.size(); ++i)
+    params[i].value = std::move(values[static_cast<size_t>(i)]);
+  if (adam != nullptr)
+    adam->set_state(blob.options, blob.steps, std::move(blob.m), std::move(blob.v));
 }
 
 }  // namespace curio::nn
