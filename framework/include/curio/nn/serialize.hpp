@@ -47,7 +47,9 @@ class ByteWriter {
 /// thing being loaded, for those messages. Reads past the payload throw too.
 class ByteReader {
  public:
+  /// `bytes` is read in place and must outlive the reader (hence no temporaries).
   ByteReader(const std::string& bytes, const std::string& expected_kind, std::string what);
+  ByteReader(std::string&& bytes, const std::string& expected_kind, std::string what) = delete;
 
   uint8_t u8();
   uint32_t u32();

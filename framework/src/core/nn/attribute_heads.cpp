@@ -240,6 +240,14 @@ void AttributeHeads::load(const std::string& bytes) {
   options.weight_decay = r.f64();
   options.batch_size = static_cast<int>(r.u32());
   options.float_products = r.u8() != 0;
+  // A valid checksum does not make a hand-made blob sensible: refuse absurd sizes before
+  // allocating them.
+  constexpr int kMaxSize = 1 << 20;
+  if (feature_dim > kMaxSize || options.hidden > kMaxSize || options.batch_size > kMaxSize)
+    r.fail("implausible sizes (feature_dim " + std::to_string(feature_dim) + ", hidden " +
+           std::to_string(options.hidden) + ")");
+  for (int n : states)
+    if (n > kMaxSize) r.fail("implausible state count " + std::to_string(n));
   // Build into a temporary so that a failure leaves *this untouched.
   AttributeHeads loaded;
   try {
