@@ -67,6 +67,7 @@ PluginConfig config_for(const Policy& p, uint64_t seed,
 
 struct Dialog {
   Matrix boxes, centres;
+  SpatialFacts facts;
   std::vector<Matrix> entropy;
   std::vector<RoundInput> inputs;
   std::vector<RoundAction> actions;
@@ -84,12 +85,17 @@ Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_sha
     d.boxes.row(i) << bs[i].x1, bs[i].y1, bs[i].x2, bs[i].y2;
     d.centres.row(i) << bs[i].center_x(), bs[i].center_y();
   }
+  spatial_facts(bs, 1, 1, d.facts);
+  // A few more L edges than random boxes give, so that the channel varies.
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < k; ++j)
+      if (i != j && rng.uniform() < 0.3) d.facts.closest(i, j) = 1.0;
   d.entropy.resize(rounds);
   for (auto& e : d.entropy) {
     e.resize(k, c);
     for (int q = 0; q < e.size(); ++q) e.data()[q] = rng.uniform() < known_share ? 0.0 : rng.uniform(0.2, 1.0);
   }
-  net.begin_image(d.boxes, d.centres, c, true, rounds);
+  net.begin_image(d.boxes, d.centres, c, true, rounds, &d.facts);
   RoundInput in{nullptr, -1, -1, false};
   for (int t = 0; t < rounds; ++t) {
     in.entropy = &d.entropy[t];
@@ -116,7 +122,7 @@ Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_sha
 
 // Replays the same inputs and actions at the current parameters.
 void replay(PolicyNet& net, const Dialog& d, int c) {
-  net.begin_image(d.boxes, d.centres, c, true, static_cast<int>(d.inputs.size()));
+  net.begin_image(d.boxes, d.centres, c, true, static_cast<int>(d.inputs.size()), &d.facts);
   for (size_t t = 0; t < d.inputs.size(); ++t) {
     RoundCache& r = net.forward_target(d.inputs[t]);
     if (d.boxes.rows() > 1) net.forward_reference(d.actions[t].slot);
@@ -125,12 +131,16 @@ void replay(PolicyNet& net, const Dialog& d, int c) {
   }
 }
 
-void check_full_gradient(int k, int c, int rounds, bool mask_known, uint64_t seed) {
+// Seeds are picked so that no ReLU or max-pool sits within the step h of a kink (there the
+// central difference straddles two slopes: seen as errors that shrink with h).
+void check_full_gradient(int k, int c, int rounds, bool mask_known, uint64_t seed,
+                         bool spatial = true) {
   NetConfig cfg;
   cfg.hidden = 8;  // 2 units per slot: small enough for finite differences of every weight
-  cfg.target_width = 4;
-  cfg.reference_width = 6;
+  cfg.target_width = 6;
+  cfg.reference_width = 8;
   cfg.mask_known = mask_known;
+  cfg.spatial_inputs = spatial;
   PolicyNet net(cfg);
   Rng rng(seed);
   net.init(rng);
@@ -188,6 +198,10 @@ TEST(LearnedNet, FullLossGradientWithMaskAndFourConcepts) {
 
 TEST(LearnedNet, FullLossGradientForOneObject) { check_full_gradient(1, 3, 3, false, 13); }
 
+TEST(LearnedNet, FullLossGradientWithThePapersChannelsOnly) {
+  check_full_gradient(5, 4, 4, false, 15, false);
+}
+
 TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   NetConfig cfg;
   cfg.mask_known = true;
@@ -198,7 +212,10 @@ TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   const Matrix centres = random_matrix(rng, 6, 2);
   Matrix entropy = Matrix::Constant(6, 4, 0.5);
   entropy(2, 1) = entropy(0, 0) = 0.0;
-  net.begin_image(boxes, centres, 4, false, 10);
+  SpatialFacts facts;
+  facts.extreme = Vector::Zero(6);
+  facts.closest = Matrix::Zero(6, 6);
+  net.begin_image(boxes, centres, 4, false, 10, &facts);
   RoundInput in{&entropy, -1, -1, false};
   for (int t = 0; t < 5; ++t) {
     const RoundCache& r = net.forward_target(in);

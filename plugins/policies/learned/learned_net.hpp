@@ -37,23 +37,32 @@
 #include <curio/nn/mlp.hpp>
 #include <curio/nn/param.hpp>
 #include <curio/rng.hpp>
+#include <curio/spatial.hpp>
 
 namespace curio::learned {
 
 using nn::Matrix;
 using nn::Vector;
 
-/// Input channels per (object, concept) slot.
-inline constexpr int kChannels = 8;
+/// The paper's input channels per (object, concept) slot.
+inline constexpr int kPaperChannels = 8;
+/// Object-level spatial channels added when NetConfig::spatial_inputs.
+inline constexpr int kSpatialChannels = 2;
 
 /// Architecture choices; a checkpoint records them and refuses a network built otherwise.
 struct NetConfig {
   int hidden = 64;        ///< LSTM units per object at 4 concepts; S = hidden / 4 per slot
   int target_width = 16;  ///< width of the target branch's convolutions and MLP
   int reference_width = 64;  ///< width of the reference and use branches' convolutions
-  bool mask_known = false;   ///< one-hot entries get probability 0 as targets
+  bool mask_known = true;    ///< one-hot entries get probability 0 as targets
+  /// Adds the spatial facts of the graph's edges: per object, "has an absolute position
+  /// word" and the best reliability of a reference it is the closest to; per reference
+  /// candidate, "the target is the closest thing in its relation to it".
+  bool spatial_inputs = true;
   int slot_width() const { return hidden / 4; }
-  int reference_input() const { return 4 * slot_width() + 1; }
+  int channels() const { return kPaperChannels + (spatial_inputs ? kSpatialChannels : 0); }
+  int pair_features() const { return spatial_inputs ? 2 : 1; }
+  int reference_input() const { return 4 * slot_width() + pair_features(); }
 };
 
 /// Loss weights of the advantage actor-critic update.
@@ -71,6 +80,29 @@ struct RoundInput {
   int last_reference = -1;          ///< reference object of round t-1, or -1
   bool last_valid = false;          ///< the Oracle answered round t-1
 };
+
+/// Spatial facts of one image's boxes (the graph's edges, "trivially recognizable from
+/// bounding box coordinates" in the paper), for NetConfig::spatial_inputs.
+struct SpatialFacts {
+  Vector extreme;  ///< K: 1 when the object has an absolute position word (P)
+  Matrix closest;  ///< K x K: (k, j) = 1 when k is the closest thing in R(k, j) to j (L)
+};
+
+/// The composer's P and L words (curio/spatial.hpp) for every object and pair.
+inline void spatial_facts(const std::vector<Box>& boxes, double width, double height,
+                          SpatialFacts& out) {
+  const int k = static_cast<int>(boxes.size());
+  out.extreme.resize(k);
+  out.closest.setZero(k, k);
+  for (int i = 0; i < k; ++i) {
+    out.extreme(i) = absolute_position(boxes, i) != Position::none ? 1.0 : 0.0;
+    for (int j = 0; j < k; ++j)
+      if (j != i) {
+        const Relation r = relation_between(boxes[i], boxes[j], width, height);
+        out.closest(i, j) = is_closest_in_relation(boxes, i, j, r) ? 1.0 : 0.0;
+      }
+  }
+}
 
 /// The actions taken in one round (slot = k * C + a; reference -1 when none).
 struct RoundAction {
@@ -172,7 +204,7 @@ class PolicyNet {
   explicit PolicyNet(const NetConfig& config = NetConfig())
       : config_(config),
         location_("loc", {4, 4, 2}),
-        lstm_("lstm", 2 * kChannels + config.slot_width(), config.slot_width()),
+        lstm_("lstm", 2 * config.channels() + config.slot_width(), config.slot_width()),
         t1_("target.conv1", config.slot_width(), config.target_width),
         t2_("target.conv2", config.target_width, config.target_width),
         t_head_("target.head", {config.target_width, config.target_width, 1}),
@@ -206,14 +238,21 @@ class PolicyNet {
   /// Starts an image: K boxes as normalised (x1/W, y1/H, x2/W, y2/H) rows, their centres (any
   /// unit) and C concepts. `record` keeps every round for finish_image(); `max_rounds`
   /// reserves that many round caches.
+  /// `facts` is required with NetConfig::spatial_inputs (else ignored).
   void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres, int num_concepts,
-                   bool record, int max_rounds) {
+                   bool record, int max_rounds, const SpatialFacts* facts = nullptr) {
     k_ = static_cast<int>(boxes.rows());
     c_ = num_concepts;
     record_ = record;
     rounds_ = 0;
     if (k_ < 1 || c_ < 1) throw Error("learned policy: an image needs objects and concepts");
     boxes_ = boxes;
+    if (config_.spatial_inputs) {
+      if (!facts || facts->extreme.size() != k_ || facts->closest.rows() != k_)
+        throw Error("learned policy: spatial inputs need the image's spatial facts");
+      facts_.extreme = facts->extreme;
+      facts_.closest = facts->closest;
+    }
     const int need = record ? std::max(max_rounds, 1) : 2;
     if (static_cast<int>(rounds_cache_.size()) < need) rounds_cache_.resize(need);
     nn::spatial_affinity(centres, alpha_, true);
@@ -249,7 +288,8 @@ class PolicyNet {
     const Matrix& h_prev = rounds_ == 0 ? h0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.h;
     const Matrix& c_prev = rounds_ == 0 ? c0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.c;
     // LSTM input.
-    r.u.resize(kc, 2 * kChannels + s);
+    const int nch = config_.channels();
+    r.u.resize(kc, 2 * nch + s);
     const Matrix& loc = loc_cache_.out;
     const double inv_c = 1.0 / c_;
     for (int k = 0; k < k_; ++k) {
@@ -265,16 +305,20 @@ class PolicyNet {
         r.u(slot, 5) = in.last_reference >= 0 ? 1.0 : 0.0;
         r.u(slot, 6) = tgt && in.last_valid ? 1.0 : 0.0;
         r.u(slot, 7) = ref && in.last_valid ? 1.0 : 0.0;
+        if (config_.spatial_inputs) {
+          r.u(slot, kPaperChannels) = facts_.extreme(k);
+          r.u(slot, kPaperChannels + 1) = groundable(in, k);
+        }
       }
-      for (int ch = 0; ch < kChannels; ++ch) {
+      for (int ch = 0; ch < nch; ++ch) {
         double m = 0.0;
         for (int a = 0; a < c_; ++a) m += r.u(k * c_ + a, ch);
-        for (int a = 0; a < c_; ++a) r.u(k * c_ + a, kChannels + ch) = m * inv_c;
+        for (int a = 0; a < c_; ++a) r.u(k * c_ + a, nch + ch) = m * inv_c;
       }
       for (int q = 0; q < s; ++q) {
         double m = 0.0;
         for (int a = 0; a < c_; ++a) m += h_prev(k * c_ + a, q);
-        for (int a = 0; a < c_; ++a) r.u(k * c_ + a, 2 * kChannels + q) = m * inv_c;
+        for (int a = 0; a < c_; ++a) r.u(k * c_ + a, 2 * nch + q) = m * inv_c;
       }
     }
     lstm_.forward(r.u, h_prev, c_prev, r.lstm);
@@ -352,6 +396,7 @@ class PolicyNet {
       r.xref.block(i, 2 * s, 1, s) = r.hbar.row(j);
       r.xref.block(i, 3 * s, 1, s) = r.hmax.row(j);
       r.xref(i, 4 * s) = alpha_raw_(kt, j);
+      if (config_.spatial_inputs) r.xref(i, 4 * s + 1) = facts_.closest(kt, j);
       double row_sum = 0.0;
       for (int i2 = 0; i2 < n; ++i2) row_sum += alpha_raw_(j, candidate_object(i2, kt));
       for (int i2 = 0; i2 < n; ++i2)
@@ -469,6 +514,13 @@ class PolicyNet {
   bool choosable(const RoundInput& in, int slot) const {
     return !config_.mask_known || (*in.entropy)(slot / c_, slot % c_) > 0.0;
   }
+  // max over objects j that k is the closest to (L) of j's reliability 1 - U_j.
+  double groundable(const RoundInput& in, int k) const {
+    double best = 0.0;
+    for (int j = 0; j < k_; ++j)
+      if (facts_.closest(k, j) > 0.0) best = std::max(best, 1.0 - in.entropy->row(j).mean());
+    return best;
+  }
   size_t slot_of(int t) const { return static_cast<size_t>(record_ ? t : t % 2); }
 
   void collect() {
@@ -583,6 +635,7 @@ class PolicyNet {
     carry_c_.setZero(kc, s);
     dloc_.setZero(k_, 2);
     const double inv_c = 1.0 / c_;
+    const int nch = config_.channels();
     for (int t = rounds_ - 1; t >= 0; --t) {
       RoundCache& r = round(t);
       dh_total_ = dh_[t] + carry_h_;
@@ -593,14 +646,14 @@ class PolicyNet {
         // The mean-of-h_{t-1} input: each slot of object k gets 1/C of the object's sum.
         for (int q = 0; q < s; ++q) {
           double m = 0.0;
-          for (int a = 0; a < c_; ++a) m += du_(k * c_ + a, 2 * kChannels + q);
+          for (int a = 0; a < c_; ++a) m += du_(k * c_ + a, 2 * nch + q);
           for (int a = 0; a < c_; ++a) carry_h_(k * c_ + a, q) += m * inv_c;
         }
         // Location channels 1-2, directly and through the concept mean (C copies / C).
         for (int ch = 1; ch <= 2; ++ch) {
           double g = 0.0;
           for (int a = 0; a < c_; ++a)
-            g += du_(k * c_ + a, ch) + du_(k * c_ + a, kChannels + ch);
+            g += du_(k * c_ + a, ch) + du_(k * c_ + a, nch + ch);
           dloc_(k, ch - 1) += g;
         }
       }
@@ -623,6 +676,7 @@ class PolicyNet {
   int k_ = 0, c_ = 0, rounds_ = 0;
   bool record_ = false;
   Matrix boxes_, alpha_, alpha_raw_, alpha_slots_, h0_, c0_;
+  SpatialFacts facts_;
   nn::MlpCache loc_cache_;
   std::vector<RoundCache> rounds_cache_;
   // Backward scratch.

@@ -44,15 +44,18 @@ class LearnedPolicy final : public Policy {
     return {
         {"checkpoint", ParamType::path, "", false,
          "policy checkpoint to start from (curio-train's train.checkpoint); empty: random init"},
-        {"learning_rate", ParamType::number, "0.001", false, "Adam step size per episode"},
-        {"gamma", ParamType::number, "0.99", false, "discount of rewards within a dialog"},
+        {"learning_rate", ParamType::number, "0.003", false, "Adam step size per episode"},
+        {"gamma", ParamType::number, "0.5", false,
+         "discount of rewards within a dialog (0.99 learns far slower: see docs)"},
         {"entropy_weight", ParamType::number, "0.01", false, "weight of the entropy bonus"},
         {"value_weight", ParamType::number, "0.5", false, "weight of the value loss"},
         {"epsilon", ParamType::number, "0.1", false, "uniform exploration share in training"},
         {"hidden", ParamType::integer, "64", false,
          "LSTM units per object at 4 concepts (hidden / 4 per concept slot)"},
-        {"mask_known", ParamType::boolean, "false", false,
-         "never pick a one-hot entry as target (false: the network learns to avoid them)"},
+        {"mask_known", ParamType::boolean, "true", false,
+         "never pick a one-hot entry as target (false: the network must learn to avoid them)"},
+        {"spatial_inputs", ParamType::boolean, "true", false,
+         "add the boxes' P and L facts to the paper's 8 input channels (false: paper only)"},
         {"reward", ParamType::string, "entries", false,
          "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
         {"grad_clip", ParamType::number, "5", false,
@@ -66,6 +69,7 @@ class LearnedPolicy final : public Policy {
     if (net.hidden < 4 || net.hidden % 4 != 0)
       throw config.error("hidden", "must be a positive multiple of 4");
     net.mask_known = config.get_bool("mask_known");
+    net.spatial_inputs = config.get_bool("spatial_inputs");
     loss_.gamma = config.get_double("gamma");
     loss_.entropy_weight = config.get_double("entropy_weight");
     loss_.value_weight = config.get_double("value_weight");
@@ -207,6 +211,7 @@ class LearnedPolicy final : public Policy {
     w.u32(static_cast<uint32_t>(c.hidden));
     w.u32(static_cast<uint32_t>(c.target_width));
     w.u32(static_cast<uint32_t>(c.reference_width));
+    w.u8(c.spatial_inputs ? 1 : 0);
     w.i64(updates_);
     nn::write_parameters(w, net_->parameters());
     nn::write_adam(w, adam_);
@@ -222,10 +227,14 @@ class LearnedPolicy final : public Policy {
     const int hidden = static_cast<int>(r.u32());
     const int tw = static_cast<int>(r.u32());
     const int rw = static_cast<int>(r.u32());
+    const bool spatial = r.u8() != 0;
     if (hidden != c.hidden || tw != c.target_width || rw != c.reference_width)
       r.fail("written by a network with hidden " + std::to_string(hidden) + " (widths " +
              std::to_string(tw) + ", " + std::to_string(rw) + "), this one has hidden " +
              std::to_string(c.hidden) + "; set params.hidden to match");
+    if (spatial != c.spatial_inputs)
+      r.fail(std::string("written by a network ") + (spatial ? "with" : "without") +
+             " spatial inputs; set params.spatial_inputs to " + (spatial ? "true" : "false"));
     const int64_t updates = r.i64();
     // Read into copies first, so that a bad blob changes nothing.
     PolicyNet scratch(c);
@@ -270,7 +279,8 @@ class LearnedPolicy final : public Policy {
       centres_(k, 1) = b.center_y();
     }
     entropy_.resize(objects_, concepts_);
-    net_->begin_image(box_rows_, centres_, concepts_, training_, s.budget);
+    if (net_->config().spatial_inputs) spatial_facts(boxes, w, h, facts_);
+    net_->begin_image(box_rows_, centres_, concepts_, training_, s.budget, &facts_);
     last_slot_ = -1;
     last_reference_ = -1;
     last_valid_ = false;
@@ -308,6 +318,7 @@ class LearnedPolicy final : public Policy {
   int last_slot_ = -1, last_reference_ = -1;
   bool last_valid_ = false;
   Matrix box_rows_, centres_, entropy_;
+  SpatialFacts facts_;
   EpisodeSums episode_;
   std::vector<std::pair<std::string, double>> stats_;
 };
