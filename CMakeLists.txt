@@ -5,6 +5,9 @@ project(curio VERSION 1.0.0 DESCRIPTION "Learning to ask questions to learn visu
 
 option(CURIO_BUILD_TESTS "Build the test suite" ON)
 option(CURIO_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" ON)
+# Off by default: -march=native makes Eigen use AVX/FMA, about 2x faster, but FMA changes
+# rounding, so result files would differ between machines with different CPUs.
+option(CURIO_NATIVE "Compile everything for this machine's CPU (-march=native)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -31,6 +34,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CURIO_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 include(cmake/curioPluginHelpers.cmake)
 
