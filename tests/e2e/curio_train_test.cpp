@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// End to end: curio-train on the learned policy (tests/data/experiments/learned_tiny.yaml):
+// an interrupted and resumed run ends on the same checkpoint bytes as an uninterrupted one,
+// and training measurably improves recall over the untrained network.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = 0;
+  std::string output;
+};
+
+Result run(const std::string& tool, const std::string& args) {
+  const std::string cmd = std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class CurioTrainTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("curio_train_test_" + std::to_string(::getpid()));
+    fs::create_directories(root_);
+    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static std::string file() {
+    return std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/learned_tiny.yaml";
+  }
+  // Datasets are shared by every run (rendered once); outputs and checkpoint per name.
+  static std::string common(const std::string& name, int episodes) {
+    const std::string ckpt = (root_ / (name + ".ckpt")).string();
+    return file() + " --quiet --set datasets.tiny_train.path=" + (root_ / "train").string() +
+           " --set datasets.tiny_val.path=" + (root_ / "val").string() +
+           " --set output_dir=" + (root_ / name).string() + " --set train.checkpoint=" + ckpt +
+           " --set policies.1.params.checkpoint=" + ckpt +
+           " --set train.episodes=" + std::to_string(episodes);
+  }
+  static double metric(const nlohmann::json& summary, const std::string& policy,
+                       const std::string& name) {
+    for (const auto& e : summary["results"])
+      if (e["policy"] == policy && e["metric"] == name) return e["mean"].get<double>();
+    ADD_FAILURE() << "no " << name << " for " << policy;
+    return -1;
+  }
+  static fs::path root_;
+};
+fs::path CurioTrainTest::root_;
+
+TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
+  const Result whole = run("curio-train", common("whole", 6) + " --set train.validate_every=2");
+  ASSERT_EQ(whole.code, 0) << whole.output;
+  const Result first =
+      run("curio-train", common("split", 6) + " --set train.validate_every=2 --stop-after 4");
+  ASSERT_EQ(first.code, 0) << first.output;
+  EXPECT_FALSE(fs::exists(root_ / "split.ckpt")) << "the checkpoint waits for the last episode";
+  ASSERT_TRUE(fs::exists(root_ / "split/learned_tiny/train_state.bin"));
+  const Result rest =
+      run("curio-train", common("split", 6) + " --set train.validate_every=2 --resume");
+  ASSERT_EQ(rest.code, 0) << rest.output;
+  const std::string a = slurp(root_ / "whole.ckpt");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, slurp(root_ / "split.ckpt"));
+  EXPECT_EQ(slurp(root_ / "whole/learned_tiny/training_curves.csv"),
+            slurp(root_ / "split/learned_tiny/training_curves.csv"));
+  // The sidecar names the best episode and carries the curves.
+  const auto side = nlohmann::json::parse(slurp(root_ / "whole.ckpt.json"));
+  EXPECT_EQ(side["policy"], "learned");
+  EXPECT_EQ(side["episodes"], 6);
+  EXPECT_NE(side["training_curves"].get<std::string>().find("policy_entropy"),
+            std::string::npos);
+  // Resuming without a matching state, or another seed, is a different run.
+  const Result other = run("curio-train", common("seed9", 6) +
+                                              " --set train.validate_every=2 --set seed=9");
+  ASSERT_EQ(other.code, 0) << other.output;
+  EXPECT_NE(a, slurp(root_ / "seed9.ckpt"));
+}
+
+TEST_F(CurioTrainTest, TrainingImprovesRecallOverTheUntrainedStart) {
+  const Result train = run("curio-train", common("long", 40));
+  ASSERT_EQ(train.code, 0) << train.output;
+  ASSERT_TRUE(fs::exists(root_ / "long.ckpt"));
+  // policies: [0] the untrained network (same seed), [1] the checkpoint just written.
+  const Result eval = run("curio-run", common("long", 40));
+  ASSERT_EQ(eval.code, 0) << eval.output;
+  const auto summary = nlohmann::json::parse(slurp(root_ / "long/learned_tiny/summary.json"));
+  const double before = metric(summary, "Untrained", "R@20");
+  const double after = metric(summary, "Trained", "R@20");
+  EXPECT_GT(after, before + 0.15) << "untrained " << before << ", trained " << after;
+  EXPECT_GT(metric(summary, "Trained", "AUC"), metric(summary, "Untrained", "AUC"));
+}
+
+}  // namespace
