@@ -24,7 +24,7 @@ namespace curio::vision {
 ///    public: ClevrFeatures() : FeatureVisualSystem(make_clevr_extractor()) {}
 ///   };
 ///
-/// Parameters (param_specs): hidden, weight_decay, batch_size, cache, threads.
+/// Parameters (param_specs): hidden, weight_decay, batch_size, cache, threads, float_products.
 class FeatureVisualSystem : public VisualSystem {
  public:
   explicit FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extractor);

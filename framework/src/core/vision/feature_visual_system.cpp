@@ -29,6 +29,9 @@ std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
        "keep the features of each dataset on disk under the cache directory"},
       {"threads", ParamType::integer, "0", false,
        "feature-extraction threads in prepare(); 0: all cores"},
+      {"float_products", ParamType::boolean, "true", false,
+       "single-precision products in training (about 2x faster; the features are float "
+       "already)"},
   };
 }
 
@@ -54,6 +57,7 @@ void FeatureVisualSystem::configure(const PluginConfig& config, const AttributeS
   ho.hidden = static_cast<int>(hidden);
   ho.weight_decay = decay;
   ho.batch_size = static_cast<int>(batch);
+  ho.float_products = config.get_bool("float_products");
   heads_ = nn::AttributeHeads(extractor_->dimension(), states, ho);
   heads_.reset(config.seed);
 
