@@ -132,8 +132,9 @@ Timing generate_subset(const GenerateOptions& opt, const render::SplitSpec& spec
     total.render_s += local.render_s;
     total.write_s += local.write_s;
   };
-  int threads = opt.threads > 0 ? opt.threads
-                                : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = opt.threads > 0
+                    ? opt.threads
+                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   threads = std::max(1, std::min(threads, count));
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);

@@ -152,7 +152,8 @@ TEST_F(CurioDataTest, HelpExitsZero) {
 }
 
 TEST_F(CurioDataTest, BadSplitIsOneClearLine) {
-  const Result r = run("generate --split fancy --count 1 --out " + shell_quote((dir_ / "x").string()));
+  const Result r =
+      run("generate --split fancy --count 1 --out " + shell_quote((dir_ / "x").string()));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--split"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("fancy"), std::string::npos) << r.err;
