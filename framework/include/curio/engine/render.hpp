@@ -3,7 +3,7 @@
 //
 // Sampling follows CLEVR's render_images.py (shared/spec/clevr-facts.md section 1) with the
 // paper's 5..10 objects per image; rendering replaces Blender/Cycles with analytic primitives,
-// soft shadows, Blinn-Phong and one mirror bounce for metal (docs/renderer.md). Sampling and
+// soft shadows, matte rubber and mirror metal with one bounce (docs/renderer.md). Sampling and
 // rendering are separate so that the same scene can be drawn at any size, and so that tests
 // can check the sampling rules without drawing.
 #pragma once

@@ -17,8 +17,8 @@ namespace curio::render {
 struct Lamp {
   Vec3 position;
   Vec3 axis;           ///< unit emission direction (towards the origin)
-  double size = 0.5;   ///< radius of the emitting disk, world units
-  Vec3 power;          ///< linear RGB; irradiance = power * cos / distance^2
+  double size = 0.6;   ///< radius of the emitting disk, world units
+  Vec3 power;          ///< linear RGB; irradiance = power * cos * lobe / distance^2
 };
 
 /// Everything that lights a scene.
