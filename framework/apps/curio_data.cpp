@@ -1,26 +1,24 @@
 // SPDX-License-Identifier: MIT
 // curio-data: dataset tools; `generate` renders CLEVR-style scenes with curio's ray caster.
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <exception>
-#include <filesystem>
-#include <iostream>
-#include <mutex>
-#include <string>
-#include <thread>
-#include <vector>
-
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/render.hpp>
 #include <curio/errors.hpp>
 #include <curio/rng.hpp>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -173,8 +171,8 @@ int run_generate(const GenerateOptions& opt) {
       images += s.count;
     }
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                          .count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (opt.stats) {
     std::printf(
         "curio-data generate: %d images of %dx%d (split %s) in %.2f s wall: %.2f images/s\n"

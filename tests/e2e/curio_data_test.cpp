@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // End-to-end tests of `curio-data generate`, run as a separate process into a temporary folder.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -7,11 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 namespace {
 
@@ -62,8 +61,10 @@ class CurioDataTest : public ::testing::Test {
   /// Generates `count` small images into dir_/name; returns the folder.
   fs::path generate(const std::string& name, const std::string& extra = "") {
     const fs::path out = dir_ / name;
-    const Result r = run("generate --split standard --count 3 --seed 11 --width 160 --height 120 "
-                         "--out " + shell_quote(out.string()) + " " + extra);
+    const Result r =
+        run("generate --split standard --count 3 --seed 11 --width 160 --height 120 "
+            "--out " +
+            shell_quote(out.string()) + " " + extra);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return out;
   }
@@ -96,8 +97,8 @@ TEST_F(CurioDataTest, GenerateWritesImagesAndScenes) {
     EXPECT_GE(objects.size(), 5u);
     EXPECT_LE(objects.size(), 10u);
     for (const auto& o : objects) {
-      for (const char* key : {"shape", "size", "color", "material", "3d_coords",
-                              "pixel_coords", "rotation", "bbox"})
+      for (const char* key :
+           {"shape", "size", "color", "material", "3d_coords", "pixel_coords", "rotation", "bbox"})
         ASSERT_TRUE(o.contains(key)) << key;
       EXPECT_EQ(o.at("3d_coords").size(), 3u);
       EXPECT_EQ(o.at("pixel_coords").size(), 3u);
@@ -118,15 +119,19 @@ TEST_F(CurioDataTest, SameArgumentsGiveIdenticalFiles) {
     EXPECT_EQ(read_all(a / f), read_all(b / f)) << f;
   // --first-index picks up the same images.
   const fs::path c = dir_ / "c";
-  const Result r = run("generate --split standard --count 2 --first-index 1 --seed 11 "
-                       "--width 160 --height 120 --out " + shell_quote(c.string()));
+  const Result r =
+      run("generate --split standard --count 2 --first-index 1 --seed 11 "
+          "--width 160 --height 120 --out " +
+          shell_quote(c.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(read_all(a / "images/standard_000002.png"), read_all(c / "images/standard_000002.png"));
   EXPECT_FALSE(fs::exists(c / "images/standard_000000.png"));
   // Another seed gives other images.
   const fs::path d = dir_ / "d";
   ASSERT_EQ(run("generate --split standard --count 1 --seed 12 --width 160 --height 120 --out " +
-                shell_quote(d.string())).exit_code, 0);
+                shell_quote(d.string()))
+                .exit_code,
+            0);
   EXPECT_NE(read_all(a / "images/standard_000000.png"), read_all(d / "images/standard_000000.png"));
 }
 

@@ -2,17 +2,16 @@
 // Tests of the dataset renderer: CLEVR's sampling rules, the camera, boxes, determinism and
 // what the rendered pixels show.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
+#include <curio/engine/render.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
-#include <curio/engine/render.hpp>
 
 namespace curio::render {
 namespace {
@@ -114,8 +113,7 @@ TEST_P(SamplingRules, HoldOnManyScenes) {
   EXPECT_GT(objects_seen, 200);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllSplits, SamplingRules,
-                         ::testing::Values("standard", "novel", "mixed"));
+INSTANTIATE_TEST_SUITE_P(AllSplits, SamplingRules, ::testing::Values("standard", "novel", "mixed"));
 
 TEST(Sampling, UsesTheWholeVocabulary) {
   const SplitSpec spec = split_spec("mixed");
@@ -199,15 +197,20 @@ TEST(Camera, ReproducesClevrTrain125Boxes) {
   const double s = kSmallRadius, l = kLargeRadius;
   const std::vector<Case> cases = {
       {clevr_object(Shape::cylinder, s, 2.988006353378296, -2.313722610473633, 286.6438292177799),
-       {231.3, 236.0, 281.6, 306.8}, {256, 271, 7.484341621398926}},
+       {231.3, 236.0, 281.6, 306.8},
+       {256, 271, 7.484341621398926}},
       {clevr_object(Shape::cylinder, s, 0.7951495051383972, -1.5522726774215698, 113.6095494039343),
-       {183.1, 161.5, 223.8, 216.0}, {204, 188, 9.348644256591797}},
+       {183.1, 161.5, 223.8, 216.0},
+       {204, 188, 9.348644256591797}},
       {clevr_object(Shape::sphere, s, -0.4365919232368469, 2.0628280639648438, 248.44102880885774),
-       {279.2, 95.6, 309.5, 125.8}, {294, 111, 12.216415405273438}},
+       {279.2, 95.6, 309.5, 125.8},
+       {294, 111, 12.216415405273438}},
       {clevr_object(Shape::cube, l, 2.1460506916046143, 2.672358274459839, 184.75955635813102),
-       {359.8, 80.2, 464.6, 176.0}, {408, 127, 10.706514358520508}},
+       {359.8, 80.2, 464.6, 176.0},
+       {408, 127, 10.706514358520508}},
       {clevr_object(Shape::cube, l, -2.8476641178131104, -1.6575547456741333, 290.2368880878894),
-       {56.2, 63.7, 138.4, 156.5}, {97, 108, 11.488411903381348}},
+       {56.2, 63.7, 138.4, 156.5},
+       {97, 108, 11.488411903381348}},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const Box b = project_box(cases[i].obj, cam, BoxModel::clevr_corners);
@@ -261,8 +264,8 @@ TEST(Boxes, EncloseTheDrawnSilhouetteTightly) {
       const Box b = project_box(scene.objects[0], scene_camera(scene, w, h));
       // Pixel centres inside the silhouette lie inside the box; the box's edges are within a
       // pixel of the outermost covered pixel centres.
-      const std::string what = std::string(shape_name(static_cast<Shape>(s))) + " yaw " +
-                               std::to_string(yaw);
+      const std::string what =
+          std::string(shape_name(static_cast<Shape>(s))) + " yaw " + std::to_string(yaw);
       EXPECT_LE(b.x1, x1 + 0.5) << what;
       EXPECT_LE(b.y1, y1 + 0.5) << what;
       EXPECT_GE(b.x2, x2 + 0.5) << what;
@@ -339,9 +342,9 @@ TEST(Render, ObjectsDifferFromBareGround) {
   const cv::Mat ids = render_id_buffer(scene, opt.width, opt.height);
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const Box b = clip_box(project_box(scene.objects[i], cam), opt.width, opt.height);
-    const cv::Rect roi(cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)),
-                       cv::Point(static_cast<int>(std::ceil(b.x2)),
-                                 static_cast<int>(std::ceil(b.y2))));
+    const cv::Rect roi(
+        cv::Point(static_cast<int>(b.x1), static_cast<int>(b.y1)),
+        cv::Point(static_cast<int>(std::ceil(b.x2)), static_cast<int>(std::ceil(b.y2))));
     cv::Mat diff;
     cv::absdiff(with(roi), without(roi), diff);
     const cv::Scalar mean = cv::mean(diff);
@@ -416,8 +419,8 @@ TEST(SceneJson, HasClevrFieldsAndBoxes) {
   EXPECT_EQ(j.at("image_size").at("width"), 480);
   ASSERT_EQ(j.at("objects").size(), scene.objects.size());
   for (const auto& o : j.at("objects")) {
-    for (const char* key : {"shape", "size", "color", "material", "3d_coords", "pixel_coords",
-                            "rotation", "bbox"})
+    for (const char* key :
+         {"shape", "size", "color", "material", "3d_coords", "pixel_coords", "rotation", "bbox"})
       EXPECT_TRUE(o.contains(key)) << key;
     EXPECT_TRUE(o.at("pixel_coords")[0].is_number_integer());
     const auto& b = o.at("bbox");

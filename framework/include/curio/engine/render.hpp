@@ -10,14 +10,12 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
-#include <vector>
-
-#include <nlohmann/json.hpp>
-#include <opencv2/core.hpp>
-
 #include <curio/box.hpp>
 #include <curio/rng.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 namespace curio::render {
 
@@ -52,11 +50,11 @@ inline constexpr double kSmallRadius = 0.35;
 
 /// The vocabulary one dataset split draws from (design.md section 3).
 struct SplitSpec {
-  std::string name;                 ///< standard, novel or mixed
+  std::string name;  ///< standard, novel or mixed
   std::vector<Shape> shapes;
   std::vector<std::string> colors;  ///< palette names
   std::vector<Material> materials;
-  std::vector<std::string> sizes;   ///< "large", "small"
+  std::vector<std::string> sizes;  ///< "large", "small"
 };
 /// The split called `name`; throws std::invalid_argument for an unknown name.
 SplitSpec split_spec(const std::string& name);
@@ -70,9 +68,9 @@ struct SampledObject {
   std::string color;              ///< palette name
   std::array<uint8_t, 3> srgb{};  ///< the palette value of `color`
   Material material = Material::rubber;
-  std::string size;               ///< "large" or "small"
-  double radius = kLargeRadius;   ///< 0.7 or 0.35
-  Point3 position{};              ///< CLEVR 3d_coords: (x, y, r)
+  std::string size;              ///< "large" or "small"
+  double radius = kLargeRadius;  ///< 0.7 or 0.35
+  Point3 position{};             ///< CLEVR 3d_coords: (x, y, r)
   /// CLEVR's stored rotation, a number in [0, 360). Like CLEVR v1.0 (clevr-facts 1.2, the
   /// "rotation bug") the drawn yaw is this number read as RADIANS, counter-clockwise about +z.
   double rotation = 0.0;
@@ -95,12 +93,12 @@ inline constexpr Point3 kBaseCameraCenter{7.48113, -6.50764, 5.34367};
 std::array<Point3, kNumLamps> base_lamp_positions();
 
 struct SamplingOptions {
-  int min_objects = 5;         ///< the paper's range (CLEVR itself uses 3..10)
+  int min_objects = 5;  ///< the paper's range (CLEVR itself uses 3..10)
   int max_objects = 10;
-  double min_dist = 0.25;      ///< minimum surface gap between footprint circles
-  double margin = 0.4;         ///< minimum separation along left/right and front/behind
-  int max_retries = 50;        ///< position tries per object before the scene restarts
-  int min_pixels = 200;        ///< visible pixels every object keeps after occlusion
+  double min_dist = 0.25;  ///< minimum surface gap between footprint circles
+  double margin = 0.4;     ///< minimum separation along left/right and front/behind
+  int max_retries = 50;    ///< position tries per object before the scene restarts
+  int min_pixels = 200;    ///< visible pixels every object keeps after occlusion
   /// The visibility check renders its id-buffer at CLEVR's 480x320 whatever size the
   /// images are drawn at, so a seed gives the same scene at every output size.
   int check_width = 480;
@@ -168,8 +166,7 @@ Directions base_directions();
 struct Relationships {
   std::vector<std::vector<int>> left, right, front, behind;
 };
-Relationships compute_relationships(const std::vector<SampledObject>& objects,
-                                    double eps = 0.2);
+Relationships compute_relationships(const std::vector<SampledObject>& objects, double eps = 0.2);
 
 // ---- rendering ------------------------------------------------------------------------------
 
@@ -196,9 +193,8 @@ std::vector<int> visible_pixel_counts(const SampledScene& scene, int width, int 
 
 /// One scene in CLEVR's scene format (clevr-facts 1.4) plus curio's per-object "bbox"
 /// (the rendered amodal box, clipped) and "image_size".
-nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subset,
-                             int image_index, const std::string& image_filename, int width,
-                             int height);
+nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subset, int image_index,
+                             const std::string& image_filename, int width, int height);
 /// The whole scene file: {"info": {...}, "scenes": [...], "schema": schema_name,
 /// "image_size": {...}}. The date is a fixed string so that files are reproducible.
 nlohmann::json scene_file_json(std::vector<nlohmann::json> scenes, const std::string& subset,

@@ -75,8 +75,8 @@ struct PixelCover {
 
 /// The ground footprint of the image rectangle [u0, u1] x [v0, v1]: the centre's ground
 /// point and the largest distance of a corner's from it (false if some ray misses the ground).
-bool ground_footprint(const Camera& cam, double u0, double v0, double u1, double v1,
-                      Vec3* center, double* slack) {
+bool ground_footprint(const Camera& cam, double u0, double v0, double u1, double v1, Vec3* center,
+                      double* slack) {
   if (!ground_point(cam, 0.5 * (u0 + u1), 0.5 * (v0 + v1), center)) return false;
   *slack = 0;
   for (int corner = 0; corner < 4; ++corner) {
@@ -114,8 +114,7 @@ PixelCover cover_pixel(const Camera& cam, const RayCaster& caster, const LightRi
   double slack;
   if (!ground_footprint(cam, x, y, x + 1.0, y + 1.0, &center, &slack)) return c;
   // Every ground point the pixel's samples can hit lies within `slack` of the centre's.
-  ground_lamp_candidates(caster, rig, center, slack, strip.valid ? strip.lamps : nullptr,
-                         c.lamps);
+  ground_lamp_candidates(caster, rig, center, slack, strip.valid ? strip.lamps : nullptr, c.lamps);
   c.ground_footprint = true;
   return c;
 }

@@ -88,12 +88,18 @@ struct Occluder {
 };
 Occluder occluder_of(Shape s) {
   switch (s) {
-    case Shape::sphere: return {0.0, 1.0};
-    case Shape::cube: return {0.0, 1.12};
-    case Shape::cylinder: return {0.0, 1.05};
-    case Shape::cuboid: return {0.0, 1.15};
-    case Shape::bowl: return {-0.45, 0.8};
-    case Shape::cone: return {-0.4, 0.8};
+    case Shape::sphere:
+      return {0.0, 1.0};
+    case Shape::cube:
+      return {0.0, 1.12};
+    case Shape::cylinder:
+      return {0.0, 1.05};
+    case Shape::cuboid:
+      return {0.0, 1.15};
+    case Shape::bowl:
+      return {-0.45, 0.8};
+    case Shape::cone:
+      return {-0.4, 0.8};
   }
   return {0.0, 1.0};
 }
@@ -170,10 +176,10 @@ Vec3 lamp_arrival(const RayCaster& caster, const Lamp& lamp, int lamp_index, con
   if (lobe <= 0) return {};
   const Vec3 origin = p + n * kRayOffset;
   // A superset of the blockers gives the same answer (every candidate is ray-tested).
-  const ObjectMask near = self == kGround && slot.ground_candidates
-                              ? slot.ground_candidates[lamp_index]
-                              : lamp_candidates(caster, lamp, lamp_index, origin, self, 0.0,
-                                                kAllObjects);
+  const ObjectMask near =
+      self == kGround && slot.ground_candidates
+          ? slot.ground_candidates[lamp_index]
+          : lamp_candidates(caster, lamp, lamp_index, origin, self, 0.0, kAllObjects);
   double visible = 1.0;
   if (near) {
     // Stratified points on the lamp disk (Vogel's golden-angle spiral: radius from
@@ -254,8 +260,8 @@ LightAtPoint gather(const RayCaster& caster, const LightRig& rig,
                     const std::vector<SurfaceInfo>& surf, const Vec3& p, const Vec3& n, int self,
                     const SampleSlot& slot) {
   LightAtPoint out;
-  out.diffuse = ambient_light(surf, rig, p, n, self,
-                              self == kGround ? slot.ground_ao : kAllObjects);
+  out.diffuse =
+      ambient_light(surf, rig, p, n, self, self == kGround ? slot.ground_ao : kAllObjects);
   for (int i = 0; i < kNumLamps; ++i) {
     out.arrival[i] = lamp_arrival(caster, rig.lamps[i], i, p, n, self, slot, &out.dir[i]);
     const double cos_s = dot(n, out.dir[i]);
@@ -316,8 +322,7 @@ std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene) {
   return out;
 }
 
-ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p,
-                              double slack) {
+ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p, double slack) {
   ObjectMask mask = 0;
   for (size_t i = 0; i < surf.size(); ++i) {
     const double reach = kAoRange * surf[i].ao_radius + slack;
@@ -332,10 +337,9 @@ void ground_lamp_candidates(const RayCaster& caster, const LightRig& rig, const 
                             ObjectMask out[kNumLamps]) {
   const Vec3 start = p + Vec3(0, 0, kRayOffset);
   for (int i = 0; i < kNumLamps; ++i)
-    out[i] = within && within[i] == 0
-                 ? 0
-                 : lamp_candidates(caster, rig.lamps[i], i, start, kGround, slack,
-                                   within ? within[i] : kAllObjects);
+    out[i] = within && within[i] == 0 ? 0
+                                      : lamp_candidates(caster, rig.lamps[i], i, start, kGround,
+                                                        slack, within ? within[i] : kAllObjects);
 }
 
 Vec3 sky_radiance(const Vec3& dir) {
@@ -391,8 +395,7 @@ Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<Surfa
     for (int i = 0; i < kNumLamps; ++i) {
       const Vec3 h = normalize(light.dir[i] + view);
       const double nh = dot(n, h);
-      if (nh > 0 && dot(n, light.dir[i]) > 0)
-        out += light.arrival[i] * (kRubberSheen * pow16(nh));
+      if (nh > 0 && dot(n, light.dir[i]) > 0) out += light.arrival[i] * (kRubberSheen * pow16(nh));
     }
     return out;
   }
@@ -408,7 +411,7 @@ Vec3 shade(const RayCaster& caster, const LightRig& rig, const std::vector<Surfa
   const int skip = caster.primitives()[self].convex ? self : -1;
   caster.nearest(p + n * kRayOffset, rdir, 0.0, 1e9, kAllObjects, skip, &rhit);
   SampleSlot inner = slot;
-  inner.shadow_rays = 1;           // reflected shadows need less precision
+  inner.shadow_rays = 1;              // reflected shadows need less precision
   inner.ground_candidates = nullptr;  // the mirrored ground point is elsewhere
   inner.ground_ao = kAllObjects;
   const Vec3 reflected = shade(caster, rig, surf, rhit, rdir, inner, depth + 1);

@@ -4,9 +4,8 @@
 
 #include <array>
 #include <cstdint>
-#include <vector>
-
 #include <curio/engine/render.hpp>
+#include <vector>
 
 #include "core/render/raycaster.hpp"
 #include "core/render/vec3.hpp"
@@ -16,9 +15,9 @@ namespace curio::render {
 /// A round area lamp that faces the world origin (CLEVR's lamps track the scene centre).
 struct Lamp {
   Vec3 position;
-  Vec3 axis;           ///< unit emission direction (towards the origin)
-  double size = 0.6;   ///< radius of the emitting disk, world units
-  Vec3 power;          ///< linear RGB; irradiance = power * cos * lobe / distance^2
+  Vec3 axis;          ///< unit emission direction (towards the origin)
+  double size = 0.6;  ///< radius of the emitting disk, world units
+  Vec3 power;         ///< linear RGB; irradiance = power * cos * lobe / distance^2
 };
 
 /// Everything that lights a scene.
@@ -36,14 +35,13 @@ void register_lamps(const LightRig& rig, RayCaster* caster);
 struct SurfaceInfo {
   Vec3 albedo;
   Material material = Material::rubber;
-  Vec3 ao_center;         ///< the sphere that stands in for the object as an occluder
+  Vec3 ao_center;  ///< the sphere that stands in for the object as an occluder
   double ao_radius = 1;
   ObjectMask ao_near = 0;  ///< objects close enough to occlude light on this one
 };
 std::vector<SurfaceInfo> make_surfaces(const SampledScene& scene);
 /// The objects that can occlude ambient light at some point within `slack` of p.
-ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p,
-                              double slack);
+ObjectMask ambient_candidates(const std::vector<SurfaceInfo>& surf, const Vec3& p, double slack);
 
 /// Which stratified light sample a shading call uses: sample `index` of `count` for the
 /// pixel with hash `pixel_hash` (a fixed function of the pixel, never of time or threads).

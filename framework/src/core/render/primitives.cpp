@@ -65,8 +65,8 @@ Vec3 rounded_box_normal(const Vec3& p, const Vec3& inner) {
   return {0, 0, sign_of(p.z)};
 }
 
-bool hit_rounded_box(const Vec3& o, const Vec3& d, const Vec3& half, double bevel,
-                     double tmin, double tmax, LocalHit* hit) {
+bool hit_rounded_box(const Vec3& o, const Vec3& d, const Vec3& half, double bevel, double tmin,
+                     double tmax, LocalHit* hit) {
   const double h[3] = {half.x, half.y, half.z};
   const double oo[3] = {o.x, o.y, o.z};
   const double dd[3] = {d.x, d.y, d.z};
@@ -300,7 +300,9 @@ Primitive make_primitive(const SampledObject& object) {
   double local_bound = 1.0;
   switch (object.shape) {
     case Shape::sphere:
-    case Shape::bowl: local_bound = 1.0; break;
+    case Shape::bowl:
+      local_bound = 1.0;
+      break;
     case Shape::cube:
     case Shape::cuboid: {
       const Vec3 h = box_half_extents(object.shape);
@@ -313,7 +315,9 @@ Primitive make_primitive(const SampledObject& object) {
       local_bound = std::sqrt(2.0) * inner + kCylinderBevel;
       break;
     }
-    case Shape::cone: local_bound = std::sqrt(2.0); break;
+    case Shape::cone:
+      local_bound = std::sqrt(2.0);
+      break;
   }
   prim.bound_radius = local_bound * object.radius * (1.0 + 1e-9);
   return prim;
@@ -327,17 +331,22 @@ bool intersect(const Primitive& prim, const Vec3& o, const Vec3& d, double tmin,
   LocalHit hit;
   bool found = false;
   switch (prim.shape) {
-    case Shape::sphere: found = hit_sphere(lo, ld, 1.0, ltmin, ltmax, &hit); break;
+    case Shape::sphere:
+      found = hit_sphere(lo, ld, 1.0, ltmin, ltmax, &hit);
+      break;
     case Shape::cube:
     case Shape::cuboid:
-      found = hit_rounded_box(lo, ld, box_half_extents(prim.shape), kBoxBevel, ltmin, ltmax,
-                              &hit);
+      found = hit_rounded_box(lo, ld, box_half_extents(prim.shape), kBoxBevel, ltmin, ltmax, &hit);
       break;
     case Shape::cylinder:
       found = hit_rounded_cylinder(lo, ld, kCylinderBevel, ltmin, ltmax, &hit);
       break;
-    case Shape::cone: found = hit_cone(lo, ld, ltmin, ltmax, &hit); break;
-    case Shape::bowl: found = hit_bowl(lo, ld, ltmin, ltmax, &hit); break;
+    case Shape::cone:
+      found = hit_cone(lo, ld, ltmin, ltmax, &hit);
+      break;
+    case Shape::bowl:
+      found = hit_bowl(lo, ld, ltmin, ltmax, &hit);
+      break;
   }
   if (!found) return false;
   *t = hit.t * prim.radius;

@@ -30,13 +30,13 @@ Vec3 box_half_extents(Shape shape);
 /// An object placed in the world, with what the ray tests need precomputed.
 struct Primitive {
   Shape shape = Shape::sphere;
-  Vec3 center;               ///< world centre (x, y, r)
-  double radius = 1.0;       ///< r
+  Vec3 center;          ///< world centre (x, y, r)
+  double radius = 1.0;  ///< r
   double inv_radius = 1.0;
   double cos_yaw = 1.0, sin_yaw = 0.0;
-  Vec3 bound_center;         ///< bounding sphere, world units
+  Vec3 bound_center;  ///< bounding sphere, world units
   double bound_radius = 1.0;
-  bool convex = true;        ///< convex shapes never shadow or reflect onto themselves
+  bool convex = true;  ///< convex shapes never shadow or reflect onto themselves
 
   Vec3 to_local_point(const Vec3& p) const {
     const Vec3 q = (p - center) * inv_radius;

@@ -16,8 +16,8 @@ RayCaster::RayCaster(const SampledScene& scene) {
   for (const auto& obj : scene.objects) prims_.push_back(make_primitive(obj));
 }
 
-bool RayCaster::nearest(const Vec3& o, const Vec3& d, double tmin, double tmax,
-                        ObjectMask mask, int skip, Hit* hit) const {
+bool RayCaster::nearest(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask,
+                        int skip, Hit* hit) const {
   hit->object = kNoHit;
   double best = tmax;
   Vec3 best_n;
@@ -50,8 +50,8 @@ bool RayCaster::nearest(const Vec3& o, const Vec3& d, double tmin, double tmax,
   return true;
 }
 
-bool RayCaster::occluded(const Vec3& o, const Vec3& d, double tmin, double tmax,
-                         ObjectMask mask, int skip) const {
+bool RayCaster::occluded(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask,
+                         int skip) const {
   const int n = size();
   for (int i = 0; i < n; ++i) {
     if (!((mask >> i) & 1) || i == skip) continue;

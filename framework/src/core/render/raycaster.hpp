@@ -3,9 +3,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <curio/engine/render.hpp>
+#include <vector>
 
 #include "core/render/primitives.hpp"
 #include "core/render/vec3.hpp"
@@ -35,8 +34,8 @@ class RayCaster {
 
   /// Nearest hit along o + t d (d unit), t in (tmin, tmax), among the objects in `mask`
   /// (minus `skip`) and the ground. Returns false (hit->object = kNoHit) when none.
-  bool nearest(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask,
-               int skip, Hit* hit) const;
+  bool nearest(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask, int skip,
+               Hit* hit) const;
 
   /// True when an object in `mask` (minus `skip`) blocks o + t d for t in (tmin, tmax).
   bool occluded(const Vec3& o, const Vec3& d, double tmin, double tmax, ObjectMask mask,
@@ -82,8 +81,8 @@ class RayCaster {
   struct Target {
     Vec3 target;
     double slack = 0;
-    std::vector<GroundBox> ground_boxes;   ///< per object: where ground rays can pass it
-    std::vector<ObjectMask> from_object;   ///< per object: who can block rays leaving it
+    std::vector<GroundBox> ground_boxes;  ///< per object: where ground rays can pass it
+    std::vector<ObjectMask> from_object;  ///< per object: who can block rays leaving it
   };
   std::vector<Target> targets_;
 };

@@ -3,9 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-
 #include <curio/engine/render.hpp>
+#include <stdexcept>
 
 #include "core/render/vec3.hpp"
 
@@ -131,8 +130,7 @@ SampledScene sample_scene(const SplitSpec& split, Rng& rng, const SamplingOption
                                std::to_string(opt.max_placements) + " tries");
     if (!place_objects(split, n, opt, dirs, rng, &scene.objects)) continue;
     if (opt.min_pixels <= 0) break;
-    const std::vector<int> counts =
-        visible_pixel_counts(scene, opt.check_width, opt.check_height);
+    const std::vector<int> counts = visible_pixel_counts(scene, opt.check_width, opt.check_height);
     if (*std::min_element(counts.begin(), counts.end()) >= opt.min_pixels) break;
   }
   return scene;

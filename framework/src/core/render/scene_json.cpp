@@ -2,7 +2,6 @@
 // render/scene_json.cpp: sampled scenes as CLEVR 1.0 scene JSON (clevr-facts 1.4) + boxes.
 
 #include <cmath>
-
 #include <curio/engine/render.hpp>
 
 namespace curio::render {
@@ -20,9 +19,8 @@ nlohmann::json image_size_json(int width, int height) {
 
 }  // namespace
 
-nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subset,
-                             int image_index, const std::string& image_filename, int width,
-                             int height) {
+nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subset, int image_index,
+                             const std::string& image_filename, int width, int height) {
   const Camera cam = scene_camera(scene, width, height);
   nlohmann::json objects = nlohmann::json::array();
   for (const auto& obj : scene.objects) {
@@ -35,8 +33,8 @@ nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subse
         {"material", material_name(obj.material)},
         {"3d_coords", point_json(obj.position)},
         // CLEVR writes px and py as integers.
-        {"pixel_coords", nlohmann::json::array({static_cast<long>(pc[0]),
-                                                static_cast<long>(pc[1]), pc[2]})},
+        {"pixel_coords",
+         nlohmann::json::array({static_cast<long>(pc[0]), static_cast<long>(pc[1]), pc[2]})},
         {"rotation", obj.rotation},
         {"bbox", nlohmann::json::array({box.x1, box.y1, box.x2, box.y2})},
     });

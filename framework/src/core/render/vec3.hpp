@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cmath>
-
 #include <curio/engine/render.hpp>
 
 namespace curio::render {

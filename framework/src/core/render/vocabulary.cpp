@@ -1,15 +1,14 @@
 // SPDX-License-Identifier: MIT
 // render/vocabulary.cpp: shapes, materials, the 10-colour palette and the three splits.
 
-#include <stdexcept>
-
 #include <curio/engine/render.hpp>
+#include <stdexcept>
 
 namespace curio::render {
 
 namespace {
-const char* const kShapeNames[kNumShapes] = {"cube", "sphere", "cylinder", "cuboid", "bowl",
-                                             "cone"};
+const char* const kShapeNames[kNumShapes] = {"cube",   "sphere", "cylinder",
+                                             "cuboid", "bowl",   "cone"};
 const char* const kMaterialNames[2] = {"rubber", "metal"};
 }  // namespace
 
@@ -38,9 +37,9 @@ const std::vector<PaletteColor>& palette() {
   // CLEVR's properties.json values, then curio's two extra colours for the Novel split:
   // CSS "hotpink" and "darkorange", chosen to stay apart from red, purple, brown and yellow.
   static const std::vector<PaletteColor> colors = {
-      {"gray", {87, 87, 87}},     {"red", {173, 35, 35}},     {"blue", {42, 75, 215}},
-      {"green", {29, 105, 20}},   {"brown", {129, 74, 25}},   {"purple", {129, 38, 192}},
-      {"cyan", {41, 208, 208}},   {"yellow", {255, 238, 51}}, {"pink", {255, 105, 180}},
+      {"gray", {87, 87, 87}},    {"red", {173, 35, 35}},     {"blue", {42, 75, 215}},
+      {"green", {29, 105, 20}},  {"brown", {129, 74, 25}},   {"purple", {129, 38, 192}},
+      {"cyan", {41, 208, 208}},  {"yellow", {255, 238, 51}}, {"pink", {255, 105, 180}},
       {"orange", {255, 140, 0}},
   };
   return colors;
@@ -70,10 +69,10 @@ SplitSpec split_spec(const std::string& name) {
     spec.shapes = {Shape::cuboid, Shape::bowl, Shape::cone};
     spec.colors = {"pink", "brown", "cyan", "orange"};
   } else if (name == "mixed") {
-    spec.shapes = {Shape::cube, Shape::sphere, Shape::cylinder,
-                   Shape::cuboid, Shape::bowl, Shape::cone};
-    spec.colors = {"gray", "red",  "blue",  "green", "yellow",
-                   "purple", "pink", "brown", "cyan", "orange"};
+    spec.shapes = {Shape::cube,   Shape::sphere, Shape::cylinder,
+                   Shape::cuboid, Shape::bowl,   Shape::cone};
+    spec.colors = {"gray",   "red",  "blue",  "green", "yellow",
+                   "purple", "pink", "brown", "cyan",  "orange"};
   } else {
     throw std::invalid_argument("unknown split '" + name + "' (expected standard, novel or mixed)");
   }
