@@ -39,7 +39,7 @@ void append_hsv_histogram(const ops::ColourPlanes& p, const ops::Rect& r, Featur
 class AridExtractor final : public BoxFeatureExtractor {
  public:
   std::string name() const override { return "arid"; }
-  std::string version() const override { return "1"; }
+  std::string version() const override { return "2"; }
 
  protected:
   void describe(const ops::ColourPlanes& planes, const std::vector<Box>& boxes,

@@ -16,7 +16,7 @@ constexpr double kClevrHorizon = -0.384;
 class ClevrExtractor final : public BoxFeatureExtractor {
  public:
   std::string name() const override { return "clevr"; }
-  std::string version() const override { return "2"; }
+  std::string version() const override { return "3"; }
 
  protected:
   void describe(const ops::ColourPlanes& planes, const std::vector<Box>& boxes,

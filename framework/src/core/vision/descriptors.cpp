@@ -22,7 +22,8 @@ double WeightedRegion::total() const {
 double append_colour(const WeightedRegion& region, FeatureWriter& out) {
   const ops::ColourPlanes& p = *region.planes;
   const ops::Rect& r = region.rect;
-  ops::WeightedSample chroma, L, a, b;
+  ops::WeightedSample chroma = ops::chroma_sample(), L = ops::lightness_sample(),
+                      a = ops::opponent_sample(), b = ops::opponent_sample();
   for (int y = r.y0; y < r.y1; ++y)
     for (int x = r.x0; x < r.x1; ++x) {
       const float w = region.weight(x, y);
@@ -84,7 +85,8 @@ double append_colour(const WeightedRegion& region, FeatureWriter& out) {
 void append_material(const WeightedRegion& region, double dominant_chroma, FeatureWriter& out) {
   const ops::ColourPlanes& p = *region.planes;
   const ops::Rect& r = region.rect;
-  ops::WeightedSample L, C, grad;
+  ops::WeightedSample L = ops::lightness_sample(), C = ops::chroma_sample(),
+                      grad = ops::gradient_sample();
   double total = 0, white = 0, grey = 0;
   const double grey_cut = std::max(4.0, 0.4 * dominant_chroma);
   for (int y = r.y0; y < r.y1; ++y)

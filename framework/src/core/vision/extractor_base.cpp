@@ -10,7 +10,8 @@ const std::vector<std::string>& BoxFeatureExtractor::names() const {
   std::call_once(described_, [this] {
     // Any image will do: the layout of a feature vector never depends on the pixels.
     const PixelImage image = PixelImage::filled(64, 48, 128, 128, 128);
-    const ops::ColourPlanes planes = ops::colour_planes(image);
+    ops::ColourPlanes planes;
+    ops::colour_planes(image, planes);
     const std::vector<Box> boxes{{16, 12, 40, 36}};
     const std::vector<ops::BoxMasks> masks = ops::image_masks(planes, boxes);
     std::vector<float> values;
@@ -31,7 +32,8 @@ FeatureMatrix BoxFeatureExtractor::extract(const PixelImage& image,
   if (boxes.empty()) return out;
   if (image.width <= 0 || image.height <= 0)
     throw Error("feature extractor '" + name() + "': empty image");
-  const ops::ColourPlanes planes = ops::colour_planes(image);
+  thread_local ops::ColourPlanes planes;
+  ops::colour_planes(image, planes);
   const std::vector<ops::BoxMasks> masks = ops::image_masks(planes, boxes);
   std::vector<float> values;
   values.reserve(static_cast<size_t>(dim));

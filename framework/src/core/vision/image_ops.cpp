@@ -11,8 +11,7 @@
 
 namespace curio::vision::ops {
 
-ColourPlanes colour_planes(const PixelImage& image) {
-  ColourPlanes p;
+void colour_planes(const PixelImage& image, ColourPlanes& p) {
   p.width = image.width;
   p.height = image.height;
   const size_t n = static_cast<size_t>(image.width) * image.height;
@@ -23,11 +22,12 @@ ColourPlanes colour_planes(const PixelImage& image) {
   p.hue.resize(n);
   p.value.resize(n);
   p.saturation.resize(n);
-  if (n == 0) return p;
+  if (n == 0) return;
   // OpenCV's float conversion applies the sRGB transfer curve before the XYZ matrix, so
   // L*a*b* is perceptual for the 8-bit sRGB values renders and photos store.
   cv::Mat bgr8(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.bgr.data()));
-  cv::Mat bgrf, lab;
+  // Per-thread buffers: create() keeps them when the next image has the same size.
+  thread_local cv::Mat bgrf, lab;
   bgr8.convertTo(bgrf, CV_32FC3, 1.0 / 255.0);
   cv::cvtColor(bgrf, lab, cv::COLOR_BGR2Lab);
   for (int y = 0; y < image.height; ++y) {
@@ -47,7 +47,6 @@ ColourPlanes colour_planes(const PixelImage& image) {
       p.saturation[i] = hi > 0 ? static_cast<float>(hi - lo) / static_cast<float>(hi) : 0.0f;
     }
   }
-  return p;
 }
 
 Rect pixel_rect(const Box& box, int width, int height) {
@@ -231,7 +230,7 @@ void hide_behind(const ColourPlanes& planes, BoxMasks& m, const Box& near_box,
 
 DominantColour dominant_colour(const ColourPlanes& planes, const BoxMasks& masks,
                                const Rect& region, bool use_foreground) {
-  WeightedSample chroma;
+  WeightedSample chroma = chroma_sample();
   DominantColour out;
   auto weight = [&](int x, int y) {
     return use_foreground ? masks.weight(x, y) : masks.visible[masks.at(x, y)];
@@ -244,7 +243,7 @@ DominantColour dominant_colour(const ColourPlanes& planes, const BoxMasks& masks
     }
   if (chroma.empty()) return out;
   const double cut = chroma.quantile(0.6, 0.0);
-  WeightedSample L, a, b;
+  WeightedSample L = lightness_sample(), a = opponent_sample(), b = opponent_sample();
   for (int y = region.y0; y < region.y1; ++y)
     for (int x = region.x0; x < region.x1; ++x) {
       const size_t i = planes.at(x, y);
@@ -294,35 +293,19 @@ std::vector<BoxMasks> image_masks(const ColourPlanes& planes, const std::vector<
   return masks;
 }
 
-double WeightedSample::quantile(double q, double fallback) {
-  if (items_.empty()) return fallback;
-  if (!sorted_) {
-    std::sort(items_.begin(), items_.end(),
-              [](const Item& x, const Item& y) { return x.value < y.value; });
-    sorted_ = true;
-  }
+double WeightedSample::quantile(double q, double fallback) const {
+  if (empty()) return fallback;
   const double target = std::clamp(q, 0.0, 1.0) * total_;
   double cum = 0;
-  for (const Item& it : items_) {
-    cum += it.weight;
-    if (cum >= target) return it.value;
+  for (size_t b = 0; b < hist_.size(); ++b) {
+    const double w = hist_[b];
+    if (w > 0 && cum + w >= target) {
+      const double frac = std::clamp((target - cum) / w, 0.0, 1.0);
+      return lo_ + (static_cast<double>(b) + frac) * width_;
+    }
+    cum += w;
   }
-  return items_.back().value;
-}
-
-double WeightedSample::mean(double fallback) const {
-  if (items_.empty() || total_ <= 0) return fallback;
-  double s = 0;
-  for (const Item& it : items_) s += static_cast<double>(it.value) * it.weight;
-  return s / total_;
-}
-
-double WeightedSample::stddev() const {
-  if (items_.empty() || total_ <= 0) return 0.0;
-  const double mu = mean();
-  double s = 0;
-  for (const Item& it : items_) s += it.weight * (it.value - mu) * (it.value - mu);
-  return std::sqrt(s / total_);
+  return lo_ + static_cast<double>(hist_.size()) * width_;
 }
 
 namespace {

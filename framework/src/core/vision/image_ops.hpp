@@ -3,6 +3,7 @@
 // (colour planes, box geometry, foreground estimate, weighted statistics, HOG, LBP).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -23,7 +24,9 @@ struct ColourPlanes {
 
   size_t at(int x, int y) const { return static_cast<size_t>(y) * width + x; }
 };
-ColourPlanes colour_planes(const PixelImage& image);
+/// Fills `out` (its buffers are reused when the size repeats, so a thread that keeps one
+/// ColourPlanes allocates nothing per image).
+void colour_planes(const PixelImage& image, ColourPlanes& out);
 
 /// An integer pixel rectangle [x0, x1) x [y0, y1).
 struct Rect {
@@ -83,29 +86,45 @@ DominantColour dominant_colour(const ColourPlanes& planes, const BoxMasks& masks
 /// case inside the central part of the nearer box's inscribed ellipse.
 std::vector<BoxMasks> image_masks(const ColourPlanes& planes, const std::vector<Box>& boxes);
 
-/// A weighted sample of one scalar; quantiles interpolate the weighted CDF.
+/// A weighted sample of one bounded scalar, kept as a fine histogram over [lo, hi) (values
+/// outside are clamped): quantiles cost O(bins) instead of a sort, and are exact to half a
+/// bin. Mean and standard deviation are exact (running sums).
 class WeightedSample {
  public:
-  void clear() { items_.clear(); sorted_ = false; total_ = 0; }
+  WeightedSample(float lo, float hi, int bins)
+      : lo_(lo), width_((hi - lo) / static_cast<float>(bins)), hist_(static_cast<size_t>(bins)) {}
   void add(float value, float weight) {
-    if (weight <= 0) return;
-    items_.push_back({value, weight});
+    if (!(weight > 0)) return;
+    const int bins = static_cast<int>(hist_.size());
+    const int b = std::clamp(static_cast<int>((value - lo_) / width_), 0, bins - 1);
+    hist_[static_cast<size_t>(b)] += weight;
     total_ += weight;
-    sorted_ = false;
+    sum_ += static_cast<double>(weight) * value;
+    sum2_ += static_cast<double>(weight) * value * value;
   }
-  bool empty() const { return items_.empty(); }
+  bool empty() const { return total_ <= 0; }
   double total_weight() const { return total_; }
-  /// The q-quantile (q in [0, 1]); `fallback` when the sample is empty.
-  double quantile(double q, double fallback = 0.0);
-  double mean(double fallback = 0.0) const;
-  double stddev() const;
+  /// The q-quantile (q in [0, 1]), interpolated inside its bin; `fallback` when empty.
+  double quantile(double q, double fallback = 0.0) const;
+  double mean(double fallback = 0.0) const { return empty() ? fallback : sum_ / total_; }
+  double stddev() const {
+    if (empty()) return 0.0;
+    const double m = sum_ / total_;
+    return std::sqrt(std::max(0.0, sum2_ / total_ - m * m));
+  }
 
  private:
-  struct Item { float value, weight; };
-  std::vector<Item> items_;
-  double total_ = 0;
-  bool sorted_ = false;
+  float lo_, width_;
+  std::vector<double> hist_;
+  double total_ = 0, sum_ = 0, sum2_ = 0;
 };
+
+/// Histogram ranges of the planes: L* (0.25 units), a* and b* (0.5), chroma (0.5) and L*
+/// gradient magnitude (0.5).
+inline WeightedSample lightness_sample() { return WeightedSample(0.0f, 100.0f, 400); }
+inline WeightedSample opponent_sample() { return WeightedSample(-128.0f, 128.0f, 512); }
+inline WeightedSample chroma_sample() { return WeightedSample(0.0f, 182.0f, 364); }
+inline WeightedSample gradient_sample() { return WeightedSample(0.0f, 200.0f, 400); }
 
 /// A grey-level patch (row-major floats) resampled from a rectangle of a plane.
 struct Patch {
