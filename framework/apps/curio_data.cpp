@@ -1,13 +1,18 @@
 // SPDX-License-Identifier: MIT
-// curio-data: dataset tools; `generate` renders CLEVR-style scenes with curio's ray caster.
+// curio-data: dataset tools: `generate` renders CLEVR-style scenes with curio's ray caster,
+// `import-clevr` and `import-boxes` turn real data into curio datasets.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <curio/engine/boxes_import.hpp>
+#include <curio/engine/clevr_import.hpp>
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/generate.hpp>
 #include <curio/engine/render.hpp>
+#include <curio/engine/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/rng.hpp>
 #include <exception>
@@ -49,102 +54,6 @@ struct SubsetSize {
 };
 constexpr SubsetSize kDefaultSubsets[] = {{"train", 900}, {"val", 300}, {"test", 600}};
 
-/// The random stream of a subset, so that train, val and test never share scenes and
-/// `--count N --subset train` reproduces the first N images of the default train folder.
-uint64_t subset_stream(const std::string& subset) {
-  if (subset == "train") return 1;
-  if (subset == "val") return 2;
-  if (subset == "test") return 3;
-  uint64_t h = 1469598103934665603ull;  // FNV-1a for any other name
-  for (unsigned char c : subset) h = (h ^ c) * 1099511628211ull;
-  return h | (uint64_t{1} << 63);
-}
-
-std::string image_name(const std::string& split, int index) {
-  char digits[16];
-  std::snprintf(digits, sizeof digits, "%06d", index);
-  return split + "_" + digits + ".png";
-}
-
-struct Timing {
-  double sample_s = 0, render_s = 0, write_s = 0;
-};
-
-/// Renders images [first, first + count) of one subset into dir (dir/images, dir/scenes.json).
-Timing generate_subset(const GenerateOptions& opt, const render::SplitSpec& spec,
-                       const std::string& subset, int first, int count, const fs::path& dir) {
-  fs::create_directories(dir / "images");
-  const curio::Rng subset_rng = curio::Rng(opt.seed).derive(subset_stream(subset));
-  render::RenderOptions ropt;
-  ropt.width = opt.width;
-  ropt.height = opt.height;
-  ropt.supersample = opt.supersample;
-  ropt.shadow_samples = opt.shadow_samples;
-  ropt.threads = 1;  // parallel over images instead: no per-row thread start-up
-
-  std::vector<nlohmann::json> scenes(count);
-  std::atomic<int> next{0};
-  std::mutex mu;
-  Timing total;
-  std::exception_ptr failure;
-  auto worker = [&] {
-    Timing local;
-    for (;;) {
-      const int k = next.fetch_add(1);
-      if (k >= count) break;
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (failure) break;
-      }
-      try {
-        const int index = first + k;
-        // Each image has its own stream: the result is independent of the thread count
-        // and of --first-index.
-        curio::Rng rng = subset_rng.derive(static_cast<uint64_t>(index));
-        const auto t0 = std::chrono::steady_clock::now();
-        const render::SampledScene scene = render::sample_scene(spec, rng);
-        const auto t1 = std::chrono::steady_clock::now();
-        const cv::Mat image = render::render_scene(scene, ropt);
-        const auto t2 = std::chrono::steady_clock::now();
-        std::vector<uchar> png;
-        // An explicit compression level keeps the bytes stable across OpenCV defaults; 3
-        // encodes twice as fast as 6 for files 20% larger.
-        if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 3}))
-          throw curio::Error("cannot encode a PNG image");
-        const std::string name = image_name(spec.name, index);
-        curio::write_file_atomic((dir / "images" / name).string(),
-                                 std::string(png.begin(), png.end()));
-        scenes[k] = render::scene_to_json(scene, subset, index, name, opt.width, opt.height);
-        const auto t3 = std::chrono::steady_clock::now();
-        local.sample_s += std::chrono::duration<double>(t1 - t0).count();
-        local.render_s += std::chrono::duration<double>(t2 - t1).count();
-        local.write_s += std::chrono::duration<double>(t3 - t2).count();
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-        break;
-      }
-    }
-    std::lock_guard<std::mutex> lock(mu);
-    total.sample_s += local.sample_s;
-    total.render_s += local.render_s;
-    total.write_s += local.write_s;
-  };
-  int threads = opt.threads > 0
-                    ? opt.threads
-                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, count));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& th : pool) th.join();
-  if (failure) std::rethrow_exception(failure);
-
-  const nlohmann::json file =
-      render::scene_file_json(std::move(scenes), subset, spec.name, opt.width, opt.height);
-  curio::write_file_atomic((dir / "scenes.json").string(), file.dump() + "\n");
-  return total;
-}
-
 int run_generate(const GenerateOptions& opt) {
   const render::SplitSpec spec = render::split_spec(opt.split);
   if (opt.width < 16 || opt.height < 16 || opt.width > 8192 || opt.height > 8192)
@@ -155,19 +64,26 @@ int run_generate(const GenerateOptions& opt) {
     throw curio::Error("--shadow-samples must be 1..64");
 
   const auto start = std::chrono::steady_clock::now();
-  Timing timing;
+  curio::GenerateTiming timing;
+  curio::RenderSettings settings;
+  settings.first_index = opt.first_index;
+  settings.threads = opt.threads;
+  settings.supersample = opt.supersample;
+  settings.shadow_samples = opt.shadow_samples;
   int images = 0;
-  auto add = [&](const Timing& t) {
+  auto add = [&](const curio::GenerateTiming& t) {
     timing.sample_s += t.sample_s;
     timing.render_s += t.render_s;
     timing.write_s += t.write_s;
   };
   if (opt.count >= 0) {
-    add(generate_subset(opt, spec, opt.subset, opt.first_index, opt.count, opt.out));
+    add(curio::render_subset(opt.split, opt.subset, opt.seed, opt.count, opt.width, opt.height,
+                             settings, opt.out));
     images = opt.count;
   } else {
     for (const auto& s : kDefaultSubsets) {
-      add(generate_subset(opt, spec, s.name, opt.first_index, s.count, fs::path(opt.out) / s.name));
+      add(curio::render_subset(opt.split, s.name, opt.seed, s.count, opt.width, opt.height,
+                               settings, (fs::path(opt.out) / s.name).string()));
       images += s.count;
     }
   }
@@ -222,6 +138,50 @@ void add_generate_command(CLI::App& app, GenerateOptions* opt, CLI::App** cmd) {
   *cmd = sub;
 }
 
+// ---- import-clevr and import-boxes -----------------------------------------------------------
+
+struct ImportOptions {
+  std::string scenes, labels, images, out, schema = "arid";
+};
+
+void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CLI::App** boxes) {
+  CLI::App* c = app.add_subcommand(
+      "import-clevr",
+      "Turns CLEVR v1.0 scenes and renders into a curio dataset: DIR2/images (the renders) "
+      "and DIR2/scenes.json with every object kept in order, plus boxes from each image's "
+      "own camera (fitted to the objects' pixel_coords) and CLEVR's schema.");
+  c->add_option("--scenes", opt->scenes, "CLEVR scene file (e.g. CLEVR_val_scenes.json)")->required();
+  c->add_option("--images", opt->images, "directory of the renders it names")->required();
+  c->add_option("--out", opt->out, "output dataset directory DIR2")->required();
+  *clevr = c;
+  CLI::App* b = app.add_subcommand(
+      "import-boxes",
+      "Turns photos with object boxes and attribute labels (the paper's ARID format, "
+      "docs/datasets.md) into a curio dataset.");
+  b->add_option("--labels", opt->labels, "JSON file: {\"images\": [{\"file\", \"objects\": "
+                                         "[{\"bbox\", \"labels\"}]}]}")->required();
+  b->add_option("--images", opt->images, "directory the files are relative to")->required();
+  b->add_option("--schema", opt->schema, "schema name or .yaml file")->capture_default_str();
+  b->add_option("--out", opt->out, "output dataset directory")->required();
+  *boxes = b;
+}
+
+int run_import_clevr(const ImportOptions& opt) {
+  const curio::ClevrImportSummary s = curio::import_clevr(opt.scenes, opt.images, opt.out);
+  std::printf("imported %d scenes, %d objects into %s (camera fit: median rms %.2f px, worst "
+              "object %.2f px)\n", s.scenes, s.objects, opt.out.c_str(), s.median_rms_px, s.max_px);
+  return 0;
+}
+
+int run_import_boxes(const ImportOptions& opt) {
+  const auto schema = curio::load_schema(opt.schema);
+  const curio::BoxesImportSummary s =
+      curio::import_boxes(opt.labels, opt.images, *schema, opt.schema, opt.out);
+  std::printf("imported %d images, %d objects into %s (schema %s)\n", s.images, s.objects,
+              opt.out.c_str(), schema->name.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -230,6 +190,9 @@ int main(int argc, char** argv) {
   GenerateOptions generate;
   CLI::App* generate_cmd = nullptr;
   add_generate_command(app, &generate, &generate_cmd);
+  ImportOptions import;
+  CLI::App *clevr_cmd = nullptr, *boxes_cmd = nullptr;
+  add_import_commands(app, &import, &clevr_cmd, &boxes_cmd);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -239,6 +202,8 @@ int main(int argc, char** argv) {
   }
   try {
     if (generate_cmd->parsed()) return run_generate(generate);
+    if (clevr_cmd->parsed()) return run_import_clevr(import);
+    if (boxes_cmd->parsed()) return run_import_boxes(import);
   } catch (const std::exception& e) {
     std::cerr << "curio-data: " << e.what() << "\n";
     return 1;
