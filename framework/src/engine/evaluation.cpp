@@ -105,6 +105,10 @@ nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& 
 
 }  // namespace
 
+// Part of every cached dataset's name: bump it whenever the renderer's pixels or the
+// sampler's scenes change, so that stale caches are never reused.
+constexpr const char* kRendererRevision = "r2";
+
 std::string cache_directory() {
   if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;
   if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return (fs::path(d) / "curio").string();
@@ -119,7 +123,7 @@ Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
     dir = (fs::path(cache_directory()) / "datasets" /
            (g.split + "-" + g.subset + "-n" + std::to_string(g.count) + "-s" +
             std::to_string(g.seed) + "-" + std::to_string(g.width) + "x" +
-            std::to_string(g.height)))
+            std::to_string(g.height) + "-" + kRendererRevision))
               .string();
   }
   if (!fs::exists(fs::path(dir) / "scenes.json")) {
