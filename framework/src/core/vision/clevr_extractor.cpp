@@ -16,7 +16,7 @@ constexpr double kClevrHorizon = -0.384;
 class ClevrExtractor final : public BoxFeatureExtractor {
  public:
   std::string name() const override { return "clevr"; }
-  std::string version() const override { return "3"; }
+  std::string version() const override { return "4"; }
 
  protected:
   void describe(const ops::ColourPlanes& planes, const std::vector<Box>& boxes,
@@ -40,9 +40,16 @@ class ClevrExtractor final : public BoxFeatureExtractor {
     out.group("material.");
     desc::append_material(whole, chroma, out);
     out.group("shape.");
+    // Two gradient layouts: of the lightness (edges, faces, highlights' shapes) on the box
+    // resampled to 32 x 32, and of the foreground estimate (the outline alone, blind to
+    // reflections) on the box's enclosing square, which keeps the outline's proportions and
+    // edge angles: a cube and a 2:1 cuboid seen end-on differ mostly there.
     std::vector<float> hog;
     ops::append_hog(ops::resample(planes.L, planes.width, masks.rect, 32), 8, 9, hog);
     out.add_all("hog", hog, 3.0);
+    hog.clear();
+    ops::append_hog(ops::resample_local_square(masks.foreground, masks.rect, 32), 8, 9, hog);
+    out.add_all("mask_hog", hog, 3.0);
     desc::append_silhouette(masks, out);
     out.group("geometry.");
     desc::append_geometry(boxes[index], planes.width, planes.height, true, kClevrHorizon, out);

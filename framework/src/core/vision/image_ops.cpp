@@ -336,6 +336,38 @@ Patch resample_local(const std::vector<float>& local, const Rect& rect, int size
   return resize_mat(m, size);
 }
 
+namespace {
+
+/// The square of side max(w, h) around `rect`, in the coordinates of `rect`'s frame.
+cv::Rect square_around(const Rect& rect) {
+  const int side = std::max(rect.width(), rect.height());
+  return cv::Rect(rect.x0 - (side - rect.width()) / 2, rect.y0 - (side - rect.height()) / 2, side,
+                  side);
+}
+
+}  // namespace
+
+Patch resample_square(const std::vector<float>& plane, int plane_width, const Rect& rect,
+                      int size) {
+  const int plane_height = static_cast<int>(plane.size() / std::max(1, plane_width));
+  cv::Mat whole(plane_height, plane_width, CV_32F, const_cast<float*>(plane.data()));
+  const cv::Rect sq = square_around(rect);
+  const cv::Rect inside = sq & cv::Rect(0, 0, plane_width, plane_height);
+  cv::Mat padded;
+  cv::copyMakeBorder(whole(inside), padded, inside.y - sq.y, sq.y + sq.height - inside.y - inside.height,
+                     inside.x - sq.x, sq.x + sq.width - inside.x - inside.width, cv::BORDER_REPLICATE);
+  return resize_mat(padded, size);
+}
+
+Patch resample_local_square(const std::vector<float>& local, const Rect& rect, int size) {
+  cv::Mat m(rect.height(), rect.width(), CV_32F, const_cast<float*>(local.data()));
+  const cv::Rect sq = square_around(rect);
+  cv::Mat padded;
+  cv::copyMakeBorder(m, padded, rect.y0 - sq.y, sq.y + sq.height - rect.y1, rect.x0 - sq.x,
+                     sq.x + sq.width - rect.x1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return resize_mat(padded, size);
+}
+
 int hog_size(int patch_size, int cell, int bins) {
   const int cells = patch_size / cell;
   return (cells - 1) * (cells - 1) * 4 * bins;

@@ -136,6 +136,13 @@ struct Patch {
 Patch resample(const std::vector<float>& plane, int plane_width, const Rect& rect, int size);
 /// The same for a box-local weight map (BoxMasks layout).
 Patch resample_local(const std::vector<float>& local, const Rect& rect, int size);
+/// The square of side max(width, height) centred on `rect`, resampled to size x size, so
+/// that angles and proportions inside the box survive (a plain resample squashes a wide
+/// box). Pixels beyond the image repeat its border.
+Patch resample_square(const std::vector<float>& plane, int plane_width, const Rect& rect,
+                      int size);
+/// The same for a box-local weight map, zero outside the box.
+Patch resample_local_square(const std::vector<float>& local, const Rect& rect, int size);
 
 /// Dalal-Triggs HOG of a patch: unsigned gradients in `bins` orientation bins (linear
 /// interpolation between bins), cells of `cell` pixels, 2 x 2-cell blocks with one-cell
