@@ -138,9 +138,9 @@ int run_probe(const ProbeOptions& opt) {
   params["hidden"] = opt.hidden;
   params["batch_size"] = opt.batch_size;
   if (opt.no_cache) params["cache"] = false;
-  const std::string cache =
-      opt.cache_dir.empty() ? (fs::path(curio::cache_directory()) / "features").string()
-                            : opt.cache_dir;
+  const std::string cache = opt.cache_dir.empty()
+                                ? (fs::path(curio::cache_directory()) / "features").string()
+                                : opt.cache_dir;
   const curio::BoundPlugin bound = bind_vision(registry, opt.vision, params, cache);
   auto vis = bound.make_vision(opt.seed, *train.schema);
   const std::string& name = bound.name();
@@ -171,8 +171,8 @@ int run_probe(const ProbeOptions& opt) {
       name, "predict", [&] { return measure(*vis, test, misses.is_open() ? &misses : nullptr); });
   const Accuracy on_train =
       curio::call_plugin(name, "predict", [&] { return measure(*vis, train, nullptr); });
-  spdlog::info("{}: features {:.2f} s, training {:.2f} s ({} examples, {} steps)", name,
-               prepare_s, train_s, request.examples.size(), opt.steps);
+  spdlog::info("{}: features {:.2f} s, training {:.2f} s ({} examples, {} steps)", name, prepare_s,
+               train_s, request.examples.size(), opt.steps);
 
   // One line per concept, spaced like the docs' examples; accuracies to 4 decimals.
   for (int a = 0; a < train.schema->num_concepts(); ++a) {
@@ -208,9 +208,9 @@ int run_features(const FeaturesOptions& opt) {
   YAML::Node params;
   params["threads"] = opt.threads;
   if (opt.no_cache) params["cache"] = false;
-  const std::string cache =
-      opt.cache_dir.empty() ? (fs::path(curio::cache_directory()) / "features").string()
-                            : opt.cache_dir;
+  const std::string cache = opt.cache_dir.empty()
+                                ? (fs::path(curio::cache_directory()) / "features").string()
+                                : opt.cache_dir;
   const curio::BoundPlugin bound = bind_vision(registry, opt.vision, params, cache);
   auto vis = bound.make_vision(0, *data.schema);
   const auto t0 = std::chrono::steady_clock::now();
@@ -242,9 +242,10 @@ int main(int argc, char** argv) {
       "request of --steps Adam steps), then prints one JSON line per concept with its accuracy "
       "on the --test dataset: {\"concept\": \"color\", \"accuracy\": 0.991, \"n\": 1234, "
       "\"train_accuracy\": ..., \"train_n\": ...}.");
-  probe_cmd->add_option("--vision", probe.vision,
-                        "vision plug-in: a registry name (clevr_features, arid_features) or a "
-                        "path to its .so")
+  probe_cmd
+      ->add_option("--vision", probe.vision,
+                   "vision plug-in: a registry name (clevr_features, arid_features) or a "
+                   "path to its .so")
       ->required();
   probe_cmd->add_option("--train", probe.train, "training dataset directory")->required();
   probe_cmd->add_option("--test", probe.test, "test dataset directory")->required();

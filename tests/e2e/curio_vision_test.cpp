@@ -161,8 +161,8 @@ TEST_F(CurioVisionTest, AridFeaturesRunThroughTheSameProbe) {
 }
 
 TEST_F(CurioVisionTest, FeaturesCommandReportsTiming) {
-  const Result r = run("features --vision clevr_features --no-cache --data " +
-                       quote((root_ / "test").string()));
+  const Result r =
+      run("features --vision clevr_features --no-cache --data " + quote((root_ / "test").string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(lines_of(r.out).at(0));
   EXPECT_EQ(j.at("images").get<int>(), 20);
@@ -196,8 +196,8 @@ TEST_F(CurioVisionTest, UnknownPluginAndBadOptionsFail) {
   EXPECT_EQ(r.exit_code, 1);
   const auto err = lines_of(r.err);
   ASSERT_FALSE(err.empty());
-  EXPECT_NE(r.err.find("clevr_features"), std::string::npos) << "should list what exists: "
-                                                            << r.err;
+  EXPECT_NE(r.err.find("clevr_features"), std::string::npos)
+      << "should list what exists: " << r.err;
   const Result no_args = run("probe --vision clevr_features");
   EXPECT_EQ(no_args.exit_code, 1);
   EXPECT_NE(no_args.err.find("--train"), std::string::npos) << no_args.err;

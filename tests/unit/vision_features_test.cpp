@@ -96,7 +96,8 @@ void paint_disc(PixelImage& im, double cx, double cy, double radius, int red, in
 class RenderedDataset : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("curio_vision_features_test_" + std::to_string(::getpid()));
+    root_ =
+        fs::temp_directory_path() / ("curio_vision_features_test_" + std::to_string(::getpid()));
     fs::remove_all(root_);
     curio::GenerateSpec spec;
     spec.split = "standard";
@@ -134,11 +135,11 @@ TEST(VisionFeatures, NamesMatchTheDimensionAndAreUnique) {
 TEST(VisionFeatures, OddBoxesGiveFiniteFeatures) {
   PixelImage im = PixelImage::filled(120, 80, 120, 120, 120);
   paint_disc(im, 30, 40, 12, 200, 30, 30, 1.0);
-  const std::vector<Box> boxes{{18, 28, 42, 52},      // an ordinary box
-                               {50, 50, 50, 50},      // empty
-                               {-20, -10, 5, 6},      // mostly outside, top-left
-                               {110, 70, 400, 300},   // mostly outside, bottom-right
-                               {0, 0, 120, 80},       // the whole image
+  const std::vector<Box> boxes{{18, 28, 42, 52},           // an ordinary box
+                               {50, 50, 50, 50},           // empty
+                               {-20, -10, 5, 6},           // mostly outside, top-left
+                               {110, 70, 400, 300},        // mostly outside, bottom-right
+                               {0, 0, 120, 80},            // the whole image
                                {60.2, 10.3, 60.9, 10.8}};  // less than a pixel
   for (const std::string name : {"clevr", "arid"}) {
     const auto e = curio::vision::make_extractor(name);
@@ -160,8 +161,10 @@ TEST(VisionFeatures, RedAndBlueObjectsSeparateInColourFeatures) {
     const double cx = 30 + 55 * (i % 6), cy = i < 6 ? 32 : 88, r = 12 + 3 * (i % 4);
     const double shade = 0.55 + 0.09 * (i % 5);
     const bool red = (i + i / 6) % 2 == 0;
-    if (red) paint_disc(im, cx, cy, r, 173, 35, 35, shade * 1.3);
-    else paint_disc(im, cx, cy, r, 42, 75, 215, shade * 1.2);
+    if (red)
+      paint_disc(im, cx, cy, r, 173, 35, 35, shade * 1.3);
+    else
+      paint_disc(im, cx, cy, r, 42, 75, 215, shade * 1.2);
     boxes.push_back({cx - r, cy - r, cx + r, cy + r});
     is_red.push_back(red);
   }
@@ -202,6 +205,26 @@ TEST(VisionFeatures, RedAndBlueObjectsSeparateInColourFeatures) {
     const float other = (colour_row(i) - centroid[1 - is_red[i]]).norm();
     EXPECT_LT(2.0f * own, other) << "disc " << i;
   }
+}
+
+TEST(VisionFeatures, AHiddenObjectKeepsItsOwnColour) {
+  // A red disc behind a larger blue disc that covers its centre: the blue disc's box bottom
+  // is lower, so it is nearer. The red object's colour must come from its visible rim, not
+  // from the blue pixels in the middle of its box.
+  PixelImage im = PixelImage::filled(200, 140, 118, 118, 120);
+  paint_disc(im, 90, 60, 22, 173, 35, 35, 1.2);   // far, red: box (68, 38)-(112, 82)
+  paint_disc(im, 100, 75, 26, 42, 75, 215, 1.1);  // near, blue: box (74, 49)-(126, 101)
+  const std::vector<Box> boxes{{68, 38, 112, 82}, {74, 49, 126, 101}};
+  const auto e = curio::vision::make_clevr_extractor();
+  const FeatureMatrix f = e->extract(im, boxes);
+  const int a = column(*e, "color.dominant_a"), b = column(*e, "color.dominant_b");
+  EXPECT_GT(f(0, a), 1.0f) << "the hidden red object reads as red";
+  EXPECT_GT(f(0, b), 0.0f) << "and not as blue";
+  EXPECT_LT(f(1, b), -1.0f) << "the blue one in front is blue";
+  // Listing the boxes the other way round changes nothing: nearness comes from the boxes.
+  const FeatureMatrix g = e->extract(im, {boxes[1], boxes[0]});
+  EXPECT_TRUE(g.row(0) == f.row(1));
+  EXPECT_TRUE(g.row(1) == f.row(0));
 }
 
 TEST(VisionFeatures, MetalAndRubberRendersDifferInHighlightFeatures) {

@@ -67,8 +67,8 @@ std::unique_ptr<FeatureExtractor> make_extractor(const std::string& name);
 /// The features of every box of one dataset: rows image by image, boxes in order.
 struct DatasetFeatures {
   std::string dataset_id;
-  std::string extractor;  ///< name() of the extractor
-  std::string version;    ///< version() of the extractor
+  std::string extractor;        ///< name() of the extractor
+  std::string version;          ///< version() of the extractor
   std::vector<int> row_offset;  ///< image i owns rows [row_offset[i], row_offset[i + 1])
   FeatureMatrix rows;
 

@@ -48,9 +48,12 @@ PixelImage read_image(const std::string& path) {
   }
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
   if (m.depth() != CV_8U) throw Error("image '" + path + "': unsupported pixel depth");
-  if (m.channels() == 1) cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
-  else if (m.channels() == 4) cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
-  else if (m.channels() != 3) throw Error("image '" + path + "': unsupported channel count");
+  if (m.channels() == 1)
+    cv::cvtColor(m, m, cv::COLOR_GRAY2BGR);
+  else if (m.channels() == 4)
+    cv::cvtColor(m, m, cv::COLOR_BGRA2BGR);
+  else if (m.channels() != 3)
+    throw Error("image '" + path + "': unsupported channel count");
   PixelImage im;
   im.width = m.cols;
   im.height = m.rows;
@@ -103,7 +106,8 @@ DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
     f.row_offset[i + 1] = f.row_offset[i] + static_cast<int>(per_image[i].rows());
   f.rows.resize(f.row_offset[n], dim);
   for (int i = 0; i < n; ++i)
-    if (per_image[i].rows() > 0) f.rows.middleRows(f.row_offset[i], per_image[i].rows()) = per_image[i];
+    if (per_image[i].rows() > 0)
+      f.rows.middleRows(f.row_offset[i], per_image[i].rows()) = per_image[i];
   return f;
 }
 
@@ -142,8 +146,9 @@ std::string dataset_key(const FeatureExtractor& extractor, const DatasetRef& dat
 
 std::string sanitized(const std::string& s) {
   std::string out;
-  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' ||
-                           c == '_') ? c : '_';
+  for (char c : s)
+    out +=
+        (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_') ? c : '_';
   if (out.size() > 80) out.resize(80);
   return out;
 }
@@ -154,13 +159,13 @@ std::string sanitized(const std::string& s) {
 void write_atomic(const fs::path& path, const std::string& bytes) {
   fs::create_directories(path.parent_path());
   static std::atomic<unsigned> counter{0};
-  const fs::path tmp = path.parent_path() /
-                       ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                        "-" + std::to_string(counter++));
+  const fs::path tmp =
+      path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                            "-" + std::to_string(counter++));
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error("cannot create '" + tmp.string() + "': " + std::strerror(errno));
-  const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() &&
-                  std::fflush(f) == 0;
+  const bool ok =
+      std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size() && std::fflush(f) == 0;
   if (std::fclose(f) != 0 || !ok) {
     std::error_code ec;
     fs::remove(tmp, ec);
@@ -247,7 +252,8 @@ DatasetFeatures deserialize_features(const std::string& bytes, const std::string
   }
   if (!expected_key.empty() && key != expected_key)
     throw Error("feature file: key " + key + " does not match " + expected_key);
-  if (images < 0 || rows < 0 || dim <= 0 || images > (1 << 28) || rows > (1 << 28) || dim > (1 << 20))
+  if (images < 0 || rows < 0 || dim <= 0 || images > (1 << 28) || rows > (1 << 28) ||
+      dim > (1 << 20))
     throw Error("feature file: implausible sizes in header");
   const size_t offsets = static_cast<size_t>(images + 1) * sizeof(int32_t);
   const size_t values = static_cast<size_t>(rows) * static_cast<size_t>(dim) * sizeof(float);
@@ -286,15 +292,17 @@ std::shared_ptr<const DatasetFeatures> dataset_features(const FeatureExtractor& 
                                                         const DatasetRef& dataset,
                                                         const FeatureOptions& options) {
   const std::string key = dataset_key(extractor, dataset);
-  const std::string memo_key = extractor.name() + "/" + extractor.version() + "/" + key +
-                               "/" + (options.use_cache ? options.cache_dir : std::string());
+  const std::string memo_key = extractor.name() + "/" + extractor.version() + "/" + key + "/" +
+                               (options.use_cache ? options.cache_dir : std::string());
   std::promise<Result> promise;
   std::shared_future<Result> pending;
   {
     std::lock_guard<std::mutex> lock(memo_mutex());
     auto it = memo().find(memo_key);
-    if (it != memo().end()) pending = it->second;
-    else memo().emplace(memo_key, promise.get_future().share());
+    if (it != memo().end())
+      pending = it->second;
+    else
+      memo().emplace(memo_key, promise.get_future().share());
   }
   // Another caller computes or has computed it; a failed computation is removed from the
   // memo, so a later call retries instead of inheriting the error.
@@ -327,12 +335,11 @@ std::shared_ptr<const DatasetFeatures> dataset_features(const FeatureExtractor& 
     if (!result) {
       const auto t0 = std::chrono::steady_clock::now();
       DatasetFeatures f = compute_dataset_features(extractor, dataset, options.threads);
-      const double s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       char msg[256];
       std::snprintf(msg, sizeof msg, "%s features of %d images (%lld boxes, %d dims) in %.2f s",
-                    extractor.name().c_str(), f.num_images(),
-                    static_cast<long long>(f.rows.rows()), dim, s);
+                    extractor.name().c_str(), f.num_images(), static_cast<long long>(f.rows.rows()),
+                    dim, s);
       log(2, msg);
       if (disk) {
         try {

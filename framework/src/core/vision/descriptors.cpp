@@ -34,8 +34,7 @@ double append_colour(const WeightedRegion& region, FeatureWriter& out) {
       b.add(p.b[i], w);
     }
   // The dominant colour (image_ops.hpp): medians over the 40% most chromatic weight.
-  const ops::DominantColour dom =
-      ops::dominant_colour(p, *region.masks, r, region.use_foreground);
+  const ops::DominantColour dom = ops::dominant_colour(p, *region.masks, r, region.use_foreground);
   const double dl = dom.L, da = dom.a, db = dom.b;
   const double dc = std::sqrt(da * da + db * db);
   out.add("dominant_L", (dl - 50.0) / 25.0);

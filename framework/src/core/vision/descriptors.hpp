@@ -17,8 +17,8 @@ namespace curio::vision::desc {
 struct WeightedRegion {
   const ops::ColourPlanes* planes = nullptr;
   const ops::BoxMasks* masks = nullptr;
-  ops::Rect rect;             ///< inside masks->rect
-  bool use_foreground = true; ///< weight by the foreground estimate (else visibility only)
+  ops::Rect rect;              ///< inside masks->rect
+  bool use_foreground = true;  ///< weight by the foreground estimate (else visibility only)
 
   float weight(int x, int y) const;
   /// Sum of weights; callers fall back to visibility-only weights below a few pixels.

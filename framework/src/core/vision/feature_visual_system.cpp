@@ -95,8 +95,8 @@ const DatasetFeatures& FeatureVisualSystem::prepared(const ImageRef& image) cons
                 std::to_string(f.num_images()) + " images)");
   if (f.num_boxes(image.index) != static_cast<int>(image.boxes.size()))
     throw Error("vision '" + plugin_name_ + "': image " + std::to_string(image.index) + " of '" +
-                image.dataset_id + "' has " + std::to_string(image.boxes.size()) +
-                " boxes, but " + std::to_string(f.num_boxes(image.index)) + " were prepared");
+                image.dataset_id + "' has " + std::to_string(image.boxes.size()) + " boxes, but " +
+                std::to_string(f.num_boxes(image.index)) + " were prepared");
   return f;
 }
 

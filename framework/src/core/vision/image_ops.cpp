@@ -179,8 +179,9 @@ BoxMasks floor_masks(const ColourPlanes& planes, const std::vector<Box>& boxes, 
     // One trimming pass: shadows and neighbouring objects are outliers of a smooth floor.
     std::vector<float> residual(samples.size());
     for (size_t i = 0; i < samples.size(); ++i)
-      residual[i] = std::abs(samples[i][2] - static_cast<float>(plane[0] + plane[1] * samples[i][0] +
-                                                                plane[2] * samples[i][1]));
+      residual[i] =
+          std::abs(samples[i][2] - static_cast<float>(plane[0] + plane[1] * samples[i][0] +
+                                                      plane[2] * samples[i][1]));
     const float cut = std::max(1.5f, 2.5f * median_of(residual));
     std::vector<std::array<float, 3>> kept;
     for (size_t i = 0; i < samples.size(); ++i)
@@ -354,8 +355,9 @@ Patch resample_square(const std::vector<float>& plane, int plane_width, const Re
   const cv::Rect sq = square_around(rect);
   const cv::Rect inside = sq & cv::Rect(0, 0, plane_width, plane_height);
   cv::Mat padded;
-  cv::copyMakeBorder(whole(inside), padded, inside.y - sq.y, sq.y + sq.height - inside.y - inside.height,
-                     inside.x - sq.x, sq.x + sq.width - inside.x - inside.width, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(whole(inside), padded, inside.y - sq.y,
+                     sq.y + sq.height - inside.y - inside.height, inside.x - sq.x,
+                     sq.x + sq.width - inside.x - inside.width, cv::BORDER_REPLICATE);
   return resize_mat(padded, size);
 }
 
@@ -368,19 +370,16 @@ Patch resample_local_square(const std::vector<float>& local, const Rect& rect, i
   return resize_mat(padded, size);
 }
 
-int hog_size(int patch_size, int cell, int bins) {
-  const int cells = patch_size / cell;
-  return (cells - 1) * (cells - 1) * 4 * bins;
-}
-
 void append_hog(const Patch& patch, int cell, int bins, std::vector<float>& out) {
   const int cx = patch.width / cell, cy = patch.height / cell;
   std::vector<float> hist(static_cast<size_t>(cx) * cy * bins, 0.0f);
   const float bin_width = 180.0f / static_cast<float>(bins);
   for (int y = 0; y < cy * cell; ++y)
     for (int x = 0; x < cx * cell; ++x) {
-      const float gx = patch.at(std::min(x + 1, patch.width - 1), y) - patch.at(std::max(x - 1, 0), y);
-      const float gy = patch.at(x, std::min(y + 1, patch.height - 1)) - patch.at(x, std::max(y - 1, 0));
+      const float gx =
+          patch.at(std::min(x + 1, patch.width - 1), y) - patch.at(std::max(x - 1, 0), y);
+      const float gy =
+          patch.at(x, std::min(y + 1, patch.height - 1)) - patch.at(x, std::max(y - 1, 0));
       const float mag = std::sqrt(gx * gx + gy * gy);
       if (mag <= 0) continue;
       float angle = std::atan2(gy, gx) * static_cast<float>(180.0 / M_PI);

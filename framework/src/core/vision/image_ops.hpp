@@ -139,8 +139,7 @@ Patch resample_local(const std::vector<float>& local, const Rect& rect, int size
 /// The square of side max(width, height) centred on `rect`, resampled to size x size, so
 /// that angles and proportions inside the box survive (a plain resample squashes a wide
 /// box). Pixels beyond the image repeat its border.
-Patch resample_square(const std::vector<float>& plane, int plane_width, const Rect& rect,
-                      int size);
+Patch resample_square(const std::vector<float>& plane, int plane_width, const Rect& rect, int size);
 /// The same for a box-local weight map, zero outside the box.
 Patch resample_local_square(const std::vector<float>& local, const Rect& rect, int size);
 
@@ -148,8 +147,6 @@ Patch resample_local_square(const std::vector<float>& local, const Rect& rect, i
 /// interpolation between bins), cells of `cell` pixels, 2 x 2-cell blocks with one-cell
 /// stride, L2-Hys normalised. Appends ((W/cell - 1) * (H/cell - 1) * 4 * bins) values.
 void append_hog(const Patch& patch, int cell, int bins, std::vector<float>& out);
-/// Number of values append_hog writes.
-int hog_size(int patch_size, int cell, int bins);
 
 /// Uniform local binary patterns (8 neighbours, radius 1) of a patch: 58 uniform codes plus
 /// one bin for all others, normalised to sum 1. Appends 59 values.
