@@ -12,7 +12,7 @@ datasets:
 evaluate: [standard, novel, mixed]
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            recognition_every: 5}
-vision: {type: blind}
+vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
   - {label: Random, type: random}

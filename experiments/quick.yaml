@@ -6,7 +6,7 @@ datasets:
   standard_test: {generate: {split: standard, subset: test, count: 20}}
 evaluate: [standard_test]
 protocol: {folds: 2, images_per_fold: 10, rounds: 20, recall_at: [5, 10, 20]}
-vision: {type: blind}
+vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
   - {label: Random, type: random}

@@ -10,9 +10,8 @@ datasets:
 evaluate: [standard, novel, mixed]
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
 training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
-# The learned visual system (clevr_features) and the remaining policies arrive with the
-# environment and engine issues; until then the agent asks without eyes.
-vision: {type: blind}
+# Frozen pixel features of each box + one MLP per concept, reset at every fold.
+vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
   - {label: Random, type: random}
