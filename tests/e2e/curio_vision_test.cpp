@@ -44,23 +44,13 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
+/// A scratch directory per process; the tool's error paths need nothing else.
 class CurioVisionTest : public ::testing::Test {
  protected:
-  // Rendering is the slow part: once per process, 40 train and 20 test images at 240 x 160.
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("curio_vision_test_" + std::to_string(::getpid()));
     fs::remove_all(root_);
-    curio::GenerateSpec spec;
-    spec.split = "standard";
-    spec.seed = 3;
-    spec.width = 240;
-    spec.height = 160;
-    spec.subset = "train";
-    spec.count = 40;
-    curio::generate_dataset(spec, (root_ / "train").string());
-    spec.subset = "test";
-    spec.count = 20;
-    curio::generate_dataset(spec, (root_ / "test").string());
+    fs::create_directories(root_);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 
@@ -88,6 +78,29 @@ class CurioVisionTest : public ::testing::Test {
     return r;
   }
 
+  static fs::path root_;
+};
+fs::path CurioVisionTest::root_;
+
+/// Tiny rendered train and test datasets (rendering is the slow part: once per process, 40
+/// train and 20 test images at 240 x 160).
+class CurioVisionProbeTest : public CurioVisionTest {
+ protected:
+  static void SetUpTestSuite() {
+    CurioVisionTest::SetUpTestSuite();
+    curio::GenerateSpec spec;
+    spec.split = "standard";
+    spec.seed = 3;
+    spec.width = 240;
+    spec.height = 160;
+    spec.subset = "train";
+    spec.count = 40;
+    curio::generate_dataset(spec, (root_ / "train").string());
+    spec.subset = "test";
+    spec.count = 20;
+    curio::generate_dataset(spec, (root_ / "test").string());
+  }
+
   static std::string probe_args(const std::string& vision, const std::string& extra = "") {
     return "probe --vision " + vision + " --train " + quote((root_ / "train").string()) +
            " --test " + quote((root_ / "test").string()) + " --steps 150 --cache-dir " +
@@ -110,12 +123,9 @@ class CurioVisionTest : public ::testing::Test {
     }
     return by_concept;
   }
-
-  static fs::path root_;
 };
-fs::path CurioVisionTest::root_;
 
-TEST_F(CurioVisionTest, ProbeReportsEveryConceptWellAboveChanceAndCachesFeatures) {
+TEST_F(CurioVisionProbeTest, ProbeReportsEveryConceptWellAboveChanceAndCachesFeatures) {
   const Result r = run(probe_args("clevr_features", " --log-level info"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::string> lines = lines_of(r.out);
@@ -151,7 +161,7 @@ TEST_F(CurioVisionTest, ProbeReportsEveryConceptWellAboveChanceAndCachesFeatures
   EXPECT_EQ(files, 2);
 }
 
-TEST_F(CurioVisionTest, AridFeaturesRunThroughTheSameProbe) {
+TEST_F(CurioVisionProbeTest, AridFeaturesRunThroughTheSameProbe) {
   const Result r = run(probe_args("arid_features", " --no-cache"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto by_concept = parse_probe(r.out);
@@ -160,7 +170,7 @@ TEST_F(CurioVisionTest, AridFeaturesRunThroughTheSameProbe) {
   EXPECT_GE(by_concept.at("color").at("accuracy").get<double>(), 0.6);
 }
 
-TEST_F(CurioVisionTest, FeaturesCommandReportsTiming) {
+TEST_F(CurioVisionProbeTest, FeaturesCommandReportsTiming) {
   const Result r =
       run("features --vision clevr_features --no-cache --data " + quote((root_ / "test").string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -191,7 +201,7 @@ TEST_F(CurioVisionTest, MissingDirectoryIsOneClearLine) {
   EXPECT_NE(err[0].find(missing), std::string::npos) << err[0];
 }
 
-TEST_F(CurioVisionTest, UnknownPluginAndBadOptionsFail) {
+TEST_F(CurioVisionProbeTest, UnknownPluginAndBadOptionsFail) {
   const Result r = run(probe_args("no_such_vision"));
   EXPECT_EQ(r.exit_code, 1);
   const auto err = lines_of(r.err);
