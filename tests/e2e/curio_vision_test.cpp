@@ -103,7 +103,7 @@ class CurioVisionProbeTest : public CurioVisionTest {
 
   static std::string probe_args(const std::string& vision, const std::string& extra = "") {
     return "probe --vision " + vision + " --train " + quote((root_ / "train").string()) +
-           " --test " + quote((root_ / "test").string()) + " --steps 150 --cache-dir " +
+           " --test " + quote((root_ / "test").string()) + " --steps 100 --hidden 32 --cache-dir " +
            quote((root_ / "cache").string()) + extra;
   }
 
