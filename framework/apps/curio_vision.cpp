@@ -74,13 +74,12 @@ curio::BoundPlugin bind_vision(const curio::PluginRegistry& registry, const std:
   slot.label = name;
   slot.params = params;
   slot.file = "command line";
-  slot.where = "--vision";
   const bool is_path = name.find('/') != std::string::npos;
   if (is_path) {
     slot.type.clear();
     slot.path = fs::absolute(name).string();
   }
-  return curio::BoundPlugin(registry, curio::PluginKind::visual_system, slot, "vision",
+  return curio::BoundPlugin(registry, curio::PluginKind::visual_system, slot, "--vision",
                             fs::current_path().string(), cache_dir);
 }
 
