@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // vision/clevr_extractor.cpp: the "clevr" extractor for CLEVR-style renders (docs/vision.md).
+#include <cmath>
 #include <memory>
 
 #include "core/vision/descriptors.hpp"
@@ -16,7 +17,7 @@ constexpr double kClevrHorizon = -0.384;
 class ClevrExtractor final : public BoxFeatureExtractor {
  public:
   std::string name() const override { return "clevr"; }
-  std::string version() const override { return "4"; }
+  std::string version() const override { return "5"; }
 
  protected:
   void describe(const ops::ColourPlanes& planes, const std::vector<Box>& boxes,
@@ -39,6 +40,12 @@ class ClevrExtractor final : public BoxFeatureExtractor {
     desc::append_dominant(whole, out);
     out.group("material.");
     desc::append_material(whole, chroma, out);
+    // Micro-texture: mirrored surroundings break a smooth surface into many small edges.
+    std::vector<float> lbp;
+    ops::append_lbp(ops::resample(planes.L, planes.width, masks.rect, 48), lbp);
+    ops::append_lbp(ops::resample(planes.L, planes.width, ops::central(masks.rect, 0.6), 24), lbp);
+    for (float& v : lbp) v = std::sqrt(v);
+    out.add_all("lbp", lbp, 1.5);
     out.group("shape.");
     // Two gradient layouts: of the lightness (edges, faces, highlights' shapes) on the box
     // resampled to 32 x 32, and of the foreground estimate (the outline alone, blind to

@@ -186,10 +186,12 @@ void append_geometry(const Box& box, int width, int height, bool perspective, do
   out.add("log_aspect", std::log(w / h) * 2.0);
   if (perspective) {
     // Distance of the box bottom below the horizon, in image heights: proportional to the
-    // inverse depth of the object's contact point on the ground.
+    // inverse depth of the object's contact point on the ground. The logs get a larger
+    // scale than other features: they carry the size concept almost alone, and with the
+    // paper's small learning rate a head finds a strong input sooner.
     const double below = std::max(0.05, box.y2 / H - horizon);
-    out.add("log_width_over_depth", (std::log(w / H / below) + 1.6) * 2.0);
-    out.add("log_height_over_depth", (std::log(h / H / below) + 1.6) * 2.0);
+    out.add("log_width_over_depth", (std::log(w / H / below) + 1.6) * 4.0);
+    out.add("log_height_over_depth", (std::log(h / H / below) + 1.6) * 4.0);
     out.add("width_over_depth", w / H / below * 3.0);
     out.add("height_over_depth", h / H / below * 3.0);
   }
