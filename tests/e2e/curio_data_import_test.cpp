@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // End to end: curio-data import-clevr and import-boxes from the command line.
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -9,6 +8,8 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "support/tool_runner.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -19,14 +20,10 @@ struct Result {
 };
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(CURIO_TEST_BIN_DIR) + "/curio-data " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const auto r = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-data " + args,
+      fs::temp_directory_path() / ("curio_data_import_io_" + std::to_string(::getpid())));
+  return {r.exit_code, r.all()};
 }
 
 const std::string kReal = CURIO_TEST_SHARED_DIR "/data/clevr-real";

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // End-to-end tests of `curio-data generate`, run as a separate process into a temporary folder.
 #include <gtest/gtest.h>
+
+#include "support/tool_runner.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,16 +20,9 @@ namespace fs = std::filesystem;
 
 const std::string kTool = std::string(CURIO_TEST_BIN_DIR) + "/curio-data";
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string read_all(const fs::path& p) { return curio::testing::read_text(p); }
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+std::string shell_quote(const std::string& s) { return curio::testing::shell_quote(s); }
 
 class CurioDataTest : public ::testing::Test {
  protected:
@@ -41,21 +36,10 @@ class CurioDataTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  struct Result {
-    int exit_code = -1;
-    std::string out, err;
-  };
+  using Result = curio::testing::ToolResult;
 
   Result run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = shell_quote(kTool) + " " + args + " >" + shell_quote(out.string()) +
-                            " 2>" + shell_quote(err.string());
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_all(out);
-    r.err = read_all(err);
-    return r;
+    return curio::testing::run_command(shell_quote(kTool) + " " + args, dir_);
   }
 
   /// Generates `count` small images into dir_/name; returns the folder.

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/tool_runner.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -22,16 +24,9 @@ namespace fs = std::filesystem;
 const std::string kTool = std::string(CURIO_TEST_BIN_DIR) + "/curio-oracle";
 const std::string kData = std::string(CURIO_TEST_SHARED_DIR) + "/data/clevr-questions";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string slurp(const fs::path& p) { return curio::testing::read_text(p); }
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+std::string quote(const std::string& s) { return curio::testing::shell_quote(s); }
 
 class CurioOracleTest : public ::testing::Test {
  protected:
@@ -45,24 +40,11 @@ class CurioOracleTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  struct Result {
-    int exit_code = -1;
-    std::string out;
-    std::string err;
-  };
+  using Result = curio::testing::ToolResult;
 
   /// Runs the tool with `args` (already shell-quoted), capturing stdout and stderr.
   Result run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt";
-    const fs::path err = dir_ / "stderr.txt";
-    const std::string cmd =
-        quote(kTool) + " " + args + " >" + quote(out.string()) + " 2>" + quote(err.string());
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return curio::testing::run_command(quote(kTool) + " " + args, dir_);
   }
 
   fs::path dir_;

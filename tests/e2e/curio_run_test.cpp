@@ -1,6 +1,5 @@
 // SPDX-License-Identifier: MIT
 // End to end: the curio-run tool on a tiny experiment (formats, determinism, errors).
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -11,31 +10,27 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/tool_runner.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 
+using curio::testing::read_text;
+
+// curio-run's messages go to stderr and its results to files: tests read both streams.
 struct Result {
   int code = 0;
   std::string output;
 };
 
 Result run(const std::string& args) {
-  const std::string cmd = std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const auto r = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + args,
+      fs::temp_directory_path() / ("curio_run_test_io_" + std::to_string(::getpid())));
+  return {r.exit_code, r.all()};
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const fs::path& p) { return read_text(p); }
 
 class CurioRunTest : public ::testing::Test {
  protected:

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/tool_runner.hpp"
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -25,16 +27,9 @@ namespace fs = std::filesystem;
 
 const std::string kTool = std::string(CURIO_TEST_BIN_DIR) + "/curio-vision";
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+std::string slurp(const fs::path& p) { return curio::testing::read_text(p); }
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+std::string quote(const std::string& s) { return curio::testing::shell_quote(s); }
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;
@@ -56,26 +51,13 @@ class CurioVisionTest : public ::testing::Test {
 
   void SetUp() override { ASSERT_TRUE(fs::exists(kTool)) << kTool << " is not built"; }
 
-  struct Result {
-    int exit_code = -1;
-    std::string out;
-    std::string err;
-  };
+  using Result = curio::testing::ToolResult;
 
   /// Runs the tool with `args` (already shell-quoted), capturing stdout and stderr. Plug-ins
   /// come from this build tree only.
   static Result run(const std::string& args) {
-    const fs::path out = root_ / "stdout.txt";
-    const fs::path err = root_ / "stderr.txt";
-    const std::string cmd = "CURIO_PLUGIN_PATH=" + quote(CURIO_TEST_PLUGIN_DIR) + " " +
-                            quote(kTool) + " " + args + " >" + quote(out.string()) + " 2>" +
-                            quote(err.string());
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
+    return curio::testing::run_command(
+        "CURIO_PLUGIN_PATH=" + quote(CURIO_TEST_PLUGIN_DIR) + " " + quote(kTool) + " " + args, root_);
   }
 
   static fs::path root_;
