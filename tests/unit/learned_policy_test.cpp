@@ -66,7 +66,7 @@ PluginConfig config_for(const Policy& p, uint64_t seed,
 // Finite differences of the whole A2C loss of one dialog.
 
 struct Dialog {
-  Matrix boxes, centres;
+  Matrix boxes, centres, from_vision;
   SpatialFacts facts;
   std::vector<Matrix> entropy;
   std::vector<RoundInput> inputs;
@@ -91,12 +91,17 @@ Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_sha
     for (int j = 0; j < k; ++j)
       if (i != j && rng.uniform() < 0.3) d.facts.closest(i, j) = 1.0;
   d.entropy.resize(rounds);
+  d.from_vision = Matrix::Zero(k, c);
   for (auto& e : d.entropy) {
     e.resize(k, c);
-    for (int q = 0; q < e.size(); ++q) e.data()[q] = rng.uniform() < known_share ? 0.0 : rng.uniform(0.2, 1.0);
+    for (int q = 0; q < e.size(); ++q)
+      e.data()[q] = rng.uniform() < known_share ? 0.0 : rng.uniform(0.2, 1.0);
   }
+  // Some known entries of the first round came from the visual system.
+  for (int q = 0; q < d.from_vision.size(); ++q)
+    if (d.entropy[0].data()[q] == 0.0 && rng.uniform() < 0.5) d.from_vision.data()[q] = 1.0;
   net.begin_image(d.boxes, d.centres, c, true, rounds, &d.facts);
-  RoundInput in{nullptr, -1, -1, false};
+  RoundInput in{nullptr, -1, -1, false, &d.from_vision};
   for (int t = 0; t < rounds; ++t) {
     in.entropy = &d.entropy[t];
     d.inputs.push_back(in);
@@ -133,14 +138,15 @@ void replay(PolicyNet& net, const Dialog& d, int c) {
 
 // Seeds are picked so that no ReLU or max-pool sits within the step h of a kink (there the
 // central difference straddles two slopes: seen as errors that shrink with h).
-void check_full_gradient(int k, int c, int rounds, bool mask_known, uint64_t seed,
-                         bool spatial = true) {
+void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
+                         bool spatial = true, bool source = false) {
   NetConfig cfg;
   cfg.hidden = 8;  // 2 units per slot: small enough for finite differences of every weight
   cfg.target_width = 6;
   cfg.reference_width = 8;
-  cfg.mask_known = mask_known;
+  cfg.mask = mask;
   cfg.spatial_inputs = spatial;
+  cfg.source_input = source;
   PolicyNet net(cfg);
   Rng rng(seed);
   net.init(rng);
@@ -189,22 +195,26 @@ void check_full_gradient(int k, int c, int rounds, bool mask_known, uint64_t see
 }
 
 TEST(LearnedNet, FullLossGradientMatchesFiniteDifferences) {
-  check_full_gradient(4, 3, 5, false, 11);
+  check_full_gradient(4, 3, 5, Mask::kNone, 11);
 }
 
 TEST(LearnedNet, FullLossGradientWithMaskAndFourConcepts) {
-  check_full_gradient(3, 4, 4, true, 12);
+  check_full_gradient(3, 4, 4, Mask::kAll, 12);
 }
 
-TEST(LearnedNet, FullLossGradientForOneObject) { check_full_gradient(1, 3, 3, false, 13); }
+TEST(LearnedNet, FullLossGradientForOneObject) { check_full_gradient(1, 3, 3, Mask::kNone, 13); }
+
+TEST(LearnedNet, FullLossGradientWithTheSourceChannel) {
+  check_full_gradient(4, 4, 4, Mask::kAnswered, 16, true, true);
+}
 
 TEST(LearnedNet, FullLossGradientWithThePapersChannelsOnly) {
-  check_full_gradient(5, 4, 4, false, 15, false);
+  check_full_gradient(5, 4, 4, Mask::kNone, 15, false);
 }
 
 TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   NetConfig cfg;
-  cfg.mask_known = true;
+  cfg.mask = Mask::kAll;
   PolicyNet net(cfg);
   Rng rng(3);
   net.init(rng);
@@ -216,7 +226,7 @@ TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   facts.extreme = Vector::Zero(6);
   facts.closest = Matrix::Zero(6, 6);
   net.begin_image(boxes, centres, 4, false, 10, &facts);
-  RoundInput in{&entropy, -1, -1, false};
+  RoundInput in{&entropy, -1, -1, false, nullptr};
   for (int t = 0; t < 5; ++t) {
     const RoundCache& r = net.forward_target(in);
     EXPECT_NEAR(r.pi.sum(), 1.0, 1e-12);
@@ -318,7 +328,7 @@ TEST(LearnedPolicy, AnyConceptCountWorksWithOneNetwork) {
 
 TEST(LearnedPolicy, MaskKnownNeverTargetsAKnownEntry) {
   LearnedPolicy p;
-  p.configure(config_for(p, 9, {{"mask_known", "true"}}));
+  p.configure(config_for(p, 9, {{"mask", "all"}}));
   for (bool training : {true, false}) {
     const AttributeSchema schema = schema_with(4);
     Rng env(5), rng(6);
@@ -343,6 +353,39 @@ TEST(LearnedPolicy, MaskKnownNeverTargetsAKnownEntry) {
     }
     p.end_episode();
   }
+}
+
+TEST(LearnedPolicy, MaskAnsweredKeepsVisionBeliefsChoosable) {
+  LearnedPolicy p;
+  p.configure(config_for(p, 10, {{"mask", "answered"}, {"source_input", "true"}}));
+  const AttributeSchema schema = schema_with(4);
+  Rng env(7), rng(8);
+  int vision_targets = 0;
+  p.begin_episode({1, true, 0});
+  for (int trial = 0; trial < 60; ++trial) {
+    const int k = 2 + env.below(8);
+    const std::vector<Box> boxes = random_boxes(env, k);
+    GraphMemory m(schema, k);
+    // Most entries one-hot: half from answers, half from the visual system; one unknown.
+    for (int q = 1; q < k * 4; ++q)
+      m.set_one_hot(q / 4, q % 4, 1, env.uniform() < 0.5 ? BeliefSource::top_down
+                                                          : BeliefSource::bottom_up);
+    p.begin_image(k, 4);
+    RoundState s;
+    s.memory = &m;
+    s.boxes = &boxes;
+    s.image_width = 480;
+    s.image_height = 320;
+    s.budget = 1;
+    const QuestionChoice c = p.choose(s, rng);
+    EXPECT_NE(m.source(c.target, c.concept_index), BeliefSource::top_down);
+    vision_targets += m.source(c.target, c.concept_index) == BeliefSource::bottom_up;
+    Answer a;
+    Question q;
+    p.observe({&q, &a, 0.0, 0.0, true});
+  }
+  p.end_episode();
+  EXPECT_GT(vision_targets, 0) << "beliefs from the visual system were never asked about";
 }
 
 TEST(LearnedPolicy, DeterministicUnderASeed) {

@@ -49,18 +49,30 @@ inline constexpr int kPaperChannels = 8;
 /// Object-level spatial channels added when NetConfig::spatial_inputs.
 inline constexpr int kSpatialChannels = 2;
 
+/// Which one-hot entries cannot be targets.
+enum class Mask {
+  kNone,      ///< every entry is choosable; the network must learn to avoid known ones
+  kAnswered,  ///< entries the Oracle answered; beliefs from the visual system stay choosable
+  kAll,       ///< every one-hot entry
+};
+
 /// Architecture choices; a checkpoint records them and refuses a network built otherwise.
 struct NetConfig {
   int hidden = 64;        ///< LSTM units per object at 4 concepts; S = hidden / 4 per slot
   int target_width = 16;  ///< width of the target branch's convolutions and MLP
   int reference_width = 64;  ///< width of the reference and use branches' convolutions
-  bool mask_known = true;    ///< one-hot entries get probability 0 as targets
+  Mask mask = Mask::kAll;    ///< which one-hot entries get probability 0 as targets
+  /// Adds a slot channel: the entry is one-hot from the visual system (f_v), not from an
+  /// answer, so that the network can learn when to verify what it saw.
+  bool source_input = false;
   /// Adds the spatial facts of the graph's edges: per object, "has an absolute position
   /// word" and the best reliability of a reference it is the closest to; per reference
   /// candidate, "the target is the closest thing in its relation to it".
   bool spatial_inputs = true;
   int slot_width() const { return hidden / 4; }
-  int channels() const { return kPaperChannels + (spatial_inputs ? kSpatialChannels : 0); }
+  int channels() const {
+    return kPaperChannels + (spatial_inputs ? kSpatialChannels : 0) + (source_input ? 1 : 0);
+  }
   int pair_features() const { return spatial_inputs ? 2 : 1; }
   int reference_input() const { return 4 * slot_width() + pair_features(); }
 };
@@ -79,6 +91,9 @@ struct RoundInput {
   int last_target_slot = -1;        ///< k * C + a of round t-1, or -1
   int last_reference = -1;          ///< reference object of round t-1, or -1
   bool last_valid = false;          ///< the Oracle answered round t-1
+  /// K x C, 1 where the entry is one-hot from the visual system (needed with
+  /// NetConfig::source_input or Mask::kAnswered).
+  const Matrix* from_vision = nullptr;
 };
 
 /// Spatial facts of one image's boxes (the graph's edges, "trivially recognizable from
@@ -179,7 +194,7 @@ struct RoundCache {
   nn::MlpCache t_head, t_value;
   Matrix t_pool;
   Vector pi;  ///< target distribution (0 on masked slots)
-  std::vector<unsigned char> choosable;  ///< per slot: may be picked (mask_known)
+  std::vector<unsigned char> choosable;  ///< per slot: may be picked (NetConfig::mask)
   int num_choosable = 0;
   double v_target = 0.0;
   // Reference branch (only when K > 1).
@@ -305,10 +320,12 @@ class PolicyNet {
         r.u(slot, 5) = in.last_reference >= 0 ? 1.0 : 0.0;
         r.u(slot, 6) = tgt && in.last_valid ? 1.0 : 0.0;
         r.u(slot, 7) = ref && in.last_valid ? 1.0 : 0.0;
+        int ch = kPaperChannels;
         if (config_.spatial_inputs) {
-          r.u(slot, kPaperChannels) = facts_.extreme(k);
-          r.u(slot, kPaperChannels + 1) = groundable(in, k);
+          r.u(slot, ch++) = facts_.extreme(k);
+          r.u(slot, ch++) = groundable(in, k);
         }
+        if (config_.source_input) r.u(slot, ch++) = (*in.from_vision)(k, a);
       }
       for (int ch = 0; ch < nch; ++ch) {
         double m = 0.0;
@@ -330,8 +347,7 @@ class PolicyNet {
     r.t_pool = r.t2.out.colwise().mean();
     t_value_.forward(r.t_pool, r.t_value);
     r.v_target = r.t_value.out(0, 0);
-    // Softmax over the choosable slots (all of them unless mask_known, or when every entry
-    // is known).
+    // Softmax over the choosable slots (all of them when the mask leaves none).
     r.choosable.resize(kc);
     r.num_choosable = 0;
     for (int q = 0; q < kc; ++q) {
@@ -512,7 +528,13 @@ class PolicyNet {
 
  private:
   bool choosable(const RoundInput& in, int slot) const {
-    return !config_.mask_known || (*in.entropy)(slot / c_, slot % c_) > 0.0;
+    const int k = slot / c_, a = slot % c_;
+    switch (config_.mask) {
+      case Mask::kNone: return true;
+      case Mask::kAnswered: return (*in.entropy)(k, a) > 0.0 || (*in.from_vision)(k, a) > 0.0;
+      case Mask::kAll: break;
+    }
+    return (*in.entropy)(k, a) > 0.0;
   }
   // max over objects j that k is the closest to (L) of j's reliability 1 - U_j.
   double groundable(const RoundInput& in, int k) const {

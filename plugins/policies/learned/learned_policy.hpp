@@ -35,7 +35,7 @@ namespace curio::learned {
 
 /// Checkpoint blob kind and payload version (inside the curio::nn blob envelope).
 inline constexpr char kCheckpointKind[] = "learned_policy";
-inline constexpr uint32_t kCheckpointVersion = 1;
+inline constexpr uint32_t kCheckpointVersion = 2;  ///< 2 added source_input (1 reads as off)
 
 /// The `learned` policy plug-in.
 class LearnedPolicy final : public Policy {
@@ -52,8 +52,11 @@ class LearnedPolicy final : public Policy {
         {"epsilon", ParamType::number, "0.1", false, "uniform exploration share in training"},
         {"hidden", ParamType::integer, "64", false,
          "LSTM units per object at 4 concepts (hidden / 4 per concept slot)"},
-        {"mask_known", ParamType::boolean, "true", false,
-         "never pick a one-hot entry as target (false: the network must learn to avoid them)"},
+        {"mask", ParamType::string, "all", false,
+         "one-hot entries that cannot be targets: all | answered (beliefs from the visual "
+         "system stay choosable) | none (the network must learn to avoid them)"},
+        {"source_input", ParamType::boolean, "false", false,
+         "add a channel: the entry is one-hot from the visual system, not from an answer"},
         {"spatial_inputs", ParamType::boolean, "true", false,
          "add the boxes' P and L facts to the paper's 8 input channels (false: paper only)"},
         {"reward", ParamType::string, "entries", false,
@@ -68,7 +71,17 @@ class LearnedPolicy final : public Policy {
     net.hidden = static_cast<int>(config.get_int("hidden"));
     if (net.hidden < 4 || net.hidden % 4 != 0)
       throw config.error("hidden", "must be a positive multiple of 4");
-    net.mask_known = config.get_bool("mask_known");
+    const std::string mask = config.get_string("mask");
+    if (mask == "all") {
+      net.mask = Mask::kAll;
+    } else if (mask == "answered") {
+      net.mask = Mask::kAnswered;
+    } else if (mask == "none") {
+      net.mask = Mask::kNone;
+    } else {
+      throw config.error("mask", "expected all, answered or none, got '" + mask + "'");
+    }
+    net.source_input = config.get_bool("source_input");
     net.spatial_inputs = config.get_bool("spatial_inputs");
     loss_.gamma = config.get_double("gamma");
     loss_.entropy_weight = config.get_double("entropy_weight");
@@ -124,8 +137,11 @@ class LearnedPolicy final : public Policy {
     const GraphMemory& m = *s.memory;
     if (!image_open_) open_image(s);
     for (int k = 0; k < objects_; ++k)
-      for (int a = 0; a < concepts_; ++a) entropy_(k, a) = normalized_entropy(m, k, a);
-    RoundInput in{&entropy_, last_slot_, last_reference_, last_valid_};
+      for (int a = 0; a < concepts_; ++a) {
+        entropy_(k, a) = normalized_entropy(m, k, a);
+        from_vision_(k, a) = m.source(k, a) == BeliefSource::bottom_up ? 1.0 : 0.0;
+      }
+    RoundInput in{&entropy_, last_slot_, last_reference_, last_valid_, &from_vision_};
     RoundCache& r = net_->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
@@ -212,6 +228,7 @@ class LearnedPolicy final : public Policy {
     w.u32(static_cast<uint32_t>(c.target_width));
     w.u32(static_cast<uint32_t>(c.reference_width));
     w.u8(c.spatial_inputs ? 1 : 0);
+    w.u8(c.source_input ? 1 : 0);
     w.i64(updates_);
     nn::write_parameters(w, net_->parameters());
     nn::write_adam(w, adam_);
@@ -220,14 +237,17 @@ class LearnedPolicy final : public Policy {
 
   void load_state(const std::string& bytes) override {
     nn::ByteReader r(bytes, kCheckpointKind, "learned policy checkpoint");
-    if (const uint32_t v = r.u32(); v != kCheckpointVersion)
-      r.fail("payload version " + std::to_string(v) + " is not supported (this build reads " +
-             std::to_string(kCheckpointVersion) + ")");
+    const uint32_t version = r.u32();
+    if (version < 1 || version > kCheckpointVersion)
+      r.fail("payload version " + std::to_string(version) +
+             " is not supported (this build reads 1 to " + std::to_string(kCheckpointVersion) +
+             ")");
     const NetConfig& c = net_->config();
     const int hidden = static_cast<int>(r.u32());
     const int tw = static_cast<int>(r.u32());
     const int rw = static_cast<int>(r.u32());
     const bool spatial = r.u8() != 0;
+    const bool source = version >= 2 && r.u8() != 0;
     if (hidden != c.hidden || tw != c.target_width || rw != c.reference_width)
       r.fail("written by a network with hidden " + std::to_string(hidden) + " (widths " +
              std::to_string(tw) + ", " + std::to_string(rw) + "), this one has hidden " +
@@ -235,6 +255,9 @@ class LearnedPolicy final : public Policy {
     if (spatial != c.spatial_inputs)
       r.fail(std::string("written by a network ") + (spatial ? "with" : "without") +
              " spatial inputs; set params.spatial_inputs to " + (spatial ? "true" : "false"));
+    if (source != c.source_input)
+      r.fail(std::string("written by a network ") + (source ? "with" : "without") +
+             " the source channel; set params.source_input to " + (source ? "true" : "false"));
     const int64_t updates = r.i64();
     // Read into copies first, so that a bad blob changes nothing.
     PolicyNet scratch(c);
@@ -279,6 +302,7 @@ class LearnedPolicy final : public Policy {
       centres_(k, 1) = b.center_y();
     }
     entropy_.resize(objects_, concepts_);
+    from_vision_.resize(objects_, concepts_);
     if (net_->config().spatial_inputs) spatial_facts(boxes, w, h, facts_);
     net_->begin_image(box_rows_, centres_, concepts_, training_, s.budget, &facts_);
     last_slot_ = -1;
@@ -317,7 +341,7 @@ class LearnedPolicy final : public Policy {
   int objects_ = 0, concepts_ = 0;
   int last_slot_ = -1, last_reference_ = -1;
   bool last_valid_ = false;
-  Matrix box_rows_, centres_, entropy_;
+  Matrix box_rows_, centres_, entropy_, from_vision_;
   SpatialFacts facts_;
   EpisodeSums episode_;
   std::vector<std::pair<std::string, double>> stats_;
