@@ -2,16 +2,15 @@
 // End to end: curio-train on the learned policy (tests/data/experiments/learned_tiny.yaml):
 // an interrupted and resumed run ends on the same checkpoint bytes as an uninterrupted one,
 // and training measurably improves recall over the untrained network.
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "support/tool_runner.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -21,23 +20,15 @@ struct Result {
   std::string output;
 };
 
+// The tools report on stderr and write their results to files: keep both streams.
 Result run(const std::string& tool, const std::string& args) {
-  const std::string cmd = std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  const auto r = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " " + args,
+      fs::temp_directory_path() / ("curio_train_test_io_" + std::to_string(::getpid())));
+  return {r.exit_code, r.all()};
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const fs::path& p) { return curio::testing::read_text(p); }
 
 class CurioTrainTest : public ::testing::Test {
  protected:
