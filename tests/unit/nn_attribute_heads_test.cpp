@@ -97,6 +97,29 @@ TEST(NnAttributeHeadsTest, MiniBatchesLearnToo) {
     EXPECT_GT(accuracy(probs[static_cast<size_t>(c)], test.labels[static_cast<size_t>(c)]), 0.95);
 }
 
+// reset() zeroes the output layer (an untrained head predicts uniform), where the hidden
+// layer's gradient vanishes: gradient checks move every parameter to a generic point first.
+void move_to_generic_point(AttributeHeads& heads, uint64_t seed) {
+  Rng rng(seed);
+  for (int c = 0; c < heads.num_concepts(); ++c)
+    for (Parameter* q : heads.parameters(c))
+      q->value = random_matrix(rng, static_cast<int>(q->value.rows()),
+                               static_cast<int>(q->value.cols()), 0.3);
+}
+
+TEST(NnAttributeHeadsTest, AFreshHeadPredictsUniformForEveryBox) {
+  const Synthetic data = make_problem(kStates, 32, 50, 14);
+  AttributeHeads heads(32, kStates);
+  heads.reset(3);
+  std::vector<Eigen::MatrixXd> probs;
+  heads.predict(data.features * 100.0, probs);  // large inputs: no confident guess even so
+  for (int c = 0; c < 4; ++c)
+    EXPECT_LT((probs[static_cast<size_t>(c)].array() - 1.0 / kStates[static_cast<size_t>(c)])
+                  .abs()
+                  .maxCoeff(),
+              1e-12);
+}
+
 TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn) {
   const Synthetic train = make_problem(kStates, 32, 600, 12);
   const Synthetic test = make_problem(kStates, 32, 300, 13);
@@ -105,6 +128,8 @@ TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn
   AttributeHeads exact(32, kStates), approx(32, kStates, fast);
   exact.reset(21);
   approx.reset(21);
+  move_to_generic_point(exact, 22);
+  move_to_generic_point(approx, 22);
   for (int c = 0; c < 4; ++c) {
     const double l_exact =
         exact.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
@@ -167,6 +192,7 @@ TEST(NnAttributeHeadsTest, UnlabelledRowsDoNotContributeToTheGradient) {
   }
   AttributeHeads heads(8, kStates, HeadsOptions{6, 0.0, 0});
   heads.reset(10);
+  move_to_generic_point(heads, 11);
   const double loss_all = heads.loss_and_gradient(features, labels, 1);
   std::vector<Matrix> grads_all;
   for (Parameter* q : heads.parameters(1)) grads_all.push_back(q->grad);

@@ -42,7 +42,8 @@ class AttributeHeads {
 
   // Copyable and movable: the heads own their parameters and optimisers by value.
 
-  /// Seeded random init (He for the hidden layer, Xavier for the output layer, zero biases);
+  /// Seeded random init (He for the hidden layer; output weights and all biases zero, so an
+  /// untrained head predicts uniform);
   /// clears every Adam state and re-seeds the mini-batch sampler. Call at each episode start.
   void reset(uint64_t seed);
 

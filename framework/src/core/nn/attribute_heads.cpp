@@ -43,7 +43,15 @@ void AttributeHeads::build() {
 
 void AttributeHeads::reset(uint64_t seed) {
   Rng rng(seed);
-  for (Mlp& head : heads_) head.init(rng);
+  for (Mlp& head : heads_) {
+    head.init(rng);
+    // The output layer starts at zero, so an untrained head says "uniform" for every box.
+    // With Xavier init a fresh head already puts 0.9+ on a random state for some boxes (its
+    // logits scale with the feature norm), and f_v would write those guesses into memory
+    // before the head has seen a label; wrong beliefs then spoil the questions that use
+    // them and, through wrong answers, the next labels.
+    head.layer(head.num_layers() - 1).weight().value.setZero();
+  }
   for (Adam& adam : adam_) adam.reset();
   batch_rng_ = Rng(seed).derive(kBatchStream);
 }
