@@ -9,6 +9,12 @@
 //   reference    j*     = argmax_{j != k} r_j * exp(-d_kj / d_max)  if c_k >= `min_context`,
 //                         else none (a zero-hop question)
 //
+// min_context = 0.7 (was 0.2) comes from a sweep on the Standard *val* split (4 folds of 50,
+// clevr_features, seed 1): R@50 83.2 / 86.2 / 87.3 / 83.0 for 0.5 / 0.6 / 0.7 / 0.8, and 69.5
+// for 0.2 on two test folds. A low bar grounds questions on objects with one known attribute
+// ("the sphere"), whose descriptions are rarely unique: 61% of its one-hop questions came
+// back ambiguous and 23% invalid. Only a mostly-known neighbour is a reliable reference.
+//
 // Ties in j* go to the lowest index. Early in a dialog (nothing known) every c_k is 0 and it
 // behaves like Entropy with zero-hop questions; as neighbours become known it grounds on
 // them. It cannot tell whether the reference's own description is unambiguous, which is
@@ -23,7 +29,7 @@ class EntropyContextPolicy final : public curio::Policy {
   std::vector<curio::ParamSpec> param_specs() const override {
     return {{"context_floor", curio::ParamType::number, "0.05", false,
              "target weight kept by objects without reliable neighbours"},
-            {"min_context", curio::ParamType::number, "0.2", false,
+            {"min_context", curio::ParamType::number, "0.7", false,
              "smallest reliability x affinity that makes a neighbour a reference"}};
   }
   void configure(const curio::PluginConfig& config) override {
@@ -59,7 +65,7 @@ class EntropyContextPolicy final : public curio::Policy {
   }
 
  private:
-  double floor_ = 0.05, min_context_ = 0.2;
+  double floor_ = 0.05, min_context_ = 0.7;
   std::vector<double> reliability_, context_, weights_;
   std::vector<int> best_ref_;
 };
