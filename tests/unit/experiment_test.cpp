@@ -87,7 +87,7 @@ TEST_F(ExperimentTest, UnknownTopLevelKey) {
   const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
   EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; known keys: "
                              "schema_version, experiment, extends, seed, threads, output_dir, "
-                             "datasets, evaluate, protocol, training, vision, oracle, policies, "
+                             "datasets, evaluate, protocol, training, pretrain, vision, oracle, policies, "
                              "train, outputs");
 }
 

@@ -19,6 +19,7 @@
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/plugin_host.hpp>
+#include <curio/engine/pretrain.hpp>
 #include <curio/engine/report.hpp>
 #include <curio/engine/results.hpp>
 #include <curio/engine/rollout.hpp>
@@ -172,6 +173,22 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   oracle.make_oracle(0);
   for (const auto& p : policies) p.make_policy(0);
 
+  // Ours-Partial: one pre-trained state per evaluated dataset (its schema), loaded at the
+  // start of every fold of that dataset.
+  std::vector<std::string> pretrained(datasets.size());
+  if (e.pretrain.present) {
+    const Dataset source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+    for (size_t d = 0; d < datasets.size(); ++d) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const uint64_t seed =
+          Rng(e.seed).derive(name_hash("pretrain")).derive(name_hash(datasets[d].name)).next_u64();
+      pretrained[d] = pretrain_vision(vision, source, *datasets[d].schema, e.pretrain, seed);
+      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
+                         source.name, datasets[d].name, e.pretrain.steps,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+
   std::vector<Unit> units;
   for (size_t p = 0; p < policies.size(); ++p)
     for (size_t d = 0; d < datasets.size(); ++d)
@@ -216,7 +233,9 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
           (j / n == u.fold ? fold_images : heldout).push_back(j);
         Agent agent{pol.get(), vis.get(), ora.get(), policies[u.policy].name(), vision.name(),
                     oracle.name()};
-        u.log = run_episode(data, fold_images, agent, ro, u.seed, heldout);
+        RolloutOptions fold_options = ro;
+        fold_options.initial_vision_state = &pretrained[static_cast<size_t>(u.dataset)];
+        u.log = run_episode(data, fold_images, agent, fold_options, u.seed, heldout);
       } catch (const std::exception& ex) {
         u.error = ex.what();
       }

@@ -47,6 +47,10 @@ const std::vector<ExperimentKey> kKeys = {
     {"training.learning_rate", "number", "1.0e-4", "Adam step size at the first image"},
     {"training.lr_decay", "number", "0.99", "learning-rate factor per image"},
     {"training.min_labels_per_state", "integer", "5", "a concept trains once it has this many x n_a labels"},
+    {"pretrain", "mapping", "", "start every fold with a visual system trained on a dataset's true labels (Ours-Partial)"},
+    {"pretrain.dataset", "string", "(required)", "dataset whose true labels (mapped by state name into the evaluated schema) it learns"},
+    {"pretrain.steps", "integer", "1000", "Adam steps of that one training"},
+    {"pretrain.learning_rate", "number", "3.0e-3", "Adam step size of that training"},
     {"vision", "slot", "(required)", "visual-system plug-in: {type: NAME | path: FILE, params: {...}}"},
     {"oracle", "slot", "{type: clevr}", "Oracle plug-in"},
     {"policies", "list of slots", "(required)", "question policies, each {label, type | path, params}"},
@@ -424,6 +428,19 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     if (tr.min_labels_per_state < 0) throw t.error("min_labels_per_state", "must be >= 0");
   }
 
+  if (doc.has("pretrain")) {
+    const YamlMap t(f, doc.required("pretrain"), "pretrain", children("pretrain"));
+    VisionPretraining& pt = e.pretrain;
+    pt.present = true;
+    pt.dataset = t.get_string("dataset");
+    bool known = false;
+    for (const auto& d : e.datasets) known = known || d.name == pt.dataset;
+    if (!known) throw t.error("dataset", "no dataset named '" + pt.dataset + "'");
+    pt.steps = static_cast<int>(t.get_int("steps", pt.steps));
+    require_positive(t, "steps", pt.steps);
+    pt.learning_rate = t.get_double("learning_rate", pt.learning_rate);
+    if (!(pt.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
+  }
   e.vision = read_slot(f, doc.required("vision"), "vision", e.base_dir, false);
   if (doc.has("oracle")) {
     e.oracle = read_slot(f, doc.required("oracle"), "oracle", e.base_dir, false);

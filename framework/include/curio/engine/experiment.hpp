@@ -63,6 +63,15 @@ struct VisionTraining {
   int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
 };
 
+/// "Ours-Partial": the visual system starts every fold trained on another dataset's true
+/// labels (the `pretrain:` section), e.g. Standard's, when it is tested on Mixed.
+struct VisionPretraining {
+  bool present = false;
+  std::string dataset;           ///< whose true labels
+  int steps = 1000;              ///< Adam steps, once, before the evaluation
+  double learning_rate = 3e-3;
+};
+
 /// Algorithm 2: how curio-train trains a learning policy (the `train:` section).
 struct TrainingSpec {
   bool present = false;
@@ -88,6 +97,7 @@ struct Experiment {
   std::vector<std::string> evaluate;
   Protocol protocol;
   VisionTraining training;
+  VisionPretraining pretrain;
   PluginSlot vision, oracle;
   std::vector<PluginSlot> policies;
   TrainingSpec train;

@@ -20,6 +20,9 @@ struct RolloutOptions {
   VisionTraining training;
   int recognition_every = 5;         ///< 0: never measure recognition
   bool training_policy = false;      ///< EpisodeInfo::training for the policy
+  /// Visual-system state loaded right after the episode's reset (Ours-Partial); null or
+  /// empty: the episode starts from the seeded random initialisation.
+  const std::string* initial_vision_state = nullptr;
 };
 
 /// One row of a fold's CSV: the state after round `round` of one image (round 0: after f_v).
