@@ -120,6 +120,25 @@ TEST(NnAttributeHeadsTest, AFreshHeadPredictsUniformForEveryBox) {
               1e-12);
 }
 
+TEST(NnAttributeHeadsTest, FloatPredictionsAreNearlyTheDoubleOnes) {
+  const Synthetic data = make_problem(kStates, 32, 200, 15);
+  HeadsOptions fast;
+  fast.float_products = true;
+  AttributeHeads exact(32, kStates), approx(32, kStates, fast);
+  exact.reset(4);
+  approx.reset(4);
+  move_to_generic_point(exact, 5);
+  move_to_generic_point(approx, 5);
+  std::vector<Eigen::MatrixXd> pe, pa;
+  exact.predict(data.features, pe);
+  approx.predict(data.features, pa);
+  for (int c = 0; c < 4; ++c) {
+    const double gap = (pe[static_cast<size_t>(c)] - pa[static_cast<size_t>(c)]).cwiseAbs().maxCoeff();
+    EXPECT_LT(gap, 1e-5) << "concept " << c;
+    EXPECT_GT(pe[static_cast<size_t>(c)].maxCoeff() - pe[static_cast<size_t>(c)].minCoeff(), 0.1);
+  }
+}
+
 TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn) {
   const Synthetic train = make_problem(kStates, 32, 600, 12);
   const Synthetic test = make_problem(kStates, 32, 300, 13);

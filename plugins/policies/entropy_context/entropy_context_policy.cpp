@@ -6,8 +6,9 @@
 //   reliability  r_j    = 1 - U_j                (U_j: mean normalised entropy of object j)
 //   context      c_k    = max_{j != k} r_j * exp(-d_kj / d_max)   (d: box-centre distance)
 //   P(target k, concept a)  ∝  (H(p_k^a) / log n_a) * (eps + c_k),  eps = `context_floor`
-//   reference    j*     = argmax_{j != k} r_j * exp(-d_kj / d_max)  if c_k >= `min_context`,
-//                         else none (a zero-hop question)
+//   reference    j*     = argmax_{j != k} r_j * exp(-d_kj / d_max)  if c_k >= `min_context`
+//                         and c_k > 0, else none (a zero-hop question: a neighbour with
+//                         nothing known is no ground, even at min_context 0)
 //
 // min_context = 0.7 (was 0.2) comes from a sweep on the Standard *val* split (4 folds of 50,
 // clevr_features, seed 1): R@50 83.2 / 86.2 / 87.3 / 83.0 for 0.5 / 0.6 / 0.7 / 0.8, and 69.5

@@ -19,7 +19,8 @@ struct HeadsOptions {
   int batch_size = 0;         ///< rows per Adam step; 0 = all labelled rows (full batch)
   /// Compute the two large products of a training step (features x W1^T forward, and
   /// dW1 = dH^T features) in single precision: about twice as fast, gradients within about
-  /// 1e-6 relative of the double ones. Weights, Adam state and predict() stay double.
+  /// 1e-6 relative of the double ones; predict() then computes its first-layer product in
+  /// float too (probabilities within about 1e-6). Weights and Adam state stay double.
   bool float_products = false;
 };
 

@@ -68,6 +68,25 @@ void AttributeHeads::predict(const Eigen::MatrixXd& features,
     throw Error("nn::AttributeHeads::predict: features have " + std::to_string(features.cols()) +
                 " columns, expected " + std::to_string(feature_dim_));
   out.resize(states_.size());
+  if (options_.float_products) {
+    // The same network with its one large product in float, as in training: measuring the
+    // visual system on the held-out folds (every 5 images) is a third of an evaluation fold.
+    // Scratch is local, so that concurrent predict() calls are safe.
+    const Eigen::MatrixXf xf = features.cast<float>();
+    Eigen::MatrixXf w0f, hf;
+    Matrix hidden, logits;
+    for (size_t c = 0; c < heads_.size(); ++c) {
+      const Linear& l0 = heads_[c].layer(0);
+      w0f = l0.weight().value.cast<float>();
+      hf.noalias() = xf * w0f.transpose();
+      hidden = hf.cast<double>();
+      hidden.rowwise() += l0.bias().value.row(0);
+      apply_activation(Activation::kRelu, hidden);
+      heads_[c].layer(1).forward(hidden, logits);
+      softmax_rows(logits, out[c]);
+    }
+    return;
+  }
   MlpCache cache;  // local, so that concurrent predict() calls are safe
   for (size_t c = 0; c < heads_.size(); ++c) {
     heads_[c].forward(features, cache);
