@@ -68,8 +68,8 @@ struct VisionTraining {
 struct VisionPretraining {
   bool present = false;
   std::string dataset;           ///< whose true labels
-  int steps = 1000;              ///< Adam steps, once, before the evaluation
-  double learning_rate = 3e-3;
+  int steps = 300;               ///< Adam steps, once, before the evaluation
+  double learning_rate = 1e-3;
 };
 
 /// Algorithm 2: how curio-train trains a learning policy (the `train:` section).
