@@ -124,6 +124,45 @@ TEST_F(CurioRunTest, SameSeedSameBytesAtAnyThreadCount) {
             slurp(root_ / "s9/tiny/random/tiny/fold_00.csv"));
 }
 
+// Round-0 recall of every image of one policy's folds (what f_v alone wrote).
+double mean_round0_recall(const fs::path& dir) {
+  double sum = 0;
+  int n = 0;
+  for (const char* f : {"fold_00.csv", "fold_01.csv"}) {
+    std::istringstream lines(slurp(dir / f));
+    std::string line;
+    std::getline(lines, line);
+    while (std::getline(lines, line)) {
+      std::vector<std::string> cells;
+      std::stringstream ss(line);
+      for (std::string c; cells.size() < 12 && std::getline(ss, c, ',');) cells.push_back(c);
+      if (cells.size() == 12 && cells[4] == "0") sum += std::stod(cells[11]), ++n;
+    }
+  }
+  return n ? sum / n : -1;
+}
+
+TEST_F(CurioRunTest, PretrainedVisionStartsEveryFoldWithBeliefs) {
+  const std::string vision = " --set vision.type=clevr_features --set 'policies=[{type: random}]'";
+  ASSERT_EQ(run(tiny() + common("p0") + vision).code, 0);
+  const Result r = run(tiny() + common("p1") + vision +
+                       " --set 'pretrain={dataset: tiny, steps: 100, learning_rate: 0.003}'");
+  ASSERT_EQ(r.code, 0) << r.output;
+  // A fresh visual system writes nothing at round 0 (an untrained head predicts uniform);
+  // one trained on the true labels recognises most of these very images.
+  EXPECT_EQ(mean_round0_recall(root_ / "p0/tiny/random/tiny"), 0.0);
+  EXPECT_GT(mean_round0_recall(root_ / "p1/tiny/random/tiny"), 0.5);
+  const auto manifest = nlohmann::json::parse(slurp(root_ / "p1/tiny/manifest.json"));
+  EXPECT_NE(manifest.dump().find("pretrain"), std::string::npos);
+
+  // A visual system with no state cannot start pre-trained: one line, nothing written.
+  const Result blind = run(tiny() + common("p2") + " --set 'pretrain={dataset: tiny}'");
+  EXPECT_EQ(blind.code, 1);
+  EXPECT_NE(blind.output.find("pretrain: vision plug-in 'blind' saves no state"), std::string::npos)
+      << blind.output;
+  EXPECT_FALSE(fs::exists(root_ / "p2"));
+}
+
 TEST_F(CurioRunTest, HelpAndVersion) {
   const Result h = run("--help");
   EXPECT_EQ(h.code, 0);
