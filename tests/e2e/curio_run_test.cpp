@@ -163,6 +163,19 @@ TEST_F(CurioRunTest, PretrainedVisionStartsEveryFoldWithBeliefs) {
   EXPECT_FALSE(fs::exists(root_ / "p2"));
 }
 
+TEST_F(CurioRunTest, FitToDataShrinksFoldsToASmallDataset) {
+  // 6 images, 4 folds x 3 asked: 1 image per fold, said on stderr and in the manifest.
+  const Result r = run(tiny() + common("fit") +
+                       " --set protocol.folds=4 --set protocol.fit_to_data=true");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto manifest = nlohmann::json::parse(slurp(root_ / "fit/tiny/manifest.json"));
+  EXPECT_EQ(manifest["datasets"][0]["images_per_fold"], 1);
+  std::istringstream lines(slurp(root_ / "fit/tiny/random/tiny/fold_03.csv"));
+  int rows = -1;  // the header
+  for (std::string line; std::getline(lines, line);) ++rows;
+  EXPECT_EQ(rows, 1 * 6);  // 1 image x rounds 0..5
+}
+
 TEST_F(CurioRunTest, HelpAndVersion) {
   const Result h = run("--help");
   EXPECT_EQ(h.code, 0);

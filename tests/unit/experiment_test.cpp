@@ -80,7 +80,7 @@ TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
   const std::string f = write("e.yaml", text);
   EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; known keys: folds, "
                              "images_per_fold, rounds, recall_at, stop_when_all_known, "
-                             "threshold_floor, recognition_every");
+                             "threshold_floor, recognition_every, fit_to_data");
 }
 
 TEST_F(ExperimentTest, UnknownTopLevelKey) {

@@ -157,15 +157,23 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
                           "policies[" + std::to_string(i) + "]", e.base_dir, feature_cache);
 
   std::vector<Dataset> datasets;
+  std::vector<int> images_per_fold;  // per dataset: the protocol's, or fitted to the data
   for (const auto& name : e.evaluate) {
     datasets.push_back(materialize_dataset(e.dataset(name), false));
     const Dataset& d = datasets.back();
     const int needed = e.protocol.folds * e.protocol.images_per_fold;
-    if (d.size() < needed)
+    images_per_fold.push_back(e.protocol.images_per_fold);
+    if (d.size() < needed && e.protocol.fit_to_data && d.size() >= e.protocol.folds) {
+      images_per_fold.back() = d.size() / e.protocol.folds;
+      engine_log()->warn("dataset '{}' has {} images, fewer than {} folds x {}: {} images per fold",
+                         name, d.size(), e.protocol.folds, e.protocol.images_per_fold,
+                         images_per_fold.back());
+    } else if (d.size() < needed)
       throw ConfigError(e.file + ": dataset '" + name + "' has " + std::to_string(d.size()) +
                         " images, but protocol needs " + std::to_string(e.protocol.folds) +
                         " folds x " + std::to_string(e.protocol.images_per_fold) +
-                        " images; lower protocol.folds or protocol.images_per_fold");
+                        " images; lower protocol.folds or protocol.images_per_fold, or set "
+                        "protocol.fit_to_data: true");
   }
 
   // Check once that each plug-in configures, so a bad parameter is not reported per fold.
@@ -228,7 +236,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         auto ora = oracle.make_oracle(u.seed);
         call_plugin(vision.name(), "prepare", [&] { vis->prepare(data.view); });
         std::vector<int> fold_images, heldout;
-        const int n = e.protocol.images_per_fold;
+        const int n = images_per_fold[static_cast<size_t>(u.dataset)];
         for (int j = 0; j < e.protocol.folds * n; ++j)
           (j / n == u.fold ? fold_images : heldout).push_back(j);
         Agent agent{pol.get(), vis.get(), ora.get(), policies[u.policy].name(), vision.name(),
@@ -313,12 +321,14 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["plugins"]["policies"] = nlohmann::ordered_json::array();
   for (size_t p = 0; p < policies.size(); ++p)
     m["plugins"]["policies"].push_back(plugin_identity(policies[p], e.policies[p].label));
-  for (const auto& d : datasets) {
+  for (size_t i = 0; i < datasets.size(); ++i) {
+    const Dataset& d = datasets[i];
     nlohmann::ordered_json j;
     j["name"] = d.name;
     j["directory"] = fs::absolute(d.directory).lexically_normal().string();
     j["schema"] = d.schema->name;
     j["images"] = d.size();
+    j["images_per_fold"] = images_per_fold[i];
     j["scenes_fnv1a"] = d.content_hash;
     m["datasets"].push_back(j);
   }

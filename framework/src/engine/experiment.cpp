@@ -41,6 +41,7 @@ const std::vector<ExperimentKey> kKeys = {
     {"protocol.stop_when_all_known", "boolean", "true", "end a dialog once every memory entry is one-hot"},
     {"protocol.threshold_floor", "number", "0.9", "f_v threshold tau_i = max(floor, exp(-i/n))"},
     {"protocol.recognition_every", "integer", "5", "measure the visual system on the other folds every k images"},
+    {"protocol.fit_to_data", "boolean", "false", "a dataset with fewer than folds x images_per_fold images gets floor(size / folds) per fold instead of an error"},
     {"training", "mapping", "", "visual-system updates after each image (paper appendix)"},
     {"training.enabled", "boolean", "true", "false: the visual system never learns (Ours w/o V)"},
     {"training.steps", "integer", "50", "gradient steps per update"},
@@ -412,6 +413,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     pr.threshold_floor = p.get_double("threshold_floor", pr.threshold_floor);
     pr.recognition_every = static_cast<int>(p.get_int("recognition_every", pr.recognition_every));
     require_positive(p, "recognition_every", pr.recognition_every);
+    pr.fit_to_data = p.get_bool("fit_to_data", pr.fit_to_data);
   }
   if (doc.has("training")) {
     const YamlMap t(f, doc.required("training"), "training", children("training"));

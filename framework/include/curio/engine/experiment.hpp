@@ -52,6 +52,9 @@ struct Protocol {
   bool stop_when_all_known = true;
   double threshold_floor = 0.9;          ///< tau_i = max(floor, exp(-i/n))
   int recognition_every = 5;             ///< visual-recognition accuracy every k images
+  /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per
+  /// fold instead of an error (real data of any size, e.g. the 30 shared CLEVR renders).
+  bool fit_to_data = false;
 };
 
 /// The visual system's update schedule after each image (paper appendix).
