@@ -19,3 +19,4 @@ policies:
   - {label: Entropy, type: entropy}
   - {label: Entropy+Context, type: entropy_context}
   - {label: Belief greedy, type: belief_greedy}
+  - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}

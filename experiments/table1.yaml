@@ -18,4 +18,5 @@ policies:
   - {label: Entropy, type: entropy}
   - {label: Entropy+Context, type: entropy_context}
   - {label: Belief greedy, type: belief_greedy}
+  - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
   # - {label: My baseline, path: ../build/libcurio_policy_mine.so}

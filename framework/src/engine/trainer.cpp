@@ -2,6 +2,7 @@
 // Algorithm 2 (curio/engine/trainer.hpp).
 #include <curio/engine/trainer.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -140,23 +141,56 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
     if (first) header = cells, first = false;
     else rows.push_back(cells);
   }
-  Chart chart{"Training of the policy", "episode", "value", {}, 0.0, 1.0,
-              "reward: return per image; recall: final recall of training images"};
-  double ymax = 1.0;
-  for (size_t c = 1; c < header.size(); ++c) {
+  // One chart per scale: the recalls (0..1) that say whether training works, then the
+  // optimisation statistics, each on its own axis (an advantage can be negative, a gradient
+  // norm spikes to 4: on one shared axis they flatten everything else).
+  auto column = [&](const std::string& name) {
     Series s;
-    s.label = header[c];
-    for (const auto& r : rows)
-      if (c < r.size() && !r[c].empty()) {
-        s.x.push_back(std::stod(r[0]));
-        s.y.push_back(std::stod(r[c]));
-        ymax = std::max(ymax, s.y.back());
-      }
-    if (!s.x.empty()) chart.series.push_back(s);
+    s.label = name;
+    for (size_t c = 1; c < header.size(); ++c) {
+      if (header[c] != name) continue;
+      for (const auto& r : rows)
+        if (c < r.size() && !r[c].empty()) {
+          s.x.push_back(std::stod(r[0]));
+          s.y.push_back(std::stod(r[c]));
+        }
+    }
+    return s;
+  };
+  auto chart_of = [&](const std::string& title, const std::vector<std::string>& names,
+                      const std::string& note, bool unit_range) {
+    Chart chart{title, "episode", "", {}, 0.0, 1.0, note};
+    double lo = 0.0, hi = unit_range ? 1.0 : 0.0;
+    for (const auto& n : names) {
+      Series s = column(n);
+      for (double v : s.y) lo = std::min(lo, v), hi = std::max(hi, v);
+      if (!s.x.empty()) chart.series.push_back(std::move(s));
+    }
+    if (!unit_range) {
+      const double pad = 0.05 * std::max(hi - lo, 1e-9);
+      chart.y_min = lo < 0 ? lo - pad : 0.0;
+      chart.y_max = hi + pad;
+    }
+    return chart;
+  };
+  const Chart recall = chart_of("Training of the policy: recall", {"recall", "val_recall", "val_auc"},
+                                "recall: final recall of the training images of an episode; "
+                                "val_*: greedy policy on the validation folds (R@T, AUC)",
+                                true);
+  write_file_atomic((dir / "training_curves.svg").string(), chart_svg(recall));
+  write_file_atomic((dir / "training_curves.png").string(), chart_png(recall));
+  const std::vector<std::pair<std::string, std::vector<std::string>>> panels = {
+      {"reward", {"reward", "mean_return"}},
+      {"entropy", {"policy_entropy"}},
+      {"value_loss", {"value_loss", "mean_advantage"}},
+      {"grad_norm", {"grad_norm", "one_hop_share"}}};
+  for (const auto& [stem, names] : panels) {
+    const Chart c = chart_of("Training of the policy: " + names.front(), names,
+                             "per episode; reward: return per image", false);
+    if (c.series.empty()) continue;
+    write_file_atomic((dir / ("training_" + stem + ".svg")).string(), chart_svg(c));
+    write_file_atomic((dir / ("training_" + stem + ".png")).string(), chart_png(c));
   }
-  chart.y_max = std::ceil(ymax);
-  write_file_atomic((dir / "training_curves.svg").string(), chart_svg(chart));
-  write_file_atomic((dir / "training_curves.png").string(), chart_png(chart));
 }
 
 }  // namespace
