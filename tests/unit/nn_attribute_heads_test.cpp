@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: curio::nn::AttributeHeads (per-concept MLP classifiers trained with Adam).
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -107,6 +108,20 @@ void move_to_generic_point(AttributeHeads& heads, uint64_t seed) {
                                static_cast<int>(q->value.cols()), 0.3);
 }
 
+// Two heads with the same generic weights (32 features), one computing in double, one with
+// float products.
+std::pair<AttributeHeads, AttributeHeads> double_and_float_heads(uint64_t seed) {
+  HeadsOptions fast;
+  fast.float_products = true;
+  std::pair<AttributeHeads, AttributeHeads> p{AttributeHeads(32, kStates),
+                                              AttributeHeads(32, kStates, fast)};
+  for (AttributeHeads* h : {&p.first, &p.second}) {
+    h->reset(seed);
+    move_to_generic_point(*h, seed + 1);
+  }
+  return p;
+}
+
 TEST(NnAttributeHeadsTest, AFreshHeadPredictsUniformForEveryBox) {
   const Synthetic data = make_problem(kStates, 32, 50, 14);
   AttributeHeads heads(32, kStates);
@@ -122,13 +137,7 @@ TEST(NnAttributeHeadsTest, AFreshHeadPredictsUniformForEveryBox) {
 
 TEST(NnAttributeHeadsTest, FloatPredictionsAreNearlyTheDoubleOnes) {
   const Synthetic data = make_problem(kStates, 32, 200, 15);
-  HeadsOptions fast;
-  fast.float_products = true;
-  AttributeHeads exact(32, kStates), approx(32, kStates, fast);
-  exact.reset(4);
-  approx.reset(4);
-  move_to_generic_point(exact, 5);
-  move_to_generic_point(approx, 5);
+  auto [exact, approx] = double_and_float_heads(4);
   std::vector<Eigen::MatrixXd> pe, pa;
   exact.predict(data.features, pe);
   approx.predict(data.features, pa);
@@ -142,13 +151,7 @@ TEST(NnAttributeHeadsTest, FloatPredictionsAreNearlyTheDoubleOnes) {
 TEST(NnAttributeHeadsTest, FloatProductsGiveNearlyTheDoubleGradientAndStillLearn) {
   const Synthetic train = make_problem(kStates, 32, 600, 12);
   const Synthetic test = make_problem(kStates, 32, 300, 13);
-  HeadsOptions fast;
-  fast.float_products = true;
-  AttributeHeads exact(32, kStates), approx(32, kStates, fast);
-  exact.reset(21);
-  approx.reset(21);
-  move_to_generic_point(exact, 22);
-  move_to_generic_point(approx, 22);
+  auto [exact, approx] = double_and_float_heads(21);
   for (int c = 0; c < 4; ++c) {
     const double l_exact =
         exact.loss_and_gradient(train.features, train.labels[static_cast<size_t>(c)], c);
