@@ -3,11 +3,12 @@
 // round (LSTM step + 2 GCN + MLP + softmax) and a recorded 50-round BPTT allocate nothing.
 // This program replaces malloc/calloc/realloc with counting wrappers around glibc's own
 // allocator (Eigen and operator new both end in malloc), so it must stay its own binary.
-#include <atomic>
 #include <cstddef>
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "support/malloc_counter.hpp"
 
 #include <curio/nn/graph_conv.hpp>
 #include <curio/nn/lstm.hpp>
@@ -16,47 +17,7 @@
 
 #include "support/nn_grad_check.hpp"
 
-extern "C" {
-void* __libc_malloc(size_t size);
-void* __libc_calloc(size_t n, size_t size);
-void* __libc_realloc(void* p, size_t size);
-}
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-inline void count() {
-  if (g_counting.load(std::memory_order_relaxed))
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-
-// Counts allocations made while alive (on any thread, so keep the window tight).
-class AllocationCounter {
- public:
-  AllocationCounter() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~AllocationCounter() { g_counting = false; }
-  long count() const { return g_allocations.load(); }
-};
-}  // namespace
-
-extern "C" {
-void* malloc(size_t size) {
-  count();
-  return __libc_malloc(size);
-}
-void* calloc(size_t n, size_t size) {
-  count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, size_t size) {
-  count();
-  return __libc_realloc(p, size);
-}
-}
+using curio::testing::AllocationCounter;
 
 namespace curio::nn {
 namespace {
