@@ -23,9 +23,8 @@ train:
   dataset: standard_train
   episodes: 200
   # The paper's episodes have 100 images; 50 (the length of an evaluation fold) gives the
-  # same 200 updates in a quarter of the time (the visual system's cost grows with the
-  # square of the episode length): about 45 minutes on 2 cores instead of 3 hours.
-  # --set train.images_per_episode=100 runs the paper's setting.
+  # same 200 updates in half the time: 33 minutes on this 2-core machine (the checkpoint's
+  # run, docs/learned_policy.md). --set train.images_per_episode=100 runs the paper's setting.
   images_per_episode: 50
   validation_dataset: standard_val
   validate_every: 10
