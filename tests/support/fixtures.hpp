@@ -3,7 +3,11 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
+#include <curio/beliefs.hpp>
+#include <curio/box.hpp>
+#include <curio/policy.hpp>
 #include <curio/scene.hpp>
 #include <curio/schema.hpp>
 #include <curio/spatial.hpp>
@@ -61,6 +65,19 @@ inline std::vector<Box> boxes_of(const Scene& s) {
   std::vector<Box> b;
   for (const auto& o : s.objects) b.push_back(o.box);
   return b;
+}
+
+/// What a policy sees in round `round` of a `budget`-round dialog on a 480x320 image.
+inline RoundState round_state(const GraphMemory& memory, const std::vector<Box>& boxes,
+                              int round = 1, int budget = 50) {
+  RoundState s;
+  s.memory = &memory;
+  s.boxes = &boxes;
+  s.image_width = 480;
+  s.image_height = 320;
+  s.round = round;
+  s.budget = budget;
+  return s;
 }
 
 }  // namespace curio::testing

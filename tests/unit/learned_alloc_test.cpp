@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fixtures.hpp"
 #include "support/malloc_counter.hpp"
 
 #include "../../plugins/policies/learned/learned_policy.hpp"
@@ -56,13 +57,7 @@ long allocations_in_rounds(bool training, int images, int first = 3) {
   for (int i = 0; i < images; ++i) {
     p.begin_image(8, 4);
     for (int t = 1; t <= rounds; ++t) {
-      RoundState s;
-      s.memory = &m;
-      s.boxes = &boxes;
-      s.image_width = 480;
-      s.image_height = 320;
-      s.round = t;
-      s.budget = rounds;
+      const RoundState s = testing::round_state(m, boxes, t, rounds);
       const bool count_this = i == images - 1 && t >= first && t < rounds;
       g_allocations = 0;
       g_counting = count_this;

@@ -267,13 +267,7 @@ Played play_episode(LearnedPolicy& p, uint64_t seed, bool training, int images, 
     Question question;
     Answer answer;
     for (int t = 1; t <= rounds; ++t) {
-      RoundState s;
-      s.memory = &m;
-      s.boxes = &boxes;
-      s.image_width = 480;
-      s.image_height = 320;
-      s.round = t;
-      s.budget = rounds;
+      const RoundState s = testing::round_state(m, boxes, t, rounds);
       const QuestionChoice c = p.choose(s, rng);
       if (check_legal) {
         EXPECT_GE(c.target, 0);
@@ -340,11 +334,7 @@ TEST(LearnedPolicy, MaskKnownNeverTargetsAKnownEntry) {
       for (int q = 0; q < k * 4 - 1; ++q)
         if (env.uniform() < 0.8) m.apply_answer(q / 4, q % 4, 1);
       p.begin_image(k, 4);
-      RoundState s;
-      s.memory = &m;
-      s.boxes = &boxes;
-      s.image_width = 480;
-      s.image_height = 320;
+      const RoundState s = testing::round_state(m, boxes);
       const QuestionChoice c = p.choose(s, rng);
       EXPECT_FALSE(m.is_one_hot(c.target, c.concept_index));
       Answer a;
@@ -371,12 +361,7 @@ TEST(LearnedPolicy, MaskAnsweredKeepsVisionBeliefsChoosable) {
       m.set_one_hot(q / 4, q % 4, 1, env.uniform() < 0.5 ? BeliefSource::top_down
                                                           : BeliefSource::bottom_up);
     p.begin_image(k, 4);
-    RoundState s;
-    s.memory = &m;
-    s.boxes = &boxes;
-    s.image_width = 480;
-    s.image_height = 320;
-    s.budget = 1;
+    const RoundState s = testing::round_state(m, boxes, 1, 1);
     const QuestionChoice c = p.choose(s, rng);
     EXPECT_NE(m.source(c.target, c.concept_index), BeliefSource::top_down);
     vision_targets += m.source(c.target, c.concept_index) == BeliefSource::bottom_up;
@@ -425,13 +410,7 @@ TEST(LearnedPolicy, GreedyPlayIgnoresTheRng) {
     Answer answer;
     Question question;
     for (int t = 1; t <= 10; ++t) {
-      RoundState s;
-      s.memory = &m;
-      s.boxes = &boxes;
-      s.image_width = 480;
-      s.image_height = 320;
-      s.round = t;
-      s.budget = 10;
+      const RoundState s = testing::round_state(m, boxes, t, 10);
       choices.push_back(p.choose(s, rng));
       answer.kind = t % 3 ? ReplyKind::answer : ReplyKind::invalid_question;
       if (answer.valid()) m.apply_answer(choices.back().target, choices.back().concept_index, 0);
