@@ -2,17 +2,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Paths the tests read: the repository, the shared reference data beside it (real CLEVR
-# renders, scene graphs and question files), the build tree.
-set(CURIO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "the shared reference data (real CLEVR files) the tests check against")
-if(NOT EXISTS "${CURIO_SHARED_DIR}/data/clevr-questions")
-  message(WARNING "CURIO_SHARED_DIR='${CURIO_SHARED_DIR}' has no data/clevr-questions: the tests "
-                  "that check against real CLEVR data will fail; pass -DCURIO_SHARED_DIR=...")
-endif()
+# Paths the tests read: the repository (with its real CLEVR fixtures under data/, CC BY 4.0,
+# data/LICENSE-CLEVR.md) and the build tree. Nothing outside the repository.
 set(CURIO_TEST_DEFINITIONS
   CURIO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  CURIO_TEST_SHARED_DIR="${CURIO_SHARED_DIR}"
+  CURIO_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   CURIO_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"
   CURIO_TEST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
   CURIO_TEST_PLUGIN_DIR="${CURIO_PLUGIN_OUTPUT_DIR}")

@@ -26,7 +26,7 @@ Result run(const std::string& args) {
   return {r.exit_code, r.all()};
 }
 
-const std::string kReal = CURIO_TEST_SHARED_DIR "/data/clevr-real";
+const std::string kReal = CURIO_TEST_DATA_DIR "/clevr-real";
 
 TEST(CurioDataImportTest, ImportClevrWritesADatasetWithBoxes) {
   const fs::path out = fs::temp_directory_path() / ("curio_import_clevr_" + std::to_string(::getpid()));

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: the curio-oracle tool, run as a separate process on the shared CLEVR files.
+// Unit under test: the curio-oracle tool, run as a separate process on the real CLEVR files in data/.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kTool = std::string(CURIO_TEST_BIN_DIR) + "/curio-oracle";
-const std::string kData = std::string(CURIO_TEST_SHARED_DIR) + "/data/clevr-questions";
+const std::string kData = std::string(CURIO_TEST_DATA_DIR) + "/clevr-questions";
 
 std::string slurp(const fs::path& p) { return curio::testing::read_text(p); }
 

@@ -69,15 +69,15 @@ TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
       run("curio-train", common("split", 6) + " --set train.validate_every=2 --stop-after 4");
   ASSERT_EQ(first.code, 0) << first.output;
   EXPECT_FALSE(fs::exists(root_ / "split.ckpt")) << "the checkpoint waits for the last episode";
-  ASSERT_TRUE(fs::exists(root_ / "split/learned_tiny/train_state.bin"));
+  ASSERT_TRUE(fs::exists(root_ / "split/learned_tiny_training/train_state.bin"));
   const Result rest =
       run("curio-train", common("split", 6) + " --set train.validate_every=2 --resume");
   ASSERT_EQ(rest.code, 0) << rest.output;
   const std::string a = slurp(root_ / "whole.ckpt");
   ASSERT_FALSE(a.empty());
   EXPECT_EQ(a, slurp(root_ / "split.ckpt"));
-  EXPECT_EQ(slurp(root_ / "whole/learned_tiny/training_curves.csv"),
-            slurp(root_ / "split/learned_tiny/training_curves.csv"));
+  EXPECT_EQ(slurp(root_ / "whole/learned_tiny_training/training_curves.csv"),
+            slurp(root_ / "split/learned_tiny_training/training_curves.csv"));
   // The sidecar names the best episode and carries the curves.
   const auto side = nlohmann::json::parse(slurp(root_ / "whole.ckpt.json"));
   EXPECT_EQ(side["policy"], "learned");

@@ -92,7 +92,7 @@ TEST_F(BoxesImportTest, MissingImage) {
   std::string text = good();
   text.replace(text.find("p1.png"), 6, "p9.png");
   EXPECT_EQ(error_of(text), "labels.json: images[1].file: image '" + (dir_ / "photos/p9.png").string() +
-                                "' is missing or unreadable");
+                                "' does not exist or cannot be read");
 }
 
 TEST_F(BoxesImportTest, BoxOutsideTheImage) {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: the real-CLEVR importer (per-image camera fit and boxes) on the shared
+// Unit under test: the real-CLEVR importer (per-image camera fit and boxes) on the real
 // CLEVR v1.0 renders.
 #include <curio/engine/clevr_import.hpp>
 
@@ -22,10 +22,10 @@ namespace curio {
 namespace {
 namespace fs = std::filesystem;
 
-const std::string kShared = CURIO_TEST_SHARED_DIR "/data/clevr-real";
+const std::string kClevrData = CURIO_TEST_DATA_DIR "/clevr-real";
 
-std::vector<std::vector<ClevrObjectGeometry>> shared_geometry() {
-  const auto j = nlohmann::json::parse(read_file(kShared + "/scenes.json"));
+std::vector<std::vector<ClevrObjectGeometry>> real_geometry() {
+  const auto j = nlohmann::json::parse(read_file(kClevrData + "/scenes.json"));
   std::vector<std::vector<ClevrObjectGeometry>> out;
   for (const auto& s : j["scenes"]) {
     std::vector<ClevrObjectGeometry> g;
@@ -46,7 +46,7 @@ std::vector<std::vector<ClevrObjectGeometry>> shared_geometry() {
 
 TEST(ClevrImportTest, CameraFitReachesTheRoundingFloor) {
   // pixel_coords are rounded to integers, so the residual cannot go below ~0.4 px (rms).
-  for (const auto& scene : shared_geometry()) {
+  for (const auto& scene : real_geometry()) {
     const CameraFit fit = fit_clevr_camera(scene);
     EXPECT_LT(fit.rms_px, 0.75);
     EXPECT_LT(fit.max_px, 1.0);
@@ -67,7 +67,7 @@ double iou(const std::array<double, 4>& a, const cv::Rect& b) {
 
 TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
   const fs::path out = fs::temp_directory_path() / ("curio_clevr_import_" + std::to_string(::getpid()));
-  const ClevrImportSummary summary = import_clevr(kShared + "/scenes.json", kShared + "/images",
+  const ClevrImportSummary summary = import_clevr(kClevrData + "/scenes.json", kClevrData + "/images",
                                                   out.string());
   EXPECT_EQ(summary.scenes, 30);
   EXPECT_EQ(summary.objects, 175);
@@ -76,7 +76,7 @@ TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
   const Dataset d = load_dataset(out.string(), "", "real", true);
   ASSERT_EQ(d.size(), 30);
   EXPECT_EQ(d.schema->name, "clevr");
-  const auto original = nlohmann::json::parse(read_file(kShared + "/scenes.json"));
+  const auto original = nlohmann::json::parse(read_file(kClevrData + "/scenes.json"));
   const int shape = d.schema->index_of("shape"), color = d.schema->index_of("color"),
             material = d.schema->index_of("material");
   std::map<std::string, std::vector<double>> ious;
@@ -97,7 +97,7 @@ TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
       bool isolated = true;
       for (int j = 0; j < d.scenes[i].num_objects(); ++j)
         if (j != k && curio::iou(b, d.scenes[i].objects[j].box) > 0.0) isolated = false;
-      // The yardstick of clevr-facts 5.4: the saturated-colour blob of isolated, non-gray
+      // The yardstick of docs/semantics.md, Boxes: the saturated-colour blob of isolated, non-gray
       // rubber objects (metal reflects its surroundings).
       if (!isolated || c == "gray" || d.schema->concepts[material].states[o.states[material]] != "rubber")
         continue;
@@ -126,7 +126,7 @@ TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
 TEST(ClevrImportTest, MissingImageIsALocatedErrorAndLeavesNothing) {
   const fs::path out = fs::temp_directory_path() / ("curio_clevr_bad_" + std::to_string(::getpid()));
   try {
-    import_clevr(kShared + "/scenes.json", "/nonexistent", out.string());
+    import_clevr(kClevrData + "/scenes.json", "/nonexistent", out.string());
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),

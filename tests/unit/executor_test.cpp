@@ -637,15 +637,15 @@ TEST(QuestionIoTest, LocatedErrors) {
 
 // ---- real CLEVR data ------------------------------------------------------------------------
 
-const std::string kShared = CURIO_TEST_SHARED_DIR;
+const std::string kClevrData = CURIO_TEST_DATA_DIR;
 
 TEST(ExecutorClevrTest, AnswersAllZeroHopValQuestionsExactly) {
   const auto schema = load_schema("clevr");
   const SceneFile scenes =
-      read_scene_file(kShared + "/data/clevr-questions/val_scenes.json", schema);
+      read_scene_file(kClevrData + "/clevr-questions/val_scenes.json", schema);
   ASSERT_EQ(scenes.scenes.size(), 54u);
   const auto questions =
-      read_question_file(kShared + "/data/clevr-questions/val_zero_hop_questions.json");
+      read_question_file(kClevrData + "/clevr-questions/val_zero_hop_questions.json");
   ASSERT_EQ(questions.size(), 75u);
   int checked = 0;
   for (const ClevrQuestion& q : questions) {
@@ -665,7 +665,7 @@ TEST(ExecutorClevrTest, AnswersAllZeroHopValQuestionsExactly) {
 
 TEST(ExecutorClevrTest, LoadsRealTrainScenes) {
   const auto schema = load_schema("clevr");
-  const SceneFile file = read_scene_file(kShared + "/data/clevr-real/scenes.json", schema);
+  const SceneFile file = read_scene_file(kClevrData + "/clevr-real/scenes.json", schema);
   ASSERT_EQ(file.scenes.size(), 30u);
   int objects = 0;
   for (const Scene& s : file.scenes) {
@@ -702,7 +702,7 @@ class ExecutorValScene31Test : public ::testing::Test {
  protected:
   void SetUp() override {
     const SceneFile file =
-        read_scene_file(kShared + "/data/clevr-questions/val_scenes.json", load_schema("clevr"));
+        read_scene_file(kClevrData + "/clevr-questions/val_scenes.json", load_schema("clevr"));
     for (const Scene& s : file.scenes)
       if (s.image_index == 31) scene_ = s;
     ASSERT_EQ(scene_.num_objects(), 8);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: the learned policy's no-allocation promise (design.md section 5): once an
+// Unit under test: the learned policy's no-allocation promise (docs/semantics.md, Speed): once an
 // image's buffers are warm, a round of choose() + observe() allocates nothing, greedy or
 // training. This program replaces malloc/calloc/realloc with counting wrappers around glibc's
 // allocator (Eigen and operator new both end in malloc), so it must stay its own binary.

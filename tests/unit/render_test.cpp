@@ -185,7 +185,7 @@ SampledObject clevr_object(Shape shape, double radius, double x, double y, doubl
 }
 
 TEST(Camera, ReproducesClevrTrain125Boxes) {
-  // clevr-facts 5.2/5.3: CLEVR_train_000125 with its fitted camera centre. The 3-D
+  // docs/semantics.md, Boxes (worked example): CLEVR_train_000125 with its fitted camera. The 3-D
   // coordinates and rotations are that scene's, from CLEVR v1.0's train scene file.
   const Camera cam = look_at_camera({7.1228, -6.2403, 5.4542}, 480, 320);
   EXPECT_NEAR(cam.focal, 525.0, 1e-12);

@@ -221,7 +221,7 @@ TEST(SceneIoTest, BadBoxesAndSizesAreRejected) {
   EXPECT_EQ(error_of(short_box),
             "s.json: scenes[0].objects[0].bbox: expected 4 numbers [x1, y1, x2, y2], got 3");
   const std::string size = edit(kBoxed, "\"height\": 48", "\"height\": -1");
-  EXPECT_EQ(error_of(size), "s.json: scenes[1].image_size.height: must not be negative");
+  EXPECT_EQ(error_of(size), "s.json: scenes[1].image_size.height: expected 0..16384 pixels");
 }
 
 TEST(SceneIoTest, DeclaredSchemaMustMatch) {
@@ -248,9 +248,9 @@ TEST(SceneIoTest, MissingFileNamesThePath) {
   }
 }
 
-TEST(SceneIoTest, ReadsTheSharedValScenes) {
+TEST(SceneIoTest, ReadsTheRealValScenes) {
   const SceneFile file = read_scene_file(
-      std::string(CURIO_TEST_SHARED_DIR) + "/data/clevr-questions/val_scenes.json", clevr_schema());
+      std::string(CURIO_TEST_DATA_DIR) + "/clevr-questions/val_scenes.json", clevr_schema());
   ASSERT_EQ(file.scenes.size(), 54u);
   int objects = 0;
   for (const Scene& s : file.scenes) objects += s.num_objects();
