@@ -6,4 +6,6 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh"
 cd "$root"
-exec "${CURIO_BUILD_DIR:-$root/build}/bin/curio-run" experiments/table1.yaml "$@"
+# --resume --force: an interrupted run goes on where it stopped; results of another
+# configuration or build are replaced.
+exec "${CURIO_BUILD_DIR:-$root/build}/bin/curio-run" experiments/table1.yaml --resume --force "$@"

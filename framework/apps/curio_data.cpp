@@ -11,6 +11,7 @@
 #include <curio/engine/clevr_import.hpp>
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/generate.hpp>
+#include <curio/engine/output_dir.hpp>
 #include <curio/engine/render.hpp>
 #include <curio/engine/schema_io.hpp>
 #include <curio/errors.hpp>
@@ -45,9 +46,10 @@ struct GenerateOptions {
   int supersample = 2;
   int shadow_samples = 2;
   bool stats = false;
+  bool force = false;
 };
 
-/// The paper's split sizes (design.md section 3): 1800 images per synthetic split.
+/// The paper's split sizes (docs/semantics.md, Scenes): 1800 images per synthetic split.
 struct SubsetSize {
   const char* name;
   int count;
@@ -76,17 +78,22 @@ int run_generate(const GenerateOptions& opt) {
     timing.render_s += t.render_s;
     timing.write_s += t.write_s;
   };
+  // Rendered aside and moved into place whole: an interrupted run leaves no half dataset.
+  curio::StagingDirectory staging(opt.out, "dataset", opt.force);
   if (opt.count >= 0) {
     add(curio::render_subset(opt.split, opt.subset, opt.seed, opt.count, opt.width, opt.height,
-                             settings, opt.out));
+                             settings, staging.path()));
     images = opt.count;
   } else {
     for (const auto& s : kDefaultSubsets) {
+      const std::string sub = (fs::path(staging.path()) / s.name).string();
       add(curio::render_subset(opt.split, s.name, opt.seed, s.count, opt.width, opt.height,
-                               settings, (fs::path(opt.out) / s.name).string()));
+                               settings, sub));
+      curio::mark_output_directory(sub, "dataset");
       images += s.count;
     }
   }
+  staging.commit();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (opt.stats) {
@@ -116,7 +123,8 @@ void add_generate_command(CLI::App& app, GenerateOptions* opt, CLI::App** cmd) {
                   "DIR/train, DIR/val, DIR/test)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", opt->seed, "random seed")->capture_default_str();
-  sub->add_option("--out", opt->out, "output directory DIR")->required();
+  sub->add_option("--out", opt->out, "output directory DIR (new or empty)")->required();
+  sub->add_flag("--force", opt->force, "replace DIR if it holds an earlier curio dataset");
   sub->add_option("--width", opt->width, "image width in pixels")->capture_default_str();
   sub->add_option("--height", opt->height, "image height in pixels")->capture_default_str();
   sub->add_option("--first-index", opt->first_index,
@@ -142,6 +150,7 @@ void add_generate_command(CLI::App& app, GenerateOptions* opt, CLI::App** cmd) {
 
 struct ImportOptions {
   std::string scenes, labels, images, out, schema = "arid";
+  bool force = false;
 };
 
 void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CLI::App** boxes) {
@@ -152,7 +161,8 @@ void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CL
       "own camera (fitted to the objects' pixel_coords) and CLEVR's schema.");
   c->add_option("--scenes", opt->scenes, "CLEVR scene file (e.g. CLEVR_val_scenes.json)")->required();
   c->add_option("--images", opt->images, "directory of the renders it names")->required();
-  c->add_option("--out", opt->out, "output dataset directory DIR2")->required();
+  c->add_option("--out", opt->out, "output dataset directory DIR2 (new or empty)")->required();
+  c->add_flag("--force", opt->force, "replace DIR2 if it holds an earlier curio dataset");
   *clevr = c;
   CLI::App* b = app.add_subcommand(
       "import-boxes",
@@ -162,12 +172,13 @@ void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CL
                                          "[{\"bbox\", \"labels\"}]}]}")->required();
   b->add_option("--images", opt->images, "directory the files are relative to")->required();
   b->add_option("--schema", opt->schema, "schema name or .yaml file")->capture_default_str();
-  b->add_option("--out", opt->out, "output dataset directory")->required();
+  b->add_option("--out", opt->out, "output dataset directory (new or empty)")->required();
+  b->add_flag("--force", opt->force, "replace it if it holds an earlier curio dataset");
   *boxes = b;
 }
 
 int run_import_clevr(const ImportOptions& opt) {
-  const curio::ClevrImportSummary s = curio::import_clevr(opt.scenes, opt.images, opt.out);
+  const curio::ClevrImportSummary s = curio::import_clevr(opt.scenes, opt.images, opt.out, opt.force);
   std::printf("imported %d scenes, %d objects into %s (camera fit: median rms %.2f px, worst "
               "object %.2f px)\n", s.scenes, s.objects, opt.out.c_str(), s.median_rms_px, s.max_px);
   return 0;
@@ -176,7 +187,7 @@ int run_import_clevr(const ImportOptions& opt) {
 int run_import_boxes(const ImportOptions& opt) {
   const auto schema = curio::load_schema(opt.schema);
   const curio::BoxesImportSummary s =
-      curio::import_boxes(opt.labels, opt.images, *schema, opt.schema, opt.out);
+      curio::import_boxes(opt.labels, opt.images, *schema, opt.schema, opt.out, opt.force);
   std::printf("imported %d images, %d objects into %s (schema %s)\n", s.images, s.objects,
               opt.out.c_str(), schema->name.c_str());
   return 0;

@@ -58,12 +58,19 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   int threads = -1;
   bool list = false, verbose = false, print_keys = false, quiet = false, version = false;
+  bool resume = false, force = false;
   std::string log_level = "info";
   app.add_option("experiment", file, "experiment YAML file (see experiments/KEYS.md)");
   app.add_option("--set", sets, "override a key: --set protocol.folds=2 (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--threads", threads, "worker threads (0: one per core; default: the file's)");
+  app.add_flag("--resume", resume,
+               "skip the folds already in the results directory (same configuration and code "
+               "only; safe after an interruption, even kill -9)");
+  app.add_flag("--force", force,
+               "replace an earlier curio results directory (with --resume: only when it "
+               "cannot be resumed)");
   app.add_flag("--list-plugins", list, "list the plug-ins found, and why any were refused");
   app.add_flag("--verbose", verbose, "with --list-plugins: summaries and parameters");
   app.add_flag("--print-keys", print_keys, "print the experiment-file keys (KEYS.md) and exit");
@@ -92,6 +99,8 @@ int main(int argc, char** argv) {
     curio::RunOptions options;
     options.threads = threads;
     options.progress = !quiet;
+    options.resume = resume;
+    options.force = force;
     const int failed = curio::run_experiment(e, options);
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",

@@ -16,13 +16,16 @@ int main(int argc, char** argv) {
                "Example: curio-train experiments/train_learned.yaml --set train.episodes=20"};
   std::string file;
   std::vector<std::string> sets;
-  bool resume = false, quiet = false;
+  bool resume = false, force = false, quiet = false;
   int stop_after = -1;
   app.add_option("experiment", file, "experiment YAML with a train: section")->required();
   app.add_option("--set", sets, "override a key: --set train.episodes=20 (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_flag("--resume", resume, "continue from <output>/<experiment>/train_state.bin");
+  app.add_flag("--resume", resume,
+               "continue from <output>/<experiment>_training/train_state.bin (an error when "
+               "there is none)");
+  app.add_flag("--force", force, "start afresh over an earlier training state");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--stop-after", stop_after, "stop after N episodes of this call (to test --resume)");
   CLI11_PARSE(app, argc, argv);
@@ -33,6 +36,7 @@ int main(int argc, char** argv) {
     const curio::Experiment e = curio::load_experiment(file, sets);
     curio::TrainOptions options;
     options.resume = resume;
+    options.force = force;
     options.progress = !quiet;
     options.command = command;
     options.stop_after = stop_after;

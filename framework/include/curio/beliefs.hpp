@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // curio/beliefs.hpp: per-object attribute distributions (the visual graph G^v and the graph
-// memory G^m of design.md section 3).
+// memory G^m; docs/semantics.md, Graph memory, f_v and f_o).
 #pragma once
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/schema.hpp: attribute concepts and their states (design.md section 3).
+// curio/schema.hpp: attribute concepts and their states (docs/semantics.md, Attribute schemas).
 #pragma once
 
 #include <string>

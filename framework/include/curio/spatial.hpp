@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/spatial.hpp: spatial words derived from boxes (design.md section 3, a decision:
+// curio/spatial.hpp: spatial words derived from boxes (docs/semantics.md, Spatial words; a choice:
 // the paper only says they come "from bounding box coordinates").
 //
 // left/right compare box-centre x; front/behind compare box-bottom y (a larger bottom y is

@@ -21,7 +21,7 @@ struct TrainingExample {
   std::vector<int> labels;
 };
 
-/// One update of the classifiers after an image (design.md section 3).
+/// One update of the classifiers after an image (docs/semantics.md, Visual-system training).
 struct TrainingRequest {
   std::vector<TrainingExample> examples;
   std::vector<bool> concept_active;  ///< per concept: train it now (it has 5 x n_a labels)

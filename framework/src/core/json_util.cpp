@@ -175,7 +175,10 @@ int Field::get_int() const {
 double Field::get_double() const {
   if (!value_->is_number())
     throw error(std::string("expected a number, got ") + type_name(*value_));
-  return value_->get<double>();
+  const double d = value_->get<double>();
+  // JSON has no infinities; a literal beyond double's range (1e400) parses as one.
+  if (!std::isfinite(d)) throw error("number out of range");
+  return d;
 }
 
 bool Field::get_bool() const {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // core/question_io.cpp: CLEVR 1.0 question files (official and generator layouts).
 //
-// Decisions where the formats differ (spec/clevr-facts.md section 3):
+// Decisions where the formats differ (docs/semantics.md, Question files):
 // - a node's name is "function" (official) or "type" (generator); when both are present they
 //   must agree. Literal arguments are "value_inputs" or "side_inputs"; "inputs" and the
 //   literal list may be omitted (empty). "_output" traces are ignored.

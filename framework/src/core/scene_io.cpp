@@ -5,9 +5,11 @@
 // - file: {"info": {...} (ignored), "scenes": [...], "image_size": {"width", "height"}
 //   (optional, the default for every scene), "schema": "<name>" (optional; when present it
 //   must equal the schema the file is read with, so a Novel dataset is not read as Standard)}.
-// - scene: "image_filename" (string) and "image_index" (integer) are required; an optional
+// - scene: "image_filename" (a plain file name in images/, never a path) and "image_index"
+//   (integer) are required, each unique within the file; an optional
 //   "image_size" {"width", "height"} overrides the file's; with neither, width = height = 0
-//   (unknown; CLEVR's own files carry no size, their renders are 480 x 320).
+//   (unknown; CLEVR's own files carry no size, their renders are 480 x 320). Sizes are at
+//   most kMaxImageSide, and every number must be finite.
 // - object: one string per schema concept, keyed by the concept name; optional "3d_coords"
 //   [x, y, z], "rotation" (number) and curio's "bbox" [x1, y1, x2, y2] (pixel edges,
 //   x1 <= x2, y1 <= y2); "pixel_coords" and any other key are ignored.
@@ -18,6 +20,9 @@
 #include <curio/engine/scene_io.hpp>
 
 #include <algorithm>
+#include <map>
+
+#include <curio/vision/image_file.hpp>
 
 #include <curio/spatial.hpp>
 
@@ -35,8 +40,10 @@ void parse_image_size(const Field& f, int* width, int* height) {
   const Field h = f.at("height");
   *width = w.get_int();
   *height = h.get_int();
-  if (*width < 0) throw w.error("must not be negative");
-  if (*height < 0) throw h.error("must not be negative");
+  if (*width < 0 || *width > kMaxImageSide)
+    throw w.error("expected 0.." + std::to_string(kMaxImageSide) + " pixels");
+  if (*height < 0 || *height > kMaxImageSide)
+    throw h.error("expected 0.." + std::to_string(kMaxImageSide) + " pixels");
 }
 
 SceneObject parse_object(const Field& f, const AttributeSchema& schema) {
@@ -109,7 +116,15 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
   f.expect_object();
   Scene scene;
   scene.schema = schema;
-  scene.image_filename = f.at("image_filename").get_string();
+  const Field filename = f.at("image_filename");
+  scene.image_filename = filename.get_string();
+  // A plain name inside the dataset's images/ folder: never a path that leaves it.
+  if (scene.image_filename.empty() || scene.image_filename == "." || scene.image_filename == ".." ||
+      scene.image_filename.find('/') != std::string::npos ||
+      scene.image_filename.find('\\') != std::string::npos ||
+      scene.image_filename.find('\0') != std::string::npos)
+    throw filename.error("expected a plain file name (no '/' or '..'), got '" +
+                         scene.image_filename + "'");
   scene.image_index = f.at("image_index").get_int();
   scene.width = default_width;
   scene.height = default_height;
@@ -158,8 +173,18 @@ SceneFile parse_scene_json(const std::string& bytes, const std::string& source_n
   file.path = source_name;
   const Field scenes = root.at("scenes");
   file.scenes.reserve(scenes.size());
-  for (std::size_t s = 0; s < scenes.size(); ++s)
+  std::map<int, std::size_t> index_seen;
+  std::map<std::string, std::size_t> file_seen;
+  for (std::size_t s = 0; s < scenes.size(); ++s) {
     file.scenes.push_back(parse_scene(scenes[s], schema, width, height));
+    const Scene& scene = file.scenes.back();
+    if (auto [it, fresh] = index_seen.emplace(scene.image_index, s); !fresh)
+      throw scenes[s].at("image_index").error("image_index " + std::to_string(scene.image_index) +
+                                              " repeats scenes[" + std::to_string(it->second) + "]");
+    if (auto [it, fresh] = file_seen.emplace(scene.image_filename, s); !fresh)
+      throw scenes[s].at("image_filename").error("'" + scene.image_filename +
+                                                 "' repeats scenes[" + std::to_string(it->second) + "]");
+  }
   return file;
 }
 

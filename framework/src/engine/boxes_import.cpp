@@ -5,11 +5,11 @@
 #include <filesystem>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <curio/engine/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/spatial.hpp>
+#include <curio/vision/image_file.hpp>
 
 #include "core/json_util.hpp"
 
@@ -18,12 +18,12 @@ namespace fs = std::filesystem;
 
 BoxesImportSummary import_boxes(const std::string& labels_json, const std::string& images_dir,
                                 const AttributeSchema& schema, const std::string& schema_ref,
-                                const std::string& out_dir) {
+                                const std::string& out_dir, bool force) {
   const nlohmann::json in = json_util::parse(json_util::read_file(labels_json), labels_json);
   const std::string name = fs::path(labels_json).filename().string();
   if (!in.is_object() || !in.contains("images") || !in["images"].is_array())
     throw ConfigError(name + ": expected an object with an \"images\" list");
-  StagingDirectory staging(out_dir);
+  StagingDirectory staging(out_dir, "dataset", force);
   const fs::path tmp(staging.path());
   fs::create_directories(tmp / "images");
   BoxesImportSummary summary;
@@ -37,11 +37,20 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
       if (!im.contains("objects") || !im["objects"].is_array() || im["objects"].empty())
         throw ConfigError(where + ".objects: expected a non-empty list of objects");
       const std::string file = im["file"].get<std::string>();
-      const fs::path src = fs::path(images_dir) / file;
-      const cv::Mat pixels = cv::imread(src.string(), cv::IMREAD_COLOR);
-      if (pixels.empty())
-        throw ConfigError(where + ".file: image '" + src.string() + "' is missing or unreadable");
-      const std::string target = fs::path(file).filename().string();
+      const fs::path rel_path = fs::path(file).lexically_normal();
+      // Relative to --images and inside it: a label file cannot name /etc/passwd or ../x.
+      if (file.empty() || rel_path.is_absolute() || *rel_path.begin() == ".." || rel_path.filename().empty() ||
+          file.find('\0') != std::string::npos)
+        throw ConfigError(where + ".file: expected a path inside --images (relative, no '..'), "
+                          "got '" + file + "'");
+      const fs::path src = fs::path(images_dir) / rel_path;
+      ImageFileSize size;
+      try {
+        size = verify_image_file(src.string());
+      } catch (const Error& e) {
+        throw ConfigError(where + ".file: " + e.what());
+      }
+      const std::string target = rel_path.filename().string();
       if (fs::exists(tmp / "images" / target))
         throw ConfigError(where + ".file: a second image named '" + target + "'");
       fs::copy_file(src, tmp / "images" / target);
@@ -49,7 +58,7 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
       scene["split"] = "import";
       scene["image_index"] = static_cast<int>(i);
       scene["image_filename"] = target;
-      scene["image_size"] = {{"width", pixels.cols}, {"height", pixels.rows}};
+      scene["image_size"] = {{"width", size.width}, {"height", size.height}};
       std::vector<Box> boxes;
       nlohmann::ordered_json objects = nlohmann::ordered_json::array();
       for (size_t k = 0; k < im["objects"].size(); ++k) {
@@ -64,12 +73,12 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
         } catch (const std::exception&) {
           throw ConfigError(at + ".bbox: expected four numbers");
         }
-        if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= pixels.cols && b.y2 <= pixels.rows &&
+        if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= size.width && b.y2 <= size.height &&
               b.x1 < b.x2 && b.y1 < b.y2))
           throw ConfigError(at + ".bbox: [" + std::to_string(b.x1) + ", " + std::to_string(b.y1) +
                             ", " + std::to_string(b.x2) + ", " + std::to_string(b.y2) +
-                            "] is not a non-empty box inside the " + std::to_string(pixels.cols) +
-                            "x" + std::to_string(pixels.rows) + " image");
+                            "] is not a non-empty box inside the " + std::to_string(size.width) +
+                            "x" + std::to_string(size.height) + " image");
         if (!o.contains("labels") || !o["labels"].is_object())
           throw ConfigError(at + ".labels: expected an object of concept: state");
         nlohmann::ordered_json obj;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <Eigen/Dense>
@@ -11,6 +12,9 @@
 
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/render.hpp>
+#include <curio/engine/scene_io.hpp>
+#include <curio/engine/schema_io.hpp>
+#include <curio/vision/image_file.hpp>
 #include <curio/errors.hpp>
 
 #include "core/json_util.hpp"
@@ -20,6 +24,17 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kDepthWeight = 100.0;  // pz is unrounded, px/py are rounded to integers
+// Bounds of a believable scene: CLEVR places objects within +-3 of the origin, and its
+// rounded pixel_coords leave sub-pixel residuals (the 30 renders in data/clevr-real fit
+// with at most 0.67 px). Beyond these the input is not a CLEVR scene.
+constexpr double kMaxCoordinate = 100.0;
+constexpr double kMaxFitResidualPx = 5.0;
+
+std::string fixed2(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
 
 Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects,
                           const Eigen::Vector3d& c, int width, int height) {
@@ -101,13 +116,17 @@ std::array<double, 4> clevr_object_box(const ClevrObjectGeometry& o, const Camer
 }
 
 ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
-                                const std::string& out_dir) {
+                                const std::string& out_dir, bool force) {
   constexpr int kWidth = 480, kHeight = 320;  // CLEVR v1.0's render size
-  nlohmann::json file = json_util::parse(json_util::read_file(scenes_json), scenes_json);
+  const std::string bytes = json_util::read_file(scenes_json);
+  nlohmann::json file = json_util::parse(bytes, scenes_json);
   const std::string name = fs::path(scenes_json).filename().string();
   if (!file.is_object() || !file.contains("scenes") || !file["scenes"].is_array())
     throw ConfigError(name + ": expected an object with a \"scenes\" list (a CLEVR scene file)");
-  StagingDirectory staging(out_dir);
+  // Everything the scene reader checks (CLEVR's vocabulary, relationship indices, unique
+  // image names and indices, finite numbers), before any file is written.
+  parse_scene_json(bytes, scenes_json, load_schema("clevr"));
+  StagingDirectory staging(out_dir, "dataset", force);
   const fs::path tmp(staging.path());
   fs::create_directories(tmp / "images");
   ClevrImportSummary summary;
@@ -122,6 +141,17 @@ ClevrImportSummary import_clevr(const std::string& scenes_json, const std::strin
       const std::string image = scene["image_filename"].get<std::string>();
       const fs::path src = fs::path(images_dir) / image;
       if (!fs::exists(src)) throw ConfigError(where + ": image '" + src.string() + "' not found");
+      ImageFileSize size;
+      try {
+        size = verify_image_file(src.string());
+      } catch (const Error& e) {
+        throw ConfigError(where + ".image_filename: " + e.what());
+      }
+      if (size.width != kWidth || size.height != kHeight)
+        throw ConfigError(where + ".image_filename: '" + src.string() + "' is " +
+                          std::to_string(size.width) + " x " + std::to_string(size.height) +
+                          " pixels; CLEVR v1.0 renders are " + std::to_string(kWidth) + " x " +
+                          std::to_string(kHeight));
       std::vector<ClevrObjectGeometry> geometry;
       for (size_t k = 0; k < scene["objects"].size(); ++k) {
         const nlohmann::json& o = scene["objects"][k];
@@ -140,19 +170,36 @@ ClevrImportSummary import_clevr(const std::string& scenes_json, const std::strin
           throw ConfigError(at + ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
                                  "and rotation (" + e.what() + ")");
         }
+        for (double v : g.position)
+          if (!(std::abs(v) <= kMaxCoordinate))
+            throw ConfigError(at + ".3d_coords: expected numbers within +-" +
+                              std::to_string(static_cast<int>(kMaxCoordinate)) +
+                              " scene units (CLEVR's lie within +-4)");
+        if (!(g.position[2] > 0))
+          throw ConfigError(at + ".3d_coords: z is the object's half-size and must be > 0");
+        for (double v : g.pixel)
+          if (!std::isfinite(v)) throw ConfigError(at + ".pixel_coords: expected finite numbers");
+        if (!std::isfinite(g.rotation)) throw ConfigError(at + ".rotation: expected a finite number");
         geometry.push_back(g);
       }
       if (geometry.empty()) throw ConfigError(where + ": a scene needs at least one object");
       const CameraFit fit = fit_clevr_camera(geometry, kWidth, kHeight);
+      if (!(fit.max_px <= kMaxFitResidualPx))
+        throw ConfigError(where + ": the camera fitted to its pixel_coords misses an object by " +
+                          fixed2(fit.max_px) + " px (at most " + fixed2(kMaxFitResidualPx) +
+                          " is accepted): its 3d_coords and pixel_coords disagree");
       rms.push_back(fit.rms_px);
       summary.max_px = std::max(summary.max_px, fit.max_px);
       for (size_t k = 0; k < geometry.size(); ++k) {
         const auto b = clevr_object_box(geometry[k], fit, kWidth, kHeight);
+        if (!(b[0] < b[2] && b[1] < b[3]))
+          throw ConfigError(where + ".objects[" + std::to_string(k) +
+                            "]: its box is empty: the object lies outside the image");
         scene["objects"][k]["bbox"] = {b[0], b[1], b[2], b[3]};
       }
       scene["image_size"] = {{"width", kWidth}, {"height", kHeight}};
       scene["camera_center"] = {fit.center[0], fit.center[1], fit.center[2]};
-      fs::copy_file(src, tmp / "images" / image, fs::copy_options::overwrite_existing);
+      fs::copy_file(src, tmp / "images" / image);
       ++summary.scenes;
       summary.objects += static_cast<int>(geometry.size());
     }

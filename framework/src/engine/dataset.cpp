@@ -3,15 +3,21 @@
 #include <curio/engine/dataset.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include <spdlog/spdlog.h>
+
+#include <curio/engine/experiment.hpp>
+#include <curio/engine/generate.hpp>
 #include <curio/engine/scene_io.hpp>
 #include <curio/engine/schema_io.hpp>
 #include <curio/errors.hpp>
+#include <curio/vision/image_file.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -74,12 +80,60 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
     if (s.objects.empty())
       throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) +
                         "]: a scene needs at least one object");
-    if (require_images && !fs::exists(ref.image_path))
+    const bool exists = fs::exists(ref.image_path);
+    if (require_images && !exists)
       throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) +
                         "]: image '" + ref.image_path + "' does not exist");
+    if (exists) {
+      // The header only (cheap): an image whose size differs from the scene's would have
+      // its boxes silently clamped.
+      ImageFileSize size;
+      try {
+        size = probe_image_file(ref.image_path);
+      } catch (const Error& e) {
+        throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) + "]: " + e.what());
+      }
+      if (ref.width > 0 && ref.height > 0 && (size.width != ref.width || size.height != ref.height))
+        throw ConfigError(scenes_path.string() + ": scenes[" + std::to_string(i) + "]: image '" +
+                          ref.image_path + "' is " + std::to_string(size.width) + " x " +
+                          std::to_string(size.height) + " pixels, but the scene says " +
+                          std::to_string(ref.width) + " x " + std::to_string(ref.height));
+    }
     d.view.images.push_back(std::move(ref));
   }
   return d;
+}
+
+// Part of every cached dataset's name: bump it whenever the renderer's pixels or the
+// sampler's scenes change, so that stale caches are never reused.
+constexpr const char* kRendererRevision = "r2";
+
+std::string cache_directory() {
+  if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return (fs::path(d) / "curio").string();
+  if (const char* d = std::getenv("HOME"); d && *d) return (fs::path(d) / ".cache" / "curio").string();
+  return (fs::temp_directory_path() / "curio-cache").string();
+}
+
+Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
+  std::string dir = spec.path;
+  if (dir.empty()) {
+    const GenerateSpec& g = spec.generate;
+    dir = (fs::path(cache_directory()) / "datasets" /
+           (g.split + "-" + g.subset + "-n" + std::to_string(g.count) + "-s" +
+            std::to_string(g.seed) + "-" + std::to_string(g.width) + "x" +
+            std::to_string(g.height) + "-" + kRendererRevision))
+              .string();
+  }
+  if (!fs::exists(fs::path(dir) / "scenes.json")) {
+    if (!spec.has_generate)
+      throw ConfigError(spec.where + ": dataset '" + spec.name + "': no scenes.json in '" + dir +
+                        "'");
+    spdlog::info("dataset '{}': rendering {} {} images of the {} split into {}", spec.name,
+                       spec.generate.count, spec.generate.subset, spec.generate.split, dir);
+    generate_dataset(spec.generate, dir);
+  }
+  return load_dataset(dir, spec.schema, spec.name, require_images);
 }
 
 }  // namespace curio

@@ -17,6 +17,8 @@
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/manifest.hpp>
+#include <curio/engine/output_dir.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/pretrain.hpp>
@@ -34,21 +36,6 @@ std::shared_ptr<spdlog::logger> engine_log() {
   return l ? l : spdlog::default_logger();
 }
 
-struct Unit {
-  int policy = 0, dataset = 0, fold = 0;
-  uint64_t seed = 0;
-  EpisodeLog log;
-  std::string error;
-  double seconds = 0.0;
-};
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
-
 std::string hms(double seconds) {
   const long s = static_cast<long>(seconds + 0.5);
   char buf[32];
@@ -62,144 +49,75 @@ uint64_t name_hash(const std::string& s) {
   return h;
 }
 
-std::string hostname() {
-  char buf[256] = {0};
-  ::gethostname(buf, sizeof buf - 1);
-  return buf;
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
-nlohmann::ordered_json yaml_to_json(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return nullptr;
-  if (n.IsScalar()) return n.Scalar();
-  if (n.IsSequence()) {
-    nlohmann::ordered_json a = nlohmann::ordered_json::array();
-    for (const auto& x : n) a.push_back(yaml_to_json(x));
-    return a;
+/// Every plug-in slot of an experiment, bound and checked.
+struct BoundExperiment {
+  std::unique_ptr<BoundPlugin> vision, oracle;
+  std::vector<BoundPlugin> policies;
+  std::vector<const BoundPlugin*> all() const {
+    std::vector<const BoundPlugin*> v{vision.get(), oracle.get()};
+    for (const auto& p : policies) v.push_back(&p);
+    return v;
   }
-  nlohmann::ordered_json o = nlohmann::ordered_json::object();
-  for (const auto& kv : n) o[kv.first.Scalar()] = yaml_to_json(kv.second);
-  return o;
-}
+};
 
-nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& label) {
-  nlohmann::ordered_json j;
-  j["label"] = label;
-  j["name"] = b.plugin().name;
-  j["kind"] = plugin_kind_name(b.plugin().kind);
-  j["version"] = b.plugin().version;
-  j["abi"] = b.plugin().abi_version;
-  j["file"] = b.plugin().path;
-  j["sha256"] = sha256_file(b.plugin().path);
-  nlohmann::ordered_json params = nlohmann::ordered_json::object();
-  for (const auto& [k, v] : b.config(0).values) params[k] = v.text;
-  j["params"] = params;
-  return j;
-}
-
-}  // namespace
-
-// Part of every cached dataset's name: bump it whenever the renderer's pixels or the
-// sampler's scenes change, so that stale caches are never reused.
-constexpr const char* kRendererRevision = "r2";
-
-std::string cache_directory() {
-  if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return (fs::path(d) / "curio").string();
-  if (const char* d = std::getenv("HOME"); d && *d) return (fs::path(d) / ".cache" / "curio").string();
-  return (fs::temp_directory_path() / "curio-cache").string();
-}
-
-Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
-  std::string dir = spec.path;
-  if (dir.empty()) {
-    const GenerateSpec& g = spec.generate;
-    dir = (fs::path(cache_directory()) / "datasets" /
-           (g.split + "-" + g.subset + "-n" + std::to_string(g.count) + "-s" +
-            std::to_string(g.seed) + "-" + std::to_string(g.width) + "x" +
-            std::to_string(g.height) + "-" + kRendererRevision))
-              .string();
-  }
-  if (!fs::exists(fs::path(dir) / "scenes.json")) {
-    if (!spec.has_generate)
-      throw ConfigError(spec.where + ": dataset '" + spec.name + "': no scenes.json in '" + dir +
-                        "'");
-    engine_log()->info("dataset '{}': rendering {} {} images of the {} split into {}", spec.name,
-                       spec.generate.count, spec.generate.subset, spec.generate.split, dir);
-    generate_dataset(spec.generate, dir);
-  }
-  return load_dataset(dir, spec.schema, spec.name, require_images);
-}
-
-int run_experiment(const Experiment& e, const RunOptions& options) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const std::string started = utc_now();
-  const std::string cache = cache_directory();
+BoundExperiment bind_plugins(const Experiment& e, const std::string& feature_cache) {
   const PluginRegistry registry(PluginRegistry::default_directories());
   for (const auto& r : registry.rejected())
     engine_log()->debug("plug-in refused: {}: {}", r.path, r.reason);
-
-  // Bind and validate every slot before any work, so that a bad file fails in a second.
-  const std::string feature_cache = (fs::path(cache) / "features").string();
-  BoundPlugin vision(registry, PluginKind::visual_system, e.vision, "vision", e.base_dir,
-                     feature_cache);
-  BoundPlugin oracle(registry, PluginKind::oracle, e.oracle, "oracle", e.base_dir, feature_cache);
-  std::vector<BoundPlugin> policies;
+  BoundExperiment b;
+  b.vision = std::make_unique<BoundPlugin>(registry, PluginKind::visual_system, e.vision, "vision",
+                                           e.base_dir, feature_cache);
+  b.oracle = std::make_unique<BoundPlugin>(registry, PluginKind::oracle, e.oracle, "oracle",
+                                           e.base_dir, feature_cache);
   for (size_t i = 0; i < e.policies.size(); ++i)
-    policies.emplace_back(registry, PluginKind::policy, e.policies[i],
-                          "policies[" + std::to_string(i) + "]", e.base_dir, feature_cache);
+    b.policies.emplace_back(registry, PluginKind::policy, e.policies[i],
+                            "policies[" + std::to_string(i) + "]", e.base_dir, feature_cache);
+  return b;
+}
 
+/// The evaluated datasets, loaded or rendered, with the images per fold of each.
+struct EvaluationData {
   std::vector<Dataset> datasets;
-  std::vector<int> images_per_fold;  // per dataset: the protocol's, or fitted to the data
+  std::vector<int> images_per_fold;
+};
+
+EvaluationData materialize_datasets(const Experiment& e) {
+  EvaluationData out;
   for (const auto& name : e.evaluate) {
-    datasets.push_back(materialize_dataset(e.dataset(name), false));
-    const Dataset& d = datasets.back();
+    out.datasets.push_back(materialize_dataset(e.dataset(name), false));
+    const Dataset& d = out.datasets.back();
     const int needed = e.protocol.folds * e.protocol.images_per_fold;
-    images_per_fold.push_back(e.protocol.images_per_fold);
+    out.images_per_fold.push_back(e.protocol.images_per_fold);
     if (d.size() < needed && e.protocol.fit_to_data && d.size() >= e.protocol.folds) {
-      images_per_fold.back() = d.size() / e.protocol.folds;
+      out.images_per_fold.back() = d.size() / e.protocol.folds;
       engine_log()->warn("dataset '{}' has {} images, fewer than {} folds x {}: {} images per fold",
                          name, d.size(), e.protocol.folds, e.protocol.images_per_fold,
-                         images_per_fold.back());
-    } else if (d.size() < needed)
+                         out.images_per_fold.back());
+    } else if (d.size() < needed) {
       throw ConfigError(e.file + ": dataset '" + name + "' has " + std::to_string(d.size()) +
                         " images, but protocol needs " + std::to_string(e.protocol.folds) +
                         " folds x " + std::to_string(e.protocol.images_per_fold) +
                         " images; lower protocol.folds or protocol.images_per_fold, or set "
                         "protocol.fit_to_data: true");
-  }
-
-  // Check once that each plug-in configures, so a bad parameter is not reported per fold.
-  for (const auto& d : datasets) vision.make_vision(0, *d.schema);
-  oracle.make_oracle(0);
-  for (const auto& p : policies) p.make_policy(0);
-
-  // Ours-Partial: one pre-trained state per evaluated dataset (its schema), loaded at the
-  // start of every fold of that dataset.
-  std::vector<std::string> pretrained(datasets.size());
-  if (e.pretrain.present) {
-    const Dataset source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
-    for (size_t d = 0; d < datasets.size(); ++d) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const uint64_t seed =
-          Rng(e.seed).derive(name_hash("pretrain")).derive(name_hash(datasets[d].name)).next_u64();
-      pretrained[d] = pretrain_vision(vision, source, *datasets[d].schema, e.pretrain, seed);
-      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-                         source.name, datasets[d].name, e.pretrain.steps,
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   }
+  return out;
+}
 
+/// One (policy, dataset, fold) of the protocol and where its files go.
+struct Unit {
+  int policy = 0, dataset = 0, fold = 0;
+  uint64_t seed = 0;
+  fs::path dir;  ///< <out>/<policy>/<dataset>
+  fs::path csv() const { return dir / fold_file_name(fold); }
+  fs::path recognition() const { return dir / recognition_file_name(fold); }
+  fs::path error() const { return dir / (fold_file_name(fold).substr(0, 7) + ".error"); }
+};
+
+std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data, const fs::path& out) {
   std::vector<Unit> units;
-  for (size_t p = 0; p < policies.size(); ++p)
-    for (size_t d = 0; d < datasets.size(); ++d)
+  for (size_t p = 0; p < e.policies.size(); ++p)
+    for (size_t d = 0; d < data.datasets.size(); ++d)
       for (int f = 0; f < e.protocol.folds; ++f) {
         Unit u;
         u.policy = static_cast<int>(p);
@@ -207,9 +125,134 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         u.fold = f;
         // The same seed for every policy on a (dataset, fold): paired comparisons start from
         // the same visual-system initialisation.
-        u.seed = Rng(e.seed).derive(name_hash(datasets[d].name)).derive(f).next_u64();
+        u.seed = Rng(e.seed).derive(name_hash(data.datasets[d].name)).derive(f).next_u64();
+        u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name;
         units.push_back(std::move(u));
       }
+  return units;
+}
+
+/// A message for the .error file and the log: bad_alloc says what it was allocating for.
+std::string failure_text(const std::exception& ex, const Experiment& e, int images) {
+  if (dynamic_cast<const std::bad_alloc*>(&ex))
+    return "out of memory (std::bad_alloc) for a fold of " + std::to_string(images) +
+           " images x " + std::to_string(e.protocol.rounds + 1) +
+           " rounds; lower protocol.rounds or protocol.images_per_fold";
+  return ex.what();
+}
+
+/// Claims the results directory: locks it, then applies the overwrite rules to what it
+/// holds. Returns true when units already on disk may be kept (a matching resume).
+bool claim_results_directory(const fs::path& out, const RunOptions& options,
+                             const nlohmann::ordered_json& run_record) {
+  const std::string where = "results directory '" + out.string() + "'";
+  switch (inspect_output_directory(out.string(), "results")) {
+    case OutputState::absent:
+    case OutputState::empty:
+      if (options.resume) engine_log()->info("{}: nothing to resume, starting afresh", out.string());
+      return false;
+    case OutputState::foreign:
+      check_output_directory(out.string(), "results", options.force, "the " + where);
+      return false;  // not reached: foreign directories are always refused
+    case OutputState::owned:
+      break;
+  }
+  std::string mismatch;
+  try {
+    const auto before = nlohmann::json::parse(read_file((out / "run.json").string()));
+    if (before.value("computation_hash", "") != run_record["computation_hash"].get<std::string>())
+      mismatch = "a different configuration";
+    else if (before.value("code", "") != run_record["code"].get<std::string>())
+      mismatch = "different code (curio or plug-in binaries changed)";
+  } catch (const std::exception&) {
+    mismatch = "a run whose run.json is missing or unreadable";
+  }
+  if (options.resume && mismatch.empty()) return true;
+  if (options.force) {
+    engine_log()->info("{}: replacing the earlier results{}", out.string(),
+                       mismatch.empty() ? "" : " (they came from " + mismatch + ")");
+    clear_owned_directory(out.string(), "results");
+    return false;
+  }
+  if (options.resume)
+    throw Error("cannot resume the " + where + ": it holds results of " + mismatch +
+                "; pass --force to replace them, or choose another output_dir");
+  throw Error("the " + where + " holds the results of an earlier run" +
+              (mismatch.empty() ? std::string(" of this configuration") : " of " + mismatch) +
+              "; pass --resume to complete it, --force to replace it, or choose another output_dir");
+}
+
+void write_unit(const Unit& u, const EpisodeLog& log, const AttributeSchema& schema) {
+  std::error_code ec;
+  fs::remove(u.error(), ec);
+  // The recognition file first: the fold CSV's presence marks a finished unit.
+  write_file_atomic(u.recognition().string(), recognition_csv(log, u.fold));
+  write_file_atomic(u.csv().string(), fold_csv(log, u.fold, schema));
+}
+
+}  // namespace
+
+int run_experiment(const Experiment& e, const RunOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::string started = utc_now();
+  const fs::path out = fs::path(e.output_dir) / e.name;
+  // Refuse a directory that cannot be used before binding, rendering or running anything.
+  if (inspect_output_directory(out.string(), "results") == OutputState::foreign)
+    check_output_directory(out.string(), "results", options.force, "the results directory");
+  {
+    fs::path probe = fs::absolute(out);
+    while (!fs::exists(probe) && probe.has_parent_path() && probe != probe.parent_path())
+      probe = probe.parent_path();
+    if (::access(probe.c_str(), W_OK) != 0)
+      throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
+                  "' is not writable");
+  }
+
+  const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
+  const BoundExperiment bound = bind_plugins(e, feature_cache);
+  const EvaluationData data = materialize_datasets(e);
+  // Check once that each plug-in configures, so a bad parameter is not reported per fold.
+  for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
+  bound.oracle->make_oracle(0);
+  for (const auto& p : bound.policies) p.make_policy(0);
+
+  nlohmann::ordered_json run_record;
+  run_record["schema_version"] = kResultsSchemaVersion;
+  run_record["experiment"] = e.name;
+  run_record["computation_hash"] = computation_hash(e);
+  run_record["code"] = code_identity(bound.all());
+  run_record["config"] = config_json(e);
+
+  // Ours-Partial: one pre-trained state per evaluated dataset (its schema), loaded at the
+  // start of every fold of that dataset.
+  std::vector<std::string> pretrained(data.datasets.size());
+  if (e.pretrain.present) {
+    const Dataset source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+    for (size_t d = 0; d < data.datasets.size(); ++d) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const uint64_t seed = Rng(e.seed)
+                                .derive(name_hash("pretrain"))
+                                .derive(name_hash(data.datasets[d].name))
+                                .next_u64();
+      pretrained[d] = pretrain_vision(*bound.vision, source, *data.datasets[d].schema, e.pretrain, seed);
+      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
+                         source.name, data.datasets[d].name, e.pretrain.steps,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    }
+  }
+
+  const DirectoryLock lock(out.string(), "curio-run");
+  const bool keep_units = claim_results_directory(out, options, run_record);
+  mark_output_directory(out.string(), "results");
+  write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
+
+  const std::vector<Unit> units = protocol_units(e, data, out);
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < units.size(); ++i)
+    if (!(keep_units && fs::exists(units[i].csv()))) todo.push_back(i);
+  if (keep_units)
+    engine_log()->info("resuming: {} of {} folds already on disk", units.size() - todo.size(),
+                       units.size());
 
   RolloutOptions ro;
   ro.rounds = e.protocol.rounds;
@@ -220,49 +263,57 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
 
   int threads = options.threads >= 0 ? options.threads : e.threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min<int>(threads, static_cast<int>(units.size()));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(todo.size())));
 
   std::atomic<size_t> next{0};
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   auto worker = [&] {
-    for (size_t i = next++; i < units.size(); i = next++) {
-      Unit& u = units[i];
+    for (size_t k = next++; k < todo.size(); k = next++) {
+      const Unit& u = units[todo[k]];
       const auto t0 = std::chrono::steady_clock::now();
-      const Dataset& data = datasets[u.dataset];
+      const Dataset& d = data.datasets[static_cast<size_t>(u.dataset)];
+      const int n = data.images_per_fold[static_cast<size_t>(u.dataset)];
+      std::string error;
+      double recall = 0.0;
       try {
-        auto pol = policies[u.policy].make_policy(u.seed);
-        auto vis = vision.make_vision(u.seed, *data.schema);
-        auto ora = oracle.make_oracle(u.seed);
-        call_plugin(vision.name(), "prepare", [&] { vis->prepare(data.view); });
+        auto pol = bound.policies[static_cast<size_t>(u.policy)].make_policy(u.seed);
+        auto vis = bound.vision->make_vision(u.seed, *d.schema);
+        auto ora = bound.oracle->make_oracle(u.seed);
+        call_plugin(bound.vision->name(), "prepare", [&] { vis->prepare(d.view); });
         std::vector<int> fold_images, heldout;
-        const int n = images_per_fold[static_cast<size_t>(u.dataset)];
         for (int j = 0; j < e.protocol.folds * n; ++j)
           (j / n == u.fold ? fold_images : heldout).push_back(j);
-        Agent agent{pol.get(), vis.get(), ora.get(), policies[u.policy].name(), vision.name(),
-                    oracle.name()};
+        Agent agent{pol.get(), vis.get(), ora.get(), bound.policies[static_cast<size_t>(u.policy)].name(),
+                    bound.vision->name(), bound.oracle->name()};
         RolloutOptions fold_options = ro;
         fold_options.initial_vision_state = &pretrained[static_cast<size_t>(u.dataset)];
-        u.log = run_episode(data, fold_images, agent, fold_options, u.seed, heldout);
+        const EpisodeLog log = run_episode(d, fold_images, agent, fold_options, u.seed, heldout);
+        write_unit(u, log, *d.schema);
+        recall = recall_at(curves_of(log, ro.rounds), ro.rounds);
       } catch (const std::exception& ex) {
-        u.error = ex.what();
+        error = failure_text(ex, e, n);
+        try {
+          write_file_atomic(u.error().string(), error + "\n");
+        } catch (const std::exception& wex) {
+          error += " (and its .error file could not be written: " + std::string(wex.what()) + ")";
+        }
       }
-      u.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const int finished = ++done;
       if (options.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
+        std::lock_guard<std::mutex> guard(progress_mutex);
         const double elapsed =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-        const double eta = elapsed / finished * (static_cast<double>(units.size()) - finished);
-        if (u.error.empty()) {
-          const FoldCurves c = curves_of(u.log, ro.rounds);
+        const double eta = elapsed / finished * (static_cast<double>(todo.size()) - finished);
+        if (error.empty())
           engine_log()->info("[{}/{}] {} on {} fold {}: R@{} {:.1f} ({:.1f} s), ETA {}", finished,
-                             units.size(), e.policies[u.policy].label, data.name, u.fold,
-                             ro.rounds, 100 * recall_at(c, ro.rounds), u.seconds, hms(eta));
-        } else {
-          engine_log()->error("[{}/{}] {} on {} fold {} FAILED: {}", finished, units.size(),
-                              e.policies[u.policy].label, data.name, u.fold, u.error);
-        }
+                             todo.size(), e.policies[u.policy].label, d.name, u.fold, ro.rounds,
+                             100 * recall, seconds, hms(eta));
+        else
+          engine_log()->error("[{}/{}] {} on {} fold {} FAILED: {}", finished, todo.size(),
+                              e.policies[u.policy].label, d.name, u.fold, error);
       }
     }
   };
@@ -270,38 +321,41 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
 
-  // Results, in a fixed order whatever the thread count.
-  const fs::path out = fs::path(e.output_dir) / e.name;
+  // Results from the files on disk, in a fixed order whatever the thread count or resume.
   std::vector<SummaryEntry> entries;
   int failed_total = 0;
-  for (size_t p = 0; p < policies.size(); ++p)
-    for (size_t d = 0; d < datasets.size(); ++d) {
+  std::string first_failure;
+  for (size_t p = 0; p < e.policies.size(); ++p)
+    for (size_t d = 0; d < data.datasets.size(); ++d) {
       std::vector<FoldCurves> folds;
       int failed = 0;
-      const fs::path dir = out / label_directory(e.policies[p].label) / datasets[d].name;
       for (const Unit& u : units) {
         if (u.policy != static_cast<int>(p) || u.dataset != static_cast<int>(d)) continue;
-        const fs::path error_file = dir / (fold_file_name(u.fold).substr(0, 7) + ".error");
-        if (!u.error.empty()) {
+        if (!fs::exists(u.csv())) {
           ++failed;
-          write_file_atomic(error_file.string(), u.error + "\n");
+          if (first_failure.empty()) {
+            std::error_code ec;
+            first_failure = fs::exists(u.error(), ec) ? read_file(u.error().string()) : "no output";
+            while (!first_failure.empty() && first_failure.back() == '\n') first_failure.pop_back();
+            first_failure = e.policies[p].label + " on " + data.datasets[d].name + " fold " +
+                            std::to_string(u.fold) + ": " + first_failure;
+          }
           continue;
         }
-        std::error_code ec;
-        fs::remove(error_file, ec);
-        write_file_atomic((dir / fold_file_name(u.fold)).string(),
-                          fold_csv(u.log, u.fold, *datasets[d].schema));
-        write_file_atomic((dir / recognition_file_name(u.fold)).string(),
-                          recognition_csv(u.log, u.fold));
-        folds.push_back(curves_of(u.log, ro.rounds));
+        folds.push_back(read_fold_curves(u.csv().string(), u.recognition().string()));
       }
       failed_total += failed;
-      auto s = summarize(e.policies[p].label, datasets[d].name, folds, e.protocol.recall_at, failed);
+      auto s = summarize(e.policies[p].label, data.datasets[d].name, folds, e.protocol.recall_at, failed);
       entries.insert(entries.end(), s.begin(), s.end());
     }
+  if (failed_total == static_cast<int>(units.size()) && !units.empty())
+    throw Error("every fold (" + std::to_string(units.size()) + ") failed; no summary written. The "
+                "first: " + first_failure);
+
   write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries));
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  int threads_used = threads;
   nlohmann::ordered_json m;
   m["schema_version"] = kResultsSchemaVersion;
   m["experiment"] = e.name;
@@ -309,29 +363,22 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["curio_version"] = CURIO_VERSION_STRING;
   m["plugin_abi"] = CURIO_PLUGIN_ABI_VERSION;
   m["seed"] = e.seed;
-  m["threads"] = threads;
-  m["host"] = hostname();
+  m["threads"] = threads_used;
+  m["host"] = host_name();
   m["cpu"] = cpu_model();
   m["started_utc"] = started;
   m["finished_utc"] = utc_now();
   m["wall_seconds"] = wall;
-  m["config"] = yaml_to_json(e.resolved);
-  m["plugins"]["vision"] = plugin_identity(vision, e.vision.type);
-  m["plugins"]["oracle"] = plugin_identity(oracle, e.oracle.type);
+  m["resumed_folds"] = static_cast<int>(units.size() - todo.size());
+  m["computation_hash"] = run_record["computation_hash"];
+  m["config"] = run_record["config"];
+  m["plugins"]["vision"] = plugin_identity(*bound.vision, e.vision.type);
+  m["plugins"]["oracle"] = plugin_identity(*bound.oracle, e.oracle.type);
   m["plugins"]["policies"] = nlohmann::ordered_json::array();
-  for (size_t p = 0; p < policies.size(); ++p)
-    m["plugins"]["policies"].push_back(plugin_identity(policies[p], e.policies[p].label));
-  for (size_t i = 0; i < datasets.size(); ++i) {
-    const Dataset& d = datasets[i];
-    nlohmann::ordered_json j;
-    j["name"] = d.name;
-    j["directory"] = fs::absolute(d.directory).lexically_normal().string();
-    j["schema"] = d.schema->name;
-    j["images"] = d.size();
-    j["images_per_fold"] = images_per_fold[i];
-    j["scenes_fnv1a"] = d.content_hash;
-    m["datasets"].push_back(j);
-  }
+  for (size_t p = 0; p < bound.policies.size(); ++p)
+    m["plugins"]["policies"].push_back(plugin_identity(bound.policies[p], e.policies[p].label));
+  for (size_t i = 0; i < data.datasets.size(); ++i)
+    m["datasets"].push_back(dataset_identity(data.datasets[i], data.images_per_fold[i]));
   m["answer_kinds"] = {"answer", "ambiguous_question", "invalid_question"};
   m["failed_folds"] = failed_total;
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <curio/engine/output_dir.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {
@@ -36,11 +37,22 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   }
 }
 
-StagingDirectory::StagingDirectory(std::string target)
-    : target_(std::move(target)), staging_(target_ + ".partial." + std::to_string(::getpid())) {
+StagingDirectory::StagingDirectory(std::string target, std::string kind, bool force,
+                                   std::string option)
+    : target_(std::move(target)), kind_(std::move(kind)), option_(std::move(option)),
+      force_(force) {
+  check_output_directory(target_, kind_, force_, option_);
+  const fs::path t(target_);
   std::error_code ec;
-  fs::remove_all(staging_, ec);
-  fs::create_directories(staging_);
+  if (t.has_parent_path()) fs::create_directories(t.parent_path(), ec);
+  // A fresh name, never an existing directory: staging must not remove what it did not make.
+  const std::string base = target_ + ".partial." + std::to_string(::getpid());
+  for (int n = 0;; ++n) {
+    staging_ = n == 0 ? base : base + "." + std::to_string(n);
+    if (fs::create_directory(staging_, ec)) break;
+    if (ec) throw Error("cannot create '" + staging_ + "': " + ec.message());
+    if (n > 1000) throw Error("cannot find a free staging name beside '" + target_ + "'");
+  }
 }
 
 StagingDirectory::~StagingDirectory() {
@@ -50,13 +62,26 @@ StagingDirectory::~StagingDirectory() {
 }
 
 void StagingDirectory::commit() {
+  mark_output_directory(staging_, kind_);
+  check_output_directory(target_, kind_, force_, option_);
   std::error_code ec;
-  const fs::path target(target_);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
-  fs::remove_all(target, ec);
-  fs::rename(staging_, target, ec);
-  if (ec) throw Error("cannot move '" + staging_ + "' to '" + target_ + "': " + ec.message());
+  const OutputState state = inspect_output_directory(target_, kind_);
+  std::string old;
+  if (state == OutputState::owned) {
+    // Out of the way first, removed last: a failure in between loses nothing.
+    old = target_ + ".old." + std::to_string(::getpid());
+    fs::rename(target_, old, ec);
+    if (ec) throw Error("cannot move '" + target_ + "' aside: " + ec.message());
+  }
+  // rename(2) replaces an empty directory and refuses a non-empty one, so a directory that
+  // filled up since the check is never lost.
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, target_);
+    throw Error("cannot move '" + staging_ + "' to '" + target_ + "': " + ec.message());
+  }
   committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);
 }
 
 std::string read_file(const std::string& path) {
@@ -143,8 +168,9 @@ class Sha256 {
 
 }  // namespace
 
-std::string sha256_file(const std::string& path) {
-  const std::string bytes = read_file(path);
+std::string sha256_file(const std::string& path) { return sha256_hex(read_file(path)); }
+
+std::string sha256_hex(const std::string& bytes) {
   Sha256 h;
   h.update(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size());
   return h.hex();

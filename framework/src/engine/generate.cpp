@@ -113,7 +113,8 @@ GenerateTiming render_subset(const std::string& split_name, const std::string& s
 }
 
 void generate_dataset(const GenerateSpec& spec, const std::string& directory) {
-  StagingDirectory staging(directory);
+  // The cache is curio's own: an earlier partial render there is replaced.
+  StagingDirectory staging(directory, "dataset", /*force=*/true, "cache directory");
   render_subset(spec.split, spec.subset, spec.seed, spec.count, spec.width, spec.height,
                 RenderSettings{}, staging.path());
   staging.commit();

@@ -7,12 +7,17 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/evaluation.hpp>
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/manifest.hpp>
+#include <curio/engine/output_dir.hpp>
 #include <curio/engine/metrics.hpp>
 #include <curio/engine/plot.hpp>
 #include <curio/engine/plugin_host.hpp>
@@ -24,7 +29,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kStateMagic[8] = {'C', 'U', 'R', 'I', 'O', 'T', 'R', 'N'};
-constexpr uint32_t kStateVersion = 1;
+// Version 2 appends a SHA-256 of every byte before it: a flipped bit anywhere is refused.
+constexpr uint32_t kStateVersion = 2;
+constexpr size_t kChecksumBytes = 64;  // hex digits
 
 // The resumable state: everything the remaining episodes depend on.
 struct TrainState {
@@ -54,10 +61,18 @@ std::string encode(const TrainState& st) {
   put_bytes(s, st.policy_state);
   put_bytes(s, st.best_policy_state);
   put_bytes(s, st.curves);
-  return s;
+  return s + sha256_hex(s);
 }
 
-TrainState decode(const std::string& s, const std::string& path) {
+TrainState decode(const std::string& file, const std::string& path) {
+  if (file.size() < 12 + kChecksumBytes || std::memcmp(file.data(), kStateMagic, 8) != 0)
+    throw Error(path + ": not a curio training state");
+  if (uint32_t v; std::memcpy(&v, file.data() + 8, 4), v != kStateVersion)
+    throw Error(path + ": training state version " + std::to_string(v) + ", this curio reads " +
+                std::to_string(kStateVersion) + "; start afresh without --resume");
+  const std::string s = file.substr(0, file.size() - kChecksumBytes);
+  if (sha256_hex(s) != file.substr(file.size() - kChecksumBytes))
+    throw Error(path + ": checksum mismatch: the training state is corrupted or truncated");
   size_t at = 0;
   auto need = [&](size_t n) {
     if (at + n > s.size()) throw Error(path + ": truncated training state");
@@ -95,6 +110,7 @@ TrainState decode(const std::string& s, const std::string& path) {
   st.policy_state = bytes();
   st.best_policy_state = bytes();
   st.curves = bytes();
+  if (at != s.size()) throw Error(path + ": trailing bytes after the training state");
   return st;
 }
 
@@ -195,13 +211,46 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
 
 }  // namespace
 
+void check_train_state(const std::string& bytes, const std::string& path) { decode(bytes, path); }
+
+std::string training_directory(const Experiment& e) {
+  return (fs::path(e.output_dir) / (e.name + "_training")).string();
+}
+
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.train.present)
     throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
   auto log = spdlog::get("curio.engine") ? spdlog::get("curio.engine") : spdlog::default_logger();
   const TrainingSpec& spec = e.train;
-  const fs::path out = fs::path(e.output_dir) / e.name;
+  const fs::path out = training_directory(e);
   const fs::path state_path = out / "train_state.bin";
+  // Everything that can refuse the run, before the first episode: the directory (new,
+  // or this training's own), the resume state, the checkpoint's folder.
+  check_output_directory(out.string(), "training", true, "the training directory");
+  const bool have_state = fs::exists(state_path);
+  if (options.resume && !have_state)
+    throw Error("--resume: no training state '" + state_path.string() +
+                "' to continue; run without --resume to start");
+  if (!options.resume && have_state && !options.force)
+    throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
+                "continue it or --force to start afresh");
+  if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
+  {
+    const fs::path ck = fs::absolute(spec.checkpoint);
+    std::error_code ec;
+    fs::create_directories(ck.parent_path(), ec);
+    const fs::path probe = ck.parent_path() / (".curio-probe." + std::to_string(::getpid()));
+    std::ofstream test(probe);
+    const bool ok = static_cast<bool>(test << "x");
+    test.close();
+    fs::remove(probe, ec);
+    if (!ok)
+      throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
+                  ck.parent_path().string() + "' is not writable");
+  }
+  const DirectoryLock lock(out.string(), "curio-train");
+  if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
+  mark_output_directory(out.string(), "training");
   const std::string cache = (fs::path(cache_directory()) / "features").string();
   const PluginRegistry registry(PluginRegistry::default_directories());
 
@@ -230,19 +279,20 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!policy->traits().trainable)
     throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + policy_slot.name() +
                       ") is not trainable");
-  const std::string config_hash = fnv1a_hex(yaml_text(e.resolved));
+  // What changes the computation only: a corrected output path still resumes.
+  const std::string config_hash = computation_hash(e);
 
   TrainState st;
   st.config_hash = config_hash;
-  if (options.resume && fs::exists(state_path)) {
+  if (options.resume) {
     st = decode(read_file(state_path.string()), state_path.string());
     if (st.config_hash != config_hash)
       throw ConfigError(state_path.string() +
                         ": written for another configuration; remove it or drop --resume");
     call_plugin(policy_slot.name(), "load_state", [&] { policy->load_state(st.policy_state); });
     log->info("resuming after episode {} of {}", st.episodes_done, spec.episodes);
-  } else if (fs::exists(state_path) && !options.resume) {
-    log->info("starting afresh (ignoring {}; pass --resume to continue it)", state_path.string());
+  } else if (have_state) {
+    log->info("starting afresh (--force: replacing {})", state_path.string());
   }
 
   RolloutOptions ro;

@@ -12,7 +12,7 @@
 //   If none: the most uncertain entry, zero-hop.
 //
 // The belief graph holds the one-hot entries of the memory and the boxes. How it reads an
-// unknown attribute of another object decides a great deal (design.md):
+// unknown attribute of another object decides a great deal (docs/semantics.md, Policies):
 //   reading = optimistic: filter_c[v] keeps an object only if its c is known to be v
 //             ("it does not match unless known to");
 //   reading = cautious:   it also keeps objects whose c is unknown ("it might match").

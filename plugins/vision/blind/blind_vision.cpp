@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // A visual system that sees nothing: every prediction is uniform, so bottom-up f_v never
 // fires and the graph memory is filled by questions alone. This is the "no visual system"
-// regime of design.md's sanity sketch, and a control for experiments on vision's share.
+// regime (docs/semantics.md, Policies), and a control for experiments on vision's share.
 #include <curio/plugin.hpp>
 
 namespace {

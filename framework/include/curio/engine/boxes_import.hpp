@@ -22,10 +22,12 @@ struct BoxesImportSummary {
 
 /// Writes `out_dir`/images (copies) and `out_dir`/scenes.json (CLEVR's scene layout with
 /// per-object "bbox", relationships from the boxes, "image_size", and "schema": the schema's
-/// name or `schema_ref`). Located ConfigErrors: malformed JSON (line:column), a missing
-/// image, a box outside its image, an unknown or missing label. Nothing is left on failure.
+/// name or `schema_ref`). Located ConfigErrors: malformed JSON (line:column), a file path
+/// that leaves `images_dir`, a missing, truncated or undecodable image, a box outside its
+/// image, an unknown or missing label. Nothing is left on failure. `out_dir` follows
+/// curio/engine/output_dir.hpp: new or empty, or with `force` an earlier curio dataset.
 BoxesImportSummary import_boxes(const std::string& labels_json, const std::string& images_dir,
                                 const AttributeSchema& schema, const std::string& schema_ref,
-                                const std::string& out_dir);
+                                const std::string& out_dir, bool force = false);
 
 }  // namespace curio

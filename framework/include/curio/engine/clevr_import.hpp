@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // curio/engine/clevr_import.hpp: real CLEVR v1.0 scenes and renders as a curio dataset,
-// with boxes from each image's own camera (spec/clevr-facts.md section 5).
+// with boxes from each image's own camera (docs/semantics.md, Camera and pixel_coords; Boxes).
 #pragma once
 
 #include <array>
@@ -45,9 +45,12 @@ struct ClevrImportSummary {
 /// Reads a CLEVR v1.0 scene file and its renders in `images_dir`, and writes a curio
 /// dataset to `out_dir`: images/ (the renders, copied byte for byte) and scenes.json (every
 /// CLEVR field kept, objects in their original order, plus per object "bbox", per scene
-/// "image_size" and "camera_center", and "schema": "clevr"). Located errors for a malformed
-/// file or a missing image; nothing is left behind on failure.
+/// "image_size" and "camera_center", and "schema": "clevr"). Every scene, render and
+/// number is checked before the dataset appears (the scene reader's rules, 480 x 320
+/// decodable renders, believable coordinates, a camera fit within 5 px); located errors
+/// otherwise, and nothing is left behind. `out_dir` follows curio/engine/output_dir.hpp:
+/// new or empty, or with `force` an earlier curio dataset.
 ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
-                                const std::string& out_dir);
+                                const std::string& out_dir, bool force = false);
 
 }  // namespace curio

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // curio/engine/composer.hpp: turns a policy's choice into an English question and its
-// program, from the agent's own beliefs (design.md section 3, "Question composition").
+// program, from the agent's own beliefs (docs/semantics.md, Question composition).
 #pragma once
 
 #include <vector>

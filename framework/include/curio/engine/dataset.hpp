@@ -26,9 +26,20 @@ struct Dataset {
 
 /// Loads DIR/scenes.json. The schema is `schema_name_or_path` when non-empty, else the
 /// file's top-level "schema" field. Every object needs a "bbox" (the agent's proposals).
-/// Located ConfigErrors; a missing image file is an error only when `require_images`.
+/// Located ConfigErrors; a missing image file is an error only when `require_images`, and
+/// an image whose header gives another size than its scene's is always one.
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
                      const std::string& name, bool require_images);
+
+struct DatasetSpec;  // curio/engine/experiment.hpp
+
+/// Where generated datasets and feature caches live: $CURIO_CACHE_DIR, else
+/// $XDG_CACHE_HOME/curio, else ~/.cache/curio.
+std::string cache_directory();
+
+/// The dataset of a spec: loads `path` when it exists; otherwise renders it there (or in
+/// the cache when no path is given) when the spec says how, else a located error.
+Dataset materialize_dataset(const DatasetSpec& spec, bool require_images);
 
 /// 64-bit FNV-1a as 16 hex digits (stable identities for caches and manifests).
 std::string fnv1a_hex(const std::string& bytes);

@@ -13,20 +13,22 @@ namespace curio {
 struct RunOptions {
   int threads = -1;       ///< -1: the experiment's `threads`; 0: one per core
   bool progress = true;   ///< a progress line per finished fold, with ETA
+  /// Skip the units already on disk. The directory must hold results of the same
+  /// configuration (computation hash) and code; otherwise an error, unless `force`.
+  bool resume = false;
+  /// Replace an earlier curio results directory. With `resume`: continue it when it
+  /// matches, replace it when it does not.
+  bool force = false;
 };
 
-/// Where generated datasets and feature caches live: $CURIO_CACHE_DIR, else
-/// $XDG_CACHE_HOME/curio, else ~/.cache/curio.
-std::string cache_directory();
-
-/// The dataset of a spec: loads `path` when it exists; otherwise renders it there (or in
-/// the cache when no path is given) when the spec says how, else a located error.
-Dataset materialize_dataset(const DatasetSpec& spec, bool require_images);
-
 /// Runs every (policy, dataset, fold) unit, in parallel, and writes
-/// <output_dir>/<experiment>/: manifest.json, <policy>/<dataset>/fold_NN.csv (+ recognition),
-/// summary.json, table.md, table.tex. A failed fold is recorded in fold_NN.error and the
-/// run goes on. Returns the number of failed folds.
+/// <output_dir>/<experiment>/: run.json (the configuration and its hash, first),
+/// <policy>/<dataset>/fold_NN.csv (+ recognition) as each unit finishes, then summary.json,
+/// manifest.json, tables and plots computed from the fold files on disk (so a resumed run
+/// writes the bytes of an uninterrupted one). A failed fold is recorded in fold_NN.error
+/// and the run goes on. The directory is locked for the run (curio/engine/output_dir.hpp).
+/// Returns the number of failed folds; throws curio::Error, writing no summary, when every
+/// fold failed.
 int run_experiment(const Experiment& experiment, const RunOptions& options);
 
 }  // namespace curio

@@ -10,7 +10,7 @@
 
 namespace curio {
 
-/// Executes `program` on `scene` with CLEVR 1.0 semantics (spec/clevr-facts.md 2.3-2.5)
+/// Executes `program` on `scene` with CLEVR 1.0 semantics (docs/semantics.md, Program execution)
 /// plus curio's positional functions (leftmost, rightmost, closest, farthest: ObjectSet ->
 /// ObjectSet; closest_to: ObjectSet, Object -> ObjectSet). Attribute functions exist for
 /// every schema concept: filter_<c>, query_<c>, same_<c>, equal_<c>.

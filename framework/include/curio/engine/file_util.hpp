@@ -14,26 +14,35 @@ void write_file_atomic(const std::string& path, const std::string& bytes);
 std::string read_file(const std::string& path);
 
 /// A directory written under a temporary sibling name and renamed into place by commit(),
-/// so that readers never see half a dataset; without commit() it is removed.
+/// so that readers never see half a dataset; without commit() the staging copy is removed.
+/// The target follows curio/engine/output_dir.hpp: it must be absent or empty, or (with
+/// `force`) an earlier output of the same kind; the constructor checks this before any
+/// work and commit() checks it again.
 class StagingDirectory {
  public:
-  /// Creates `<target>.partial.<pid>` (emptied first).
-  explicit StagingDirectory(std::string target);
+  /// Creates a new `<target>.partial.<pid>[.<n>]` beside the target. `kind` names the
+  /// output ("dataset"), `option` the command-line option that named the target.
+  StagingDirectory(std::string target, std::string kind, bool force,
+                   std::string option = "--out");
   ~StagingDirectory();
   StagingDirectory(const StagingDirectory&) = delete;
   StagingDirectory& operator=(const StagingDirectory&) = delete;
 
   /// Where to write meanwhile.
   const std::string& path() const { return staging_; }
-  /// Replaces `target` (if any) with the staged directory. Throws curio::Error.
+  /// Moves the staged directory to `target`, replacing an owned earlier output only when
+  /// `force` was given. Throws curio::Error.
   void commit();
 
  private:
-  std::string target_, staging_;
+  std::string target_, kind_, option_, staging_;
+  bool force_ = false;
   bool committed_ = false;
 };
 
 /// SHA-256 of a file's bytes as 64 hex digits (plug-in identities in manifests).
 std::string sha256_file(const std::string& path);
+/// SHA-256 of bytes in memory, as 64 hex digits (checksums of state files).
+std::string sha256_hex(const std::string& bytes);
 
 }  // namespace curio

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // curio/engine/render.hpp: CLEVR-style scene sampling and a small ray caster for curio-data.
 //
-// Sampling follows CLEVR's render_images.py (shared/spec/clevr-facts.md section 1) with the
+// Sampling follows CLEVR's render_images.py (docs/semantics.md, Scene sampling) with the
 // paper's 5..10 objects per image; rendering replaces Blender/Cycles with analytic primitives,
 // soft shadows, matte rubber and mirror metal with one bounce (docs/renderer.md). Sampling and
 // rendering are separate so that the same scene can be drawn at any size, and so that tests
@@ -48,7 +48,7 @@ const PaletteColor* find_color(const std::string& name);
 inline constexpr double kLargeRadius = 0.7;
 inline constexpr double kSmallRadius = 0.35;
 
-/// The vocabulary one dataset split draws from (design.md section 3).
+/// The vocabulary one dataset split draws from (docs/semantics.md, Attribute schemas and splits).
 struct SplitSpec {
   std::string name;  ///< standard, novel or mixed
   std::vector<Shape> shapes;
@@ -71,7 +71,7 @@ struct SampledObject {
   std::string size;              ///< "large" or "small"
   double radius = kLargeRadius;  ///< 0.7 or 0.35
   Point3 position{};             ///< CLEVR 3d_coords: (x, y, r)
-  /// CLEVR's stored rotation, a number in [0, 360). Like CLEVR v1.0 (clevr-facts 1.2, the
+  /// CLEVR's stored rotation, a number in [0, 360). Like CLEVR v1.0 (docs/semantics.md, the
   /// "rotation bug") the drawn yaw is this number read as RADIANS, counter-clockwise about +z.
   double rotation = 0.0;
 };
@@ -87,7 +87,7 @@ struct SampledScene {
   int placements = 1;  ///< object placements tried (1 + restarts), for statistics
 };
 
-/// CLEVR's base camera location C0 (Blender's default camera, clevr-facts 5.1).
+/// CLEVR's base camera location C0 (Blender's default camera; docs/semantics.md, Scene sampling).
 inline constexpr Point3 kBaseCameraCenter{7.48113, -6.50764, 5.34367};
 /// Base (un-jittered) lamp positions of curio's stand-in for CLEVR's base_scene.blend.
 std::array<Point3, kNumLamps> base_lamp_positions();
@@ -109,7 +109,7 @@ struct SamplingOptions {
   int max_placements = 100000;
 };
 
-/// Draws one scene as CLEVR's render_images.py does (clevr-facts 1.2): camera and lamp
+/// Draws one scene as render_images.py does (docs/semantics.md, Scene sampling): camera and lamp
 /// jitter, N ~ U{min..max}, then per object size, position (with gap and margin rules and
 /// restarts), shape, colour, rotation and material, then the visibility check (restart on
 /// failure). Only `rng` is consumed, so the result depends on the seed alone.
@@ -140,12 +140,12 @@ inline Camera scene_camera(const SampledScene& scene, int width, int height) {
 }
 
 /// CLEVR's pixel_coords [px, py, depth]: the centre projected, px and py rounded to
-/// integers (clevr-facts 1.3).
+/// integers (docs/semantics.md, Camera and pixel_coords).
 std::array<double, 3> pixel_coords(const SampledObject& object, const Camera& camera);
 
 enum class BoxModel {
   rendered,       ///< the exact extent of the geometry curio draws (rounded edges included)
-  clevr_corners,  ///< clevr-facts 5.3: sharp cube corners at +-r, sharp cylinder rims
+  clevr_corners,  ///< docs/semantics.md, Boxes: sharp cube corners at +-r, sharp cylinder rims
 };
 /// The amodal box of an object's projection (occlusion ignored), not clipped.
 Box project_box(const SampledObject& object, const Camera& camera,
@@ -155,7 +155,7 @@ Box clip_box(const Box& box, int width, int height);
 
 // ---- directions and relationships -----------------------------------------------------------
 
-/// CLEVR's six cardinal directions from the UN-jittered camera (clevr-facts 1.3).
+/// CLEVR's six cardinal directions from the UN-jittered camera (docs/semantics.md, CLEVR facts).
 struct Directions {
   Point3 left, right, front, behind, above, below;
 };
@@ -191,7 +191,7 @@ std::vector<int> visible_pixel_counts(const SampledScene& scene, int width, int 
 
 // ---- scene files ----------------------------------------------------------------------------
 
-/// One scene in CLEVR's scene format (clevr-facts 1.4) plus curio's per-object "bbox"
+/// One scene in CLEVR's scene format (docs/semantics.md, Scene files) plus curio's "bbox"
 /// (the rendered amodal box, clipped) and "image_size".
 nlohmann::json scene_to_json(const SampledScene& scene, const std::string& subset, int image_index,
                              const std::string& image_filename, int width, int height);

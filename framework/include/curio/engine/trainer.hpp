@@ -10,7 +10,8 @@
 namespace curio {
 
 struct TrainOptions {
-  bool resume = false;     ///< continue from <output>/<experiment>/train_state.bin
+  bool resume = false;     ///< continue from train_state.bin; an error when there is none
+  bool force = false;      ///< start afresh over an earlier training state
   bool progress = true;
   std::string command;     ///< the command line, recorded beside the checkpoint
   int stop_after = -1;     ///< stop (as if killed) after this many episodes of this call; tests
@@ -29,7 +30,18 @@ struct TrainSummary {
 /// train.checkpoint (with a .json sidecar: command, seed, config, result). After every
 /// episode the whole training state goes to train_state.bin (atomic), so a killed run
 /// resumed with `resume` ends with the same bytes as one that never stopped. Curves:
-/// training_curves.csv and .png/.svg under <output>/<experiment>/.
+/// training_curves.csv and .png/.svg, all in training_directory(). The state carries a
+/// SHA-256 of its bytes; its resume hash covers what changes the computation, not where
+/// files go. The directory is locked for the run (curio/engine/output_dir.hpp), and it and
+/// the checkpoint's folder are checked for writability before the first episode.
 TrainSummary train_policy(const Experiment& experiment, const TrainOptions& options);
+
+/// <output_dir>/<experiment>_training: the training state and curves (curio-run's results
+/// of the same experiment go to <output_dir>/<experiment>).
+std::string training_directory(const Experiment& experiment);
+
+/// Decodes a train_state.bin image and throws curio::Error naming `path` unless it is a
+/// complete, uncorrupted state of this version (for tests and fuzzing).
+void check_train_state(const std::string& bytes, const std::string& path);
 
 }  // namespace curio

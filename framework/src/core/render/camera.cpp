@@ -60,7 +60,7 @@ class Extent {
     vmax_ = std::max(vmax_, p[1]);
   }
 
-  /// The exact image extent of a sphere (clevr-facts 5.3): the tangent columns and rows.
+  /// The exact image extent of a sphere (docs/semantics.md, Boxes): tangent columns and rows.
   void add_sphere(const Vec3& world_center, double r) {
     if (r <= 0) {
       add_point(world_center);

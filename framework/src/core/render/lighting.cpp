@@ -2,7 +2,7 @@
 // render/lighting.cpp: lamps, soft shadows, ambient occlusion and the materials.
 //
 // The numbers were tuned by eye and by pixel statistics against the real CLEVR v1.0 renders
-// in shared/data/clevr-real (docs/renderer.md): the ground is brightest towards the bottom
+// in data/clevr-real (docs/renderer.md): the ground is brightest towards the bottom
 // right, where the key lamp stands beyond the frame, and fades to a flat grey far away;
 // rubber is matte; metal mirrors a grey backdrop and a darker surround, with small,
 // saturated lamp highlights.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// render/sampler.cpp: CLEVR's scene sampling (render_images.py, clevr-facts 1.2 and 1.3).
+// render/sampler.cpp: CLEVR's scene sampling (render_images.py; docs/semantics.md, Scene sampling).
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +12,7 @@ namespace curio::render {
 
 Directions base_directions() {
   // From the un-jittered camera: CLEVR computes them before Blender applies the jitter to
-  // the camera matrix, so every v1.0 scene has these (clevr-facts 1.3).
+  // the camera matrix, so every v1.0 scene has these (docs/semantics.md, CLEVR facts).
   const Camera cam = look_at_camera(kBaseCameraCenter, 480, 320);
   const Vec3 fwd(cam.forward), right(cam.right);
   const Vec3 behind = normalize(Vec3(fwd.x, fwd.y, 0));

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// render/scene_json.cpp: sampled scenes as CLEVR 1.0 scene JSON (clevr-facts 1.4) + boxes.
+// render/scene_json.cpp: sampled scenes as CLEVR 1.0 JSON + boxes (docs/semantics.md, Scene files).
 
 #include <cmath>
 #include <curio/engine/render.hpp>
