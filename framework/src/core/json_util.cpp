@@ -67,6 +67,21 @@ Json parse(const std::string& bytes, const std::string& source_name) {
     const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
     const auto [line, column] = line_column(bytes, offset);
     throw ConfigError(source_name, line, column, parse_error_reason(e.what()));
+  } catch (const Json::exception& e) {
+    // A number beyond double's range ("number overflow parsing '1e400'") carries no
+    // position: locate the first occurrence of the quoted token.
+    const std::string what = e.what();
+    const std::size_t a = what.find('\''), b = what.rfind('\'');
+    if (a != std::string::npos && b > a + 1) {
+      const std::string token = what.substr(a + 1, b - a - 1);
+      const std::size_t at = bytes.find(token);
+      if (at != std::string::npos) {
+        const auto [line, column] = line_column(bytes, at);
+        throw ConfigError(source_name, line, column,
+                          "number " + token + " is beyond the range of a double");
+      }
+    }
+    throw ConfigError(source_name, 0, 0, parse_error_reason(e.what()));
   }
 }
 

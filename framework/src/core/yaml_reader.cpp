@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -50,6 +51,14 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& source_n
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
+  // A device or a pipe (/dev/urandom) would be read forever; a configuration is small.
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw ConfigError(path + ": not a regular file (expected a YAML file)");
+  if (!ec && std::filesystem::exists(status) && std::filesystem::file_size(path, ec) > kMaxBytes)
+    throw ConfigError(path + ": larger than 16 MiB; not a curio YAML file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open file");
   std::stringstream buffer;

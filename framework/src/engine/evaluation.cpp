@@ -203,6 +203,9 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     fs::path probe = fs::absolute(out);
     while (!fs::exists(probe) && probe.has_parent_path() && probe != probe.parent_path())
       probe = probe.parent_path();
+    if (!fs::is_directory(probe))
+      throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
+                  "' is not a directory");
     if (::access(probe.c_str(), W_OK) != 0)
       throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
                   "' is not writable");

@@ -3,6 +3,7 @@
 #include <curio/engine/experiment.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <filesystem>
 #include <set>
 #include <sstream>
@@ -100,8 +101,10 @@ std::vector<std::string> split_dots(const std::string& key) {
   return parts;
 }
 
+// At most 9 digits: every index fits an int, and stoul cannot overflow.
 bool is_index(const std::string& s) {
-  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+  return !s.empty() && s.size() <= 9 &&
+         std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 // The key-table pattern of a concrete dotted key ("datasets.real.path" -> "datasets.*.path").
@@ -166,11 +169,14 @@ void apply_override(YAML::Node& root, const std::string& option) {
       chain.push_back(cur[std::stoul(parts[i])]);
     } else {
       if (cur.IsScalar())
-        throw ConfigError("--set " + option + ": '" + parts[i - 1] + "' is not a mapping");
+        throw ConfigError("--set " + option + ": '" + parts[i - 1] + "' is a value, not a mapping");
       chain.push_back(cur[parts[i]]);
     }
   }
   YAML::Node parent = chain.back();
+  if (parent.IsScalar())
+    throw ConfigError("--set " + option + ": '" + key.substr(0, key.rfind('.')) + "' is a value (" +
+                      parent.Scalar() + "), not a mapping with keys");
   if (parent.IsSequence()) {
     if (!is_index(parts.back()) || std::stoul(parts.back()) >= parent.size())
       throw ConfigError("--set " + option + ": '" + parts.back() + "' is not a list index");
@@ -216,6 +222,24 @@ std::vector<int> read_int_list(const YamlMap& m, const std::string& key) {
 
 void require_positive(const YamlMap& m, const std::string& key, long long v) {
   if (v <= 0) throw m.error(key, "must be positive, got " + std::to_string(v));
+}
+
+// An int-sized key: a value beyond int would wrap in the cast.
+int get_int32(const YamlMap& m, const std::string& key, long long fallback);
+
+// An integer key within [lo, hi], read before any narrowing cast can wrap it.
+long long get_in_range(const YamlMap& m, const std::string& key, long long fallback, long long lo,
+                       long long hi, const std::string& why = "") {
+  const long long v = m.get_int(key, fallback);
+  if (v < lo || v > hi)
+    throw m.error(key, "expected " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
+                           std::to_string(v) + (why.empty() ? "" : " (" + why + ")"));
+  return v;
+}
+
+int get_int32(const YamlMap& m, const std::string& key, long long fallback) {
+  return static_cast<int>(get_in_range(m, key, fallback, std::numeric_limits<int>::min(),
+                                       std::numeric_limits<int>::max()));
 }
 
 }  // namespace
@@ -333,8 +357,8 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   e.name = doc.get_string("experiment");
   if (e.name.empty() || e.name.find('/') != std::string::npos)
     throw doc.error("experiment", "must be a non-empty name without '/'");
-  e.seed = static_cast<uint64_t>(doc.get_int("seed", 0));
-  e.threads = static_cast<int>(doc.get_int("threads", 0));
+  e.seed = static_cast<uint64_t>(get_in_range(doc, "seed", 0, 0, std::numeric_limits<long long>::max()));
+  e.threads = get_int32(doc, "threads", 0);
   if (e.threads < 0) throw doc.error("threads", "must be 0 (one per core) or positive");
   e.output_dir = doc.get_string("output_dir", "results");
 
@@ -367,13 +391,11 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
         if (d.generate.subset == subsets[i]) default_count = sizes[i];
       if (default_count < 0)
         throw g.error("subset", "expected train, val or test, got '" + d.generate.subset + "'");
-      d.generate.count = static_cast<int>(g.get_int("count", default_count));
-      require_positive(g, "count", d.generate.count);
-      d.generate.seed = static_cast<uint64_t>(g.get_int("seed", 2018));
-      d.generate.width = static_cast<int>(g.get_int("width", 480));
-      d.generate.height = static_cast<int>(g.get_int("height", 320));
-      require_positive(g, "width", d.generate.width);
-      require_positive(g, "height", d.generate.height);
+      d.generate.count = static_cast<int>(get_in_range(g, "count", default_count, 1, 1000000));
+      d.generate.seed = static_cast<uint64_t>(
+          get_in_range(g, "seed", 2018, 0, std::numeric_limits<long long>::max()));
+      d.generate.width = static_cast<int>(get_in_range(g, "width", 480, 16, 8192, "pixels"));
+      d.generate.height = static_cast<int>(get_in_range(g, "height", 320, 16, 8192, "pixels"));
     } else if (d.path.empty()) {
       throw yaml_error(f, kv.second, "'datasets." + d.name +
                                          "': give a 'path', or 'generate' to render it "
@@ -398,12 +420,13 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   if (doc.has("protocol")) {
     const YamlMap p(f, doc.required("protocol"), "protocol", children("protocol"));
     Protocol& pr = e.protocol;
-    pr.folds = static_cast<int>(p.get_int("folds", pr.folds));
-    require_positive(p, "folds", pr.folds);
-    pr.images_per_fold = static_cast<int>(p.get_int("images_per_fold", pr.images_per_fold));
+    pr.folds = static_cast<int>(get_in_range(p, "folds", pr.folds, 1, 100000));
+    pr.images_per_fold = get_int32(p, "images_per_fold", pr.images_per_fold);
     require_positive(p, "images_per_fold", pr.images_per_fold);
-    pr.rounds = static_cast<int>(p.get_int("rounds", pr.rounds));
-    require_positive(p, "rounds", pr.rounds);
+    // A fold keeps a record per image and round (about 200 bytes with its CSV row): 10^4
+    // rounds x 50 images is 100 MB, 10^9 rounds would be 10 TB.
+    pr.rounds = static_cast<int>(get_in_range(p, "rounds", pr.rounds, 1, 10000,
+                                              "each round of each image is kept in memory"));
     if (p.has("recall_at")) pr.recall_at = read_int_list(p, "recall_at");
     for (int k : pr.recall_at)
       if (k < 0 || k > pr.rounds)
@@ -411,7 +434,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
                                        "), got " + std::to_string(k));
     pr.stop_when_all_known = p.get_bool("stop_when_all_known", pr.stop_when_all_known);
     pr.threshold_floor = p.get_double("threshold_floor", pr.threshold_floor);
-    pr.recognition_every = static_cast<int>(p.get_int("recognition_every", pr.recognition_every));
+    pr.recognition_every = get_int32(p, "recognition_every", pr.recognition_every);
     require_positive(p, "recognition_every", pr.recognition_every);
     pr.fit_to_data = p.get_bool("fit_to_data", pr.fit_to_data);
   }
@@ -419,14 +442,14 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     const YamlMap t(f, doc.required("training"), "training", children("training"));
     VisionTraining& tr = e.training;
     tr.enabled = t.get_bool("enabled", tr.enabled);
-    tr.steps = static_cast<int>(t.get_int("steps", tr.steps));
+    tr.steps = get_int32(t, "steps", tr.steps);
     require_positive(t, "steps", tr.steps);
     tr.learning_rate = t.get_double("learning_rate", tr.learning_rate);
     if (!(tr.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
     tr.lr_decay = t.get_double("lr_decay", tr.lr_decay);
     if (!(tr.lr_decay > 0 && tr.lr_decay <= 1)) throw t.error("lr_decay", "must lie in (0, 1]");
     tr.min_labels_per_state =
-        static_cast<int>(t.get_int("min_labels_per_state", tr.min_labels_per_state));
+        get_int32(t, "min_labels_per_state", tr.min_labels_per_state);
     if (tr.min_labels_per_state < 0) throw t.error("min_labels_per_state", "must be >= 0");
   }
 
@@ -438,7 +461,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     bool known = false;
     for (const auto& d : e.datasets) known = known || d.name == pt.dataset;
     if (!known) throw t.error("dataset", "no dataset named '" + pt.dataset + "'");
-    pt.steps = static_cast<int>(t.get_int("steps", pt.steps));
+    pt.steps = get_int32(t, "steps", pt.steps);
     require_positive(t, "steps", pt.steps);
     pt.learning_rate = t.get_double("learning_rate", pt.learning_rate);
     if (!(pt.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
@@ -477,17 +500,17 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
       throw t.error(key, "no dataset named '" + name + "'");
     };
     tr.dataset = dataset_name("dataset");
-    tr.episodes = static_cast<int>(t.get_int("episodes", tr.episodes));
+    tr.episodes = get_int32(t, "episodes", tr.episodes);
     require_positive(t, "episodes", tr.episodes);
-    tr.images_per_episode = static_cast<int>(t.get_int("images_per_episode", tr.images_per_episode));
+    tr.images_per_episode = get_int32(t, "images_per_episode", tr.images_per_episode);
     require_positive(t, "images_per_episode", tr.images_per_episode);
     if (t.has("validation_dataset")) tr.validation_dataset = dataset_name("validation_dataset");
-    tr.validate_every = static_cast<int>(t.get_int("validate_every", tr.validate_every));
+    tr.validate_every = get_int32(t, "validate_every", tr.validate_every);
     require_positive(t, "validate_every", tr.validate_every);
-    tr.validation_folds = static_cast<int>(t.get_int("validation_folds", tr.validation_folds));
+    tr.validation_folds = get_int32(t, "validation_folds", tr.validation_folds);
     require_positive(t, "validation_folds", tr.validation_folds);
     tr.validation_images_per_fold =
-        static_cast<int>(t.get_int("validation_images_per_fold", tr.validation_images_per_fold));
+        get_int32(t, "validation_images_per_fold", tr.validation_images_per_fold);
     require_positive(t, "validation_images_per_fold", tr.validation_images_per_fold);
     tr.checkpoint = t.get_string("checkpoint");
     if (fs::path(tr.checkpoint).is_relative())

@@ -54,7 +54,12 @@ std::vector<FoldCurves> read_folds(const fs::path& dir, int folds) {
   std::vector<FoldCurves> out;
   for (int f = 0; f < folds; ++f) {
     const fs::path csv = dir / fold_file_name(f);
-    if (!fs::exists(csv)) continue;
+    if (!fs::exists(csv)) {
+      const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
+      if (fs::exists(error)) continue;  // a failed fold, recorded as such
+      throw ConfigError(csv.string() + ": missing (and no " + error.filename().string() +
+                        " says the fold failed); the results directory is incomplete");
+    }
     out.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
   }
   return out;

@@ -2,7 +2,9 @@
 // Results files (curio/engine/results.hpp).
 #include <curio/engine/results.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -51,6 +53,39 @@ std::vector<std::string> split_csv(const std::string& line) {
   out.push_back(cur);
   return out;
 }
+
+// One CSV row's cells, read strictly: the whole cell must be the number, within range.
+struct Cells {
+  const std::string& file;
+  int line;
+  const std::vector<std::string>& cells;
+
+  ConfigError bad(size_t k, const std::string& name, const std::string& what) const {
+    return ConfigError(file, line, 1, "column '" + name + "': " + what + ", got '" + cells[k] + "'");
+  }
+  int integer(size_t k, const std::string& name, int lo) const {
+    const std::string& t = cells[k];
+    int v = 0;
+    const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (t.empty() || r.ec != std::errc() || r.ptr != t.data() + t.size())
+      throw bad(k, name, "expected an integer");
+    if (v < lo) throw bad(k, name, "expected at least " + std::to_string(lo));
+    return v;
+  }
+  double number(size_t k, const std::string& name, double lo, double hi) const {
+    const std::string& t = cells[k];
+    char* end = nullptr;
+    const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
+    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
+      throw bad(k, name, "expected a number");
+    if (v < lo || v > hi) throw bad(k, name, "expected a value in [" + fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
+    return v;
+  }
+  bool flag(size_t k, const std::string& name) const {
+    if (cells[k] != "0" && cells[k] != "1") throw bad(k, name, "expected 0 or 1");
+    return cells[k] == "1";
+  }
+};
 
 const char* kFoldHeader =
     "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,recall,"
@@ -136,23 +171,22 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
       throw ConfigError(fold_csv_path, line_no, 1,
                         "expected 19 columns, got " + std::to_string(cells.size()));
     FoldRow row;
-    double recall = 0;
-    try {
-      row.image = std::stoi(cells[1]);
-      row.num_objects = std::stoi(cells[3]);
-      row.round = std::stoi(cells[4]);
-      row.played = cells[5] == "1";
-      row.one_hop = cells[9] == "1";
-      for (int k = 0; k < 3; ++k)
-        if (cells[10] == reply_kind_name(static_cast<ReplyKind>(k))) row.kind = k;
-      recall = std::stod(cells[11]);
-      row.known_bottom_up = std::stoi(cells[13]);
-      row.known_top_down = std::stoi(cells[14]);
-      row.correct_bottom_up = std::stoi(cells[15]);
-      row.correct_top_down = std::stoi(cells[16]);
-    } catch (const std::exception&) {
-      throw ConfigError(fold_csv_path, line_no, 1, "a numeric column is not a number");
-    }
+    const Cells c{fold_csv_path, line_no, cells};
+    row.image = c.integer(1, "image", 0);
+    row.num_objects = c.integer(3, "num_objects", 0);
+    row.round = c.integer(4, "round", 0);
+    row.played = c.flag(5, "played");
+    row.one_hop = cells[9] == "1";
+    for (int k = 0; k < 3; ++k)
+      if (cells[10] == reply_kind_name(static_cast<ReplyKind>(k))) row.kind = k;
+    if (row.played && row.kind < 0)
+      throw ConfigError(fold_csv_path, line_no, 1, "column 'answer_kind': unknown kind '" +
+                                                       cells[10] + "'");
+    const double recall = c.number(11, "recall", 0.0, 1.0);
+    row.known_bottom_up = c.integer(13, "known_bottom_up", 0);
+    row.known_top_down = c.integer(14, "known_top_down", 0);
+    row.correct_bottom_up = c.integer(15, "correct_bottom_up", 0);
+    row.correct_top_down = c.integer(16, "correct_top_down", 0);
     if (row.image != last_image) {
       f.recall.emplace_back();
       last_image = row.image;
@@ -171,7 +205,8 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
         const auto cells = split_csv(line);
         if (cells.size() != 3)
           throw ConfigError(recognition_csv_path, line_no, 1, "expected 3 columns");
-        f.recognition.push_back({std::stoi(cells[1]), std::stod(cells[2])});
+        const Cells c{recognition_csv_path, line_no, cells};
+        f.recognition.push_back({c.integer(1, "images_seen", 0), c.number(2, "accuracy", 0.0, 1.0)});
       }
     }
   }
@@ -240,6 +275,18 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
       e.stat.ci95 = r.at("ci95").get<double>();
       e.stat.n = r.at("n").get<int>();
       e.n_failed = r.value("n_failed", 0);
+      // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
+      const std::string at = path + ": results[" + std::to_string(out.size()) + "] (" + e.policy +
+                             ", " + e.dataset + ", " + e.metric + ")";
+      auto in = [&](double v, double lo, double hi, const char* field) {
+        if (!std::isfinite(v) || v < lo || v > hi)
+          throw ConfigError(at + ": " + field + " " + std::to_string(v) + " is outside [" +
+                            fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
+      };
+      in(e.stat.mean, 0.0, 1.0, "mean");
+      in(e.stat.std, 0.0, 1.0, "std");
+      in(e.stat.ci95, 0.0, 1e6, "ci95");
+      if (e.stat.n < 0 || e.n_failed < 0) throw ConfigError(at + ": negative n or n_failed");
       out.push_back(e);
     }
   } catch (const nlohmann::json::exception& e) {

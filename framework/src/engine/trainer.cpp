@@ -239,6 +239,8 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     const fs::path ck = fs::absolute(spec.checkpoint);
     std::error_code ec;
     fs::create_directories(ck.parent_path(), ec);
+    if (fs::is_directory(ck))
+      throw Error("train.checkpoint '" + spec.checkpoint + "' is a directory, not a file path");
     const fs::path probe = ck.parent_path() / (".curio-probe." + std::to_string(::getpid()));
     std::ofstream test(probe);
     const bool ok = static_cast<bool>(test << "x");

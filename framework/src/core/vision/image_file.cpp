@@ -47,6 +47,20 @@ ImageFileSize png_size(const std::vector<unsigned char>& b, const std::string& p
   return {static_cast<int>(w), static_cast<int>(h)};
 }
 
+// Walks the chunk list to IEND: a cut file is caught here, before libpng (which would
+// print its own complaint to stderr) ever sees it.
+void check_png_chunks(const std::vector<unsigned char>& b, const std::string& path) {
+  size_t at = 8;
+  while (at + 12 <= b.size()) {
+    const uint64_t len = be32(&b[at]);
+    const std::string type(b.begin() + static_cast<long>(at) + 4, b.begin() + static_cast<long>(at) + 8);
+    if (at + 12 + len > b.size()) break;
+    if (type == "IEND") return;
+    at += 12 + len;
+  }
+  throw Error("image '" + path + "' is truncated or corrupt (its PNG chunks end before IEND)");
+}
+
 ImageFileSize jpeg_size(const std::vector<unsigned char>& b, const std::string& path) {
   // Walk the marker segments to the first start-of-frame (SOF0..SOF15 but DHT/JPG/DAC).
   size_t at = 2;
@@ -104,6 +118,7 @@ ImageFileSize probe_image_file(const std::string& path) {
 ImageFileSize verify_image_file(const std::string& path) {
   const std::vector<unsigned char> bytes = read_bytes(path);
   const ImageFileSize s = size_of(bytes, path);
+  if (is_png(bytes)) check_png_chunks(bytes, path);
   // libjpeg decodes a truncated stream into a grey-padded image with only a warning: a
   // complete JPEG ends with the end-of-image marker.
   if (is_jpeg(bytes) && (bytes.size() < 4 || bytes[bytes.size() - 2] != 0xff ||

@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: MIT
+// Hostile runs of curio-run, curio-report and curio-train: shared and stale output
+// directories, re-runs, failing folds, corrupt results and state, bad keys and values.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "hostile/hostile_support.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using curio::testing::q;
+using curio::testing::read_text;
+using curio::testing::snapshot;
+
+void write(const fs::path& p, const std::string& bytes) {
+  fs::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+class HostileRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("curio_hostile_run_" + std::to_string(::getpid()));
+    fs::create_directories(root_);
+    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+  static std::string tiny() {
+    return q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+           " --quiet --set datasets.tiny.path=" + q(root_ / "data");
+  }
+  static curio::testing::Outcome run(const std::string& args) {
+    return curio::testing::run_tool("curio-run", tiny() + " " + args, root_);
+  }
+  static std::string out(const std::string& name) { return " --set output_dir=" + q(root_ / name); }
+  static fs::path root_;
+};
+fs::path HostileRun::root_;
+
+TEST_F(HostileRun, ASecondWriterIsRefusedAndAStaleLockTakenOver) {
+  ASSERT_EQ(run(out("lock")).code, 0);
+  const fs::path lock = root_ / "lock" / "tiny" / ".curio.lock";
+  char host[256] = {0};
+  ::gethostname(host, sizeof host - 1);
+  // A live holder: this test process.
+  write(lock, "pid " + std::to_string(::getpid()) + "\nhost " + host + "\ntool curio-run\nsince X\n");
+  const auto busy = run(out("lock") + " --force");
+  EXPECT_EQ(busy.code, 1) << busy.out;
+  EXPECT_NE(busy.out.find("is being written by curio-run (pid " + std::to_string(::getpid())),
+            std::string::npos) << busy.out;
+  // A dead holder: a pid that exited.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  write(lock, "pid " + std::to_string(child) + "\nhost " + host + "\ntool curio-run\nsince X\n");
+  const auto stale = run(out("lock") + " --force");
+  EXPECT_EQ(stale.code, 0) << stale.out;
+  EXPECT_NE(stale.out.find("taking over a stale lock"), std::string::npos) << stale.out;
+  EXPECT_FALSE(fs::exists(lock)) << "the lock is released at the end";
+}
+
+TEST_F(HostileRun, AReRunNeedsResumeOrForceAndLeavesNoStaleFiles) {
+  ASSERT_EQ(run(out("rerun")).code, 0);
+  const fs::path dir = root_ / "rerun" / "tiny";
+  const auto first = snapshot(dir);
+  const auto again = run(out("rerun"));
+  EXPECT_EQ(again.code, 1);
+  EXPECT_NE(again.out.find("pass --resume to complete it, --force to replace it"), std::string::npos)
+      << again.out;
+  EXPECT_EQ(snapshot(dir), first);
+  // A different configuration cannot be resumed.
+  const auto other = run(out("rerun") + " --resume --set seed=6");
+  EXPECT_EQ(other.code, 1);
+  EXPECT_NE(other.out.find("a different configuration"), std::string::npos) << other.out;
+  // A smaller re-run with --force: the dropped policy's folders are gone.
+  const auto smaller = run(out("rerun") + " --force --set 'policies=[{label: Random, type: random}]'");
+  ASSERT_EQ(smaller.code, 0) << smaller.out;
+  EXPECT_FALSE(fs::exists(dir / "entropy_context"));
+  EXPECT_TRUE(fs::exists(dir / "random" / "tiny" / "fold_01.csv"));
+}
+
+TEST_F(HostileRun, ResumeAfterAKilledRunWritesTheSameBytes) {
+  ASSERT_EQ(run(out("whole") + " --threads 1").code, 0);
+  // A run killed after some folds: here, the folds of one policy removed, as kill -9
+  // after they were written leaves them, and a stray temporary file.
+  ASSERT_EQ(run(out("cut") + " --threads 1").code, 0);
+  const fs::path cut = root_ / "cut" / "tiny";
+  fs::remove_all(cut / "entropy_context");
+  fs::remove(cut / "summary.json");
+  write(cut / "random" / "tiny" / "fold_01.csv.tmp.99999", "half");
+  const auto resumed = run(out("cut") + " --resume --threads 2");
+  ASSERT_EQ(resumed.code, 0) << resumed.out;
+  const fs::path whole = root_ / "whole" / "tiny";
+  for (const char* f : {"summary.json", "table.md", "random/tiny/fold_00.csv",
+                        "entropy_context/tiny/fold_01.csv", "entropy_context/tiny/fold_01_recognition.csv"})
+    EXPECT_EQ(read_text(cut / f), read_text(whole / f)) << f;
+}
+
+TEST_F(HostileRun, AllFoldsFailedWritesNoTable) {
+  const auto r = run(out("fail") + " --set 'policies=[{label: Broken, path: " +
+                     std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'");
+  EXPECT_NE(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("every fold (2) failed; no summary written. The first: Broken on tiny fold 0:"),
+            std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(root_ / "fail" / "tiny" / "summary.json"));
+  EXPECT_FALSE(fs::exists(root_ / "fail" / "tiny" / "table.md"));
+  EXPECT_TRUE(fs::exists(root_ / "fail" / "tiny" / "broken" / "tiny" / "fold_00.error"));
+}
+
+TEST_F(HostileRun, AnUnusableOutputDirectoryFailsBeforeAnyFold) {
+  write(root_ / "afile", "x");
+  const auto r = run("--set output_dir=" + q(root_ / "afile" / "sub"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("is not a directory"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("fold"), std::string::npos) << "no fold ran: " << r.out;
+}
+
+TEST_F(HostileRun, AnImageOfTheWrongSizeIsRefused) {
+  ASSERT_EQ(run(out("size")).code, 0);  // renders root_/data
+  const fs::path data = root_ / "wrongsize";
+  fs::copy(root_ / "data", data, fs::copy_options::recursive);
+  const fs::path first = *fs::directory_iterator(data / "images");
+  cv::imwrite(first.string(), cv::Mat(7, 9, CV_8UC3, cv::Scalar(0, 0, 0)));
+  const auto r = curio::testing::run_tool(
+      "curio-run", q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+                       " --quiet --set datasets.tiny.path=" + q(data) + out("size2"),
+      root_);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("is 9 x 7 pixels, but the scene says 120 x 80"), std::string::npos) << r.out;
+}
+
+TEST_F(HostileRun, BadKeysAndValuesGetLocatedMessages) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"--set protocol.folds.x=2", "'protocol.folds' is a value (2), not a mapping"},
+      {"--set policies.99999999999999999999.type=random", "is not an index of 'policies'"},
+      {"--set datasets.tiny.generate.width=2147483647", "width: expected 16..8192, got 2147483647"},
+      {"--set seed=-1", "seed: expected 0..9223372036854775807, got -1"},
+      {"--set protocol.rounds=1000000000", "rounds: expected 1..10000, got 1000000000"},
+  };
+  for (const auto& [args, needle] : cases) {
+    const auto r = run(out("keys") + " " + args);
+    EXPECT_EQ(r.code, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find(needle), std::string::npos) << args << ": " << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  }
+  EXPECT_FALSE(fs::exists(root_ / "keys"));
+  const auto dev = curio::testing::run_tool("curio-run", "/dev/urandom", root_);
+  EXPECT_EQ(dev.code, 1) << dev.out;
+  EXPECT_NE(dev.out.find("/dev/urandom: not a regular file"), std::string::npos) << dev.out;
+}
+
+TEST_F(HostileRun, ReportValidatesWhatItReads) {
+  ASSERT_EQ(run(out("rep")).code, 0);
+  auto report = [&](const fs::path& dir) { return curio::testing::run_tool("curio-report", q(dir), root_); };
+  const fs::path good = root_ / "rep" / "tiny";
+  ASSERT_EQ(report(good).code, 0);
+  auto broken = [&](const std::string& name) {
+    const fs::path d = root_ / name;
+    fs::copy(good, d, fs::copy_options::recursive);
+    return d;
+  };
+  const fs::path missing = broken("rep_missing");
+  fs::remove(missing / "random" / "tiny" / "fold_01.csv");
+  auto r = report(missing);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("fold_01.csv: missing"), std::string::npos) << r.out;
+
+  const fs::path abc = broken("rep_abc");
+  std::string csv = read_text(abc / "random" / "tiny" / "fold_00.csv");
+  const size_t second_line = csv.find('\n') + 1;
+  csv.replace(second_line, 1, "abc");  // the fold column stays, image becomes abc...
+  csv = read_text(abc / "random" / "tiny" / "fold_00.csv");
+  const size_t comma = csv.find(',', second_line);
+  csv.replace(comma + 1, csv.find(',', comma + 1) - comma - 1, "abc");
+  write(abc / "random" / "tiny" / "fold_00.csv", csv);
+  r = report(abc);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("fold_00.csv:2:1: column 'image': expected an integer, got 'abc'"),
+            std::string::npos) << r.out;
+
+  const fs::path big = broken("rep_big");
+  auto summary = nlohmann::json::parse(read_text(big / "summary.json"));
+  summary["results"][0]["mean"] = 1e308;
+  write(big / "summary.json", summary.dump());
+  r = report(big);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("mean 1000000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("is outside [0, 1]"), std::string::npos) << r.out;
+}
+
+}  // namespace
