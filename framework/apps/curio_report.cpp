@@ -15,12 +15,21 @@ int main(int argc, char** argv) {
                "Example: curio-report results/table1"};
   std::string dir;
   bool no_plots = false;
-  app.add_option("results", dir, "a results directory written by curio-run")->required();
+  std::vector<std::string> merge;
+  app.add_option("results", dir, "a results directory written by curio-run (with --merge: the "
+                                 "new directory to write)")->required();
   app.add_flag("--no-plots", no_plots, "tables and HTML only");
+  app.add_option("--merge", merge,
+                 "join these shard directories (curio-run --shard I/N, one configuration) "
+                 "into RESULTS, which must be new or empty")
+      ->expected(1, -1);
   CLI11_PARSE(app, argc, argv);
   return curio::run_tool("curio-report", [&] {
     curio::setup_logging("warn");
-    for (const auto& f : curio::write_report(dir, {true, !no_plots})) std::printf("%s\n", f.c_str());
+    const curio::ReportOptions options{true, !no_plots};
+    const auto files = merge.empty() ? curio::write_report(dir, options)
+                                     : curio::merge_shards(dir, merge, options);
+    for (const auto& f : files) std::printf("%s\n", f.c_str());
     return 0;
   });
 }

@@ -59,6 +59,7 @@ int main(int argc, char** argv) {
   int threads = -1;
   bool list = false, verbose = false, print_keys = false, quiet = false, version = false;
   bool resume = false, force = false;
+  std::string shard;
   std::string log_level = "info";
   app.add_option("experiment", file, "experiment YAML file (see experiments/KEYS.md)");
   app.add_option("--set", sets, "override a key: --set protocol.folds=2 (repeatable)")
@@ -71,6 +72,9 @@ int main(int argc, char** argv) {
   app.add_flag("--force", force,
                "replace an earlier curio results directory (with --resume: only when it "
                "cannot be resumed)");
+  app.add_option("--shard", shard,
+                 "I/N: run every N-th fold starting at I (0 <= I < N), for another machine; "
+                 "join the shards with curio-report --merge");
   app.add_flag("--list-plugins", list, "list the plug-ins found, and why any were refused");
   app.add_flag("--verbose", verbose, "with --list-plugins: summaries and parameters");
   app.add_flag("--print-keys", print_keys, "print the experiment-file keys (KEYS.md) and exit");
@@ -101,6 +105,14 @@ int main(int argc, char** argv) {
     options.progress = !quiet;
     options.resume = resume;
     options.force = force;
+    if (!shard.empty()) {
+      int i = -1, n = -1;
+      char tail = 0;
+      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+        throw curio::Error("--shard '" + shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+      options.shard_index = i;
+      options.shard_count = n;
+    }
     const int failed = curio::run_experiment(e, options);
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",

@@ -162,6 +162,8 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
     const auto before = nlohmann::json::parse(read_file((out / "run.json").string()));
     if (before.value("computation_hash", "") != run_record["computation_hash"].get<std::string>())
       mismatch = "a different configuration";
+    else if (before.value("shard", "") != run_record.value("shard", ""))
+      mismatch = "another shard (" + before.value("shard", std::string("none")) + ")";
     else if (before.value("code", "") != run_record["code"].get<std::string>())
       mismatch = "different code (curio or plug-in binaries changed)";
   } catch (const std::exception&) {
@@ -180,6 +182,10 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
   throw Error("the " + where + " holds the results of an earlier run" +
               (mismatch.empty() ? std::string(" of this configuration") : " of " + mismatch) +
               "; pass --resume to complete it, --force to replace it, or choose another output_dir");
+}
+
+std::string shard_text(const RunOptions& o) {
+  return std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
 }
 
 void write_unit(const Unit& u, const EpisodeLog& log, const AttributeSchema& schema) {
@@ -225,6 +231,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   run_record["computation_hash"] = computation_hash(e);
   run_record["code"] = code_identity(bound.all());
   run_record["config"] = config_json(e);
+  if (options.shard_count > 1) run_record["shard"] = shard_text(options);
 
   // Ours-Partial: one pre-trained state per evaluated dataset (its schema), loaded at the
   // start of every fold of that dataset.
@@ -250,12 +257,17 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
 
   const std::vector<Unit> units = protocol_units(e, data, out);
-  std::vector<size_t> todo;
+  // A shard runs every shard_count-th unit of the fixed order, starting at shard_index.
+  const bool sharded = options.shard_count > 1;
+  std::vector<size_t> mine, todo;
   for (size_t i = 0; i < units.size(); ++i)
+    if (static_cast<int>(i % static_cast<size_t>(options.shard_count)) == options.shard_index)
+      mine.push_back(i);
+  for (size_t i : mine)
     if (!(keep_units && fs::exists(units[i].csv()))) todo.push_back(i);
   if (keep_units)
-    engine_log()->info("resuming: {} of {} folds already on disk", units.size() - todo.size(),
-                       units.size());
+    engine_log()->info("resuming: {} of {} folds already on disk", mine.size() - todo.size(),
+                       mine.size());
 
   RolloutOptions ro;
   ro.rounds = e.protocol.rounds;
@@ -325,40 +337,12 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (auto& t : pool) t.join();
 
   // Results from the files on disk, in a fixed order whatever the thread count or resume.
-  std::vector<SummaryEntry> entries;
-  int failed_total = 0;
-  std::string first_failure;
-  for (size_t p = 0; p < e.policies.size(); ++p)
-    for (size_t d = 0; d < data.datasets.size(); ++d) {
-      std::vector<FoldCurves> folds;
-      int failed = 0;
-      for (const Unit& u : units) {
-        if (u.policy != static_cast<int>(p) || u.dataset != static_cast<int>(d)) continue;
-        if (!fs::exists(u.csv())) {
-          ++failed;
-          if (first_failure.empty()) {
-            std::error_code ec;
-            first_failure = fs::exists(u.error(), ec) ? read_file(u.error().string()) : "no output";
-            while (!first_failure.empty() && first_failure.back() == '\n') first_failure.pop_back();
-            first_failure = e.policies[p].label + " on " + data.datasets[d].name + " fold " +
-                            std::to_string(u.fold) + ": " + first_failure;
-          }
-          continue;
-        }
-        folds.push_back(read_fold_curves(u.csv().string(), u.recognition().string()));
-      }
-      failed_total += failed;
-      auto s = summarize(e.policies[p].label, data.datasets[d].name, folds, e.protocol.recall_at, failed);
-      entries.insert(entries.end(), s.begin(), s.end());
-    }
-  if (failed_total == static_cast<int>(units.size()) && !units.empty())
-    throw Error("every fold (" + std::to_string(units.size()) + ") failed; no summary written. The "
-                "first: " + first_failure);
-
-  write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries));
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  int threads_used = threads;
+  std::vector<std::string> labels, names;
+  for (const auto& p : e.policies) labels.push_back(p.label);
+  for (const auto& d : data.datasets) names.push_back(d.name);
+  int shard_failed = 0;
+  for (size_t k : todo)
+    if (!fs::exists(units[k].csv())) ++shard_failed;
   nlohmann::ordered_json m;
   m["schema_version"] = kResultsSchemaVersion;
   m["experiment"] = e.name;
@@ -366,13 +350,15 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["curio_version"] = CURIO_VERSION_STRING;
   m["plugin_abi"] = CURIO_PLUGIN_ABI_VERSION;
   m["seed"] = e.seed;
-  m["threads"] = threads_used;
+  m["threads"] = threads;
   m["host"] = host_name();
   m["cpu"] = cpu_model();
   m["started_utc"] = started;
   m["finished_utc"] = utc_now();
-  m["wall_seconds"] = wall;
-  m["resumed_folds"] = static_cast<int>(units.size() - todo.size());
+  m["wall_seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  m["resumed_folds"] = static_cast<int>(mine.size() - todo.size());
+  if (sharded) m["shard"] = shard_text(options);
   m["computation_hash"] = run_record["computation_hash"];
   m["config"] = run_record["config"];
   m["plugins"]["vision"] = plugin_identity(*bound.vision, e.vision.type);
@@ -383,11 +369,28 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (size_t i = 0; i < data.datasets.size(); ++i)
     m["datasets"].push_back(dataset_identity(data.datasets[i], data.images_per_fold[i]));
   m["answer_kinds"] = {"answer", "ambiguous_question", "invalid_question"};
+  if (sharded) {
+    // A shard holds some units only: no summary until curio-report --merge joins them.
+    m["failed_folds"] = shard_failed;
+    write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
+    engine_log()->info("shard {} in {} ({} folds, {} failed); join the shards with "
+                       "curio-report --merge", shard_text(options), out.string(), mine.size(),
+                       shard_failed);
+    return shard_failed;
+  }
+  const DirectorySummary summary =
+      summarize_directory(out.string(), labels, names, e.protocol.folds, e.protocol.recall_at);
+  if (summary.failed == summary.units && summary.units > 0)
+    throw Error("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
+                "The first: " + summary.first_failure);
+  const int failed_total = summary.failed;
+  const auto& entries = summary.entries;
+  write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries));
   m["failed_folds"] = failed_total;
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
   write_report(out.string(), ReportOptions{e.write_tables, e.write_plots});
   engine_log()->info("results in {} ({} folds, {} failed, {})", out.string(), units.size(),
-                     failed_total, hms(wall));
+                     failed_total, hms(m["wall_seconds"].get<double>()));
   return failed_total;
 }
 

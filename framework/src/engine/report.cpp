@@ -2,12 +2,15 @@
 // Report generation from results files (curio/engine/report.hpp).
 #include <curio/engine/report.hpp>
 
+#include <cstdio>
 #include <filesystem>
 #include <map>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/output_dir.hpp>
 #include <curio/engine/metrics.hpp>
 #include <curio/engine/plot.hpp>
 #include <curio/engine/results.hpp>
@@ -246,6 +249,92 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
   write_file_atomic((dir / "report.html").string(), html);
   written.push_back((dir / "report.html").string());
   return written;
+}
+
+std::vector<std::string> merge_shards(const std::string& out_dir,
+                                      const std::vector<std::string>& shard_dirs,
+                                      const ReportOptions& options) {
+  if (shard_dirs.empty()) throw Error("--merge: name the shard directories to join");
+  struct Shard {
+    fs::path dir;
+    nlohmann::ordered_json run, manifest;
+    int index = 0, count = 0;
+  };
+  std::vector<Shard> shards;
+  for (const auto& d : shard_dirs) {
+    Shard s;
+    s.dir = d;
+    try {
+      s.run = nlohmann::ordered_json::parse(read_file((s.dir / "run.json").string()));
+      s.manifest = nlohmann::ordered_json::parse(read_file((s.dir / "manifest.json").string()));
+      const std::string shard = s.run.value("shard", "");
+      if (std::sscanf(shard.c_str(), "%d/%d", &s.index, &s.count) != 2)
+        throw Error("run.json has no \"shard\": it is not a shard of a run (curio-run --shard I/N)");
+    } catch (const std::exception& e) {
+      throw Error("--merge: '" + d + "': " + e.what());
+    }
+    shards.push_back(std::move(s));
+  }
+  const Shard& first = shards.front();
+  std::vector<int> seen(static_cast<size_t>(first.count), 0);
+  for (const Shard& s : shards) {
+    if (s.run.value("computation_hash", "") != first.run.value("computation_hash", ""))
+      throw Error("--merge: '" + s.dir.string() + "' ran another configuration than '" +
+                  first.dir.string() + "' (computation hash " + s.run.value("computation_hash", "") +
+                  " vs " + first.run.value("computation_hash", "") + "); refusing to mix them");
+    if (s.count != first.count || s.index < 0 || s.index >= s.count)
+      throw Error("--merge: '" + s.dir.string() + "' is shard " + s.run.value("shard", "") +
+                  ", not one of " + std::to_string(first.count));
+    if (seen[static_cast<size_t>(s.index)]++)
+      throw Error("--merge: shard " + s.run.value("shard", "") + " is named twice");
+    if (s.run.value("code", "") != first.run.value("code", ""))
+      spdlog::warn("--merge: '{}' was computed by another build than '{}'", s.dir.string(),
+                   first.dir.string());
+  }
+  for (size_t i = 0; i < seen.size(); ++i)
+    if (!seen[i])
+      throw Error("--merge: shard " + std::to_string(i) + "/" + std::to_string(first.count) +
+                  " is missing");
+
+  check_output_directory(out_dir, "results", false, "--merge output");
+  const DirectoryLock lock(out_dir, "curio-report --merge");
+  const fs::path out(out_dir);
+  // The shards' unit files, each from the one shard that ran it.
+  for (const Shard& s : shards)
+    for (const auto& entry : fs::recursive_directory_iterator(s.dir)) {
+      if (!entry.is_regular_file()) continue;
+      const fs::path rel = fs::relative(entry.path(), s.dir);
+      if (rel.begin() == rel.end() || std::distance(rel.begin(), rel.end()) != 3) continue;
+      const std::string name = rel.filename().string();
+      if (name.rfind("fold_", 0) != 0 || name.find(".tmp.") != std::string::npos) continue;
+      const fs::path target = out / rel;
+      if (fs::exists(target))
+        throw Error("--merge: '" + rel.string() + "' is in two shards");
+      write_file_atomic(target.string(), read_file(entry.path().string()));
+    }
+  nlohmann::ordered_json run = first.run;
+  run.erase("shard");
+  mark_output_directory(out.string(), "results");
+  write_file_atomic((out / "run.json").string(), run.dump(2) + "\n");
+
+  const RunInfo info = read_manifest(first.dir);
+  const DirectorySummary summary =
+      summarize_directory(out.string(), info.policies, info.datasets, info.folds, info.recall_at);
+  if (summary.failed == summary.units && summary.units > 0)
+    throw Error("--merge: every fold (" + std::to_string(summary.units) + ") failed; the first: " +
+                summary.first_failure);
+  write_file_atomic((out / "summary.json").string(), summary_json(info.experiment, summary.entries));
+  nlohmann::ordered_json m = first.manifest;
+  m.erase("shard");
+  m["failed_folds"] = summary.failed;
+  m["merged_from"] = nlohmann::ordered_json::array();
+  for (const Shard& s : shards)
+    m["merged_from"].push_back({{"directory", fs::absolute(s.dir).lexically_normal().string()},
+                                {"shard", s.run.value("shard", "")},
+                                {"host", s.manifest.value("host", "")},
+                                {"wall_seconds", s.manifest.value("wall_seconds", 0.0)}});
+  write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
+  return write_report(out.string(), options);
 }
 
 }  // namespace curio

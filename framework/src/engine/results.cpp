@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -355,6 +356,39 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
   }
   s += "\\bottomrule\n\\end{tabular}\n";
   return s;
+}
+
+DirectorySummary summarize_directory(const std::string& results_dir,
+                                     const std::vector<std::string>& policies,
+                                     const std::vector<std::string>& datasets, int folds,
+                                     const std::vector<int>& recall_at) {
+  namespace fs = std::filesystem;
+  DirectorySummary out;
+  for (const auto& policy : policies)
+    for (const auto& dataset : datasets) {
+      const fs::path dir = fs::path(results_dir) / label_directory(policy) / dataset;
+      std::vector<FoldCurves> curves;
+      int failed = 0;
+      for (int f = 0; f < folds; ++f) {
+        ++out.units;
+        const fs::path csv = dir / fold_file_name(f);
+        if (!fs::exists(csv)) {
+          ++failed;
+          if (out.first_failure.empty()) {
+            const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
+            std::string why = fs::exists(error) ? read_file(error.string()) : "no output";
+            while (!why.empty() && why.back() == '\n') why.pop_back();
+            out.first_failure = policy + " on " + dataset + " fold " + std::to_string(f) + ": " + why;
+          }
+          continue;
+        }
+        curves.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
+      }
+      out.failed += failed;
+      auto s = summarize(policy, dataset, curves, recall_at, failed);
+      out.entries.insert(out.entries.end(), s.begin(), s.end());
+    }
+  return out;
 }
 
 }  // namespace curio

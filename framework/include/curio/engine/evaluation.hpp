@@ -19,6 +19,10 @@ struct RunOptions {
   /// Replace an earlier curio results directory. With `resume`: continue it when it
   /// matches, replace it when it does not.
   bool force = false;
+  /// Run only the units u with u % shard_count == shard_index (fixed unit order), and write
+  /// no summary: `curio-report --merge` joins the shards' directories.
+  int shard_index = 0;
+  int shard_count = 1;
 };
 
 /// Runs every (policy, dataset, fold) unit, in parallel, and writes

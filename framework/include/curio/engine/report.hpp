@@ -18,4 +18,12 @@ struct ReportOptions {
 /// written. Throws ConfigError naming the file when an input is missing or malformed.
 std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options);
 
+/// Joins the directories of `curio-run --shard I/N` runs (every shard exactly once, all of
+/// one configuration: equal computation hashes, else an error) into `out_dir` (new or
+/// empty): their fold files, then summary.json, manifest.json (with "merged_from") and the
+/// report, which equal those of one unsharded run. Returns the files written by the report.
+std::vector<std::string> merge_shards(const std::string& out_dir,
+                                      const std::vector<std::string>& shard_dirs,
+                                      const ReportOptions& options);
+
 }  // namespace curio

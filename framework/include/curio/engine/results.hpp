@@ -42,6 +42,22 @@ std::vector<SummaryEntry> summarize(const std::string& policy, const std::string
                                     const std::vector<int>& recall_at, int n_failed);
 
 std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries);
+
+/// The summary of a results directory from its fold files alone, in the fixed order of
+/// `policies` (labels) x `datasets` x folds. A fold without its CSV counts as failed; the
+/// text of the first such fold's .error file is kept for the message of a run that failed
+/// whole. curio-run, a resumed run and a merge of shards all summarise through this, so
+/// they write the same bytes.
+struct DirectorySummary {
+  std::vector<SummaryEntry> entries;
+  int units = 0;
+  int failed = 0;
+  std::string first_failure;  ///< "<policy> on <dataset> fold N: <error>"
+};
+DirectorySummary summarize_directory(const std::string& results_dir,
+                                     const std::vector<std::string>& policies,
+                                     const std::vector<std::string>& datasets, int folds,
+                                     const std::vector<int>& recall_at);
 std::vector<SummaryEntry> read_summary_json(const std::string& path);
 
 /// Table 1's layout: one row per policy; per dataset the columns R@K... and AUC. Recalls in
