@@ -2,6 +2,9 @@
 # SPDX-License-Identifier: MIT
 # Installs curio's build dependencies from Debian's archive. Safe to run twice: when every
 # package is already present it installs nothing and does not touch the network.
+#   --fuzz      also clang 14 and libFuzzer (scripts/fuzz.sh)
+#   --sanitize  what scripts/test.sh --sanitize needs (gcc's ASan and UBSan runtimes come
+#               with build-essential, so nothing more)
 set -euo pipefail
 
 packages=(
@@ -9,7 +12,18 @@ packages=(
   libeigen3-dev libopencv-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin
 )
+
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev) ;;
+    --sanitize) ;;
+    -h|--help) echo "usage: scripts/setup.sh [--fuzz] [--sanitize]"; exit 0 ;;
+    *) echo "setup: unknown option '$arg' (usage: scripts/setup.sh [--fuzz] [--sanitize])" >&2
+       exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

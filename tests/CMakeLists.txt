@@ -4,7 +4,13 @@ include(GoogleTest)
 
 # Paths the tests read: the repository (with its real CLEVR fixtures under data/, CC BY 4.0,
 # data/LICENSE-CLEVR.md) and the build tree. Nothing outside the repository.
+# mpirun, for the test that a run spread over processes writes a one-process run's bytes.
+find_program(CURIO_MPIEXEC NAMES mpirun mpiexec)
+if(NOT CURIO_MPIEXEC)
+  set(CURIO_MPIEXEC "")
+endif()
 set(CURIO_TEST_DEFINITIONS
+  CURIO_TEST_MPIEXEC="${CURIO_MPIEXEC}"
   CURIO_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CURIO_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   CURIO_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"

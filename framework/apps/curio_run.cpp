@@ -12,6 +12,10 @@
 #include <curio/engine/tool.hpp>
 #include <curio/version.hpp>
 
+#ifdef CURIO_WITH_MPI
+#include "mpi/mpi_group.hpp"
+#endif
+
 namespace {
 
 void list_plugins(bool verbose) {
@@ -87,7 +91,12 @@ int main(int argc, char** argv) {
   return curio::run_tool("curio-run", [&]() -> int {
     curio::setup_logging(quiet ? "warn" : log_level);
     if (version) {
-      std::printf("curio-run %s (plug-in ABI %u)\n", CURIO_VERSION_STRING, CURIO_PLUGIN_ABI_VERSION);
+#ifdef CURIO_WITH_MPI
+      const char* mpi = ", MPI";
+#else
+      const char* mpi = "";
+#endif
+      std::printf("curio-run %s (plug-in ABI %u%s)\n", CURIO_VERSION_STRING, CURIO_PLUGIN_ABI_VERSION, mpi);
       return 0;
     }
     if (print_keys) {
@@ -113,6 +122,13 @@ int main(int argc, char** argv) {
       options.shard_index = i;
       options.shard_count = n;
     }
+#ifdef CURIO_WITH_MPI
+    std::unique_ptr<curio::ProcessGroup> world;
+    if (curio::launched_by_mpi()) {
+      world = curio::mpi_world(&argc, &argv);
+      options.group = world.get();
+    }
+#endif
     const int failed = curio::run_experiment(e, options);
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",

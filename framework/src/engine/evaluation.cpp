@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -21,6 +22,7 @@
 #include <curio/engine/output_dir.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/plugin_host.hpp>
+#include <curio/engine/process_group.hpp>
 #include <curio/engine/pretrain.hpp>
 #include <curio/engine/report.hpp>
 #include <curio/engine/results.hpp>
@@ -141,6 +143,23 @@ std::string failure_text(const std::exception& ex, const Experiment& e, int imag
   return ex.what();
 }
 
+/// Runs `step` where `here`, then fails on every rank if it failed on any: the rank that
+/// failed rethrows its error, the others say which step stopped the run.
+template <class Step>
+void collective(ProcessGroup& group, bool here, const std::string& what, Step step) {
+  std::exception_ptr failure;
+  if (here) {
+    try {
+      step();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  }
+  if (group.all_ok(!failure)) return;
+  if (failure) std::rethrow_exception(failure);
+  throw Error("another process of this run failed while " + what + " (see its message)");
+}
+
 /// Claims the results directory: locks it, then applies the overwrite rules to what it
 /// holds. Returns true when units already on disk may be kept (a matching resume).
 bool claim_results_directory(const fs::path& out, const RunOptions& options,
@@ -218,8 +237,14 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   }
 
   const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
+  SingleProcess single;
+  ProcessGroup& group = options.group ? *options.group : single;
+  const bool root = group.rank() == 0;
   const BoundExperiment bound = bind_plugins(e, feature_cache);
-  const EvaluationData data = materialize_datasets(e);
+  // Rank 0 first: it may render a dataset into the cache, which the others then read.
+  EvaluationData data;
+  collective(group, root, "preparing the datasets", [&] { data = materialize_datasets(e); });
+  collective(group, !root, "preparing the datasets", [&] { data = materialize_datasets(e); });
   // Check once that each plug-in configures, so a bad parameter is not reported per fold.
   for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
   bound.oracle->make_oracle(0);
@@ -251,10 +276,16 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     }
   }
 
-  const DirectoryLock lock(out.string(), "curio-run");
-  const bool keep_units = claim_results_directory(out, options, run_record);
-  mark_output_directory(out.string(), "results");
-  write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
+  // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
+  // whether units on disk are kept from the directory itself.
+  std::optional<DirectoryLock> lock;
+  collective(group, root, "claiming the results directory", [&] {
+    lock.emplace(out.string(), "curio-run");
+    claim_results_directory(out, options, run_record);
+    mark_output_directory(out.string(), "results");
+    write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
+  });
+  const bool keep_units = options.resume;
 
   const std::vector<Unit> units = protocol_units(e, data, out);
   // A shard runs every shard_count-th unit of the fixed order, starting at shard_index.
@@ -263,10 +294,17 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (size_t i = 0; i < units.size(); ++i)
     if (static_cast<int>(i % static_cast<size_t>(options.shard_count)) == options.shard_index)
       mine.push_back(i);
+  std::vector<size_t> pending;
   for (size_t i : mine)
-    if (!(keep_units && fs::exists(units[i].csv()))) todo.push_back(i);
-  if (keep_units)
-    engine_log()->info("resuming: {} of {} folds already on disk", mine.size() - todo.size(),
+    if (!(keep_units && fs::exists(units[i].csv()))) pending.push_back(i);
+  // The pending units dealt round-robin over the processes of the run.
+  for (size_t k = 0; k < pending.size(); ++k)
+    if (static_cast<int>(k % static_cast<size_t>(group.size())) == group.rank())
+      todo.push_back(pending[k]);
+  // Nobody writes a unit before every rank has chosen its units from the directory.
+  group.barrier();
+  if (keep_units && root)
+    engine_log()->info("resuming: {} of {} folds already on disk", mine.size() - pending.size(),
                        mine.size());
 
   RolloutOptions ro;
@@ -335,13 +373,19 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  group.barrier();
+  if (!root) {
+    int failed = 0;
+    for (size_t k : todo) failed += fs::exists(units[k].csv()) ? 0 : 1;
+    return failed;
+  }
 
   // Results from the files on disk, in a fixed order whatever the thread count or resume.
   std::vector<std::string> labels, names;
   for (const auto& p : e.policies) labels.push_back(p.label);
   for (const auto& d : data.datasets) names.push_back(d.name);
   int shard_failed = 0;
-  for (size_t k : todo)
+  for (size_t k : mine)
     if (!fs::exists(units[k].csv())) ++shard_failed;
   nlohmann::ordered_json m;
   m["schema_version"] = kResultsSchemaVersion;
@@ -357,7 +401,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["finished_utc"] = utc_now();
   m["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  m["resumed_folds"] = static_cast<int>(mine.size() - todo.size());
+  m["processes"] = group.size();
   if (sharded) m["shard"] = shard_text(options);
   m["computation_hash"] = run_record["computation_hash"];
   m["config"] = run_record["config"];

@@ -7,6 +7,7 @@
 
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
+#include <curio/engine/process_group.hpp>
 
 namespace curio {
 
@@ -23,6 +24,9 @@ struct RunOptions {
   /// no summary: `curio-report --merge` joins the shards' directories.
   int shard_index = 0;
   int shard_count = 1;
+  /// The processes sharing this run (mpirun): each runs every size()-th unit, rank 0 owns
+  /// the directory and writes the summary; the bytes equal a one-process run's. Null: one.
+  ProcessGroup* group = nullptr;
 };
 
 /// Runs every (policy, dataset, fold) unit, in parallel, and writes

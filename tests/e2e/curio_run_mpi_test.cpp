@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: MIT
+// End to end: `mpirun -np 2 curio-run` spreads the units over two processes and writes the
+// bytes of a one-process run (and resumes like one).
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "support/tool_runner.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using curio::testing::read_text;
+using curio::testing::shell_quote;
+
+TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
+  const std::string mpiexec = CURIO_TEST_MPIEXEC;
+  const std::string bin = CURIO_TEST_BIN_DIR;
+  const fs::path root = fs::temp_directory_path() / ("curio_mpi_test_" + std::to_string(::getpid()));
+  fs::create_directories(root);
+  const auto version = curio::testing::run_command(bin + "/curio-run --version", root / "io");
+  if (mpiexec.empty() || version.out.find("MPI") == std::string::npos)
+    GTEST_SKIP() << "curio-run was built without MPI (install libopenmpi-dev openmpi-bin: "
+                    "scripts/setup.sh does)";
+  ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // CI runs as root
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const std::string args = shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml") +
+                           " --quiet --set datasets.tiny.path=" + shell_quote((root / "data").string());
+  const auto one = curio::testing::run_command(
+      bin + "/curio-run " + args + " --set output_dir=" + shell_quote((root / "one").string()), root / "io");
+  ASSERT_EQ(one.exit_code, 0) << one.all();
+  const auto two = curio::testing::run_command(
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-run " + args +
+          " --set output_dir=" + shell_quote((root / "two").string()),
+      root / "io");
+  ASSERT_EQ(two.exit_code, 0) << two.all();
+  for (const char* f : {"summary.json", "table.md", "table.tex", "random/tiny/fold_00.csv",
+                        "random/tiny/fold_01.csv", "entropy_context/tiny/fold_00.csv",
+                        "entropy_context/tiny/fold_01_recognition.csv"})
+    EXPECT_EQ(read_text(root / "two/tiny" / f), read_text(root / "one/tiny" / f)) << f;
+  EXPECT_NE(read_text(root / "two/tiny/manifest.json").find("\"processes\": 2"), std::string::npos);
+  // A rank's refusal stops every rank: the directory now holds results.
+  const auto again = curio::testing::run_command(
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-run " + args +
+          " --set output_dir=" + shell_quote((root / "two").string()),
+      root / "io");
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.all().find("pass --resume to complete it"), std::string::npos) << again.all();
+  fs::remove_all(root);
+}
+
+}  // namespace
