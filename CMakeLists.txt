@@ -8,6 +8,10 @@ option(CURIO_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" ON)
 # Off by default: -march=native makes Eigen use AVX/FMA, about 2x faster, but FMA changes
 # rounding, so result files would differ between machines with different CPUs.
 option(CURIO_NATIVE "Compile everything for this machine's CPU (-march=native)" OFF)
+# Both instrument the whole build (framework and plug-ins too), so use their own build folder:
+# scripts/test.sh --sanitize (build-asan/) and scripts/fuzz.sh (build-fuzz/).
+option(CURIO_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
+option(CURIO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -37,6 +41,20 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(CURIO_NATIVE)
   add_compile_options(-march=native)
 endif()
+if(CURIO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CURIO_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CURIO_BUILD_FUZZERS needs clang (libFuzzer), not "
+                        "${CMAKE_CXX_COMPILER_ID}: configure with CXX=clang++-14")
+  endif()
+  # The libraries the fuzzers link must carry coverage and sanitizer instrumentation too.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(cmake/curioPluginHelpers.cmake)
 
@@ -50,13 +68,22 @@ endif()
 if(CURIO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
+if(CURIO_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 # ---- install and CMake package -------------------------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY framework/include/curio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp" PATTERN "engine" EXCLUDE)
 install(DIRECTORY experiments/schemas DESTINATION ${CURIO_INSTALL_DATA_DIR})
-install(TARGETS curio_sdk EXPORT curioTargets)
+install(TARGETS curio_sdk curio_nn EXPORT curioTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The experiment files with their shipped checkpoints, so that an installed curio runs
+# `curio-run <prefix>/share/curio/experiments/table1.yaml` as the source tree does.
+install(DIRECTORY experiments/ DESTINATION ${CURIO_INSTALL_DATA_DIR}/experiments
+        FILES_MATCHING PATTERN "*.yaml" PATTERN "*.md" PATTERN "*.ckpt" PATTERN "*.ckpt.json"
+        PATTERN "schemas" EXCLUDE)
 install(EXPORT curioTargets NAMESPACE curio:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/curio)
 export(EXPORT curioTargets NAMESPACE curio:: FILE ${CMAKE_BINARY_DIR}/curioTargets.cmake)
 configure_package_config_file(cmake/curioConfig.cmake.in

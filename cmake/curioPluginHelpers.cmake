@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
 # curio_add_plugin(NAME <name> KIND <policy|oracle|vision> SOURCES <files...> [LINK <targets...>])
+# (LINK curio::nn for a plug-in that uses <curio/nn/...>.)
 #
 # Builds one curio plug-in as a MODULE library (dlopen-only) named
 # libcurio_<kind>_<name>.so, linked against curio::sdk, with hidden visibility so the
@@ -16,6 +17,11 @@ function(curio_add_plugin)
   set(target curio_${ARG_KIND}_${ARG_NAME})
   add_library(${target} MODULE ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE curio::sdk ${ARG_LINK})
+  # A symbol the plug-in uses but does not link fails here, at build time, not at dlopen.
+  # (Sanitizer builds leave their runtime's symbols to the host executable.)
+  if(NOT CURIO_SANITIZE AND NOT CURIO_BUILD_FUZZERS)
+    target_link_options(${target} PRIVATE -Wl,--no-undefined)
+  endif()
   set_target_properties(${target} PROPERTIES
     CXX_VISIBILITY_PRESET hidden
     VISIBILITY_INLINES_HIDDEN ON

@@ -17,7 +17,7 @@ training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_stat
 vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
-  - {label: Ours, type: learned}
+  - {label: Ours, type: learned, params: {random_init: true}}
 train:
   policy: Ours
   dataset: standard_train

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: MIT
-# curio::sdk    - header-only plug-in SDK (the only thing an out-of-tree plug-in links)
+# curio::sdk    - header-only plug-in SDK (what every out-of-tree plug-in links)
+# curio::nn     - static PIC neural-network library, installed for plug-ins that use it
 # curio_core    - parsing, program execution and question composition (static, PIC: the
 #                 in-tree plug-ins link it too)
 # curio_engine  - host side: plug-in loader, experiment files, rollout, results
@@ -14,12 +15,21 @@ target_include_directories(curio_sdk INTERFACE
 target_link_libraries(curio_sdk INTERFACE Eigen3::Eigen)
 target_compile_features(curio_sdk INTERFACE cxx_std_17)
 
+# curio::nn - the small neural-network library (layers, Adam, serialisation) that plug-ins
+# may use; installed and exported with its headers <curio/nn/...>.
+file(GLOB curio_nn_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/nn/*.cpp)
+add_library(curio_nn STATIC ${curio_nn_sources})
+add_library(curio::nn ALIAS curio_nn)
+set_target_properties(curio_nn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nn)
+target_link_libraries(curio_nn PUBLIC curio_sdk)
+
 file(GLOB_RECURSE curio_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
+list(FILTER curio_core_sources EXCLUDE REGEX "/src/core/nn/")
 add_library(curio_core STATIC ${curio_core_sources})
 set_target_properties(curio_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(curio_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(curio_core PUBLIC curio_sdk nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(curio_core PUBLIC curio_sdk curio_nn nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})
 target_compile_definitions(curio_core PUBLIC
   CURIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CURIO_INSTALL_DATA_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_DATA_DIR}")

@@ -13,7 +13,9 @@ endfunction()
 
 run(${CMAKE_COMMAND} --install ${CURIO_BUILD_DIR} --prefix ${prefix})
 foreach(f bin/curio-run include/curio/plugin.hpp lib/cmake/curio/curioConfig.cmake
-          lib/cmake/curio/curioPluginHelpers.cmake lib/curio/plugins/libcurio_oracle_clevr.so)
+          lib/cmake/curio/curioPluginHelpers.cmake lib/curio/plugins/libcurio_oracle_clevr.so
+          include/curio/nn/mlp.hpp lib/libcurio_nn.a share/curio/experiments/table1.yaml
+          share/curio/experiments/checkpoints/learned.ckpt)
   if(NOT EXISTS ${prefix}/${f})
     message(FATAL_ERROR "install is missing ${f}")
   endif()
@@ -41,6 +43,7 @@ protocol: {folds: 2, images_per_fold: 2, rounds: 8, recall_at: [4, 8]}
 vision: {type: blind}
 policies:
   - {label: First unknown, path: build/libcurio_policy_first_unknown.so}
+  - {label: MLP scored, path: build/libcurio_policy_mlp_scored.so}
 ")
 set(ENV{CURIO_CACHE_DIR} ${WORK_DIR}/cache)
 run(${prefix}/bin/curio-run ${WORK_DIR}/tiny.yaml --quiet)
@@ -51,6 +54,30 @@ endif()
 file(READ ${WORK_DIR}/results/export/manifest.json manifest)
 if(NOT manifest MATCHES "\"name\": \"first_unknown\"")
   message(FATAL_ERROR "manifest does not name the out-of-tree policy:\n${manifest}")
+endif()
+if(NOT manifest MATCHES "\"name\": \"mlp_scored\"")
+  message(FATAL_ERROR "manifest does not name the out-of-tree nn policy:\n${manifest}")
+endif()
+file(READ ${WORK_DIR}/results/export/mlp_scored/tiny/fold_00.csv nn_csv)
+if(NOT nn_csv MATCHES ",answer,")
+  message(FATAL_ERROR "the out-of-tree nn policy got no valid answer:\n${nn_csv}")
+endif()
+# A plug-in that uses a symbol it does not link fails when it is built, not when loaded.
+file(MAKE_DIRECTORY ${WORK_DIR}/unlinked)
+file(WRITE ${WORK_DIR}/unlinked/CMakeLists.txt "cmake_minimum_required(VERSION 3.20)
+project(unlinked LANGUAGES CXX)
+find_package(curio 1 REQUIRED)
+curio_add_plugin(NAME unlinked KIND policy SOURCES ${PROJECT_DIR}/mlp_scored_policy.cpp)
+")
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/unlinked -B ${WORK_DIR}/unlinked/build
+                        -DCMAKE_PREFIX_PATH=${prefix} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/unlinked/build
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "a plug-in using curio::nn without linking it built; --no-undefined is missing")
+endif()
+if(NOT "${out}${err}" MATCHES "undefined reference")
+  message(FATAL_ERROR "the unlinked plug-in failed for another reason:\n${out}\n${err}")
 endif()
 file(READ ${WORK_DIR}/results/export/first_unknown/tiny/fold_00.csv csv)
 if(NOT csv MATCHES ",answer,")

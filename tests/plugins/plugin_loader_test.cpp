@@ -155,7 +155,8 @@ TEST(PluginRegistryTest, ScansOnlyCurioFilesAndRecordsRejections) {
   std::sort(rejected.begin(), rejected.end());
   EXPECT_EQ(rejected, (std::vector<std::string>{
                           "libcurio_fixture_bad_abi_version.so", "libcurio_fixture_bad_info_size.so",
-                          "libcurio_fixture_empty_name.so", "libcurio_fixture_no_entry_symbol.so"}));
+                          "libcurio_fixture_empty_name.so", "libcurio_fixture_no_entry_symbol.so",
+                          "libcurio_fixture_undefined_symbol.so"}));
 }
 
 TEST(PluginRegistryTest, UnknownNameListsAvailableAndSuggests) {
@@ -167,7 +168,8 @@ TEST(PluginRegistryTest, UnknownNameListsAvailableAndSuggests) {
     EXPECT_EQ(std::string(e.what()),
               "no policy named 'fixture_godo'; available: fixture_good, fixture_throws_choose, "
               "fixture_throws_configure, fixture_throws_ctor (did you mean 'fixture_good'?); "
-              "searched: " FIXTURE_DIR);
+              "searched: " FIXTURE_DIR ". For a plug-in of your own, give its file with 'path:' "
+              "instead of 'type:', or add its folder to CURIO_PLUGIN_PATH");
   }
 }
 
@@ -178,7 +180,9 @@ TEST(PluginRegistryTest, UnknownNameWithoutCloseMatch) {
     FAIL() << "expected a PluginLoadError";
   } catch (const PluginLoadError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "no vision named 'clevr_features'; available: none; searched: " FIXTURE_DIR);
+              "no vision named 'clevr_features'; available: none; searched: " FIXTURE_DIR
+              ". For a plug-in of your own, give its file with 'path:' instead of 'type:', or "
+              "add its folder to CURIO_PLUGIN_PATH");
   }
 }
 
@@ -198,6 +202,26 @@ TEST(PluginRegistryTest, ShippedPluginsAreFoundInTheBuildTree) {
   EXPECT_NE(std::find(policies.begin(), policies.end(), "random"), policies.end());
   EXPECT_NO_THROW(registry.find(PluginKind::oracle, "clevr"));
   EXPECT_TRUE(registry.rejected().empty());
+}
+
+}  // namespace
+}  // namespace curio
+
+namespace curio {
+namespace {
+
+TEST(PluginLoaderTest, AnUndefinedSymbolIsDemangledWithAHint) {
+  try {
+    open_plugin(FIXTURE_UNDEFINED_SYMBOL);
+    FAIL() << "expected a PluginLoadError";
+  } catch (const PluginLoadError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("undefined symbol: curio::nn::missing_layer_size(int) "
+                        "[_ZN5curio2nn18missing_layer_sizeEi]"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("LINK curio::nn"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

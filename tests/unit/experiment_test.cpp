@@ -78,17 +78,17 @@ TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
   std::string text = kValid;
   text.replace(text.find("folds: 2"), 8, "fold: 2");
   const std::string f = write("e.yaml", text);
-  EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; known keys: folds, "
+  EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; did you mean 'folds'? (known keys: folds, "
                              "images_per_fold, rounds, recall_at, stop_when_all_known, "
-                             "threshold_floor, recognition_every, fit_to_data");
+                             "threshold_floor, recognition_every, fit_to_data)");
 }
 
 TEST_F(ExperimentTest, UnknownTopLevelKey) {
   const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
-  EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; known keys: "
+  EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
                              "schema_version, experiment, extends, seed, threads, output_dir, "
                              "datasets, evaluate, protocol, training, pretrain, vision, oracle, policies, "
-                             "train, outputs");
+                             "train, outputs)");
 }
 
 TEST_F(ExperimentTest, MissingKey) {
@@ -155,7 +155,7 @@ TEST_F(ExperimentTest, BadSetValuesNameTheOption) {
   EXPECT_EQ(error_of(f, {"policies.5.type=x"}),
             "--set policies.5.type=x: '5' is not an index of 'policies' (it has 2 items)");
   const std::string msg = error_of(f, {"protocol.foldz=3"});
-  EXPECT_NE(msg.find("unknown key 'foldz' in 'protocol'; known keys: folds"), std::string::npos)
+  EXPECT_NE(msg.find("unknown key 'foldz' in 'protocol'; did you mean 'folds'? (known keys: folds"), std::string::npos)
       << msg;
 }
 
@@ -205,8 +205,8 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
                     "/");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "e.yaml:1:2: unknown key 'hiden' in 'policies[0].params'; known keys: "
-                           "hidden, rate, checkpoint");
+    EXPECT_STREQ(e.what(), "e.yaml:1:2: unknown key 'hiden' in 'policies[0].params'; did you mean 'hidden'? (known keys: "
+                           "hidden, rate, checkpoint)");
   }
   try {
     validate_params(specs, YAML::Load("{hidden: 3}"), "e.yaml", "policies[0].params", "/");

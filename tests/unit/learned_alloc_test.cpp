@@ -33,6 +33,8 @@ PluginConfig defaults(const Policy& p) {
       v.number = std::stod(s.default_value);
     c.values[s.name] = v;
   }
+  c.values["random_init"].boolean = true;  // untrained: no checkpoint in these tests
+  c.values["random_init"].text = "true";
   return c;
 }
 

@@ -47,7 +47,8 @@ PluginConfig config_for(const Policy& p, uint64_t seed,
   c.plugin_name = "learned";
   c.seed = seed;
   for (const ParamSpec& s : p.param_specs()) {
-    std::string text = s.default_value;
+    // The tests start untrained unless they load a checkpoint.
+    std::string text = s.name == "random_init" ? "true" : s.default_value;
     for (const auto& [k, v] : overrides)
       if (k == s.name) text = v;
     ParamValue v;
@@ -489,6 +490,23 @@ TEST(LearnedPolicy, TrainingStatsAfterAnUpdate) {
   for (const auto& [name, v] : stats) EXPECT_TRUE(std::isfinite(v)) << name;
   EXPECT_EQ(stats[0].first, "policy_entropy");
   EXPECT_GT(stats[0].second, 0.0);
+}
+
+}  // namespace
+}  // namespace curio::learned
+
+namespace curio::learned {
+namespace {
+
+TEST(LearnedPolicyConfig, NoCheckpointWithoutRandomInitIsAnError) {
+  LearnedPolicy p;
+  try {
+    p.configure(config_for(p, 1, {{"random_init", "false"}}));
+    FAIL() << "an untrained policy was accepted without random_init";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint given"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(p.configure(config_for(p, 1, {{"random_init", "true"}})));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // YAML access with located errors (curio/engine/yaml_reader.hpp).
 #include <curio/engine/yaml_reader.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -78,6 +79,31 @@ ConfigError yaml_error(const std::string& file, const YAML::Node& node,
   return ConfigError(file, node.Mark().line + 1, node.Mark().column + 1, message);
 }
 
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known) {
+  auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diagonal = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diagonal = up;
+      }
+    }
+    return row[b.size()];
+  };
+  const std::string* best = nullptr;
+  size_t best_d = std::max<size_t>(1, key.size() / 3) + 1;
+  for (const auto& k : known) {
+    const bool prefix = !key.empty() && (k.rfind(key, 0) == 0 || key.rfind(k, 0) == 0);
+    const size_t d = prefix ? 1 : distance(key, k);
+    if (d < best_d) best = &k, best_d = d;
+  }
+  return best ? "; did you mean '" + *best + "'?" : "";
+}
+
 std::string yaml_describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsMap()) return "a mapping";
@@ -127,7 +153,8 @@ YamlMap::YamlMap(std::string file, YAML::Node node, std::string path,
     for (const auto& k : known_) ok = ok || k == key;
     if (!ok)
       throw yaml_error(file_, kv.first,
-                       "unknown key '" + key + "' in " + what + "; known keys: " + join(known_));
+                       "unknown key '" + key + "' in " + what + did_you_mean(key, known_) +
+                           " (known keys: " + join(known_) + ")");
   }
 }
 

@@ -284,8 +284,9 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw yaml_error(file, kv.first, "unknown key '" + key + "' in '" + where_path +
-                                           "'; known keys: " + (list.empty() ? "none" : list));
+      throw yaml_error(file, kv.first, "unknown key '" + key + "' in '" + where_path + "'" +
+                                           did_you_mean(key, known) + " (known keys: " +
+                                           (list.empty() ? "none" : list) + ")");
     }
   }
   for (const auto& spec : specs) {

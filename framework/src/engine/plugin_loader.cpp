@@ -2,6 +2,7 @@
 // Plug-in loading with the checks of curio/engine/plugin_loader.hpp.
 #include <curio/engine/plugin_loader.hpp>
 
+#include <cxxabi.h>
 #include <dlfcn.h>
 #include <unistd.h>
 
@@ -9,6 +10,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <set>
+
+#include <curio/engine/yaml_reader.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -20,16 +23,22 @@ struct InfoPrefix {
   uint32_t info_size;
 };
 
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
+// dlerror() with C++ symbols demangled, and what to do about an undefined one.
+std::string readable_dlerror(const std::string& err) {
+  const std::string marker = "undefined symbol: ";
+  const size_t at = err.find(marker);
+  if (at == std::string::npos) return err;
+  const size_t start = at + marker.size();
+  size_t end = start;
+  while (end < err.size() && err[end] != ' ' && err[end] != ',' && err[end] != '\n') ++end;
+  const std::string mangled = err.substr(start, end - start);
+  int status = 0;
+  char* plain = abi::__cxa_demangle(mangled.c_str(), nullptr, nullptr, &status);
+  std::string out = err;
+  if (status == 0 && plain) out = err.substr(0, start) + plain + " [" + mangled + "]" + err.substr(end);
+  std::free(plain);
+  return out + "; the plug-in uses a symbol it does not link (build it with curio_add_plugin, "
+               "and LINK curio::nn for <curio/nn/...>)";
 }
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
@@ -56,7 +65,8 @@ LoadedPlugin open_plugin(const std::string& path) {
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
     const char* err = dlerror();
-    throw PluginLoadError(path, "cannot load '" + path + "': " + (err ? err : "dlopen failed"));
+    throw PluginLoadError(path, "cannot load '" + path + "': " +
+                                    readable_dlerror(err ? err : "dlopen failed"));
   }
   std::shared_ptr<void> library(handle, [](void* h) { dlclose(h); });
   dlerror();
@@ -181,14 +191,11 @@ const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& nam
   const std::vector<std::string> available = names(kind);
   std::string msg = std::string("no ") + plugin_kind_name(kind) + " named '" + name +
                     "'; available: " + (available.empty() ? "none" : join(available));
-  std::string best;
-  size_t best_d = 3;  // suggest only close misspellings
-  for (const auto& a : available) {
-    const size_t d = edit_distance(a, name);
-    if (d < best_d) best_d = d, best = a;
-  }
-  if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-  msg += "; searched: " + (directories_.empty() ? std::string("nothing") : join(directories_, ":"));
+  if (const std::string hint = did_you_mean(name, available); !hint.empty())
+    msg += " (" + hint.substr(2) + ")";  // "; did you mean 'x'?" -> " (did you mean 'x'?)"
+  msg += "; searched: " + (directories_.empty() ? std::string("nothing") : join(directories_, ":")) +
+         ". For a plug-in of your own, give its file with 'path:' instead of 'type:', or add "
+         "its folder to CURIO_PLUGIN_PATH";
   throw PluginLoadError("", msg);
 }
 

@@ -43,7 +43,11 @@ class LearnedPolicy final : public Policy {
   std::vector<ParamSpec> param_specs() const override {
     return {
         {"checkpoint", ParamType::path, "", false,
-         "policy checkpoint to start from (curio-train's train.checkpoint); empty: random init"},
+         "policy checkpoint to start from (curio-train's train.checkpoint); empty needs "
+         "random_init: true"},
+        {"random_init", ParamType::boolean, "false", false,
+         "start from random weights when no checkpoint is given (what curio-train does); "
+         "without it a missing checkpoint is an error, never a silent untrained policy"},
         {"learning_rate", ParamType::number, "0.003", false, "Adam step size per episode"},
         {"gamma", ParamType::number, "0.5", false,
          "discount of rewards within a dialog (0.99 learns far slower: see docs)"},
@@ -106,6 +110,10 @@ class LearnedPolicy final : public Policy {
     adam_ = nn::Adam();
     updates_ = 0;
     const std::string& path = config.get_string("checkpoint");
+    if (path.empty() && !config.get_bool("random_init"))
+      throw config.error("checkpoint",
+                         "no checkpoint given: name one (e.g. experiments/checkpoints/learned.ckpt) "
+                         "or set random_init: true for an untrained policy (to train it)");
     if (!path.empty()) {
       std::ifstream in(path, std::ios::binary);
       if (!in) throw config.error("checkpoint", "cannot read '" + path + "'");

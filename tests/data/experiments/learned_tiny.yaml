@@ -12,7 +12,7 @@ protocol: {folds: 2, images_per_fold: 10, rounds: 20, recall_at: [5, 20]}
 vision: {type: blind}
 oracle: {type: clevr}
 policies:
-  - {label: Untrained, type: learned}
+  - {label: Untrained, type: learned, params: {random_init: true}}
   - {label: Trained, type: learned, params: {checkpoint: learned_tiny.ckpt}}
 train:
   policy: Untrained

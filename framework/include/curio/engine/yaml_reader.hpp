@@ -24,6 +24,11 @@ ConfigError yaml_error(const std::string& file, const YAML::Node& node,
 /// The YAML type of a node in words ("a mapping", "a list", "'abc'", "nothing").
 std::string yaml_describe(const YAML::Node& node);
 
+/// "; did you mean 'folds'?" when one of `known` is a likely misspelling of `key` (edit
+/// distance at most a third of its length, at least 1; or one is a prefix of the other),
+/// else "".
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known);
+
 /// A mapping whose keys are checked against a known list on construction:
 /// "f.yaml:3:5: unknown key 'fold' in 'protocol'; known keys: folds, rounds".
 /// `path` is the dotted key path of the mapping ("" for the document root).
