@@ -405,6 +405,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   if (sharded) m["shard"] = shard_text(options);
   m["computation_hash"] = run_record["computation_hash"];
   m["config"] = run_record["config"];
+  if (!e.reference.empty()) m["reference"] = e.reference;
   m["plugins"]["vision"] = plugin_identity(*bound.vision, e.vision.type);
   m["plugins"]["oracle"] = plugin_identity(*bound.oracle, e.oracle.type);
   m["plugins"]["policies"] = nlohmann::ordered_json::array();

@@ -69,6 +69,7 @@ const std::vector<ExperimentKey> kKeys = {
     {"outputs", "mapping", "", "what to write besides the CSVs and summary.json"},
     {"outputs.tables", "boolean", "true", "Markdown and LaTeX tables"},
     {"outputs.plots", "boolean", "true", "PNG and SVG plots"},
+    {"outputs.reference", "path", "", "numbers to print beside the results in report.html (e.g. the paper's Table 1: experiments/paper_table1.yaml), relative to the experiment file"},
 };
 
 const std::vector<std::string> kSlotKeys = {"label", "type", "path", "params"};
@@ -521,6 +522,13 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     const YamlMap o(f, doc.required("outputs"), "outputs", children("outputs"));
     e.write_tables = o.get_bool("tables", true);
     e.write_plots = o.get_bool("plots", true);
+    if (o.has("reference")) {
+      e.reference = o.get_string("reference");
+      if (fs::path(e.reference).is_relative())
+        e.reference = (fs::path(e.base_dir) / e.reference).lexically_normal().string();
+      if (!fs::is_regular_file(e.reference))
+        throw o.error("reference", "no such file '" + e.reference + "'");
+    }
   }
   return e;
 }

@@ -39,6 +39,11 @@ Layout layout_of(const Chart& c) {
   if (l.x0 > l.x1) l.x0 = 0, l.x1 = 1;
   l.y0 = c.y_min;
   l.y1 = c.y_max;
+  // The legend column is as wide as its longest label (11 px text: about 6.4 px a
+  // character), so that no label is clipped at the right edge.
+  size_t longest = 0;
+  for (const auto& s : c.series) longest = std::max(longest, s.label.size());
+  l.right = std::clamp(46.0 + 6.4 * static_cast<double>(longest), 120.0, 320.0);
   return l;
 }
 

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <set>
 
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
@@ -14,7 +16,10 @@
 #include <curio/engine/metrics.hpp>
 #include <curio/engine/plot.hpp>
 #include <curio/engine/results.hpp>
+#include <curio/engine/dataset.hpp>
 #include <curio/errors.hpp>
+
+#include "engine/report_html.hpp"
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -132,6 +137,86 @@ void write_chart(const fs::path& dir, const std::string& stem, const Chart& char
   written.push_back((dir / (stem + ".png")).string());
 }
 
+// A centred moving average: a per-image series is noise at the scale of one image.
+Series smoothed(Series s, int window) {
+  auto avg = [window](const std::vector<double>& v) {
+    std::vector<double> out(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      const size_t a = i >= static_cast<size_t>(window / 2) ? i - window / 2 : 0;
+      const size_t b = std::min(v.size(), i + window / 2 + 1);
+      double sum = 0;
+      for (size_t j = a; j < b; ++j) sum += v[j];
+      out[i] = sum / static_cast<double>(b - a);
+    }
+    return out;
+  };
+  s.y = avg(s.y);
+  if (s.lo.size() == s.y.size()) s.lo = avg(s.lo);
+  if (s.hi.size() == s.y.size()) s.hi = avg(s.hi);
+  return s;
+}
+
+// What the dialog viewer embeds: the first kViewerFolds folds and kViewerImages images of
+// every (policy, split), their played rounds, and each shown image's file and boxes.
+constexpr int kViewerFolds = 2;
+constexpr int kViewerImages = 8;
+
+nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohmann::json& manifest) {
+  nlohmann::json d;
+  d["splits"] = info.datasets;
+  d["folds"] = nlohmann::json::array();
+  for (int f = 0; f < std::min(kViewerFolds, info.folds); ++f) d["folds"].push_back(f);
+  d["images_shown"] = nlohmann::json::array();
+  for (int i = 0; i < kViewerImages; ++i) d["images_shown"].push_back(i);
+  d["policies"] = nlohmann::json::array();
+  std::map<std::string, std::set<int>> used;  // split -> dataset indices shown
+  for (const auto& p : info.policies) {
+    nlohmann::json runs = nlohmann::json::object();
+    for (const auto& split : info.datasets)
+      for (int f = 0; f < std::min(kViewerFolds, info.folds); ++f) {
+        const fs::path csv = dir / label_directory(p) / split / fold_file_name(f);
+        if (!fs::exists(csv)) continue;
+        nlohmann::json images = nlohmann::json::object();
+        for (const DialogRound& r : read_dialog(csv.string())) {
+          if (r.image >= kViewerImages) continue;
+          if (r.round > 0 && r.question.empty()) continue;  // after the dialog ended
+          nlohmann::json& im = images[std::to_string(r.image)];
+          im["dataset_index"] = r.dataset_index;
+          used[split].insert(r.dataset_index);
+          im["rounds"].push_back({{"target", r.target}, {"reference", r.reference},
+                                  {"concept", r.concept}, {"kind", r.kind},
+                                  {"question", r.question}, {"answer", r.answer},
+                                  {"recall", r.recall}});
+        }
+        runs[split][std::to_string(f)] = images;
+      }
+    d["policies"].push_back({{"label", p}, {"runs", runs}});
+  }
+  d["scenes"] = nlohmann::json::object();
+  for (const auto& ds : manifest.value("datasets", nlohmann::json::array())) {
+    const std::string name = ds.value("name", "");
+    if (!used.count(name)) continue;
+    nlohmann::json scenes = nlohmann::json::object();
+    try {
+      const Dataset data = load_dataset(ds.value("directory", ""), ds.value("schema", ""), name, false);
+      for (int i : used[name]) {
+        if (i < 0 || i >= data.size()) continue;
+        const ImageRef& ref = data.view.images[static_cast<size_t>(i)];
+        nlohmann::json boxes = nlohmann::json::array();
+        for (const Box& b : ref.boxes) boxes.push_back({b.x1, b.y1, b.x2, b.y2});
+        scenes[std::to_string(i)] = {
+            {"image", fs::relative(ref.image_path, fs::absolute(dir)).string()},
+            {"width", ref.width}, {"height", ref.height}, {"boxes", boxes},
+            {"objects", static_cast<int>(ref.boxes.size())}};
+      }
+    } catch (const std::exception&) {
+      // The dataset moved or was removed: the viewer shows the dialogs without the image.
+    }
+    d["scenes"][name] = scenes;
+  }
+  return d;
+}
+
 }  // namespace
 
 std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
@@ -227,25 +312,56 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     write_chart(dir, "recall_by_objects_" + d, by_k, options.plots, written);
     write_chart(dir, "dialog_length_by_objects_" + d, length_k, options.plots, written);
     write_chart(dir, "valid_by_objects_" + d, valid_k, options.plots, written);
+    for (auto& se : bottom_up.series) se = smoothed(se, 5);
+    for (auto& se : length_t.series) se = smoothed(se, 5);
+    bottom_up.footnote = length_t.footnote = "mean over folds, moving average over 5 images";
     write_chart(dir, "bottom_up_over_episode_" + d, bottom_up, options.plots, written);
     write_chart(dir, "dialog_length_over_episode_" + d, length_t, options.plots, written);
     write_chart(dir, "recognition_" + d, recog, options.plots && !recog.series.empty(), written);
-    if (options.plots)
-      figures += "<h2>" + d + "</h2>\n<img src=\"recall_vs_round_" + d + ".svg\" width=\"640\">\n" +
-                 (recog.series.empty() ? "" : "<img src=\"recognition_" + d + ".svg\" width=\"640\">\n");
-    if (options.plots)
-      for (const char* stem : {"one_hop_by_round_", "recall_by_objects_", "dialog_length_by_objects_",
-                               "valid_by_objects_", "bottom_up_over_episode_",
-                               "dialog_length_over_episode_"})
-        figures += std::string("<img src=\"") + stem + d + ".svg\" width=\"640\">\n";
+    if (options.plots) {
+      using report_html::figure;
+      figures += "<h2>" + report_html::escape(d) + "</h2>\n";
+      figures += figure("recall_vs_round_" + d + ".svg",
+                        "Graph recall after each dialog round (mean over the fold's images), "
+                        "with its 95% band over folds: how fast each policy's questions fill "
+                        "the belief graph correctly.");
+      if (!recog.series.empty())
+        figures += figure("recognition_" + d + ".svg",
+                          "Accuracy of the visual system on the held-out folds as it learns "
+                          "from the answers, by images seen: better questions teach better eyes.");
+      figures += figure("one_hop_by_round_" + d + ".svg",
+                        "Share of one-hop questions (grounded on a reference object) in each round.");
+      figures += figure("recall_by_objects_" + d + ".svg",
+                        "Final graph recall by the number of objects in the image.");
+      figures += figure("dialog_length_by_objects_" + d + ".svg",
+                        "Rounds played before the dialog ended, by the number of objects.");
+      figures += figure("valid_by_objects_" + d + ".svg",
+                        "Share of questions the Oracle could answer (neither ambiguous nor "
+                        "invalid), by the number of objects.");
+      figures += figure("bottom_up_over_episode_" + d + ".svg",
+                        "Share of the graph the visual system fills correctly before any "
+                        "question, image by image through the fold (moving average of 5).");
+      figures += figure("dialog_length_over_episode_" + d + ".svg",
+                        "Rounds played per image through the fold (moving average of 5): the "
+                        "dialogs get shorter as the visual system learns.");
+    }
   }
-  std::string table = table_markdown(entries, info.policies, info.datasets, info.recall_at);
-  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>curio: " +
-                     info.experiment + "</title>\n<style>body{font-family:sans-serif;max-width:"
-                     "1400px;margin:2em auto}pre{background:#f4f4f4;padding:1em;overflow:auto}"
-                     "</style></head><body>\n<h1>" + info.experiment + "</h1>\n<pre>" + table +
-                     "</pre>\n" + figures + "<p>Files: manifest.json (what ran), summary.json, "
-                     "per-fold CSVs (docs/results-format.md).</p>\n</body></html>\n";
+  nlohmann::json manifest = nlohmann::json::parse(read_file((dir / "manifest.json").string()));
+  std::optional<report_html::Reference> reference;
+  std::string reference_note;
+  if (manifest.contains("reference") && manifest["reference"].is_string()) {
+    const std::string path = manifest["reference"].get<std::string>();
+    if (fs::exists(path)) reference = report_html::read_reference(path);
+    else reference_note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
+                          ") were not found.</p>\n";
+  }
+  const std::string body =
+      report_html::results_table(entries, info.policies, info.datasets, info.recall_at,
+                                 reference ? &*reference : nullptr) +
+      reference_note + figures + report_html::dialog_viewer(dialog_data(dir, info, manifest)) +
+      "<p class=\"note\">Files: manifest.json (what ran), run.json, summary.json, table.md, "
+      "table.tex, per-fold CSVs (docs/results-format.md).</p>\n";
+  const std::string html = report_html::page(info.experiment, body);
   write_file_atomic((dir / "report.html").string(), html);
   written.push_back((dir / "report.html").string());
   return written;

@@ -358,6 +358,36 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
   return s;
 }
 
+std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
+  std::ifstream in(fold_csv_path);
+  if (!in) throw ConfigError(fold_csv_path + ": cannot open file");
+  std::string line;
+  std::getline(in, line);
+  if (line != kFoldHeader)
+    throw ConfigError(fold_csv_path, 1, 1, "not a curio fold CSV (unexpected header)");
+  std::vector<DialogRound> out;
+  for (int line_no = 2; std::getline(in, line); ++line_no) {
+    if (line.empty()) continue;
+    const auto cells = split_csv(line);
+    if (cells.size() != 19)
+      throw ConfigError(fold_csv_path, line_no, 1, "expected 19 columns, got " + std::to_string(cells.size()));
+    const Cells c{fold_csv_path, line_no, cells};
+    DialogRound r;
+    r.image = c.integer(1, "image", 0);
+    r.dataset_index = c.integer(2, "dataset_index", 0);
+    r.round = c.integer(4, "round", 0);
+    if (!cells[6].empty()) r.target = c.integer(6, "target", 0);
+    if (!cells[8].empty()) r.reference = c.integer(8, "reference", -1);
+    r.concept = cells[7];
+    r.kind = cells[10];
+    r.recall = c.number(11, "recall", 0.0, 1.0);
+    r.question = cells[17];
+    r.answer = cells[18];
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
                                      const std::vector<std::string>& datasets, int folds,

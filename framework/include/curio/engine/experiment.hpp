@@ -106,6 +106,7 @@ struct Experiment {
   TrainingSpec train;
   bool write_tables = true;
   bool write_plots = true;
+  std::string reference;   ///< outputs.reference, absolute: numbers shown beside the results
   YAML::Node resolved;     ///< the document after extends and --set, for the manifest
 
   const DatasetSpec& dataset(const std::string& name) const;

@@ -21,6 +21,16 @@ std::string recognition_csv(const EpisodeLog& log, int fold);
 FoldCurves read_fold_curves(const std::string& fold_csv_path,
                             const std::string& recognition_csv_path);
 
+/// One played round of a fold CSV, as the report's dialog viewer shows it.
+struct DialogRound {
+  int image = 0, dataset_index = 0, round = 0;
+  int target = -1, reference = -1;
+  std::string concept, kind, question, answer;
+  double recall = 0.0;
+};
+/// Every row of a fold CSV (round 0 included: its recall is the one after f_v).
+std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
+
 /// "fold_03.csv" and "fold_03_recognition.csv".
 std::string fold_file_name(int fold);
 std::string recognition_file_name(int fold);
