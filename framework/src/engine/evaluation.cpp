@@ -430,7 +430,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
                 "The first: " + summary.first_failure);
   const int failed_total = summary.failed;
   const auto& entries = summary.entries;
-  write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries));
+  write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries, summary.comparisons));
   m["failed_folds"] = failed_total;
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
   write_report(out.string(), ReportOptions{e.write_tables, e.write_plots});

@@ -2,6 +2,7 @@
 // Recall metrics and fold statistics (curio/engine/metrics.hpp).
 #include <curio/engine/metrics.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace curio {
@@ -81,6 +82,48 @@ Statistic statistic(const std::vector<double>& values) {
     s.ci95 = student_t975(s.n - 1) * s.std / std::sqrt(static_cast<double>(s.n));
   }
   return s;
+}
+
+SignedRankTest wilcoxon_signed_rank(const std::vector<double>& differences) {
+  std::vector<double> d;
+  for (double x : differences)
+    if (x != 0.0) d.push_back(x);
+  SignedRankTest t;
+  t.n = static_cast<int>(d.size());
+  if (d.empty()) return t;
+  std::vector<size_t> order(d.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return std::abs(d[a]) < std::abs(d[b]); });
+  // Doubled ranks are integers even for ties (average of ranks i+1..j is (i+1+j)/2).
+  std::vector<int> rank2(d.size());
+  for (size_t i = 0; i < order.size();) {
+    size_t j = i;
+    while (j + 1 < order.size() && std::abs(d[order[j + 1]]) == std::abs(d[order[i]])) ++j;
+    for (size_t k = i; k <= j; ++k) rank2[order[k]] = static_cast<int>(i + 1 + j + 1);
+    i = j + 1;
+  }
+  int total = 0, w2 = 0;
+  for (size_t i = 0; i < d.size(); ++i) {
+    total += rank2[i];
+    if (d[i] > 0) w2 += rank2[i];
+  }
+  // count[s]: sign patterns whose positive doubled ranks sum to s (as probabilities, so
+  // that large n does not overflow).
+  std::vector<double> count(static_cast<size_t>(total) + 1, 0.0);
+  count[0] = 1.0;
+  for (int r : rank2) {
+    for (int s2 = total; s2 >= r; --s2) count[s2] = 0.5 * count[s2] + 0.5 * count[s2 - r];
+    for (int s2 = r - 1; s2 >= 0; --s2) count[s2] *= 0.5;
+  }
+  double lower = 0.0, upper = 0.0;
+  for (int s2 = 0; s2 <= total; ++s2) {
+    if (s2 <= w2) lower += count[s2];
+    if (s2 >= w2) upper += count[s2];
+  }
+  t.w_plus = w2 / 2.0;
+  t.p_value = std::min(1.0, 2.0 * std::min(lower, upper));
+  return t;
 }
 
 }  // namespace curio

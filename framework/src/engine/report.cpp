@@ -225,10 +225,11 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
   const std::vector<SummaryEntry> entries = read_summary_json((dir / "summary.json").string());
   std::vector<std::string> written;
   if (options.tables) {
+    const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
     write_file_atomic((dir / "table.md").string(),
-                      table_markdown(entries, info.policies, info.datasets, info.recall_at));
+                      table_markdown(entries, info.policies, info.datasets, info.recall_at, comparisons));
     write_file_atomic((dir / "table.tex").string(),
-                      table_latex(entries, info.policies, info.datasets, info.recall_at));
+                      table_latex(entries, info.policies, info.datasets, info.recall_at, comparisons));
     written.push_back((dir / "table.md").string());
     written.push_back((dir / "table.tex").string());
   }
@@ -439,7 +440,7 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
   if (summary.failed == summary.units && summary.units > 0)
     throw Error("--merge: every fold (" + std::to_string(summary.units) + ") failed; the first: " +
                 summary.first_failure);
-  write_file_atomic((out / "summary.json").string(), summary_json(info.experiment, summary.entries));
+  write_file_atomic((out / "summary.json").string(), summary_json(info.experiment, summary.entries, summary.comparisons));
   nlohmann::ordered_json m = first.manifest;
   m.erase("shard");
   m["failed_folds"] = summary.failed;

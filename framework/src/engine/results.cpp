@@ -99,6 +99,29 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   return nullptr;
 }
 
+// "†" on the leader of a column whose lead over the runner-up is not significant
+// (paired Wilcoxon signed-rank over folds, p >= 0.05); "" otherwise or without comparisons.
+std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vector<Comparison>& cmp,
+                      const std::vector<std::string>& policies, const std::string& policy,
+                      const std::string& dataset, const std::string& metric) {
+  if (cmp.empty()) return "";
+  const std::string* lead = nullptr;
+  const std::string* second = nullptr;
+  double a = -1, b = -1;
+  for (const auto& p : policies) {
+    const Statistic* st = find(entries, p, dataset, metric);
+    if (!st || st->n == 0) continue;
+    if (st->mean > a) second = lead, b = a, lead = &p, a = st->mean;
+    else if (st->mean > b) second = &p, b = st->mean;
+  }
+  if (!lead || !second || *lead != policy) return "";
+  for (const auto& c : cmp)
+    if (c.split == dataset && c.metric == metric &&
+        ((c.policy == *lead && c.baseline == *second) || (c.policy == *second && c.baseline == *lead)))
+      return c.p_value >= 0.05 ? "†" : "";
+  return "";
+}
+
 }  // namespace
 
 std::string fold_file_name(int fold) {
@@ -216,27 +239,65 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
 
 std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
                                     const std::vector<FoldCurves>& folds,
-                                    const std::vector<int>& recall_at, int n_failed) {
+                                    const std::vector<int>& recall_at, int n_failed,
+                                    const std::vector<int>& fold_ids) {
   std::vector<SummaryEntry> out;
-  auto add = [&](const std::string& metric, const std::vector<double>& values) {
-    out.push_back({policy, dataset, metric, statistic(values), n_failed});
+  auto id = [&](size_t i) { return fold_ids.empty() ? static_cast<int>(i) : fold_ids[i]; };
+  auto add = [&](const std::string& metric, const std::vector<int>& ids, const std::vector<double>& values) {
+    SummaryEntry e{policy, dataset, metric, statistic(values), n_failed};
+    e.folds = ids;
+    e.values = values;
+    out.push_back(std::move(e));
   };
+  std::vector<int> all;
+  for (size_t i = 0; i < folds.size(); ++i) all.push_back(id(i));
   for (int k : recall_at) {
     std::vector<double> v;
     for (const auto& f : folds) v.push_back(curio::recall_at(f, k));
-    add("R@" + std::to_string(k), v);
+    add("R@" + std::to_string(k), all, v);
   }
   std::vector<double> auc, vr;
-  for (const auto& f : folds) {
-    auc.push_back(recall_auc(f));
-    if (!f.recognition.empty()) vr.push_back(f.recognition.back().accuracy);
+  std::vector<int> vr_ids;
+  for (size_t i = 0; i < folds.size(); ++i) {
+    auc.push_back(recall_auc(folds[i]));
+    if (!folds[i].recognition.empty()) {
+      vr.push_back(folds[i].recognition.back().accuracy);
+      vr_ids.push_back(id(i));
+    }
   }
-  add("AUC", auc);
-  add("VR@final", vr);
+  add("AUC", all, auc);
+  add("VR@final", vr_ids, vr);
   return out;
 }
 
-std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries) {
+std::vector<Comparison> compare_policies(const std::vector<SummaryEntry>& entries,
+                                         const std::vector<std::string>& policies) {
+  std::vector<Comparison> out;
+  for (size_t b = 0; b < policies.size(); ++b)
+    for (size_t p = b + 1; p < policies.size(); ++p)
+      for (const SummaryEntry& x : entries) {
+        if (x.policy != policies[p]) continue;
+        for (const SummaryEntry& y : entries) {
+          if (y.policy != policies[b] || y.dataset != x.dataset || y.metric != x.metric) continue;
+          Comparison c{policies[p], policies[b], x.dataset, x.metric};
+          std::vector<double> diff;
+          for (size_t i = 0; i < x.folds.size(); ++i)
+            for (size_t j = 0; j < y.folds.size(); ++j)
+              if (x.folds[i] == y.folds[j]) {
+                diff.push_back(x.values[i] - y.values[j]);
+                c.wins += x.values[i] > y.values[j] ? 1 : 0;
+              }
+          c.n = static_cast<int>(diff.size());
+          for (double v : diff) c.mean_diff += v / static_cast<double>(diff.size());
+          c.p_value = wilcoxon_signed_rank(diff).p_value;
+          out.push_back(c);
+        }
+      }
+  return out;
+}
+
+std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries,
+                         const std::vector<Comparison>& comparisons) {
   nlohmann::ordered_json j;
   j["schema_version"] = kResultsSchemaVersion;
   j["experiment"] = experiment;
@@ -251,9 +312,49 @@ std::string summary_json(const std::string& experiment, const std::vector<Summar
     r["ci95"] = e.stat.ci95;
     r["n"] = e.stat.n;
     r["n_failed"] = e.n_failed;
+    r["folds"] = e.folds;
+    r["values"] = e.values;
     j["results"].push_back(r);
   }
+  j["comparisons"] = nlohmann::ordered_json::array();
+  for (const auto& c : comparisons) {
+    nlohmann::ordered_json r;
+    r["policy"] = c.policy;
+    r["baseline"] = c.baseline;
+    r["split"] = c.split;
+    r["metric"] = c.metric;
+    r["mean_diff"] = c.mean_diff;
+    r["wins"] = c.wins;
+    r["n"] = c.n;
+    r["p_value"] = c.p_value;
+    r["test"] = "wilcoxon_signed_rank";
+    j["comparisons"].push_back(r);
+  }
   return j.dump(2) + "\n";
+}
+
+std::vector<Comparison> read_summary_comparisons(const std::string& path) {
+  std::vector<Comparison> out;
+  try {
+    const auto j = nlohmann::json::parse(read_file(path));
+    for (const auto& r : j.value("comparisons", nlohmann::json::array())) {
+      Comparison c;
+      c.policy = r.at("policy").get<std::string>();
+      c.baseline = r.at("baseline").get<std::string>();
+      c.split = r.at("split").get<std::string>();
+      c.metric = r.at("metric").get<std::string>();
+      c.mean_diff = r.at("mean_diff").get<double>();
+      c.wins = r.at("wins").get<int>();
+      c.n = r.at("n").get<int>();
+      c.p_value = r.at("p_value").get<double>();
+      if (!(c.p_value >= 0 && c.p_value <= 1) || c.n < 0)
+        throw ConfigError(path + ": comparisons: p_value outside [0, 1] or negative n");
+      out.push_back(c);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(path + ": not a curio summary.json: " + e.what());
+  }
+  return out;
 }
 
 std::vector<SummaryEntry> read_summary_json(const std::string& path) {
@@ -276,6 +377,17 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
       e.stat.ci95 = r.at("ci95").get<double>();
       e.stat.n = r.at("n").get<int>();
       e.n_failed = r.value("n_failed", 0);
+      if (r.contains("folds")) {
+        e.folds = r.at("folds").get<std::vector<int>>();
+        e.values = r.at("values").get<std::vector<double>>();
+        if (e.folds.size() != e.values.size())
+          throw ConfigError(path + ": results[" + std::to_string(out.size()) +
+                            "]: \"folds\" and \"values\" differ in length");
+        for (double v : e.values)
+          if (!std::isfinite(v) || v < 0 || v > 1)
+            throw ConfigError(path + ": results[" + std::to_string(out.size()) +
+                              "]: a per-fold value outside [0, 1]");
+      }
       // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
       const std::string at = path + ": results[" + std::to_string(out.size()) + "] (" + e.policy +
                              ", " + e.dataset + ", " + e.metric + ")";
@@ -299,7 +411,8 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
 std::string table_markdown(const std::vector<SummaryEntry>& entries,
                            const std::vector<std::string>& policies,
                            const std::vector<std::string>& datasets,
-                           const std::vector<int>& recall_at) {
+                           const std::vector<int>& recall_at,
+                           const std::vector<Comparison>& comparisons) {
   std::string head = "| Model |", rule = "| --- |";
   for (const auto& d : datasets) {
     for (int k : recall_at) head += " " + d + " R@" + std::to_string(k) + " |", rule += " ---: |";
@@ -310,11 +423,15 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
     s += "| " + p + " |";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
-        const Statistic* st = find(entries, p, d, "R@" + std::to_string(k));
-        s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
+        const std::string m = "R@" + std::to_string(k);
+        const Statistic* st = find(entries, p, d, m);
+        s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) +
+                      lead_mark(entries, comparisons, policies, p, d, m) + " |"
+                : " – |";
       }
       const Statistic* st = find(entries, p, d, "AUC");
-      s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
+      s += st ? " " + fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, "AUC") + " |"
+              : " – |";
     }
     s += "\n";
   }
@@ -322,13 +439,17 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
   for (const auto& e : entries) n = std::max(n, e.stat.n);
   s += "\nRecall in percent (mean ± 95% CI over " + std::to_string(n) +
        " folds); AUC of recall over rounds 0..T, normalised to [0, 1].\n";
+  if (!comparisons.empty())
+    s += "† the best of its column, but its lead over the runner-up is not significant "
+         "(paired Wilcoxon signed-rank test over folds, p >= 0.05; summary.json: comparisons).\n";
   return s;
 }
 
 std::string table_latex(const std::vector<SummaryEntry>& entries,
                         const std::vector<std::string>& policies,
                         const std::vector<std::string>& datasets,
-                        const std::vector<int>& recall_at) {
+                        const std::vector<int>& recall_at,
+                        const std::vector<Comparison>& comparisons) {
   const size_t per = recall_at.size() + 1;
   std::string s = "\\begin{tabular}{l" + std::string(per * datasets.size(), 'c') + "}\n\\toprule\n";
   for (const auto& d : datasets)
@@ -346,15 +467,23 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
     s += "\\textbf{" + escaped + "}";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
-        const Statistic* st = find(entries, p, d, "R@" + std::to_string(k));
-        s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
+        const std::string m = "R@" + std::to_string(k);
+        const Statistic* st = find(entries, p, d, m);
+        s += st ? " & " + fixed(100 * st->mean, 1) +
+                      (lead_mark(entries, comparisons, policies, p, d, m).empty() ? "" : "$^\\dagger$")
+                : " & --";
       }
       const Statistic* st = find(entries, p, d, "AUC");
-      s += st ? " & " + fixed(st->mean, 2) : " & --";
+      s += st ? " & " + fixed(st->mean, 2) +
+                    (lead_mark(entries, comparisons, policies, p, d, "AUC").empty() ? "" : "$^\\dagger$")
+              : " & --";
     }
     s += " \\\\\n";
   }
   s += "\\bottomrule\n\\end{tabular}\n";
+  if (!comparisons.empty())
+    s += "% $^\\dagger$: best of its column, lead over the runner-up not significant "
+         "(paired Wilcoxon signed-rank over folds, p >= 0.05)\n";
   return s;
 }
 
@@ -398,6 +527,7 @@ DirectorySummary summarize_directory(const std::string& results_dir,
     for (const auto& dataset : datasets) {
       const fs::path dir = fs::path(results_dir) / label_directory(policy) / dataset;
       std::vector<FoldCurves> curves;
+      std::vector<int> ids;
       int failed = 0;
       for (int f = 0; f < folds; ++f) {
         ++out.units;
@@ -413,11 +543,13 @@ DirectorySummary summarize_directory(const std::string& results_dir,
           continue;
         }
         curves.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
+        ids.push_back(f);
       }
       out.failed += failed;
-      auto s = summarize(policy, dataset, curves, recall_at, failed);
+      auto s = summarize(policy, dataset, curves, recall_at, failed, ids);
       out.entries.insert(out.entries.end(), s.begin(), s.end());
     }
+  out.comparisons = compare_policies(out.entries, policies);
   return out;
 }
 

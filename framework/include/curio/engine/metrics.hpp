@@ -44,6 +44,17 @@ struct Statistic {
 };
 Statistic statistic(const std::vector<double>& values);
 
+/// Wilcoxon's signed-rank test of paired differences (zeros dropped, tied |d| given their
+/// average rank). The two-sided p-value is exact: the distribution of W+ under the null
+/// is counted over all 2^n sign patterns of the actual ranks (ties included), by dynamic
+/// programming over doubled ranks. n = 0 gives p = 1.
+struct SignedRankTest {
+  int n = 0;            ///< non-zero differences
+  double w_plus = 0.0;  ///< sum of the ranks of the positive differences
+  double p_value = 1.0;
+};
+SignedRankTest wilcoxon_signed_rank(const std::vector<double>& differences);
+
 /// Two-sided 97.5% quantile of Student's t with `dof` degrees of freedom.
 double student_t975(int dof);
 

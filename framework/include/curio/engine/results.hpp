@@ -44,14 +44,33 @@ struct SummaryEntry {
   std::string metric;  ///< R@K, AUC, VR@final
   Statistic stat;
   int n_failed = 0;
+  std::vector<int> folds;      ///< the folds that have a value, ascending
+  std::vector<double> values;  ///< the metric of each of those folds
 };
 
+/// A paired comparison of two policies on one split and metric over the folds both have
+/// (the folds share seeds, so fold f of each starts from the same visual system).
+struct Comparison {
+  std::string policy, baseline, split, metric;
+  double mean_diff = 0.0;  ///< mean over paired folds of policy - baseline
+  int wins = 0;            ///< folds where policy > baseline
+  int n = 0;               ///< paired folds
+  double p_value = 1.0;    ///< two-sided, Wilcoxon signed-rank, exact
+};
+/// Every pair of policies (the later-listed one as `policy`), per split and metric.
+std::vector<Comparison> compare_policies(const std::vector<SummaryEntry>& entries,
+                                         const std::vector<std::string>& policies);
+
 /// R@K for each K, AUC and VR@final of one (policy, dataset) from its folds.
+/// `fold_ids[i]` names the fold of `folds[i]` (default 0, 1, ...).
 std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
                                     const std::vector<FoldCurves>& folds,
-                                    const std::vector<int>& recall_at, int n_failed);
+                                    const std::vector<int>& recall_at, int n_failed,
+                                    const std::vector<int>& fold_ids = {});
 
-std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries);
+/// summary.json: "results" (each with its per-fold values) and "comparisons".
+std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries,
+                         const std::vector<Comparison>& comparisons = {});
 
 /// The summary of a results directory from its fold files alone, in the fixed order of
 /// `policies` (labels) x `datasets` x folds. A fold without its CSV counts as failed; the
@@ -60,6 +79,7 @@ std::string summary_json(const std::string& experiment, const std::vector<Summar
 /// they write the same bytes.
 struct DirectorySummary {
   std::vector<SummaryEntry> entries;
+  std::vector<Comparison> comparisons;
   int units = 0;
   int failed = 0;
   std::string first_failure;  ///< "<policy> on <dataset> fold N: <error>"
@@ -69,16 +89,22 @@ DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& datasets, int folds,
                                      const std::vector<int>& recall_at);
 std::vector<SummaryEntry> read_summary_json(const std::string& path);
+/// The "comparisons" of a summary.json (empty for files written before they existed).
+std::vector<Comparison> read_summary_comparisons(const std::string& path);
 
 /// Table 1's layout: one row per policy; per dataset the columns R@K... and AUC. Recalls in
 /// percent with one decimal, AUC with two, as the paper prints them.
+/// With `comparisons`, a column's best value carries a dagger when its lead over the
+/// runner-up is not significant (Wilcoxon p >= 0.05), with a footnote saying so.
 std::string table_markdown(const std::vector<SummaryEntry>& entries,
                            const std::vector<std::string>& policies,
                            const std::vector<std::string>& datasets,
-                           const std::vector<int>& recall_at);
+                           const std::vector<int>& recall_at,
+                           const std::vector<Comparison>& comparisons = {});
 std::string table_latex(const std::vector<SummaryEntry>& entries,
                         const std::vector<std::string>& policies,
                         const std::vector<std::string>& datasets,
-                        const std::vector<int>& recall_at);
+                        const std::vector<int>& recall_at,
+                        const std::vector<Comparison>& comparisons = {});
 
 }  // namespace curio
