@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
                "Example: curio-train experiments/train_learned.yaml --set train.episodes=20"};
   std::string file;
   std::vector<std::string> sets;
-  bool resume = false, force = false, quiet = false;
+  bool resume = false, force = false, allow_dirty = false, quiet = false;
   int stop_after = -1;
   app.add_option("experiment", file, "experiment YAML with a train: section")->required();
   app.add_option("--set", sets, "override a key: --set train.episodes=20 (repeatable)")
@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
                "continue from <output>/<experiment>_training/train_state.bin (an error when "
                "there is none)");
   app.add_flag("--force", force, "start afresh over an earlier training state");
+  app.add_flag("--allow-dirty", allow_dirty,
+               "train although the source tree has uncommitted changes (recorded in the "
+               "checkpoint's sidecar)");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--stop-after", stop_after, "stop after N episodes of this call (to test --resume)");
   CLI11_PARSE(app, argc, argv);
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
     curio::TrainOptions options;
     options.resume = resume;
     options.force = force;
+    options.allow_dirty = allow_dirty;
     options.progress = !quiet;
     options.command = command;
     options.stop_after = stop_after;

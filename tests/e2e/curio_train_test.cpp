@@ -4,7 +4,9 @@
 // and training measurably improves recall over the untrained network.
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -36,6 +38,18 @@ class CurioTrainTest : public ::testing::Test {
     root_ = fs::temp_directory_path() / ("curio_train_test_" + std::to_string(::getpid()));
     fs::create_directories(root_);
     ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    // A source tree of the test's own, committed and clean, for the provenance checks.
+    source_ = root_ / "src";
+    fs::create_directories(source_);
+    std::ofstream(source_ / "code.cpp") << "int main() {}\n";
+    const std::string git = "git -C " + curio::testing::shell_quote(source_.string()) + " ";
+    ASSERT_EQ(std::system((git + "init -q && " + git + "-c user.name=t -c user.email=t@t add . && " +
+                           git + "-c user.name=t -c user.email=t@t commit -qm init").c_str()), 0);
+    ::setenv("CURIO_SOURCE_TREE", source_.c_str(), 1);
+  }
+  static std::string head() {
+    return curio::testing::run_command("git -C " + curio::testing::shell_quote(source_.string()) +
+                                           " rev-parse HEAD", root_ / "io").out.substr(0, 40);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 
@@ -58,9 +72,34 @@ class CurioTrainTest : public ::testing::Test {
     ADD_FAILURE() << "no " << name << " for " << policy;
     return -1;
   }
-  static fs::path root_;
+  static fs::path root_, source_;
 };
 fs::path CurioTrainTest::root_;
+fs::path CurioTrainTest::source_;
+
+TEST_F(CurioTrainTest, TheSidecarNamesTheCommitAndADirtyTreeIsRefused) {
+  ASSERT_EQ(run("curio-train", common("clean", 2)).code, 0);
+  const auto side = nlohmann::json::parse(slurp(root_ / "clean.ckpt.json"));
+  EXPECT_EQ(side["source"]["commit"], head());
+  EXPECT_EQ(side["source"]["clean"], true);
+  EXPECT_EQ(side["source"]["allow_dirty"], false);
+  EXPECT_TRUE(side["policy_params"].contains("learning_rate")) << "defaults included";
+  EXPECT_EQ(side["datasets"]["train"], "train");
+
+  std::ofstream(source_ / "code.cpp") << "int main() { return 1; }\n";
+  const Result dirty = run("curio-train", common("dirty", 2));
+  EXPECT_EQ(dirty.code, 1) << dirty.output;
+  EXPECT_NE(dirty.output.find("has uncommitted changes"), std::string::npos) << dirty.output;
+  EXPECT_FALSE(fs::exists(root_ / "dirty.ckpt"));
+  const Result allowed = run("curio-train", common("dirty", 2) + " --allow-dirty");
+  ASSERT_EQ(allowed.code, 0) << allowed.output;
+  const auto side2 = nlohmann::json::parse(slurp(root_ / "dirty.ckpt.json"));
+  EXPECT_EQ(side2["source"]["clean"], false);
+  EXPECT_EQ(side2["source"]["allow_dirty"], true);
+  // Committed again: clean.
+  ASSERT_EQ(std::system(("git -C " + curio::testing::shell_quote(source_.string()) +
+                         " -c user.name=t -c user.email=t@t commit -qam fix").c_str()), 0);
+}
 
 TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
   const Result whole = run("curio-train", common("whole", 6) + " --set train.validate_every=2");

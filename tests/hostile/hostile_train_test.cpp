@@ -25,6 +25,7 @@ class HostileTrain : public ::testing::Test {
     root_ = fs::temp_directory_path() / ("curio_hostile_train_" + std::to_string(::getpid()));
     fs::create_directories(root_);
     ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    ::setenv("CURIO_SOURCE_TREE", "", 1);  // provenance is curio_train_test's concern
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string args(const std::string& name, int episodes, const fs::path& ckpt) {

@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -75,6 +77,44 @@ nlohmann::ordered_json dataset_identity(const Dataset& d, int images_per_fold) {
   j["images_per_fold"] = images_per_fold;
   j["scenes_fnv1a"] = d.content_hash;
   return j;
+}
+
+namespace {
+
+// The first line a shell command prints, and whether it exited 0.
+bool run_line(const std::string& command, std::string* line) {
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return false;
+  char buf[512];
+  std::string out;
+  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
+  const int status = ::pclose(pipe);
+  *line = out.substr(0, out.find('\n'));
+  return status == 0;
+}
+
+std::string shell_quoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+SourceState source_state() {
+  SourceState st;
+  const char* env = std::getenv("CURIO_SOURCE_TREE");
+  st.tree = env ? env : CURIO_SOURCE_DIR;
+  if (st.tree.empty()) return st;
+  const std::string git = "git -C " + shell_quoted(st.tree) + " ";
+  std::string commit, changes;
+  if (!run_line(git + "rev-parse HEAD 2>/dev/null", &commit) || commit.size() != 40) return st;
+  // Tracked files only: results and caches beside the sources do not make a tree dirty.
+  if (!run_line(git + "status --porcelain --untracked-files=no 2>/dev/null", &changes)) return st;
+  st.commit = commit;
+  st.clean = changes.empty();
+  st.known = true;
+  return st;
 }
 
 std::string utc_now() {

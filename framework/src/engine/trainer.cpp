@@ -250,6 +250,14 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
       throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
                   ck.parent_path().string() + "' is not writable");
   }
+  const SourceState source = source_state();
+  if (source.known && !source.clean && !options.allow_dirty)
+    throw Error("the source tree '" + source.tree + "' has uncommitted changes (git status); "
+                "commit them so that the checkpoint names its code, or pass --allow-dirty "
+                "(recorded in the checkpoint's sidecar)");
+  if (!source.known)
+    log->warn("the source tree's commit is unknown (no git repository at '{}'); the sidecar "
+              "records none", source.tree);
   const DirectoryLock lock(out.string(), "curio-train");
   if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
   mark_output_directory(out.string(), "training");
@@ -414,6 +422,14 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     side["best_validation_recall"] = st.best_validation;
     side["validation_dataset"] = spec.validation_dataset;
     side["config"] = yaml_text(e.resolved);
+    side["source"] = {{"tree", source.tree},
+                      {"commit", source.known ? source.commit : "unknown"},
+                      {"clean", source.known && source.clean},
+                      {"allow_dirty", options.allow_dirty}};
+    side["policy_params"] = plugin_identity(policy_slot, spec.policy)["params"];
+    side["vision_params"] = plugin_identity(vision, e.vision.type)["params"];
+    side["datasets"] = {{"train", fs::path(train.directory).filename().string()},
+                        {"validation", validate ? fs::path(val.directory).filename().string() : ""}};
     side["training_curves"] = st.curves;
     write_file_atomic(spec.checkpoint + ".json", side.dump(2) + "\n");
     plot_curves(out, st.curves);

@@ -33,6 +33,17 @@ nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& 
 /// A dataset's manifest entry.
 nlohmann::ordered_json dataset_identity(const Dataset& d, int images_per_fold);
 
+/// The state of the source tree curio was built from: its git commit and whether tracked
+/// files differ from it. The tree is $CURIO_SOURCE_TREE when set (empty: not checked),
+/// else the directory curio was built from. `known` is false without git or a repository.
+struct SourceState {
+  std::string tree;
+  std::string commit;
+  bool clean = false;
+  bool known = false;
+};
+SourceState source_state();
+
 /// The current UTC time as ISO 8601; the host name; the CPU model.
 std::string utc_now();
 std::string host_name();

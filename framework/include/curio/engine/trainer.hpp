@@ -12,6 +12,9 @@ namespace curio {
 struct TrainOptions {
   bool resume = false;     ///< continue from train_state.bin; an error when there is none
   bool force = false;      ///< start afresh over an earlier training state
+  /// Train from a source tree with uncommitted changes (recorded in the sidecar); without
+  /// it such a tree is refused, so that every checkpoint names the code that made it.
+  bool allow_dirty = false;
   bool progress = true;
   std::string command;     ///< the command line, recorded beside the checkpoint
   int stop_after = -1;     ///< stop (as if killed) after this many episodes of this call; tests
