@@ -86,7 +86,7 @@ TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
 TEST_F(ExperimentTest, UnknownTopLevelKey) {
   const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
   EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
-                             "schema_version, experiment, extends, seed, threads, output_dir, "
+                             "schema_version, experiment, extends, seed, seeds, threads, output_dir, "
                              "datasets, evaluate, protocol, training, pretrain, vision, oracle, policies, "
                              "train, outputs)");
 }

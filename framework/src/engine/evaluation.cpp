@@ -109,8 +109,9 @@ EvaluationData materialize_datasets(const Experiment& e) {
 /// One (policy, dataset, fold) of the protocol and where its files go.
 struct Unit {
   int policy = 0, dataset = 0, fold = 0;
+  int replicate = 0;  ///< index into Experiment::seeds
   uint64_t seed = 0;
-  fs::path dir;  ///< <out>/<policy>/<dataset>
+  fs::path dir;  ///< <out>/<policy>/<dataset>[/seed_<s>]
   fs::path csv() const { return dir / fold_file_name(fold); }
   fs::path recognition() const { return dir / recognition_file_name(fold); }
   fs::path error() const { return dir / (fold_file_name(fold).substr(0, 7) + ".error"); }
@@ -118,19 +119,22 @@ struct Unit {
 
 std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data, const fs::path& out) {
   std::vector<Unit> units;
-  for (size_t p = 0; p < e.policies.size(); ++p)
-    for (size_t d = 0; d < data.datasets.size(); ++d)
-      for (int f = 0; f < e.protocol.folds; ++f) {
-        Unit u;
-        u.policy = static_cast<int>(p);
-        u.dataset = static_cast<int>(d);
-        u.fold = f;
-        // The same seed for every policy on a (dataset, fold): paired comparisons start from
-        // the same visual-system initialisation.
-        u.seed = Rng(e.seed).derive(name_hash(data.datasets[d].name)).derive(f).next_u64();
-        u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name;
-        units.push_back(std::move(u));
-      }
+  const std::vector<std::string> subdirs = replicate_directories(e.seeds);
+  for (size_t r = 0; r < e.seeds.size(); ++r)
+    for (size_t p = 0; p < e.policies.size(); ++p)
+      for (size_t d = 0; d < data.datasets.size(); ++d)
+        for (int f = 0; f < e.protocol.folds; ++f) {
+          Unit u;
+          u.policy = static_cast<int>(p);
+          u.dataset = static_cast<int>(d);
+          u.fold = f;
+          u.replicate = static_cast<int>(r);
+          // The same seed for every policy on a (dataset, fold): paired comparisons start
+          // from the same visual-system initialisation.
+          u.seed = Rng(e.seeds[r]).derive(name_hash(data.datasets[d].name)).derive(f).next_u64();
+          u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name / subdirs[r];
+          units.push_back(std::move(u));
+        }
   return units;
 }
 
@@ -258,22 +262,25 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   run_record["config"] = config_json(e);
   if (options.shard_count > 1) run_record["shard"] = shard_text(options);
 
-  // Ours-Partial: one pre-trained state per evaluated dataset (its schema), loaded at the
-  // start of every fold of that dataset.
-  std::vector<std::string> pretrained(data.datasets.size());
+  // Ours-Partial: one pre-trained state per (seed, evaluated dataset) (its schema), loaded
+  // at the start of every fold of that dataset.
+  std::vector<std::vector<std::string>> pretrained(
+      e.seeds.size(), std::vector<std::string>(data.datasets.size()));
   if (e.pretrain.present) {
     const Dataset source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
-    for (size_t d = 0; d < data.datasets.size(); ++d) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const uint64_t seed = Rng(e.seed)
-                                .derive(name_hash("pretrain"))
-                                .derive(name_hash(data.datasets[d].name))
-                                .next_u64();
-      pretrained[d] = pretrain_vision(*bound.vision, source, *data.datasets[d].schema, e.pretrain, seed);
-      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-                         source.name, data.datasets[d].name, e.pretrain.steps,
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    }
+    for (size_t r = 0; r < e.seeds.size(); ++r)
+      for (size_t d = 0; d < data.datasets.size(); ++d) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const uint64_t seed = Rng(e.seeds[r])
+                                  .derive(name_hash("pretrain"))
+                                  .derive(name_hash(data.datasets[d].name))
+                                  .next_u64();
+        pretrained[r][d] =
+            pretrain_vision(*bound.vision, source, *data.datasets[d].schema, e.pretrain, seed);
+        engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
+                           source.name, data.datasets[d].name, e.pretrain.steps,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
   }
 
   // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
@@ -340,7 +347,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         Agent agent{pol.get(), vis.get(), ora.get(), bound.policies[static_cast<size_t>(u.policy)].name(),
                     bound.vision->name(), bound.oracle->name()};
         RolloutOptions fold_options = ro;
-        fold_options.initial_vision_state = &pretrained[static_cast<size_t>(u.dataset)];
+        fold_options.initial_vision_state =
+            &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
         const EpisodeLog log = run_episode(d, fold_images, agent, fold_options, u.seed, heldout);
         write_unit(u, log, *d.schema);
         recall = recall_at(curves_of(log, ro.rounds), ro.rounds);
@@ -394,6 +402,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["curio_version"] = CURIO_VERSION_STRING;
   m["plugin_abi"] = CURIO_PLUGIN_ABI_VERSION;
   m["seed"] = e.seed;
+  if (e.seeds.size() > 1) m["seeds"] = e.seeds;
   m["threads"] = threads;
   m["host"] = host_name();
   m["cpu"] = cpu_model();
@@ -424,7 +433,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     return shard_failed;
   }
   const DirectorySummary summary =
-      summarize_directory(out.string(), labels, names, e.protocol.folds, e.protocol.recall_at);
+      summarize_directory(out.string(), labels, names, e.protocol.folds, e.protocol.recall_at,
+                          replicate_directories(e.seeds));
   if (summary.failed == summary.units && summary.units > 0)
     throw Error("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
                 "The first: " + summary.first_failure);

@@ -21,6 +21,7 @@ const std::vector<ExperimentKey> kKeys = {
     {"experiment", "string", "(required)", "name; results go to <output_dir>/<experiment>/"},
     {"extends", "path", "", "a base file whose top-level keys this file's keys replace (one level)"},
     {"seed", "integer", "0", "master seed; every fold, image and plug-in seed derives from it"},
+    {"seeds", "list of integers", "", "run the whole protocol once per seed (replaces seed); the summary spans seeds x folds"},
     {"threads", "integer", "0", "worker threads for folds (0: one per core); results do not depend on it"},
     {"output_dir", "path", "results", "where results/<experiment>/ is written (relative to the working directory)"},
     {"datasets", "mapping", "(required)", "named datasets; each a path, or how to generate it"},
@@ -360,6 +361,21 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   if (e.name.empty() || e.name.find('/') != std::string::npos)
     throw doc.error("experiment", "must be a non-empty name without '/'");
   e.seed = static_cast<uint64_t>(get_in_range(doc, "seed", 0, 0, std::numeric_limits<long long>::max()));
+  if (doc.has("seeds")) {
+    const YAML::Node list = doc.required("seeds");
+    if (!list.IsSequence() || list.size() == 0)
+      throw doc.error("seeds", "expected a non-empty list of integers");
+    for (size_t i = 0; i < list.size(); ++i) {
+      const long long v = yaml_as_int(f, list[i], "seeds[" + std::to_string(i) + "]");
+      if (v < 0) throw doc.error("seeds", "seeds[" + std::to_string(i) + "] must be >= 0");
+      if (std::find(e.seeds.begin(), e.seeds.end(), static_cast<uint64_t>(v)) != e.seeds.end())
+        throw doc.error("seeds", "seed " + std::to_string(v) + " is listed twice");
+      e.seeds.push_back(static_cast<uint64_t>(v));
+    }
+    e.seed = e.seeds.front();
+  } else {
+    e.seeds = {e.seed};
+  }
   e.threads = get_int32(doc, "threads", 0);
   if (e.threads < 0) throw doc.error("threads", "must be 0 (one per core) or positive");
   e.output_dir = doc.get_string("output_dir", "results");

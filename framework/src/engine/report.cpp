@@ -31,6 +31,7 @@ struct RunInfo {
   std::vector<std::string> datasets;
   std::vector<int> recall_at;
   int folds = 0;
+  std::vector<std::string> replicates{""};  ///< seed_<s> sub-directories of a several-seed run
 };
 
 RunInfo read_manifest(const fs::path& dir) {
@@ -51,6 +52,7 @@ RunInfo read_manifest(const fs::path& dir) {
     else
       info.recall_at = {10, 20, 50};
     info.folds = protocol.contains("folds") ? std::stoi(protocol["folds"].get<std::string>()) : 12;
+    if (m.contains("seeds")) info.replicates = replicate_directories(m["seeds"].get<std::vector<uint64_t>>());
     return info;
   } catch (const std::exception& e) {
     throw ConfigError(path.string() + ": not a curio manifest: " + e.what());
@@ -58,9 +60,11 @@ RunInfo read_manifest(const fs::path& dir) {
 }
 
 // Every fold of one (policy, dataset) that has a CSV (failed folds have none).
-std::vector<FoldCurves> read_folds(const fs::path& dir, int folds) {
+std::vector<FoldCurves> read_folds(const fs::path& unit_dir, const RunInfo& info) {
   std::vector<FoldCurves> out;
-  for (int f = 0; f < folds; ++f) {
+  for (const auto& replicate : info.replicates)
+  for (int f = 0; f < info.folds; ++f) {
+    const fs::path dir = unit_dir / replicate;
     const fs::path csv = dir / fold_file_name(f);
     if (!fs::exists(csv)) {
       const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
@@ -174,7 +178,7 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
     nlohmann::json runs = nlohmann::json::object();
     for (const auto& split : info.datasets)
       for (int f = 0; f < std::min(kViewerFolds, info.folds); ++f) {
-        const fs::path csv = dir / label_directory(p) / split / fold_file_name(f);
+        const fs::path csv = dir / label_directory(p) / split / info.replicates.front() / fold_file_name(f);
         if (!fs::exists(csv)) continue;
         nlohmann::json images = nlohmann::json::object();
         for (const DialogRound& r : read_dialog(csv.string())) {
@@ -240,7 +244,7 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     Chart recog{"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
                 "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
     for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir / label_directory(p) / d, info.folds);
+      const auto folds = read_folds(dir / label_directory(p) / d, info);
       if (folds.empty()) continue;
       std::vector<std::vector<double>> curves, vr;
       for (const auto& f : folds) {
@@ -274,7 +278,7 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     Chart length_t{"Dialog length over the episode on " + d, "image in the fold",
                    "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
     for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir / label_directory(p) / d, info.folds);
+      const auto folds = read_folds(dir / label_directory(p) / d, info);
       if (folds.empty()) continue;
       length_k.y_max = length_t.y_max = static_cast<double>(folds[0].rounds());
       one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
@@ -421,7 +425,8 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
     for (const auto& entry : fs::recursive_directory_iterator(s.dir)) {
       if (!entry.is_regular_file()) continue;
       const fs::path rel = fs::relative(entry.path(), s.dir);
-      if (rel.begin() == rel.end() || std::distance(rel.begin(), rel.end()) != 3) continue;
+      const auto depth = std::distance(rel.begin(), rel.end());  // policy/split[/seed_s]/file
+      if (depth != 3 && depth != 4) continue;
       const std::string name = rel.filename().string();
       if (name.rfind("fold_", 0) != 0 || name.find(".tmp.") != std::string::npos) continue;
       const fs::path target = out / rel;
@@ -435,8 +440,8 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
   write_file_atomic((out / "run.json").string(), run.dump(2) + "\n");
 
   const RunInfo info = read_manifest(first.dir);
-  const DirectorySummary summary =
-      summarize_directory(out.string(), info.policies, info.datasets, info.folds, info.recall_at);
+  const DirectorySummary summary = summarize_directory(out.string(), info.policies, info.datasets,
+                                                       info.folds, info.recall_at, info.replicates);
   if (summary.failed == summary.units && summary.units > 0)
     throw Error("--merge: every fold (" + std::to_string(summary.units) + ") failed; the first: " +
                 summary.first_failure);

@@ -517,19 +517,28 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
   return out;
 }
 
+std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seeds) {
+  if (seeds.size() <= 1) return {""};
+  std::vector<std::string> out;
+  for (uint64_t s : seeds) out.push_back("seed_" + std::to_string(s));
+  return out;
+}
+
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
                                      const std::vector<std::string>& datasets, int folds,
-                                     const std::vector<int>& recall_at) {
+                                     const std::vector<int>& recall_at,
+                                     const std::vector<std::string>& replicates) {
   namespace fs = std::filesystem;
   DirectorySummary out;
   for (const auto& policy : policies)
     for (const auto& dataset : datasets) {
-      const fs::path dir = fs::path(results_dir) / label_directory(policy) / dataset;
       std::vector<FoldCurves> curves;
       std::vector<int> ids;
       int failed = 0;
+      for (size_t r = 0; r < replicates.size(); ++r)
       for (int f = 0; f < folds; ++f) {
+        const fs::path dir = fs::path(results_dir) / label_directory(policy) / dataset / replicates[r];
         ++out.units;
         const fs::path csv = dir / fold_file_name(f);
         if (!fs::exists(csv)) {
@@ -538,12 +547,13 @@ DirectorySummary summarize_directory(const std::string& results_dir,
             const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
             std::string why = fs::exists(error) ? read_file(error.string()) : "no output";
             while (!why.empty() && why.back() == '\n') why.pop_back();
-            out.first_failure = policy + " on " + dataset + " fold " + std::to_string(f) + ": " + why;
+            out.first_failure = policy + " on " + dataset + (replicates[r].empty() ? "" : " " + replicates[r]) +
+                                " fold " + std::to_string(f) + ": " + why;
           }
           continue;
         }
         curves.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
-        ids.push_back(f);
+        ids.push_back(static_cast<int>(r) * folds + f);
       }
       out.failed += failed;
       auto s = summarize(policy, dataset, curves, recall_at, failed, ids);

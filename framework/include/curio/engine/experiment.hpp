@@ -94,6 +94,9 @@ struct Experiment {
   std::string base_dir;    ///< its directory
   std::string name;
   uint64_t seed = 0;
+  /// `seeds: [...]`: the whole protocol once per seed (results in seed_<s>/ directories,
+  /// summarised over seeds x folds); else just `seed`.
+  std::vector<uint64_t> seeds;
   int threads = 0;         ///< 0: one per core
   std::string output_dir = "results";
   std::vector<DatasetSpec> datasets;

@@ -84,10 +84,17 @@ struct DirectorySummary {
   int failed = 0;
   std::string first_failure;  ///< "<policy> on <dataset> fold N: <error>"
 };
+/// With several seeds every (policy, dataset) has one sub-directory per seed
+/// (`replicates`, from replicate_directories()); the summary then spans seeds x folds, and
+/// comparisons pair unit (seed, fold) with the same unit.
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
                                      const std::vector<std::string>& datasets, int folds,
-                                     const std::vector<int>& recall_at);
+                                     const std::vector<int>& recall_at,
+                                     const std::vector<std::string>& replicates = {""});
+
+/// "" for one seed (the layout of a one-seed run), else "seed_<s>" for each seed.
+std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seeds);
 std::vector<SummaryEntry> read_summary_json(const std::string& path);
 /// The "comparisons" of a summary.json (empty for files written before they existed).
 std::vector<Comparison> read_summary_comparisons(const std::string& path);
