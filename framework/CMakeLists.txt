@@ -44,6 +44,8 @@ target_link_libraries(curio_engine PUBLIC curio_core spdlog::spdlog CLI11::CLI11
                                           Threads::Threads ${CMAKE_DL_LIBS})
 
 file(GLOB curio_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
+# curio-ask needs cpp-httplib and its embedded page: apps/ask_web/ask.cmake builds it.
+list(FILTER curio_apps EXCLUDE REGEX "/curio_ask\\.cpp$")
 foreach(app_source ${curio_apps})
   get_filename_component(app_stem ${app_source} NAME_WE)
   string(REPLACE "_" "-" app_name ${app_stem})
@@ -52,6 +54,7 @@ foreach(app_source ${curio_apps})
   target_include_directories(${app_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   install(TARGETS ${app_name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
 
 # MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun.
 option(CURIO_WITH_MPI "Build curio-run with MPI support when MPI is found" ON)

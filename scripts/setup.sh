@@ -5,6 +5,8 @@
 #   --fuzz      also clang 14 and libFuzzer (scripts/fuzz.sh)
 #   --sanitize  what scripts/test.sh --sanitize needs (gcc's ASan and UBSan runtimes come
 #               with build-essential, so nothing more)
+#   --browser   also Chromium and Node.js (scripts/browser-tests.sh); npm only when no npm
+#               is on PATH (NodeSource's nodejs carries its own, and conflicts with Debian's)
 set -euo pipefail
 
 packages=(
@@ -13,14 +15,17 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
+  libcpp-httplib-dev
 )
 
 for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev) ;;
     --sanitize) ;;
-    -h|--help) echo "usage: scripts/setup.sh [--fuzz] [--sanitize]"; exit 0 ;;
-    *) echo "setup: unknown option '$arg' (usage: scripts/setup.sh [--fuzz] [--sanitize])" >&2
+    --browser) packages+=(chromium nodejs)
+               command -v npm >/dev/null 2>&1 || packages+=(npm) ;;
+    -h|--help) echo "usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser]"; exit 0 ;;
+    *) echo "setup: unknown option '$arg' (usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser])" >&2
        exit 2 ;;
   esac
 done

@@ -10,7 +10,8 @@
 //   "image_size" {"width", "height"} overrides the file's; with neither, width = height = 0
 //   (unknown; CLEVR's own files carry no size, their renders are 480 x 320). Sizes are at
 //   most kMaxImageSide, and every number must be finite.
-// - object: one string per schema concept, keyed by the concept name; optional "3d_coords"
+// - object: one string per schema concept, keyed by the concept name (with
+//   LabelPolicy::optional a concept may be missing: state -1, for curio-ask); optional "3d_coords"
 //   [x, y, z], "rotation" (number) and curio's "bbox" [x1, y1, x2, y2] (pixel edges,
 //   x1 <= x2, y1 <= y2); "pixel_coords" and any other key are ignored.
 // - "relationships" {left, right, behind, front}: when present all four lists are required,
@@ -46,12 +47,13 @@ void parse_image_size(const Field& f, int* width, int* height) {
     throw h.error("expected 0.." + std::to_string(kMaxImageSide) + " pixels");
 }
 
-SceneObject parse_object(const Field& f, const AttributeSchema& schema) {
+SceneObject parse_object(const Field& f, const AttributeSchema& schema, LabelPolicy labels) {
   f.expect_object();
   SceneObject obj;
-  obj.states.resize(schema.num_concepts());
+  obj.states.assign(schema.num_concepts(), -1);
   for (int a = 0; a < schema.num_concepts(); ++a) {
     const Concept& c = schema.concepts[a];
+    if (labels == LabelPolicy::optional && !f.find(c.name)) continue;  // unknown: -1
     const Field value = f.at(c.name);
     const std::string state = value.get_string();
     const int index = c.index_of(state);
@@ -112,7 +114,7 @@ void parse_relationships(const Field& f, Scene& scene) {
 }
 
 Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& schema,
-                  int default_width, int default_height) {
+                  int default_width, int default_height, LabelPolicy labels) {
   f.expect_object();
   Scene scene;
   scene.schema = schema;
@@ -133,7 +135,7 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
   const Field objects = f.at("objects");
   scene.objects.reserve(objects.size());
   for (std::size_t k = 0; k < objects.size(); ++k)
-    scene.objects.push_back(parse_object(objects[k], *schema));
+    scene.objects.push_back(parse_object(objects[k], *schema, labels));
 
   if (auto rel = f.find("relationships")) {
     parse_relationships(*rel, scene);
@@ -155,7 +157,7 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
 }  // namespace
 
 SceneFile parse_scene_json(const std::string& bytes, const std::string& source_name,
-                           std::shared_ptr<const AttributeSchema> schema) {
+                           std::shared_ptr<const AttributeSchema> schema, LabelPolicy labels) {
   if (!schema) throw Error("parse_scene_json: no schema given");
   const json_util::Json doc = json_util::parse(bytes, source_name);
   const Field root(doc, source_name);
@@ -176,7 +178,7 @@ SceneFile parse_scene_json(const std::string& bytes, const std::string& source_n
   std::map<int, std::size_t> index_seen;
   std::map<std::string, std::size_t> file_seen;
   for (std::size_t s = 0; s < scenes.size(); ++s) {
-    file.scenes.push_back(parse_scene(scenes[s], schema, width, height));
+    file.scenes.push_back(parse_scene(scenes[s], schema, width, height, labels));
     const Scene& scene = file.scenes.back();
     if (auto [it, fresh] = index_seen.emplace(scene.image_index, s); !fresh)
       throw scenes[s].at("image_index").error("image_index " + std::to_string(scene.image_index) +
@@ -188,8 +190,9 @@ SceneFile parse_scene_json(const std::string& bytes, const std::string& source_n
   return file;
 }
 
-SceneFile read_scene_file(const std::string& path, std::shared_ptr<const AttributeSchema> schema) {
-  return parse_scene_json(json_util::read_file(path), path, std::move(schema));
+SceneFile read_scene_file(const std::string& path, std::shared_ptr<const AttributeSchema> schema,
+                          LabelPolicy labels) {
+  return parse_scene_json(json_util::read_file(path), path, std::move(schema), labels);
 }
 
 }  // namespace curio

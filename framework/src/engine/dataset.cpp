@@ -34,7 +34,7 @@ std::string fnv1a_hex(const std::string& bytes) {
 }
 
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
-                     const std::string& name, bool require_images) {
+                     const std::string& name, bool require_images, LabelPolicy labels) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
   std::ifstream in(scenes_path, std::ios::binary);
   if (!in)
@@ -60,7 +60,7 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
   d.directory = directory;
   d.schema = load_schema(schema_name);
   d.content_hash = fnv1a_hex(bytes);
-  d.scenes = parse_scene_json(bytes, scenes_path.string(), d.schema).scenes;
+  d.scenes = parse_scene_json(bytes, scenes_path.string(), d.schema, labels).scenes;
   d.view.id = name + "@" + d.content_hash;
   d.view.directory = directory;
   for (size_t i = 0; i < d.scenes.size(); ++i) {

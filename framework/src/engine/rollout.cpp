@@ -26,8 +26,10 @@ void count_known(const GraphMemory& m, const Scene& truth, RoundRecord& r) {
     }
 }
 
-void check_choice(const QuestionChoice& c, int objects, int concepts, bool one_hop_allowed,
-                  const std::string& policy) {
+}  // namespace
+
+void check_policy_choice(const QuestionChoice& c, int objects, int concepts, bool one_hop_allowed,
+                         const std::string& policy) {
   const bool ok = c.target >= 0 && c.target < objects && c.concept_index >= 0 &&
                   c.concept_index < concepts && c.reference >= -1 && c.reference < objects &&
                   c.reference != c.target;
@@ -42,7 +44,68 @@ void check_choice(const QuestionChoice& c, int objects, int concepts, bool one_h
     throw PluginError(policy, "choose() picked a reference but its traits say asks_one_hop=false");
 }
 
-}  // namespace
+double begin_image_memory(const AttributeSchema& schema, const ImageRef& image, int position,
+                          int num_images, double threshold_floor, VisualSystem& vision,
+                          const std::string& vision_name, VisualGraph& visual,
+                          GraphMemory& memory) {
+  const int k_objects = static_cast<int>(image.boxes.size());
+  const int concepts = schema.num_concepts();
+  call_plugin(vision_name, "predict", [&] { vision.predict(image, visual); });
+  if (visual.num_objects() != k_objects || visual.num_concepts() != concepts)
+    throw PluginError(vision_name, "predict() returned " + std::to_string(visual.num_objects()) +
+                                       " objects x " + std::to_string(visual.num_concepts()) +
+                                       " concepts for an image with " +
+                                       std::to_string(k_objects) + " x " +
+                                       std::to_string(concepts));
+  memory.reset(schema, k_objects);
+  const double tau = annealed_threshold(position + 1, num_images, threshold_floor);
+  memory.apply_visual(visual, tau);
+  return tau;
+}
+
+bool apply_reply(GraphMemory& memory, const QuestionChoice& choice, const Answer& answer) {
+  // Only an answer to the asked concept can be digested.
+  if (!(answer.valid() && answer.concept_index == choice.concept_index && answer.state >= 0))
+    return false;
+  memory.apply_answer(choice.target, choice.concept_index, answer.state);
+  return true;
+}
+
+VisionUpdater::VisionUpdater(const AttributeSchema& schema, const VisionTraining& training)
+    : schema_(&schema), training_(training), labels_per_concept_(schema.num_concepts(), 0) {
+  request_.steps = training.steps;
+}
+
+void VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory, int position,
+                                VisualSystem& vision, const std::string& vision_name) {
+  const int concepts = schema_->num_concepts();
+  // Train V on the final memories of images 1..i: every one-hot entry is a label.
+  for (int k = 0; k < memory.num_objects(); ++k) {
+    TrainingExample ex;
+    ex.image = &image;
+    ex.object = k;
+    ex.labels.assign(concepts, -1);
+    bool any = false;
+    for (int a = 0; a < concepts; ++a) {
+      ex.labels[a] = memory.known_state(k, a);
+      if (ex.labels[a] >= 0) {
+        ++labels_per_concept_[a];
+        any = true;
+      }
+    }
+    if (any) request_.examples.push_back(std::move(ex));
+  }
+  if (!training_.enabled) return;
+  request_.concept_active.assign(concepts, false);
+  bool any_active = false;
+  for (int a = 0; a < concepts; ++a) {
+    request_.concept_active[a] =
+        labels_per_concept_[a] >= training_.min_labels_per_state * schema_->concepts[a].size();
+    any_active = any_active || request_.concept_active[a];
+  }
+  request_.learning_rate = training_.learning_rate * std::pow(training_.lr_decay, position);
+  if (any_active) call_plugin(vision_name, "train", [&] { vision.train(request_); });
+}
 
 double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
                             VisualSystem& vision, const std::string& vision_name) {
@@ -87,9 +150,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
   };
   measure(0);
 
-  TrainingRequest request;
-  request.steps = options.training.steps;
-  std::vector<int> labels_per_concept(concepts, 0);
+  VisionUpdater updater(schema, options.training);
   GraphMemory memory;
   VisualGraph visual;
   BeliefComposer composer;
@@ -102,17 +163,8 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
     const ImageRef& image = data.view.images[index];
     const int k_objects = truth.num_objects();
 
-    call_plugin(agent.vision_name, "predict", [&] { agent.vision->predict(image, visual); });
-    if (visual.num_objects() != k_objects || visual.num_concepts() != concepts)
-      throw PluginError(agent.vision_name, "predict() returned " +
-                                               std::to_string(visual.num_objects()) +
-                                               " objects x " + std::to_string(visual.num_concepts()) +
-                                               " concepts for an image with " +
-                                               std::to_string(k_objects) + " x " +
-                                               std::to_string(concepts));
-    memory.reset(schema, k_objects);
-    const double tau = annealed_threshold(i + 1, num_images, options.threshold_floor);
-    memory.apply_visual(visual, tau);
+    const double tau = begin_image_memory(schema, image, i, num_images, options.threshold_floor,
+                                          *agent.vision, agent.vision_name, visual, memory);
     composer.bind(schema, memory, image.boxes, image.width, image.height);
     call_plugin(agent.policy_name, "begin_image",
                 [&] { agent.policy->begin_image(k_objects, concepts); });
@@ -154,13 +206,11 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       state.composer = &composer;
       const QuestionChoice choice = call_plugin(
           agent.policy_name, "choose", [&] { return agent.policy->choose(state, policy_rng); });
-      check_choice(choice, k_objects, concepts, traits.asks_one_hop, agent.policy_name);
+      check_policy_choice(choice, k_objects, concepts, traits.asks_one_hop, agent.policy_name);
       question = composer.compose(choice);
       answer = call_plugin(agent.oracle_name, "answer",
                            [&] { return agent.oracle->answer(question, truth); });
-      // f_o: only an answer to the asked concept can be digested.
-      if (answer.valid() && answer.concept_index == choice.concept_index && answer.state >= 0)
-        memory.apply_answer(choice.target, choice.concept_index, answer.state);
+      apply_reply(memory, choice, answer);  // f_o
       r.played = true;
       r.choice = choice;
       r.kind = answer.kind;
@@ -184,34 +234,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
     }
     log.images.push_back(image_record);
 
-    // Train V on the final memories of images 1..i: every one-hot entry is a label.
-    for (int k = 0; k < k_objects; ++k) {
-      TrainingExample ex;
-      ex.image = &image;
-      ex.object = k;
-      ex.labels.assign(concepts, -1);
-      bool any = false;
-      for (int a = 0; a < concepts; ++a) {
-        ex.labels[a] = memory.known_state(k, a);
-        if (ex.labels[a] >= 0) {
-          ++labels_per_concept[a];
-          any = true;
-        }
-      }
-      if (any) request.examples.push_back(std::move(ex));
-    }
-    if (options.training.enabled) {
-      request.concept_active.assign(concepts, false);
-      bool any_active = false;
-      for (int a = 0; a < concepts; ++a) {
-        request.concept_active[a] =
-            labels_per_concept[a] >= options.training.min_labels_per_state * schema.concepts[a].size();
-        any_active = any_active || request.concept_active[a];
-      }
-      request.learning_rate = options.training.learning_rate * std::pow(options.training.lr_decay, i);
-      if (any_active)
-        call_plugin(agent.vision_name, "train", [&] { agent.vision->train(request); });
-    }
+    updater.after_image(image, memory, i, *agent.vision, agent.vision_name);
     if ((i + 1) % std::max(1, options.recognition_every) == 0 || i + 1 == num_images)
       measure(i + 1);
   }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <curio/engine/scene_io.hpp>
 #include <curio/image.hpp>
 #include <curio/scene.hpp>
 #include <curio/schema.hpp>
@@ -27,9 +28,12 @@ struct Dataset {
 /// Loads DIR/scenes.json. The schema is `schema_name_or_path` when non-empty, else the
 /// file's top-level "schema" field. Every object needs a "bbox" (the agent's proposals).
 /// Located ConfigErrors; a missing image file is an error only when `require_images`, and
-/// an image whose header gives another size than its scene's is always one.
+/// an image whose header gives another size than its scene's is always one. With
+/// LabelPolicy::optional objects may lack attribute labels (state -1): photos with boxes
+/// that a person labels in curio-ask.
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
-                     const std::string& name, bool require_images);
+                     const std::string& name, bool require_images,
+                     LabelPolicy labels = LabelPolicy::required);
 
 struct DatasetSpec;  // curio/engine/experiment.hpp
 

@@ -81,6 +81,46 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
                        const RolloutOptions& options, uint64_t seed,
                        const std::vector<int>& heldout = {});
 
+// ---- the steps of Algorithm 1, for hosts that drive the dialog themselves (curio-ask) ----
+// run_episode is built from these, so a host that calls them in the same order gets the
+// same memories and the same visual-system updates.
+
+/// Steps 2.1 and 2.2 for image `position` (0-based) of an episode of `num_images`: G^v from
+/// the visual system (its shape checked against the image's boxes), then the memory reset
+/// to uniform and f_v applied with tau_i. Returns tau_i.
+double begin_image_memory(const AttributeSchema& schema, const ImageRef& image, int position,
+                          int num_images, double threshold_floor, VisualSystem& vision,
+                          const std::string& vision_name, VisualGraph& visual,
+                          GraphMemory& memory);
+
+/// Throws PluginError when a policy's choice is out of range for the image, or picks a
+/// reference although its traits say it asks no one-hop questions.
+void check_policy_choice(const QuestionChoice& choice, int num_objects, int num_concepts,
+                         bool one_hop_allowed, const std::string& policy_name);
+
+/// f_o: an answer that names a state of the asked concept makes (target, concept) one-hot
+/// there; any other reply changes nothing. Returns whether the memory changed.
+bool apply_reply(GraphMemory& memory, const QuestionChoice& choice, const Answer& answer);
+
+/// Step 2.4, the visual-system update after each image (docs/semantics.md, Visual-system
+/// training): keeps every final memory's one-hot entries as labels and trains the concepts
+/// that have enough of them.
+class VisionUpdater {
+ public:
+  VisionUpdater(const AttributeSchema& schema, const VisionTraining& training);
+  /// Adds the final `memory` of `image` (which must outlive the updater) as labels, then,
+  /// when training is enabled and a concept is active, trains `vision` with the learning
+  /// rate of image `position` (0-based).
+  void after_image(const ImageRef& image, const GraphMemory& memory, int position,
+                   VisualSystem& vision, const std::string& vision_name);
+
+ private:
+  const AttributeSchema* schema_;
+  VisionTraining training_;
+  TrainingRequest request_;
+  std::vector<int> labels_per_concept_;
+};
+
 /// Share of (object, concept) entries of `images` whose visual argmax is the true state.
 double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
                             VisualSystem& vision, const std::string& vision_name);

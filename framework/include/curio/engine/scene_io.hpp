@@ -18,14 +18,20 @@ struct SceneFile {
   std::vector<Scene> scenes;
 };
 
+/// Whether every object must name a state for every concept. `optional` is for images a
+/// person is still to label (curio-ask): a missing concept reads as state -1 (unknown).
+enum class LabelPolicy { required, optional };
+
 /// Parses a CLEVR 1.0 scene file. Every object's attribute (one key per schema concept, e.g.
 /// "color") must name a state of `schema`. When a scene has no "relationships", they are
 /// derived from boxes (curio/spatial.hpp). Errors are ConfigError located by line:column
 /// for malformed JSON and by a JSON path (scenes[3].objects[2].color) otherwise.
 SceneFile read_scene_file(const std::string& path,
-                          std::shared_ptr<const AttributeSchema> schema);
+                          std::shared_ptr<const AttributeSchema> schema,
+                          LabelPolicy labels = LabelPolicy::required);
 /// The same, from bytes already in memory; `source_name` is used in error messages.
 SceneFile parse_scene_json(const std::string& bytes, const std::string& source_name,
-                           std::shared_ptr<const AttributeSchema> schema);
+                           std::shared_ptr<const AttributeSchema> schema,
+                           LabelPolicy labels = LabelPolicy::required);
 
 }  // namespace curio

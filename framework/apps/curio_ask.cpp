@@ -1,0 +1,588 @@
+// SPDX-License-Identifier: MIT
+// curio-ask: a person is the Oracle. The agent looks at each image of a dataset, asks the
+// policy's questions in a local web page (or a terminal with --tty), learns from the
+// replies, and trains its visual system after each image (docs/ask.md).
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/ask.hpp>
+#include <curio/engine/dataset.hpp>
+#include <curio/engine/file_util.hpp>
+#include <curio/engine/plugin_host.hpp>
+#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/tool.hpp>
+#include <curio/errors.hpp>
+#include <curio/vision/image_file.hpp>
+
+#include "ask_page.hpp"
+
+// Last: through <resolv.h> it defines the macro _res, a parameter name inside Eigen.
+#include <httplib.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+struct Options {
+  std::string data, schema, policy = "entropy", vision, host = "127.0.0.1", token;
+  std::string session = "curio-ask-session.json", export_labels;
+  int port = 8080, rounds = 20;
+  uint64_t seed = 0;
+  bool tty = false;
+  std::string log_level = "warn";
+};
+
+bool is_loopback(const std::string& host) {
+  return host == "127.0.0.1" || host == "localhost" || host == "::1" || host == "[::1]";
+}
+
+/// One process per session file: a second curio-ask on it would overwrite the first's
+/// replies. flock() is released by the kernel when the process dies, even by kill -9.
+class SessionLock {
+ public:
+  explicit SessionLock(const std::string& session) : path_(session + ".lock") {
+    const fs::path parent = fs::path(path_).parent_path();
+    if (!parent.empty()) fs::create_directories(parent);
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw curio::Error("cannot create '" + path_ + "': " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw curio::Error("session '" + session + "' is in use by another curio-ask (" + path_ +
+                         " is locked); stop it first, or pass another --session");
+    }
+  }
+  ~SessionLock() { ::close(fd_); }
+  SessionLock(const SessionLock&) = delete;
+  SessionLock& operator=(const SessionLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+/// A plug-in named as on curio-run's command line: a registered type, or a .so path.
+curio::BoundPlugin bind_plugin(const curio::PluginRegistry& registry, curio::PluginKind kind,
+                               const std::string& name, const std::string& option,
+                               const std::string& cache_dir) {
+  curio::PluginSlot slot;
+  slot.label = name;
+  slot.file = "command line";
+  if (name.find('/') != std::string::npos || fs::path(name).extension() == ".so")
+    slot.path = fs::absolute(name).string();
+  else
+    slot.type = name;
+  return curio::BoundPlugin(registry, kind, slot, option, fs::current_path().string(), cache_dir);
+}
+
+/// The dataset, readable without labels. Sizes missing from scenes.json come from the image
+/// headers: the composer needs them for "left of" / "behind" and the page for the boxes.
+curio::Dataset load(const Options& opt) {
+  if (!fs::is_directory(opt.data)) throw curio::Error("--data: '" + opt.data + "' is not a directory");
+  curio::Dataset d = curio::load_dataset(fs::absolute(opt.data).lexically_normal().string(),
+                                         opt.schema, "ask", false, curio::LabelPolicy::optional);
+  for (size_t i = 0; i < d.view.images.size(); ++i) {
+    curio::ImageRef& ref = d.view.images[i];
+    if ((ref.width > 0 && ref.height > 0) || !fs::exists(ref.image_path)) continue;
+    const curio::ImageFileSize size = curio::probe_image_file(ref.image_path);
+    ref.width = d.scenes[i].width = size.width;
+    ref.height = d.scenes[i].height = size.height;
+  }
+  return d;
+}
+
+bool all_images_exist(const curio::Dataset& d) {
+  for (const auto& im : d.view.images)
+    if (!fs::exists(im.image_path)) return false;
+  return true;
+}
+
+/// The options a session file fixes. Given on the command line they must agree with it;
+/// left out, they are taken from it, so `curio-ask --data D --schema S --session F` resumes.
+void adopt_session_config(const nlohmann::json& file, const std::string& path,
+                          const curio::Dataset& data, const CLI::App& app, Options& opt) {
+  auto fail = [&](const std::string& what) {
+    throw curio::Error("session '" + path + "' " + what +
+                       "; pass the same options (or leave them out), or another --session");
+  };
+  if (!file.is_object() || file.value("format", "") != "curio-ask-session")
+    throw curio::Error(path + ": not a curio-ask session file (no \"format\": \"curio-ask-session\")");
+  if (file.value("version", 0) != 1)
+    throw curio::Error(path + ": session file version " + std::to_string(file.value("version", 0)) +
+                       " is not one this curio-ask reads (1)");
+  const auto& ds = file.value("dataset", nlohmann::json::object());
+  if (ds.value("scenes_hash", "") != data.content_hash)
+    fail("belongs to another dataset (" + ds.value("directory", std::string("?")) +
+         ", scenes.json hash " + ds.value("scenes_hash", std::string("?")) + "), not --data " +
+         opt.data + " (hash " + data.content_hash + ")");
+  if (ds.value("schema", "") != data.schema->name)
+    fail("was made with --schema " + ds.value("schema", std::string("?")));
+  const auto& c = file.value("config", nlohmann::json::object());
+  auto adopt_text = [&](const char* option, const char* key, std::string& value) {
+    const std::string saved = c.value(key, std::string());
+    if (app.count(option) && value != saved) fail("was made with " + std::string(option) + " " + saved);
+    value = saved;
+  };
+  auto adopt_number = [&](const char* option, const char* key, auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if (!c.contains(key) || !c[key].is_number_integer()) fail("has no integer config." + std::string(key));
+    const T saved = c[key].get<T>();
+    if (app.count(option) && value != saved)
+      fail("was made with " + std::string(option) + " " + std::to_string(saved));
+    value = saved;
+  };
+  adopt_text("--policy", "policy", opt.policy);
+  adopt_text("--vision", "vision", opt.vision);
+  adopt_number("--rounds", "rounds", opt.rounds);
+  adopt_number("--seed", "seed", opt.seed);
+}
+
+/// Where the labels go: --export-labels, else beside the session file.
+std::string labels_path(const Options& opt) {
+  if (!opt.export_labels.empty()) return opt.export_labels;
+  fs::path p(opt.session);
+  return (p.parent_path() / (p.stem().string() + ".labels.json")).string();
+}
+
+/// Everything a dialog needs, in destruction order: the session refers to the plug-ins,
+/// which refer to the dataset.
+struct Dialog {
+  curio::Dataset data;
+  std::optional<curio::PluginPtr<curio::Policy>> policy;
+  std::optional<curio::PluginPtr<curio::VisualSystem>> vision;
+  std::optional<curio::AskSession> session;
+  std::string labels_file;
+  bool export_always = false;
+
+  /// After every change: the labels file when asked to keep it current, or once all is done.
+  void export_labels() const {
+    if (export_always || session->done())
+      curio::write_file_atomic(labels_file, session->labels_json().dump(1) + "\n");
+  }
+};
+
+void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
+  d.data = load(opt);
+  nlohmann::json saved;
+  const bool resume = fs::exists(opt.session);
+  if (resume) {
+    try {
+      saved = nlohmann::json::parse(curio::read_file(opt.session));
+    } catch (const nlohmann::json::exception& e) {
+      throw curio::Error(opt.session + ": not valid JSON (" + e.what() + ")");
+    }
+    adopt_session_config(saved, opt.session, d.data, app, opt);
+  }
+  if (opt.vision.empty()) opt.vision = all_images_exist(d.data) ? "clevr_features" : "blind";
+  if (opt.rounds < 1) throw curio::Error("--rounds must be at least 1");
+
+  const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
+  const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
+  const curio::BoundPlugin policy = bind_plugin(registry, curio::PluginKind::policy, opt.policy, "--policy", cache);
+  const curio::BoundPlugin vision =
+      bind_plugin(registry, curio::PluginKind::visual_system, opt.vision, "--vision", cache);
+  d.policy = policy.make_policy(opt.seed);
+  d.vision = vision.make_vision(opt.seed, *d.data.schema);
+  curio::call_plugin(vision.name(), "prepare", [&] { (*d.vision)->prepare(d.data.view); });
+
+  curio::AskConfig config;
+  config.policy = opt.policy;
+  config.vision = opt.vision;
+  config.rounds = opt.rounds;
+  config.seed = opt.seed;
+  d.session.emplace(d.data, **d.policy, policy.name(), **d.vision, vision.name(), config);
+  if (resume) d.session->replay(saved, opt.session);
+  const std::string session_file = opt.session;
+  d.session->set_saver([session_file](const ojson& j) {
+    curio::write_file_atomic(session_file, j.dump(1) + "\n");
+  });
+  // Written now, not at the first reply: an unwritable place fails before any work.
+  curio::write_file_atomic(session_file, d.session->session_json().dump(1) + "\n");
+  d.labels_file = labels_path(opt);
+  d.export_always = !opt.export_labels.empty();
+  d.export_labels();
+  std::fprintf(stderr, "curio-ask: %d images (schema %s), policy %s, vision %s; session %s%s\n",
+               d.data.size(), d.data.schema->name.c_str(), policy.name().c_str(),
+               vision.name().c_str(), opt.session.c_str(),
+               resume ? (" resumed at image " + std::to_string(d.session->position() + 1) +
+                         ", round " + std::to_string(d.session->round()))
+                            .c_str()
+                      : "");
+}
+
+// ---- terminal --------------------------------------------------------------------------------
+
+std::string words(std::string s) {
+  for (char& c : s) c = c == '_' ? ' ' : c;
+  return s;
+}
+
+std::string reply_words(const std::string& choice) {
+  if (choice == curio::kAmbiguousReply) return "I can't tell which one";
+  if (choice == curio::kInvalidReply) return "There is no such object";
+  return words(choice);
+}
+
+void print_beliefs(const ojson& state) {
+  for (const auto& o : state["beliefs"]) {
+    std::printf("  object %d:", o["object"].get<int>());
+    for (const auto& c : o["concepts"]) {
+      const std::string src = c["source"];
+      if (src == "unknown")
+        std::printf("  %s ?(%s %.2f)", c["concept"].get<std::string>().c_str(),
+                    words(c["guess"].get<std::string>()).c_str(), c["p"].get<double>());
+      else
+        std::printf("  %s=%s%s", c["concept"].get<std::string>().c_str(),
+                    words(c["state"].get<std::string>()).c_str(), src == "answer" ? "*" : "~");
+    }
+    std::printf("\n");
+  }
+  std::printf("  (* your answer, ~ visual system, ? unknown: the visual guess)\n");
+}
+
+int run_tty(Dialog& d) {
+  curio::AskSession& s = *d.session;
+  int shown_image = -1;
+  std::string line;
+  while (!s.done()) {
+    const ojson state = s.state_json();
+    if (shown_image != s.position()) {
+      shown_image = s.position();
+      std::printf("\nimage %d of %d: %s (%zu objects)\n", s.position() + 1, s.num_images(),
+                  state["image"].get<std::string>().c_str(), state["beliefs"].size());
+    }
+    const std::vector<std::string> choices = s.choices();
+    if (const curio::Question* q = s.question()) {
+      std::printf("Q%d: %s\n", s.round() + 1, q->text.c_str());
+      for (size_t i = 0; i < choices.size(); ++i)
+        std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
+      std::printf("  n) next image   b) beliefs   q) quit\n> ");
+    } else {
+      std::printf("The dialog on this image is over.  n) next image   b) beliefs   q) quit\n> ");
+    }
+    std::fflush(stdout);
+    if (!std::getline(std::cin, line)) break;  // end of input: everything is saved already
+    line.erase(0, line.find_first_not_of(" \t\r"));
+    line.erase(line.find_last_not_of(" \t\r") + 1);
+    if (line == "q") break;
+    if (line == "b") {
+      print_beliefs(state);
+      continue;
+    }
+    try {
+      if (line == "n") {
+        s.next_image();
+      } else {
+        std::string reply = line;
+        char* end = nullptr;
+        const long n = std::strtol(line.c_str(), &end, 10);
+        if (!line.empty() && end && *end == '\0' && n >= 1 && n <= static_cast<long>(choices.size()))
+          reply = choices[static_cast<size_t>(n - 1)];
+        s.answer(reply);
+        const ojson after = s.state_json();
+        const ojson& last = after["last"];
+        std::printf("  -> %s: the %s of object %d%s\n", reply_words(reply).c_str(),
+                    last["concept"].get<std::string>().c_str(), last["target"].get<int>(),
+                    last["reference"].is_null()
+                        ? ""
+                        : (", relative to object " + std::to_string(last["reference"].get<int>())).c_str());
+      }
+      d.export_labels();
+    } catch (const curio::AskRequestError& e) {
+      std::printf("  %s\n", e.what());
+    }
+  }
+  if (s.done()) std::printf("\nAll %d images are done; labels in %s\n", s.num_images(), d.labels_file.c_str());
+  std::printf("session saved in the session file; run the same command to go on\n");
+  return 0;
+}
+
+// ---- web -------------------------------------------------------------------------------------
+
+void reply_json(httplib::Response& res, int status, const ojson& body) {
+  res.status = status;
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(body.dump(), "application/json");
+}
+
+void reply_error(httplib::Response& res, int status, const std::string& message) {
+  reply_json(res, status, {{"error", message}});
+}
+
+const char* mime_type(const std::string& file) {
+  std::string ext = fs::path(file).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".png") return "image/png";
+  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+  if (ext == ".gif") return "image/gif";
+  if (ext == ".bmp") return "image/bmp";
+  if (ext == ".webp") return "image/webp";
+  return "application/octet-stream";
+}
+
+/// Equal strings, in time that does not depend on where they differ.
+bool same_secret(const std::string& given, const std::string& expected) {
+  if (expected.empty() || given.size() != expected.size()) return false;
+  unsigned char diff = 0;
+  for (size_t i = 0; i < given.size(); ++i)
+    diff |= static_cast<unsigned char>(given[i] ^ expected[i]);
+  return diff == 0;
+}
+
+/// The name part of a Host header ("localhost:8080" -> "localhost", "[::1]:80" -> "[::1]").
+std::string host_name_of(const std::string& host) {
+  if (!host.empty() && host[0] == '[') return host.substr(0, host.find(']') + 1);
+  return host.substr(0, host.find(':'));
+}
+
+std::atomic<httplib::Server*> g_server{nullptr};
+
+int run_web(Dialog& d, const Options& opt) {
+  curio::AskSession& s = *d.session;
+  std::mutex mutex;       // one request at a time changes or reads the session
+  std::string broken;     // set when a plug-in failed half-way through a change
+  std::map<std::string, std::string> images;  // the only files /image/ serves
+  for (size_t i = 0; i < d.data.scenes.size(); ++i)
+    images[d.data.scenes[i].image_filename] = d.data.view.images[i].image_path;
+
+  httplib::Server server;
+  server.set_payload_max_length(64 * 1024);
+  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    if (!opt.token.empty()) {
+      const std::string auth = req.get_header_value("Authorization");
+      const bool ok = same_secret(auth, "Bearer " + opt.token) ||
+                      same_secret(req.get_param_value("token"), opt.token);
+      if (!ok) {
+        res.set_header("WWW-Authenticate", "Bearer");
+        reply_error(res, 401, "missing or wrong token (send Authorization: Bearer T or ?token=T)");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    } else if (!is_loopback(host_name_of(req.get_header_value("Host")))) {
+      // Without a token only this machine may talk to us, and a web page must not reach us
+      // through a DNS name that resolves to 127.0.0.1 (DNS rebinding).
+      reply_error(res, 403, "the Host header must name this machine (localhost or 127.0.0.1)");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+
+  auto state = [&] {
+    ojson j = s.state_json();
+    j["labels_file"] = (d.export_always || s.done()) ? ojson(d.labels_file) : ojson(nullptr);
+    return j;
+  };
+  // A change: checked, saved, applied, labels exported. 4xx when the request is wrong for the
+  // session, 500 when saving failed (nothing changed) or a plug-in failed (the server stops
+  // changing anything; a restart resumes from the file).
+  auto change = [&](httplib::Response& res, const std::function<void()>& apply) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!broken.empty()) return reply_error(res, 500, broken);
+    try {
+      apply();
+    } catch (const curio::AskRequestError& e) {
+      return reply_error(res, e.kind() == curio::AskRequestError::bad_reply ? 400 : 409, e.what());
+    } catch (const curio::PluginError& e) {
+      broken = std::string("stopped after a plug-in error: ") + e.what() +
+               "; restart curio-ask to resume from the session file";
+      return reply_error(res, 500, broken);
+    } catch (const std::exception& e) {
+      return reply_error(res, 500, std::string("nothing was changed: ") + e.what());
+    }
+    try {
+      d.export_labels();
+    } catch (const std::exception& e) {
+      return reply_error(res, 500, std::string("the reply is saved, but the labels file could not be written: ") + e.what());
+    }
+    reply_json(res, 200, state());
+  };
+  // POST bodies must be JSON: besides catching mistakes, a cross-site page cannot send
+  // application/json without a CORS preflight, which this server never grants.
+  auto json_body = [](const httplib::Request& req, httplib::Response& res, nlohmann::json& out) {
+    if (req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
+      reply_error(res, 415, "expected Content-Type: application/json");
+      return false;
+    }
+    out = nlohmann::json::parse(req.body.empty() ? "{}" : req.body, nullptr, false);
+    if (out.is_discarded() || !out.is_object()) {
+      reply_error(res, 400, "the body is not a JSON object");
+      return false;
+    }
+    return true;
+  };
+
+  server.Get("/", [&](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("Content-Security-Policy",
+                   "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+                   "img-src 'self'; connect-src 'self'");
+    res.set_content(curio_ask::kPage, "text/html; charset=utf-8");
+  });
+  server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
+    std::lock_guard<std::mutex> lock(mutex);
+    reply_json(res, 200, state());
+  });
+  server.Get("/api/labels", [&](const httplib::Request&, httplib::Response& res) {
+    std::lock_guard<std::mutex> lock(mutex);
+    reply_json(res, 200, s.labels_json());
+  });
+  server.Post("/api/answer", [&](const httplib::Request& req, httplib::Response& res) {
+    nlohmann::json body;
+    if (!json_body(req, res, body)) return;
+    if (!body.contains("answer") || !body["answer"].is_string())
+      return reply_error(res, 400, "expected {\"answer\": CHOICE} with CHOICE a string");
+    const std::string reply = body["answer"];
+    change(res, [&] { s.answer(reply); });
+  });
+  server.Post("/api/next", [&](const httplib::Request& req, httplib::Response& res) {
+    nlohmann::json body;
+    if (!json_body(req, res, body)) return;
+    change(res, [&] { s.next_image(); });
+  });
+  server.Get(R"(/image/(.*))", [&](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.matches[1];
+    // Only the dataset's own images, by their plain names: never a path.
+    if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos ||
+        name.find("..") != std::string::npos)
+      return reply_error(res, 400, "an image name is a plain file name");
+    const auto it = images.find(name);
+    if (it == images.end()) return reply_error(res, 404, "no image named '" + name + "' in the dataset");
+    std::string bytes;
+    try {
+      bytes = curio::read_file(it->second);
+    } catch (const std::exception& e) {
+      return reply_error(res, 404, e.what());
+    }
+    res.set_header("Cache-Control", "private, max-age=3600");
+    res.set_content(bytes, mime_type(name));
+  });
+  // Routing errors (404, 413, malformed requests) get a JSON body too.
+  server.set_error_handler(httplib::Server::HandlerWithResponse(
+      [](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        reply_error(res, res.status, res.status == 404 ? "not found" : "bad request");
+        return httplib::Server::HandlerResponse::Handled;
+      }));
+  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "internal error";
+    try {
+      if (ep) std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    reply_error(res, 500, what);
+  });
+
+  int port = opt.port;
+  if (port == 0) {
+    port = server.bind_to_any_port(opt.host);
+    if (port < 0) throw curio::Error("cannot listen on " + opt.host + " (any port)");
+  } else if (!server.bind_to_port(opt.host, port)) {
+    throw curio::Error("cannot listen on " + opt.host + ":" + std::to_string(port) +
+                       " (in use? pass another --port, or --port 0 for a free one)");
+  }
+  const std::string shown_host = opt.host.find(':') != std::string::npos && opt.host[0] != '['
+                                     ? "[" + opt.host + "]" : opt.host;
+  std::printf("curio-ask: open http://%s:%d/%s\n", shown_host.c_str(), port,
+              opt.token.empty() ? "" : ("?token=" + opt.token).c_str());
+  std::fflush(stdout);
+  g_server = &server;
+  server.listen_after_bind();
+  g_server = nullptr;
+  std::fprintf(stderr, "curio-ask: stopped; every reply is in %s\n", opt.session.c_str());
+  return 0;
+}
+
+/// SIGINT and SIGTERM stop the server between requests. They are taken by a thread with
+/// sigwait (blocked everywhere else), because stopping the server is not async-signal-safe.
+void handle_stop_signals() {
+  // A browser that goes away mid-response must not end the process.
+  std::signal(SIGPIPE, SIG_IGN);
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    sigwait(&set, &sig);
+    if (httplib::Server* s = g_server.load()) {
+      s->stop();
+    } else {
+      std::_Exit(128 + sig);  // still loading: every save is atomic, nothing to finish
+    }
+  }).detach();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"curio-ask: you are the Oracle. The agent looks at each image of a dataset, asks "
+               "its policy's questions in a local web page (or the terminal with --tty), learns "
+               "from your replies, and trains its visual system after each image. Every reply is "
+               "saved at once; the same command resumes. docs/ask.md has the details.\n"
+               "Example: curio-ask --data DIR --schema clevr --session s.json   (then open the "
+               "printed address)",
+               "curio-ask"};
+  Options opt;
+  app.add_option("--data", opt.data, "curio dataset directory (scenes.json + images/); objects "
+                                     "need a bbox, attribute labels are optional")
+      ->required();
+  app.add_option("--schema", opt.schema, "attribute schema name or .yaml file (e.g. clevr)")->required();
+  app.add_option("--policy", opt.policy, "question policy: a type (entropy, random, ...) or a .so path")
+      ->capture_default_str();
+  app.add_option("--vision", opt.vision,
+                 "visual system type or .so path (default: clevr_features when the dataset has "
+                 "its images, else blind)");
+  app.add_option("--rounds", opt.rounds, "at most this many questions per image")->capture_default_str();
+  app.add_option("--seed", opt.seed, "episode seed (the policy's and visual system's streams)")
+      ->capture_default_str();
+  app.add_option("--session", opt.session,
+                 "session file: every reply is saved here, and an existing one is resumed")
+      ->capture_default_str();
+  app.add_option("--export-labels", opt.export_labels,
+                 "keep this labels file (curio-data import-boxes format) up to date after every "
+                 "reply; default: <session>.labels.json, written when the last image is done");
+  app.add_option("--port", opt.port, "TCP port (0: any free one)")->capture_default_str();
+  app.add_option("--host", opt.host, "address to listen on; anything but 127.0.0.1/localhost/::1 "
+                                     "needs --token")
+      ->capture_default_str();
+  app.add_option("--token", opt.token,
+                 "secret every request must carry (Authorization: Bearer T, or ?token=T)");
+  app.add_flag("--tty", opt.tty, "ask in this terminal instead: numbered replies on stdin");
+  app.add_option("--log-level", opt.log_level, "debug, info, warn or error")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  CLI11_PARSE(app, argc, argv);
+
+  return curio::run_tool("curio-ask", [&]() -> int {
+    curio::setup_logging(opt.log_level);
+    if (!opt.tty && !is_loopback(opt.host) && opt.token.empty())
+      throw curio::Error("--host " + opt.host + " lets other machines in: pass --token T as well "
+                         "(every request must then carry it)");
+    if (opt.port < 0 || opt.port > 65535) throw curio::Error("--port must be 0..65535");
+    if (!opt.tty) handle_stop_signals();
+    SessionLock lock(opt.session);
+    Dialog dialog;
+    start_dialog(app, opt, dialog);
+    return opt.tty ? run_tty(dialog) : run_web(dialog, opt);
+  });
+}

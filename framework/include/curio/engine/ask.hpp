@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/ask.hpp: Algorithm 1 with a person as the Oracle (curio-ask, docs/ask.md).
+//
+// The engine half of curio-ask, free of any HTTP or terminal code: one AskSession walks the
+// images of a dataset in order, asks the policy's questions one at a time, and waits for a
+// reply from outside. It is run_episode (curio/engine/rollout.hpp) cut at the Oracle call,
+// built from the same steps, so a person who answers as the `clevr` Oracle would gets the
+// same memories as curio-run (tests/e2e/curio_ask_test.cpp checks this).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/composer.hpp>
+#include <curio/engine/dataset.hpp>
+#include <curio/engine/experiment.hpp>
+#include <curio/engine/rollout.hpp>
+#include <curio/errors.hpp>
+
+namespace curio {
+
+/// A request the session refuses, changing nothing: a reply that is not a choice
+/// (bad_reply), or one that comes when no question waits or every image is done
+/// (wrong_time). curio-ask answers them with 400 and 409.
+class AskRequestError : public Error {
+ public:
+  enum Kind { bad_reply, wrong_time };
+  AskRequestError(Kind kind, const std::string& message) : Error(message), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+/// What a dialog is configured with; the session file keeps it and a resume must match it.
+struct AskConfig {
+  std::string policy = "entropy";  ///< a policy type, or a path to its .so
+  std::string vision;              ///< a visual-system type or path
+  int rounds = 20;                 ///< T, the question budget per image
+  uint64_t seed = 0;               ///< the episode seed (as run_episode's)
+  double threshold_floor = 0.9;    ///< tau_i = max(floor, exp(-i/n))
+  VisionTraining training;         ///< the paper's schedule (experiment.hpp defaults)
+};
+
+/// One reply the person gave.
+struct AskAnswer {
+  int image = 0;           ///< dataset position of the image
+  int round = 0;           ///< 1-based within the image
+  QuestionChoice choice;   ///< what the policy had chosen
+  std::string question;    ///< the text the person read
+  std::string reply;       ///< a state of the asked concept, ambiguous_question or invalid_question
+};
+
+/// The reply names a person can give besides a state.
+inline constexpr const char* kAmbiguousReply = "ambiguous_question";
+inline constexpr const char* kInvalidReply = "invalid_question";
+
+class AskSession {
+ public:
+  /// Called with the complete session file (JSON) *before* a change is applied; when it
+  /// throws, the change is not applied. Empty: nothing is saved.
+  using Saver = std::function<void(const nlohmann::ordered_json& session)>;
+
+  /// Resets the visual system from the seed, begins the policy's episode and starts image 0
+  /// (f_v, the first question). `data`, the plug-ins and `vision.prepare(data.view)` are the
+  /// caller's, and must outlive the session.
+  AskSession(const Dataset& data, Policy& policy, std::string policy_name, VisualSystem& vision,
+             std::string vision_name, AskConfig config);
+
+  void set_saver(Saver saver) { saver_ = std::move(saver); }
+
+  int num_images() const { return data_->size(); }
+  int position() const { return position_; }  ///< the current image; num_images() when done
+  int round() const { return round_; }        ///< replies given on the current image
+  bool done() const { return position_ >= num_images(); }
+  /// The question waiting for a reply; null when the dialog on this image is over (budget
+  /// spent or every entry known) or every image is done.
+  const Question* question() const { return pending_ ? &*pending_ : nullptr; }
+  /// The replies the pending question accepts: the asked concept's states, in schema order,
+  /// then ambiguous_question and invalid_question.
+  std::vector<std::string> choices() const;
+  const GraphMemory& memory() const { return memory_; }
+  const std::vector<AskAnswer>& answers() const { return answers_; }
+  const AskConfig& config() const { return config_; }
+
+  /// The person's reply to the pending question: f_o, then the policy's next question.
+  /// Throws AskRequestError (changing nothing) for a reply that is not one of choices().
+  void answer(const std::string& reply);
+  /// Ends the dialog on the current image (whether or not questions remain): the visual
+  /// system trains on every final memory so far, and the next image starts.
+  void next_image();
+
+  /// Feeds the replies of a session file (session_json's layout) through this fresh session.
+  /// Each recorded question must be the one the policy asks again, so a file made with
+  /// another policy, vision, seed or dataset is refused (curio::Error naming the reply).
+  void replay(const nlohmann::json& session, const std::string& source_name);
+
+  /// GET /api/state (docs/ask.md): image, position, question, beliefs.
+  nlohmann::ordered_json state_json() const;
+  /// The session file: dataset identity, configuration, position and every reply.
+  nlohmann::ordered_json session_json() const;
+  /// The person's labels in curio-data import-boxes' input format: every object whose every
+  /// concept the person has answered (the last answer wins), in dataset order.
+  nlohmann::ordered_json labels_json() const;
+
+ private:
+  void begin_image();
+  void ask_next();
+  Answer parse_reply(const std::string& reply) const;
+  nlohmann::ordered_json answer_json(const AskAnswer& a) const;
+
+  const Dataset* data_;
+  Policy* policy_;
+  VisualSystem* vision_;
+  std::string policy_name_, vision_name_;
+  AskConfig config_;
+  Saver saver_;
+  Rng policy_rng_;
+  PolicyTraits traits_;
+  VisionUpdater updater_;
+
+  int position_ = 0, round_ = 0;
+  GraphMemory memory_;
+  VisualGraph visual_;
+  BeliefComposer composer_;
+  std::optional<Question> pending_;
+  std::optional<Question> last_question_;  ///< answered on this image, for the policy
+  Answer last_answer_;
+  std::vector<AskAnswer> answers_;
+};
+
+}  // namespace curio

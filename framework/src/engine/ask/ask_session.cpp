@@ -1,0 +1,374 @@
+// SPDX-License-Identifier: MIT
+// Algorithm 1 with a person as the Oracle (curio/engine/ask.hpp).
+#include <curio/engine/ask.hpp>
+
+#include <algorithm>
+#include <map>
+
+#include <curio/engine/plugin_loader.hpp>
+
+namespace curio {
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+const char* source_name(BeliefSource s) {
+  switch (s) {
+    case BeliefSource::bottom_up: return "vision";
+    case BeliefSource::top_down: return "answer";
+    default: return "unknown";
+  }
+}
+
+ojson reference_json(int reference) { return reference >= 0 ? ojson(reference) : ojson(nullptr); }
+
+ojson program_json(const Program& program) {
+  ojson nodes = ojson::array();
+  for (const ProgramNode& n : program)
+    nodes.push_back({{"function", n.function}, {"inputs", n.inputs}, {"value_inputs", n.value_inputs}});
+  return nodes;
+}
+
+/// Checked reads from a session file that a person may have edited: every failure names
+/// the field, and none is a crash.
+struct Reader {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
+    throw Error(file + ": " + where + ": " + what + " (is this a curio-ask session file?)");
+  }
+  const nlohmann::json& at(const nlohmann::json& j, const std::string& key,
+                           const std::string& where) const {
+    if (!j.is_object() || !j.contains(key)) fail(where, "missing \"" + key + "\"");
+    return j[key];
+  }
+  int integer(const nlohmann::json& j, const std::string& key, const std::string& where) const {
+    const auto& v = at(j, key, where);
+    if (!v.is_number_integer()) fail(where + "." + key, "expected an integer");
+    return v.get<int>();
+  }
+  std::string text(const nlohmann::json& j, const std::string& key, const std::string& where) const {
+    const auto& v = at(j, key, where);
+    if (!v.is_string()) fail(where + "." + key, "expected a string");
+    return v.get<std::string>();
+  }
+};
+
+}  // namespace
+
+AskSession::AskSession(const Dataset& data, Policy& policy, std::string policy_name,
+                       VisualSystem& vision, std::string vision_name, AskConfig config)
+    : data_(&data),
+      policy_(&policy),
+      vision_(&vision),
+      policy_name_(std::move(policy_name)),
+      vision_name_(std::move(vision_name)),
+      config_(std::move(config)),
+      updater_(*data.schema, config_.training) {
+  if (data.size() == 0) throw Error("the dataset '" + data.directory + "' has no images");
+  if (config_.rounds < 1) throw Error("--rounds must be at least 1");
+  // The streams of run_episode, in its order, so the same seed gives the same episode.
+  Rng master(config_.seed);
+  policy_rng_ = master.derive(1);
+  const uint64_t vision_seed = master.derive(2).next_u64();
+  call_plugin(vision_name_, "reset", [&] { vision_->reset(vision_seed); });
+  EpisodeInfo episode{data.size(), false, master.derive(3).next_u64()};
+  call_plugin(policy_name_, "begin_episode", [&] { policy_->begin_episode(episode); });
+  traits_ = policy_->traits();
+  begin_image();
+}
+
+void AskSession::begin_image() {
+  pending_.reset();
+  last_question_.reset();
+  last_answer_ = Answer{};
+  round_ = 0;
+  if (done()) {
+    call_plugin(policy_name_, "end_episode", [&] { policy_->end_episode(); });
+    return;
+  }
+  const ImageRef& image = data_->view.images[position_];
+  begin_image_memory(*data_->schema, image, position_, num_images(), config_.threshold_floor,
+                     *vision_, vision_name_, visual_, memory_);
+  composer_.bind(*data_->schema, memory_, image.boxes, image.width, image.height);
+  call_plugin(policy_name_, "begin_image", [&] {
+    policy_->begin_image(memory_.num_objects(), memory_.num_concepts());
+  });
+  ask_next();
+}
+
+void AskSession::ask_next() {
+  pending_.reset();
+  // run_episode's end of a dialog: the budget is spent, or every entry is known.
+  if (round_ >= config_.rounds || memory_.all_one_hot()) return;
+  const ImageRef& image = data_->view.images[position_];
+  RoundState state;
+  state.memory = &memory_;
+  state.boxes = &image.boxes;
+  state.image_width = image.width;
+  state.image_height = image.height;
+  state.round = round_ + 1;
+  state.budget = config_.rounds;
+  state.last_question = last_question_ ? &*last_question_ : nullptr;
+  state.last_answer = last_question_ ? &last_answer_ : nullptr;
+  state.composer = &composer_;
+  const QuestionChoice choice = call_plugin(
+      policy_name_, "choose", [&] { return policy_->choose(state, policy_rng_); });
+  check_policy_choice(choice, memory_.num_objects(), memory_.num_concepts(), traits_.asks_one_hop,
+                      policy_name_);
+  pending_ = composer_.compose(choice);
+}
+
+std::vector<std::string> AskSession::choices() const {
+  if (!pending_) return {};
+  std::vector<std::string> out = data_->schema->concepts[pending_->choice.concept_index].states;
+  out.push_back(kAmbiguousReply);
+  out.push_back(kInvalidReply);
+  return out;
+}
+
+Answer AskSession::parse_reply(const std::string& reply) const {
+  if (!pending_)
+    throw AskRequestError(AskRequestError::wrong_time,
+                          done() ? "every image is done; there is no question to answer"
+                                 : "no question is waiting on this image (the dialog is over); "
+                                   "go on with the next image");
+  const int a = pending_->choice.concept_index;
+  const Concept& c = data_->schema->concepts[a];
+  Answer out;
+  if (reply == kAmbiguousReply) {
+    out.kind = ReplyKind::ambiguous_question;
+  } else if (reply == kInvalidReply) {
+    out.kind = ReplyKind::invalid_question;
+  } else if (const int state = c.index_of(reply); state >= 0) {
+    out.kind = ReplyKind::answer;
+    out.value = reply;
+    out.concept_index = a;
+    out.state = state;
+  } else {
+    std::string known;
+    for (const auto& s : choices()) known += (known.empty() ? "" : ", ") + s;
+    throw AskRequestError(AskRequestError::bad_reply, "'" + reply +
+                                                          "' is not a reply to a question about " +
+                                                          c.name + "; expected one of: " + known);
+  }
+  return out;
+}
+
+void AskSession::answer(const std::string& reply) {
+  const Answer answer = parse_reply(reply);
+  AskAnswer record{position_, round_ + 1, pending_->choice, pending_->text, reply};
+  if (saver_) {
+    // The file first: a reply is either saved and applied, or neither.
+    ojson file = session_json();
+    file["answers"].push_back(answer_json(record));
+    file["position"]["round"] = record.round;
+    saver_(file);
+  }
+  answers_.push_back(record);
+  const Question asked = *pending_;
+  pending_.reset();
+  apply_reply(memory_, asked.choice, answer);  // f_o
+  ++round_;
+  last_question_ = asked;
+  last_answer_ = answer;
+  // There is no ground truth here: the reward and recall a policy sees are 0. The shipped
+  // policies use them only to learn (curio-train), never to choose.
+  RoundOutcome outcome;
+  outcome.question = &*last_question_;
+  outcome.answer = &last_answer_;
+  outcome.dialog_over = round_ == config_.rounds || memory_.all_one_hot();
+  call_plugin(policy_name_, "observe", [&] { policy_->observe(outcome); });
+  ask_next();
+}
+
+void AskSession::next_image() {
+  if (done()) throw AskRequestError(AskRequestError::wrong_time, "every image is done");
+  if (saver_) {
+    ojson file = session_json();
+    file["position"] = {{"image", position_ + 1}, {"round", 0}, {"done", position_ + 1 >= num_images()}};
+    saver_(file);
+  }
+  updater_.after_image(data_->view.images[position_], memory_, position_, *vision_, vision_name_);
+  ++position_;
+  begin_image();
+}
+
+void AskSession::replay(const nlohmann::json& session, const std::string& file) {
+  const Reader r{file};
+  const auto& list = r.at(session, "answers", "session");
+  if (!list.is_array()) r.fail("answers", "expected a list");
+  const auto& pos = r.at(session, "position", "session");
+  const int image = r.integer(pos, "image", "position");
+  const int round = r.integer(pos, "round", "position");
+  if (image < 0 || image > num_images())
+    r.fail("position.image", "image " + std::to_string(image) + " is not in this dataset of " +
+                                 std::to_string(num_images()) + " images");
+  const Saver saver = std::move(saver_);  // nothing is saved while the file is read back
+  saver_ = nullptr;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string where = "answers[" + std::to_string(i) + "]";
+    const auto& a = list[i];
+    const int at_image = r.integer(a, "image", where);
+    if (at_image < position_ || at_image >= num_images())
+      r.fail(where + ".image", "image " + std::to_string(at_image) + " is out of order or range");
+    while (position_ < at_image) next_image();
+    const int target = r.integer(a, "target", where);
+    const std::string concept_name = r.text(a, "concept", where);
+    const auto& ref = r.at(a, "reference", where);
+    if (!ref.is_null() && !ref.is_number_integer()) r.fail(where + ".reference", "expected an integer or null");
+    const QuestionChoice recorded{target, data_->schema->index_of(concept_name),
+                                  ref.is_null() ? -1 : ref.get<int>()};
+    const std::string text = r.text(a, "question", where);
+    // The policy must ask the same question again; otherwise the file belongs to another
+    // configuration, and going on would attach its replies to the wrong questions.
+    if (!pending_ || !(pending_->choice == recorded) || pending_->text != text)
+      throw Error(file + ": " + where + " (image " + std::to_string(at_image) + ", round " +
+                  std::to_string(round_ + 1) + ") does not replay: the session recorded \"" + text +
+                  "\" but now " +
+                  (pending_ ? "the policy asks \"" + pending_->text + "\"" : std::string("no question is asked")) +
+                  "; was it made with another --policy, --vision, --seed, --rounds or dataset?");
+    try {
+      answer(r.text(a, "answer", where));
+    } catch (const AskRequestError& e) {
+      r.fail(where + ".answer", e.what());
+    }
+  }
+  while (position_ < image) next_image();
+  saver_ = saver;
+  if (position_ != image || round_ != round)
+    throw Error(file + ": the replies replay to image " + std::to_string(position_) + " round " +
+                std::to_string(round_) + ", but the file says image " + std::to_string(image) +
+                " round " + std::to_string(round) + " (was it edited?)");
+}
+
+ojson AskSession::answer_json(const AskAnswer& a) const {
+  return {{"image", a.image},
+          {"round", a.round},
+          {"target", a.choice.target},
+          {"concept", data_->schema->concepts[a.choice.concept_index].name},
+          {"reference", reference_json(a.choice.reference)},
+          {"question", a.question},
+          {"answer", a.reply}};
+}
+
+ojson AskSession::session_json() const {
+  ojson j;
+  j["format"] = "curio-ask-session";
+  j["version"] = 1;
+  j["dataset"] = {{"directory", data_->directory},
+                  {"scenes_hash", data_->content_hash},
+                  {"images", num_images()},
+                  {"schema", data_->schema->name}};
+  j["config"] = {{"policy", config_.policy},
+                 {"vision", config_.vision},
+                 {"rounds", config_.rounds},
+                 {"seed", config_.seed},
+                 {"threshold_floor", config_.threshold_floor},
+                 {"training",
+                  {{"enabled", config_.training.enabled},
+                   {"steps", config_.training.steps},
+                   {"learning_rate", config_.training.learning_rate},
+                   {"lr_decay", config_.training.lr_decay},
+                   {"min_labels_per_state", config_.training.min_labels_per_state}}}};
+  j["position"] = {{"image", position_}, {"round", round_}, {"done", done()}};
+  j["answers"] = ojson::array();
+  for (const AskAnswer& a : answers_) j["answers"].push_back(answer_json(a));
+  return j;
+}
+
+ojson AskSession::state_json() const {
+  const AttributeSchema& schema = *data_->schema;
+  ojson j;
+  ojson concepts = ojson::array();
+  for (const Concept& c : schema.concepts) concepts.push_back({{"name", c.name}, {"states", c.states}});
+  j["schema"] = {{"name", schema.name}, {"concepts", concepts}};
+  j["images"] = num_images();
+  j["image_index"] = position_;
+  j["done"] = done();
+  j["rounds"] = config_.rounds;
+  j["round"] = round_;
+  j["answers"] = answers_.size();
+  if (done()) {
+    j["image"] = nullptr;
+    j["question"] = nullptr;
+    j["last"] = nullptr;
+    j["beliefs"] = ojson::array();
+    return j;
+  }
+  const ImageRef& image = data_->view.images[position_];
+  j["image"] = data_->scenes[position_].image_filename;
+  j["width"] = image.width;
+  j["height"] = image.height;
+  j["dialog_over"] = !pending_;
+  if (pending_) {
+    const QuestionChoice& c = pending_->choice;
+    j["question"] = {{"text", pending_->text},
+                     {"choices", choices()},
+                     {"target", c.target},
+                     {"reference", reference_json(c.reference)},
+                     {"concept", schema.concepts[c.concept_index].name},
+                     {"program", program_json(pending_->program)}};
+  } else {
+    j["question"] = nullptr;
+  }
+  if (last_question_) {
+    const QuestionChoice& c = last_question_->choice;
+    j["last"] = {{"round", round_},
+                 {"text", last_question_->text},
+                 {"answer", answers_.back().reply},
+                 {"target", c.target},
+                 {"reference", reference_json(c.reference)},
+                 {"concept", schema.concepts[c.concept_index].name}};
+  } else {
+    j["last"] = nullptr;
+  }
+  ojson beliefs = ojson::array();
+  for (int k = 0; k < memory_.num_objects(); ++k) {
+    const Box& b = image.boxes[k];
+    ojson per = ojson::array();
+    for (int a = 0; a < memory_.num_concepts(); ++a) {
+      const int known = memory_.known_state(k, a);
+      double p = 0.0;
+      const int guess = visual_.argmax(k, a, &p);
+      per.push_back({{"concept", schema.concepts[a].name},
+                     {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
+                     {"source", source_name(memory_.source(k, a))},
+                     {"guess", schema.concepts[a].states[guess]},
+                     {"p", p}});
+    }
+    beliefs.push_back({{"object", k}, {"box", {b.x1, b.y1, b.x2, b.y2}}, {"concepts", per}});
+  }
+  j["beliefs"] = beliefs;
+  return j;
+}
+
+ojson AskSession::labels_json() const {
+  const AttributeSchema& schema = *data_->schema;
+  // (image, object) -> state per concept; a later answer overwrites, as f_o does.
+  std::map<std::pair<int, int>, std::vector<int>> labels;
+  for (const AskAnswer& a : answers_) {
+    const int state = schema.concepts[a.choice.concept_index].index_of(a.reply);
+    if (state < 0) continue;  // ambiguous or invalid: the person said nothing about it
+    auto& row = labels[{a.image, a.choice.target}];
+    row.resize(schema.num_concepts(), -1);
+    row[a.choice.concept_index] = state;
+  }
+  ojson images = ojson::array();
+  int current = -1;
+  for (const auto& [key, states] : labels) {
+    // import-boxes needs every concept of an object: incomplete objects are left out.
+    if (std::find(states.begin(), states.end(), -1) != states.end()) continue;
+    const auto [image, object] = key;
+    if (image != current) {
+      images.push_back({{"file", data_->scenes[image].image_filename}, {"objects", ojson::array()}});
+      current = image;
+    }
+    ojson l;
+    for (int a = 0; a < schema.num_concepts(); ++a) l[schema.concepts[a].name] = schema.concepts[a].states[states[a]];
+    const Box& b = data_->view.images[image].boxes[object];
+    images.back()["objects"].push_back({{"object", object}, {"bbox", {b.x1, b.y1, b.x2, b.y2}}, {"labels", l}});
+  }
+  return {{"schema", schema.name}, {"images", images}};
+}
+
+}  // namespace curio

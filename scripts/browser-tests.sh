@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# The browser test of curio-ask's page (tests/browser/ask_test.mjs): installs Chromium and
+# Node.js (scripts/setup.sh --browser) and puppeteer-core (npm ci in tests/browser; never a
+# browser download: the test drives Debian's /usr/bin/chromium), then configures and builds
+# (so that CMake registers the test) and runs it with CTest.
+#   --update-docs  also copy the mid-dialog screenshot to docs/img/curio-ask.png
+# Further arguments go to ctest.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+update_docs=0
+if [ "${1:-}" = "--update-docs" ]; then
+  update_docs=1
+  shift
+fi
+"$root/scripts/setup.sh" --browser
+(
+  cd "$root/tests/browser"
+  # puppeteer-core has no install step that fetches a browser; skip any script all the same.
+  if [ -f package-lock.json ]; then
+    npm ci --no-audit --no-fund --ignore-scripts
+  else
+    npm install --no-audit --no-fund --ignore-scripts
+  fi
+)
+"$root/scripts/build.sh"
+build="${CURIO_BUILD_DIR:-$root/build}"
+# --no-tests=error: a test CMake did not register must fail here, not pass unnoticed.
+(cd "$build" && ctest --no-tests=error -R CurioAskBrowser --output-on-failure "$@")
+if [ "$update_docs" = 1 ]; then
+  mkdir -p "$root/docs/img"
+  cp "$build/tests/browser/screenshots/curio-ask.png" "$root/docs/img/curio-ask.png"
+  echo "browser-tests: docs/img/curio-ask.png updated"
+fi

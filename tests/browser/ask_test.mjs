@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: MIT
+// curio-ask's page in a real browser (Debian's Chromium, driven by puppeteer-core): a person
+// answers by clicking, the server restarts and the page resumes, and the session file and
+// exported labels hold what was clicked. Run by CTest (tests/browser/CMakeLists.txt) or
+// scripts/browser-tests.sh.
+//
+//   node ask_test.mjs   with CURIO_TEST_BIN (curio-ask, curio-data), CURIO_TEST_DATA (the
+//   repository's data/), CHROMIUM (default /usr/bin/chromium), CURIO_SHOTS_DIR (where the two
+//   screenshots go; default: the scratch folder).
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, readFileSync, rmSync, existsSync, mkdirSync } from "node:fs";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import puppeteer from "puppeteer-core";
+
+const bin = process.env.CURIO_TEST_BIN;
+const dataRoot = process.env.CURIO_TEST_DATA;
+const chromium = process.env.CHROMIUM || "/usr/bin/chromium";
+if (!bin || !dataRoot) {
+  console.error("ask_test: set CURIO_TEST_BIN and CURIO_TEST_DATA");
+  process.exit(2);
+}
+const scratch = mkdtempSync(path.join(tmpdir(), "curio-ask-browser-"));
+const shots = process.env.CURIO_SHOTS_DIR || scratch;
+mkdirSync(shots, { recursive: true });
+process.env.CURIO_CACHE_DIR = path.join(scratch, "cache");
+
+let passed = 0, failed = 0;
+function check(ok, what) {
+  if (ok) { passed++; console.log(`ok - ${what}`); } else { failed++; console.log(`not ok - ${what}`); }
+}
+
+// ---- the data and the truth the "person" answers from -------------------------------------
+const data = path.join(scratch, "clevr");
+execFileSync(path.join(bin, "curio-data"), ["import-clevr", "--scenes", path.join(dataRoot, "clevr-real/scenes.json"),
+  "--images", path.join(dataRoot, "clevr-real/images"), "--out", data], { stdio: "inherit" });
+const truth = JSON.parse(readFileSync(path.join(data, "scenes.json"), "utf8")).scenes;
+const session = path.join(scratch, "session.json");
+const labels = path.join(scratch, "labels.json");
+
+// ---- the server ---------------------------------------------------------------------------
+function startServer(extra = []) {
+  const child = spawn(path.join(bin, "curio-ask"),
+                      ["--data", data, "--schema", "clevr", "--session", session, "--port", "0",
+                       "--rounds", "40", ...extra], { stdio: ["ignore", "pipe", "inherit"] });
+  return new Promise((resolve, reject) => {
+    let out = "";
+    const timer = setTimeout(() => reject(new Error("curio-ask did not start in 120 s")), 120000);
+    child.stdout.on("data", chunk => {
+      out += chunk;
+      const m = out.match(/open (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve({ child, url: m[1] }); }
+    });
+    child.on("exit", code => { clearTimeout(timer); reject(new Error(`curio-ask exited with ${code}`)); });
+  });
+}
+function stopServer(server) {
+  return new Promise(resolve => {
+    if (server.child.exitCode !== null || server.child.signalCode !== null) return resolve(server.child.exitCode);
+    server.child.removeAllListeners("exit");
+    server.child.on("exit", code => resolve(code));
+    server.child.kill("SIGTERM");
+  });
+}
+const getState = async server => (await fetch(new URL("/api/state", server.url))).json();
+
+// ---- the person ---------------------------------------------------------------------------
+const bodyIs = (page, key, value) =>
+  page.waitForFunction((k, v) => document.body.dataset[k] === v, { timeout: 60000 }, key, String(value));
+
+/// Clicks the button of the target's true state (or `choice`) and waits for the new state.
+async function answer(page, server, choice) {
+  const state = await getState(server);
+  const q = state.question;
+  const reply = choice || truth[state.image_index].objects[q.target][q.concept];
+  await page.click(`button[data-choice="${reply}"]`);
+  await bodyIs(page, "answers", state.answers + 1);
+  const marked = await page.$(`.box.target[data-object="${q.target}"]`);
+  check(marked !== null, `after the reply object ${q.target} is highlighted as the target`);
+  return reply;
+}
+async function answerUntilOver(page, server) {
+  let n = 0;
+  while ((await getState(server)).question) { await answer(page, server); n++; }
+  return n;
+}
+async function next(page, server) {
+  const state = await getState(server);
+  await page.click("#next");
+  await bodyIs(page, state.image_index + 1 >= state.images ? "done" : "image",
+               state.image_index + 1 >= state.images ? "true" : state.image_index + 1);
+}
+
+const browser = await puppeteer.launch({
+  executablePath: chromium, headless: true,
+  // CI runs as root, where Chromium's sandbox cannot start.
+  args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+});
+let server;
+try {
+  const page = await browser.newPage();
+  await page.setViewport({ width: 1360, height: 860 });
+  const external = [];
+  page.on("request", r => { if (!r.url().startsWith("http://127.0.0.1:") && !r.url().startsWith("data:")) external.push(r.url()); });
+
+  server = await startServer();
+  await page.goto(server.url, { waitUntil: "networkidle0" });
+  await bodyIs(page, "image", 0);
+  const first = await getState(server);
+  check(await page.$eval("#question", e => e.textContent) === first.question.text, "the page shows the question");
+  const buttons = await page.$$eval("#choices button", bs => bs.map(b => b.dataset.choice));
+  check(JSON.stringify(buttons) === JSON.stringify(first.question.choices), "one button per choice, refusals last");
+  check((await page.$$(".box")).length === truth[0].objects.length, "one numbered box per object");
+  check(await page.$eval("button[data-choice=ambiguous_question]", b => b.textContent) === "I can't tell which one",
+        "the refusal buttons speak plainly");
+
+  // Image 1: a refusal, then every question answered; a screenshot mid-dialog.
+  let clicks = 0;
+  await answer(page, server, "ambiguous_question"); clicks++;
+  check((await page.$eval("#last", e => e.textContent)).includes("Nothing was learned"), "a refusal teaches nothing");
+  for (let i = 0; i < 4 && (await getState(server)).question; i++) { await answer(page, server); clicks++; }
+  await page.screenshot({ path: path.join(shots, "curio-ask.png") });
+  const answeredCells = await page.$$("#beliefs td.answer");
+  check(answeredCells.length >= 1, "answered entries show in the belief table");
+  clicks += await answerUntilOver(page, server);
+  check((await page.$eval("#question", e => e.textContent)).includes("knows every attribute"),
+        "a finished image says so");
+  await next(page, server);
+
+  // Image 2: three answers, then the server restarts and the page picks up where it was.
+  for (let i = 0; i < 3; i++) { await answer(page, server); clicks++; }
+  const before = await getState(server);
+  const lastText = await page.$eval("#last", e => e.textContent);
+  check(await stopServer(server) === 0, "curio-ask stops cleanly on SIGTERM");
+  server = await startServer(["--export-labels", labels]);
+  await page.goto(server.url, { waitUntil: "networkidle0" });
+  await bodyIs(page, "answers", before.answers);
+  const after = await getState(server);
+  check(JSON.stringify(after) === JSON.stringify({ ...before, labels_file: labels }), "the restart resumes the same state");
+  check(await page.$eval("#last", e => e.textContent) === lastText, "the page shows the same last reply");
+  check(existsSync(labels), "--export-labels writes the labels at once");
+  await page.screenshot({ path: path.join(shots, "curio-ask-resumed.png") });
+  clicks += await answerUntilOver(page, server);
+
+  // The other 28 images: straight on, which trains the visual system each time.
+  while (!(await getState(server)).done) await next(page, server);
+  check((await page.$eval("#question", e => e.textContent)).startsWith("Every image is done"), "the page says all is done");
+
+  const saved = JSON.parse(readFileSync(session, "utf8"));
+  check(saved.answers.length === clicks, `the session file holds every click (${clicks})`);
+  check(saved.position.done === true && saved.position.image === 30, "the session file is at the end");
+  const exported = JSON.parse(readFileSync(labels, "utf8"));
+  const objects = exported.images.flatMap(im => im.objects.map(o => ({ file: im.file, ...o })));
+  check(exported.images.length === 2 && objects.length === truth[0].objects.length + truth[1].objects.length,
+        "every object of the two answered images is exported");
+  check(objects.every(o => {
+    const t = truth.find(s => s.image_filename === o.file).objects[o.object];
+    return Object.entries(o.labels).every(([k, v]) => t[k] === v);
+  }), "the exported labels are what was clicked");
+  execFileSync(path.join(bin, "curio-data"), ["import-boxes", "--labels", labels, "--images", path.join(data, "images"),
+    "--schema", "clevr", "--out", path.join(scratch, "relabelled")], { stdio: "inherit" });
+  check(existsSync(path.join(scratch, "relabelled", "scenes.json")), "curio-data import-boxes accepts the labels");
+  check(external.length === 0, "the page loads nothing from elsewhere" + (external.length ? `: ${external}` : ""));
+} catch (e) {
+  failed++;
+  console.log(`not ok - ${e.stack || e}`);
+} finally {
+  await browser.close();
+  if (server) await stopServer(server);
+  if (!process.env.CURIO_SHOTS_DIR) console.log(`screenshots in ${shots}`);
+  else rmSync(scratch, { recursive: true, force: true });
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,648 @@
+// SPDX-License-Identifier: MIT
+// curio-ask (docs/ask.md): the engine against run_episode, and the real tool over HTTP and a
+// pipe. The test plays the person: it answers every question by running the question's
+// program on the true scene graph of data/clevr-real, exactly as the `clevr` Oracle would.
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <curio/engine/ask.hpp>
+#include <curio/engine/dataset.hpp>
+#include <curio/engine/executor.hpp>
+#include <curio/engine/plugin_host.hpp>
+#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/rollout.hpp>
+#include <curio/engine/scene_io.hpp>
+#include <curio/engine/schema_io.hpp>
+
+#include "support/tool_runner.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using curio::testing::read_text;
+using curio::testing::run_command;
+using curio::testing::shell_quote;
+
+const std::string kBin = CURIO_TEST_BIN_DIR;
+const std::string kAsk = kBin + "/curio-ask";
+
+bool ask_built() { return fs::exists(kAsk); }
+#define REQUIRE_CURIO_ASK()                                                                   \
+  if (!ask_built())                                                                           \
+  GTEST_SKIP() << "curio-ask was not built: cpp-httplib was not found when CMake ran "         \
+                  "(apt-get install libcpp-httplib-dev, or scripts/setup.sh, then re-run cmake)"
+
+// ---- the person ------------------------------------------------------------------------------
+
+curio::Program program_of(const json& nodes) {
+  curio::Program p;
+  for (const auto& n : nodes)
+    p.push_back({n["function"].get<std::string>(), n["inputs"].get<std::vector<int>>(),
+                 n["value_inputs"].get<std::vector<std::string>>()});
+  return p;
+}
+
+/// What the Oracle replies to a program on the true scene, as a curio-ask choice.
+std::string truthful_reply(const curio::Program& program, const curio::Scene& truth) {
+  const curio::Answer a = curio::execute_program(program, truth);
+  return a.valid() ? a.value : curio::reply_kind_name(a.kind);
+}
+
+/// Share of the image's entries the memory (as /api/state shows it) holds at the true state.
+double recall_of(const json& state, const curio::Scene& truth) {
+  int hit = 0, total = 0;
+  for (const auto& o : state["beliefs"]) {
+    const int k = o["object"];
+    for (size_t a = 0; a < o["concepts"].size(); ++a) {
+      const auto& c = o["concepts"][a];
+      ++total;
+      hit += !c["state"].is_null() &&
+             c["state"] == truth.schema->concepts[a].states[truth.objects[k].states[a]];
+    }
+  }
+  return total ? static_cast<double>(hit) / total : 0.0;
+}
+
+// ---- a tiny HTTP/1.1 client (one request per connection) -------------------------------------
+
+struct Http {
+  int status = 0;
+  std::string body;
+  json parsed() const { return json::parse(body, nullptr, false); }
+};
+
+Http http(int port, const std::string& method, const std::string& target,
+          const std::string& body = "", std::vector<std::string> headers = {},
+          const std::string& ip = "127.0.0.1") {
+  Http out;
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return out;
+  timeval tv{60, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<uint16_t>(port));
+  ::inet_pton(AF_INET, ip.c_str(), &addr.sin_addr);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return out;
+  }
+  bool has_host = false;
+  for (const auto& h : headers) has_host = has_host || h.rfind("Host:", 0) == 0;
+  std::string req = method + " " + target + " HTTP/1.1\r\nConnection: close\r\n";
+  if (!has_host) req += "Host: " + ip + ":" + std::to_string(port) + "\r\n";
+  for (const auto& h : headers) req += h + "\r\n";
+  if (method == "POST") req += "Content-Length: " + std::to_string(body.size()) + "\r\n";
+  req += "\r\n" + body;
+  for (size_t sent = 0; sent < req.size();) {
+    const ssize_t n = ::send(fd, req.data() + sent, req.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    sent += static_cast<size_t>(n);
+  }
+  std::string raw;
+  char buf[65536];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) raw.append(buf, static_cast<size_t>(n));
+  ::close(fd);
+  const size_t head = raw.find("\r\n\r\n");
+  if (raw.rfind("HTTP/1.1 ", 0) != 0 || head == std::string::npos) return out;
+  out.status = std::stoi(raw.substr(9, 3));
+  out.body = raw.substr(head + 4);
+  return out;
+}
+
+const std::vector<std::string> kJson = {"Content-Type: application/json"};
+
+// ---- the tool as a process -------------------------------------------------------------------
+
+/// curio-ask in the background, its output in files; the port is read from its first line.
+class AskProcess {
+ public:
+  AskProcess(const std::vector<std::string>& args, const fs::path& dir, const std::string& tag)
+      : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int o = ::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int e = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int in = ::open("/dev/null", O_RDONLY);
+      ::dup2(o, 1);
+      ::dup2(e, 2);
+      ::dup2(in, 0);
+      std::vector<char*> argv{const_cast<char*>(kAsk.c_str())};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::execv(kAsk.c_str(), argv.data());
+      ::_exit(127);
+    }
+  }
+  ~AskProcess() { stop(); }
+
+  /// Waits for "curio-ask: open http://HOST:PORT/"; false when the tool exited instead.
+  bool ready() {
+    const std::regex line(R"(open http://[^ ]*:([0-9]+)/)");
+    for (int i = 0; i < 1200; ++i) {
+      std::smatch m;
+      const std::string text = read_text(out_);
+      if (std::regex_search(text, m, line)) {
+        port_ = std::stoi(m[1]);
+        return true;
+      }
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return false;
+  }
+  int port() const { return port_; }
+  /// What it printed, and how it ended if it did (127: it could not be started).
+  std::string output() const {
+    return read_text(out_) + read_text(err_) +
+           (exit_code_ >= 0 ? "[exit code " + std::to_string(exit_code_) + "]" : "");
+  }
+  /// SIGTERM, as a person's Ctrl-C would be; returns the exit code.
+  int stop() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+      exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      pid_ = -1;
+    }
+    return exit_code_;
+  }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  int exit_code_ = -1;
+};
+
+// ---- the data --------------------------------------------------------------------------------
+
+class CurioAskTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ::setenv("CURIO_CACHE_DIR", (dir() / "cache").c_str(), 1);
+    const std::string real = CURIO_TEST_DATA_DIR "/clevr-real";
+    const auto r = run_command(kBin + "/curio-data import-clevr --scenes " + shell_quote(real + "/scenes.json") +
+                                   " --images " + shell_quote(real + "/images") + " --out " +
+                                   shell_quote(data().string()),
+                               dir() / "import");
+    ASSERT_EQ(r.exit_code, 0) << r.all();
+    truth_ = curio::read_scene_file((data() / "scenes.json").string(), curio::load_schema("clevr")).scenes;
+    ASSERT_EQ(truth_.size(), 30u);
+  }
+  const fs::path& dir() const { return scratch_.path(); }
+  fs::path data() const { return dir() / "clevr"; }
+  std::vector<std::string> base_args(const fs::path& session) const {
+    return {"--data", data().string(), "--schema", "clevr", "--session", session.string(), "--port", "0"};
+  }
+  /// Answers the pending question truthfully; returns the new state.
+  json answer_truthfully(int port, const json& state) {
+    const std::string reply =
+        truthful_reply(program_of(state["question"]["program"]), truth_[state["image_index"].get<int>()]);
+    const Http r = http(port, "POST", "/api/answer", json{{"answer", reply}}.dump(), kJson);
+    EXPECT_EQ(r.status, 200) << r.body;
+    return r.parsed();
+  }
+
+  curio::testing::ScratchDir scratch_{"curio_ask"};
+  std::vector<curio::Scene> truth_;
+};
+
+// ---- the engine ------------------------------------------------------------------------------
+
+// A person who answers as the `clevr` Oracle gets run_episode's dialog, reply for reply.
+TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
+  const curio::Dataset d = curio::load_dataset(data().string(), "clevr", "real", true);
+  const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
+  auto slot = [](const std::string& type) {
+    curio::PluginSlot s;
+    s.type = s.label = type;
+    s.file = "test";
+    return s;
+  };
+  const std::string cache = (dir() / "cache").string();
+  const curio::BoundPlugin policy(registry, curio::PluginKind::policy, slot("entropy"), "policy", ".", cache);
+  const curio::BoundPlugin vision(registry, curio::PluginKind::visual_system, slot("clevr_features"), "vision", ".", cache);
+  const curio::BoundPlugin oracle(registry, curio::PluginKind::oracle, slot("clevr"), "oracle", ".", cache);
+  const uint64_t seed = 11;
+  const int rounds = 12;
+
+  std::vector<int> all(d.size());
+  for (int i = 0; i < d.size(); ++i) all[i] = i;
+  curio::RolloutOptions ro;
+  ro.rounds = rounds;
+  ro.recognition_every = 0;
+  auto p1 = policy.make_policy(seed);
+  auto v1 = vision.make_vision(seed, *d.schema);
+  auto o1 = oracle.make_oracle(seed);
+  v1->prepare(d.view);
+  const curio::Agent agent{p1.get(), v1.get(), o1.get(), "entropy", "clevr_features", "clevr"};
+  const curio::EpisodeLog log = curio::run_episode(d, all, agent, ro, seed);
+
+  auto p2 = policy.make_policy(seed);
+  auto v2 = vision.make_vision(seed, *d.schema);
+  v2->prepare(d.view);
+  curio::AskConfig config;
+  config.vision = "clevr_features";
+  config.rounds = rounds;
+  config.seed = seed;
+  curio::AskSession s(d, *p2, "entropy", *v2, "clevr_features", config);
+  size_t row = 0;
+  int played = 0;
+  while (!s.done()) {
+    const int image = s.position();
+    ASSERT_LT(row, log.rounds.size());
+    EXPECT_EQ(log.rounds[row].round, 0);
+    EXPECT_DOUBLE_EQ(log.rounds[row].recall, s.memory().recall(d.scenes[image])) << "image " << image;
+    ++row;
+    while (const curio::Question* q = s.question()) {
+      const curio::RoundRecord& r = log.rounds[row++];
+      ASSERT_TRUE(r.played) << "image " << image << " round " << r.round;
+      EXPECT_EQ(r.choice, q->choice);
+      EXPECT_EQ(r.question, q->text);
+      s.answer(truthful_reply(q->program, d.scenes[image]));
+      EXPECT_EQ(r.answer, s.answers().back().reply);
+      EXPECT_DOUBLE_EQ(r.recall, s.memory().recall(d.scenes[image]));
+      ++played;
+    }
+    for (; row < log.rounds.size() && log.rounds[row].image == s.position() && log.rounds[row].round > 0; ++row)
+      EXPECT_FALSE(log.rounds[row].played) << "run_episode asked more on image " << image;
+    s.next_image();
+  }
+  EXPECT_EQ(row, log.rounds.size());
+  EXPECT_GT(played, 100);
+}
+
+// The one reader option ask mode needs: attributes may be missing, never wrong.
+TEST(CurioAskReader, LabelsAreOptionalOnlyWhenAsked) {
+  const auto schema = curio::load_schema("clevr");
+  const std::string file = R"({"scenes": [{"image_filename": "a.png", "image_index": 0,
+      "objects": [{"bbox": [0, 0, 10, 10], "color": "red"}, {"bbox": [20, 0, 30, 10]}]}]})";
+  const auto scenes = curio::parse_scene_json(file, "s.json", schema, curio::LabelPolicy::optional).scenes;
+  ASSERT_EQ(scenes.size(), 1u);
+  EXPECT_EQ(scenes[0].objects[0].states, (std::vector<int>{-1, 1, -1, -1}));
+  EXPECT_EQ(scenes[0].objects[1].states, (std::vector<int>{-1, -1, -1, -1}));
+  EXPECT_THROW(curio::parse_scene_json(file, "s.json", schema), curio::ConfigError);
+  std::string wrong = file;
+  wrong.replace(wrong.find("red"), 3, "plaid");
+  EXPECT_THROW(curio::parse_scene_json(wrong, "s.json", schema, curio::LabelPolicy::optional),
+               curio::ConfigError);
+}
+
+// ---- the web tool ----------------------------------------------------------------------------
+
+TEST_F(CurioAskTest, HelpAndRefusedHost) {
+  REQUIRE_CURIO_ASK();
+  const auto help = run_command(shell_quote(kAsk) + " --help", dir() / "help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--export-labels"), std::string::npos) << help.out;
+  const auto open = run_command(shell_quote(kAsk) + " --data " + shell_quote(data().string()) +
+                                    " --schema clevr --host 0.0.0.0 --session " +
+                                    shell_quote((dir() / "s.json").string()),
+                                dir() / "host");
+  EXPECT_EQ(open.exit_code, 1);
+  EXPECT_EQ(open.err, "curio-ask: --host 0.0.0.0 lets other machines in: pass --token T as well "
+                      "(every request must then carry it)\n");
+  EXPECT_FALSE(fs::exists(dir() / "s.json"));
+}
+
+// The whole dataset answered through the JSON API: the state, a restart that resumes to the
+// same state, the session file, recall that rises as the visual system learns, and labels
+// that curio-data import-boxes accepts.
+TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "session.json";
+  auto server = std::make_unique<AskProcess>(base_args(session), dir(), "first");
+  ASSERT_TRUE(server->ready()) << server->output();
+  int port = server->port();
+
+  json state = http(port, "GET", "/api/state").parsed();
+  ASSERT_TRUE(state.is_object());
+  EXPECT_EQ(state["images"], 30);
+  EXPECT_EQ(state["image_index"], 0);
+  EXPECT_EQ(state["round"], 0);
+  EXPECT_EQ(state["image"], truth_[0].image_filename);
+  EXPECT_EQ(state["beliefs"].size(), truth_[0].objects.size());
+  ASSERT_TRUE(state["question"].is_object());
+  const json& q = state["question"];
+  const std::vector<std::string> choices = q["choices"];
+  ASSERT_GE(choices.size(), 4u);
+  EXPECT_EQ(choices[choices.size() - 2], "ambiguous_question");
+  EXPECT_EQ(choices.back(), "invalid_question");
+  EXPECT_NE(q["text"].get<std::string>().find('?'), std::string::npos);
+  EXPECT_EQ(http(port, "GET", "/").status, 200);
+  const Http image = http(port, "GET", "/image/" + truth_[0].image_filename);
+  EXPECT_EQ(image.status, 200);
+  EXPECT_EQ(image.body.substr(1, 3), "PNG");
+
+  std::vector<double> first_recall(30, -1), final_recall(30, -1);
+  int answers = 0;
+  auto play_until = [&](int stop_image) {
+    while (!state["done"].get<bool>() && state["image_index"].get<int>() < stop_image) {
+      const int i = state["image_index"];
+      if (state["round"] == 0) first_recall[i] = recall_of(state, truth_[i]);
+      if (state["question"].is_object()) {
+        state = answer_truthfully(port, state);
+        ++answers;
+        ASSERT_EQ(state["round"], state["last"]["round"]);
+        continue;
+      }
+      final_recall[i] = recall_of(state, truth_[i]);
+      const Http next = http(port, "POST", "/api/next", "{}", kJson);
+      ASSERT_EQ(next.status, 200) << next.body;
+      state = next.parsed();
+    }
+  };
+  play_until(10);
+  // Mid-image 10: two replies, then a restart.
+  for (int k = 0; k < 2 && state["question"].is_object(); ++k) {
+    if (state["round"] == 0) first_recall[10] = recall_of(state, truth_[10]);
+    state = answer_truthfully(port, state);
+    ++answers;
+  }
+  const json before = http(port, "GET", "/api/state").parsed();
+  EXPECT_EQ(server->stop(), 0) << server->output();
+  const json saved = json::parse(read_text(session));
+  EXPECT_EQ(saved["format"], "curio-ask-session");
+  EXPECT_EQ(saved["config"]["policy"], "entropy");
+  EXPECT_EQ(saved["config"]["vision"], "clevr_features");
+  EXPECT_EQ(saved["answers"].size(), static_cast<size_t>(answers));
+  EXPECT_EQ(saved["position"]["image"], 10);
+  EXPECT_EQ(saved["position"]["round"], before["round"]);
+  EXPECT_EQ(saved["answers"].back()["question"], before["last"]["text"]);
+
+  // Restart with only --data, --schema and --session: it replays to the very same state.
+  server = std::make_unique<AskProcess>(base_args(session), dir(), "second");
+  ASSERT_TRUE(server->ready()) << server->output();
+  port = server->port();
+  EXPECT_EQ(http(port, "GET", "/api/state").parsed(), before);
+  EXPECT_NE(server->output().find("resumed at image 11"), std::string::npos) << server->output();
+
+  play_until(1000);
+  ASSERT_TRUE(state["done"].get<bool>()) << state.dump();
+  EXPECT_TRUE(state["question"].is_null());
+
+  // The person's answers fill each memory, and from about the tenth image on the visual
+  // system, trained on them, already knows a good part of each new image before any question.
+  double early = 0, late = 0, answered = 0;
+  for (int i = 0; i < 10; ++i) early += first_recall[i] / 10;
+  for (int i = 20; i < 30; ++i) late += first_recall[i] / 10;
+  for (int i = 0; i < 30; ++i) answered += final_recall[i] / 30;
+  EXPECT_LT(early, 0.05);
+  EXPECT_GT(late, early + 0.2) << "recall after f_v: first ten images " << early << ", last ten " << late;
+  EXPECT_GT(answered, 0.5);
+
+  // Labels: complete objects only, nearly all true (a question about a wrongly believed
+  // object can pin its answer on the wrong one), and import-boxes reads them.
+  const fs::path labels = dir() / "session.labels.json";
+  ASSERT_TRUE(fs::exists(labels));
+  EXPECT_EQ(state["labels_file"], labels.string());
+  const json exported = json::parse(read_text(labels));
+  EXPECT_EQ(exported, http(port, "GET", "/api/labels").parsed());
+  int objects = 0, right = 0, total = 0;
+  for (const auto& im : exported["images"]) {
+    const std::string file = im["file"];
+    const auto scene = std::find_if(truth_.begin(), truth_.end(),
+                                    [&](const curio::Scene& s) { return s.image_filename == file; });
+    ASSERT_NE(scene, truth_.end()) << file;
+    for (const auto& o : im["objects"]) {
+      ++objects;
+      const auto& truth = scene->objects[o["object"].get<int>()];
+      ASSERT_EQ(o["labels"].size(), 4u);
+      for (int a = 0; a < 4; ++a) {
+        const auto& c = scene->schema->concepts[a];
+        ++total;
+        right += o["labels"][c.name] == c.states[truth.states[a]];
+      }
+    }
+  }
+  // Few objects get all four answers: once the visual system knows an entry, the entropy
+  // policy no longer asks about it (13 objects with --seed 0).
+  EXPECT_GE(objects, 10);
+  EXPECT_GT(right, 0.9 * total) << right << " of " << total;
+  const auto import = run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
+                                      " --images " + shell_quote((data() / "images").string()) +
+                                      " --schema clevr --out " + shell_quote((dir() / "relabelled").string()),
+                                  dir() / "reimport");
+  ASSERT_EQ(import.exit_code, 0) << import.all();
+  EXPECT_NE(import.out.find(std::to_string(objects) + " objects"), std::string::npos) << import.out;
+  // Done is done: nothing more to answer.
+  EXPECT_EQ(http(port, "POST", "/api/next", "{}", kJson).status, 409);
+  EXPECT_EQ(http(port, "POST", "/api/answer", R"({"answer": "red"})", kJson).status, 409);
+}
+
+TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "session.json";
+  AskProcess server(base_args(session), dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  const json state = http(port, "GET", "/api/state").parsed();
+  ASSERT_TRUE(state["question"].is_object());
+  const std::string file = read_text(session);
+
+  struct Case {
+    std::string method, target, body;
+    std::vector<std::string> headers;
+    int status;
+  };
+  const std::vector<Case> cases = {
+      {"POST", "/api/answer", "{not json", kJson, 400},
+      {"POST", "/api/answer", "[1, 2]", kJson, 400},
+      {"POST", "/api/answer", R"({"reply": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"answer": 3})", kJson, 400},
+      {"POST", "/api/answer", R"({"answer": "no_such_state"})", kJson, 400},
+      {"POST", "/api/answer", R"({"answer": "red"})", {"Content-Type: text/plain"}, 415},
+      {"POST", "/api/answer", std::string(100000, 'x'), kJson, 413},
+      {"GET", "/image/../scenes.json", "", {}, 400},
+      {"GET", "/image/..%2Fscenes.json", "", {}, 400},
+      {"GET", "/image/%2Fetc%2Fpasswd", "", {}, 400},
+      {"GET", "/image/nothing.png", "", {}, 404},
+      {"GET", "/api/nothing", "", {}, 404},
+      {"GET", "/api/state", "", {"Host: attacker.example"}, 403},
+  };
+  for (const Case& c : cases) {
+    const Http r = http(port, c.method, c.target, c.body, c.headers);
+    EXPECT_EQ(r.status, c.status) << c.method << " " << c.target << " " << c.body.substr(0, 40);
+    const json error = r.parsed();
+    EXPECT_TRUE(error.is_object() && error.contains("error")) << c.target << ": " << r.body;
+  }
+  EXPECT_EQ(read_text(session), file);
+  EXPECT_EQ(http(port, "GET", "/api/state").parsed(), state);
+
+  // A reply when no question waits: spend the budget on refusals, then answer once more.
+  const fs::path short_session = dir() / "short.json";
+  AskProcess one(std::vector<std::string>{"--data", data().string(), "--schema", "clevr", "--session",
+                                          short_session.string(), "--port", "0", "--rounds", "1"},
+                 dir(), "short");
+  ASSERT_TRUE(one.ready()) << one.output();
+  EXPECT_EQ(http(one.port(), "POST", "/api/answer", R"({"answer": "invalid_question"})", kJson).status, 200);
+  const std::string after_one = read_text(short_session);
+  const Http late = http(one.port(), "POST", "/api/answer", R"({"answer": "invalid_question"})", kJson);
+  EXPECT_EQ(late.status, 409) << late.body;
+  EXPECT_EQ(read_text(short_session), after_one);
+}
+
+TEST_F(CurioAskTest, TokenIsRequiredOnEveryRequest) {
+  REQUIRE_CURIO_ASK();
+  // 127.0.0.2 is this machine too, but not a name curio-ask trusts without a token.
+  std::vector<std::string> args = base_args(dir() / "session.json");
+  args.insert(args.end(), {"--host", "127.0.0.2", "--token", "s3cret"});
+  AskProcess server(args, dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  EXPECT_NE(server.output().find("?token=s3cret"), std::string::npos);
+  const std::string ip = "127.0.0.2";
+  EXPECT_EQ(http(port, "GET", "/api/state", "", {}, ip).status, 401);
+  EXPECT_EQ(http(port, "GET", "/", "", {}, ip).status, 401);
+  EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer wrong"}, ip).status, 401);
+  EXPECT_EQ(http(port, "GET", "/api/state?token=s3cre", "", {}, ip).status, 401);
+  EXPECT_EQ(http(port, "POST", "/api/next", "{}", kJson, ip).status, 401);
+  EXPECT_EQ(http(port, "GET", "/image/" + truth_[0].image_filename, "", {}, ip).status, 401);
+  EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer s3cret"}, ip).status, 200);
+  EXPECT_EQ(http(port, "GET", "/api/state?token=s3cret", "", {}, ip).status, 200);
+  EXPECT_EQ(http(port, "GET", "/image/" + truth_[0].image_filename + "?token=s3cret", "", {}, ip).status, 200);
+  const json s = json::parse(read_text(dir() / "session.json"));
+  EXPECT_EQ(s["answers"].size(), 0u);  // the refused POST /api/next changed nothing
+}
+
+TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "session.json";
+  {
+    AskProcess server(base_args(session), dir(), "first");
+    ASSERT_TRUE(server.ready()) << server.output();
+    AskProcess second(base_args(session), dir(), "second");
+    EXPECT_FALSE(second.ready());
+    EXPECT_NE(second.output().find("is in use by another curio-ask"), std::string::npos) << second.output();
+    const json state = http(server.port(), "GET", "/api/state").parsed();
+    answer_truthfully(server.port(), state);
+  }
+  std::vector<std::string> other = base_args(session);
+  other.insert(other.end(), {"--policy", "random"});
+  AskProcess refused(other, dir(), "refused");
+  EXPECT_FALSE(refused.ready());
+  EXPECT_NE(refused.output().find("was made with --policy entropy"), std::string::npos) << refused.output();
+  // A session file that does not replay (edited) is refused, never half-used.
+  json edited = json::parse(read_text(session));
+  edited["answers"][0]["question"] = "What color is the moon?";
+  std::ofstream(session) << edited.dump();
+  AskProcess broken(base_args(session), dir(), "broken");
+  EXPECT_FALSE(broken.ready());
+  EXPECT_NE(broken.output().find("does not replay"), std::string::npos) << broken.output();
+}
+
+// The same dialog in a terminal, and the same session file: a web server resumes it.
+TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "tty.json";
+  const std::string cmd = "printf '1\\n99\\nb\\n2\\nn\\n' | " + shell_quote(kAsk) + " --tty --data " +
+                          shell_quote(data().string()) + " --schema clevr --session " +
+                          shell_quote(session.string());
+  const auto r = run_command(cmd, dir() / "tty");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.out.find("image 1 of 30: " + truth_[0].image_filename), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Q1: What"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Q2: What"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'99' is not a reply"), std::string::npos) << r.out;  // numbers out of range are words
+  EXPECT_NE(r.out.find("  object 0:"), std::string::npos) << r.out;         // b) beliefs
+  EXPECT_NE(r.out.find("image 2 of 30: " + truth_[1].image_filename), std::string::npos) << r.out;
+  const json saved = json::parse(read_text(session));
+  ASSERT_EQ(saved["answers"].size(), 2u);
+  EXPECT_EQ(saved["position"]["image"], 1);
+  EXPECT_EQ(saved["position"]["round"], 0);
+
+  AskProcess server(base_args(session), dir(), "web");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const json state = http(server.port(), "GET", "/api/state").parsed();
+  EXPECT_EQ(state["image_index"], 1);
+  EXPECT_EQ(state["answers"], 2);
+}
+
+// A policy given as a .so path, as an experiment's `path:` would.
+TEST_F(CurioAskTest, PolicyByPath) {
+  REQUIRE_CURIO_ASK();
+  const std::string so = CURIO_TEST_PLUGIN_DIR "/libcurio_policy_random.so";
+  const fs::path session = dir() / "random.json";
+  const auto r = run_command("printf '1\\nq\\n' | " + shell_quote(kAsk) + " --tty --data " +
+                                 shell_quote(data().string()) + " --schema clevr --vision blind --policy " +
+                                 shell_quote(so) + " --session " + shell_quote(session.string()),
+                             dir() / "tty");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.err.find("policy random, vision blind"), std::string::npos) << r.err;
+  const json saved = json::parse(read_text(session));
+  EXPECT_EQ(saved["config"]["policy"], so);
+  EXPECT_EQ(saved["answers"].size(), 1u);
+}
+
+// Photos with boxes and no labels at all: curio-ask needs no ground truth, and what the
+// person says becomes a dataset.
+TEST_F(CurioAskTest, UnlabelledPhotosBecomeADataset) {
+  REQUIRE_CURIO_ASK();
+  const fs::path photos = dir() / "photos";
+  fs::create_directories(photos / "images");
+  json scenes = json::array();
+  for (int i = 0; i < 2; ++i) {
+    const curio::Scene& s = truth_[i];
+    fs::copy_file(data() / "images" / s.image_filename, photos / "images" / s.image_filename);
+    json objects = json::array();
+    for (const auto& o : s.objects) objects.push_back({{"bbox", {o.box.x1, o.box.y1, o.box.x2, o.box.y2}}});
+    scenes.push_back({{"image_filename", s.image_filename}, {"image_index", i}, {"objects", objects}});
+  }
+  std::ofstream(photos / "scenes.json") << json{{"scenes", scenes}}.dump();
+  const fs::path session = dir() / "photos.json", labels = dir() / "photo-labels.json";
+
+  // The person always picks the first state, until the agent knows everything; the budget
+  // of 40 questions is more than the 4 x 10 entries of an image.
+  std::string input;
+  for (int i = 0; i < 2; ++i) input += std::string(40, '1') + "n";
+  std::string lines;
+  for (char c : input) lines += std::string(1, c) + "\\n";
+  const auto r = run_command("printf '" + lines + "' | " + shell_quote(kAsk) + " --tty --data " +
+                                 shell_quote(photos.string()) + " --schema clevr --vision blind --rounds 40 --session " +
+                                 shell_quote(session.string()) + " --export-labels " + shell_quote(labels.string()),
+                             dir() / "tty");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_NE(r.out.find("All 2 images are done"), std::string::npos) << r.out;
+  const json saved = json::parse(read_text(session));
+  const size_t entries = 4 * (truth_[0].objects.size() + truth_[1].objects.size());
+  EXPECT_EQ(saved["answers"].size(), entries);  // one answer per entry: blind f_v never fires
+  EXPECT_EQ(saved["position"]["done"], true);
+  const json exported = json::parse(read_text(labels));
+  ASSERT_EQ(exported["images"].size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(exported["images"][i]["objects"].size(), truth_[i].objects.size());
+    for (const auto& o : exported["images"][i]["objects"])
+      EXPECT_EQ(o["labels"], (json{{"size", "small"}, {"color", "gray"}, {"material", "rubber"}, {"shape", "cube"}}));
+  }
+  const auto import = run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
+                                      " --images " + shell_quote((photos / "images").string()) +
+                                      " --schema clevr --out " + shell_quote((dir() / "labelled").string()),
+                                  dir() / "import-labels");
+  EXPECT_EQ(import.exit_code, 0) << import.all();
+}
+
+}  // namespace
