@@ -75,7 +75,7 @@ endif()
 # ---- install and CMake package -------------------------------------------------------------
 include(CMakePackageConfigHelpers)
 install(DIRECTORY framework/include/curio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp" PATTERN "engine" EXCLUDE)
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "engine" EXCLUDE PATTERN "core" EXCLUDE)
 install(DIRECTORY experiments/schemas DESTINATION ${CURIO_INSTALL_DATA_DIR})
 install(TARGETS curio_sdk curio_nn EXPORT curioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -12,8 +12,8 @@
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/output_dir.hpp>
-#include <curio/engine/render.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/render.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/rng.hpp>
 #include <exception>

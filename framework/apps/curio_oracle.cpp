@@ -13,10 +13,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/executor.hpp>
-#include <curio/engine/question_io.hpp>
-#include <curio/engine/scene_io.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/executor.hpp>
+#include <curio/core/question_io.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 
 namespace {

@@ -20,9 +20,11 @@ foreach(f bin/curio-run include/curio/plugin.hpp lib/cmake/curio/curioConfig.cma
     message(FATAL_ERROR "install is missing ${f}")
   endif()
 endforeach()
-if(EXISTS ${prefix}/include/curio/engine)
-  message(FATAL_ERROR "engine headers must not be installed as SDK")
-endif()
+foreach(private engine core)
+  if(EXISTS ${prefix}/include/curio/${private})
+    message(FATAL_ERROR "${private} headers must not be installed: their library is not exported")
+  endif()
+endforeach()
 
 run(${CMAKE_COMMAND} -S ${PROJECT_DIR} -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${prefix}
     -DCMAKE_BUILD_TYPE=Release)

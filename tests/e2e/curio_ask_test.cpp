@@ -24,12 +24,12 @@
 
 #include <curio/engine/ask.hpp>
 #include <curio/engine/dataset.hpp>
-#include <curio/engine/executor.hpp>
+#include <curio/core/executor.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>
 #include <curio/engine/rollout.hpp>
-#include <curio/engine/scene_io.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 
 #include "support/tool_runner.hpp"
 

@@ -17,7 +17,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <curio/engine/composer.hpp>
+#include <curio/core/composer.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>

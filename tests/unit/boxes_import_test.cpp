@@ -12,7 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/engine/dataset.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

@@ -2,7 +2,7 @@
 // Unit under test: BeliefComposer (question text and program from the agent's beliefs).
 #include <gtest/gtest.h>
 
-#include <curio/engine/composer.hpp>
+#include <curio/core/composer.hpp>
 
 #include "support/fixtures.hpp"
 

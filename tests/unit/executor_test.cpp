@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: execute_program (CLEVR 1.0 semantics plus curio's positional functions)
 // and the CLEVR question reader it is checked with.
-#include <curio/engine/executor.hpp>
+#include <curio/core/executor.hpp>
 
 #include <gtest/gtest.h>
 
@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/question_io.hpp>
-#include <curio/engine/scene_io.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/question_io.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/spatial.hpp>
 

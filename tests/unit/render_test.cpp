@@ -6,7 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>

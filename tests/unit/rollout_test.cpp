@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <curio/engine/executor.hpp>
+#include <curio/core/executor.hpp>
 #include <curio/engine/metrics.hpp>
 
 #include "support/fixtures.hpp"

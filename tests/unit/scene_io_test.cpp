@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: scene file parsing (curio/engine/scene_io.hpp) and its JSON helpers.
-#include <curio/engine/scene_io.hpp>
+// Unit under test: scene file parsing (curio/core/scene_io.hpp) and its JSON helpers.
+#include <curio/core/scene_io.hpp>
 
 #include <gtest/gtest.h>
 

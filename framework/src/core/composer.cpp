@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Question composition from beliefs (curio/engine/composer.hpp).
-#include <curio/engine/composer.hpp>
+// Question composition from beliefs (curio/core/composer.hpp).
+#include <curio/core/composer.hpp>
 
 #include <curio/errors.hpp>
 

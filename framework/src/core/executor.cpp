@@ -18,7 +18,7 @@
 //   concept named "integer").
 // - positional functions and closest_to need a box on every object of the scene; relate needs
 //   one relationship list per object. Either missing throws curio::Error.
-#include <curio/engine/executor.hpp>
+#include <curio/core/executor.hpp>
 
 #include <cstdint>
 #include <string>

@@ -10,7 +10,7 @@
 //   integers their decimal text.
 // - "question_index" defaults to the question's position in the list; "image_index" is
 //   required; "image_filename" and "question" are optional strings.
-#include <curio/engine/question_io.hpp>
+#include <curio/core/question_io.hpp>
 
 #include "core/json_util.hpp"
 

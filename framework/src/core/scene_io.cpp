@@ -18,7 +18,7 @@
 //   with one list per object of indices in range, none naming the object itself and none
 //   repeated; they are kept sorted. When absent they are derived from the boxes, which then
 //   every object must have.
-#include <curio/engine/scene_io.hpp>
+#include <curio/core/scene_io.hpp>
 
 #include <algorithm>
 #include <map>

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Attribute schemas from YAML data files (curio/engine/schema_io.hpp).
-#include <curio/engine/schema_io.hpp>
+// Attribute schemas from YAML data files (curio/core/schema_io.hpp).
+#include <curio/core/schema_io.hpp>
 
 #include <cstdlib>
 #include <filesystem>
 #include <set>
 
-#include <curio/engine/yaml_reader.hpp>
+#include <curio/core/yaml_reader.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

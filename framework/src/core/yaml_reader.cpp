@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// YAML access with located errors (curio/engine/yaml_reader.hpp).
-#include <curio/engine/yaml_reader.hpp>
+// YAML access with located errors (curio/core/yaml_reader.hpp).
+#include <curio/core/yaml_reader.hpp>
 
 #include <algorithm>
 #include <cerrno>

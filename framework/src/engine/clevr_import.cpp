@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/file_util.hpp>
-#include <curio/engine/render.hpp>
-#include <curio/engine/scene_io.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/render.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/vision/image_file.hpp>
 #include <curio/errors.hpp>
 

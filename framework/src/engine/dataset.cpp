@@ -14,8 +14,8 @@
 
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/generate.hpp>
-#include <curio/engine/scene_io.hpp>
-#include <curio/engine/schema_io.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/image_file.hpp>
 

@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include <curio/engine/yaml_reader.hpp>
+#include <curio/core/yaml_reader.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <set>
 
-#include <curio/engine/yaml_reader.hpp>
+#include <curio/core/yaml_reader.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

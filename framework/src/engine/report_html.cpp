@@ -241,7 +241,7 @@ std::string page(const std::string& title, const std::string& body) {
          escape(title) + "</title>\n<style>\n"
          "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}\n"
          "table.results{border-collapse:collapse;margin:1em 0}\n"
-         "table.results th,table.results td{border:1px solid #ccc;padding:4px 8px;text-align:right}\n"
+         "table.results th,table.results td{border:1px solid #ccc;padding:4px 8px;text-align:right;white-space:nowrap}\n"
          "table.results th{background:#f4f4f4}\ntable.results tbody th{text-align:left}\n"
          "tr.reference td{color:#777;font-size:90%}\n.ci{color:#888;font-size:80%}\n"
          ".note{color:#555;font-size:90%;max-width:70em}\n"

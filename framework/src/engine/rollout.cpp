@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include <curio/engine/composer.hpp>
+#include <curio/core/composer.hpp>
 #include <curio/engine/plugin_loader.hpp>
 
 namespace curio {

@@ -117,7 +117,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
   }
 
   // Evaluates the composed question on the belief graph, following the composer's program
-  // shape (curio/engine/composer.hpp) from the words it derived (P, R, L): true when every
+  // shape (curio/core/composer.hpp) from the words it derived (P, R, L): true when every
   // unique() sees one object and the last one is the target.
   bool resolves_to(const curio::RoundState& s, const curio::QuestionChoice& choice, int k) {
     const curio::Question& q = s.composer->compose(choice);

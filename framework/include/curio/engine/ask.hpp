@@ -16,7 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/composer.hpp>
+#include <curio/core/composer.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/rollout.hpp>

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/scene_io.hpp>
+#include <curio/core/scene_io.hpp>
 #include <curio/image.hpp>
 #include <curio/scene.hpp>
 #include <curio/schema.hpp>

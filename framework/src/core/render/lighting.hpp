@@ -4,7 +4,7 @@
 
 #include <array>
 #include <cstdint>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 #include <vector>
 
 #include "core/render/raycaster.hpp"

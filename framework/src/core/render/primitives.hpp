@@ -2,7 +2,7 @@
 // render/primitives.hpp: the six analytic shapes, placed in the world, and their ray tests.
 #pragma once
 
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 
 #include "core/render/vec3.hpp"
 

@@ -3,7 +3,7 @@
 #pragma once
 
 #include <cstdint>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 #include <vector>
 
 #include "core/render/primitives.hpp"

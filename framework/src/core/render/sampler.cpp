@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 #include <stdexcept>
 
 #include "core/render/vec3.hpp"

@@ -2,7 +2,7 @@
 // render/scene_json.cpp: sampled scenes as CLEVR 1.0 JSON + boxes (docs/semantics.md, Scene files).
 
 #include <cmath>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 
 namespace curio::render {
 

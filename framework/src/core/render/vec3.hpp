@@ -3,7 +3,7 @@
 #pragma once
 
 #include <cmath>
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 
 namespace curio::render {
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // render/vocabulary.cpp: shapes, materials, the 10-colour palette and the three splits.
 
-#include <curio/engine/render.hpp>
+#include <curio/core/render.hpp>
 #include <stdexcept>
 
 namespace curio::render {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/schema_io.hpp: attribute schemas as YAML data files.
+// curio/core/schema_io.hpp: attribute schemas as YAML data files.
 #pragma once
 
 #include <memory>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/composer.hpp: turns a policy's choice into an English question and its
+// curio/core/composer.hpp: turns a policy's choice into an English question and its
 // program, from the agent's own beliefs (docs/semantics.md, Question composition).
 #pragma once
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/executor.hpp: runs functional programs on a ground-truth scene.
+// curio/core/executor.hpp: runs functional programs on a ground-truth scene.
 #pragma once
 
 #include <string>

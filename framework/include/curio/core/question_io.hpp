@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/question_io.hpp: CLEVR 1.0 question files.
+// curio/core/question_io.hpp: CLEVR 1.0 question files.
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/render.hpp: CLEVR-style scene sampling and a small ray caster for curio-data.
+// curio/core/render.hpp: CLEVR-style scene sampling and a small ray caster for curio-data.
 //
 // Sampling follows CLEVR's render_images.py (docs/semantics.md, Scene sampling) with the
 // paper's 5..10 objects per image; rendering replaces Blender/Cycles with analytic primitives,

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/yaml_reader.hpp: YAML access where every violation is a located ConfigError.
+// curio/core/yaml_reader.hpp: YAML access where every violation is a located ConfigError.
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/scene_io.hpp: reading and writing scene files in CLEVR 1.0's layout.
+// curio/core/scene_io.hpp: reading and writing scene files in CLEVR 1.0's layout.
 #pragma once
 
 #include <memory>
