@@ -75,7 +75,8 @@ TrainState decode(const std::string& file, const std::string& path) {
     throw Error(path + ": checksum mismatch: the training state is corrupted or truncated");
   size_t at = 0;
   auto need = [&](size_t n) {
-    if (at + n > s.size()) throw Error(path + ": truncated training state");
+    // Compared without at + n, which a corrupt 64-bit length would wrap past the end.
+    if (n > s.size() - at) throw Error(path + ": truncated training state");
   };
   auto u32 = [&] {
     need(4);
