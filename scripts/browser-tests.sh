@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# The browser test of curio-ask's page (tests/browser/ask_test.mjs): installs Chromium and
+# The browser tests (tests/browser/: curio-ask's page and report.html): installs Chromium and
 # Node.js (scripts/setup.sh --browser) and puppeteer-core (npm ci in tests/browser; never a
 # browser download: the test drives Debian's /usr/bin/chromium), then configures and builds
 # (so that CMake registers the test) and runs it with CTest.
@@ -26,7 +26,7 @@ fi
 "$root/scripts/build.sh"
 build="${CURIO_BUILD_DIR:-$root/build}"
 # --no-tests=error: a test CMake did not register must fail here, not pass unnoticed.
-(cd "$build" && ctest --no-tests=error -R CurioAskBrowser --output-on-failure "$@")
+(cd "$build" && ctest --no-tests=error -R "Curio(Ask|Report)Browser" --output-on-failure "$@")
 if [ "$update_docs" = 1 ]; then
   mkdir -p "$root/docs/img"
   cp "$build/tests/browser/screenshots/curio-ask.png" "$root/docs/img/curio-ask.png"
