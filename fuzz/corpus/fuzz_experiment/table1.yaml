@@ -1,0 +1,22 @@
+# experiments/table1.yaml: the paper's Table 1 - every policy on the Standard, Novel and
+# Mixed test sets (600 images each, 12 folds of 50, T = 50), rendered on first use.
+schema_version: 1
+experiment: table1
+seed: 2018
+datasets:
+  standard: {generate: {split: standard, subset: test}}
+  novel: {generate: {split: novel, subset: test}}
+  mixed: {generate: {split: mixed, subset: test}}
+evaluate: [standard, novel, mixed]
+protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
+training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
+# Frozen pixel features of each box + one MLP per concept, reset at every fold.
+vision: {type: clevr_features}
+oracle: {type: clevr}
+policies:
+  - {label: Random, type: random}
+  - {label: Entropy, type: entropy}
+  - {label: Entropy+Context, type: entropy_context}
+  - {label: Belief greedy, type: belief_greedy}
+  - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  # - {label: My baseline, path: ../build/libcurio_policy_mine.so}

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT
+// Fuzzes curio::load_experiment (curio/engine/experiment.hpp): YAML parsing, `extends:`,
+// `--set` overrides and validation.
+//
+// Input: the experiment file, optionally followed by a line "---set---" and then one
+// "key=value" override per line. table1.yaml sits beside the file, so `extends: table1.yaml`
+// (what the repository's own experiments do) resolves.
+#include <string>
+#include <vector>
+
+#include <curio/engine/experiment.hpp>
+
+#include "fuzz_util.hpp"
+
+namespace {
+
+const curio::fuzz::fs::path& experiment_dir() {
+  static const curio::fuzz::fs::path dir = [] {
+    const auto d = curio::fuzz::scratch_dir() / "experiments";
+    curio::fuzz::fs::create_directories(d);
+    curio::fuzz::fs::copy_file(curio::fuzz::fs::path(CURIO_SOURCE_DIR) / "experiments/table1.yaml",
+                               d / "table1.yaml");
+    return d;
+  }();
+  return dir;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  std::string yaml = input, sets;
+  const std::string marker = "---set---";
+  if (input.compare(0, marker.size() + 1, marker + "\n") == 0) {
+    yaml.clear();
+    sets = input.substr(marker.size() + 1);
+  } else if (const size_t at = input.find("\n" + marker + "\n"); at != std::string::npos) {
+    yaml = input.substr(0, at + 1);
+    sets = input.substr(at + marker.size() + 2);
+  }
+  std::vector<std::string> overrides;
+  for (const std::string& line : curio::fuzz::split(sets, "\n", 64))
+    if (!line.empty()) overrides.push_back(line);
+
+  const auto path = experiment_dir() / "fuzz.yaml";
+  curio::fuzz::write_file(path, yaml);
+  curio::fuzz::expect_curio_errors("load_experiment", [&] {
+    curio::Experiment e = curio::load_experiment(path.string(), overrides);
+    (void)e;
+  });
+  return 0;
+}

@@ -1,0 +1,35 @@
+// SPDX-License-Identifier: MIT
+// Fuzzes the results readers curio-report uses (curio/engine/results.hpp):
+// read_fold_curves (a fold CSV and its recognition CSV) and read_summary_json.
+//
+// Input: fold CSV, then a line "#--recognition--#", the recognition CSV, then a line
+// "#--summary--#" and summary.json. Missing parts are empty files.
+#include <string>
+
+#include <curio/engine/results.hpp>
+
+#include "fuzz_util.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  namespace fz = curio::fuzz;
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  const auto first = fz::split(input, "\n#--recognition--#\n", 2);
+  const auto second = fz::split(first.size() > 1 ? first[1] : std::string(),
+                                "\n#--summary--#\n", 2);
+  const auto fold = fz::scratch_dir() / "fold_00.csv";
+  const auto recognition = fz::scratch_dir() / "fold_00_recognition.csv";
+  const auto summary = fz::scratch_dir() / "summary.json";
+  fz::write_file(fold, first[0]);
+  fz::write_file(recognition, second[0]);
+  fz::write_file(summary, second.size() > 1 ? second[1] : std::string());
+
+  fz::expect_curio_errors("read_fold_curves", [&] {
+    const curio::FoldCurves f = curio::read_fold_curves(fold.string(), recognition.string());
+    (void)f;
+  });
+  fz::expect_curio_errors("read_summary_json", [&] {
+    const auto entries = curio::read_summary_json(summary.string());
+    (void)entries;
+  });
+  return 0;
+}
