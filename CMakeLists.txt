@@ -60,6 +60,14 @@ include(cmake/curioPluginHelpers.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+if(CURIO_SANITIZE)
+  # A sanitized install builds its out-of-tree plug-ins sanitized too (tests/cmake_export):
+  # curio_nn's instrumented objects need the runtimes, and Eigen allocates differently under
+  # ASan (it stops trusting malloc's alignment), so a matrix made on one side of the plug-in
+  # boundary and freed on the other needs both sides built alike.
+  target_compile_options(curio_sdk INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(curio_sdk INTERFACE -fsanitize=address,undefined)
+endif()
 
 if(CURIO_BUILD_TESTS)
   enable_testing()
@@ -68,7 +76,9 @@ endif()
 if(CURIO_BUILD_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
-if(CURIO_BUILD_FUZZERS)
+# The fuzz targets: libFuzzer executables (CURIO_BUILD_FUZZERS), and replays of their corpora
+# and past crashes as tests (CURIO_BUILD_TESTS).
+if(CURIO_BUILD_FUZZERS OR CURIO_BUILD_TESTS)
   add_subdirectory(fuzz)
 endif()
 

@@ -17,9 +17,10 @@ if [ "${1:-}" = "--sanitize" ]; then
   [ -f "$CURIO_BUILD_DIR/CMakeCache.txt" ] || export CC=gcc CXX=g++
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  if [ -f "$root/scripts/lsan.supp" ]; then
-    export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
-  fi
+  # Full stacks for every allocation (about 30% slower): a leak inside a library built
+  # without frame pointers (Open MPI) is otherwise one frame deep, too short to match
+  # scripts/lsan.supp, whose entries each name a library that is not curio's.
+  export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0"
   started=$SECONDS
   status=0
   if ! "$root/scripts/build.sh"; then

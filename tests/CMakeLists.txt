@@ -32,6 +32,11 @@ endfunction()
 # Every tests/unit/<unit>_test.cpp is its own test program; tests/e2e/*_test.cpp too.
 file(GLOB unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp
                                       ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+if(CURIO_SANITIZE)
+  # The allocation-count tests replace malloc; AddressSanitizer owns malloc, so under it
+  # they would count nothing (or crash). The plain build runs them.
+  list(FILTER unit_tests EXCLUDE REGEX "_alloc_test\\.cpp$")
+endif()
 foreach(test_source ${unit_tests})
   get_filename_component(stem ${test_source} NAME_WE)
   string(REGEX REPLACE "_test$" "" unit ${stem})

@@ -77,7 +77,7 @@ struct Dialog {
 
 // Plays `rounds` rounds on K objects x C concepts with sampled actions and random rewards;
 // round inputs follow the actions (last target/reference, random validity).
-Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_share) {
+Dialog play(PolicyNetwork& net, Rng& rng, int k, int c, int rounds, double known_share) {
   Dialog d;
   d.boxes.resize(k, 4);
   d.centres.resize(k, 2);
@@ -106,14 +106,14 @@ Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_sha
   for (int t = 0; t < rounds; ++t) {
     in.entropy = &d.entropy[t];
     d.inputs.push_back(in);
-    RoundCache& r = net.forward_target(in);
+    RoundOutputs& r = net.forward_target(in);
     RoundAction a;
     a.slot = nn::sample_categorical(r.pi, rng);
     if (k > 1) {
       net.forward_reference(a.slot);
       a.use_reference = t % 2 == 0;  // both kinds of round
       if (a.use_reference)
-        a.reference = PolicyNet::candidate_object(nn::sample_categorical(r.rho, rng), a.slot / c);
+        a.reference = PolicyNetwork::candidate_object(nn::sample_categorical(r.rho, rng), a.slot / c);
     }
     r.action = a;
     r.reward = rng.uniform(-0.2, 1.0);
@@ -127,10 +127,10 @@ Dialog play(PolicyNet& net, Rng& rng, int k, int c, int rounds, double known_sha
 }
 
 // Replays the same inputs and actions at the current parameters.
-void replay(PolicyNet& net, const Dialog& d, int c) {
+void replay(PolicyNetwork& net, const Dialog& d, int c) {
   net.begin_image(d.boxes, d.centres, c, true, static_cast<int>(d.inputs.size()), &d.facts);
   for (size_t t = 0; t < d.inputs.size(); ++t) {
-    RoundCache& r = net.forward_target(d.inputs[t]);
+    RoundOutputs& r = net.forward_target(d.inputs[t]);
     if (d.boxes.rows() > 1) net.forward_reference(d.actions[t].slot);
     r.action = d.actions[t];
     r.reward = d.rewards[t];
@@ -140,15 +140,19 @@ void replay(PolicyNet& net, const Dialog& d, int c) {
 // Seeds are picked so that no ReLU or max-pool sits within the step h of a kink (there the
 // central difference straddles two slopes: seen as errors that shrink with h).
 void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
-                         bool spatial = true, bool source = false) {
+                         bool spatial = true, bool source = false,
+                         Architecture arch = Architecture::kCurio) {
   NetConfig cfg;
+  cfg.architecture = arch;
+  cfg.concepts = c;
   cfg.hidden = 8;  // 2 units per slot: small enough for finite differences of every weight
   cfg.target_width = 6;
   cfg.reference_width = 8;
   cfg.mask = mask;
   cfg.spatial_inputs = spatial;
   cfg.source_input = source;
-  PolicyNet net(cfg);
+  const std::unique_ptr<PolicyNetwork> owned = make_network(cfg);
+  PolicyNetwork& net = *owned;
   Rng rng(seed);
   net.init(rng);
   const Dialog d = play(net, rng, k, c, rounds, 0.3);
@@ -181,17 +185,28 @@ void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
     EXPECT_TRUE(gradient_matches(p->name, p->value, analytic, loss, 1e-5, 1e-5));
   }
   // The check must have checked something in every part of the network.
-  for (const char* name : {"loc.0.weight", "lstm.weight", "target.conv1.self.weight",
-                           "target.conv1.nb.weight", "target.head.1.weight",
-                           "target.value.1.weight"}) {
-    ASSERT_NE(net.parameters().find(name), nullptr) << name;
-    EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
+  const bool paper = arch == Architecture::kPaper;
+  std::vector<const char*> parts = {"loc.0.weight", "lstm.weight", "target.head.1.weight",
+                                    "target.value.1.weight"};
+  if (paper) {
+    parts.insert(parts.end(), {"target.conv1.weight", "target.conv2.weight"});
+  } else {
+    parts.insert(parts.end(), {"target.conv1.self.weight", "target.conv1.nb.weight"});
   }
   if (k > 1) {
-    for (const char* name : {"reference.conv1.self.weight", "reference.conv2.nb.weight",
-                             "reference.head.1.weight", "use.conv1.nb.weight",
-                             "use.head.1.weight", "reference.value.1.weight"})
-      EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
+    parts.insert(parts.end(), {"reference.head.1.weight", "use.head.1.weight",
+                               "reference.value.1.weight"});
+    if (paper) {
+      parts.insert(parts.end(), {"reference.conv1.weight", "reference.conv2.weight",
+                                 "use.conv1.weight", "use.conv2.weight"});
+    } else {
+      parts.insert(parts.end(), {"reference.conv1.self.weight", "reference.conv2.nb.weight",
+                                 "use.conv1.nb.weight"});
+    }
+  }
+  for (const char* name : parts) {
+    ASSERT_NE(net.parameters().find(name), nullptr) << name;
+    EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
   }
 }
 
@@ -213,10 +228,52 @@ TEST(LearnedNet, FullLossGradientWithThePapersChannelsOnly) {
   check_full_gradient(5, 4, 4, Mask::kNone, 15, false);
 }
 
+// The paper's appendix network (architecture: paper): the same loss, its own backward pass.
+TEST(PaperNet, FullLossGradientMatchesFiniteDifferences) {
+  check_full_gradient(4, 4, 5, Mask::kNone, 21, false, false, Architecture::kPaper);
+}
+
+TEST(PaperNet, FullLossGradientWithMaskAndThreeConcepts) {
+  check_full_gradient(5, 3, 4, Mask::kAll, 22, false, false, Architecture::kPaper);
+}
+
+TEST(PaperNet, FullLossGradientForOneObject) {
+  check_full_gradient(1, 4, 3, Mask::kNone, 23, false, false, Architecture::kPaper);
+}
+
+TEST(PaperNet, FullLossGradientWithSpatialAndSourceChannels) {
+  check_full_gradient(4, 4, 4, Mask::kAnswered, 24, true, true, Architecture::kPaper);
+}
+
+TEST(PaperNet, HasThePapersShapes) {
+  NetConfig cfg;
+  cfg.architecture = Architecture::kPaper;
+  cfg.spatial_inputs = false;
+  const std::unique_ptr<PolicyNetwork> net = make_network(cfg);
+  const nn::ParameterSet& p = net->parameters();
+  // LSTM 32 -> 64 (the gate product is [x, h] -> 4 x 64), GCNs without bias.
+  EXPECT_EQ(p.find("lstm.weight")->value.size(), (32 + 64) * 4 * 64);
+  EXPECT_EQ(p.find("target.conv1.weight")->value.rows(), 16);
+  EXPECT_EQ(p.find("target.conv1.weight")->value.cols(), 16);
+  EXPECT_EQ(p.find("reference.conv1.weight")->value.cols(), 128);
+  EXPECT_EQ(p.find("reference.conv1.weight")->value.rows(), 64);
+  EXPECT_EQ(p.find("use.conv2.weight")->value.rows(), 64);
+  EXPECT_EQ(p.find("target.conv1.bias"), nullptr);
+  // The PyTorch reference model (57,123 parameters) has the same layers; its LSTMCell keeps
+  // two bias vectors (b_ih + b_hh, 256 each) where one does the same.
+  Eigen::Index values = 0;
+  for (const nn::Parameter* q : p) values += q->value.size();
+  EXPECT_EQ(values, 57123 - 256);
+  Rng rng(1);
+  net->init(rng);
+  const Matrix boxes = random_matrix(rng, 5, 4).cwiseAbs();
+  EXPECT_THROW(net->begin_image(boxes, random_matrix(rng, 5, 2), 3, false, 4), Error);
+}
+
 TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   NetConfig cfg;
   cfg.mask = Mask::kAll;
-  PolicyNet net(cfg);
+  CurioNet net(cfg);
   Rng rng(3);
   net.init(rng);
   const Matrix boxes = random_matrix(rng, 6, 4).cwiseAbs();
@@ -229,12 +286,12 @@ TEST(LearnedNet, SoftmaxIsADistributionAndMasksKnownSlots) {
   net.begin_image(boxes, centres, 4, false, 10, &facts);
   RoundInput in{&entropy, -1, -1, false, nullptr};
   for (int t = 0; t < 5; ++t) {
-    const RoundCache& r = net.forward_target(in);
+    const RoundOutputs& r = net.forward_target(in);
     EXPECT_NEAR(r.pi.sum(), 1.0, 1e-12);
     EXPECT_EQ(r.pi(0), 0.0);
     EXPECT_EQ(r.pi(2 * 4 + 1), 0.0);
     EXPECT_EQ(r.num_choosable, 22);
-    const RoundCache& rr = net.forward_reference(5);
+    const RoundOutputs& rr = net.forward_reference(5);
     EXPECT_EQ(rr.rho.size(), 5);
     EXPECT_NEAR(rr.rho.sum(), 1.0, 1e-12);
     EXPECT_GT(rr.p_use, 0.0);
@@ -467,6 +524,39 @@ TEST(LearnedPolicy, RejectsBadCheckpoints) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("hidden 64"), std::string::npos) << e.what();
   }
+}
+
+TEST(LearnedPolicy, PaperArchitectureTrainsSavesAndLoads) {
+  const std::vector<std::pair<std::string, std::string>> paper = {
+      {"architecture", "paper"}, {"spatial_inputs", "false"}};
+  LearnedPolicy a;
+  a.configure(config_for(a, 31, paper));
+  const std::string untrained = a.save_state();
+  play_episode(a, 9, true, 8, 4);
+  EXPECT_NE(a.save_state(), untrained);  // one update moved the weights
+  const std::string bytes = a.save_state();
+  LearnedPolicy b;
+  b.configure(config_for(b, 99, paper));
+  b.load_state(bytes);
+  EXPECT_EQ(b.save_state(), bytes);
+  EXPECT_EQ(play_episode(a, 11, false, 6, 4).choices, play_episode(b, 11, false, 6, 4).choices);
+  // The other architecture refuses it, naming the one to set.
+  LearnedPolicy curio;
+  curio.configure(config_for(curio, 1, {{"spatial_inputs", "false"}}));
+  try {
+    curio.load_state(bytes);
+    FAIL() << "a paper checkpoint loaded into the curio network";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("architecture to paper"), std::string::npos) << e.what();
+  }
+  // Built for 4 concepts: a 3-concept schema is refused with the fix.
+  LearnedPolicy c;
+  c.configure(config_for(c, 1, paper));
+  EXPECT_THROW(play_episode(c, 1, false, 1, 3), Error);
+  LearnedPolicy three;
+  three.configure(config_for(three, 1, {{"architecture", "paper"}, {"concepts", "3"}}));
+  play_episode(three, 1, true, 2, 3);
+  EXPECT_THROW(three.configure(config_for(three, 1, {{"architecture", "papers"}})), Error);
 }
 
 TEST(LearnedPolicy, RejectsBadParameters) {

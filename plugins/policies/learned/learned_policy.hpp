@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The learned question policy (paper sections 3.2-3.3, Algorithm 2): PolicyNet driven through
-// the Policy interface, trained by advantage actor-critic across episodes.
+// The learned question policy (paper sections 3.2-3.3, Algorithm 2): a PolicyNetwork (curio's
+// or the paper's, learned_net.hpp) driven through the Policy interface, trained by advantage
+// actor-critic across episodes.
 //
 // Acting: per round one LSTM step and the target branch give pi over the K x |A| slots; the
 // reference branch, run for the chosen target, gives rho over the other objects and the
@@ -35,7 +36,9 @@ namespace curio::learned {
 
 /// Checkpoint blob kind and payload version (inside the curio::nn blob envelope).
 inline constexpr char kCheckpointKind[] = "learned_policy";
-inline constexpr uint32_t kCheckpointVersion = 2;  ///< 2 added source_input (1 reads as off)
+/// 2 added source_input (1 reads as off); 3 added the architecture and its concept count
+/// (1 and 2 read as curio's network).
+inline constexpr uint32_t kCheckpointVersion = 3;
 
 /// The `learned` policy plug-in.
 class LearnedPolicy final : public Policy {
@@ -54,6 +57,11 @@ class LearnedPolicy final : public Policy {
         {"entropy_weight", ParamType::number, "0.01", false, "weight of the entropy bonus"},
         {"value_weight", ParamType::number, "0.5", false, "weight of the value loss"},
         {"epsilon", ParamType::number, "0.1", false, "uniform exploration share in training"},
+        {"architecture", ParamType::string, "curio", false,
+         "curio (per-slot LSTM, self-weighted normalised convolutions) | paper (the paper "
+         "appendix's network exactly; docs/learned_policy.md)"},
+        {"concepts", ParamType::integer, "4", false,
+         "concepts per object the paper network is built for (architecture: paper only)"},
         {"hidden", ParamType::integer, "64", false,
          "LSTM units per object at 4 concepts (hidden / 4 per concept slot)"},
         {"mask", ParamType::string, "all", false,
@@ -72,6 +80,17 @@ class LearnedPolicy final : public Policy {
 
   void configure(const PluginConfig& config) override {
     NetConfig net;
+    const std::string architecture = config.get_string("architecture");
+    if (architecture == "curio") {
+      net.architecture = Architecture::kCurio;
+    } else if (architecture == "paper") {
+      net.architecture = Architecture::kPaper;
+    } else {
+      throw config.error("architecture", "expected curio or paper, got '" + architecture + "'");
+    }
+    const int64_t concepts = config.get_int("concepts");
+    if (concepts < 1 || concepts > 64) throw config.error("concepts", "must lie in 1..64");
+    net.concepts = static_cast<int>(concepts);
     net.hidden = static_cast<int>(config.get_int("hidden"));
     if (net.hidden < 4 || net.hidden % 4 != 0)
       throw config.error("hidden", "must be a positive multiple of 4");
@@ -104,7 +123,7 @@ class LearnedPolicy final : public Policy {
     if (!(loss_.entropy_weight >= 0)) throw config.error("entropy_weight", "must be >= 0");
     if (!(loss_.value_weight >= 0)) throw config.error("value_weight", "must be >= 0");
     if (!(grad_clip_ >= 0)) throw config.error("grad_clip", "must be >= 0");
-    net_ = std::make_unique<PolicyNet>(net);
+    net_ = make_network(net);
     Rng init(config.seed ^ 0x6c6561726e6564ull);  // "learned"
     net_->init(init);
     adam_ = nn::Adam();
@@ -150,7 +169,7 @@ class LearnedPolicy final : public Policy {
         from_vision_(k, a) = m.source(k, a) == BeliefSource::bottom_up ? 1.0 : 0.0;
       }
     RoundInput in{&entropy_, last_slot_, last_reference_, last_valid_, &from_vision_};
-    RoundCache& r = net_->forward_target(in);
+    RoundOutputs& r = net_->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
     if (!training_) {
@@ -184,7 +203,7 @@ class LearnedPolicy final : public Policy {
         } else {
           ci = nn::sample_categorical(r.rho, rng);
         }
-        act.reference = PolicyNet::candidate_object(ci, target);
+        act.reference = PolicyNetwork::candidate_object(ci, target);
       }
     }
     r.action = act;
@@ -192,7 +211,7 @@ class LearnedPolicy final : public Policy {
   }
 
   void observe(const RoundOutcome& outcome) override {
-    RoundCache& r = net_->round(net_->rounds() - 1);
+    RoundOutputs& r = net_->round(net_->rounds() - 1);
     r.reward = outcome.reward * (reward_per_entry_ ? objects_ * concepts_ : 1.0);
     last_slot_ = r.action.slot;
     last_reference_ = r.action.reference;
@@ -237,6 +256,8 @@ class LearnedPolicy final : public Policy {
     w.u32(static_cast<uint32_t>(c.reference_width));
     w.u8(c.spatial_inputs ? 1 : 0);
     w.u8(c.source_input ? 1 : 0);
+    w.u8(c.architecture == Architecture::kPaper ? 1 : 0);
+    w.u32(static_cast<uint32_t>(c.concepts));
     w.i64(updates_);
     nn::write_parameters(w, net_->parameters());
     nn::write_adam(w, adam_);
@@ -256,6 +277,16 @@ class LearnedPolicy final : public Policy {
     const int rw = static_cast<int>(r.u32());
     const bool spatial = r.u8() != 0;
     const bool source = version >= 2 && r.u8() != 0;
+    const uint8_t arch_byte = version >= 3 ? r.u8() : 0;
+    if (arch_byte > 1) r.fail("unknown architecture code " + std::to_string(arch_byte));
+    const Architecture arch = arch_byte == 1 ? Architecture::kPaper : Architecture::kCurio;
+    const uint32_t concepts = version >= 3 ? r.u32() : static_cast<uint32_t>(c.concepts);
+    if (arch != c.architecture)
+      r.fail(std::string("written by the ") + architecture_name(arch) + " network; set "
+             "params.architecture to " + architecture_name(arch));
+    if (arch == Architecture::kPaper && concepts != static_cast<uint32_t>(c.concepts))
+      r.fail("written by a paper network for " + std::to_string(concepts) +
+             " concepts; set params.concepts to " + std::to_string(concepts));
     if (hidden != c.hidden || tw != c.target_width || rw != c.reference_width)
       r.fail("written by a network with hidden " + std::to_string(hidden) + " (widths " +
              std::to_string(tw) + ", " + std::to_string(rw) + "), this one has hidden " +
@@ -268,19 +299,19 @@ class LearnedPolicy final : public Policy {
              " the source channel; set params.source_input to " + (source ? "true" : "false"));
     const int64_t updates = r.i64();
     // Read into copies first, so that a bad blob changes nothing.
-    PolicyNet scratch(c);
-    nn::read_parameters(r, scratch.parameters());
+    const std::unique_ptr<PolicyNetwork> scratch = make_network(c);
+    nn::read_parameters(r, scratch->parameters());
     nn::Adam adam;
     nn::read_adam(r, adam);
     r.expect_end();
     const nn::ParameterSet& mine = net_->parameters();
-    for (int i = 0; i < mine.size(); ++i) mine[i].value = scratch.parameters()[i].value;
+    for (int i = 0; i < mine.size(); ++i) mine[i].value = scratch->parameters()[i].value;
     adam_ = std::move(adam);
     updates_ = updates;
   }
 
   /// For tests and tools: the network and the number of updates taken.
-  PolicyNet& net() { return *net_; }
+  PolicyNetwork& net() { return *net_; }
   int64_t updates() const { return updates_; }
 
  private:
@@ -331,14 +362,14 @@ class LearnedPolicy final : public Policy {
     episode_.loss.ret += l.ret;
     episode_.rounds += l.rounds;
     for (int t = 0; t < net_->rounds(); ++t) {
-      const RoundCache& r = net_->round(t);
+      const RoundOutputs& r = net_->round(t);
       for (int q = 0; q < r.pi.size(); ++q)
         if (r.pi(q) > 0) episode_.target_entropy -= r.pi(q) * std::log(r.pi(q));
       episode_.one_hop += r.action.use_reference ? 1.0 : 0.0;
     }
   }
 
-  std::unique_ptr<PolicyNet> net_;
+  std::unique_ptr<PolicyNetwork> net_;
   nn::Adam adam_;
   LossOptions loss_;
   double learning_rate_ = 1e-3, grad_clip_ = 5.0, grad_norm_ = 0.0;
