@@ -1,0 +1,20 @@
+# experiments/train_paper.yaml: trains the paper's own policy network (architecture: paper,
+# the appendix's "Question Generator" exactly: LSTM K x 32 -> K x 64, GCNs
+# z' = relu(sum_j alpha_ij W z_j), reference rows (K-1) x 128, the paper's 8 input channels)
+# with everything else as train_learned.yaml: the same episodes, A2C loss, epsilon 0.1 and
+# validation on the Standard val split. The best policy goes to checkpoints/paper.ckpt.
+#   curio-train experiments/train_paper.yaml          (docs/learned_policy.md: the run)
+#   curio-train experiments/train_paper.yaml --resume
+# The paper's "Adam for the whole model, learning rate 1e-4 decreasing by 0.99 after each
+# image" is read as the visual system's schedule (it is the part updated after each image;
+# training.learning_rate / lr_decay). The other reading, the policy's Adam at 1e-4 too, is
+# one key away: --set policies.0.params.learning_rate=1e-4.
+extends: train_learned.yaml
+experiment: train_paper
+policies:
+  - label: Ours (paper net)
+    type: learned
+    params: {random_init: true, architecture: paper, spatial_inputs: false}
+train:
+  policy: Ours (paper net)
+  checkpoint: checkpoints/paper.ckpt
