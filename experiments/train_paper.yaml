@@ -15,6 +15,13 @@ policies:
   - label: Ours (paper net)
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false}
-train:
+train:  # as train_learned.yaml's (extends: replaces a top-level section whole)
   policy: Ours (paper net)
+  dataset: standard_train
+  episodes: 200
+  images_per_episode: 50
+  validation_dataset: standard_val
+  validate_every: 10
+  validation_folds: 4
+  validation_images_per_fold: 50
   checkpoint: checkpoints/paper.ckpt
