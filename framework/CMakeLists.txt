@@ -54,6 +54,14 @@ foreach(app_source ${curio_apps})
   target_include_directories(${app_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   install(TARGETS ${app_name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+# curio-bench reports the flags it was built with beside its figures.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" curio_build_type)
+set(curio_bench_flags "${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${curio_build_type}}")
+if(CURIO_NATIVE)
+  string(APPEND curio_bench_flags " -march=native")
+endif()
+string(STRIP "${curio_bench_flags}" curio_bench_flags)
+target_compile_definitions(curio-bench PRIVATE CURIO_BENCH_CXX_FLAGS="${curio_bench_flags}")
 include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
 
 # MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun.

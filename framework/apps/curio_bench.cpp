@@ -1,0 +1,440 @@
+// SPDX-License-Identifier: MIT
+// curio-bench: times curio's compute-heavy workloads and prints one JSON object per line, with
+// the workload definitions and field names of the PyTorch reference (docs/performance.md says
+// how to run both side by side):
+//   A  the policy's forward pass per dialog round (the learned plug-in's choose()), plus the
+//      stub environment's step;
+//   B  one advantage actor-critic update over a T-round dialog, per round;
+//   C  50 full-batch Adam steps of the visual system's four attribute heads;
+//   D  the Entropy baseline's bookkeeping (its choose() and the memory update), rounds/s.
+// A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, so what is
+// timed is what an experiment runs.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <curio/beliefs.hpp>
+#include <curio/engine/manifest.hpp>
+#include <curio/engine/plugin_host.hpp>
+#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/tool.hpp>
+#include <curio/nn/attribute_heads.hpp>
+#include <curio/policy.hpp>
+#include <curio/question.hpp>
+#include <curio/rng.hpp>
+#include <curio/schema.hpp>
+#include <curio/version.hpp>
+
+#ifndef CURIO_BENCH_CXX_FLAGS
+#define CURIO_BENCH_CXX_FLAGS "unknown"
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using json = nlohmann::ordered_json;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Busy CPU seconds of the whole machine (/proc/stat) and of this process, to tell how many
+// cores OTHER processes used while a benchmark ran.
+double machine_busy_s() {
+  std::ifstream in("/proc/stat");
+  std::string cpu;
+  double v[8] = {};
+  in >> cpu;
+  for (double& x : v) in >> x;
+  const double total = v[0] + v[1] + v[2] + v[5] + v[6] + v[7];  // all but idle, iowait
+  return total / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct Options {
+  std::vector<std::string> benches = {"A", "B", "C", "D"};
+  std::vector<int> threads = {1};
+  std::vector<int> ks = {7};
+  std::vector<std::string> architectures = {"paper", "curio"};
+  int rounds = 50;
+  int episodes_a = 40, episodes_b = 20, warm = 2;
+  std::vector<int> ns = {75, 375, 750};
+  int d = 128, h = 64, steps = 50, reps_c = 11;
+  int rounds_d = 20000, reps_d = 5;
+  double max_other = 0.2;
+  int tries = 6;
+  bool quick = false;
+};
+
+// Runs `bench` until no more than max_other cores were busy with other work (pausing 10 s
+// between tries), and adds other_load and tries to its result.
+json measured(const Options& o, const std::function<json()>& bench) {
+  json result;
+  for (int i = 1; i <= o.tries; ++i) {
+    const auto w0 = Clock::now();
+    const double b0 = machine_busy_s(), p0 = process_cpu_s();
+    result = bench();
+    const double wall = ms_since(w0) / 1e3;
+    const double other = std::max(0.0, (machine_busy_s() - b0) - (process_cpu_s() - p0)) / wall;
+    result["other_load"] = std::round(other * 100) / 100;
+    result["tries"] = i;
+    if (other <= o.max_other || i == o.tries) break;
+    std::this_thread::sleep_for(std::chrono::seconds(10));
+  }
+  return result;
+}
+
+// ---- the dialog environment stub (the reference's, in curio's types) ------------------------
+
+// The reference's attribute sizes: shape 3, color 6, material 2, size 2.
+curio::AttributeSchema bench_schema() {
+  curio::AttributeSchema s;
+  s.name = "bench";
+  const std::vector<std::pair<std::string, int>> concepts = {
+      {"shape", 3}, {"color", 6}, {"material", 2}, {"size", 2}};
+  for (const auto& [name, n] : concepts) {
+    curio::Concept c;
+    c.name = name;
+    for (int i = 0; i < n; ++i) c.states.push_back(name + std::to_string(i));
+    s.concepts.push_back(c);
+  }
+  s.noun = 0;
+  return s;
+}
+
+// One image of K objects: random boxes in a unit image, random true states. The memory is
+// curio's: every entry starts uniform (the visual system's beliefs enter it only as one-hot
+// entries, docs/semantics.md) and a valid answer makes the target entry one-hot. A target
+// answer is valid with probability 0.9, a reference answer with 0.8; the reward is the drop
+// in total entropy, minus 0.1 for an invalid question.
+class StubImage {
+ public:
+  StubImage(const curio::AttributeSchema& schema, int k, curio::Rng& rng) : schema_(schema) {
+    for (int i = 0; i < k; ++i) {
+      const double x = 0.8 * rng.uniform(), y = 0.8 * rng.uniform();
+      boxes_.push_back({x, y, x + 0.05 + 0.15 * rng.uniform(), y + 0.05 + 0.15 * rng.uniform()});
+      std::vector<int> truth;
+      for (const curio::Concept& c : schema.concepts) truth.push_back(rng.below(c.size()));
+      truth_.push_back(truth);
+    }
+  }
+  void reset() {
+    memory_.reset(schema_, static_cast<int>(boxes_.size()));
+    entropy_ = total_entropy();
+  }
+  curio::RoundState state(int round, int budget) const {
+    curio::RoundState s;
+    s.memory = &memory_;
+    s.boxes = &boxes_;
+    s.image_width = 1;
+    s.image_height = 1;
+    s.round = round;
+    s.budget = budget;
+    return s;
+  }
+  // Applies the answer to `c` and returns the reward; `answer` says whether it was valid.
+  double step(const curio::QuestionChoice& c, curio::Rng& rng, curio::Answer& answer) {
+    const bool target_ok = rng.uniform() < 0.9;
+    const bool reference_ok = c.reference >= 0 && rng.uniform() < 0.8;
+    (void)reference_ok;  // the reference only matters to the stub's feature channels
+    if (target_ok) memory_.apply_answer(c.target, c.concept_index, truth_[c.target][c.concept_index]);
+    answer.kind = target_ok ? curio::ReplyKind::answer : curio::ReplyKind::invalid_question;
+    const double h = total_entropy();
+    const double reward = (entropy_ - h) - (target_ok ? 0.0 : 0.1);
+    entropy_ = h;
+    return reward;
+  }
+  int objects() const { return static_cast<int>(boxes_.size()); }
+  int concepts() const { return schema_.num_concepts(); }
+
+ private:
+  double total_entropy() const {
+    double s = 0.0;
+    for (int k = 0; k < memory_.num_objects(); ++k)
+      for (int a = 0; a < memory_.num_concepts(); ++a) s += memory_.entropy(k, a);
+    return s;
+  }
+  const curio::AttributeSchema& schema_;
+  std::vector<curio::Box> boxes_;
+  std::vector<std::vector<int>> truth_;
+  curio::GraphMemory memory_;
+  double entropy_ = 0.0;
+};
+
+// ---- plug-ins --------------------------------------------------------------------------------
+
+class Plugins {
+ public:
+  Plugins() : registry_(curio::PluginRegistry::default_directories()) {}
+  curio::PluginPtr<curio::Policy> policy(const std::string& type, const std::string& params_yaml,
+                                         uint64_t seed) const {
+    curio::PluginSlot slot;
+    slot.label = type;
+    slot.type = type;
+    slot.params = YAML::Load(params_yaml);
+    slot.file = "curio-bench";
+    const curio::BoundPlugin bound(registry_, curio::PluginKind::policy, slot, "policy",
+                                   ".", "");
+    return bound.make_policy(seed);
+  }
+
+ private:
+  curio::PluginRegistry registry_;
+};
+
+std::string learned_params(const std::string& arch, double epsilon) {
+  std::ostringstream p;
+  // The reference's network: 8 channels, every slot choosable, Adam at 1e-4, gamma 0.99.
+  p << "{random_init: true, architecture: " << arch << ", spatial_inputs: false, mask: none, "
+    << "learning_rate: 1.0e-4, gamma: 0.99, reward: recall, grad_clip: 0, epsilon: " << epsilon
+    << "}";
+  return p.str();
+}
+
+// ---- A: the policy's forward pass per round --------------------------------------------------
+
+json bench_a(const Options& o, const Plugins& plugins, const std::string& arch, int k) {
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  StubImage image(schema, k, env_rng);
+  auto policy = plugins.policy("learned", learned_params(arch, 0.0), 3);
+  std::vector<double> t_policy, t_round;
+  curio::Answer answer;
+  for (int ep = 0; ep < o.warm + o.episodes_a; ++ep) {
+    policy->begin_episode({1, false, static_cast<uint64_t>(ep)});
+    policy->begin_image(image.objects(), image.concepts());
+    image.reset();
+    for (int t = 1; t <= o.rounds; ++t) {
+      const auto t0 = Clock::now();
+      const curio::QuestionChoice c = policy->choose(image.state(t, o.rounds), policy_rng);
+      const double ms_policy = ms_since(t0);
+      curio::RoundOutcome out;
+      out.reward = image.step(c, env_rng, answer);
+      out.answer = &answer;
+      out.dialog_over = t == o.rounds;
+      policy->observe(out);
+      if (ep >= o.warm) {
+        t_policy.push_back(ms_policy);
+        t_round.push_back(ms_since(t0));
+      }
+    }
+    policy->end_episode();
+  }
+  return {{"bench", "A"}, {"arch", arch}, {"K", k}, {"T", o.rounds},
+          {"policy_ms_per_round", median(t_policy)}, {"round_with_env_ms", median(t_round)},
+          {"n_rounds", t_policy.size()}, {"action", "argmax"}};
+}
+
+// ---- B: one A2C update over a T-round dialog -------------------------------------------------
+
+json bench_b(const Options& o, const Plugins& plugins, const std::string& arch, int k) {
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  StubImage image(schema, k, env_rng);
+  auto policy = plugins.policy("learned", learned_params(arch, 0.1), 3);
+  std::vector<double> total, forward, backward;
+  curio::Answer answer;
+  for (int ep = 0; ep < o.warm + o.episodes_b; ++ep) {
+    const auto t0 = Clock::now();
+    policy->begin_episode({1, true, static_cast<uint64_t>(ep)});
+    policy->begin_image(image.objects(), image.concepts());
+    image.reset();
+    curio::RoundOutcome out;
+    for (int t = 1; t <= o.rounds; ++t) {
+      const curio::QuestionChoice c = policy->choose(image.state(t, o.rounds), policy_rng);
+      out.reward = image.step(c, env_rng, answer);
+      out.answer = &answer;
+      out.dialog_over = t == o.rounds;
+      if (!out.dialog_over) policy->observe(out);
+    }
+    const double ms_forward = ms_since(t0);
+    // The last observe() closes the dialog: the loss and its backward pass through time;
+    // end_episode() takes the Adam step.
+    policy->observe(out);
+    policy->end_episode();
+    const double ms_total = ms_since(t0);
+    if (ep >= o.warm) {
+      total.push_back(ms_total / o.rounds);
+      forward.push_back(ms_forward / o.rounds);
+      backward.push_back((ms_total - ms_forward) / o.rounds);
+    }
+  }
+  return {{"bench", "B"}, {"arch", arch}, {"K", k}, {"T", o.rounds},
+          {"update_ms_per_round", median(total)}, {"fwd_ms_per_round", median(forward)},
+          {"bwd_adam_ms_per_round", median(backward)},
+          {"episode_ms", median(total) * o.rounds}, {"n_episodes", total.size()}};
+}
+
+// ---- C: the visual system's update -----------------------------------------------------------
+
+json bench_c(const Options& o, int n, bool float_products) {
+  curio::Rng rng(static_cast<uint64_t>(n));
+  curio::nn::Matrix x(n, o.d);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = rng.normal();
+  const std::vector<int> states = {3, 6, 2, 2};
+  std::vector<std::vector<int>> labels(states.size());
+  for (size_t c = 0; c < states.size(); ++c)
+    for (int r = 0; r < n; ++r) labels[c].push_back(rng.below(states[c]));
+  curio::nn::HeadsOptions options;
+  options.hidden = o.h;
+  options.float_products = float_products;
+  std::vector<double> times;
+  for (int rep = 0; rep <= o.reps_c; ++rep) {  // rep 0 warms up
+    curio::nn::AttributeHeads heads(o.d, states, options);
+    heads.reset(static_cast<uint64_t>(rep) + 5);  // fresh weights and Adam state
+    const auto t0 = Clock::now();
+    heads.train(x, labels, {true, true, true, true}, o.steps, 1e-4);
+    if (rep > 0) times.push_back(ms_since(t0));
+  }
+  const double ms = median(times);
+  return {{"bench", "C"}, {"N", n}, {"D", o.d}, {"H", o.h},
+          {"float_products", float_products}, {"ms_per_50_steps", ms * 50 / o.steps},
+          {"ms_per_step", ms / o.steps}, {"n_reps", o.reps_c}};
+}
+
+// ---- D: the Entropy baseline's bookkeeping ---------------------------------------------------
+
+json bench_d(const Options& o, const Plugins& plugins, int k) {
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  StubImage image(schema, k, env_rng);
+  auto policy = plugins.policy("entropy", "{}", 3);
+  curio::Answer answer;
+  std::vector<double> rates;
+  for (int rep = 0; rep <= o.reps_d; ++rep) {
+    const auto t0 = Clock::now();
+    for (int r = 0; r < o.rounds_d; ++r) {
+      if (r % o.rounds == 0) {
+        image.reset();
+        policy->begin_image(image.objects(), image.concepts());
+      }
+      const curio::QuestionChoice c = policy->choose(image.state(r % o.rounds + 1, o.rounds),
+                                                     policy_rng);
+      image.step(c, env_rng, answer);
+    }
+    if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
+  }
+  const double r = median(rates);
+  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", r},
+          {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
+}
+
+json env_line(const Options& o) {
+  const curio::SourceState src = curio::source_state();
+  double load = 0.0;
+  getloadavg(&load, 1);
+  return {{"bench", "env"}, {"curio", CURIO_VERSION_STRING},
+          {"commit", src.known ? src.commit : "unknown"}, {"tree_clean", src.clean},
+          {"compiler", __VERSION__}, {"cxx_flags", CURIO_BENCH_CXX_FLAGS},
+          {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                        "." + std::to_string(EIGEN_MINOR_VERSION)},
+          {"eigen_simd", Eigen::SimdInstructionSetsInUse()}, {"cpu", curio::cpu_model()},
+          {"nproc", std::thread::hardware_concurrency()}, {"loadavg", load},
+          {"threads", o.threads}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return curio::run_tool("curio-bench", [&] {
+    Options o;
+    CLI::App app{
+        "curio-bench: times curio's compute-heavy workloads (A policy forward per round, B A2C "
+        "update per round, C 50 Adam steps of the attribute heads, D Entropy bookkeeping) and "
+        "prints one JSON object per line, in the PyTorch reference's field names "
+        "(docs/performance.md)."};
+    app.footer("Example: curio-bench --bench A B --K 7 --quick");
+    app.add_option("--bench", o.benches, "workloads to run (A B C D)")
+        ->check(CLI::IsMember({"A", "B", "C", "D"}));
+    app.add_option("--threads", o.threads,
+                   "thread counts to report; curio's kernels run on one thread each (curio-run "
+                   "and curio-train parallelise across folds and episodes), so only 1 is timed")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--K", o.ks, "objects per image (A, B, D)")->check(CLI::Range(1, 64));
+    app.add_option("--arch", o.architectures, "policy networks for A and B (paper curio)")
+        ->check(CLI::IsMember({"paper", "curio"}));
+    app.add_option("--T", o.rounds, "dialog rounds")->check(CLI::Range(1, 10000));
+    app.add_option("--episodes-A", o.episodes_a, "timed dialogs of A")->check(CLI::PositiveNumber);
+    app.add_option("--episodes-B", o.episodes_b, "timed updates of B")->check(CLI::PositiveNumber);
+    app.add_option("--N", o.ns, "labelled objects for C")->check(CLI::Range(1, 1000000));
+    app.add_option("--D", o.d, "feature width for C")->check(CLI::Range(1, 100000));
+    app.add_option("--H", o.h, "hidden width for C")->check(CLI::Range(1, 100000));
+    app.add_option("--steps", o.steps, "Adam steps per repetition of C")->check(CLI::PositiveNumber);
+    app.add_option("--reps-C", o.reps_c, "timed repetitions of C")->check(CLI::PositiveNumber);
+    app.add_option("--rounds-D", o.rounds_d, "rounds per repetition of D")->check(CLI::PositiveNumber);
+    app.add_option("--reps-D", o.reps_d, "timed repetitions of D")->check(CLI::PositiveNumber);
+    app.add_option("--max-other", o.max_other,
+                   "rerun a benchmark (after 10 s) while other processes used more cores than this");
+    app.add_option("--tries", o.tries, "most runs of one benchmark")->check(CLI::PositiveNumber);
+    app.add_flag("--quick", o.quick, "a smoke test: few repetitions");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    if (o.quick) {
+      o.episodes_a = o.episodes_b = 2;
+      o.reps_c = o.reps_d = 1;
+      o.rounds_d = 500;
+      o.warm = 1;
+    }
+    curio::setup_logging("warn");
+    const auto emit = [](const json& j) { std::printf("%s\n", j.dump().c_str()); std::fflush(stdout); };
+    emit(env_line(o));
+    const Plugins plugins;
+    const auto wants = [&](const char* b) {
+      return std::find(o.benches.begin(), o.benches.end(), b) != o.benches.end();
+    };
+    for (const int threads : o.threads) {
+      if (threads != 1) {
+        emit({{"bench", "note"}, {"threads", threads},
+              {"text", "not timed: curio's kernels are single-threaded"}});
+        continue;
+      }
+      const auto tagged = [&](json j) {
+        json out = {{"bench", j["bench"]}, {"threads", 1}};
+        for (auto it = j.begin(); it != j.end(); ++it)
+          if (it.key() != "bench") out[it.key()] = it.value();
+        return out;
+      };
+      for (const int k : o.ks)
+        for (const std::string& arch : o.architectures) {
+          if (wants("A")) emit(tagged(measured(o, [&] { return bench_a(o, plugins, arch, k); })));
+          if (wants("B")) emit(tagged(measured(o, [&] { return bench_b(o, plugins, arch, k); })));
+        }
+      if (wants("C"))
+        for (const int n : o.ns)
+          for (const bool f : {false, true})
+            emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
+      if (wants("D"))
+        for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
+    }
+    return 0;
+  });
+}

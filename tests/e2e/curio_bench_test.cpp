@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+// Unit under test: the curio-bench tool, run as a separate process in its quick mode. What is
+// checked is the output's shape (one JSON object per line, the reference's field names, a
+// figure for every workload asked for), never a timing: speed is measured by running the
+// tool, not by tests.
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "support/tool_runner.hpp"
+
+namespace {
+
+const std::string kTool = std::string(CURIO_TEST_BIN_DIR) + "/curio-bench";
+
+std::vector<nlohmann::json> json_lines(const std::string& text) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(nlohmann::json::parse(line));  // throws on a bad line
+  return out;
+}
+
+TEST(CurioBenchTest, QuickRunPrintsEveryWorkloadInTheReferencesFields) {
+  curio::testing::ScratchDir dir("curio_bench");
+  const auto r = curio::testing::run_command(
+      kTool + " --quick --K 5 --N 40 --max-other 100 --rounds-D 200", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const std::vector<nlohmann::json> lines = json_lines(r.out);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0]["bench"], "env");
+  for (const char* key : {"compiler", "cxx_flags", "eigen_simd", "cpu", "commit"})
+    EXPECT_TRUE(lines[0].contains(key)) << key;
+  std::multiset<std::string> seen;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const nlohmann::json& j = lines[i];
+    const std::string b = j["bench"];
+    seen.insert(b + (j.contains("arch") ? ":" + j["arch"].get<std::string>() : ""));
+    EXPECT_EQ(j["threads"], 1);
+    const char* figure = b == "A" ? "policy_ms_per_round"
+                         : b == "B" ? "update_ms_per_round"
+                         : b == "C" ? "ms_per_50_steps"
+                                    : "rounds_per_s";
+    ASSERT_TRUE(j.contains(figure)) << j.dump();
+    EXPECT_GT(j[figure].get<double>(), 0.0) << j.dump();
+    if (b == "A" || b == "B" || b == "D") EXPECT_EQ(j["K"], 5);
+    if (b == "C") EXPECT_EQ(j["N"], 40);
+  }
+  for (const char* want : {"A:paper", "A:curio", "B:paper", "B:curio", "D"})
+    EXPECT_EQ(seen.count(want), 1u) << want;
+  EXPECT_EQ(seen.count("C"), 2u);  // double and float products
+}
+
+TEST(CurioBenchTest, HelpAndBadArguments) {
+  curio::testing::ScratchDir dir("curio_bench");
+  const auto help = curio::testing::run_command(kTool + " --help", dir.path());
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--bench"), std::string::npos);
+  const auto bad = curio::testing::run_command(kTool + " --bench E", dir.path());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("E"), std::string::npos) << bad.err;
+}
+
+}  // namespace
