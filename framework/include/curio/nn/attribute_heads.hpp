@@ -93,7 +93,9 @@ class AttributeHeads {
   void gather_rows(const Eigen::MatrixXd& features, const std::vector<int>& labels, Matrix& x,
                    std::vector<int>& y) const;
   double head_gradient(int c, const ConstRef& x, const std::vector<int>& y);
-  double head_gradient_float(int c, const Eigen::MatrixXf& x, const std::vector<int>& y);
+  /// `xt`: the rows' features transposed (feature_dim x n, one column per row), so that a
+  /// mini-batch is gathered by contiguous column copies.
+  double head_gradient_float(int c, const Eigen::MatrixXf& xt, const std::vector<int>& y);
 
   int feature_dim_ = 0;
   std::vector<int> states_;
@@ -106,7 +108,7 @@ class AttributeHeads {
   Matrix probs_, dlogits_, batch_x_;
   std::vector<int> batch_y_;
   // Scratch of the float_products path.
-  Eigen::MatrixXf xf_, batch_xf_, w0f_, hf_, dhf_, dw0f_;
+  Eigen::MatrixXf xft_, batch_xft_, w0f_, hf_, dhf_, dw0f_;
   Matrix hidden_, logits_, dhidden_;
 };
 

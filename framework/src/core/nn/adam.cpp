@@ -2,6 +2,7 @@
 // Adam optimiser with bias correction and per-step learning rate.
 #include <curio/nn/adam.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <curio/errors.hpp>
@@ -42,15 +43,27 @@ void Adam::step(const ParameterSet& params, double learning_rate) {
     Matrix& v = v_[static_cast<size_t>(i)];
     if (m.rows() != p.value.rows() || m.cols() != p.value.cols())
       throw Error("nn::Adam: parameter '" + p.name + "' changed shape since the first step");
-    if (wd != 0.0) {
-      auto g = p.grad.array() + wd * p.value.array();
-      m.array() = b1 * m.array() + (1.0 - b1) * g;
-      v.array() = b2 * v.array() + (1.0 - b2) * g.square();
-    } else {
-      m.array() = b1 * m.array() + (1.0 - b1) * p.grad.array();
-      v.array() = b2 * v.array() + (1.0 - b2) * p.grad.array().square();
+    // The three array statements run block by block, so that each block of the four arrays
+    // is still in L1 for the next statement (whole-matrix statements stream every array
+    // through the cache three times). Per element the operations are the same.
+    constexpr Eigen::Index kBlock = 512;
+    const Eigen::Index n = p.value.size();
+    for (Eigen::Index at = 0; at < n; at += kBlock) {
+      const Eigen::Index len = std::min(kBlock, n - at);
+      auto value = Eigen::Map<Eigen::ArrayXd>(p.value.data() + at, len);
+      const auto grad = Eigen::Map<const Eigen::ArrayXd>(p.grad.data() + at, len);
+      auto mm = Eigen::Map<Eigen::ArrayXd>(m.data() + at, len);
+      auto vv = Eigen::Map<Eigen::ArrayXd>(v.data() + at, len);
+      if (wd != 0.0) {
+        const auto g = grad + wd * value;
+        mm = b1 * mm + (1.0 - b1) * g;
+        vv = b2 * vv + (1.0 - b2) * g.square();
+      } else {
+        mm = b1 * mm + (1.0 - b1) * grad;
+        vv = b2 * vv + (1.0 - b2) * grad.square();
+      }
+      value -= step_size * mm / (vv.sqrt() + eps_hat);
     }
-    p.value.array() -= step_size * m.array() / (v.array().sqrt() + eps_hat);
   }
 }
 

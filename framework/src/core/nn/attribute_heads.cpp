@@ -125,7 +125,7 @@ double AttributeHeads::head_gradient(int c, const ConstRef& x, const std::vector
   return loss;
 }
 
-double AttributeHeads::head_gradient_float(int c, const Eigen::MatrixXf& x,
+double AttributeHeads::head_gradient_float(int c, const Eigen::MatrixXf& xt,
                                            const std::vector<int>& y) {
   Mlp& head = heads_[static_cast<size_t>(c)];
   ParameterSet set;
@@ -137,8 +137,8 @@ double AttributeHeads::head_gradient_float(int c, const Eigen::MatrixXf& x,
   Linear& l0 = head.layer(0);
   Linear& l1 = head.layer(1);
   w0f_ = l0.weight().value.cast<float>();
-  hf_.resize(x.rows(), w0f_.rows());
-  hf_.noalias() = x * w0f_.transpose();
+  hf_.resize(xt.cols(), w0f_.rows());
+  hf_.noalias() = xt.transpose() * w0f_.transpose();
   hidden_ = hf_.cast<double>();
   hidden_.rowwise() += l0.bias().value.row(0);
   apply_activation(Activation::kRelu, hidden_);
@@ -148,8 +148,8 @@ double AttributeHeads::head_gradient_float(int c, const Eigen::MatrixXf& x,
   activation_backward(Activation::kRelu, hidden_, dhidden_);
   l0.bias().grad.row(0) += dhidden_.colwise().sum();
   dhf_ = dhidden_.cast<float>();
-  dw0f_.resize(dhf_.cols(), x.cols());
-  dw0f_.noalias() = dhf_.transpose() * x;
+  dw0f_.resize(dhf_.cols(), xt.rows());
+  dw0f_.noalias() = dhf_.transpose() * xt.transpose();
   l0.weight().grad += dw0f_.cast<double>();
   return loss;
 }
@@ -163,8 +163,8 @@ double AttributeHeads::loss_and_gradient(const Eigen::MatrixXd& features,
   std::vector<int> y;
   gather_rows(features, labels, x, y);
   if (options_.float_products) {
-    xf_ = x.cast<float>();
-    return head_gradient_float(concept_index, xf_, y);
+    xft_ = x.transpose().cast<float>();
+    return head_gradient_float(concept_index, xft_, y);
   }
   return head_gradient(concept_index, x, y);
 }
@@ -196,12 +196,12 @@ void AttributeHeads::train(const Eigen::MatrixXd& features,
     if (n == 0) continue;
     const ParameterSet set = parameters(static_cast<int>(c));
     const bool use_float = options_.float_products;
-    if (use_float) xf_ = x.cast<float>();  // once per call: the rows are fixed
+    if (use_float) xft_ = x.transpose().cast<float>();  // once per call: the rows are fixed
     const int batch = options_.batch_size > 0 && options_.batch_size < n ? options_.batch_size : n;
     if (batch < n) {
       order.resize(static_cast<size_t>(n));
       if (use_float) {
-        batch_xf_.resize(batch, feature_dim_);
+        batch_xft_.resize(feature_dim_, batch);
       } else {
         batch_x_.resize(batch, feature_dim_);
       }
@@ -216,19 +216,19 @@ void AttributeHeads::train(const Eigen::MatrixXd& features,
           std::swap(order[static_cast<size_t>(i)], order[static_cast<size_t>(j)]);
           const int row = order[static_cast<size_t>(i)];
           if (use_float) {
-            batch_xf_.row(i) = xf_.row(row);
+            batch_xft_.col(i) = xft_.col(row);
           } else {
             batch_x_.row(i) = x.row(row);
           }
           batch_y_[static_cast<size_t>(i)] = y[static_cast<size_t>(row)];
         }
         if (use_float) {
-          head_gradient_float(static_cast<int>(c), batch_xf_, batch_y_);
+          head_gradient_float(static_cast<int>(c), batch_xft_, batch_y_);
         } else {
           head_gradient(static_cast<int>(c), batch_x_, batch_y_);
         }
       } else if (use_float) {
-        head_gradient_float(static_cast<int>(c), xf_, y);
+        head_gradient_float(static_cast<int>(c), xft_, y);
       } else {
         head_gradient(static_cast<int>(c), x, y);
       }
