@@ -18,6 +18,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <curio/core/composer.hpp>
+#include <curio/policy_util.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>
@@ -290,6 +291,55 @@ TEST(EntropyPolicyTest, EverythingKnownFallsBackToUniformTargets) {
         if (j != k) e.set(k, a, j, 1.0 / 16 * 0.5 / 3);
     }
   expect_frequencies(h, e);
+}
+
+// question_vision: a belief the visual system set is still a target, in proportion to the
+// entropy of the visual belief it came from; an answered one never is.
+TEST(EntropyPolicyTest, QuestionVisionWeighsVisionBeliefsByTheirVisualEntropy) {
+  Image image(four_boxes());
+  for (int k = 0; k < 4; ++k) image.know_all(k);  // every entry answered...
+  // ...except (2, color), set by the visual system from a belief of 0.9 on state 3.
+  VisualGraph visual(*image.schema, 4);
+  auto row = visual.row(2, kColor);
+  row.setConstant(0.1 / (row.size() - 1));
+  row(3) = 0.9;
+  image.memory.set_one_hot(2, kColor, 3, BeliefSource::bottom_up);
+  RoundState s = image.state();
+  s.visual = &visual;
+  auto verifying = make_policy("entropy", "{question_vision: true, reference_rate: 0}");
+  Rng rng(5);
+  for (int i = 0; i < 50; ++i) {
+    const QuestionChoice c = verifying->choose(s, rng);
+    EXPECT_EQ(c.target, 2);
+    EXPECT_EQ(c.concept_index, kColor);
+  }
+  EXPECT_GT(target_uncertainty(s, 2, kColor, true), 0.0);
+  EXPECT_EQ(target_uncertainty(s, 2, kColor, false), 0.0);
+  EXPECT_EQ(target_uncertainty(s, 1, kColor, true), 0.0);  // answered
+  // Without the option the memory looks complete: uniform fallback, not always (2, color).
+  auto plain = make_policy("entropy", "{reference_rate: 0}");
+  std::set<int> targets;
+  for (int i = 0; i < 200; ++i) targets.insert(plain->choose(s, rng).target);
+  EXPECT_EQ(targets.size(), 4u);
+}
+
+TEST(EntropyContextPolicyTest, QuestionVisionMakesAVisionBeliefATarget) {
+  Image image(four_boxes());
+  for (int k = 0; k < 4; ++k) image.know_all(k);
+  VisualGraph visual(*image.schema, 4);
+  auto row = visual.row(1, kShape);
+  row.setConstant(0.2 / (row.size() - 1));
+  row(0) = 0.8;
+  image.memory.set_one_hot(1, kShape, 0, BeliefSource::bottom_up);
+  RoundState s = image.state();
+  s.visual = &visual;
+  auto policy = make_policy("entropy_context", "{question_vision: true}");
+  Rng rng(6);
+  for (int i = 0; i < 50; ++i) {
+    const QuestionChoice c = policy->choose(s, rng);
+    EXPECT_EQ(c.target, 1);
+    EXPECT_EQ(c.concept_index, kShape);
+  }
 }
 
 TEST(EntropyPolicyTest, ReferenceRateOutsideTheUnitIntervalIsRefused) {

@@ -79,7 +79,7 @@ TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
   text.replace(text.find("folds: 2"), 8, "fold: 2");
   const std::string f = write("e.yaml", text);
   EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; did you mean 'folds'? (known keys: folds, "
-                             "images_per_fold, rounds, recall_at, stop_when_all_known, "
+                             "images_per_fold, rounds, recall_at, dialog_end, stop_when_all_known, "
                              "threshold_floor, recognition_every, fit_to_data)");
 }
 

@@ -152,6 +152,61 @@ TEST(RolloutTest, DialogEndsWhenEverythingIsKnownAndRecallStays) {
   EXPECT_EQ(log.images[0].dialog_length, 0);
 }
 
+// Belief correction: under dialog_end all_confirmed a memory full of bottom-up beliefs is not
+// the end, and an answer overwrites a wrong bottom-up belief (f_o replaces f_v).
+TEST(RolloutTest, AllConfirmedKeepsAskingAndAnAnswerCorrectsAWrongVisionBelief) {
+  const Dataset data = one_image_dataset();
+  const Scene& truth = data.scenes[0];
+  std::vector<ScriptedVision::Belief> all;
+  for (int k = 0; k < 4; ++k)
+    for (int a = 0; a < 4; ++a) all.push_back({k, a, truth.objects[k].states[a]});
+  // Object 1's color is wrong: red (state 1) where it is blue.
+  const int kColor = 1;
+  for (auto& b : all)
+    if (b.object == 1 && b.concept_index == kColor) b.state = 1;
+  ASSERT_NE(truth.objects[1].states[kColor], 1);
+  ScriptedVision vision(all);
+  vision.configure(PluginConfig{}, *data.schema);
+  ScriptedPolicy policy({{1, kColor, -1}, {0, 0, -1}});
+  ProgramOracle oracle;
+  RolloutOptions options;
+  options.rounds = 2;
+  options.recognition_every = 0;
+  options.dialog_end = DialogEnd::all_confirmed;
+  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
+  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+  ASSERT_EQ(log.rounds.size(), 3u);
+  EXPECT_DOUBLE_EQ(log.rounds[0].recall, 15.0 / 16);  // everything known, one wrong
+  ASSERT_TRUE(log.rounds[1].played) << "all_known would have ended the dialog at round 0";
+  EXPECT_EQ(log.rounds[1].kind, ReplyKind::answer) << log.rounds[1].question;
+  EXPECT_DOUBLE_EQ(log.rounds[1].recall, 1.0);  // the answer replaced the wrong belief
+  EXPECT_DOUBLE_EQ(log.rounds[1].reward, 1.0 / 16);
+  EXPECT_EQ(log.rounds[1].correct_top_down, 1);
+  // Under the default rule the same memory ends the dialog before its first round.
+  ScriptedPolicy silent({});
+  RolloutOptions known = options;
+  known.dialog_end = DialogEnd::all_known;
+  Agent agent2{&silent, &vision, &oracle, "scripted", "v", "o"};
+  EXPECT_EQ(run_episode(data, {0}, agent2, known, 1).images[0].dialog_length, 0);
+}
+
+TEST(GraphMemoryTest, AllConfirmedNeedsEveryEntryFromAnAnswer) {
+  const Dataset data = one_image_dataset();
+  GraphMemory m(*data.schema, 2);
+  EXPECT_FALSE(m.all_confirmed());
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < 4; ++a) m.set_one_hot(k, a, 0, BeliefSource::bottom_up);
+  EXPECT_TRUE(m.all_one_hot());
+  EXPECT_FALSE(m.all_confirmed());
+  EXPECT_TRUE(dialog_done(m, DialogEnd::all_known));
+  EXPECT_FALSE(dialog_done(m, DialogEnd::all_confirmed));
+  EXPECT_FALSE(dialog_done(m, DialogEnd::budget));
+  for (int k = 0; k < 2; ++k)
+    for (int a = 0; a < 4; ++a) m.apply_answer(k, a, 1);
+  EXPECT_TRUE(m.all_confirmed());
+  EXPECT_TRUE(dialog_done(m, DialogEnd::all_confirmed));
+}
+
 TEST(RolloutTest, ConceptsWaitForEnoughLabels) {
   const Dataset data = one_image_dataset();
   ScriptedVision vision({{0, 2, 1}});  // one material label from f_v

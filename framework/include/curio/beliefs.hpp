@@ -133,6 +133,11 @@ class GraphMemory {
   bool all_one_hot() const {
     return std::all_of(known_.begin(), known_.end(), [](int s) { return s >= 0; });
   }
+  /// Every entry is one-hot from an Oracle answer (none only from the visual system).
+  bool all_confirmed() const {
+    return std::all_of(source_.begin(), source_.end(),
+                       [](BeliefSource s) { return s == BeliefSource::top_down; });
+  }
 
   /// Graph recall S(G^m, G^o): the share of entries one-hot on the true state. Objects are
   /// matched by index (the agent's boxes are the scene's boxes).

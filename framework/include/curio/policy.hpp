@@ -35,6 +35,10 @@ struct RoundState {
   const Question* last_question = nullptr;    ///< round t-1, or nullptr at t = 1
   const Answer* last_answer = nullptr;
   QuestionComposer* composer = nullptr;       ///< never null during an engine run
+  /// G^v: the visual system's beliefs about this image, from before the dialog (what f_v
+  /// made the memory's bottom-up entries from); never null during an engine run. Appended
+  /// in 1.1: plug-ins built against 1.0 never read it.
+  const VisualGraph* visual = nullptr;
 };
 
 /// The result of the round just played.

@@ -8,6 +8,7 @@
 
 #include <curio/beliefs.hpp>
 #include <curio/box.hpp>
+#include <curio/policy.hpp>
 #include <curio/spatial.hpp>
 
 namespace curio {
@@ -16,6 +17,19 @@ namespace curio {
 inline double normalized_entropy(const GraphMemory& m, int k, int a) {
   const int n = m.beliefs().num_states(a);
   return n > 1 ? m.entropy(k, a) / std::log(static_cast<double>(n)) : 0.0;
+}
+
+/// How much asking about entry (k, a) can still teach: its normalised entropy, and, with
+/// `question_vision`, for an entry the visual system set one-hot (f_v), the normalised
+/// entropy of the visual belief it was made from, so that a policy may verify what it saw
+/// (a wrong bottom-up belief is otherwise permanent). An answered entry gives 0.
+inline double target_uncertainty(const RoundState& s, int k, int a, bool question_vision) {
+  const GraphMemory& m = *s.memory;
+  if (!m.is_one_hot(k, a)) return normalized_entropy(m, k, a);
+  if (!question_vision || s.visual == nullptr || m.source(k, a) != BeliefSource::bottom_up)
+    return 0.0;
+  const int n = s.visual->num_states(a);
+  return n > 1 ? s.visual->entropy(k, a) / std::log(static_cast<double>(n)) : 0.0;
 }
 
 /// Mean normalised entropy of object k over concepts: 0 when everything about it is known.

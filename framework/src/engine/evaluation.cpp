@@ -316,7 +316,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
 
   RolloutOptions ro;
   ro.rounds = e.protocol.rounds;
-  ro.stop_when_all_known = e.protocol.stop_when_all_known;
+  ro.dialog_end = e.protocol.dialog_end;
   ro.threshold_floor = e.protocol.threshold_floor;
   ro.training = e.training;
   ro.recognition_every = e.protocol.recognition_every;

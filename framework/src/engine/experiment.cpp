@@ -11,6 +11,16 @@
 #include <curio/core/yaml_reader.hpp>
 
 namespace curio {
+
+const char* dialog_end_name(DialogEnd d) {
+  switch (d) {
+    case DialogEnd::budget: return "budget";
+    case DialogEnd::all_known: return "all_known";
+    case DialogEnd::all_confirmed: return "all_confirmed";
+  }
+  return "all_known";
+}
+
 namespace fs = std::filesystem;
 namespace {
 
@@ -40,7 +50,8 @@ const std::vector<ExperimentKey> kKeys = {
     {"protocol.images_per_fold", "integer", "50", "images per fold (episode length n)"},
     {"protocol.rounds", "integer", "50", "dialog budget T per image"},
     {"protocol.recall_at", "list of integers", "[10, 20, 50]", "rounds K reported as R@K"},
-    {"protocol.stop_when_all_known", "boolean", "true", "end a dialog once every memory entry is one-hot"},
+    {"protocol.dialog_end", "string", "all_known", "when a dialog ends before its budget: all_known (every memory entry one-hot), all_confirmed (every entry answered by the Oracle, so that beliefs from the visual system get checked) or budget (never)"},
+    {"protocol.stop_when_all_known", "boolean", "true", "older spelling: true is dialog_end: all_known, false is dialog_end: budget"},
     {"protocol.threshold_floor", "number", "0.9", "f_v threshold tau_i = max(floor, exp(-i/n))"},
     {"protocol.recognition_every", "integer", "5", "measure the visual system on the other folds every k images"},
     {"protocol.fit_to_data", "boolean", "false", "a dataset with fewer than folds x images_per_fold images gets floor(size / folds) per fold instead of an error"},
@@ -450,7 +461,27 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
       if (k < 0 || k > pr.rounds)
         throw p.error("recall_at", "each K must lie in 0..rounds (" + std::to_string(pr.rounds) +
                                        "), got " + std::to_string(k));
-    pr.stop_when_all_known = p.get_bool("stop_when_all_known", pr.stop_when_all_known);
+    if (p.has("dialog_end")) {
+      const std::string end = p.get_string("dialog_end", "");
+      if (end == "all_known") {
+        pr.dialog_end = DialogEnd::all_known;
+      } else if (end == "all_confirmed") {
+        pr.dialog_end = DialogEnd::all_confirmed;
+      } else if (end == "budget") {
+        pr.dialog_end = DialogEnd::budget;
+      } else {
+        throw p.error("dialog_end", "expected all_known, all_confirmed or budget, got '" + end + "'");
+      }
+    }
+    if (p.has("stop_when_all_known")) {
+      const DialogEnd old = p.get_bool("stop_when_all_known", true) ? DialogEnd::all_known
+                                                                     : DialogEnd::budget;
+      if (p.has("dialog_end") && old != pr.dialog_end)
+        throw p.error("stop_when_all_known", std::string("contradicts dialog_end: ") +
+                                                 dialog_end_name(pr.dialog_end) +
+                                                 " (keep only dialog_end)");
+      pr.dialog_end = old;
+    }
     pr.threshold_floor = p.get_double("threshold_floor", pr.threshold_floor);
     pr.recognition_every = get_int32(p, "recognition_every", pr.recognition_every);
     require_positive(p, "recognition_every", pr.recognition_every);

@@ -187,7 +187,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       r.dataset_index = index;
       r.num_objects = k_objects;
       r.round = t;
-      over = over || (options.stop_when_all_known && memory.all_one_hot());
+      over = over || dialog_done(memory, options.dialog_end);
       if (over) {
         r.recall = log.rounds.back().recall;
         count_known(memory, truth, r);
@@ -204,6 +204,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       state.last_question = last_q;
       state.last_answer = last_a;
       state.composer = &composer;
+      state.visual = &visual;
       const QuestionChoice choice = call_plugin(
           agent.policy_name, "choose", [&] { return agent.policy->choose(state, policy_rng); });
       check_policy_choice(choice, k_objects, concepts, traits.asks_one_hop, agent.policy_name);
@@ -225,8 +226,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       outcome.answer = &answer;
       outcome.reward = r.reward;
       outcome.recall = r.recall;
-      outcome.dialog_over = t == options.rounds ||
-                            (options.stop_when_all_known && memory.all_one_hot());
+      outcome.dialog_over = t == options.rounds || dialog_done(memory, options.dialog_end);
       call_plugin(agent.policy_name, "observe", [&] { agent.policy->observe(outcome); });
       last_q = &question;
       last_a = &answer;

@@ -308,7 +308,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
 
   RolloutOptions ro;
   ro.rounds = e.protocol.rounds;
-  ro.stop_when_all_known = e.protocol.stop_when_all_known;
+  ro.dialog_end = e.protocol.dialog_end;
   ro.threshold_floor = e.protocol.threshold_floor;
   ro.training = e.training;
   ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train

@@ -8,7 +8,11 @@
 //
 // with U_j = mean_a H(p_j^a) / log n_a the object's normalised uncertainty and eps = 1e-3
 // (so that a wholly unknown object keeps a small chance). When every entry is known the
-// target falls back to uniform (the engine normally ends the dialog first).
+// target falls back to uniform (the engine normally ends the dialog first). With
+// `question_vision`, an entry the visual system set one-hot keeps the entropy of the visual
+// belief it came from (curio/policy_util.hpp), so that wrong beliefs can be corrected.
+#include <cmath>
+
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
@@ -18,10 +22,13 @@ class EntropyPolicy final : public curio::Policy {
  public:
   std::vector<curio::ParamSpec> param_specs() const override {
     return {{"reference_rate", curio::ParamType::number, "0.5", false,
-             "probability of asking a one-hop question"}};
+             "probability of asking a one-hop question"},
+            {"question_vision", curio::ParamType::boolean, "false", false,
+             "also ask about entries the visual system set, weighted by its belief's entropy"}};
   }
   void configure(const curio::PluginConfig& config) override {
     reference_rate_ = config.get_double("reference_rate");
+    question_vision_ = config.get_bool("question_vision");
     if (reference_rate_ < 0 || reference_rate_ > 1)
       throw config.error("reference_rate", "must lie in [0, 1]");
   }
@@ -30,7 +37,11 @@ class EntropyPolicy final : public curio::Policy {
     const int objects = m.num_objects(), concepts = m.num_concepts();
     weights_.assign(static_cast<size_t>(objects) * concepts, 0.0);
     for (int k = 0; k < objects; ++k)
-      for (int a = 0; a < concepts; ++a) weights_[k * concepts + a] = m.entropy(k, a);
+      for (int a = 0; a < concepts; ++a)
+        weights_[k * concepts + a] =
+            question_vision_ ? curio::target_uncertainty(s, k, a, true) *
+                                   std::log(static_cast<double>(m.beliefs().num_states(a)))
+                             : m.entropy(k, a);
     const int slot = rng.categorical(weights_);
     curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
     if (objects > 1 && rng.uniform() < reference_rate_) {
@@ -44,6 +55,7 @@ class EntropyPolicy final : public curio::Policy {
 
  private:
   double reference_rate_ = 0.5;
+  bool question_vision_ = false;
   std::vector<double> weights_, ref_weights_;
 };
 

@@ -19,7 +19,9 @@
 // Ties in j* go to the lowest index. Early in a dialog (nothing known) every c_k is 0 and it
 // behaves like Entropy with zero-hop questions; as neighbours become known it grounds on
 // them. It cannot tell whether the reference's own description is unambiguous, which is
-// where it falls off (the paper's observation).
+// where it falls off (the paper's observation). With `question_vision`, an entry the visual
+// system set one-hot keeps the normalised entropy of the visual belief it came from
+// (curio/policy_util.hpp), so that wrong beliefs can be corrected.
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
@@ -31,11 +33,14 @@ class EntropyContextPolicy final : public curio::Policy {
     return {{"context_floor", curio::ParamType::number, "0.05", false,
              "target weight kept by objects without reliable neighbours"},
             {"min_context", curio::ParamType::number, "0.7", false,
-             "smallest reliability x affinity that makes a neighbour a reference"}};
+             "smallest reliability x affinity that makes a neighbour a reference"},
+            {"question_vision", curio::ParamType::boolean, "false", false,
+             "also ask about entries the visual system set, weighted by its belief's entropy"}};
   }
   void configure(const curio::PluginConfig& config) override {
     floor_ = config.get_double("context_floor");
     min_context_ = config.get_double("min_context");
+    question_vision_ = config.get_bool("question_vision");
     if (floor_ < 0) throw config.error("context_floor", "must be >= 0");
     if (min_context_ < 0 || min_context_ > 1) throw config.error("min_context", "must lie in [0, 1]");
   }
@@ -57,7 +62,8 @@ class EntropyContextPolicy final : public curio::Policy {
     weights_.assign(static_cast<size_t>(objects) * concepts, 0.0);
     for (int k = 0; k < objects; ++k)
       for (int a = 0; a < concepts; ++a)
-        weights_[k * concepts + a] = curio::normalized_entropy(m, k, a) * (floor_ + context_[k]);
+        weights_[k * concepts + a] =
+            curio::target_uncertainty(s, k, a, question_vision_) * (floor_ + context_[k]);
     const int slot = rng.categorical(weights_);
     curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
     if (best_ref_[c.target] >= 0 && context_[c.target] >= min_context_)
@@ -67,6 +73,7 @@ class EntropyContextPolicy final : public curio::Policy {
 
  private:
   double floor_ = 0.05, min_context_ = 0.7;
+  bool question_vision_ = false;
   std::vector<double> reliability_, context_, weights_;
   std::vector<int> best_ref_;
 };

@@ -43,13 +43,22 @@ struct DatasetSpec {
   std::string where;
 };
 
+/// When an image's dialog ends before its budget T (it always ends at T).
+enum class DialogEnd {
+  budget,         ///< only at T
+  all_known,      ///< once every memory entry is one-hot (the paper's reading; the default)
+  all_confirmed,  ///< once every entry is one-hot from an Oracle answer (beliefs the visual
+                  ///< system set must be asked about, which lets a wrong one be corrected)
+};
+const char* dialog_end_name(DialogEnd d);
+
 /// The evaluation protocol (paper section 5.2) and the dialog budget.
 struct Protocol {
   int folds = 12;
   int images_per_fold = 50;
   int rounds = 50;                       ///< T
   std::vector<int> recall_at{10, 20, 50};
-  bool stop_when_all_known = true;
+  DialogEnd dialog_end = DialogEnd::all_known;
   double threshold_floor = 0.9;          ///< tau_i = max(floor, exp(-i/n))
   int recognition_every = 5;             ///< visual-recognition accuracy every k images
   /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per

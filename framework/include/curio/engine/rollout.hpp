@@ -15,7 +15,7 @@ namespace curio {
 /// What a rollout does besides the dialog; the defaults are the paper's.
 struct RolloutOptions {
   int rounds = 50;                   ///< T
-  bool stop_when_all_known = true;
+  DialogEnd dialog_end = DialogEnd::all_known;
   double threshold_floor = 0.9;
   VisionTraining training;
   int recognition_every = 5;         ///< 0: never measure recognition
@@ -24,6 +24,16 @@ struct RolloutOptions {
   /// empty: the episode starts from the seeded random initialisation.
   const std::string* initial_vision_state = nullptr;
 };
+
+/// The dialog of `memory`'s image is over by rule `end` (before the budget).
+inline bool dialog_done(const GraphMemory& memory, DialogEnd end) {
+  switch (end) {
+    case DialogEnd::budget: return false;
+    case DialogEnd::all_known: return memory.all_one_hot();
+    case DialogEnd::all_confirmed: return memory.all_confirmed();
+  }
+  return false;
+}
 
 /// One row of a fold's CSV: the state after round `round` of one image (round 0: after f_v).
 struct RoundRecord {

@@ -111,6 +111,7 @@ void AskSession::ask_next() {
   state.last_question = last_question_ ? &*last_question_ : nullptr;
   state.last_answer = last_question_ ? &last_answer_ : nullptr;
   state.composer = &composer_;
+  state.visual = &visual_;
   const QuestionChoice choice = call_plugin(
       policy_name_, "choose", [&] { return policy_->choose(state, policy_rng_); });
   check_policy_choice(choice, memory_.num_objects(), memory_.num_concepts(), traits_.asks_one_hop,
