@@ -141,9 +141,10 @@ void replay(PolicyNetwork& net, const Dialog& d, int c) {
 // central difference straddles two slopes: seen as errors that shrink with h).
 void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
                          bool spatial = true, bool source = false,
-                         Architecture arch = Architecture::kCurio) {
+                         Architecture arch = Architecture::kCurio, bool self_weight = false) {
   NetConfig cfg;
   cfg.architecture = arch;
+  cfg.self_weight = self_weight;
   cfg.concepts = c;
   cfg.hidden = 8;  // 2 units per slot: small enough for finite differences of every weight
   cfg.target_width = 6;
@@ -204,6 +205,10 @@ void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
                                  "use.conv1.nb.weight"});
     }
   }
+  if (paper && self_weight) {
+    parts.insert(parts.end(), {"target.conv1.self.weight", "target.conv2.self.weight"});
+    if (k > 1) parts.insert(parts.end(), {"reference.conv1.self.weight", "use.conv2.self.weight"});
+  }
   for (const char* name : parts) {
     ASSERT_NE(net.parameters().find(name), nullptr) << name;
     EXPECT_GT(net.parameters().find(name)->grad.cwiseAbs().maxCoeff(), 0.0) << name;
@@ -243,6 +248,11 @@ TEST(PaperNet, FullLossGradientForOneObject) {
 
 TEST(PaperNet, FullLossGradientWithSpatialAndSourceChannels) {
   check_full_gradient(4, 4, 4, Mask::kAnswered, 24, true, true, Architecture::kPaper);
+}
+
+TEST(PaperNet, FullLossGradientWithSelfWeights) {
+  check_full_gradient(4, 4, 4, Mask::kNone, 25, false, false, Architecture::kPaper, true);
+  check_full_gradient(1, 3, 3, Mask::kAll, 26, true, false, Architecture::kPaper, true);
 }
 
 TEST(PaperNet, HasThePapersShapes) {

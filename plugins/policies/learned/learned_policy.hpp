@@ -60,6 +60,9 @@ class LearnedPolicy final : public Policy {
         {"architecture", ParamType::string, "curio", false,
          "curio (per-slot LSTM, self-weighted normalised convolutions) | paper (the paper "
          "appendix's network exactly; docs/learned_policy.md)"},
+        {"self_weight", ParamType::boolean, "false", false,
+         "architecture: paper only: add W_s z_i to every graph convolution (against "
+         "over-smoothing; false is the paper exactly)"},
         {"concepts", ParamType::integer, "4", false,
          "concepts per object the paper network is built for (architecture: paper only)"},
         {"hidden", ParamType::integer, "64", false,
@@ -91,6 +94,7 @@ class LearnedPolicy final : public Policy {
     const int64_t concepts = config.get_int("concepts");
     if (concepts < 1 || concepts > 64) throw config.error("concepts", "must lie in 1..64");
     net.concepts = static_cast<int>(concepts);
+    net.self_weight = config.get_bool("self_weight");
     net.hidden = static_cast<int>(config.get_int("hidden"));
     if (net.hidden < 4 || net.hidden % 4 != 0)
       throw config.error("hidden", "must be a positive multiple of 4");
@@ -256,7 +260,8 @@ class LearnedPolicy final : public Policy {
     w.u32(static_cast<uint32_t>(c.reference_width));
     w.u8(c.spatial_inputs ? 1 : 0);
     w.u8(c.source_input ? 1 : 0);
-    w.u8(c.architecture == Architecture::kPaper ? 1 : 0);
+    // 0 curio, 1 the paper's network, 2 the paper's with self weights.
+    w.u8(c.architecture == Architecture::kPaper ? (c.self_weight ? 2 : 1) : 0);
     w.u32(static_cast<uint32_t>(c.concepts));
     w.i64(updates_);
     nn::write_parameters(w, net_->parameters());
@@ -278,12 +283,16 @@ class LearnedPolicy final : public Policy {
     const bool spatial = r.u8() != 0;
     const bool source = version >= 2 && r.u8() != 0;
     const uint8_t arch_byte = version >= 3 ? r.u8() : 0;
-    if (arch_byte > 1) r.fail("unknown architecture code " + std::to_string(arch_byte));
-    const Architecture arch = arch_byte == 1 ? Architecture::kPaper : Architecture::kCurio;
+    if (arch_byte > 2) r.fail("unknown architecture code " + std::to_string(arch_byte));
+    const Architecture arch = arch_byte >= 1 ? Architecture::kPaper : Architecture::kCurio;
+    const bool self_weight = arch_byte == 2;
     const uint32_t concepts = version >= 3 ? r.u32() : static_cast<uint32_t>(c.concepts);
     if (arch != c.architecture)
       r.fail(std::string("written by the ") + architecture_name(arch) + " network; set "
              "params.architecture to " + architecture_name(arch));
+    if (arch == Architecture::kPaper && self_weight != c.self_weight)
+      r.fail(std::string("written by a paper network ") + (self_weight ? "with" : "without") +
+             " self weights; set params.self_weight to " + (self_weight ? "true" : "false"));
     if (arch == Architecture::kPaper && concepts != static_cast<uint32_t>(c.concepts))
       r.fail("written by a paper network for " + std::to_string(concepts) +
              " concepts; set params.concepts to " + std::to_string(concepts));

@@ -16,7 +16,9 @@
 // alpha_ij = exp(-d_ij / d_max) over box centres (alpha_ii = 1); on the reference rows alpha
 // is restricted to the K-1 candidates. With NetConfig::spatial_inputs the slots carry the two
 // spatial channels and each reference row the "target is the closest in its relation" flag
-// (curio's additions; the paper has neither). docs/learned_policy.md compares both networks.
+// (curio's additions; the paper has neither). With NetConfig::self_weight every conv also
+// adds W_s z_i (the smallest change against over-smoothing; off: the paper exactly).
+// docs/learned_policy.md compares both networks.
 #pragma once
 
 #include <algorithm>
@@ -35,17 +37,71 @@
 
 namespace curio::learned {
 
+namespace detail {
+
+/// The paper's graph convolution z' = relu(sum_j alpha_ij W z_j), optionally plus W_s z_i.
+/// The self term is a second graph convolution over the identity, so that it acts per
+/// concept group exactly like the neighbour term.
+class PaperConv {
+ public:
+  struct Cache {
+    nn::GraphConvCache nb, self;
+    Matrix out, dpre, dz_self;
+  };
+  PaperConv(const std::string& name, int in, int out, int groups, bool self_weight)
+      : nb_(name, in, out, nn::Activation::kNone, groups),
+        self_(name + ".self", in, out, nn::Activation::kNone, groups),
+        has_self_(self_weight) {}
+  void init(Rng& rng) {
+    nb_.init(rng);
+    if (has_self_) self_.init(rng);
+  }
+  void collect(nn::ParameterSet& set) {
+    nb_.collect(set);
+    if (has_self_) self_.collect(set);
+  }
+  /// `identity`: the K x K identity of the same graph (used only with the self term).
+  void forward(const nn::ConstRef& alpha, const nn::ConstRef& identity, const nn::ConstRef& z,
+               Cache& c) const {
+    nb_.forward(alpha, z, c.nb);
+    c.out = c.nb.out;
+    if (has_self_) {
+      self_.forward(identity, z, c.self);
+      c.out += c.self.out;
+    }
+    nn::apply_activation(nn::Activation::kRelu, c.out);
+  }
+  /// dout: dL/d(out). Writes dL/dz into *dz.
+  void backward(const nn::ConstRef& alpha, const nn::ConstRef& identity, const nn::ConstRef& z,
+                Cache& c, const nn::ConstRef& dout, Matrix* dz) {
+    c.dpre = dout;
+    nn::activation_backward(nn::Activation::kRelu, c.out, c.dpre);
+    nb_.backward(alpha, z, c.nb, c.dpre, dz);
+    if (has_self_) {
+      self_.backward(identity, z, c.self, c.dpre, &c.dz_self);
+      *dz += c.dz_self;
+    }
+  }
+
+ private:
+  nn::GraphConv nb_, self_;
+  bool has_self_ = false;
+};
+
+}  // namespace detail
+
 /// Everything round t computed, kept for the backward pass.
 struct PaperRound : RoundOutputs {
   Matrix x;  ///< LSTM input, K x (C * channels)
   nn::LstmStep lstm;
   // Target branch.
-  nn::GraphConvCache t1, t2;
+  detail::PaperConv::Cache t1, t2;
   Matrix t_rows, t_pool;  ///< t2's output as (K C) x 16 nodes, and their mean
   nn::MlpCache t_head, t_value;
   // Reference and use branches (only when K > 1).
   Matrix xref, alpha_ref, r_pool, u_pool;
-  nn::GraphConvCache r1, r2, s1, s2;
+  Matrix identity_ref;
+  detail::PaperConv::Cache r1, r2, s1, s2;
   nn::MlpCache r_head, r_value, s_head;
 };
 
@@ -63,18 +119,22 @@ class PaperNet final : public PolicyNetwork {
       : PolicyNetwork(config),
         location_("loc", {4, 4, 2}),
         lstm_("lstm", lstm_input(config), state_width(config)),
-        t1_("target.conv1", config.slot_width(), config.target_width, nn::Activation::kRelu,
-            config.concepts),
-        t2_("target.conv2", config.target_width, config.target_width, nn::Activation::kRelu,
-            config.concepts),
+        t1_("target.conv1", config.slot_width(), config.target_width, config.concepts,
+            config.self_weight),
+        t2_("target.conv2", config.target_width, config.target_width, config.concepts,
+            config.self_weight),
         t_head_("target.head", {config.target_width, config.target_width, 1}),
         t_value_("target.value", {config.target_width, config.target_width, 1}),
-        r1_("reference.conv1", reference_input(config), config.reference_width),
-        r2_("reference.conv2", config.reference_width, config.reference_width),
+        r1_("reference.conv1", reference_input(config), config.reference_width, 1,
+            config.self_weight),
+        r2_("reference.conv2", config.reference_width, config.reference_width, 1,
+            config.self_weight),
         r_head_("reference.head", {config.reference_width, config.reference_width / 2, 1}),
         r_value_("reference.value", {config.reference_width, config.reference_width / 2, 1}),
-        s1_("use.conv1", reference_input(config), config.reference_width),
-        s2_("use.conv2", config.reference_width, config.reference_width),
+        s1_("use.conv1", reference_input(config), config.reference_width, 1,
+            config.self_weight),
+        s2_("use.conv2", config.reference_width, config.reference_width, 1,
+            config.self_weight),
         s_head_("use.head", {config.reference_width, config.reference_width / 2, 1}) {
     if (config.hidden < 4 || config.hidden % 4 != 0)
       throw Error("learned policy: hidden must be a positive multiple of 4, got " +
@@ -110,6 +170,7 @@ class PaperNet final : public PolicyNetwork {
     const int need = record ? std::max(max_rounds, 1) : 2;
     if (static_cast<int>(rounds_cache_.size()) < need) rounds_cache_.resize(need);
     nn::spatial_affinity(centres, alpha_, false);
+    identity_ = Matrix::Identity(k_, k_);
     location_.forward(boxes_, loc_cache_);
     h0_.setZero(k_, state_width(config_));
     c0_.setZero(k_, state_width(config_));
@@ -131,8 +192,8 @@ class PaperNet final : public PolicyNetwork {
         for (int ch = 0; ch < nch; ++ch)
           r.x(k, a * nch + ch) = slot_channel(in, loc_cache_.out, k, a, ch);
     lstm_.forward(r.x, h_prev, c_prev, r.lstm);
-    t1_.forward(alpha_, r.lstm.h, r.t1);
-    t2_.forward(alpha_, r.t1.out, r.t2);
+    t1_.forward(alpha_, identity_, r.lstm.h, r.t1);
+    t2_.forward(alpha_, identity_, r.t1.out, r.t2);
     nn::blocks_to_rows(r.t2.out, c_, r.t_rows);  // row k * C + a: slot (k, a)
     t_head_.forward(r.t_rows, r.t_head);
     r.t_pool = r.t_rows.colwise().mean();
@@ -162,15 +223,16 @@ class PaperNet final : public PolicyNetwork {
       if (config_.spatial_inputs) r.xref(i, 2 * w) = facts_.closest(kt, j);
       for (int i2 = 0; i2 < n; ++i2) r.alpha_ref(i, i2) = alpha_(j, candidate_object(i2, kt));
     }
-    r1_.forward(r.alpha_ref, r.xref, r.r1);
-    r2_.forward(r.alpha_ref, r.r1.out, r.r2);
+    r.identity_ref = Matrix::Identity(n, n);
+    r1_.forward(r.alpha_ref, r.identity_ref, r.xref, r.r1);
+    r2_.forward(r.alpha_ref, r.identity_ref, r.r1.out, r.r2);
     r_head_.forward(r.r2.out, r.r_head);
     reference_distribution(r.r_head.out, r);
     r.r_pool = r.r2.out.colwise().mean();
     r_value_.forward(r.r_pool, r.r_value);
     r.v_reference = r.r_value.out(0, 0);
-    s1_.forward(r.alpha_ref, r.xref, r.s1);
-    s2_.forward(r.alpha_ref, r.s1.out, r.s2);
+    s1_.forward(r.alpha_ref, r.identity_ref, r.xref, r.s1);
+    s2_.forward(r.alpha_ref, r.identity_ref, r.s1.out, r.s2);
     r.u_pool = r.s2.out.colwise().mean();
     s_head_.forward(r.u_pool, r.s_head);
     r.logit_use = r.s_head.out(0, 0);
@@ -194,8 +256,8 @@ class PaperNet final : public PolicyNetwork {
     t_value_.backward(r.t_pool, r.t_value, g.target_value, &dpool_);
     drows_.rowwise() += dpool_.row(0) / static_cast<double>(kc);
     nn::rows_to_blocks(drows_, c_, dt2_);
-    t2_.backward(alpha_, r.t1.out, r.t2, dt2_, &dt1_);
-    t1_.backward(alpha_, r.lstm.h, r.t1, dt1_, &dtmp_);
+    t2_.backward(alpha_, identity_, r.t1.out, r.t2, dt2_, &dt1_);
+    t1_.backward(alpha_, identity_, r.lstm.h, r.t1, dt1_, &dtmp_);
     dh += dtmp_;
     if (!r.has_reference) return;
     const int n = k_ - 1;
@@ -204,13 +266,13 @@ class PaperNet final : public PolicyNetwork {
     s_head_.backward(r.u_pool, r.s_head, g.use_logit, &dpool_);
     ds2_.resize(n, config_.reference_width);
     for (int i = 0; i < n; ++i) ds2_.row(i) = dpool_.row(0) / static_cast<double>(n);
-    s2_.backward(r.alpha_ref, r.s1.out, r.s2, ds2_, &ds1_);
-    s1_.backward(r.alpha_ref, r.xref, r.s1, ds1_, &dxref_);
+    s2_.backward(r.alpha_ref, r.identity_ref, r.s1.out, r.s2, ds2_, &ds1_);
+    s1_.backward(r.alpha_ref, r.identity_ref, r.xref, r.s1, ds1_, &dxref_);
     r_head_.backward(r.r2.out, r.r_head, g.reference_scores, &dr2_);
     r_value_.backward(r.r_pool, r.r_value, g.reference_value, &dpool_);
     for (int i = 0; i < n; ++i) dr2_.row(i) += dpool_.row(0) / static_cast<double>(n);
-    r2_.backward(r.alpha_ref, r.r1.out, r.r2, dr2_, &dr1_);
-    r1_.backward(r.alpha_ref, r.xref, r.r1, dr1_, &dtmp_);
+    r2_.backward(r.alpha_ref, r.identity_ref, r.r1.out, r.r2, dr2_, &dr1_);
+    r1_.backward(r.alpha_ref, r.identity_ref, r.xref, r.r1, dr1_, &dtmp_);
     dxref_ += dtmp_;
     for (int i = 0; i < n; ++i) {
       dh.row(kt) += dxref_.block(i, 0, 1, w);
@@ -242,15 +304,15 @@ class PaperNet final : public PolicyNetwork {
 
   nn::Mlp location_;
   nn::LstmCell lstm_;
-  nn::GraphConv t1_, t2_;
+  detail::PaperConv t1_, t2_;
   nn::Mlp t_head_, t_value_;
-  nn::GraphConv r1_, r2_;
+  detail::PaperConv r1_, r2_;
   nn::Mlp r_head_, r_value_;
-  nn::GraphConv s1_, s2_;
+  detail::PaperConv s1_, s2_;
   nn::Mlp s_head_;
 
   // Per-image state.
-  Matrix boxes_, alpha_, h0_, c0_;
+  Matrix boxes_, alpha_, identity_, h0_, c0_;
   nn::MlpCache loc_cache_;
   std::vector<PaperRound> rounds_cache_;
   // Backward scratch.

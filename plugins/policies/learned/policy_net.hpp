@@ -62,6 +62,11 @@ struct NetConfig {
   /// Concepts per object the paper network is built for (its LSTM is K x (8 C) -> K x (C S));
   /// the curio network serves any number and ignores it.
   int concepts = 4;
+  /// The paper network with a self term in every graph convolution,
+  /// z' = relu(W_s z_i + sum_j alpha_ij W z_j): without it every node of a layer is a
+  /// weighted mean of the same rows (alpha >= exp(-1)), so objects become indistinguishable
+  /// (docs/learned_policy.md). Ignored by the curio network, which always has one.
+  bool self_weight = false;
   int slot_width() const { return hidden / 4; }
   int channels() const {
     return kPaperChannels + (spatial_inputs ? kSpatialChannels : 0) + (source_input ? 1 : 0);
