@@ -62,6 +62,8 @@ if(CURIO_NATIVE)
 endif()
 string(STRIP "${curio_bench_flags}" curio_bench_flags)
 target_compile_definitions(curio-bench PRIVATE CURIO_BENCH_CXX_FLAGS="${curio_bench_flags}")
+# Its over-smoothing diagnostic (S) reads the learned policy's network internals.
+target_include_directories(curio-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/learned)
 include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
 
 # MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun.

@@ -9,6 +9,8 @@
 //   D  the Entropy baseline's bookkeeping (its choose() and the memory update), rounds/s.
 // A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, so what is
 // timed is what an experiment runs.
+// One diagnostic is not a timing: S measures how alike the paper network's graph
+// convolutions make the objects (over-smoothing), untrained or for a --checkpoint.
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -39,6 +41,8 @@
 #include <curio/rng.hpp>
 #include <curio/schema.hpp>
 #include <curio/version.hpp>
+
+#include "learned_policy.hpp"  // plugins/policies/learned: the networks' internals, for S
 
 #ifndef CURIO_BENCH_CXX_FLAGS
 #define CURIO_BENCH_CXX_FLAGS "unknown"
@@ -90,6 +94,7 @@ struct Options {
   double max_other = 0.2;
   int tries = 6;
   bool quick = false;
+  std::vector<std::string> checkpoints;  ///< S: paper-network checkpoints to measure
 };
 
 // Runs `bench` until no more than max_other cores were busy with other work (pausing 10 s
@@ -345,6 +350,110 @@ json bench_d(const Options& o, const Plugins& plugins, int k) {
           {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
 }
 
+// ---- S: over-smoothing of the paper network -------------------------------------------------
+
+// Mean cosine similarity, over concepts and object pairs, of the concept blocks of `m`'s rows
+// (K x (C d)): 1 when every object carries the same vector for a concept.
+double object_similarity(const curio::nn::Matrix& m, int concepts) {
+  const Eigen::Index k = m.rows(), d = m.cols() / concepts;
+  double sum = 0.0;
+  int n = 0;
+  for (int a = 0; a < concepts; ++a)
+    for (Eigen::Index i = 0; i < k; ++i)
+      for (Eigen::Index j = i + 1; j < k; ++j) {
+        const curio::nn::Vector x = m.block(i, a * d, 1, d).transpose();
+        const curio::nn::Vector y = m.block(j, a * d, 1, d).transpose();
+        const double nx = x.norm(), ny = y.norm();
+        if (nx == 0 || ny == 0) continue;  // a dead (all-zero ReLU) node has no direction
+        sum += x.dot(y) / (nx * ny);
+        ++n;
+      }
+  return n ? sum / n : 0.0;
+}
+
+curio::PluginConfig default_config(const curio::Policy& p, const std::string& params_yaml) {
+  const YAML::Node given = YAML::Load(params_yaml);
+  curio::PluginConfig c;
+  c.plugin_name = "learned";
+  c.seed = 3;
+  for (const curio::ParamSpec& spec : p.param_specs()) {
+    curio::ParamValue v;
+    v.type = spec.type;
+    v.text = given[spec.name] ? given[spec.name].as<std::string>() : spec.default_value;
+    v.where = "curio-bench";
+    if (spec.type == curio::ParamType::boolean) v.boolean = v.text == "true";
+    if (spec.type == curio::ParamType::integer) v.integer = std::stoll(v.text), v.number = v.integer;
+    if (spec.type == curio::ParamType::number) v.number = std::stod(v.text);
+    c.values[spec.name] = v;
+  }
+  return c;
+}
+
+// Greedy dialogs on the stub environment; per round the similarity of the objects' LSTM
+// states and of the target branch's two convolution outputs, and the normalised entropy of
+// the target distribution (1: the network cannot tell the entries apart).
+json bench_s(const Options& o, const std::string& checkpoint, bool self_weight, int k) {
+  std::string bytes;
+  if (!checkpoint.empty()) {
+    std::ifstream in(checkpoint, std::ios::binary);
+    if (!in) throw curio::Error("--checkpoint: cannot read '" + checkpoint + "'");
+    std::ostringstream b;
+    b << in.rdbuf();
+    bytes = b.str();
+    // The architecture code (0 curio, 1 paper, 2 paper with self weights) decides the network.
+    curio::learned::LearnedPolicy probe;
+    for (const bool sw : {false, true}) {
+      probe.configure(default_config(probe, std::string("{random_init: true, architecture: paper, "
+                                                        "spatial_inputs: false, self_weight: ") +
+                                                (sw ? "true}" : "false}")));
+      try {
+        probe.load_state(bytes);
+        self_weight = sw;
+        break;
+      } catch (const curio::Error& e) {
+        if (sw) throw curio::Error(checkpoint + ": not a paper-network checkpoint: " + e.what());
+      }
+    }
+  }
+  curio::learned::LearnedPolicy policy;
+  policy.configure(default_config(policy, std::string("{random_init: true, architecture: paper, "
+                                                      "spatial_inputs: false, self_weight: ") +
+                                              (self_weight ? "true}" : "false}")));
+  if (!bytes.empty()) policy.load_state(bytes);
+  auto& net = dynamic_cast<curio::learned::PaperNet&>(policy.net());
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  curio::Answer answer;
+  std::vector<double> h, c1, c2, ent;
+  for (int ep = 0; ep < o.episodes_a; ++ep) {
+    StubImage image(schema, k, env_rng);
+    policy.begin_episode({1, false, static_cast<uint64_t>(ep)});
+    policy.begin_image(image.objects(), image.concepts());
+    image.reset();
+    for (int t = 1; t <= o.rounds; ++t) {
+      const curio::QuestionChoice c = policy.choose(image.state(t, o.rounds), policy_rng);
+      const curio::learned::PaperRound& r = net.round(net.rounds() - 1);
+      h.push_back(object_similarity(r.lstm.h, image.concepts()));
+      c1.push_back(object_similarity(r.t1.out, image.concepts()));
+      c2.push_back(object_similarity(r.t2.out, image.concepts()));
+      double e = 0.0;
+      for (int q = 0; q < r.pi.size(); ++q)
+        if (r.pi(q) > 0) e -= r.pi(q) * std::log(r.pi(q));
+      ent.push_back(e / std::log(static_cast<double>(r.pi.size())));
+      curio::RoundOutcome out;
+      out.reward = image.step(c, env_rng, answer);
+      out.answer = &answer;
+      out.dialog_over = t == o.rounds;
+      policy.observe(out);
+    }
+    policy.end_episode();
+  }
+  return {{"bench", "S"}, {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
+          {"self_weight", self_weight}, {"K", k}, {"cos_lstm", median(h)},
+          {"cos_conv1", median(c1)}, {"cos_conv2", median(c2)},
+          {"target_entropy", median(ent)}, {"n_rounds", h.size()}};
+}
+
 json env_line(const Options& o) {
   const curio::SourceState src = curio::source_state();
   double load = 0.0;
@@ -370,8 +479,12 @@ int main(int argc, char** argv) {
         "prints one JSON object per line, in the PyTorch reference's field names "
         "(docs/performance.md)."};
     app.footer("Example: curio-bench --bench A B --K 7 --quick");
-    app.add_option("--bench", o.benches, "workloads to run (A B C D)")
-        ->check(CLI::IsMember({"A", "B", "C", "D"}));
+    app.add_option("--bench", o.benches,
+                   "workloads to run (A B C D; S, the over-smoothing diagnostic, only when named)")
+        ->check(CLI::IsMember({"A", "B", "C", "D", "S"}));
+    app.add_option("--checkpoint", o.checkpoints,
+                   "S: paper-network checkpoints to measure besides the untrained networks")
+        ->check(CLI::ExistingFile);
     app.add_option("--threads", o.threads,
                    "thread counts to report; curio's kernels run on one thread each (curio-run "
                    "and curio-train parallelise across folds and episodes), so only 1 is timed")
@@ -434,6 +547,12 @@ int main(int argc, char** argv) {
             emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
       if (wants("D"))
         for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
+      if (wants("S"))
+        for (const int k : o.ks) {
+          emit(tagged(bench_s(o, "", false, k)));
+          emit(tagged(bench_s(o, "", true, k)));
+          for (const std::string& ckpt : o.checkpoints) emit(tagged(bench_s(o, ckpt, false, k)));
+        }
     }
     return 0;
   });
