@@ -5,9 +5,12 @@ project(curio VERSION 1.0.0 DESCRIPTION "Learning to ask questions to learn visu
 
 option(CURIO_BUILD_TESTS "Build the test suite" ON)
 option(CURIO_BUILD_BENCHMARKS "Build the benchmarks (google/benchmark)" ON)
-# Off by default: -march=native makes Eigen use AVX/FMA, about 2x faster, but FMA changes
-# rounding, so result files would differ between machines with different CPUs.
-option(CURIO_NATIVE "Compile everything for this machine's CPU (-march=native)" OFF)
+# On by default: a build from source runs where it was built, and -march=native lets Eigen use
+# AVX2/AVX-512 and FMA, which halves a Table 1 fold (docs/performance.md). FMA rounds
+# differently, so result files may differ in their last digits between CPUs (on this
+# machine a fold's files came out byte-identical). -DCURIO_NATIVE=OFF builds portable
+# x86-64 binaries (SSE2), e.g. for a package or a cluster of mixed CPUs.
+option(CURIO_NATIVE "Compile everything for this machine's CPU (-march=native)" ON)
 # Both instrument the whole build (framework and plug-ins too), so use their own build folder:
 # scripts/test.sh --sanitize (build-asan/) and scripts/fuzz.sh (build-fuzz/).
 option(CURIO_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
@@ -60,6 +63,12 @@ include(cmake/curioPluginHelpers.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+if(CURIO_NATIVE)
+  # Eigen's alignment follows the instruction set (16 bytes for SSE2, 32 for AVX, 64 for
+  # AVX-512), and a matrix allocated on one side of the plug-in boundary is freed on the
+  # other: out-of-tree plug-ins must be compiled for the same instruction set.
+  target_compile_options(curio_sdk INTERFACE -march=native)
+endif()
 if(CURIO_SANITIZE)
   # A sanitized install builds its out-of-tree plug-ins sanitized too (tests/cmake_export):
   # curio_nn's instrumented objects need the runtimes, and Eigen allocates differently under

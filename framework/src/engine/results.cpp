@@ -244,7 +244,12 @@ std::vector<SummaryEntry> summarize(const std::string& policy, const std::string
   std::vector<SummaryEntry> out;
   auto id = [&](size_t i) { return fold_ids.empty() ? static_cast<int>(i) : fold_ids[i]; };
   auto add = [&](const std::string& metric, const std::vector<int>& ids, const std::vector<double>& values) {
-    SummaryEntry e{policy, dataset, metric, statistic(values), n_failed};
+    SummaryEntry e;
+    e.policy = policy;
+    e.dataset = dataset;
+    e.metric = metric;
+    e.stat = statistic(values);
+    e.n_failed = n_failed;
     e.folds = ids;
     e.values = values;
     out.push_back(std::move(e));
