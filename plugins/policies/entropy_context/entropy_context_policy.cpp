@@ -10,10 +10,11 @@
 //                         and c_k > 0, else none (a zero-hop question: a neighbour with
 //                         nothing known is no ground, even at min_context 0)
 //
-// min_context = 0.7 (was 0.2) comes from a sweep on the Standard *val* split (4 folds of 50,
-// clevr_features, seed 1): R@50 83.2 / 86.2 / 87.3 / 83.0 for 0.5 / 0.6 / 0.7 / 0.8, and 69.5
-// for 0.2 on two test folds. A low bar grounds questions on objects with one known attribute
-// ("the sphere"), whose descriptions are rarely unique: 61% of its one-hop questions came
+// min_context = 0.7 (was 0.2) comes from experiments/sweeps/ec_min_context_val.yaml, on the
+// Standard *val* split (4 folds of 50): R@50 84.7 / 85.8 / 86.8 / 81.6 for 0.5 / 0.6 / 0.7 /
+// 0.8 and 65.1 for 0.2 (seed 2018; 0.6 and 0.7 tie at seed 1, docs/results.md). A low bar
+// grounds questions on objects with one known attribute ("the sphere"), whose descriptions
+// are rarely unique: at 0.2, 61% of its one-hop questions came
 // back ambiguous and 23% invalid. Only a mostly-known neighbour is a reliable reference.
 //
 // Ties in j* go to the lowest index. Early in a dialog (nothing known) every c_k is 0 and it
