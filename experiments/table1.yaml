@@ -20,4 +20,13 @@ policies:
   - {label: Entropy+Context, type: entropy_context}
   - {label: Belief greedy, type: belief_greedy}
   - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  # The paper's appendix network exactly, and with a self term in its graph convolutions
+  # (docs/learned_policy.md: the exact one over-smooths).
+  - label: Ours (paper net)
+    type: learned
+    params: {checkpoint: checkpoints/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - label: Ours (paper net + self)
+    type: learned
+    params: {checkpoint: checkpoints/paper_self.ckpt, architecture: paper,
+             spatial_inputs: false, self_weight: true}
   # - {label: My baseline, path: ../build/libcurio_policy_mine.so}
