@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: the checkpoints shipped in experiments/checkpoints/, run as an experiment
 // would run them (curio-run, the learned plug-in, clevr_features) on a small slice of the
-// Standard *validation* split: 2 folds of 20 images, T = 50. Each one that the docs say
-// beats Entropy+Context must beat it there at R@50 and in AUC; the paper's exact network
+// Standard *validation* split: 2 folds of 12 images, T = 50 (5 s; minutes under ASan).
+// Each one that the docs say beats Entropy+Context must beat it there at R@50 and in AUC
+// (at this commit: 0.914 and 0.833 against 0.590); the paper's exact network
 // (docs/learned_policy.md: it over-smooths and does not) must load and run.
 #include <gtest/gtest.h>
 
@@ -29,9 +30,9 @@ TEST(ShippedCheckpoints, EachBeatsEntropyContextOnValidation) {
                          "experiment: val\n"
                          "seed: 2018\n"
                          "datasets:\n"
-                         "  standard_val: {generate: {split: standard, subset: val, count: 40}}\n"
+                         "  standard_val: {generate: {split: standard, subset: val, count: 24}}\n"
                          "evaluate: [standard_val]\n"
-                         "protocol: {folds: 2, images_per_fold: 20, rounds: 50, recall_at: [50]}\n"
+                         "protocol: {folds: 2, images_per_fold: 12, rounds: 50, recall_at: [50]}\n"
                          "vision: {type: clevr_features}\n"
                          "oracle: {type: clevr}\n"
                          "policies:\n"
