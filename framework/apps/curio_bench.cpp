@@ -199,17 +199,24 @@ class Plugins {
   Plugins() : registry_(curio::PluginRegistry::default_directories()) {}
   curio::PluginPtr<curio::Policy> policy(const std::string& type, const std::string& params_yaml,
                                          uint64_t seed) const {
+    return bind(type, params_yaml).make_policy(seed);
+  }
+  /// The validated configuration, defaults filled in, that the plug-in would receive.
+  curio::PluginConfig config(const std::string& type, const std::string& params_yaml,
+                             uint64_t seed) const {
+    return bind(type, params_yaml).config(seed);
+  }
+
+ private:
+  curio::BoundPlugin bind(const std::string& type, const std::string& params_yaml) const {
     curio::PluginSlot slot;
     slot.label = type;
     slot.type = type;
     slot.params = YAML::Load(params_yaml);
     slot.file = "curio-bench";
-    const curio::BoundPlugin bound(registry_, curio::PluginKind::policy, slot, "policy",
-                                   ".", "");
-    return bound.make_policy(seed);
+    return curio::BoundPlugin(registry_, curio::PluginKind::policy, slot, "policy", ".", "");
   }
 
- private:
   curio::PluginRegistry registry_;
 };
 
@@ -371,28 +378,18 @@ double object_similarity(const curio::nn::Matrix& m, int concepts) {
   return n ? sum / n : 0.0;
 }
 
-curio::PluginConfig default_config(const curio::Policy& p, const std::string& params_yaml) {
-  const YAML::Node given = YAML::Load(params_yaml);
-  curio::PluginConfig c;
-  c.plugin_name = "learned";
-  c.seed = 3;
-  for (const curio::ParamSpec& spec : p.param_specs()) {
-    curio::ParamValue v;
-    v.type = spec.type;
-    v.text = given[spec.name] ? given[spec.name].as<std::string>() : spec.default_value;
-    v.where = "curio-bench";
-    if (spec.type == curio::ParamType::boolean) v.boolean = v.text == "true";
-    if (spec.type == curio::ParamType::integer) v.integer = std::stoll(v.text), v.number = v.integer;
-    if (spec.type == curio::ParamType::number) v.number = std::stod(v.text);
-    c.values[spec.name] = v;
-  }
-  return c;
-}
-
 // Greedy dialogs on the stub environment; per round the similarity of the objects' LSTM
 // states and of the target branch's two convolution outputs, and the normalised entropy of
 // the target distribution (1: the network cannot tell the entries apart).
-json bench_s(const Options& o, const std::string& checkpoint, bool self_weight, int k) {
+json bench_s(const Options& o, const Plugins& plugins, const std::string& checkpoint,
+             bool self_weight, int k) {
+  const auto paper_config = [&](bool sw) {
+    return plugins.config("learned",
+                          std::string("{random_init: true, architecture: paper, "
+                                      "spatial_inputs: false, self_weight: ") +
+                              (sw ? "true}" : "false}"),
+                          3);
+  };
   std::string bytes;
   if (!checkpoint.empty()) {
     std::ifstream in(checkpoint, std::ios::binary);
@@ -403,9 +400,7 @@ json bench_s(const Options& o, const std::string& checkpoint, bool self_weight, 
     // The architecture code (0 curio, 1 paper, 2 paper with self weights) decides the network.
     curio::learned::LearnedPolicy probe;
     for (const bool sw : {false, true}) {
-      probe.configure(default_config(probe, std::string("{random_init: true, architecture: paper, "
-                                                        "spatial_inputs: false, self_weight: ") +
-                                                (sw ? "true}" : "false}")));
+      probe.configure(paper_config(sw));
       try {
         probe.load_state(bytes);
         self_weight = sw;
@@ -416,9 +411,7 @@ json bench_s(const Options& o, const std::string& checkpoint, bool self_weight, 
     }
   }
   curio::learned::LearnedPolicy policy;
-  policy.configure(default_config(policy, std::string("{random_init: true, architecture: paper, "
-                                                      "spatial_inputs: false, self_weight: ") +
-                                              (self_weight ? "true}" : "false}")));
+  policy.configure(paper_config(self_weight));
   if (!bytes.empty()) policy.load_state(bytes);
   auto& net = dynamic_cast<curio::learned::PaperNet&>(policy.net());
   const curio::AttributeSchema schema = bench_schema();
@@ -549,9 +542,10 @@ int main(int argc, char** argv) {
         for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
       if (wants("S"))
         for (const int k : o.ks) {
-          emit(tagged(bench_s(o, "", false, k)));
-          emit(tagged(bench_s(o, "", true, k)));
-          for (const std::string& ckpt : o.checkpoints) emit(tagged(bench_s(o, ckpt, false, k)));
+          emit(tagged(bench_s(o, plugins, "", false, k)));
+          emit(tagged(bench_s(o, plugins, "", true, k)));
+          for (const std::string& ckpt : o.checkpoints)
+            emit(tagged(bench_s(o, plugins, ckpt, false, k)));
         }
     }
     return 0;

@@ -293,17 +293,24 @@ TEST(EntropyPolicyTest, EverythingKnownFallsBackToUniformTargets) {
   expect_frequencies(h, e);
 }
 
+// Every entry of `image` answered except (k, a), which the visual system set one-hot at
+// `state` from a belief of `p` there (the rest spread evenly); `visual` gets that belief.
+void all_answered_but_one_vision_belief(Image& image, VisualGraph& visual, int k, int a,
+                                        int state, double p) {
+  for (int j = 0; j < image.objects(); ++j) image.know_all(j);
+  visual.resize(*image.schema, image.objects());
+  auto row = visual.row(k, a);
+  row.setConstant((1 - p) / (row.size() - 1));
+  row(state) = p;
+  image.memory.set_one_hot(k, a, state, BeliefSource::bottom_up);
+}
+
 // question_vision: a belief the visual system set is still a target, in proportion to the
 // entropy of the visual belief it came from; an answered one never is.
 TEST(EntropyPolicyTest, QuestionVisionWeighsVisionBeliefsByTheirVisualEntropy) {
   Image image(four_boxes());
-  for (int k = 0; k < 4; ++k) image.know_all(k);  // every entry answered...
-  // ...except (2, color), set by the visual system from a belief of 0.9 on state 3.
-  VisualGraph visual(*image.schema, 4);
-  auto row = visual.row(2, kColor);
-  row.setConstant(0.1 / (row.size() - 1));
-  row(3) = 0.9;
-  image.memory.set_one_hot(2, kColor, 3, BeliefSource::bottom_up);
+  VisualGraph visual;
+  all_answered_but_one_vision_belief(image, visual, 2, kColor, 3, 0.9);
   RoundState s = image.state();
   s.visual = &visual;
   auto verifying = make_policy("entropy", "{question_vision: true, reference_rate: 0}");
@@ -325,12 +332,8 @@ TEST(EntropyPolicyTest, QuestionVisionWeighsVisionBeliefsByTheirVisualEntropy) {
 
 TEST(EntropyContextPolicyTest, QuestionVisionMakesAVisionBeliefATarget) {
   Image image(four_boxes());
-  for (int k = 0; k < 4; ++k) image.know_all(k);
-  VisualGraph visual(*image.schema, 4);
-  auto row = visual.row(1, kShape);
-  row.setConstant(0.2 / (row.size() - 1));
-  row(0) = 0.8;
-  image.memory.set_one_hot(1, kShape, 0, BeliefSource::bottom_up);
+  VisualGraph visual;
+  all_answered_but_one_vision_belief(image, visual, 1, kShape, 0, 0.8);
   RoundState s = image.state();
   s.visual = &visual;
   auto policy = make_policy("entropy_context", "{question_vision: true}");

@@ -135,8 +135,7 @@ class CurioNet final : public PolicyNetwork {
                    bool record, int max_rounds, const SpatialFacts* facts = nullptr) override {
     start_image(boxes, num_concepts, record, facts);
     boxes_ = boxes;
-    const int need = record ? std::max(max_rounds, 1) : 2;
-    if (static_cast<int>(rounds_cache_.size()) < need) rounds_cache_.resize(need);
+    rounds_cache_.start(record, max_rounds);
     nn::spatial_affinity(centres, alpha_, true);
     alpha_raw_.resize(k_, k_);
     nn::spatial_affinity(centres, alpha_raw_, false);
@@ -153,17 +152,15 @@ class CurioNet final : public PolicyNetwork {
     dloc_.setZero(k_, 2);
   }
 
-  const CurioRound& round(int t) const override { return rounds_cache_[slot_of(t)]; }
-  CurioRound& round(int t) override { return rounds_cache_[slot_of(t)]; }
+  const CurioRound& round(int t) const override { return rounds_cache_[t]; }
+  CurioRound& round(int t) override { return rounds_cache_[t]; }
 
   CurioRound& forward_target(const RoundInput& in) override {
-    if (record_ && rounds_ >= static_cast<int>(rounds_cache_.size()))
-      rounds_cache_.resize(rounds_cache_.size() * 2);
-    CurioRound& r = rounds_cache_[slot_of(rounds_)];
+    CurioRound& r = rounds_cache_.open(rounds_);
     const int s = config_.slot_width();
     const int kc = k_ * c_;
-    const Matrix& h_prev = rounds_ == 0 ? h0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.h;
-    const Matrix& c_prev = rounds_ == 0 ? c0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.c;
+    const Matrix& h_prev = rounds_ == 0 ? h0_ : rounds_cache_[rounds_ - 1].lstm.h;
+    const Matrix& c_prev = rounds_ == 0 ? c0_ : rounds_cache_[rounds_ - 1].lstm.c;
     // LSTM input: per slot its channels, the object's mean channels and the object's mean
     // previous state.
     const int nch = config_.channels();
@@ -192,18 +189,13 @@ class CurioNet final : public PolicyNetwork {
     t_head_.forward(r.t2.out, r.t_head);
     r.t_pool = r.t2.out.colwise().mean();
     t_value_.forward(r.t_pool, r.t_value);
-    r.v_target = r.t_value.out(0, 0);
-    target_distribution(in, r.t_head.out, r);
-    clear_round(r);
-    ++rounds_;
+    finish_target(in, r.t_head.out, r.t_value.out, r);
     return r;
   }
 
   CurioRound& forward_reference(int target_slot) override {
-    CurioRound& r = rounds_cache_[slot_of(rounds_ - 1)];
-    r.ref_target_slot = target_slot;
-    r.has_reference = k_ > 1;
-    if (!r.has_reference) return r;
+    CurioRound& r = rounds_cache_[rounds_ - 1];
+    if (!start_reference(target_slot, r)) return r;
     const int s = config_.slot_width();
     const int kt = target_slot / c_;
     const Matrix& h = r.lstm.h;
@@ -256,8 +248,6 @@ class CurioNet final : public PolicyNetwork {
   }
 
  private:
-  size_t slot_of(int t) const { return static_cast<size_t>(record_ ? t : t % 2); }
-
   void collect() {
     location_.collect(params_);
     lstm_.collect(params_);
@@ -367,7 +357,7 @@ class CurioNet final : public PolicyNetwork {
   // Per-image state.
   Matrix boxes_, alpha_, alpha_raw_, alpha_slots_, h0_, c0_;
   nn::MlpCache loc_cache_;
-  std::vector<CurioRound> rounds_cache_;
+  RoundBuffer<CurioRound> rounds_cache_;
   // Backward scratch.
   std::vector<Matrix> dh_;
   Matrix dpool_, dt2_, dt1_, dtmp_, ds2_, ds1_, dxref_, dr2_, dr1_, dhbar_;

@@ -100,7 +100,6 @@ struct PaperRound : RoundOutputs {
   nn::MlpCache t_head, t_value;
   // Reference and use branches (only when K > 1).
   Matrix xref, alpha_ref, r_pool, u_pool;
-  Matrix identity_ref;
   detail::PaperConv::Cache r1, r2, s1, s2;
   nn::MlpCache r_head, r_value, s_head;
 };
@@ -167,24 +166,23 @@ class PaperNet final : public PolicyNetwork {
                   std::to_string(num_concepts) + " (and train it for them)");
     start_image(boxes, num_concepts, record, facts);
     boxes_ = boxes;
-    const int need = record ? std::max(max_rounds, 1) : 2;
-    if (static_cast<int>(rounds_cache_.size()) < need) rounds_cache_.resize(need);
+    rounds_cache_.start(record, max_rounds);
     nn::spatial_affinity(centres, alpha_, false);
+    // The self term's graphs (objects; reference candidates), the same every round.
     identity_ = Matrix::Identity(k_, k_);
+    identity_ref_ = Matrix::Identity(k_ - 1, k_ - 1);
     location_.forward(boxes_, loc_cache_);
     h0_.setZero(k_, state_width(config_));
     c0_.setZero(k_, state_width(config_));
   }
 
-  const PaperRound& round(int t) const override { return rounds_cache_[slot_of(t)]; }
-  PaperRound& round(int t) override { return rounds_cache_[slot_of(t)]; }
+  const PaperRound& round(int t) const override { return rounds_cache_[t]; }
+  PaperRound& round(int t) override { return rounds_cache_[t]; }
 
   PaperRound& forward_target(const RoundInput& in) override {
-    if (record_ && rounds_ >= static_cast<int>(rounds_cache_.size()))
-      rounds_cache_.resize(rounds_cache_.size() * 2);
-    PaperRound& r = rounds_cache_[slot_of(rounds_)];
-    const Matrix& h_prev = rounds_ == 0 ? h0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.h;
-    const Matrix& c_prev = rounds_ == 0 ? c0_ : rounds_cache_[slot_of(rounds_ - 1)].lstm.c;
+    PaperRound& r = rounds_cache_.open(rounds_);
+    const Matrix& h_prev = rounds_ == 0 ? h0_ : rounds_cache_[rounds_ - 1].lstm.h;
+    const Matrix& c_prev = rounds_ == 0 ? c0_ : rounds_cache_[rounds_ - 1].lstm.c;
     const int nch = config_.channels();
     r.x.resize(k_, c_ * nch);
     for (int k = 0; k < k_; ++k)
@@ -198,18 +196,13 @@ class PaperNet final : public PolicyNetwork {
     t_head_.forward(r.t_rows, r.t_head);
     r.t_pool = r.t_rows.colwise().mean();
     t_value_.forward(r.t_pool, r.t_value);
-    r.v_target = r.t_value.out(0, 0);
-    target_distribution(in, r.t_head.out, r);
-    clear_round(r);
-    ++rounds_;
+    finish_target(in, r.t_head.out, r.t_value.out, r);
     return r;
   }
 
   PaperRound& forward_reference(int target_slot) override {
-    PaperRound& r = rounds_cache_[slot_of(rounds_ - 1)];
-    r.ref_target_slot = target_slot;
-    r.has_reference = k_ > 1;
-    if (!r.has_reference) return r;
+    PaperRound& r = rounds_cache_[rounds_ - 1];
+    if (!start_reference(target_slot, r)) return r;
     const int w = state_width(config_);
     const int kt = target_slot / c_;
     const int n = k_ - 1;
@@ -223,16 +216,15 @@ class PaperNet final : public PolicyNetwork {
       if (config_.spatial_inputs) r.xref(i, 2 * w) = facts_.closest(kt, j);
       for (int i2 = 0; i2 < n; ++i2) r.alpha_ref(i, i2) = alpha_(j, candidate_object(i2, kt));
     }
-    r.identity_ref = Matrix::Identity(n, n);
-    r1_.forward(r.alpha_ref, r.identity_ref, r.xref, r.r1);
-    r2_.forward(r.alpha_ref, r.identity_ref, r.r1.out, r.r2);
+    r1_.forward(r.alpha_ref, identity_ref_, r.xref, r.r1);
+    r2_.forward(r.alpha_ref, identity_ref_, r.r1.out, r.r2);
     r_head_.forward(r.r2.out, r.r_head);
     reference_distribution(r.r_head.out, r);
     r.r_pool = r.r2.out.colwise().mean();
     r_value_.forward(r.r_pool, r.r_value);
     r.v_reference = r.r_value.out(0, 0);
-    s1_.forward(r.alpha_ref, r.identity_ref, r.xref, r.s1);
-    s2_.forward(r.alpha_ref, r.identity_ref, r.s1.out, r.s2);
+    s1_.forward(r.alpha_ref, identity_ref_, r.xref, r.s1);
+    s2_.forward(r.alpha_ref, identity_ref_, r.s1.out, r.s2);
     r.u_pool = r.s2.out.colwise().mean();
     s_head_.forward(r.u_pool, r.s_head);
     r.logit_use = r.s_head.out(0, 0);
@@ -241,8 +233,6 @@ class PaperNet final : public PolicyNetwork {
   }
 
  private:
-  size_t slot_of(int t) const { return static_cast<size_t>(record_ ? t : t % 2); }
-
   void begin_backward() override {
     dh_.resize(rounds_);
     for (int t = 0; t < rounds_; ++t) dh_[t].setZero(k_, state_width(config_));
@@ -266,13 +256,13 @@ class PaperNet final : public PolicyNetwork {
     s_head_.backward(r.u_pool, r.s_head, g.use_logit, &dpool_);
     ds2_.resize(n, config_.reference_width);
     for (int i = 0; i < n; ++i) ds2_.row(i) = dpool_.row(0) / static_cast<double>(n);
-    s2_.backward(r.alpha_ref, r.identity_ref, r.s1.out, r.s2, ds2_, &ds1_);
-    s1_.backward(r.alpha_ref, r.identity_ref, r.xref, r.s1, ds1_, &dxref_);
+    s2_.backward(r.alpha_ref, identity_ref_, r.s1.out, r.s2, ds2_, &ds1_);
+    s1_.backward(r.alpha_ref, identity_ref_, r.xref, r.s1, ds1_, &dxref_);
     r_head_.backward(r.r2.out, r.r_head, g.reference_scores, &dr2_);
     r_value_.backward(r.r_pool, r.r_value, g.reference_value, &dpool_);
     for (int i = 0; i < n; ++i) dr2_.row(i) += dpool_.row(0) / static_cast<double>(n);
-    r2_.backward(r.alpha_ref, r.identity_ref, r.r1.out, r.r2, dr2_, &dr1_);
-    r1_.backward(r.alpha_ref, r.identity_ref, r.xref, r.r1, dr1_, &dtmp_);
+    r2_.backward(r.alpha_ref, identity_ref_, r.r1.out, r.r2, dr2_, &dr1_);
+    r1_.backward(r.alpha_ref, identity_ref_, r.xref, r.r1, dr1_, &dtmp_);
     dxref_ += dtmp_;
     for (int i = 0; i < n; ++i) {
       dh.row(kt) += dxref_.block(i, 0, 1, w);
@@ -312,9 +302,9 @@ class PaperNet final : public PolicyNetwork {
   nn::Mlp s_head_;
 
   // Per-image state.
-  Matrix boxes_, alpha_, identity_, h0_, c0_;
+  Matrix boxes_, alpha_, identity_, identity_ref_, h0_, c0_;
   nn::MlpCache loc_cache_;
-  std::vector<PaperRound> rounds_cache_;
+  RoundBuffer<PaperRound> rounds_cache_;
   // Backward scratch.
   std::vector<Matrix> dh_;
   Matrix drows_, dpool_, dt2_, dt1_, dtmp_, ds2_, ds1_, dxref_, dr2_, dr1_;

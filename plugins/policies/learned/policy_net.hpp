@@ -160,6 +160,31 @@ namespace detail {
 inline double clamp_log(double p) { return std::log(std::max(p, 1e-300)); }
 }  // namespace detail
 
+/// A network's per-round caches over one image: every round when recording (for the backward
+/// pass), else only the last two (a round reads its predecessor's recurrent state).
+template <class Round>
+class RoundBuffer {
+ public:
+  /// Starts an image; `max_rounds` rounds are reserved when recording.
+  void start(bool record, int max_rounds) {
+    record_ = record;
+    const size_t need = static_cast<size_t>(record ? std::max(max_rounds, 1) : 2);
+    if (rounds_.size() < need) rounds_.resize(need);
+  }
+  /// The cache of round t (0-based), growing the buffer when a recorded dialog outruns it.
+  Round& open(int t) {
+    if (record_ && static_cast<size_t>(t) >= rounds_.size()) rounds_.resize(rounds_.size() * 2);
+    return (*this)[t];
+  }
+  Round& operator[](int t) { return rounds_[slot(t)]; }
+  const Round& operator[](int t) const { return rounds_[slot(t)]; }
+
+ private:
+  size_t slot(int t) const { return static_cast<size_t>(record_ ? t : t % 2); }
+  bool record_ = false;
+  std::vector<Round> rounds_;
+};
+
 /// A question-policy network. One image at a time: begin_image(), then per round
 /// forward_target() and forward_reference(), then finish_image() (loss and, when training,
 /// gradients added to parameters()).
@@ -379,12 +404,25 @@ class PolicyNetwork {
     r.rho /= r.rho.sum();
   }
 
-  /// Resets a round's outputs once its target branch has run.
-  static void clear_round(RoundOutputs& r) {
+  /// The end of every forward_target(): the value, pi from the target scores (K*C x 1), the
+  /// round's other outputs reset, and the round counted.
+  void finish_target(const RoundInput& in, const Matrix& scores, const Matrix& value,
+                     RoundOutputs& r) {
+    r.v_target = value(0, 0);
+    target_distribution(in, scores, r);
     r.has_reference = false;
     r.ref_target_slot = -1;
     r.action = RoundAction{};
     r.reward = 0.0;
+    ++rounds_;
+  }
+
+  /// The start of every forward_reference(): records the target; false when there is no
+  /// other object to refer to (the branch does not run).
+  bool start_reference(int target_slot, RoundOutputs& r) const {
+    r.ref_target_slot = target_slot;
+    r.has_reference = k_ > 1;
+    return r.has_reference;
   }
 
   NetConfig config_;
