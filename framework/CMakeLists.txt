@@ -66,16 +66,19 @@ target_compile_definitions(curio-bench PRIVATE CURIO_BENCH_CXX_FLAGS="${curio_be
 target_include_directories(curio-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/learned)
 include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
 
-# MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun.
-option(CURIO_WITH_MPI "Build curio-run with MPI support when MPI is found" ON)
+# MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun, and
+# curio-train the episodes of each training batch.
+option(CURIO_WITH_MPI "Build curio-run and curio-train with MPI support when MPI is found" ON)
 if(CURIO_WITH_MPI)
   find_package(MPI COMPONENTS CXX QUIET)
   if(MPI_CXX_FOUND)
-    target_sources(curio-run PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/mpi/mpi_group.cpp)
-    target_link_libraries(curio-run PRIVATE MPI::MPI_CXX)
-    target_compile_definitions(curio-run PRIVATE CURIO_WITH_MPI=1)
-    message(STATUS "curio: MPI found (${MPI_CXX_LIBRARIES}): curio-run runs under mpirun")
+    foreach(tool curio-run curio-train)
+      target_sources(${tool} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/mpi/mpi_group.cpp)
+      target_link_libraries(${tool} PRIVATE MPI::MPI_CXX)
+      target_compile_definitions(${tool} PRIVATE CURIO_WITH_MPI=1)
+    endforeach()
+    message(STATUS "curio: MPI found (${MPI_CXX_LIBRARIES}): curio-run and curio-train run under mpirun")
   else()
-    message(STATUS "curio: no MPI found; curio-run runs as one process")
+    message(STATUS "curio: no MPI found; curio-run and curio-train run as one process")
   endif()
 endif()

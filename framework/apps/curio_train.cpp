@@ -8,16 +8,22 @@
 #include <curio/engine/tool.hpp>
 #include <curio/engine/trainer.hpp>
 
+#ifdef CURIO_WITH_MPI
+#include "mpi/mpi_group.hpp"
+#endif
+
 int main(int argc, char** argv) {
   CLI::App app{"curio-train: trains the policy named by the experiment's `train:` section over "
                "episodes of images (visual system reset each episode, A2C update after each), "
                "validates it, and writes the best checkpoint. The training state is saved "
-               "after every episode; --resume continues a killed run exactly.\n"
+               "after every batch; --resume continues a killed run exactly. Under mpirun the "
+               "episodes of each batch (train.batch_episodes) are spread over the ranks.\n"
                "Example: curio-train experiments/train_learned.yaml --set train.episodes=20"};
   std::string file;
   std::vector<std::string> sets;
   bool resume = false, force = false, allow_dirty = false, quiet = false;
   int stop_after = -1;
+  int threads = -1;
   app.add_option("experiment", file, "experiment YAML with a train: section")->required();
   app.add_option("--set", sets, "override a key: --set train.episodes=20 (repeatable)")
       ->expected(1)
@@ -29,8 +35,11 @@ int main(int argc, char** argv) {
   app.add_flag("--allow-dirty", allow_dirty,
                "train although the source tree has uncommitted changes (recorded in the "
                "checkpoint's sidecar)");
+  app.add_option("--threads", threads,
+                 "threads of this process (0: one per core; default: the file's): a batch's "
+                 "episodes, and validation beside them; the checkpoint does not depend on it");
   app.add_flag("--quiet", quiet, "no progress lines");
-  app.add_option("--stop-after", stop_after, "stop after N episodes of this call (to test --resume)");
+  app.add_option("--stop-after", stop_after, "stop, as if killed, once N episodes of this call are done (whole batches; to test --resume)");
   CLI11_PARSE(app, argc, argv);
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
@@ -44,9 +53,21 @@ int main(int argc, char** argv) {
     options.progress = !quiet;
     options.command = command;
     options.stop_after = stop_after;
+    options.threads = threads;
+#ifdef CURIO_WITH_MPI
+    std::unique_ptr<curio::ProcessGroup> world;
+    if (curio::launched_by_mpi()) {
+      world = curio::mpi_world(&argc, &argv);
+      options.group = world.get();
+    }
+    const bool report = !world || world->rank() == 0;
+#else
+    const bool report = true;
+#endif
     const curio::TrainSummary s = curio::train_policy(e, options);
-    std::printf("episodes %d, best episode %d, best validation recall %.4f\n", s.episodes_done,
-                s.best_episode, s.best_validation);
+    if (report)
+      std::printf("episodes %d, best episode %d, best validation recall %.4f\n", s.episodes_done,
+                  s.best_episode, s.best_validation);
     return 0;
   });
 }

@@ -68,7 +68,7 @@ endif()
 file(MAKE_DIRECTORY ${WORK_DIR}/unlinked)
 file(WRITE ${WORK_DIR}/unlinked/CMakeLists.txt "cmake_minimum_required(VERSION 3.20)
 project(unlinked LANGUAGES CXX)
-find_package(curio 1 REQUIRED)
+find_package(curio 2 REQUIRED)
 curio_add_plugin(NAME unlinked KIND policy SOURCES ${PROJECT_DIR}/mlp_scored_policy.cpp)
 ")
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/unlinked -B ${WORK_DIR}/unlinked/build

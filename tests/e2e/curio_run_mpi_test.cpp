@@ -52,4 +52,45 @@ TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
   fs::remove_all(root);
 }
 
+// `mpirun -np 2 curio-train` runs each batch's episodes on both ranks and writes the
+// checkpoint of one process with the same batch.
+TEST(CurioTrainMpi, TwoRanksTrainTheCheckpointOfOneProcess) {
+  const std::string mpiexec = CURIO_TEST_MPIEXEC;
+  const std::string bin = CURIO_TEST_BIN_DIR;
+  const fs::path root = fs::temp_directory_path() / ("curio_mpi_train_test_" + std::to_string(::getpid()));
+  fs::create_directories(root);
+  const auto version = curio::testing::run_command(bin + "/curio-run --version", root / "io");
+  if (mpiexec.empty() || version.out.find("MPI") == std::string::npos)
+    GTEST_SKIP() << "built without MPI (install libopenmpi-dev openmpi-bin: scripts/setup.sh does)";
+  ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
+  ::setenv("CURIO_SOURCE_TREE", "", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  auto args = [&](const std::string& name) {
+    return shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/learned_tiny.yaml") +
+           " --quiet --threads 1 --set datasets.tiny_train.path=" + shell_quote((root / "train").string()) +
+           " --set datasets.tiny_val.path=" + shell_quote((root / "val").string()) +
+           " --set train.episodes=4 --set train.batch_episodes=2 --set train.validate_every=2" +
+           " --set output_dir=" + shell_quote((root / name).string()) +
+           " --set train.checkpoint=" + shell_quote((root / (name + ".ckpt")).string());
+  };
+  const auto one = curio::testing::run_command(bin + "/curio-train " + args("one"), root / "io");
+  ASSERT_EQ(one.exit_code, 0) << one.all();
+  const auto two = curio::testing::run_command(
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"), root / "io");
+  ASSERT_EQ(two.exit_code, 0) << two.all();
+  const std::string a = read_text(root / "one.ckpt");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(read_text(root / "two.ckpt"), a);
+  EXPECT_EQ(read_text(root / "two/learned_tiny_training/training_curves.csv"),
+            read_text(root / "one/learned_tiny_training/training_curves.csv"));
+  EXPECT_NE(read_text(root / "two.ckpt.json").find("\"processes\": 2"), std::string::npos);
+  // A refusal on rank 0 (an earlier training, no --resume) stops both ranks.
+  const auto again = curio::testing::run_command(
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"), root / "io");
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.all().find("pass --resume to"), std::string::npos) << again.all();
+  fs::remove_all(root);
+}
+
 }  // namespace

@@ -130,6 +130,35 @@ TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
   EXPECT_NE(a, slurp(root_ / "seed9.ckpt"));
 }
 
+// A synchronous batch (train.batch_episodes) gives one checkpoint whatever the thread
+// count, and a run killed while a validation was running beside the episodes resumes to it.
+TEST_F(CurioTrainTest, ABatchTrainsToTheSameBytesOnOneOrTwoThreads) {
+  const std::string batch = " --set train.batch_episodes=2 --set train.validate_every=2";
+  const Result one = run("curio-train", common("batch1", 6) + batch + " --threads 1");
+  ASSERT_EQ(one.code, 0) << one.output;
+  const Result two = run("curio-train", common("batch2", 6) + batch + " --threads 2");
+  ASSERT_EQ(two.code, 0) << two.output;
+  const std::string a = slurp(root_ / "batch1.ckpt");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, slurp(root_ / "batch2.ckpt"));
+  const std::string curves = slurp(root_ / "batch1/learned_tiny_training/training_curves.csv");
+  EXPECT_EQ(curves, slurp(root_ / "batch2/learned_tiny_training/training_curves.csv"));
+  // Stopped after the first batch, its validation still running in the background.
+  const Result first = run("curio-train", common("batchsplit", 6) + batch + " --threads 2 --stop-after 2");
+  ASSERT_EQ(first.code, 0) << first.output;
+  const Result rest = run("curio-train", common("batchsplit", 6) + batch + " --threads 2 --resume");
+  ASSERT_EQ(rest.code, 0) << rest.output;
+  EXPECT_EQ(a, slurp(root_ / "batchsplit.ckpt"));
+  EXPECT_EQ(curves, slurp(root_ / "batchsplit/learned_tiny_training/training_curves.csv"));
+  // A batch is not a sequence of single-episode updates.
+  const Result single = run("curio-train", common("single", 6) + " --set train.validate_every=2");
+  ASSERT_EQ(single.code, 0) << single.output;
+  EXPECT_NE(a, slurp(root_ / "single.ckpt"));
+  const auto side = nlohmann::json::parse(slurp(root_ / "batch2.ckpt.json"));
+  EXPECT_EQ(side["batch_episodes"], 2);
+  EXPECT_EQ(side["processes"], 1);
+}
+
 TEST_F(CurioTrainTest, TrainingImprovesRecallOverTheUntrainedStart) {
   const Result train = run("curio-train", common("long", 40));
   ASSERT_EQ(train.code, 0) << train.output;

@@ -186,6 +186,17 @@ TEST_F(ExperimentTest, DatasetNeedsPathOrGenerate) {
                              "(e.g. --set datasets.toy.path=DIR)");
 }
 
+TEST_F(ExperimentTest, ValidationFallsBetweenTrainingBatches) {
+  const std::string f = write("e.yaml", std::string(kValid) +
+                                            "train: {dataset: toy, checkpoint: p.ckpt, "
+                                            "batch_episodes: 4, validate_every: 6}\n");
+  EXPECT_EQ(error_of(f), f + ":13:78: train.validate_every: must be a multiple of "
+                             "train.batch_episodes (4)");
+  const Experiment e = load_experiment(f, {"train.validate_every=8"});
+  EXPECT_EQ(e.train.batch_episodes, 4);
+  EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"}).train.batch_episodes, 1);
+}
+
 TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
   const std::vector<ParamSpec> specs = {
       {"hidden", ParamType::integer, "64", false, "units"},

@@ -319,12 +319,12 @@ struct Played {
 // Plays `images` images of random K in 1..10 with C concepts through `p`; memory entries
 // become one-hot as if every answer were valid, so that masks and entropies change.
 Played play_episode(LearnedPolicy& p, uint64_t seed, bool training, int images, int concepts,
-                    int rounds = 12, bool check_legal = true) {
+                    int rounds = 12, bool check_legal = true, bool defer = false) {
   Played out;
   Rng env(seed);
   Rng rng(seed + 1);
   const AttributeSchema schema = schema_with(concepts);
-  p.begin_episode({images, training, seed});
+  p.begin_episode({images, training, seed, defer});
   for (int i = 0; i < images; ++i) {
     const int k = 1 + env.below(10);
     const std::vector<Box> boxes = random_boxes(env, k);
@@ -534,6 +534,61 @@ TEST(LearnedPolicy, RejectsBadCheckpoints) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("hidden 64"), std::string::npos) << e.what();
   }
+}
+
+// Batch training: a deferred episode leaves the weights alone and hands over its gradient;
+// a batch of one applied later is exactly the step the episode would have taken itself.
+TEST(LearnedPolicy, ADeferredBatchOfOneIsTheDirectStep) {
+  for (const char* arch : {"curio", "paper"}) {
+    const std::vector<std::pair<std::string, std::string>> params = {
+        {"architecture", arch}, {"spatial_inputs", "false"}};
+    LearnedPolicy direct, deferred;
+    direct.configure(config_for(direct, 41, params));
+    deferred.configure(config_for(deferred, 41, params));
+    ASSERT_TRUE(deferred.traits().batch_trainable);
+    const std::string start = deferred.save_state();
+    const Played a = play_episode(direct, 7, true, 6, 4);
+    const Played b = play_episode(deferred, 7, true, 6, 4, 12, true, true);
+    EXPECT_EQ(a.choices, b.choices) << arch;
+    EXPECT_EQ(deferred.save_state(), start) << arch << ": a deferred episode changed the weights";
+    const std::string update = deferred.take_update();
+    ASSERT_FALSE(update.empty());
+    EXPECT_TRUE(deferred.take_update().empty()) << "an update is handed over once";
+    deferred.apply_updates({update});
+    EXPECT_EQ(deferred.save_state(), direct.save_state()) << arch;
+    EXPECT_EQ(deferred.training_stats(), direct.training_stats()) << arch;
+  }
+}
+
+// The batch's step depends on the updates and their order only, not on which instance
+// computed them: the property that makes threads and MPI ranks interchangeable.
+TEST(LearnedPolicy, ABatchStepDependsOnlyOnItsUpdates) {
+  LearnedPolicy master, x, y, z;
+  for (LearnedPolicy* p : {&master, &x, &y, &z}) p->configure(config_for(*p, 43));
+  const std::string start = master.save_state();
+  play_episode(x, 1, true, 5, 4, 12, true, true);
+  play_episode(y, 2, true, 5, 4, 12, true, true);
+  const std::string u1 = x.take_update(), u2 = y.take_update();
+  play_episode(z, 1, true, 5, 4, 12, true, true);
+  const std::string v1 = z.take_update();
+  z.load_state(start);
+  play_episode(z, 2, true, 5, 4, 12, true, true);
+  const std::string v2 = z.take_update();
+  EXPECT_EQ(u1, v1);
+  EXPECT_EQ(u2, v2);
+  master.apply_updates({u1, u2});
+  EXPECT_NE(master.save_state(), start);
+  LearnedPolicy again;
+  again.configure(config_for(again, 43));
+  again.apply_updates({v1, v2});
+  EXPECT_EQ(again.save_state(), master.save_state());
+  // An update from another network is refused, and changes nothing.
+  LearnedPolicy other;
+  other.configure(config_for(other, 43, {{"hidden", "32"}}));
+  const std::string before = other.save_state();
+  EXPECT_THROW(other.apply_updates({u1}), Error);
+  EXPECT_THROW(other.apply_updates({"garbage"}), Error);
+  EXPECT_EQ(other.save_state(), before);
 }
 
 TEST(LearnedPolicy, PaperArchitectureTrainsSavesAndLoads) {

@@ -55,12 +55,19 @@ struct EpisodeInfo {
   int num_images = 0;
   bool training = false;  ///< explore and learn (curio-train), else act greedily
   uint64_t seed = 0;
+  /// Synchronous batch training (train.batch_episodes > 1): end_episode() computes this
+  /// episode's update but does not apply it; the host takes it with take_update() and
+  /// applies a whole batch with apply_updates(). Only for policies with batch_trainable.
+  bool defer_update = false;
 };
 
 /// What a policy can do; the host checks it against the experiment file.
 struct PolicyTraits {
   bool asks_one_hop = true;  ///< may pick a reference object
   bool trainable = false;    ///< learns in end_episode() when EpisodeInfo::training
+  /// Implements take_update() and apply_updates(): can train on batches of episodes
+  /// whose updates were computed elsewhere (other threads, other MPI ranks).
+  bool batch_trainable = false;
 };
 
 /// Picks the next question's (target, concept, optional reference).
@@ -95,6 +102,13 @@ class Policy {
   /// Learned state (weights, optimiser moments) as bytes, for checkpoints.
   virtual std::string save_state() const { return {}; }
   virtual void load_state(const std::string& bytes) { (void)bytes; }
+  /// Batch training, after end_episode() of an episode begun with defer_update: that
+  /// episode's update (e.g. its gradient) as bytes, handed over once.
+  virtual std::string take_update() { return {}; }
+  /// Applies one batch: the updates of its episodes in episode order, each computed from
+  /// the state this policy had when the batch began. The result may depend only on these
+  /// bytes and their order, so that a batch yields one state whoever ran its episodes.
+  virtual void apply_updates(const std::vector<std::string>& updates) { (void)updates; }
 };
 
 }  // namespace curio

@@ -147,23 +147,6 @@ std::string failure_text(const std::exception& ex, const Experiment& e, int imag
   return ex.what();
 }
 
-/// Runs `step` where `here`, then fails on every rank if it failed on any: the rank that
-/// failed rethrows its error, the others say which step stopped the run.
-template <class Step>
-void collective(ProcessGroup& group, bool here, const std::string& what, Step step) {
-  std::exception_ptr failure;
-  if (here) {
-    try {
-      step();
-    } catch (...) {
-      failure = std::current_exception();
-    }
-  }
-  if (group.all_ok(!failure)) return;
-  if (failure) std::rethrow_exception(failure);
-  throw Error("another process of this run failed while " + what + " (see its message)");
-}
-
 /// Claims the results directory: locks it, then applies the overwrite rules to what it
 /// holds. Returns true when units already on disk may be kept (a matching resume).
 bool claim_results_directory(const fs::path& out, const RunOptions& options,

@@ -73,6 +73,7 @@ const std::vector<ExperimentKey> kKeys = {
     {"train.dataset", "string", "(required)", "dataset the training episodes are sampled from"},
     {"train.episodes", "integer", "200", "training episodes"},
     {"train.images_per_episode", "integer", "100", "images per episode (n)"},
+    {"train.batch_episodes", "integer", "1", "episodes per update: a synchronous A2C batch, run in parallel (threads, MPI ranks); the mean of their gradients is one step"},
     {"train.validation_dataset", "string", "", "dataset for validation (greedy policy); empty: none"},
     {"train.validate_every", "integer", "10", "validate every k episodes (and after the last)"},
     {"train.validation_folds", "integer", "2", "validation folds"},
@@ -554,8 +555,14 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     tr.images_per_episode = get_int32(t, "images_per_episode", tr.images_per_episode);
     require_positive(t, "images_per_episode", tr.images_per_episode);
     if (t.has("validation_dataset")) tr.validation_dataset = dataset_name("validation_dataset");
+    tr.batch_episodes = get_int32(t, "batch_episodes", tr.batch_episodes);
+    require_positive(t, "batch_episodes", tr.batch_episodes);
     tr.validate_every = get_int32(t, "validate_every", tr.validate_every);
     require_positive(t, "validate_every", tr.validate_every);
+    // The policy changes only between batches: validating inside one would be ambiguous.
+    if (tr.validate_every % tr.batch_episodes != 0)
+      throw t.error("validate_every", "must be a multiple of train.batch_episodes (" +
+                                          std::to_string(tr.batch_episodes) + ")");
     tr.validation_folds = get_int32(t, "validation_folds", tr.validation_folds);
     require_positive(t, "validation_folds", tr.validation_folds);
     tr.validation_images_per_fold =

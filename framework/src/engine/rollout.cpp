@@ -139,7 +139,8 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
   if (options.initial_vision_state && !options.initial_vision_state->empty())
     call_plugin(agent.vision_name, "load_state",
                 [&] { agent.vision->load_state(*options.initial_vision_state); });
-  EpisodeInfo episode{num_images, options.training_policy, master.derive(3).next_u64()};
+  EpisodeInfo episode{num_images, options.training_policy, master.derive(3).next_u64(),
+                      options.training_policy && options.defer_update};
   call_plugin(agent.policy_name, "begin_episode", [&] { agent.policy->begin_episode(episode); });
   const PolicyTraits traits = agent.policy->traits();
 

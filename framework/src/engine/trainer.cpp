@@ -3,11 +3,16 @@
 #include <curio/engine/trainer.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
+#include <mutex>
+#include <optional>
+#include <thread>
 
 #include <unistd.h>
 
@@ -21,6 +26,7 @@
 #include <curio/engine/metrics.hpp>
 #include <curio/engine/plot.hpp>
 #include <curio/engine/plugin_host.hpp>
+#include <curio/engine/process_group.hpp>
 #include <curio/engine/rollout.hpp>
 #include <curio/version.hpp>
 
@@ -30,7 +36,8 @@ namespace {
 
 constexpr char kStateMagic[8] = {'C', 'U', 'R', 'I', 'O', 'T', 'R', 'N'};
 // Version 2 appends a SHA-256 of every byte before it: a flipped bit anywhere is refused.
-constexpr uint32_t kStateVersion = 2;
+// Version 3 adds the validation still running when the state was written.
+constexpr uint32_t kStateVersion = 3;
 constexpr size_t kChecksumBytes = 64;  // hex digits
 
 // The resumable state: everything the remaining episodes depend on.
@@ -42,6 +49,11 @@ struct TrainState {
   std::string policy_state;
   std::string best_policy_state;
   std::string curves;  ///< training_curves.csv so far
+  /// A validation still running (in the background) when this state was written: the
+  /// episode it belongs to (-1: none) and the policy state it validates. A resumed run
+  /// runs it again; its result is the same.
+  int32_t pending_episode = -1;
+  std::string pending_state;
 };
 
 void put_u32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
@@ -61,6 +73,8 @@ std::string encode(const TrainState& st) {
   put_bytes(s, st.policy_state);
   put_bytes(s, st.best_policy_state);
   put_bytes(s, st.curves);
+  s.append(reinterpret_cast<const char*>(&st.pending_episode), 4);
+  put_bytes(s, st.pending_state);
   return s + sha256_hex(s);
 }
 
@@ -111,6 +125,10 @@ TrainState decode(const std::string& file, const std::string& path) {
   st.policy_state = bytes();
   st.best_policy_state = bytes();
   st.curves = bytes();
+  need(4);
+  std::memcpy(&st.pending_episode, s.data() + at, 4);
+  at += 4;
+  st.pending_state = bytes();
   if (at != s.size()) throw Error(path + ": trailing bytes after the training state");
   return st;
 }
@@ -210,6 +228,181 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
   }
 }
 
+// What one training episode gives the host: its figures, and with a deferred update the
+// policy's bytes for apply_updates().
+struct EpisodeOutcome {
+  double reward = 0.0;  ///< return per image
+  double recall = 0.0;  ///< final recall of the episode's images
+  std::vector<std::pair<std::string, double>> stats;
+  std::string update;
+};
+
+// Outcomes cross MPI ranks as bytes: (index, reward, recall, stats, update) records.
+void put_f64(std::string& s, double v) { s.append(reinterpret_cast<const char*>(&v), 8); }
+
+std::string encode_outcomes(const std::vector<std::pair<int, EpisodeOutcome>>& outcomes) {
+  std::string s;
+  put_u32(s, static_cast<uint32_t>(outcomes.size()));
+  for (const auto& [index, o] : outcomes) {
+    put_u32(s, static_cast<uint32_t>(index));
+    put_f64(s, o.reward);
+    put_f64(s, o.recall);
+    put_u32(s, static_cast<uint32_t>(o.stats.size()));
+    for (const auto& [name, v] : o.stats) put_bytes(s, name), put_f64(s, v);
+    put_bytes(s, o.update);
+  }
+  return s;
+}
+
+void decode_outcomes(const std::string& s, std::vector<EpisodeOutcome>& into) {
+  size_t at = 0;
+  auto take = [&](void* out, size_t n) {
+    if (n > s.size() - at) throw Error("training: a truncated batch message from another rank");
+    std::memcpy(out, s.data() + at, n);
+    at += n;
+  };
+  auto u32 = [&] { uint32_t v; take(&v, 4); return v; };
+  auto f64 = [&] { double v; take(&v, 8); return v; };
+  auto bytes = [&] {
+    uint64_t n;
+    take(&n, 8);
+    if (n > s.size() - at) throw Error("training: a truncated batch message from another rank");
+    std::string b = s.substr(at, n);
+    at += n;
+    return b;
+  };
+  for (uint32_t k = u32(); k > 0; --k) {
+    const uint32_t index = u32();
+    if (index >= into.size()) throw Error("training: a batch message names episode " +
+                                          std::to_string(index) + " outside the batch");
+    EpisodeOutcome& o = into[index];
+    o.reward = f64();
+    o.recall = f64();
+    for (uint32_t n = u32(); n > 0; --n) {
+      std::string name = bytes();
+      o.stats.emplace_back(std::move(name), f64());
+    }
+    o.update = bytes();
+  }
+}
+
+// What every episode and every validation reads; shared by the worker threads, never
+// written while they run.
+struct TrainingRun {
+  const Experiment& e;
+  const BoundPlugin& policy_slot;
+  const BoundPlugin& vision;
+  const BoundPlugin& oracle;
+  const Dataset& train;
+  const Dataset& val;
+  RolloutOptions rollout;
+};
+
+// Episode `ep` of Algorithm 2: its images and its fresh visual system come from streams
+// derived from the seed and ep alone, so it is the same episode on any thread or rank.
+EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int ep, bool defer) {
+  const TrainingSpec& spec = run.e.train;
+  const Rng ep_rng = Rng(run.e.seed).derive(0x747261696eull).derive(static_cast<uint64_t>(ep));  // "train"
+  const std::vector<int> images =
+      sample_images(run.train.size(), spec.images_per_episode, ep_rng.derive(1));
+  auto vis = run.vision.make_vision(ep_rng.derive(2).next_u64(), *run.train.schema);
+  auto ora = run.oracle.make_oracle(0);
+  call_plugin(run.vision.name(), "prepare", [&] { vis->prepare(run.train.view); });
+  RolloutOptions ro = run.rollout;
+  ro.training_policy = true;
+  ro.defer_update = defer;
+  const Agent agent{&policy, vis.get(), ora.get(), run.policy_slot.name(), run.vision.name(),
+                    run.oracle.name()};
+  const EpisodeLog episode = run_episode(run.train, images, agent, ro, ep_rng.derive(3).next_u64());
+  EpisodeOutcome out;
+  for (const auto& r : episode.rounds) out.reward += r.reward;
+  out.reward /= spec.images_per_episode;
+  out.recall = recall_at(curves_of(episode, run.rollout.rounds), run.rollout.rounds);
+  out.stats = policy.training_stats();
+  if (defer) out.update = call_plugin(run.policy_slot.name(), "take_update", [&] { return policy.take_update(); });
+  return out;
+}
+
+// The greedy policy of `policy_state` on the validation folds: mean R@T and mean AUC.
+std::pair<double, double> validate_policy(const TrainingRun& run, const std::string& policy_state) {
+  const TrainingSpec& spec = run.e.train;
+  auto policy = run.policy_slot.make_policy(run.e.seed);
+  call_plugin(run.policy_slot.name(), "load_state", [&] { policy->load_state(policy_state); });
+  auto ora = run.oracle.make_oracle(0);
+  std::vector<double> r_t, auc;
+  for (int f = 0; f < spec.validation_folds; ++f) {
+    std::vector<int> fold_images;
+    for (int j = 0; j < spec.validation_images_per_fold; ++j)
+      fold_images.push_back(f * spec.validation_images_per_fold + j);
+    const uint64_t fold_seed = Rng(run.e.seed).derive(0x76616cull).derive(static_cast<uint64_t>(f)).next_u64();
+    auto v = run.vision.make_vision(fold_seed, *run.val.schema);
+    call_plugin(run.vision.name(), "prepare", [&] { v->prepare(run.val.view); });
+    const Agent va{policy.get(), v.get(), ora.get(), run.policy_slot.name(), run.vision.name(),
+                   run.oracle.name()};
+    const FoldCurves c = curves_of(run_episode(run.val, fold_images, va, run.rollout, fold_seed),
+                                   run.rollout.rounds);
+    r_t.push_back(recall_at(c, run.rollout.rounds));
+    auc.push_back(recall_auc(c));
+  }
+  return {statistic(r_t).mean, statistic(auc).mean};
+}
+
+// Puts a validation's cells into the row of its episode (written with them empty).
+void fill_validation_cells(std::string& csv, int episode, const std::string& cells) {
+  const std::string key = std::to_string(episode) + ",";
+  size_t line = csv.find('\n') + 1;  // past the header
+  while (line < csv.size() && csv.compare(line, key.size(), key) != 0)
+    line = csv.find('\n', line) + 1;
+  const size_t end = csv.find('\n', line);
+  if (line >= csv.size() || end == std::string::npos || end < line + 2 ||
+      csv.compare(end - 2, 2, ",,") != 0)
+    throw Error("training: no row of episode " + std::to_string(episode) + " awaits its validation");
+  csv.replace(end - 2, 2, cells);
+}
+
+// The columns of training_curves.csv after episode, reward and recall.
+std::vector<std::string> stat_columns(const std::string& csv) {
+  std::vector<std::string> names;
+  const std::string head = csv.substr(0, csv.find('\n'));
+  size_t a = 0;
+  for (int col = 0;; ++col) {
+    const size_t b = head.find(',', a);
+    const std::string name = head.substr(a, b == std::string::npos ? b : b - a);
+    if (col >= 3 && name != "val_recall" && name != "val_auc") names.push_back(name);
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  return names;
+}
+
+// Runs `work(i, slot)` for i in [0, n) on up to `threads` threads (slot: the thread's
+// index, for per-thread instances); the first exception is rethrown after all finish.
+template <class Work>
+void parallel_for(int n, int threads, Work work) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    for (int i = 0; i < n; ++i) work(i, 0);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::mutex failure_mutex;
+  std::exception_ptr failure;
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (int i = next++; i < n; i = next++) {
+        try {
+          work(i, t);
+        } catch (...) {
+          std::lock_guard<std::mutex> guard(failure_mutex);
+          if (!failure) failure = std::current_exception();
+        }
+      }
+    });
+  for (auto& th : pool) th.join();
+  if (failure) std::rethrow_exception(failure);
+}
+
 }  // namespace
 
 void check_train_state(const std::string& bytes, const std::string& path) { decode(bytes, path); }
@@ -222,21 +415,27 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.train.present)
     throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
   auto log = spdlog::get("curio.engine") ? spdlog::get("curio.engine") : spdlog::default_logger();
+  SingleProcess single;
+  ProcessGroup& group = options.group ? *options.group : single;
+  const bool root = group.rank() == 0;
   const TrainingSpec& spec = e.train;
   const fs::path out = training_directory(e);
   const fs::path state_path = out / "train_state.bin";
   // Everything that can refuse the run, before the first episode: the directory (new,
-  // or this training's own), the resume state, the checkpoint's folder.
-  check_output_directory(out.string(), "training", true, "the training directory");
-  const bool have_state = fs::exists(state_path);
-  if (options.resume && !have_state)
-    throw Error("--resume: no training state '" + state_path.string() +
-                "' to continue; run without --resume to start");
-  if (!options.resume && have_state && !options.force)
-    throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
-                "continue it or --force to start afresh");
-  if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
-  {
+  // or this training's own), the resume state, the checkpoint's folder, the source tree.
+  // Rank 0 owns the files; the others learn its verdict.
+  SourceState source;
+  bool have_state = false;
+  collective(group, root, "checking the training directory", [&] {
+    check_output_directory(out.string(), "training", true, "the training directory");
+    have_state = fs::exists(state_path);
+    if (options.resume && !have_state)
+      throw Error("--resume: no training state '" + state_path.string() +
+                  "' to continue; run without --resume to start");
+    if (!options.resume && have_state && !options.force)
+      throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
+                  "continue it or --force to start afresh");
+    if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
     const fs::path ck = fs::absolute(spec.checkpoint);
     std::error_code ec;
     fs::create_directories(ck.parent_path(), ec);
@@ -250,18 +449,21 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     if (!ok)
       throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
                   ck.parent_path().string() + "' is not writable");
-  }
-  const SourceState source = source_state();
-  if (source.known && !source.clean && !options.allow_dirty)
-    throw Error("the source tree '" + source.tree + "' has uncommitted changes (git status); "
-                "commit them so that the checkpoint names its code, or pass --allow-dirty "
-                "(recorded in the checkpoint's sidecar)");
-  if (!source.known)
-    log->warn("the source tree's commit is unknown (no git repository at '{}'); the sidecar "
-              "records none", source.tree);
-  const DirectoryLock lock(out.string(), "curio-train");
-  if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
-  mark_output_directory(out.string(), "training");
+    source = source_state();
+    if (source.known && !source.clean && !options.allow_dirty)
+      throw Error("the source tree '" + source.tree + "' has uncommitted changes (git status); "
+                  "commit them so that the checkpoint names its code, or pass --allow-dirty "
+                  "(recorded in the checkpoint's sidecar)");
+    if (!source.known)
+      log->warn("the source tree's commit is unknown (no git repository at '{}'); the sidecar "
+                "records none", source.tree);
+  });
+  std::optional<DirectoryLock> lock;
+  collective(group, root, "claiming the training directory", [&] {
+    lock.emplace(out.string(), "curio-train");
+    if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
+    mark_output_directory(out.string(), "training");
+  });
   const std::string cache = (fs::path(cache_directory()) / "features").string();
   const PluginRegistry registry(PluginRegistry::default_directories());
 
@@ -273,36 +475,61 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   const BoundPlugin vision(registry, PluginKind::visual_system, e.vision, "vision", e.base_dir, cache);
   const BoundPlugin oracle(registry, PluginKind::oracle, e.oracle, "oracle", e.base_dir, cache);
 
-  const Dataset train = materialize_dataset(e.dataset(spec.dataset), false);
-  if (train.size() < spec.images_per_episode)
-    throw ConfigError(e.file + ": train.dataset '" + spec.dataset + "' has " +
-                      std::to_string(train.size()) + " images, fewer than train.images_per_episode");
-  Dataset val;
+  // Rank 0 renders and caches the data sets first; the others then read the cache.
+  Dataset train, val;
   const bool validate = !spec.validation_dataset.empty();
-  if (validate) {
-    val = materialize_dataset(e.dataset(spec.validation_dataset), false);
-    if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
-      throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
-                        std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
-  }
+  auto materialize = [&] {
+    train = materialize_dataset(e.dataset(spec.dataset), false);
+    if (train.size() < spec.images_per_episode)
+      throw ConfigError(e.file + ": train.dataset '" + spec.dataset + "' has " +
+                        std::to_string(train.size()) + " images, fewer than train.images_per_episode");
+    if (validate) {
+      val = materialize_dataset(e.dataset(spec.validation_dataset), false);
+      if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
+        throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
+                          std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
+    }
+  };
+  collective(group, root, "preparing the datasets", materialize);
+  collective(group, !root, "preparing the datasets", materialize);
 
   auto policy = policy_slot.make_policy(e.seed);
   if (!policy->traits().trainable)
     throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + policy_slot.name() +
                       ") is not trainable");
+  // One process and one episode per update is Algorithm 2 as written: the policy runs its
+  // episode and updates itself. Otherwise episodes defer their updates to a batch step.
+  const int batch = spec.batch_episodes;
+  const bool batched = batch > 1 || group.size() > 1;
+  if (batched && !policy->traits().batch_trainable)
+    throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + policy_slot.name() +
+                      ") cannot train in batches (PolicyTraits::batch_trainable); set "
+                      "train.batch_episodes to 1 and run one process");
+  if (group.size() > batch && root)
+    log->warn("{} processes but train.batch_episodes is {}: {} of them will idle", group.size(),
+              batch, group.size() - batch);
+  int threads = options.threads >= 0 ? options.threads : e.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // What changes the computation only: a corrected output path still resumes.
   const std::string config_hash = computation_hash(e);
 
   TrainState st;
   st.config_hash = config_hash;
-  if (options.resume) {
-    st = decode(read_file(state_path.string()), state_path.string());
-    if (st.config_hash != config_hash)
+  std::string state_bytes;
+  collective(group, root, "reading the training state", [&] {
+    if (!options.resume) return;
+    state_bytes = read_file(state_path.string());
+    const TrainState on_disk = decode(state_bytes, state_path.string());
+    if (on_disk.config_hash != config_hash)
       throw ConfigError(state_path.string() +
                         ": written for another configuration; remove it or drop --resume");
+  });
+  if (options.resume) {
+    state_bytes = group.all_gather(root ? state_bytes : std::string())[0];
+    st = decode(state_bytes, state_path.string());
     call_plugin(policy_slot.name(), "load_state", [&] { policy->load_state(st.policy_state); });
-    log->info("resuming after episode {} of {}", st.episodes_done, spec.episodes);
-  } else if (have_state) {
+    if (root) log->info("resuming after episode {} of {}", st.episodes_done, spec.episodes);
+  } else if (have_state && root) {
     log->info("starting afresh (--force: replacing {})", state_path.string());
   }
 
@@ -312,103 +539,142 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   ro.threshold_floor = e.protocol.threshold_floor;
   ro.training = e.training;
   ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
+  const TrainingRun run{e, policy_slot, vision, oracle, train, val, ro};
 
-  std::vector<std::string> stat_names;
-  const Rng root = Rng(e.seed).derive(0x747261696eull);  // "train"
-  const auto t0 = std::chrono::steady_clock::now();
-  int run_this_call = 0;
-  for (int ep = static_cast<int>(st.episodes_done); ep < spec.episodes; ++ep) {
-    if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
-    const Rng ep_rng = root.derive(static_cast<uint64_t>(ep));
-    const std::vector<int> images = sample_images(train.size(), spec.images_per_episode, ep_rng.derive(1));
-    auto vis = vision.make_vision(ep_rng.derive(2).next_u64(), *train.schema);
-    auto ora = oracle.make_oracle(0);
-    call_plugin(vision.name(), "prepare", [&] { vis->prepare(train.view); });
-    RolloutOptions train_ro = ro;
-    train_ro.training_policy = true;
-    Agent agent{policy.get(), vis.get(), ora.get(), policy_slot.name(), vision.name(), oracle.name()};
-    const EpisodeLog episode = run_episode(train, images, agent, train_ro, ep_rng.derive(3).next_u64());
-    double reward = 0.0, recall = 0.0;
-    for (const auto& r : episode.rounds) reward += r.reward;
-    const FoldCurves curves = curves_of(episode, ro.rounds);
-    recall = recall_at(curves, ro.rounds);
-    reward /= spec.images_per_episode;
-    const auto stats = policy->training_stats();
-    if (st.curves.empty()) {
-      st.curves = "episode,reward,recall";
-      for (const auto& [name, v] : stats) st.curves += "," + name, stat_names.push_back(name);
-      st.curves += ",val_recall,val_auc\n";
-    } else if (stat_names.empty()) {
-      // Resumed: recover the column names from the header.
-      const std::string head = st.curves.substr(0, st.curves.find('\n'));
-      size_t a = 0;
-      int col = 0;
-      while (true) {
-        const size_t b = head.find(',', a);
-        const std::string name = head.substr(a, b == std::string::npos ? b : b - a);
-        if (col >= 3 && name != "val_recall" && name != "val_auc") stat_names.push_back(name);
-        ++col;
-        if (b == std::string::npos) break;
-        a = b + 1;
-      }
+  // Validation reads a snapshot of the policy, so with a spare thread it runs beside the
+  // next episodes; only one is in flight, so the best checkpoint is picked in episode order.
+  const bool background = root && threads >= 2;
+  struct Pending {
+    int episode = -1;
+    std::string state;
+    std::future<std::pair<double, double>> result;
+  } pending;
+  auto launch_validation = [&](int episode, std::string snapshot) {
+    pending.episode = episode;
+    pending.state = std::move(snapshot);
+    const std::string* state = &pending.state;
+    pending.result = std::async(background ? std::launch::async : std::launch::deferred,
+                                [&run, state] { return validate_policy(run, *state); });
+  };
+  auto finish_validation = [&] {
+    if (pending.episode < 0) return;
+    const auto [vr, va] = pending.result.get();
+    fill_validation_cells(st.curves, pending.episode, "," + fixed(vr) + "," + fixed(va));
+    const bool best = vr > st.best_validation;
+    if (best) {
+      st.best_validation = vr;
+      st.best_episode = pending.episode;
+      st.best_policy_state = std::move(pending.state);
     }
-    std::string row = std::to_string(ep + 1) + "," + fixed(reward) + "," + fixed(recall);
-    for (const auto& name : stat_names) {
-      double v = 0.0;
-      for (const auto& [n, x] : stats)
-        if (n == name) v = x;
-      row += "," + fixed(v);
-    }
-
-    // Validation with the greedy policy (EpisodeInfo::training = false).
-    const bool last = ep + 1 == spec.episodes;
-    std::string val_cells = ",,";
-    if (validate && ((ep + 1) % spec.validate_every == 0 || last)) {
-      std::vector<double> r_t, auc;
-      for (int f = 0; f < spec.validation_folds; ++f) {
-        std::vector<int> fold_images;
-        for (int j = 0; j < spec.validation_images_per_fold; ++j)
-          fold_images.push_back(f * spec.validation_images_per_fold + j);
-        const uint64_t fold_seed = Rng(e.seed).derive(0x76616cull).derive(f).next_u64();
-        auto v = vision.make_vision(fold_seed, *val.schema);
-        call_plugin(vision.name(), "prepare", [&] { v->prepare(val.view); });
-        Agent va{policy.get(), v.get(), ora.get(), policy_slot.name(), vision.name(), oracle.name()};
-        const FoldCurves c = curves_of(run_episode(val, fold_images, va, ro, fold_seed), ro.rounds);
-        r_t.push_back(recall_at(c, ro.rounds));
-        auc.push_back(recall_auc(c));
-      }
-      const double vr = statistic(r_t).mean, va = statistic(auc).mean;
-      val_cells = "," + fixed(vr) + "," + fixed(va);
-      if (vr > st.best_validation) {
-        st.best_validation = vr;
-        st.best_episode = ep + 1;
-        st.best_policy_state = policy->save_state();
-      }
-    } else if (!validate && last) {
-      st.best_episode = ep + 1;
-      st.best_policy_state = policy->save_state();
-    }
-    st.curves += row + val_cells + "\n";
-    st.episodes_done = static_cast<uint32_t>(ep + 1);
-    st.policy_state = policy->save_state();
+    if (options.progress)
+      log->info("validation after episode {}: R@{} {:.3f}{}", pending.episode, ro.rounds, vr,
+                best ? " (best so far)" : "");
+    pending = Pending{};
+  };
+  auto save = [&] {
+    st.pending_episode = pending.episode;
+    st.pending_state = pending.episode >= 0 ? pending.state : std::string();
     write_file_atomic(state_path.string(), encode(st));
     write_file_atomic((out / "training_curves.csv").string(), st.curves);
-    ++run_this_call;
-    if (options.progress) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = el / run_this_call * (spec.episodes - ep - 1);
-      std::string extra;
-      for (const auto& [n, v] : stats) extra += fmt::format(", {} {:.3f}", n, v);
-      log->info("episode {}/{}: reward {:.3f}, recall {:.3f}{}{} ({:.1f} s/episode, ETA {:.0f} s)",
-                ep + 1, spec.episodes, reward, recall, extra,
-                val_cells == ",," ? std::string() : ", validation R@" + std::to_string(ro.rounds) +
-                                                       " " + val_cells.substr(1, val_cells.find(',', 1) - 1),
-                el / run_this_call, eta);
+  };
+  // A resumed state may hold the validation that was running when it was written.
+  if (root && st.pending_episode >= 0) launch_validation(st.pending_episode, st.pending_state);
+
+  // Per-thread policy instances for the episodes of a batch (rank-local).
+  std::vector<PluginPtr<Policy>> workers;
+  const int local_episodes = (batch + group.size() - 1) / group.size();
+  // The validation thread comes on top: it runs only now and then.
+  const int episode_threads = std::max(1, std::min(threads, local_episodes));
+  if (batched)
+    for (int t = 0; t < episode_threads; ++t) workers.push_back(policy_slot.make_policy(e.seed));
+
+  std::vector<std::string> stat_names = st.curves.empty() ? std::vector<std::string>()
+                                                          : stat_columns(st.curves);
+  const auto t0 = std::chrono::steady_clock::now();
+  int run_this_call = 0;
+  int ep = static_cast<int>(st.episodes_done);
+  while (ep < spec.episodes) {
+    if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
+    const int n = std::min(batch, spec.episodes - ep);
+    std::vector<EpisodeOutcome> outcomes(static_cast<size_t>(n));
+    if (!batched) {
+      outcomes[0] = run_training_episode(run, *policy, ep, false);
+    } else {
+      // Each rank runs episodes i = rank, rank + P, ... of the batch, every one from the
+      // state the batch starts with; rank 0's order of the updates is the batch's order.
+      const std::string start = policy->save_state();
+      std::vector<int> mine;
+      for (int i = group.rank(); i < n; i += group.size()) mine.push_back(i);
+      std::vector<EpisodeOutcome> local(mine.size());
+      collective(group, true, "running a batch of episodes", [&] {
+        parallel_for(static_cast<int>(mine.size()), episode_threads, [&](int k, int slot) {
+          Policy& w = *workers[static_cast<size_t>(slot)];
+          call_plugin(policy_slot.name(), "load_state", [&] { w.load_state(start); });
+          local[static_cast<size_t>(k)] = run_training_episode(run, w, ep + mine[static_cast<size_t>(k)], true);
+        });
+      });
+      std::vector<std::pair<int, EpisodeOutcome>> indexed;
+      for (size_t k = 0; k < mine.size(); ++k) indexed.emplace_back(mine[k], std::move(local[k]));
+      for (const std::string& part : group.all_gather(encode_outcomes(indexed)))
+        decode_outcomes(part, outcomes);
+      std::vector<std::string> updates;
+      for (auto& o : outcomes) updates.push_back(std::move(o.update));
+      call_plugin(policy_slot.name(), "apply_updates", [&] { policy->apply_updates(updates); });
     }
+    for (int i = 0; i < n; ++i) {
+      const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
+      if (st.curves.empty()) {
+        st.curves = "episode,reward,recall";
+        for (const auto& [name, v] : o.stats) st.curves += "," + name, stat_names.push_back(name);
+        st.curves += ",val_recall,val_auc\n";
+      }
+      std::string row = std::to_string(ep + i + 1) + "," + fixed(o.reward) + "," + fixed(o.recall);
+      for (const auto& name : stat_names) {
+        double v = 0.0;
+        for (const auto& [n2, x] : o.stats)
+          if (n2 == name) v = x;
+        row += "," + fixed(v);
+      }
+      st.curves += row + ",,\n";
+    }
+    ep += n;
+    run_this_call += n;
+    const bool last = ep == spec.episodes;
+    if (root) {
+      if (validate && (ep % spec.validate_every == 0 || last)) {
+        finish_validation();
+        launch_validation(ep, policy->save_state());
+        if (!background) finish_validation();
+      } else if (!validate && last) {
+        st.best_episode = ep;
+        st.best_policy_state = policy->save_state();
+      }
+      st.episodes_done = static_cast<uint32_t>(ep);
+      st.policy_state = policy->save_state();
+      save();
+    }
+    if (options.progress && root) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double eta = el / run_this_call * (spec.episodes - ep);
+      for (int i = 0; i < n; ++i) {
+        const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
+        std::string extra;
+        for (const auto& [name, v] : o.stats) extra += fmt::format(", {} {:.3f}", name, v);
+        log->info("episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)",
+                  ep - n + i + 1, spec.episodes, o.reward, o.recall, extra, el / run_this_call, eta);
+      }
+    }
+  }
+  // After the last episode its validation decides the checkpoint. A run stopped early
+  // (--stop-after, as if killed) leaves a running validation in the state it wrote, for
+  // --resume to run again.
+  if (root && ep == spec.episodes && pending.episode >= 0) {
+    finish_validation();
+    save();
   }
 
   TrainSummary summary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
-  if (st.episodes_done == static_cast<uint32_t>(spec.episodes) && !st.best_policy_state.empty()) {
+  if (root && st.episodes_done == static_cast<uint32_t>(spec.episodes) && !st.best_policy_state.empty()) {
     write_file_atomic(spec.checkpoint, st.best_policy_state);
     nlohmann::ordered_json side;
     side["curio_version"] = CURIO_VERSION_STRING;
@@ -419,6 +685,8 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     side["policy_version"] = policy_slot.plugin().version;
     side["episodes"] = spec.episodes;
     side["images_per_episode"] = spec.images_per_episode;
+    side["batch_episodes"] = spec.batch_episodes;
+    side["processes"] = group.size();
     side["best_episode"] = st.best_episode;
     side["best_validation_recall"] = st.best_validation;
     side["validation_dataset"] = spec.validation_dataset;
@@ -437,6 +705,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     log->info("best checkpoint (episode {}, validation R@{} {:.3f}) written to {}", st.best_episode,
               ro.rounds, st.best_validation, spec.checkpoint);
   }
+  group.barrier();
   return summary;
 }
 

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -152,9 +153,11 @@ class LearnedPolicy final : public Policy {
 
   void begin_episode(const EpisodeInfo& episode) override {
     training_ = episode.training;
+    defer_ = episode.training && episode.defer_update;
     image_open_ = false;
     net_->parameters().zero_grad();
     episode_ = EpisodeSums{};
+    update_.clear();
   }
 
   void begin_image(int num_objects, int num_concepts) override {
@@ -228,28 +231,41 @@ class LearnedPolicy final : public Policy {
     if (!training_ || episode_.rounds == 0) return;
     const nn::ParameterSet& p = net_->parameters();
     const double scale = 1.0 / episode_.rounds;
-    double norm2 = 0.0;
-    for (nn::Parameter* q : p) {
-      q->grad *= scale;
-      norm2 += q->grad.squaredNorm();
-    }
-    grad_norm_ = std::sqrt(norm2);
-    if (grad_clip_ > 0 && grad_norm_ > grad_clip_)
-      for (nn::Parameter* q : p) q->grad *= grad_clip_ / grad_norm_;
-    adam_.step(p, learning_rate_);
-    p.zero_grad();
-    ++updates_;
+    for (nn::Parameter* q : p) q->grad *= scale;
     const double n = episode_.rounds;
     stats_ = {{"policy_entropy", episode_.target_entropy / n},
               {"value_loss", episode_.loss.value / n},
               {"mean_advantage", episode_.loss.advantage / n},
               {"mean_return", episode_.loss.ret / n},
               {"one_hop_share", episode_.one_hop / n},
-              {"grad_norm", grad_norm_}};
+              {"grad_norm", gradient_norm()}};
+    if (defer_) {
+      update_ = encode_gradient(p);
+      p.zero_grad();
+      return;
+    }
+    step();
+  }
+
+  std::string take_update() override { return std::move(update_); }
+
+  // The batch's gradient is the mean of its episodes' (each already the mean over its
+  // rounds), summed in the order given and starting from the first, so that a batch of one
+  // takes exactly the step end_episode() takes without deferring.
+  void apply_updates(const std::vector<std::string>& updates) override {
+    if (updates.empty()) return;
+    const nn::ParameterSet& p = net_->parameters();
+    for (const std::string& u : updates) check_update(p, u);  // all, before touching any
+    for (size_t u = 0; u < updates.size(); ++u) add_gradient(p, updates[u], u == 0);
+    if (updates.size() > 1) {
+      const double scale = 1.0 / static_cast<double>(updates.size());
+      for (nn::Parameter* q : p) q->grad *= scale;
+    }
+    step();
   }
 
   std::vector<std::pair<std::string, double>> training_stats() const override { return stats_; }
-  PolicyTraits traits() const override { return {true, true}; }
+  PolicyTraits traits() const override { return {true, true, true}; }
 
   std::string save_state() const override {
     nn::ByteWriter w(kCheckpointKind);
@@ -330,6 +346,58 @@ class LearnedPolicy final : public Policy {
     int rounds = 0;
   };
 
+  double gradient_norm() const {
+    double norm2 = 0.0;
+    for (const nn::Parameter* q : net_->parameters()) norm2 += q->grad.squaredNorm();
+    return std::sqrt(norm2);
+  }
+
+  // One optimiser step on the gradients held: global-norm clipping, then Adam.
+  void step() {
+    const nn::ParameterSet& p = net_->parameters();
+    grad_norm_ = gradient_norm();
+    if (grad_clip_ > 0 && grad_norm_ > grad_clip_)
+      for (nn::Parameter* q : p) q->grad *= grad_clip_ / grad_norm_;
+    adam_.step(p, learning_rate_);
+    p.zero_grad();
+    ++updates_;
+  }
+
+  // An update is the parameters' gradients, in parameter order, as raw doubles after a
+  // magic and a count: bytes only the same network can take.
+  static constexpr char kUpdateMagic[8] = {'C', 'U', 'R', 'I', 'O', 'G', 'R', 'D'};
+  static std::string encode_gradient(const nn::ParameterSet& p) {
+    uint64_t count = 0;
+    for (const nn::Parameter* q : p) count += static_cast<uint64_t>(q->grad.size());
+    std::string out(kUpdateMagic, 8);
+    out.append(reinterpret_cast<const char*>(&count), 8);
+    for (const nn::Parameter* q : p)
+      out.append(reinterpret_cast<const char*>(q->grad.data()),
+                 static_cast<size_t>(q->grad.size()) * sizeof(double));
+    return out;
+  }
+  static void check_update(const nn::ParameterSet& p, const std::string& bytes) {
+    uint64_t count = 0, expected = 0;
+    for (const nn::Parameter* q : p) expected += static_cast<uint64_t>(q->grad.size());
+    if (bytes.size() < 16 || std::memcmp(bytes.data(), kUpdateMagic, 8) != 0)
+      throw Error("learned policy: an update that is not a learned-policy gradient");
+    std::memcpy(&count, bytes.data() + 8, 8);
+    if (count != expected || bytes.size() != 16 + count * sizeof(double))
+      throw Error("learned policy: an update of " + std::to_string(count) +
+                  " values for a network of " + std::to_string(expected));
+  }
+  static void add_gradient(const nn::ParameterSet& p, const std::string& bytes, bool first) {
+    const char* at = bytes.data() + 16;
+    for (nn::Parameter* q : p) {
+      const size_t n = static_cast<size_t>(q->grad.size());
+      const Eigen::Map<const Matrix> g(reinterpret_cast<const double*>(at), q->grad.rows(),
+                                       q->grad.cols());
+      if (first) q->grad = g;
+      else q->grad += g;
+      at += n * sizeof(double);
+    }
+  }
+
   void open_image(const RoundState& s) {
     const auto& boxes = *s.boxes;
     if (static_cast<int>(boxes.size()) != objects_ || s.memory->num_concepts() != concepts_) {
@@ -385,7 +453,8 @@ class LearnedPolicy final : public Policy {
   bool reward_per_entry_ = true;
   int64_t updates_ = 0;
 
-  bool training_ = false, image_open_ = false;
+  bool training_ = false, defer_ = false, image_open_ = false;
+  std::string update_;  ///< the deferred episode's gradient, until take_update()
   int objects_ = 0, concepts_ = 0;
   int last_slot_ = -1, last_reference_ = -1;
   bool last_valid_ = false;

@@ -91,6 +91,9 @@ struct TrainingSpec {
   std::string dataset;             ///< episodes are sampled from this dataset
   int episodes = 200;
   int images_per_episode = 100;
+  /// Episodes per update (synchronous A2C): run in parallel from one policy state, their
+  /// gradients averaged in episode order, so the result does not depend on who ran them.
+  int batch_episodes = 1;
   std::string validation_dataset;  ///< empty: no validation
   int validate_every = 10;         ///< episodes
   int validation_folds = 2;

@@ -20,6 +20,7 @@ struct RolloutOptions {
   VisionTraining training;
   int recognition_every = 5;         ///< 0: never measure recognition
   bool training_policy = false;      ///< EpisodeInfo::training for the policy
+  bool defer_update = false;         ///< EpisodeInfo::defer_update (batch training)
   /// Visual-system state loaded right after the episode's reset (Ours-Partial); null or
   /// empty: the episode starts from the seeded random initialisation.
   const std::string* initial_vision_state = nullptr;

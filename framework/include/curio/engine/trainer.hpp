@@ -6,6 +6,7 @@
 #include <string>
 
 #include <curio/engine/experiment.hpp>
+#include <curio/engine/process_group.hpp>
 
 namespace curio {
 
@@ -18,6 +19,11 @@ struct TrainOptions {
   bool progress = true;
   std::string command;     ///< the command line, recorded beside the checkpoint
   int stop_after = -1;     ///< stop (as if killed) after this many episodes of this call; tests
+  /// Threads of this process: a batch's episodes, and one for the validation that runs
+  /// beside them. -1: the experiment's `threads`; 0: one per core. Results do not depend on it.
+  int threads = -1;
+  /// The processes sharing the training (mpirun); null: this process alone.
+  ProcessGroup* group = nullptr;
 };
 
 struct TrainSummary {
@@ -28,15 +34,20 @@ struct TrainSummary {
 
 /// For each episode e: n images sampled from train.dataset (a stream derived from the seed
 /// and e), a fresh visual system, a rollout with the policy in training mode, then the
-/// policy's end_episode() update. Every train.validate_every episodes the greedy policy is
-/// evaluated on train.validation_dataset; the best policy state is written to
-/// train.checkpoint (with a .json sidecar: command, seed, config, result). After every
-/// episode the whole training state goes to train_state.bin (atomic), so a killed run
-/// resumed with `resume` ends with the same bytes as one that never stopped. Curves:
-/// training_curves.csv and .png/.svg, all in training_directory(). The state carries a
-/// SHA-256 of its bytes; its resume hash covers what changes the computation, not where
-/// files go. The directory is locked for the run (curio/engine/output_dir.hpp), and it and
-/// the checkpoint's folder are checked for writability before the first episode.
+/// policy's end_episode() update. With train.batch_episodes B > 1 (or under mpirun) the
+/// episodes of a batch run in parallel from one policy state, on this process's threads
+/// and on every rank, and their deferred updates are applied together in episode order,
+/// so the checkpoint depends on B, never on the thread or process count. Every
+/// train.validate_every episodes the greedy policy is evaluated on
+/// train.validation_dataset (beside the next episodes when a thread is spare); the best
+/// policy state is written to train.checkpoint (with a .json sidecar: command, seed,
+/// config, result). After every batch the whole training state goes to train_state.bin
+/// (atomic), so a killed run resumed with `resume` ends with the same bytes as one that
+/// never stopped. Curves: training_curves.csv and .png/.svg, all in training_directory().
+/// The state carries a SHA-256 of its bytes; its resume hash covers what changes the
+/// computation, not where files go. The directory is locked for the run
+/// (curio/engine/output_dir.hpp), and it and the checkpoint's folder are checked for
+/// writability before the first episode. Rank 0 writes every file.
 TrainSummary train_policy(const Experiment& experiment, const TrainOptions& options);
 
 /// <output_dir>/<experiment>_training: the training state and curves (curio-run's results
