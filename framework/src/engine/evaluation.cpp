@@ -23,6 +23,7 @@
 #include <curio/engine/generate.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/process_group.hpp>
+#include <curio/engine/protocol.hpp>
 #include <curio/engine/pretrain.hpp>
 #include <curio/engine/report.hpp>
 #include <curio/engine/results.hpp>
@@ -43,12 +44,6 @@ std::string hms(double seconds) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
   return buf;
-}
-
-uint64_t name_hash(const std::string& s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
-  return h;
 }
 
 /// Every plug-in slot of an experiment, bound and checked.
@@ -131,7 +126,7 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
           u.replicate = static_cast<int>(r);
           // The same seed for every policy on a (dataset, fold): paired comparisons start
           // from the same visual-system initialisation.
-          u.seed = Rng(e.seeds[r]).derive(name_hash(data.datasets[d].name)).derive(f).next_u64();
+          u.seed = evaluation_fold_seed(e.seeds[r], data.datasets[d].name, f);
           u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name / subdirs[r];
           units.push_back(std::move(u));
         }
@@ -254,10 +249,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     for (size_t r = 0; r < e.seeds.size(); ++r)
       for (size_t d = 0; d < data.datasets.size(); ++d) {
         const auto t0 = std::chrono::steady_clock::now();
-        const uint64_t seed = Rng(e.seeds[r])
-                                  .derive(name_hash("pretrain"))
-                                  .derive(name_hash(data.datasets[d].name))
-                                  .next_u64();
+        const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
         pretrained[r][d] =
             pretrain_vision(*bound.vision, source, *data.datasets[d].schema, e.pretrain, seed);
         engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
@@ -297,12 +289,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     engine_log()->info("resuming: {} of {} folds already on disk", mine.size() - pending.size(),
                        mine.size());
 
-  RolloutOptions ro;
-  ro.rounds = e.protocol.rounds;
-  ro.dialog_end = e.protocol.dialog_end;
-  ro.threshold_floor = e.protocol.threshold_floor;
-  ro.training = e.training;
-  ro.recognition_every = e.protocol.recognition_every;
+  const RolloutOptions ro = rollout_options(e);
 
   int threads = options.threads >= 0 ? options.threads : e.threads;
   if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -324,15 +311,13 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         auto vis = bound.vision->make_vision(u.seed, *d.schema);
         auto ora = bound.oracle->make_oracle(u.seed);
         call_plugin(bound.vision->name(), "prepare", [&] { vis->prepare(d.view); });
-        std::vector<int> fold_images, heldout;
-        for (int j = 0; j < e.protocol.folds * n; ++j)
-          (j / n == u.fold ? fold_images : heldout).push_back(j);
+        const FoldImages split = fold_images(e.protocol.folds, n, u.fold);
         Agent agent{pol.get(), vis.get(), ora.get(), bound.policies[static_cast<size_t>(u.policy)].name(),
                     bound.vision->name(), bound.oracle->name()};
         RolloutOptions fold_options = ro;
         fold_options.initial_vision_state =
             &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
-        const EpisodeLog log = run_episode(d, fold_images, agent, fold_options, u.seed, heldout);
+        const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
         write_unit(u, log, *d.schema);
         recall = recall_at(curves_of(log, ro.rounds), ro.rounds);
       } catch (const std::exception& ex) {

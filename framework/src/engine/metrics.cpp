@@ -7,6 +7,22 @@
 
 namespace curio {
 
+double recognition_accuracy(const Dataset& data, const std::vector<int>& images, const Agent& agent) {
+  long hit = 0, total = 0;
+  VisualGraph predicted;
+  const int concepts = data.schema->num_concepts();
+  for (int index : images) {
+    const Scene& truth = data.scenes[static_cast<size_t>(index)];
+    agent.predict(data.view.images[static_cast<size_t>(index)], concepts, predicted);
+    for (int k = 0; k < truth.num_objects(); ++k)
+      for (int a = 0; a < concepts; ++a) {
+        hit += predicted.argmax(k, a) == truth.objects[static_cast<size_t>(k)].states[static_cast<size_t>(a)];
+        ++total;
+      }
+  }
+  return total ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
+}
+
 FoldCurves curves_of(const EpisodeLog& log, int rounds) {
   FoldCurves f;
   const size_t per_image = static_cast<size_t>(rounds) + 1;

@@ -2,10 +2,11 @@
 // Algorithm 1 (curio/engine/rollout.hpp).
 #include <curio/engine/rollout.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <curio/core/composer.hpp>
-#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/metrics.hpp>
 
 namespace curio {
 namespace {
@@ -26,38 +27,115 @@ void count_known(const GraphMemory& m, const Scene& truth, RoundRecord& r) {
     }
 }
 
-}  // namespace
+// One image's dialog, steps 2.1 to 2.3 of Algorithm 1: the memory, the visual beliefs it
+// started from, the composer bound to both, and the last question and answer.
+class ImageDialog {
+ public:
+  ImageDialog(const Dataset& data, const RolloutOptions& options) : data_(data), options_(options) {}
 
-void check_policy_choice(const QuestionChoice& c, int objects, int concepts, bool one_hop_allowed,
-                         const std::string& policy) {
-  const bool ok = c.target >= 0 && c.target < objects && c.concept_index >= 0 &&
-                  c.concept_index < concepts && c.reference >= -1 && c.reference < objects &&
-                  c.reference != c.target;
-  if (!ok)
-    throw PluginError(policy, "choose() returned an illegal choice (target " +
-                                  std::to_string(c.target) + ", concept " +
-                                  std::to_string(c.concept_index) + ", reference " +
-                                  std::to_string(c.reference) + ") for " +
-                                  std::to_string(objects) + " objects and " +
-                                  std::to_string(concepts) + " concepts");
-  if (c.reference >= 0 && !one_hop_allowed)
-    throw PluginError(policy, "choose() picked a reference but its traits say asks_one_hop=false");
-}
+  /// G^v and f_v for image `position` of `num_images` (dataset index `index`), then the
+  /// policy told a new image has begun.
+  ImageRecord begin(int position, int index, int num_images, const Agent& agent) {
+    position_ = position;
+    index_ = index;
+    truth_ = &data_.scenes[static_cast<size_t>(index)];
+    image_ = &data_.view.images[static_cast<size_t>(index)];
+    const double tau = begin_image_memory(*data_.schema, *image_, position, num_images,
+                                          options_.threshold_floor, *agent.vision,
+                                          agent.vision_name, visual_, memory_);
+    composer_.bind(*data_.schema, memory_, image_->boxes, image_->width, image_->height);
+    agent.begin_image(truth_->num_objects(), data_.schema->num_concepts());
+    over_ = false;
+    last_question_ = nullptr;
+    last_answer_ = nullptr;
+    return {position, index, truth_->num_objects(), 0, tau};
+  }
+
+  /// The CSV row of round t as the memory stands (round 0: right after f_v).
+  RoundRecord record(int t) const {
+    RoundRecord r;
+    r.image = position_;
+    r.dataset_index = index_;
+    r.num_objects = truth_->num_objects();
+    r.round = t;
+    r.recall = memory_.recall(*truth_);
+    count_known(memory_, *truth_, r);
+    return r;
+  }
+
+  /// Round t: the policy chooses, the engine composes, the Oracle answers, f_o digests,
+  /// the policy observes its reward. Once the dialog is over, the unchanged state.
+  RoundRecord round(int t, const Agent& agent, Rng& rng, ImageRecord& image) {
+    over_ = over_ || dialog_done(memory_, options_.dialog_end);
+    if (over_) return record(t);
+    const double before = memory_.recall(*truth_);
+    const QuestionChoice choice = agent.choose(state(t), rng);
+    question_ = composer_.compose(choice);
+    answer_ = agent.answer(question_, *truth_);
+    apply_reply(memory_, choice, answer_);  // f_o
+    RoundRecord r = record(t);
+    r.played = true;
+    r.choice = choice;
+    r.kind = answer_.kind;
+    r.question = question_.text;
+    r.answer = answer_.text();
+    r.reward = r.recall - before;
+    ++image.dialog_length;
+    RoundOutcome outcome;
+    outcome.question = &question_;
+    outcome.answer = &answer_;
+    outcome.reward = r.reward;
+    outcome.recall = r.recall;
+    outcome.dialog_over = t == options_.rounds || dialog_done(memory_, options_.dialog_end);
+    agent.observe(outcome);
+    last_question_ = &question_;
+    last_answer_ = &answer_;
+    return r;
+  }
+
+  const ImageRef& image() const { return *image_; }
+  const GraphMemory& memory() const { return memory_; }
+
+ private:
+  RoundState state(int t) {
+    RoundState s;
+    s.memory = &memory_;
+    s.boxes = &image_->boxes;
+    s.image_width = image_->width;
+    s.image_height = image_->height;
+    s.round = t;
+    s.budget = options_.rounds;
+    s.last_question = last_question_;
+    s.last_answer = last_answer_;
+    s.composer = &composer_;
+    s.visual = &visual_;
+    return s;
+  }
+
+  const Dataset& data_;
+  const RolloutOptions& options_;
+  int position_ = 0, index_ = 0;
+  const Scene* truth_ = nullptr;
+  const ImageRef* image_ = nullptr;
+  GraphMemory memory_;
+  VisualGraph visual_;
+  BeliefComposer composer_;
+  Question question_;
+  Answer answer_;
+  const Question* last_question_ = nullptr;
+  const Answer* last_answer_ = nullptr;
+  bool over_ = false;
+};
+
+}  // namespace
 
 double begin_image_memory(const AttributeSchema& schema, const ImageRef& image, int position,
                           int num_images, double threshold_floor, VisualSystem& vision,
                           const std::string& vision_name, VisualGraph& visual,
                           GraphMemory& memory) {
-  const int k_objects = static_cast<int>(image.boxes.size());
-  const int concepts = schema.num_concepts();
-  call_plugin(vision_name, "predict", [&] { vision.predict(image, visual); });
-  if (visual.num_objects() != k_objects || visual.num_concepts() != concepts)
-    throw PluginError(vision_name, "predict() returned " + std::to_string(visual.num_objects()) +
-                                       " objects x " + std::to_string(visual.num_concepts()) +
-                                       " concepts for an image with " +
-                                       std::to_string(k_objects) + " x " +
-                                       std::to_string(concepts));
-  memory.reset(schema, k_objects);
+  const Agent seeing{nullptr, &vision, nullptr, "", vision_name, ""};
+  seeing.predict(image, schema.num_concepts(), visual);
+  memory.reset(schema, static_cast<int>(image.boxes.size()));
   const double tau = annealed_threshold(position + 1, num_images, threshold_floor);
   memory.apply_visual(visual, tau);
   return tau;
@@ -107,139 +185,35 @@ void VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
   if (any_active) call_plugin(vision_name, "train", [&] { vision.train(request_); });
 }
 
-double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
-                            VisualSystem& vision, const std::string& vision_name) {
-  long hit = 0, total = 0;
-  VisualGraph predicted;
-  for (int index : images) {
-    const Scene& truth = data.scenes[index];
-    call_plugin(vision_name, "predict", [&] { vision.predict(data.view.images[index], predicted); });
-    for (int k = 0; k < truth.num_objects(); ++k)
-      for (int a = 0; a < data.schema->num_concepts(); ++a) {
-        hit += predicted.argmax(k, a) == truth.objects[k].states[a];
-        ++total;
-      }
-  }
-  return total ? static_cast<double>(hit) / total : 0.0;
-}
-
 EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, const Agent& agent,
                        const RolloutOptions& options, uint64_t seed,
                        const std::vector<int>& heldout) {
-  const AttributeSchema& schema = *data.schema;
-  const int num_images = static_cast<int>(images.size());
-  const int concepts = schema.num_concepts();
+  const int n = static_cast<int>(images.size());
   Rng master(seed);
   Rng policy_rng = master.derive(1);
   const uint64_t vision_seed = master.derive(2).next_u64();
-
+  const EpisodeInfo episode{n, options.training_policy, master.derive(3).next_u64(),
+                            options.training_policy && options.defer_update};
   EpisodeLog log;
-  log.rounds.reserve(static_cast<size_t>(num_images) * (options.rounds + 1));
-  call_plugin(agent.vision_name, "reset", [&] { agent.vision->reset(vision_seed); });
-  if (options.initial_vision_state && !options.initial_vision_state->empty())
-    call_plugin(agent.vision_name, "load_state",
-                [&] { agent.vision->load_state(*options.initial_vision_state); });
-  EpisodeInfo episode{num_images, options.training_policy, master.derive(3).next_u64(),
-                      options.training_policy && options.defer_update};
-  call_plugin(agent.policy_name, "begin_episode", [&] { agent.policy->begin_episode(episode); });
-  const PolicyTraits traits = agent.policy->traits();
-
-  auto measure = [&](int seen) {
-    if (options.recognition_every <= 0 || heldout.empty()) return;
-    log.recognition.push_back(
-        {seen, recognition_accuracy(data, heldout, *agent.vision, agent.vision_name)});
+  log.rounds.reserve(static_cast<size_t>(n) * (options.rounds + 1));
+  auto measure = [&](int seen) {  // recognition on the held-out images, every k images
+    if (options.recognition_every > 0 && !heldout.empty())
+      log.recognition.push_back({seen, recognition_accuracy(data, heldout, agent)});
   };
+
+  agent.begin_episode(vision_seed, options.initial_vision_state, episode);  // 1: V, pi
   measure(0);
-
-  VisionUpdater updater(schema, options.training);
-  GraphMemory memory;
-  VisualGraph visual;
-  BeliefComposer composer;
-  Question question;
-  Answer answer;
-
-  for (int i = 0; i < num_images; ++i) {
-    const int index = images[i];
-    const Scene& truth = data.scenes[index];
-    const ImageRef& image = data.view.images[index];
-    const int k_objects = truth.num_objects();
-
-    const double tau = begin_image_memory(schema, image, i, num_images, options.threshold_floor,
-                                          *agent.vision, agent.vision_name, visual, memory);
-    composer.bind(schema, memory, image.boxes, image.width, image.height);
-    call_plugin(agent.policy_name, "begin_image",
-                [&] { agent.policy->begin_image(k_objects, concepts); });
-
-    RoundRecord row;
-    row.image = i;
-    row.dataset_index = index;
-    row.num_objects = k_objects;
-    row.recall = memory.recall(truth);
-    count_known(memory, truth, row);
-    log.rounds.push_back(row);
-
-    ImageRecord image_record{i, index, k_objects, 0, tau};
-    bool over = false;
-    const Question* last_q = nullptr;
-    const Answer* last_a = nullptr;
-    for (int t = 1; t <= options.rounds; ++t) {
-      RoundRecord r;
-      r.image = i;
-      r.dataset_index = index;
-      r.num_objects = k_objects;
-      r.round = t;
-      over = over || dialog_done(memory, options.dialog_end);
-      if (over) {
-        r.recall = log.rounds.back().recall;
-        count_known(memory, truth, r);
-        log.rounds.push_back(std::move(r));
-        continue;
-      }
-      RoundState state;
-      state.memory = &memory;
-      state.boxes = &image.boxes;
-      state.image_width = image.width;
-      state.image_height = image.height;
-      state.round = t;
-      state.budget = options.rounds;
-      state.last_question = last_q;
-      state.last_answer = last_a;
-      state.composer = &composer;
-      state.visual = &visual;
-      const QuestionChoice choice = call_plugin(
-          agent.policy_name, "choose", [&] { return agent.policy->choose(state, policy_rng); });
-      check_policy_choice(choice, k_objects, concepts, traits.asks_one_hop, agent.policy_name);
-      question = composer.compose(choice);
-      answer = call_plugin(agent.oracle_name, "answer",
-                           [&] { return agent.oracle->answer(question, truth); });
-      apply_reply(memory, choice, answer);  // f_o
-      r.played = true;
-      r.choice = choice;
-      r.kind = answer.kind;
-      r.question = question.text;
-      r.answer = answer.text();
-      r.recall = memory.recall(truth);
-      r.reward = r.recall - log.rounds.back().recall;
-      count_known(memory, truth, r);
-      ++image_record.dialog_length;
-      RoundOutcome outcome;
-      outcome.question = &question;
-      outcome.answer = &answer;
-      outcome.reward = r.reward;
-      outcome.recall = r.recall;
-      outcome.dialog_over = t == options.rounds || dialog_done(memory, options.dialog_end);
-      call_plugin(agent.policy_name, "observe", [&] { agent.policy->observe(outcome); });
-      last_q = &question;
-      last_a = &answer;
-      log.rounds.push_back(std::move(r));
-    }
-    log.images.push_back(image_record);
-
-    updater.after_image(image, memory, i, *agent.vision, agent.vision_name);
-    if ((i + 1) % std::max(1, options.recognition_every) == 0 || i + 1 == num_images)
-      measure(i + 1);
+  VisionUpdater updater(*data.schema, options.training);
+  ImageDialog dialog(data, options);
+  for (int i = 0; i < n; ++i) {                                        // 2: each image
+    log.images.push_back(dialog.begin(i, images[static_cast<size_t>(i)], n, agent));  // G^v, f_v
+    log.rounds.push_back(dialog.record(0));
+    for (int t = 1; t <= options.rounds; ++t)                          // the dialog
+      log.rounds.push_back(dialog.round(t, agent, policy_rng, log.images.back()));
+    updater.after_image(dialog.image(), dialog.memory(), i, agent);    // train V
+    if ((i + 1) % std::max(1, options.recognition_every) == 0 || i + 1 == n) measure(i + 1);
   }
-  call_plugin(agent.policy_name, "end_episode", [&] { agent.policy->end_episode(); });
+  agent.end_episode();
   return log;
 }
 

@@ -19,7 +19,6 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include <curio/engine/evaluation.hpp>
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/manifest.hpp>
 #include <curio/engine/output_dir.hpp>
@@ -27,6 +26,7 @@
 #include <curio/engine/plot.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/process_group.hpp>
+#include <curio/engine/protocol.hpp>
 #include <curio/engine/rollout.hpp>
 #include <curio/version.hpp>
 
@@ -137,15 +137,6 @@ std::string yaml_text(const YAML::Node& n) {
   YAML::Emitter out;
   out << n;
   return out.c_str();
-}
-
-// n distinct indices of [0, size), in draw order (a partial Fisher-Yates shuffle).
-std::vector<int> sample_images(int size, int n, Rng rng) {
-  std::vector<int> all(size);
-  for (int i = 0; i < size; ++i) all[i] = i;
-  for (int i = 0; i < n; ++i) std::swap(all[i], all[i + rng.below(size - i)]);
-  all.resize(n);
-  return all;
 }
 
 std::string fixed(double v) {
@@ -302,7 +293,7 @@ struct TrainingRun {
 // derived from the seed and ep alone, so it is the same episode on any thread or rank.
 EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int ep, bool defer) {
   const TrainingSpec& spec = run.e.train;
-  const Rng ep_rng = Rng(run.e.seed).derive(0x747261696eull).derive(static_cast<uint64_t>(ep));  // "train"
+  const Rng ep_rng = training_episode_stream(run.e.seed, ep);
   const std::vector<int> images =
       sample_images(run.train.size(), spec.images_per_episode, ep_rng.derive(1));
   auto vis = run.vision.make_vision(ep_rng.derive(2).next_u64(), *run.train.schema);
@@ -331,10 +322,9 @@ std::pair<double, double> validate_policy(const TrainingRun& run, const std::str
   auto ora = run.oracle.make_oracle(0);
   std::vector<double> r_t, auc;
   for (int f = 0; f < spec.validation_folds; ++f) {
-    std::vector<int> fold_images;
-    for (int j = 0; j < spec.validation_images_per_fold; ++j)
-      fold_images.push_back(f * spec.validation_images_per_fold + j);
-    const uint64_t fold_seed = Rng(run.e.seed).derive(0x76616cull).derive(static_cast<uint64_t>(f)).next_u64();
+    const std::vector<int> fold_images =
+        curio::fold_images(spec.validation_folds, spec.validation_images_per_fold, f).fold;
+    const uint64_t fold_seed = validation_fold_seed(run.e.seed, f);
     auto v = run.vision.make_vision(fold_seed, *run.val.schema);
     call_plugin(run.vision.name(), "prepare", [&] { v->prepare(run.val.view); });
     const Agent va{policy.get(), v.get(), ora.get(), run.policy_slot.name(), run.vision.name(),
@@ -533,11 +523,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     log->info("starting afresh (--force: replacing {})", state_path.string());
   }
 
-  RolloutOptions ro;
-  ro.rounds = e.protocol.rounds;
-  ro.dialog_end = e.protocol.dialog_end;
-  ro.threshold_floor = e.protocol.threshold_floor;
-  ro.training = e.training;
+  RolloutOptions ro = rollout_options(e);
   ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
   const TrainingRun run{e, policy_slot, vision, oracle, train, val, ro};
 

@@ -9,6 +9,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <curio/engine/rollout_options.hpp>
 #include <curio/params.hpp>
 
 namespace curio {
@@ -44,14 +45,6 @@ struct DatasetSpec {
 };
 
 /// When an image's dialog ends before its budget T (it always ends at T).
-enum class DialogEnd {
-  budget,         ///< only at T
-  all_known,      ///< once every memory entry is one-hot (the paper's reading; the default)
-  all_confirmed,  ///< once every entry is one-hot from an Oracle answer (beliefs the visual
-                  ///< system set must be asked about, which lets a wrong one be corrected)
-};
-const char* dialog_end_name(DialogEnd d);
-
 /// The evaluation protocol (paper section 5.2) and the dialog budget.
 struct Protocol {
   int folds = 12;
@@ -64,15 +57,6 @@ struct Protocol {
   /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per
   /// fold instead of an error (real data of any size, e.g. the 30 shared CLEVR renders).
   bool fit_to_data = false;
-};
-
-/// The visual system's update schedule after each image (paper appendix).
-struct VisionTraining {
-  bool enabled = true;                   ///< false: "w/o V", the visual system never learns
-  int steps = 50;
-  double learning_rate = 1e-4;
-  double lr_decay = 0.99;                ///< per image
-  int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
 };
 
 /// "Ours-Partial": the visual system starts every fold trained on another dataset's true

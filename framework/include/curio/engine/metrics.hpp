@@ -28,6 +28,10 @@ struct FoldCurves {
 
 FoldCurves curves_of(const EpisodeLog& log, int rounds);
 
+/// Visual recognition (the paper's Figure 4): the share of (object, concept) entries of
+/// `images` whose visual argmax is the true state, through the agent's guarded predict.
+double recognition_accuracy(const Dataset& data, const std::vector<int>& images, const Agent& agent);
+
 /// R@K of a fold: mean over its images of the recall after round K.
 double recall_at(const FoldCurves& fold, int k);
 /// Area under the recall-vs-round curve over rounds 0..T (trapezoids), divided by T, so it

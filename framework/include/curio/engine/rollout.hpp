@@ -6,35 +6,12 @@
 #include <string>
 #include <vector>
 
+#include <curio/engine/agent.hpp>
 #include <curio/engine/dataset.hpp>
-#include <curio/engine/experiment.hpp>
+#include <curio/engine/rollout_options.hpp>
 #include <curio/plugin.hpp>
 
 namespace curio {
-
-/// What a rollout does besides the dialog; the defaults are the paper's.
-struct RolloutOptions {
-  int rounds = 50;                   ///< T
-  DialogEnd dialog_end = DialogEnd::all_known;
-  double threshold_floor = 0.9;
-  VisionTraining training;
-  int recognition_every = 5;         ///< 0: never measure recognition
-  bool training_policy = false;      ///< EpisodeInfo::training for the policy
-  bool defer_update = false;         ///< EpisodeInfo::defer_update (batch training)
-  /// Visual-system state loaded right after the episode's reset (Ours-Partial); null or
-  /// empty: the episode starts from the seeded random initialisation.
-  const std::string* initial_vision_state = nullptr;
-};
-
-/// The dialog of `memory`'s image is over by rule `end` (before the budget).
-inline bool dialog_done(const GraphMemory& memory, DialogEnd end) {
-  switch (end) {
-    case DialogEnd::budget: return false;
-    case DialogEnd::all_known: return memory.all_one_hot();
-    case DialogEnd::all_confirmed: return memory.all_confirmed();
-  }
-  return false;
-}
 
 /// One row of a fold's CSV: the state after round `round` of one image (round 0: after f_v).
 struct RoundRecord {
@@ -76,14 +53,6 @@ struct EpisodeLog {
   std::vector<RecognitionPoint> recognition;
 };
 
-/// The plug-in instances of one episode and their names (for error messages).
-struct Agent {
-  Policy* policy = nullptr;
-  VisualSystem* vision = nullptr;
-  Oracle* oracle = nullptr;
-  std::string policy_name, vision_name, oracle_name;
-};
-
 /// Runs Algorithm 1 on `images` (indices into `data`): per image, f_v from the visual
 /// system, up to T rounds of policy -> composed question -> Oracle -> f_o, then one update
 /// of the visual system on every final memory so far. `heldout` (indices into `data`) is
@@ -104,11 +73,6 @@ double begin_image_memory(const AttributeSchema& schema, const ImageRef& image, 
                           const std::string& vision_name, VisualGraph& visual,
                           GraphMemory& memory);
 
-/// Throws PluginError when a policy's choice is out of range for the image, or picks a
-/// reference although its traits say it asks no one-hop questions.
-void check_policy_choice(const QuestionChoice& choice, int num_objects, int num_concepts,
-                         bool one_hop_allowed, const std::string& policy_name);
-
 /// f_o: an answer that names a state of the asked concept makes (target, concept) one-hot
 /// there; any other reply changes nothing. Returns whether the memory changed.
 bool apply_reply(GraphMemory& memory, const QuestionChoice& choice, const Answer& answer);
@@ -124,6 +88,11 @@ class VisionUpdater {
   /// rate of image `position` (0-based).
   void after_image(const ImageRef& image, const GraphMemory& memory, int position,
                    VisualSystem& vision, const std::string& vision_name);
+  /// The same, through the agent's guarded call.
+  void after_image(const ImageRef& image, const GraphMemory& memory, int position,
+                   const Agent& agent) {
+    after_image(image, memory, position, *agent.vision, agent.vision_name);
+  }
 
  private:
   const AttributeSchema* schema_;
@@ -131,9 +100,5 @@ class VisionUpdater {
   TrainingRequest request_;
   std::vector<int> labels_per_concept_;
 };
-
-/// Share of (object, concept) entries of `images` whose visual argmax is the true state.
-double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
-                            VisualSystem& vision, const std::string& vision_name);
 
 }  // namespace curio
