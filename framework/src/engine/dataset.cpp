@@ -105,8 +105,9 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
 }
 
 // Part of every cached dataset's name: bump it whenever the renderer's pixels or the
-// sampler's scenes change, so that stale caches are never reused.
-constexpr const char* kRendererRevision = "r2";
+// sampler's scenes change, so that stale caches are never reused. r3: the split's name is
+// part of every image's random stream.
+constexpr const char* kRendererRevision = "r3";
 
 std::string cache_directory() {
   if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;

@@ -30,6 +30,12 @@ uint64_t subset_stream(const std::string& subset) {
   return h | (uint64_t{1} << 63);
 }
 
+uint64_t split_stream(const std::string& split) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (unsigned char c : split) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
 GenerateTiming render_subset(const std::string& split_name, const std::string& subset,
                              uint64_t seed, int count, int width, int height,
                              const RenderSettings& settings, const std::string& directory) {
@@ -41,7 +47,7 @@ GenerateTiming render_subset(const std::string& split_name, const std::string& s
   }
   const fs::path dir(directory);
   fs::create_directories(dir / "images");
-  const Rng subset_rng = Rng(seed).derive(subset_stream(subset));
+  const Rng subset_rng = Rng(seed).derive(split_stream(split.name)).derive(subset_stream(subset));
   render::RenderOptions ropt;
   ropt.width = width;
   ropt.height = height;

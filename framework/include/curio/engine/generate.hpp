@@ -27,10 +27,15 @@ struct GenerateTiming {
 /// The random stream of a subset: train, val and test are streams 1, 2 and 3 (any other
 /// name hashes to its own), so subsets never share scenes.
 uint64_t subset_stream(const std::string& subset);
+/// The random stream of a split: the FNV-1a hash of its name, so that the Standard, Novel
+/// and Mixed sets of one seed are sampled independently (no image index has the same
+/// object count, positions or draws in all three).
+uint64_t split_stream(const std::string& split);
 
 /// Renders images [first_index, first_index + count) of `split`/`subset` into `directory`
-/// (images/<split>_NNNNNN.png and scenes.json), each from Rng(seed).derive(subset_stream)
-/// .derive(index). Writes in place; see generate_dataset() for an all-or-nothing write.
+/// (images/<split>_NNNNNN.png and scenes.json), each from
+/// Rng(seed).derive(split_stream).derive(subset_stream).derive(index). Writes in place; see
+/// generate_dataset() for an all-or-nothing write.
 GenerateTiming render_subset(const std::string& split, const std::string& subset, uint64_t seed,
                              int count, int width, int height, const RenderSettings& settings,
                              const std::string& directory);
