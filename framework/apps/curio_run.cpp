@@ -9,6 +9,7 @@
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/sweep.hpp>
 #include <curio/engine/tool.hpp>
 #include <curio/version.hpp>
 
@@ -129,7 +130,8 @@ int main(int argc, char** argv) {
       options.group = world.get();
     }
 #endif
-    const int failed = curio::run_experiment(e, options);
+    const int failed = e.sweep.present ? curio::run_sweep(file, sets, options)
+                                       : curio::run_experiment(e, options);
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",
                    failed, e.output_dir.c_str(), e.name.c_str());

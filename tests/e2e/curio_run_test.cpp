@@ -50,6 +50,37 @@ class CurioRunTest : public ::testing::Test {
 };
 fs::path CurioRunTest::root_;
 
+// A sweep runs the experiment once per value, each into its own results directory, and
+// tables the metric; a parameter that only Entropy+Context reads leaves Random unchanged.
+TEST_F(CurioRunTest, ASweepRunsEveryValueAndTablesThem) {
+  const std::string sweep = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/sweep_tiny.yaml";
+  const Result r = run(sweep + common("sw"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path out = root_ / "sw" / "sweep_tiny";
+  for (const char* run_dir : {"min_context_0.2", "min_context_0.9"})
+    EXPECT_TRUE(fs::exists(out / run_dir / "summary.json")) << run_dir;
+  const auto table = nlohmann::json::parse(slurp(out / "sweep.json"));
+  EXPECT_EQ(table["key"], "policies.1.params.min_context");
+  EXPECT_EQ(table["metric"], "R@5");
+  ASSERT_EQ(table["rows"].size(), 2u);
+  const auto& random = table["rows"][0];
+  EXPECT_EQ(random["policy"], "Random");
+  EXPECT_EQ(random["mean"][0], random["mean"][1]) << "Random does not read min_context";
+  const auto& ec = table["rows"][1];
+  EXPECT_EQ(ec["policy"], "Entropy+Context");
+  const size_t best = ec["mean"][0].get<double>() >= ec["mean"][1].get<double>() ? 0 : 1;
+  EXPECT_EQ(ec["best"], table["values"][best]);
+  const std::string md = slurp(out / "sweep.md");
+  EXPECT_NE(md.find("| Entropy+Context | tiny |"), std::string::npos) << md;
+  // Never on a test split.
+  const Result test_split = run(sweep + common("sw_test") + " --set datasets.tiny.generate.subset=test");
+  EXPECT_EQ(test_split.code, 1) << test_split.output;
+  EXPECT_NE(test_split.output.find("a sweep chooses on validation data, but evaluated dataset "
+                                   "'tiny' is the test subset"), std::string::npos)
+      << test_split.output;
+  EXPECT_FALSE(fs::exists(root_ / "sw_test"));
+}
+
 TEST_F(CurioRunTest, WritesEveryResultFile) {
   const Result r = run(tiny() + common("a"));
   ASSERT_EQ(r.code, 0) << r.output;

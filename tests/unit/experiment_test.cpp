@@ -88,7 +88,7 @@ TEST_F(ExperimentTest, UnknownTopLevelKey) {
   EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
                              "schema_version, experiment, extends, seed, seeds, threads, output_dir, "
                              "datasets, evaluate, protocol, training, pretrain, vision, oracle, policies, "
-                             "train, outputs)");
+                             "train, sweep, outputs)");
 }
 
 TEST_F(ExperimentTest, MissingKey) {
@@ -195,6 +195,31 @@ TEST_F(ExperimentTest, ValidationFallsBetweenTrainingBatches) {
   const Experiment e = load_experiment(f, {"train.validate_every=8"});
   EXPECT_EQ(e.train.batch_episodes, 4);
   EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"}).train.batch_episodes, 1);
+}
+
+TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
+  std::string text = kValid;
+  text.replace(text.find("evaluate: [toy]"), 15, "evaluate: [std_test]");
+  text.replace(text.find("subset: test"), 12, "subset: val");
+  const std::string f = write("e.yaml", text + "sweep: {key: protocol.rounds, values: [5, 10]}\n");
+  const Experiment e = load_experiment(f, {});
+  EXPECT_TRUE(e.sweep.present);
+  EXPECT_EQ(e.sweep.values, (std::vector<std::string>{"5", "10"}));
+  EXPECT_EQ(e.sweep.metric, "R@5");
+  auto error_with = [&](const std::string& sweep) {
+    return error_of(write("s.yaml", text + "sweep: " + sweep + "\n"));
+  };
+  EXPECT_NE(error_with("{key: experiment, values: [a]}").find("is set by the sweep itself"),
+            std::string::npos);
+  EXPECT_NE(error_with("{key: seed, values: [1, 1]}").find("'1' is listed twice"), std::string::npos);
+  EXPECT_NE(error_with("{key: seed, values: []}").find("at least one value"), std::string::npos);
+  EXPECT_NE(error_with("{key: seed, values: [1], metric: R@7}").find("expected AUC or R@K"),
+            std::string::npos);
+  EXPECT_NE(error_with("{key: seed, values: [1], mertic: AUC}").find("mertic"), std::string::npos);
+  // A test split, or data read from a path, cannot be where a default is chosen.
+  EXPECT_NE(error_of(write("t.yaml", std::string(kValid) + "sweep: {key: seed, values: [1]}\n"))
+                .find("evaluated dataset 'toy' is read from a path, not generated"),
+            std::string::npos);
 }
 
 TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {

@@ -79,6 +79,10 @@ const std::vector<ExperimentKey> kKeys = {
     {"train.validation_folds", "integer", "2", "validation folds"},
     {"train.validation_images_per_fold", "integer", "50", "images per validation fold"},
     {"train.checkpoint", "path", "(required)", "where the best policy checkpoint is written; relative to this file"},
+    {"sweep", "mapping", "", "curio-run only: the experiment once per value of one key, to choose a default on validation data (every evaluated dataset must be a generated train or val subset)"},
+    {"sweep.key", "string", "(required)", "the dotted key that changes, as --set names it (e.g. vision.params.batch_size)"},
+    {"sweep.values", "list", "(required)", "its values, each run into <output_dir>/<experiment>/<key>_<value>/"},
+    {"sweep.metric", "string", "R@<T>", "what sweep.md compares: R@K for a K of protocol.recall_at, or AUC"},
     {"outputs", "mapping", "", "what to write besides the CSVs and summary.json"},
     {"outputs.tables", "boolean", "true", "Markdown and LaTeX tables"},
     {"outputs.plots", "boolean", "true", "PNG and SVG plots"},
@@ -571,6 +575,37 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     tr.checkpoint = t.get_string("checkpoint");
     if (fs::path(tr.checkpoint).is_relative())
       tr.checkpoint = (fs::path(e.base_dir) / tr.checkpoint).lexically_normal().string();
+  }
+  if (doc.has("sweep")) {
+    const YamlMap sw(f, doc.required("sweep"), "sweep", children("sweep"));
+    SweepSpec& sp = e.sweep;
+    sp.present = true;
+    sp.key = sw.get_string("key");
+    for (const char* own : {"sweep", "experiment", "output_dir", "extends", "schema_version"})
+      if (sp.key == own || sp.key.rfind(std::string(own) + ".", 0) == 0)
+        throw sw.error("key", "'" + sp.key + "' is set by the sweep itself; sweep another key");
+    sp.values = sw.get_string_list("values");
+    if (sp.values.empty()) throw sw.error("values", "expected at least one value");
+    for (size_t i = 0; i < sp.values.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (sp.values[i] == sp.values[j])
+          throw sw.error("values", "'" + sp.values[i] + "' is listed twice");
+    sp.metric = sw.get_string("metric", "R@" + std::to_string(e.protocol.rounds));
+    bool known_metric = sp.metric == "AUC";
+    for (int k : e.protocol.recall_at) known_metric = known_metric || sp.metric == "R@" + std::to_string(k);
+    known_metric = known_metric || sp.metric == "R@" + std::to_string(e.protocol.rounds);
+    if (!known_metric)
+      throw sw.error("metric", "expected AUC or R@K for a K of protocol.recall_at, got '" + sp.metric + "'");
+    // A default is chosen on validation data, never on a test split: only generated train
+    // and val subsets can be shown to be that.
+    for (const std::string& name : e.evaluate) {
+      const DatasetSpec& d = e.dataset(name);
+      if (!d.has_generate || (d.generate.subset != "val" && d.generate.subset != "train"))
+        throw sw.error("key", "a sweep chooses on validation data, but evaluated dataset '" + name +
+                                  "' is " + (d.has_generate ? "the " + d.generate.subset + " subset"
+                                                            : "read from a path, not generated") +
+                                  "; evaluate generated val (or train) subsets");
+    }
   }
   if (doc.has("outputs")) {
     const YamlMap o(f, doc.required("outputs"), "outputs", children("outputs"));

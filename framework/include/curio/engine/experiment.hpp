@@ -85,6 +85,15 @@ struct TrainingSpec {
   std::string checkpoint;          ///< where the best policy checkpoint is written
 };
 
+/// `sweep:` (curio-run): the experiment once per value of one key, to choose a default on
+/// validation data (curio/engine/sweep.hpp).
+struct SweepSpec {
+  bool present = false;
+  std::string key;                  ///< dotted, as --set takes it
+  std::vector<std::string> values;  ///< as written
+  std::string metric;               ///< R@K or AUC
+};
+
 struct Experiment {
   std::string file;        ///< the experiment file as given
   std::string base_dir;    ///< its directory
@@ -103,6 +112,7 @@ struct Experiment {
   PluginSlot vision, oracle;
   std::vector<PluginSlot> policies;
   TrainingSpec train;
+  SweepSpec sweep;
   bool write_tables = true;
   bool write_plots = true;
   std::string reference;   ///< outputs.reference, absolute: numbers shown beside the results

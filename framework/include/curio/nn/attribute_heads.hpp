@@ -22,6 +22,9 @@ struct HeadsOptions {
   /// 1e-6 relative of the double ones; predict() then computes its first-layer product in
   /// float too (probabilities within about 1e-6). Weights and Adam state stay double.
   bool float_products = false;
+  /// reset() sets every head's output layer to zero, so that an untrained head predicts
+  /// uniform; false keeps the layer's random init. Used by reset() only, so not saved.
+  bool zero_output_layer = true;
 };
 
 /// The visual system's classifiers: for concept c, an MLP feature_dim -> hidden (ReLU) -> n_c

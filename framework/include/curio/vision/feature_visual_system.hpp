@@ -24,7 +24,8 @@ namespace curio::vision {
 ///    public: ClevrFeatures() : FeatureVisualSystem(make_clevr_extractor()) {}
 ///   };
 ///
-/// Parameters (param_specs): hidden, weight_decay, batch_size, cache, threads, float_products.
+/// Parameters (param_specs): hidden, weight_decay, batch_size, cache, threads, float_products,
+/// zero_output_layer.
 class FeatureVisualSystem : public VisualSystem {
  public:
   explicit FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extractor);

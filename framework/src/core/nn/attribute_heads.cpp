@@ -50,7 +50,7 @@ void AttributeHeads::reset(uint64_t seed) {
     // logits scale with the feature norm), and f_v would write those guesses into memory
     // before the head has seen a label; wrong beliefs then spoil the questions that use
     // them and, through wrong answers, the next labels.
-    head.layer(head.num_layers() - 1).weight().value.setZero();
+    if (options_.zero_output_layer) head.layer(head.num_layers() - 1).weight().value.setZero();
   }
   for (Adam& adam : adam_) adam.reset();
   batch_rng_ = Rng(seed).derive(kBatchStream);

@@ -32,6 +32,9 @@ std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
       {"float_products", ParamType::boolean, "true", false,
        "single-precision products in training (about 2x faster; the features are float "
        "already)"},
+      {"zero_output_layer", ParamType::boolean, "true", false,
+       "start every head's output layer at zero (uniform beliefs until it has learned); "
+       "false keeps the MLP's random init (experiments/sweeps/vision_zero_init_val.yaml)"},
   };
 }
 
@@ -58,6 +61,7 @@ void FeatureVisualSystem::configure(const PluginConfig& config, const AttributeS
   ho.weight_decay = decay;
   ho.batch_size = static_cast<int>(batch);
   ho.float_products = config.get_bool("float_products");
+  ho.zero_output_layer = config.get_bool("zero_output_layer");
   heads_ = nn::AttributeHeads(extractor_->dimension(), states, ho);
   heads_.reset(config.seed);
 
