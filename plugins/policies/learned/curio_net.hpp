@@ -4,7 +4,7 @@
 // any |A|: an LSTM over slots, graph convolutions with a self weight and a row-normalised
 // spatial affinity, a target head, a reference head, a use-reference head and value heads,
 // with a written-out backward pass through the dialog of one image (BPTT). The loss and the
-// gradients at the heads are policy_net.hpp's; paper_net.hpp is the paper's own network.
+// gradients at the heads are a2c_loss.hpp's; paper_net.hpp is the paper's own network.
 //
 // Shapes (K objects, C concepts, S = hidden / 4 units per slot, KC = K * C slots):
 //   x_t      KC x 8    per slot: [H(p)/log n, loc(2), tgt, ref, used_ref, tgt_valid, ref_valid]

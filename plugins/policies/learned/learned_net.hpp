@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// The learned policy's networks: the shared interface and loss (policy_net.hpp), curio's
-// per-slot network (curio_net.hpp, `architecture: curio`) and the paper's appendix network
-// (paper_net.hpp, `architecture: paper`).
+// The learned policy's networks: the shared interface (policy_net.hpp, policy_io.hpp) and
+// loss (a2c_loss.hpp), curio's per-slot network (curio_net.hpp, `architecture: curio`) and
+// the paper's appendix network (paper_net.hpp, `architecture: paper`).
 #pragma once
 
 #include <memory>

@@ -1,13 +1,8 @@
 // SPDX-License-Identifier: MIT
-// What every network of the learned policy shares: its configuration, what it sees per
-// round, what it outputs (pi over slots, rho over reference candidates, the use-reference
-// probability, two values), and the advantage actor-critic loss of one image's dialog with
-// the gradient of that loss at the heads' scores. Each architecture (curio_net.hpp,
-// paper_net.hpp) only says how scores come from inputs and how their gradients flow back.
-//
-// Slots: K objects x C concepts, slot = k * C + a. Per slot the paper's 8 channels are
-//   [H(p)/log n, loc_x, loc_y, last target, last reference, used a reference, target answer
-//    valid, reference answer valid], then the optional spatial (2) and source (1) channels.
+// The base of every network of the learned policy: one image at a time, per round a forward
+// step of the target branch and of the reference branch, then the dialog's A2C loss
+// (a2c_loss.hpp) back-propagated. Each architecture (curio_net.hpp, paper_net.hpp) only
+// says how scores come from inputs (policy_io.hpp) and how their gradients flow back.
 #pragma once
 
 #include <algorithm>
@@ -20,145 +15,11 @@
 #include <curio/nn/activations.hpp>
 #include <curio/nn/param.hpp>
 #include <curio/rng.hpp>
-#include <curio/spatial.hpp>
+
+#include "a2c_loss.hpp"
+#include "policy_io.hpp"
 
 namespace curio::learned {
-
-using nn::Matrix;
-using nn::Vector;
-
-/// The paper's input channels per (object, concept) slot.
-inline constexpr int kPaperChannels = 8;
-/// Object-level spatial channels added when NetConfig::spatial_inputs.
-inline constexpr int kSpatialChannels = 2;
-
-/// Which network computes the scores (docs/learned_policy.md compares them).
-enum class Architecture {
-  kCurio,  ///< per-slot LSTM with shared weights, self-weighted row-normalised convolutions
-  kPaper,  ///< the paper's appendix network: per-object LSTM, z' = relu(sum_j alpha_ij W z_j)
-};
-
-/// Which one-hot entries cannot be targets.
-enum class Mask {
-  kNone,      ///< every entry is choosable; the network must learn to avoid known ones
-  kAnswered,  ///< entries the Oracle answered; beliefs from the visual system stay choosable
-  kAll,       ///< every one-hot entry
-};
-
-/// Architecture choices; a checkpoint records them and refuses a network built otherwise.
-struct NetConfig {
-  Architecture architecture = Architecture::kCurio;
-  int hidden = 64;        ///< LSTM units per object at 4 concepts; S = hidden / 4 per slot
-  int target_width = 16;  ///< width of the target branch's convolutions and MLP
-  int reference_width = 64;  ///< width of the reference and use branches' convolutions
-  Mask mask = Mask::kAll;    ///< which one-hot entries get probability 0 as targets
-  /// Adds a slot channel: the entry is one-hot from the visual system (f_v), not from an
-  /// answer, so that the network can learn when to verify what it saw.
-  bool source_input = false;
-  /// Adds the spatial facts of the graph's edges: per object, "has an absolute position
-  /// word" and the best reliability of a reference it is the closest to; per reference
-  /// candidate, "the target is the closest thing in its relation to it".
-  bool spatial_inputs = true;
-  /// Concepts per object the paper network is built for (its LSTM is K x (8 C) -> K x (C S));
-  /// the curio network serves any number and ignores it.
-  int concepts = 4;
-  /// The paper network with a self term in every graph convolution,
-  /// z' = relu(W_s z_i + sum_j alpha_ij W z_j): without it every node of a layer is a
-  /// weighted mean of the same rows (alpha >= exp(-1)), so objects become indistinguishable
-  /// (docs/learned_policy.md). Ignored by the curio network, which always has one.
-  bool self_weight = false;
-  int slot_width() const { return hidden / 4; }
-  int channels() const {
-    return kPaperChannels + (spatial_inputs ? kSpatialChannels : 0) + (source_input ? 1 : 0);
-  }
-  int pair_features() const { return spatial_inputs ? 2 : 1; }
-  int reference_input() const { return 4 * slot_width() + pair_features(); }
-};
-
-inline const char* architecture_name(Architecture a) {
-  return a == Architecture::kPaper ? "paper" : "curio";
-}
-
-/// Loss weights of the advantage actor-critic update.
-struct LossOptions {
-  double gamma = 0.99;          ///< discount of the within-dialog return
-  double value_weight = 0.5;    ///< c_v in c_v/2 (V - R)^2
-  double entropy_weight = 0.01; ///< beta, on H(target) + H(use) + H(reference)
-  double epsilon = 0.1;         ///< uniform share of the behaviour policy
-};
-
-/// What the network sees of round t besides its own recurrent state.
-struct RoundInput {
-  const Matrix* entropy = nullptr;  ///< K x C normalised entropies H(p_k^a) / log n_a
-  int last_target_slot = -1;        ///< k * C + a of round t-1, or -1
-  int last_reference = -1;          ///< reference object of round t-1, or -1
-  bool last_valid = false;          ///< the Oracle answered round t-1
-  /// K x C, 1 where the entry is one-hot from the visual system (needed with
-  /// NetConfig::source_input or Mask::kAnswered).
-  const Matrix* from_vision = nullptr;
-};
-
-/// Spatial facts of one image's boxes (the graph's edges, "trivially recognizable from
-/// bounding box coordinates" in the paper), for NetConfig::spatial_inputs.
-struct SpatialFacts {
-  Vector extreme;  ///< K: 1 when the object has an absolute position word (P)
-  Matrix closest;  ///< K x K: (k, j) = 1 when k is the closest thing in R(k, j) to j (L)
-};
-
-/// The composer's P and L words (curio/spatial.hpp) for every object and pair.
-inline void spatial_facts(const std::vector<Box>& boxes, double width, double height,
-                          SpatialFacts& out) {
-  const int k = static_cast<int>(boxes.size());
-  out.extreme.resize(k);
-  out.closest.setZero(k, k);
-  for (int i = 0; i < k; ++i) {
-    out.extreme(i) = absolute_position(boxes, i) != Position::none ? 1.0 : 0.0;
-    for (int j = 0; j < k; ++j)
-      if (j != i) {
-        const Relation r = relation_between(boxes[i], boxes[j], width, height);
-        out.closest(i, j) = is_closest_in_relation(boxes, i, j, r) ? 1.0 : 0.0;
-      }
-  }
-}
-
-/// The actions taken in one round (slot = k * C + a; reference -1 when none).
-struct RoundAction {
-  int slot = 0;
-  bool use_reference = false;
-  int reference = -1;
-};
-
-/// What a network outputs for one round, and what was done with it.
-struct RoundOutputs {
-  Vector pi;  ///< target distribution over the K x C slots (0 on masked slots)
-  std::vector<unsigned char> choosable;  ///< per slot: may be picked (NetConfig::mask)
-  int num_choosable = 0;
-  double v_target = 0.0;
-  bool has_reference = false;  ///< the reference branch ran (K > 1)
-  Vector rho;  ///< reference distribution over the K-1 candidates
-  double p_use = 0.0, logit_use = 0.0, v_reference = 0.0;
-  int ref_target_slot = -1;  ///< target slot the reference branch was run for
-  RoundAction action;
-  double reward = 0.0;
-};
-
-/// Sums over one image's dialog, for statistics.
-struct ImageLoss {
-  double total = 0.0;  ///< the surrogate loss (what the gradient is of)
-  double policy = 0.0, value = 0.0, entropy = 0.0;
-  double advantage = 0.0;  ///< sum of target advantages
-  double ret = 0.0;        ///< sum of returns
-  int rounds = 0;
-};
-
-/// Per-round advantages, kept constant (detached) in the policy-gradient terms.
-struct Advantages {
-  std::vector<double> target, reference;
-};
-
-namespace detail {
-inline double clamp_log(double p) { return std::log(std::max(p, 1e-300)); }
-}  // namespace detail
 
 /// A network's per-round caches over one image: every round when recording (for the backward
 /// pass), else only the last two (a round reads its predecessor's recurrent state).
@@ -255,51 +116,26 @@ class PolicyNetwork {
     const Advantages own = fixed ? Advantages{} : advantages(o.gamma);
     const Advantages& adv = fixed ? *fixed : own;
     const int kc = k_ * c_;
-    const double eps = o.epsilon;
     if (backward) begin_backward();
     for (int t = 0; t < rounds_; ++t) {
       RoundOutputs& r = round(t);
-      const RoundAction& act = r.action;
       ++loss.rounds;
       loss.ret += ret[t];
       loss.advantage += adv.target[t];
-      // --- target: -A log mu(slot) - beta H(pi) + c_v/2 (V - R)^2
-      const double pi_a = r.pi(act.slot);
-      const double mu_a = (1.0 - eps) * pi_a + eps / r.num_choosable;
-      double h_pi = 0.0;
-      for (int q = 0; q < kc; ++q)
-        if (r.pi(q) > 0.0) h_pi -= r.pi(q) * std::log(r.pi(q));
-      const double dv_t = r.v_target - ret[t];
-      loss.policy += -adv.target[t] * detail::clamp_log(mu_a);
-      loss.entropy += h_pi;
-      loss.value += 0.5 * dv_t * dv_t;
-      loss.total += -adv.target[t] * detail::clamp_log(mu_a) - o.entropy_weight * h_pi +
-                    o.value_weight * 0.5 * dv_t * dv_t;
-      // --- reference and use
-      double ent_use = 0.0;
+      const LossTerms tl = target_loss(r, adv.target[t], ret[t], o, kc);
+      loss.policy += tl.policy;
+      loss.entropy += tl.entropy;
+      loss.value += tl.value;
+      loss.total += tl.total;
       if (r.has_reference) {
-        const double p = r.p_use;
-        const double mu_use = act.use_reference ? (1.0 - eps) * p + eps / 2
-                                                : (1.0 - eps) * (1.0 - p) + eps / 2;
-        ent_use = -(p > 0 ? p * std::log(p) : 0.0) - (p < 1 ? (1 - p) * std::log(1 - p) : 0.0);
-        double h_rho = 0.0;
-        for (int i = 0; i < k_ - 1; ++i)
-          if (r.rho(i) > 0.0) h_rho -= r.rho(i) * std::log(r.rho(i));
-        double lp = detail::clamp_log(mu_use);
-        if (act.use_reference) {
-          const int ci = act.reference < act.slot / c_ ? act.reference : act.reference - 1;
-          const double mu_r = (1.0 - eps) * r.rho(ci) + eps / (k_ - 1);
-          lp += detail::clamp_log(mu_r);
-        }
-        const double dv_r = r.v_reference - ret[t];
-        loss.policy += -adv.reference[t] * lp;
-        loss.entropy += ent_use + h_rho;
-        loss.value += 0.5 * dv_r * dv_r;
-        loss.total += -adv.reference[t] * lp - o.entropy_weight * (ent_use + h_rho) +
-                      o.value_weight * 0.5 * dv_r * dv_r;
+        const LossTerms rl = reference_loss(r, adv.reference[t], ret[t], o, k_, c_);
+        loss.policy += rl.policy;
+        loss.entropy += rl.entropy;
+        loss.value += rl.value;
+        loss.total += rl.total;
       }
       if (backward) {
-        head_gradients(r, adv.target[t], adv.reference[t], ret[t], o, grad_scale, grads_);
+        head_gradients(r, adv.target[t], adv.reference[t], ret[t], o, grad_scale, k_, c_, grads_);
         backward_round(t, grads_);
       }
     }
@@ -310,14 +146,7 @@ class PolicyNetwork {
  protected:
   explicit PolicyNetwork(const NetConfig& config) : config_(config) {}
 
-  /// dL/d(every head output) of one round, already scaled by the gradient scale.
-  struct HeadGradients {
-    Matrix target_scores;     ///< K*C x 1: dL/d(target logits), slot order
-    Matrix target_value;      ///< 1 x 1: dL/dV_target
-    Matrix use_logit;         ///< 1 x 1: dL/d(use-reference logit)
-    Matrix reference_scores;  ///< K-1 x 1: dL/d(reference logits), candidate order
-    Matrix reference_value;   ///< 1 x 1: dL/dV_reference
-  };
+
 
   /// Called before the first backward_round() of finish_image().
   virtual void begin_backward() = 0;
@@ -447,63 +276,6 @@ class PolicyNetwork {
     for (int j = 0; j < k_; ++j)
       if (facts_.closest(k, j) > 0.0) best = std::max(best, 1.0 - in.entropy->row(j).mean());
     return best;
-  }
-
-  // d(round loss)/d(head outputs), times `scale`.
-  void head_gradients(const RoundOutputs& r, double adv_t, double adv_r, double ret,
-                      const LossOptions& o, double scale, HeadGradients& g) const {
-    const int kc = k_ * c_;
-    const double eps = o.epsilon;
-    const RoundAction& act = r.action;
-    // Target scores: d(-A log mu)/dz = -A (1-eps) pi_a / mu_a (e_a - pi); entropy:
-    // d(-beta H)/dz = beta pi (log pi + H). Masked slots have pi = 0 and get nothing.
-    const double pi_a = r.pi(act.slot);
-    const double mu_a = (1.0 - eps) * pi_a + eps / r.num_choosable;
-    const double coef = -adv_t * (1.0 - eps) * pi_a / mu_a;
-    double h_pi = 0.0;
-    for (int q = 0; q < kc; ++q)
-      if (r.pi(q) > 0.0) h_pi -= r.pi(q) * std::log(r.pi(q));
-    g.target_scores.resize(kc, 1);
-    for (int q = 0; q < kc; ++q) {
-      const double p = r.pi(q);
-      double d = coef * ((q == act.slot ? 1.0 : 0.0) - p);
-      if (p > 0.0) d += o.entropy_weight * p * (std::log(p) + h_pi);
-      g.target_scores(q, 0) = scale * d;
-    }
-    g.target_value.resize(1, 1);
-    g.target_value(0, 0) = scale * o.value_weight * (r.v_target - ret);
-    if (!r.has_reference) return;
-    const int n = k_ - 1;
-    const int kt = act.slot / c_;
-    const double p = r.p_use;
-    // Use decision: mu(1) = (1-eps) p + eps/2, mu(0) = (1-eps)(1-p) + eps/2; dp/dl = p(1-p).
-    const double mu_use = act.use_reference ? (1.0 - eps) * p + eps / 2
-                                            : (1.0 - eps) * (1.0 - p) + eps / 2;
-    const double dlogmu = (act.use_reference ? 1.0 : -1.0) * (1.0 - eps) * p * (1.0 - p) / mu_use;
-    // H_b(sigmoid(l)): dH/dl = -l p (1-p).
-    const double dl = -adv_r * dlogmu + o.entropy_weight * r.logit_use * p * (1.0 - p);
-    g.use_logit.resize(1, 1);
-    g.use_logit(0, 0) = scale * dl;
-    // Reference choice (only its entropy when no reference was used).
-    double h_rho = 0.0;
-    for (int i = 0; i < n; ++i)
-      if (r.rho(i) > 0.0) h_rho -= r.rho(i) * std::log(r.rho(i));
-    int ci = -1;
-    double rcoef = 0.0;
-    if (act.use_reference) {
-      ci = act.reference < kt ? act.reference : act.reference - 1;
-      const double mu_r = (1.0 - eps) * r.rho(ci) + eps / n;
-      rcoef = -adv_r * (1.0 - eps) * r.rho(ci) / mu_r;
-    }
-    g.reference_scores.resize(n, 1);
-    for (int i = 0; i < n; ++i) {
-      const double q = r.rho(i);
-      double d = rcoef * ((i == ci ? 1.0 : 0.0) - q);
-      if (q > 0.0) d += o.entropy_weight * q * (std::log(q) + h_rho);
-      g.reference_scores(i, 0) = scale * d;
-    }
-    g.reference_value.resize(1, 1);
-    g.reference_value(0, 0) = scale * o.value_weight * (r.v_reference - ret);
   }
 
   HeadGradients grads_;
