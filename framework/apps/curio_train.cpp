@@ -6,6 +6,7 @@
 
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/tool.hpp>
+#include <curio/engine/sweep.hpp>
 #include <curio/engine/trainer.hpp>
 
 #ifdef CURIO_WITH_MPI
@@ -64,7 +65,8 @@ int main(int argc, char** argv) {
 #else
     const bool report = true;
 #endif
-    const curio::TrainSummary s = curio::train_policy(e, options);
+    const curio::TrainSummary s = e.sweep.present ? curio::train_sweep(file, sets, options)
+                                                  : curio::train_policy(e, options);
     if (report)
       std::printf("episodes %d, best episode %d, best validation recall %.4f\n", s.episodes_done,
                   s.best_episode, s.best_validation);

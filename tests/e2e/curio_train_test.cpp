@@ -159,6 +159,29 @@ TEST_F(CurioTrainTest, ABatchTrainsToTheSameBytesOnOneOrTwoThreads) {
   EXPECT_EQ(side["processes"], 1);
 }
 
+// A training sweep trains once per value, each with its own checkpoint, and tables the
+// validation recall that picked each checkpoint.
+TEST_F(CurioTrainTest, ATrainingSweepTrainsEveryValue) {
+  const std::string file = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/train_sweep_tiny.yaml";
+  const std::string args = file + " --quiet --set datasets.tiny_train.path=" + (root_ / "train").string() +
+                           " --set datasets.tiny_val.path=" + (root_ / "val").string() +
+                           " --set output_dir=" + (root_ / "sweep").string() + " --set train.episodes=2";
+  const Result r = run("curio-train", args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path out = root_ / "sweep" / "train_sweep_tiny";
+  const std::string a = slurp(out / "gamma_0.5.ckpt"), b = slurp(out / "gamma_0.9.ckpt");
+  ASSERT_FALSE(a.empty());
+  EXPECT_NE(a, b) << "gamma changes the updates";
+  EXPECT_TRUE(fs::exists(out / "gamma_0.5_training" / "training_curves.csv"));
+  const auto table = nlohmann::json::parse(slurp(out / "sweep.json"));
+  ASSERT_EQ(table["best_validation"].size(), 2u);
+  const size_t best = table["best_validation"][0].get<double>() >= table["best_validation"][1].get<double>() ? 0 : 1;
+  EXPECT_EQ(table["best"], table["values"][best]);
+  const auto side = nlohmann::json::parse(slurp(out / "gamma_0.9.ckpt.json"));
+  EXPECT_EQ(side["policy_params"]["gamma"], "0.9");
+  EXPECT_NE(slurp(out / "sweep.md").find("| 0.9 |"), std::string::npos);
+}
+
 TEST_F(CurioTrainTest, TrainingImprovesRecallOverTheUntrainedStart) {
   const Result train = run("curio-train", common("long", 40));
   ASSERT_EQ(train.code, 0) << train.output;

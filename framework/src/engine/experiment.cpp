@@ -79,10 +79,10 @@ const std::vector<ExperimentKey> kKeys = {
     {"train.validation_folds", "integer", "2", "validation folds"},
     {"train.validation_images_per_fold", "integer", "50", "images per validation fold"},
     {"train.checkpoint", "path", "(required)", "where the best policy checkpoint is written; relative to this file"},
-    {"sweep", "mapping", "", "curio-run only: the experiment once per value of one key, to choose a default on validation data (every evaluated dataset must be a generated train or val subset)"},
+    {"sweep", "mapping", "", "the experiment (curio-run) or the training (curio-train) once per value of one key, to choose a default on validation data (evaluated and validation datasets must be generated train or val subsets)"},
     {"sweep.key", "string", "(required)", "the dotted key that changes, as --set names it (e.g. vision.params.batch_size)"},
     {"sweep.values", "list", "(required)", "its values, each run into <output_dir>/<experiment>/<key>_<value>/"},
-    {"sweep.metric", "string", "R@<T>", "what sweep.md compares: R@K for a K of protocol.recall_at, or AUC"},
+    {"sweep.metric", "string", "R@<T>", "what sweep.md compares: R@K for a K of protocol.recall_at, or AUC (curio-train: R@T, the validation recall that picks checkpoints)"},
     {"outputs", "mapping", "", "what to write besides the CSVs and summary.json"},
     {"outputs.tables", "boolean", "true", "Markdown and LaTeX tables"},
     {"outputs.plots", "boolean", "true", "PNG and SVG plots"},
@@ -598,7 +598,10 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
       throw sw.error("metric", "expected AUC or R@K for a K of protocol.recall_at, got '" + sp.metric + "'");
     // A default is chosen on validation data, never on a test split: only generated train
     // and val subsets can be shown to be that.
-    for (const std::string& name : e.evaluate) {
+    std::vector<std::string> judged = e.evaluate;
+    if (e.train.present && !e.train.validation_dataset.empty())
+      judged.push_back(e.train.validation_dataset);
+    for (const std::string& name : judged) {
       const DatasetSpec& d = e.dataset(name);
       if (!d.has_generate || (d.generate.subset != "val" && d.generate.subset != "train"))
         throw sw.error("key", "a sweep chooses on validation data, but evaluated dataset '" + name +

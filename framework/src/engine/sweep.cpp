@@ -11,6 +11,7 @@
 
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/trainer.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -23,6 +24,23 @@ std::string sweep_run_name(const std::string& key, const std::string& value) {
   return name;
 }
 
+namespace {
+
+// The run names of a sweep's values, refusing two that would share a directory.
+std::vector<std::string> run_names(const std::string& file, const SweepSpec& sweep) {
+  std::vector<std::string> names;
+  for (const std::string& v : sweep.values) {
+    names.push_back(sweep_run_name(sweep.key, v));
+    for (size_t j = 0; j + 1 < names.size(); ++j)
+      if (names[j] == names.back())
+        throw ConfigError(file + ": sweep values '" + sweep.values[j] + "' and '" + v +
+                          "' would share the directory '" + names.back() + "'");
+  }
+  return names;
+}
+
+}  // namespace
+
 int run_sweep(const std::string& file, const std::vector<std::string>& overrides,
               const RunOptions& options) {
   const Experiment base = load_experiment(file, overrides);
@@ -32,14 +50,7 @@ int run_sweep(const std::string& file, const std::vector<std::string>& overrides
                       "with --set " + base.sweep.key + "=<value> --shard I/N instead");
   const SweepSpec& sweep = base.sweep;
   const fs::path dir = fs::path(base.output_dir) / base.name;
-  std::vector<std::string> names;
-  for (const std::string& v : sweep.values) {
-    names.push_back(sweep_run_name(sweep.key, v));
-    for (size_t j = 0; j + 1 < names.size(); ++j)
-      if (names[j] == names.back())
-        throw ConfigError(file + ": sweep values '" + sweep.values[j] + "' and '" + v +
-                          "' would share the directory '" + names.back() + "'");
-  }
+  const std::vector<std::string> names = run_names(file, sweep);
   const bool root = !options.group || options.group->rank() == 0;
   int failed = 0;
   for (size_t i = 0; i < sweep.values.size(); ++i) {
@@ -114,6 +125,69 @@ int run_sweep(const std::string& file, const std::vector<std::string>& overrides
   write_file_atomic((dir / "sweep.md").string(), md);
   spdlog::info("sweep table in {}", (dir / "sweep.md").string());
   return failed;
+}
+
+TrainSummary train_sweep(const std::string& file, const std::vector<std::string>& overrides,
+                         const TrainOptions& options) {
+  const Experiment base = load_experiment(file, overrides);
+  if (!base.sweep.present) throw ConfigError(file + ": no 'sweep:' section");
+  const SweepSpec& sweep = base.sweep;
+  const std::string metric = "R@" + std::to_string(base.protocol.rounds);
+  if (sweep.metric != metric)
+    throw ConfigError(file + ": a training sweep compares the validation " + metric +
+                      " that picks the checkpoint; set sweep.metric to " + metric);
+  if (base.train.validation_dataset.empty())
+    throw ConfigError(file + ": a training sweep needs train.validation_dataset");
+  const fs::path dir = fs::absolute(fs::path(base.output_dir) / base.name);
+  const std::vector<std::string> names = run_names(file, sweep);
+  const bool root = !options.group || options.group->rank() == 0;
+  std::vector<TrainSummary> results;
+  for (size_t i = 0; i < sweep.values.size(); ++i) {
+    std::vector<std::string> sets = overrides;
+    sets.push_back(sweep.key + "=" + sweep.values[i]);
+    sets.push_back("output_dir=" + dir.string());
+    sets.push_back("experiment=" + names[i]);
+    sets.push_back("train.checkpoint=" + (dir / (names[i] + ".ckpt")).string());
+    const Experiment run = load_experiment(file, sets);
+    if (root) spdlog::info("training sweep {}: {} = {} ({} of {})", base.name, sweep.key,
+                           sweep.values[i], i + 1, sweep.values.size());
+    // --resume continues the value that was running; the ones after it start afresh.
+    TrainOptions run_options = options;
+    run_options.resume =
+        options.resume && fs::exists(fs::path(training_directory(run)) / "train_state.bin");
+    results.push_back(train_policy(run, run_options));
+    if (results.back().episodes_done < run.train.episodes) return results.back();  // stopped early
+  }
+  size_t best = 0;
+  for (size_t i = 1; i < results.size(); ++i)
+    if (results[i].best_validation > results[best].best_validation) best = i;
+  if (root) {
+    nlohmann::ordered_json out;
+    out["experiment"] = base.name;
+    out["key"] = sweep.key;
+    out["values"] = sweep.values;
+    out["metric"] = "validation " + metric;
+    out["runs"] = names;
+    out["best_validation"] = nlohmann::ordered_json::array();
+    out["best_episode"] = nlohmann::ordered_json::array();
+    std::string md = "# Training sweep " + base.name + ": " + sweep.key + "\n\nThe validation " +
+                     metric + " (on " + base.train.validation_dataset + ") of each run's best "
+                     "checkpoint, in percent; the best value in bold.\n\n| " + sweep.key +
+                     " | validation " + metric + " | at episode | checkpoint |\n| --- | ---: | ---: | --- |\n";
+    for (size_t i = 0; i < results.size(); ++i) {
+      out["best_validation"].push_back(results[i].best_validation);
+      out["best_episode"].push_back(results[i].best_episode);
+      char b[32];
+      std::snprintf(b, sizeof b, "%.1f", 100.0 * results[i].best_validation);
+      md += "| " + sweep.values[i] + " | " + (i == best ? "**" + std::string(b) + "**" : std::string(b)) +
+            " | " + std::to_string(results[i].best_episode) + " | " + names[i] + ".ckpt |\n";
+    }
+    out["best"] = sweep.values[best];
+    write_file_atomic((dir / "sweep.json").string(), out.dump(2) + "\n");
+    write_file_atomic((dir / "sweep.md").string(), md);
+    spdlog::info("training sweep table in {}", (dir / "sweep.md").string());
+  }
+  return results[best];
 }
 
 }  // namespace curio

@@ -404,9 +404,6 @@ std::string training_directory(const Experiment& e) {
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.train.present)
     throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
-  if (e.sweep.present)
-    throw ConfigError(e.file + ": 'sweep:' is curio-run's; train each value with --set " +
-                      e.sweep.key + "=<value> and its own train.checkpoint");
   auto log = spdlog::get("curio.engine") ? spdlog::get("curio.engine") : spdlog::default_logger();
   SingleProcess single;
   ProcessGroup& group = options.group ? *options.group : single;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <curio/engine/evaluation.hpp>
+#include <curio/engine/trainer.hpp>
 
 namespace curio {
 
@@ -19,6 +20,14 @@ namespace curio {
 /// each. Returns the number of failed folds over all runs.
 int run_sweep(const std::string& file, const std::vector<std::string>& overrides,
               const RunOptions& options);
+
+/// The same for curio-train: one training per value, each with --set <key>=v, its training
+/// directory <output_dir>/<experiment>/<run>_training and its checkpoint
+/// <output_dir>/<experiment>/<run>.ckpt. Then sweep.json and sweep.md there: each value's
+/// best validation R@T (what picks a checkpoint) and its episode. The metric must be R@T.
+/// Returns the summary of the best value's training (or of the run that stopped early).
+TrainSummary train_sweep(const std::string& file, const std::vector<std::string>& overrides,
+                         const TrainOptions& options);
 
 /// The directory name of a value's run: `<last key part>_<value>`, with every character
 /// outside [A-Za-z0-9._-] replaced by '_'.
