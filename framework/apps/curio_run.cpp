@@ -13,9 +13,7 @@
 #include <curio/engine/tool.hpp>
 #include <curio/version.hpp>
 
-#ifdef CURIO_WITH_MPI
 #include "mpi/mpi_group.hpp"
-#endif
 
 namespace {
 
@@ -92,11 +90,7 @@ int main(int argc, char** argv) {
   return curio::run_tool("curio-run", [&]() -> int {
     curio::setup_logging(quiet ? "warn" : log_level);
     if (version) {
-#ifdef CURIO_WITH_MPI
-      const char* mpi = ", MPI";
-#else
-      const char* mpi = "";
-#endif
+      const char* mpi = curio::kBuiltWithMpi ? ", MPI" : "";
       std::printf("curio-run %s (plug-in ABI %u%s)\n", CURIO_VERSION_STRING, CURIO_PLUGIN_ABI_VERSION, mpi);
       return 0;
     }
@@ -123,13 +117,8 @@ int main(int argc, char** argv) {
       options.shard_index = i;
       options.shard_count = n;
     }
-#ifdef CURIO_WITH_MPI
-    std::unique_ptr<curio::ProcessGroup> world;
-    if (curio::launched_by_mpi()) {
-      world = curio::mpi_world(&argc, &argv);
-      options.group = world.get();
-    }
-#endif
+    const std::unique_ptr<curio::ProcessGroup> world = curio::launched_group(&argc, &argv);
+    options.group = world.get();
     const int failed = e.sweep.present ? curio::run_sweep(file, sets, options)
                                        : curio::run_experiment(e, options);
     if (failed > 0) {

@@ -9,9 +9,7 @@
 #include <curio/engine/sweep.hpp>
 #include <curio/engine/trainer.hpp>
 
-#ifdef CURIO_WITH_MPI
 #include "mpi/mpi_group.hpp"
-#endif
 
 int main(int argc, char** argv) {
   CLI::App app{"curio-train: trains the policy named by the experiment's `train:` section over "
@@ -55,16 +53,9 @@ int main(int argc, char** argv) {
     options.command = command;
     options.stop_after = stop_after;
     options.threads = threads;
-#ifdef CURIO_WITH_MPI
-    std::unique_ptr<curio::ProcessGroup> world;
-    if (curio::launched_by_mpi()) {
-      world = curio::mpi_world(&argc, &argv);
-      options.group = world.get();
-    }
+    const std::unique_ptr<curio::ProcessGroup> world = curio::launched_group(&argc, &argv);
+    options.group = world.get();
     const bool report = !world || world->rank() == 0;
-#else
-    const bool report = true;
-#endif
     const curio::TrainSummary s = e.sweep.present ? curio::train_sweep(file, sets, options)
                                                   : curio::train_policy(e, options);
     if (report)

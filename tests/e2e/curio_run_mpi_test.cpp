@@ -15,18 +15,26 @@ namespace fs = std::filesystem;
 using curio::testing::read_text;
 using curio::testing::shell_quote;
 
-TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
-  const std::string mpiexec = CURIO_TEST_MPIEXEC;
-  const std::string bin = CURIO_TEST_BIN_DIR;
-  const fs::path root = fs::temp_directory_path() / ("curio_mpi_test_" + std::to_string(::getpid()));
+const std::string mpiexec = CURIO_TEST_MPIEXEC;
+const std::string bin = CURIO_TEST_BIN_DIR;
+
+// A fresh directory for one test, with its own dataset cache, and mpirun allowed as root
+// (CI runs as root). False when the tools were built without MPI: the test skips.
+bool prepare_mpi_test(const fs::path& root) {
   fs::create_directories(root);
   const auto version = curio::testing::run_command(bin + "/curio-run --version", root / "io");
-  if (mpiexec.empty() || version.out.find("MPI") == std::string::npos)
-    GTEST_SKIP() << "curio-run was built without MPI (install libopenmpi-dev openmpi-bin: "
-                    "scripts/setup.sh does)";
+  if (mpiexec.empty() || version.out.find("MPI") == std::string::npos) return false;
   ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
-  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // CI runs as root
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  return true;
+}
+constexpr const char* kNoMpi =
+    "built without MPI (install libopenmpi-dev openmpi-bin: scripts/setup.sh does)";
+
+TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
+  const fs::path root = fs::temp_directory_path() / ("curio_mpi_test_" + std::to_string(::getpid()));
+  if (!prepare_mpi_test(root)) GTEST_SKIP() << kNoMpi;
   const std::string args = shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml") +
                            " --quiet --set datasets.tiny.path=" + shell_quote((root / "data").string());
   const auto one = curio::testing::run_command(
@@ -55,17 +63,9 @@ TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
 // `mpirun -np 2 curio-train` runs each batch's episodes on both ranks and writes the
 // checkpoint of one process with the same batch.
 TEST(CurioTrainMpi, TwoRanksTrainTheCheckpointOfOneProcess) {
-  const std::string mpiexec = CURIO_TEST_MPIEXEC;
-  const std::string bin = CURIO_TEST_BIN_DIR;
   const fs::path root = fs::temp_directory_path() / ("curio_mpi_train_test_" + std::to_string(::getpid()));
-  fs::create_directories(root);
-  const auto version = curio::testing::run_command(bin + "/curio-run --version", root / "io");
-  if (mpiexec.empty() || version.out.find("MPI") == std::string::npos)
-    GTEST_SKIP() << "built without MPI (install libopenmpi-dev openmpi-bin: scripts/setup.sh does)";
-  ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
+  if (!prepare_mpi_test(root)) GTEST_SKIP() << kNoMpi;
   ::setenv("CURIO_SOURCE_TREE", "", 1);
-  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
-  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   auto args = [&](const std::string& name) {
     return shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/learned_tiny.yaml") +
            " --quiet --threads 1 --set datasets.tiny_train.path=" + shell_quote((root / "train").string()) +

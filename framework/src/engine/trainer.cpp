@@ -57,6 +57,7 @@ struct TrainState {
 };
 
 void put_u32(std::string& s, uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+void put_f64(std::string& s, double v) { s.append(reinterpret_cast<const char*>(&v), 8); }
 void put_bytes(std::string& s, const std::string& b) {
   const uint64_t n = b.size();
   s.append(reinterpret_cast<const char*>(&n), 8);
@@ -78,6 +79,49 @@ std::string encode(const TrainState& st) {
   return s + sha256_hex(s);
 }
 
+// Reads the fields put_u32/put_bytes/put_f64 wrote, each bounds-checked (without at + n,
+// which a corrupt 64-bit length would wrap past the end); `truncated` is the error.
+class ByteCursor {
+ public:
+  ByteCursor(const std::string& s, std::string truncated) : s_(s), truncated_(std::move(truncated)) {}
+  void take(void* out, size_t n) {
+    need(n);
+    std::memcpy(out, s_.data() + at_, n);
+    at_ += n;
+  }
+  void skip(size_t n) {
+    need(n);
+    at_ += n;
+  }
+  uint32_t u32() {
+    uint32_t v;
+    take(&v, 4);
+    return v;
+  }
+  double f64() {
+    double v;
+    take(&v, 8);
+    return v;
+  }
+  std::string bytes() {
+    uint64_t n;
+    take(&n, 8);
+    need(n);
+    std::string b = s_.substr(at_, n);
+    at_ += n;
+    return b;
+  }
+  bool done() const { return at_ == s_.size(); }
+
+ private:
+  void need(uint64_t n) const {
+    if (n > s_.size() - at_) throw Error(truncated_);
+  }
+  const std::string& s_;
+  std::string truncated_;
+  size_t at_ = 0;
+};
+
 TrainState decode(const std::string& file, const std::string& path) {
   if (file.size() < 12 + kChecksumBytes || std::memcmp(file.data(), kStateMagic, 8) != 0)
     throw Error(path + ": not a curio training state");
@@ -87,49 +131,22 @@ TrainState decode(const std::string& file, const std::string& path) {
   const std::string s = file.substr(0, file.size() - kChecksumBytes);
   if (sha256_hex(s) != file.substr(file.size() - kChecksumBytes))
     throw Error(path + ": checksum mismatch: the training state is corrupted or truncated");
-  size_t at = 0;
-  auto need = [&](size_t n) {
-    // Compared without at + n, which a corrupt 64-bit length would wrap past the end.
-    if (n > s.size() - at) throw Error(path + ": truncated training state");
-  };
-  auto u32 = [&] {
-    need(4);
-    uint32_t v;
-    std::memcpy(&v, s.data() + at, 4);
-    at += 4;
-    return v;
-  };
-  auto bytes = [&] {
-    need(8);
-    uint64_t n;
-    std::memcpy(&n, s.data() + at, 8);
-    at += 8;
-    need(n);
-    std::string b = s.substr(at, n);
-    at += n;
-    return b;
-  };
-  need(8);
-  if (std::memcmp(s.data(), kStateMagic, 8) != 0) throw Error(path + ": not a curio training state");
-  at = 8;
-  if (const uint32_t v = u32(); v != kStateVersion)
+  ByteCursor in(s, path + ": truncated training state");
+  in.skip(8);
+  if (const uint32_t v = in.u32(); v != kStateVersion)
     throw Error(path + ": training state version " + std::to_string(v) + ", this curio reads " +
                 std::to_string(kStateVersion));
   TrainState st;
-  st.config_hash = bytes();
-  st.episodes_done = u32();
-  need(12);
-  std::memcpy(&st.best_validation, s.data() + at, 8);
-  std::memcpy(&st.best_episode, s.data() + at + 8, 4);
-  at += 12;
-  st.policy_state = bytes();
-  st.best_policy_state = bytes();
-  st.curves = bytes();
-  need(4);
-  std::memcpy(&st.pending_episode, s.data() + at, 4);
-  at += 4;
-  st.pending_state = bytes();
-  if (at != s.size()) throw Error(path + ": trailing bytes after the training state");
+  st.config_hash = in.bytes();
+  st.episodes_done = in.u32();
+  in.take(&st.best_validation, 8);
+  in.take(&st.best_episode, 4);
+  st.policy_state = in.bytes();
+  st.best_policy_state = in.bytes();
+  st.curves = in.bytes();
+  in.take(&st.pending_episode, 4);
+  st.pending_state = in.bytes();
+  if (!in.done()) throw Error(path + ": trailing bytes after the training state");
   return st;
 }
 
@@ -229,8 +246,6 @@ struct EpisodeOutcome {
 };
 
 // Outcomes cross MPI ranks as bytes: (index, reward, recall, stats, update) records.
-void put_f64(std::string& s, double v) { s.append(reinterpret_cast<const char*>(&v), 8); }
-
 std::string encode_outcomes(const std::vector<std::pair<int, EpisodeOutcome>>& outcomes) {
   std::string s;
   put_u32(s, static_cast<uint32_t>(outcomes.size()));
@@ -246,34 +261,19 @@ std::string encode_outcomes(const std::vector<std::pair<int, EpisodeOutcome>>& o
 }
 
 void decode_outcomes(const std::string& s, std::vector<EpisodeOutcome>& into) {
-  size_t at = 0;
-  auto take = [&](void* out, size_t n) {
-    if (n > s.size() - at) throw Error("training: a truncated batch message from another rank");
-    std::memcpy(out, s.data() + at, n);
-    at += n;
-  };
-  auto u32 = [&] { uint32_t v; take(&v, 4); return v; };
-  auto f64 = [&] { double v; take(&v, 8); return v; };
-  auto bytes = [&] {
-    uint64_t n;
-    take(&n, 8);
-    if (n > s.size() - at) throw Error("training: a truncated batch message from another rank");
-    std::string b = s.substr(at, n);
-    at += n;
-    return b;
-  };
-  for (uint32_t k = u32(); k > 0; --k) {
-    const uint32_t index = u32();
+  ByteCursor in(s, "training: a truncated batch message from another rank");
+  for (uint32_t k = in.u32(); k > 0; --k) {
+    const uint32_t index = in.u32();
     if (index >= into.size()) throw Error("training: a batch message names episode " +
                                           std::to_string(index) + " outside the batch");
     EpisodeOutcome& o = into[index];
-    o.reward = f64();
-    o.recall = f64();
-    for (uint32_t n = u32(); n > 0; --n) {
-      std::string name = bytes();
-      o.stats.emplace_back(std::move(name), f64());
+    o.reward = in.f64();
+    o.recall = in.f64();
+    for (uint32_t n = in.u32(); n > 0; --n) {
+      std::string name = in.bytes();
+      o.stats.emplace_back(std::move(name), in.f64());
     }
-    o.update = bytes();
+    o.update = in.bytes();
   }
 }
 
@@ -627,16 +627,16 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     run_this_call += n;
     const bool last = ep == spec.episodes;
     if (root) {
+      st.episodes_done = static_cast<uint32_t>(ep);
+      st.policy_state = policy->save_state();
       if (validate && (ep % spec.validate_every == 0 || last)) {
         finish_validation();
-        launch_validation(ep, policy->save_state());
+        launch_validation(ep, st.policy_state);
         if (!background) finish_validation();
       } else if (!validate && last) {
         st.best_episode = ep;
-        st.best_policy_state = policy->save_state();
+        st.best_policy_state = st.policy_state;
       }
-      st.episodes_done = static_cast<uint32_t>(ep);
-      st.policy_state = policy->save_state();
       save();
     }
     if (options.progress && root) {

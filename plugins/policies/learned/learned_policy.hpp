@@ -233,18 +233,19 @@ class LearnedPolicy final : public Policy {
     const double scale = 1.0 / episode_.rounds;
     for (nn::Parameter* q : p) q->grad *= scale;
     const double n = episode_.rounds;
+    const double norm = gradient_norm();
     stats_ = {{"policy_entropy", episode_.target_entropy / n},
               {"value_loss", episode_.loss.value / n},
               {"mean_advantage", episode_.loss.advantage / n},
               {"mean_return", episode_.loss.ret / n},
               {"one_hop_share", episode_.one_hop / n},
-              {"grad_norm", gradient_norm()}};
+              {"grad_norm", norm}};
     if (defer_) {
       update_ = encode_gradient(p);
       p.zero_grad();
       return;
     }
-    step();
+    step(norm);
   }
 
   std::string take_update() override { return std::move(update_); }
@@ -261,7 +262,7 @@ class LearnedPolicy final : public Policy {
       const double scale = 1.0 / static_cast<double>(updates.size());
       for (nn::Parameter* q : p) q->grad *= scale;
     }
-    step();
+    step(gradient_norm());
   }
 
   std::vector<std::pair<std::string, double>> training_stats() const override { return stats_; }
@@ -352,10 +353,10 @@ class LearnedPolicy final : public Policy {
     return std::sqrt(norm2);
   }
 
-  // One optimiser step on the gradients held: global-norm clipping, then Adam.
-  void step() {
+  // One optimiser step on the gradients held, whose global norm is `norm`: clipping, then Adam.
+  void step(double norm) {
     const nn::ParameterSet& p = net_->parameters();
-    grad_norm_ = gradient_norm();
+    grad_norm_ = norm;
     if (grad_clip_ > 0 && grad_norm_ > grad_clip_)
       for (nn::Parameter* q : p) q->grad *= grad_clip_ / grad_norm_;
     adam_.step(p, learning_rate_);
