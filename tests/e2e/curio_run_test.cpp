@@ -179,10 +179,14 @@ TEST_F(CurioRunTest, PretrainedVisionStartsEveryFoldWithBeliefs) {
   const Result r = run(tiny() + common("p1") + vision +
                        " --set 'pretrain={dataset: tiny, steps: 100, learning_rate: 0.003}'");
   ASSERT_EQ(r.code, 0) << r.output;
-  // A fresh visual system writes nothing at round 0 (an untrained head predicts uniform);
-  // one trained on the true labels recognises most of these very images.
-  EXPECT_EQ(mean_round0_recall(root_ / "p0/tiny/random/tiny"), 0.0);
-  EXPECT_GT(mean_round0_recall(root_ / "p1/tiny/random/tiny"), 0.5);
+  // A fresh visual system writes almost nothing at round 0 (a random head is rarely over
+  // the threshold, and then mostly wrong); one trained on the true labels recognises most
+  // of these very images.
+  const double fresh = mean_round0_recall(root_ / "p0/tiny/random/tiny");
+  const double pretrained = mean_round0_recall(root_ / "p1/tiny/random/tiny");
+  EXPECT_GE(fresh, 0.0);
+  EXPECT_LT(fresh, 0.1);
+  EXPECT_GT(pretrained, 0.5);
   const auto manifest = nlohmann::json::parse(slurp(root_ / "p1/tiny/manifest.json"));
   EXPECT_NE(manifest.dump().find("pretrain"), std::string::npos);
 

@@ -23,8 +23,9 @@ std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
       {"hidden", ParamType::integer, "64", false,
        "hidden units of each concept's MLP (features -> hidden -> states)"},
       {"weight_decay", ParamType::number, "0", false, "L2 penalty on the heads' parameters"},
-      {"batch_size", ParamType::integer, "64", false,
-       "rows per gradient step (drawn without replacement); 0: all labelled rows"},
+      {"batch_size", ParamType::integer, "32", false,
+       "rows per gradient step (drawn without replacement); 0: all labelled rows "
+       "(experiments/sweeps/vision_batch_size_val.yaml)"},
       {"cache", ParamType::boolean, "true", false,
        "keep the features of each dataset on disk under the cache directory"},
       {"threads", ParamType::integer, "0", false,
@@ -32,7 +33,7 @@ std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
       {"float_products", ParamType::boolean, "true", false,
        "single-precision products in training (about 2x faster; the features are float "
        "already)"},
-      {"zero_output_layer", ParamType::boolean, "true", false,
+      {"zero_output_layer", ParamType::boolean, "false", false,
        "start every head's output layer at zero (uniform beliefs until it has learned); "
        "false keeps the MLP's random init (experiments/sweeps/vision_zero_init_val.yaml)"},
   };
