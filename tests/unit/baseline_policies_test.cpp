@@ -632,6 +632,39 @@ TEST(BeliefGreedyPolicyTest, SkipsQuestionsRefusedOnThisImage) {
   EXPECT_EQ(choose(*policy, image), left);
 }
 
+// With skip_refused, a question the Oracle refused on this image is drawn again: with
+// every question refused, no round repeats one while others are left (Entropy+Context,
+// whose reference follows from the target, has 16 questions here: 10 rounds; Entropy 64:
+// 30 rounds), and without it some do.
+int repeats_when_everything_is_refused(const std::string& type, bool skip_refused, int rounds) {
+  PluginPtr<Policy> p =
+      make_policy(type, std::string("{skip_refused: ") + (skip_refused ? "true" : "false") + "}");
+  Image image(four_boxes());  // 4 objects x 4 concepts x (zero-hop + 3 references)
+  Rng rng(11);
+  p->begin_image(image.objects(), image.concepts());
+  Answer refusal;
+  refusal.kind = ReplyKind::invalid_question;
+  std::set<std::string> asked;
+  int repeats = 0;
+  for (int t = 1; t <= rounds; ++t) {
+    RoundState s = image.state();
+    s.round = t;
+    const Question q = image.composer.compose(p->choose(s, rng));
+    repeats += asked.insert(q.text).second ? 0 : 1;
+    p->observe({&q, &refusal, 0.0, 0.0, t == rounds});
+  }
+  return repeats;
+}
+
+TEST(SkipRefusedTest, EntropyAndEntropyContextDrawARefusedQuestionAgain) {
+  for (const auto& [type, rounds] : {std::pair<const char*, int>{"entropy", 30}, {"entropy_context", 10}}) {
+    const int plain = repeats_when_everything_is_refused(type, false, rounds);
+    const int skipping = repeats_when_everything_is_refused(type, true, rounds);
+    EXPECT_EQ(skipping, 0) << type;
+    EXPECT_GT(plain, 0) << type;
+  }
+}
+
 TEST(BeliefGreedyPolicyTest, FallsBackToTheMostUncertainEntryZeroHop) {
   Image image(four_boxes());
   auto policy = make_policy("belief_greedy");

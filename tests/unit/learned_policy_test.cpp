@@ -496,6 +496,64 @@ TEST(LearnedPolicy, GreedyPlayIgnoresTheRng) {
   EXPECT_GT(distinct.size(), 1u);
 }
 
+// Words a choice as its three numbers: two choices get one text only when they are equal,
+// as the engine's composer words one choice on one memory.
+class NumberComposer final : public QuestionComposer {
+ public:
+  const Question& compose(const QuestionChoice& c) override {
+    q_.choice = c;
+    q_.text = std::to_string(c.target) + "/" + std::to_string(c.concept_index) + "/" +
+              std::to_string(c.reference);
+    return q_;
+  }
+
+ private:
+  Question q_;
+};
+
+// Greedy play where the Oracle refuses every question and the memory never changes.
+std::vector<std::string> refused_dialog(bool skip_refused, int objects, int rounds) {
+  LearnedPolicy p;
+  p.configure(config_for(p, 5, {{"skip_refused", skip_refused ? "true" : "false"}}));
+  const AttributeSchema schema = schema_with(4);
+  Rng env(3);
+  const std::vector<Box> boxes = random_boxes(env, objects);
+  GraphMemory m(schema, objects);
+  NumberComposer composer;
+  Rng rng(1);
+  p.begin_episode({1, false, 1});
+  p.begin_image(objects, 4);
+  std::vector<std::string> asked;
+  Answer refusal;
+  refusal.kind = ReplyKind::ambiguous_question;
+  for (int t = 1; t <= rounds; ++t) {
+    RoundState s = testing::round_state(m, boxes, t, rounds);
+    s.composer = &composer;
+    const Question q = composer.compose(p.choose(s, rng));
+    asked.push_back(q.text);
+    p.observe({&q, &refusal, 0.0, 0.0, t == rounds});
+  }
+  p.end_episode();
+  return asked;
+}
+
+TEST(LearnedPolicy, SkipRefusedNeverRepeatsARefusedQuestionUntilAllAre) {
+  // 2 objects x 4 concepts, each zero-hop or about the other object: 16 questions.
+  const std::vector<std::string> skipping = refused_dialog(true, 2, 20);
+  const std::vector<std::string> plain = refused_dialog(false, 2, 20);
+  EXPECT_EQ(skipping[0], plain[0]);  // nothing refused yet: the plain greedy choice
+  std::vector<std::string> first(skipping.begin(), skipping.begin() + 16);
+  std::sort(first.begin(), first.end());
+  EXPECT_EQ(std::unique(first.begin(), first.end()), first.end()) << "a refused question came back";
+  // All 16 refused: it falls back to the plain greedy choice and plays on.
+  for (size_t t = 16; t < skipping.size(); ++t)
+    EXPECT_TRUE(std::binary_search(first.begin(), first.end(), skipping[t])) << skipping[t];
+  // Without it the greedy network asks some refused question again within 16 rounds.
+  std::vector<std::string> p16(plain.begin(), plain.begin() + 16);
+  std::sort(p16.begin(), p16.end());
+  EXPECT_NE(std::unique(p16.begin(), p16.end()), p16.end());
+}
+
 TEST(LearnedPolicy, SaveLoadRoundTrip) {
   LearnedPolicy a;
   a.configure(config_for(a, 31));

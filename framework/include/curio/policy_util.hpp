@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: MIT
-// curio/policy_util.hpp: quantities heuristic policies share (entropies, spatial affinity).
+// curio/policy_util.hpp: quantities heuristic policies share (entropies, spatial affinity,
+// the questions an image's Oracle has refused).
 #pragma once
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <unordered_set>
 #include <vector>
 
 #include <curio/beliefs.hpp>
@@ -51,5 +54,28 @@ inline double max_center_distance(const std::vector<Box>& boxes) {
 inline double spatial_affinity(const std::vector<Box>& boxes, int k, int j, double d_max) {
   return d_max > 0 ? std::exp(-center_distance(boxes[k], boxes[j]) / d_max) : 1.0;
 }
+
+/// The questions the Oracle has refused (ambiguous or invalid) on the current image. The
+/// Oracle runs a question's program on the true scene, so a refused question is refused
+/// again, however often it is asked. A greedy policy whose inputs barely change after a
+/// refusal asks it again and again until the budget runs out; one that remembers its
+/// refusals moves on. Clear it at begin_image(), feed it every observe().
+class RefusedQuestions {
+ public:
+  void clear() { texts_.clear(); }
+  void observe(const RoundOutcome& outcome) {
+    if (outcome.question != nullptr && outcome.answer != nullptr && !outcome.answer->valid())
+      texts_.insert(outcome.question->text);
+  }
+  /// Whether `choice`, worded from this round's memory, is a question refused before.
+  bool refused(const RoundState& s, const QuestionChoice& choice) const {
+    if (texts_.empty() || s.composer == nullptr) return false;
+    return texts_.count(s.composer->compose(choice).text) > 0;
+  }
+  size_t size() const { return texts_.size(); }
+
+ private:
+  std::unordered_set<std::string> texts_;
+};
 
 }  // namespace curio

@@ -24,11 +24,15 @@ class EntropyPolicy final : public curio::Policy {
     return {{"reference_rate", curio::ParamType::number, "0.5", false,
              "probability of asking a one-hop question"},
             {"question_vision", curio::ParamType::boolean, "false", false,
-             "also ask about entries the visual system set, weighted by its belief's entropy"}};
+             "also ask about entries the visual system set, weighted by its belief's entropy"},
+            {"skip_refused", curio::ParamType::boolean, "false", false,
+             "draw again (up to 16 times) when the drawn question was refused before on "
+             "this image (curio::RefusedQuestions)"}};
   }
   void configure(const curio::PluginConfig& config) override {
     reference_rate_ = config.get_double("reference_rate");
     question_vision_ = config.get_bool("question_vision");
+    skip_refused_ = config.get_bool("skip_refused");
     if (reference_rate_ < 0 || reference_rate_ > 1)
       throw config.error("reference_rate", "must lie in [0, 1]");
   }
@@ -42,20 +46,29 @@ class EntropyPolicy final : public curio::Policy {
             question_vision_ ? curio::target_uncertainty(s, k, a, true) *
                                    std::log(static_cast<double>(m.beliefs().num_states(a)))
                              : m.entropy(k, a);
-    const int slot = rng.categorical(weights_);
-    curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
-    if (objects > 1 && rng.uniform() < reference_rate_) {
-      ref_weights_.assign(objects, 0.0);
-      for (int j = 0; j < objects; ++j)
-        if (j != c.target) ref_weights_[j] = 1.0 - curio::object_uncertainty(m, j) + 1e-3;
-      c.reference = rng.categorical(ref_weights_);
-    }
+    const auto draw = [&] {
+      const int slot = rng.categorical(weights_);
+      curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
+      if (objects > 1 && rng.uniform() < reference_rate_) {
+        ref_weights_.assign(objects, 0.0);
+        for (int j = 0; j < objects; ++j)
+          if (j != c.target) ref_weights_[j] = 1.0 - curio::object_uncertainty(m, j) + 1e-3;
+        c.reference = rng.categorical(ref_weights_);
+      }
+      return c;
+    };
+    curio::QuestionChoice c = draw();
+    for (int n = 0; skip_refused_ && n < kRedraws && refused_.refused(s, c); ++n) c = draw();
     return c;
   }
+  void begin_image(int, int) override { refused_.clear(); }
+  void observe(const curio::RoundOutcome& outcome) override { refused_.observe(outcome); }
 
  private:
+  static constexpr int kRedraws = 16;
   double reference_rate_ = 0.5;
-  bool question_vision_ = false;
+  bool question_vision_ = false, skip_refused_ = false;
+  curio::RefusedQuestions refused_;
   std::vector<double> weights_, ref_weights_;
 };
 

@@ -79,6 +79,9 @@ class LearnedPolicy final : public Policy {
          "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
         {"grad_clip", ParamType::number, "5", false,
          "clip the episode gradient's global norm to this (0: no clipping)"},
+        {"skip_refused", ParamType::boolean, "false", false,
+         "greedy play (evaluation) passes over questions the Oracle refused before on this "
+         "image, in the network's order of preference (training samples and is unchanged)"},
     };
   }
 
@@ -117,6 +120,7 @@ class LearnedPolicy final : public Policy {
     loss_.epsilon = config.get_double("epsilon");
     learning_rate_ = config.get_double("learning_rate");
     grad_clip_ = config.get_double("grad_clip");
+    skip_refused_ = config.get_bool("skip_refused");
     const std::string reward = config.get_string("reward");
     if (reward != "entries" && reward != "recall")
       throw config.error("reward", "expected entries or recall, got '" + reward + "'");
@@ -162,6 +166,7 @@ class LearnedPolicy final : public Policy {
 
   void begin_image(int num_objects, int num_concepts) override {
     finish_image();
+    refused_.clear();
     objects_ = num_objects;
     concepts_ = num_concepts;
     image_open_ = false;  // the network starts at the first choose(), which has the boxes
@@ -179,42 +184,46 @@ class LearnedPolicy final : public Policy {
     RoundOutputs& r = net_->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
-    if (!training_) {
-      act.slot = nn::argmax(r.pi);
-    } else if (eps > 0 && rng.uniform() < eps) {
-      int pick = rng.below(r.num_choosable);
-      for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
-        if (r.choosable[q] && pick-- == 0) {
-          act.slot = q;
-          break;
-        }
+    if (!training_ && skip_refused_ && refused_.size() > 0) {
+      act = unrefused_greedy(s, r);
     } else {
-      act.slot = nn::sample_categorical(r.pi, rng);
-    }
-    const int target = act.slot / concepts_;
-    if (objects_ > 1) {
-      net_->forward_reference(act.slot);
       if (!training_) {
-        act.use_reference = r.p_use >= 0.5;
+        act.slot = nn::argmax(r.pi);
       } else if (eps > 0 && rng.uniform() < eps) {
-        act.use_reference = rng.uniform() < 0.5;
+        int pick = rng.below(r.num_choosable);
+        for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
+          if (r.choosable[q] && pick-- == 0) {
+            act.slot = q;
+            break;
+          }
       } else {
-        act.use_reference = nn::sample_bernoulli(r.p_use, rng);
+        act.slot = nn::sample_categorical(r.pi, rng);
       }
-      if (act.use_reference) {
-        int ci;
+      const int target = act.slot / concepts_;
+      if (objects_ > 1) {
+        net_->forward_reference(act.slot);
         if (!training_) {
-          ci = nn::argmax(r.rho);
+          act.use_reference = r.p_use >= 0.5;
         } else if (eps > 0 && rng.uniform() < eps) {
-          ci = rng.below(objects_ - 1);
+          act.use_reference = rng.uniform() < 0.5;
         } else {
-          ci = nn::sample_categorical(r.rho, rng);
+          act.use_reference = nn::sample_bernoulli(r.p_use, rng);
         }
-        act.reference = PolicyNetwork::candidate_object(ci, target);
+        if (act.use_reference) {
+          int ci;
+          if (!training_) {
+            ci = nn::argmax(r.rho);
+          } else if (eps > 0 && rng.uniform() < eps) {
+            ci = rng.below(objects_ - 1);
+          } else {
+            ci = nn::sample_categorical(r.rho, rng);
+          }
+          act.reference = PolicyNetwork::candidate_object(ci, target);
+        }
       }
     }
     r.action = act;
-    return {target, act.slot % concepts_, act.reference};
+    return {act.slot / concepts_, act.slot % concepts_, act.reference};
   }
 
   void observe(const RoundOutcome& outcome) override {
@@ -223,6 +232,7 @@ class LearnedPolicy final : public Policy {
     last_slot_ = r.action.slot;
     last_reference_ = r.action.reference;
     last_valid_ = outcome.answer != nullptr && outcome.answer->valid();
+    refused_.observe(outcome);
     if (outcome.dialog_over) finish_image();
   }
 
@@ -428,6 +438,42 @@ class LearnedPolicy final : public Policy {
     image_open_ = true;
   }
 
+  // The greedy action among the questions not refused on this image: slots by decreasing
+  // pi, each worded first as the network prefers (a reference or none; references by
+  // decreasing rho), then the other ways. A greedy policy otherwise repeats a refused
+  // question, since a refusal hardly changes its inputs. Every way refused: plain greedy.
+  RoundAction unrefused_greedy(const RoundState& s, RoundOutputs& r) {
+    slot_order_.clear();
+    for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
+      if (r.choosable[q]) slot_order_.push_back(q);
+    std::stable_sort(slot_order_.begin(), slot_order_.end(),
+                     [&](int x, int y) { return r.pi(x) > r.pi(y); });
+    for (const int q : slot_order_) {
+      const int target = q / concepts_, a = q % concepts_;
+      const auto open = [&](int reference) {
+        return !refused_.refused(s, QuestionChoice{target, a, reference});
+      };
+      const bool prefer_reference = objects_ > 1 && net_->forward_reference(q).p_use >= 0.5;
+      if (!prefer_reference && open(-1)) return {q, false, -1};
+      ref_order_.clear();
+      for (int i = 0; objects_ > 1 && i < objects_ - 1; ++i) ref_order_.push_back(i);
+      std::stable_sort(ref_order_.begin(), ref_order_.end(),
+                       [&](int x, int y) { return r.rho(x) > r.rho(y); });
+      for (const int i : ref_order_) {
+        const int j = PolicyNetwork::candidate_object(i, target);
+        if (open(j)) return {q, true, j};
+      }
+      if (prefer_reference && open(-1)) return {q, false, -1};
+    }
+    RoundAction act;
+    act.slot = nn::argmax(r.pi);
+    if (objects_ > 1 && net_->forward_reference(act.slot).p_use >= 0.5) {
+      act.use_reference = true;
+      act.reference = PolicyNetwork::candidate_object(nn::argmax(r.rho), act.slot / concepts_);
+    }
+    return act;
+  }
+
   // Back-propagates the open image's dialog (training) and closes it.
   void finish_image() {
     if (!image_open_) return;
@@ -451,8 +497,10 @@ class LearnedPolicy final : public Policy {
   nn::Adam adam_;
   LossOptions loss_;
   double learning_rate_ = 1e-3, grad_clip_ = 5.0, grad_norm_ = 0.0;
-  bool reward_per_entry_ = true;
+  bool reward_per_entry_ = true, skip_refused_ = false;
   int64_t updates_ = 0;
+  RefusedQuestions refused_;
+  std::vector<int> slot_order_, ref_order_;
 
   bool training_ = false, defer_ = false, image_open_ = false;
   std::string update_;  ///< the deferred episode's gradient, until take_update()

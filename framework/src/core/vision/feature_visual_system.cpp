@@ -33,9 +33,9 @@ std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
       {"float_products", ParamType::boolean, "true", false,
        "single-precision products in training (about 2x faster; the features are float "
        "already)"},
-      {"zero_output_layer", ParamType::boolean, "false", false,
+      {"zero_output_layer", ParamType::boolean, "true", false,
        "start every head's output layer at zero (uniform beliefs until it has learned); "
-       "false keeps the MLP's random init (experiments/sweeps/vision_zero_init_val.yaml)"},
+       "false keeps the MLP's random init (experiments/sweeps/vision_zero_init_wide_val.yaml)"},
   };
 }
 
