@@ -11,6 +11,8 @@
 // target falls back to uniform (the engine normally ends the dialog first). With
 // `question_vision`, an entry the visual system set one-hot keeps the entropy of the visual
 // belief it came from (curio/policy_util.hpp), so that wrong beliefs can be corrected.
+// With `skip_refused`, a drawn question that the Oracle already refused on this image
+// (curio::RefusedQuestions: it would be refused again) is drawn again, up to 16 times.
 #include <cmath>
 
 #include <curio/plugin.hpp>

@@ -23,6 +23,8 @@
 // where it falls off (the paper's observation). With `question_vision`, an entry the visual
 // system set one-hot keeps the normalised entropy of the visual belief it came from
 // (curio/policy_util.hpp), so that wrong beliefs can be corrected.
+// With `skip_refused`, a drawn question that the Oracle already refused on this image
+// (curio::RefusedQuestions: it would be refused again) is drawn again, up to 16 times.
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
