@@ -42,7 +42,9 @@ TEST(ShippedCheckpoints, EachBeatsEntropyContextOnValidation) {
                              "paper_self.ckpt, architecture: paper, spatial_inputs: false, "
                              "self_weight: true}}\n"
                          "  - {label: paper, type: learned, params: {checkpoint: " + ckpt +
-                             "paper.ckpt, architecture: paper, spatial_inputs: false}}\n";
+                             "paper.ckpt, architecture: paper, spatial_inputs: false}}\n"
+                         "  - {label: correcting, type: learned, params: {checkpoint: " + ckpt +
+                             "correcting.ckpt, mask: answered, source_input: true}}\n";
   const auto r = curio::testing::run_command(
       std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + curio::testing::shell_quote(yaml.string()) +
           " --quiet --set output_dir=" + curio::testing::shell_quote((dir.path() / "out").string()) +
@@ -53,8 +55,8 @@ TEST(ShippedCheckpoints, EachBeatsEntropyContextOnValidation) {
   for (const curio::SummaryEntry& e :
        curio::read_summary_json((dir.path() / "out" / "val" / "summary.json").string()))
     mean[e.policy][e.metric] = e.stat.mean;
-  ASSERT_EQ(mean.size(), 4u);
-  for (const char* policy : {"curio", "paper_self"}) {
+  ASSERT_EQ(mean.size(), 5u);
+  for (const char* policy : {"curio", "paper_self", "correcting"}) {
     EXPECT_GT(mean[policy]["R@50"], mean["E+C"]["R@50"]) << policy;
     EXPECT_GT(mean[policy]["AUC"], mean["E+C"]["AUC"]) << policy;
     std::printf("%s: R@50 %.3f AUC %.3f (E+C: %.3f, %.3f)\n", policy, mean[policy]["R@50"],
