@@ -23,5 +23,7 @@ policies:
   - {label: Random, type: random}
   - {label: Entropy, type: entropy}
   - {label: Entropy+Context, type: entropy_context}
+  - {label: Entropy (skip_refused), type: entropy, params: {skip_refused: true}}
+  - {label: Entropy+Context (skip_refused), type: entropy_context, params: {skip_refused: true}}
   - {label: Belief greedy, type: belief_greedy}
   - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
