@@ -10,11 +10,13 @@ datasets:
   standard_train: {generate: {split: standard, subset: train}}
   mixed: {generate: {split: mixed, subset: test}}
 evaluate: [mixed]
-# 100 steps at 1e-3, chosen on Mixed *validation* by experiments/sweeps/pretrain_steps_val.yaml
-# and pretrain_lr_val.yaml (docs/results.md): longer pre-training fits Standard's vocabulary
-# harder and leaves the visual system slower to learn Mixed's.
-pretrain: {dataset: standard_train, steps: 100, learning_rate: 1.0e-3}
+# 300 steps at 3e-4, the best cell of experiments/sweeps/pretrain_steps_val.yaml and
+# pretrain_lr_val.yaml on Mixed *validation* (docs/results.md): pre-training that fits
+# Standard's vocabulary harder leaves the visual system slower to learn Mixed's.
+pretrain: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 policies:
   - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
   - {label: Entropy+Context (partial), type: entropy_context}
+  - {label: Entropy+Context (partial, skip_refused), type: entropy_context,
+     params: {skip_refused: true}}
   - {label: Random (partial), type: random}
