@@ -17,6 +17,6 @@ pretrain: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 policies:
   - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
   - {label: Entropy+Context (partial), type: entropy_context}
-  - {label: Entropy+Context (partial, skip_refused), type: entropy_context,
+  - {label: "Entropy+Context (partial, skip_refused)", type: entropy_context,
      params: {skip_refused: true}}
   - {label: Random (partial), type: random}
