@@ -241,7 +241,7 @@ TEST_F(CurioRunTest, BadInputGivesOneLineAndExitCode1) {
   const Result bad_param = run(tiny() + common("x") + " --set policies.1.params.min_contxt=1");
   EXPECT_EQ(bad_param.code, 1);
   EXPECT_NE(bad_param.output.find("unknown key 'min_contxt' in 'policies[1].params'; did you mean 'min_context'? (known keys: "
-                                  "context_floor, min_context, question_vision)"),
+                                  "context_floor, min_context, question_vision, skip_refused)"),
             std::string::npos)
       << bad_param.output;
 

@@ -3,8 +3,9 @@
 // would run them (curio-run, the learned plug-in, clevr_features) on a small slice of the
 // Standard *validation* split: 2 folds of 12 images, T = 50 (5 s; minutes under ASan).
 // Each one that the docs say beats Entropy+Context must beat it there at R@50 and in AUC
-// (at this commit: 0.914 and 0.833 against 0.590); the paper's exact network
-// (docs/learned_policy.md: it over-smooths and does not) must load and run.
+// (at this commit: curio 0.950 and 0.740, paper_self 0.897 and 0.656, correcting 0.950 and
+// 0.739, against 0.712 and 0.435); the paper's exact network (docs/learned_policy.md: it
+// over-smooths and does not) must load and run.
 #include <gtest/gtest.h>
 
 #include <cstdio>
