@@ -67,10 +67,12 @@ class RefusedQuestions {
     if (outcome.question != nullptr && outcome.answer != nullptr && !outcome.answer->valid())
       texts_.insert(outcome.question->text);
   }
+  /// Whether `question` was refused before on this image.
+  bool refused(const Question& question) const { return texts_.count(question.text) > 0; }
   /// Whether `choice`, worded from this round's memory, is a question refused before.
   bool refused(const RoundState& s, const QuestionChoice& choice) const {
     if (texts_.empty() || s.composer == nullptr) return false;
-    return texts_.count(s.composer->compose(choice).text) > 0;
+    return refused(s.composer->compose(choice));
   }
   size_t size() const { return texts_.size(); }
 

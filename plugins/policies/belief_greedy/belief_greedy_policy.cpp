@@ -20,7 +20,6 @@
 // Deterministic: it never draws from the Rng.
 #include <algorithm>
 #include <bitset>
-#include <set>
 #include <string>
 
 #include <curio/plugin.hpp>
@@ -45,7 +44,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
 
   void begin_image(int, int) override { refused_.clear(); }
   void observe(const curio::RoundOutcome& outcome) override {
-    if (!outcome.answer->valid()) refused_.insert(outcome.question->text);
+    refused_.observe(outcome);
   }
 
   curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng&) override {
@@ -121,7 +120,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
   // unique() sees one object and the last one is the target.
   bool resolves_to(const curio::RoundState& s, const curio::QuestionChoice& choice, int k) {
     const curio::Question& q = s.composer->compose(choice);
-    if (refused_.count(q.text)) return false;
+    if (refused_.refused(q)) return false;
     const curio::GraphMemory& m = *s.memory;
     const auto& boxes = *s.boxes;
     const int n = m.num_objects();
@@ -149,7 +148,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
   }
 
   bool cautious_ = false;
-  std::set<std::string> refused_;
+  curio::RefusedQuestions refused_;
   std::vector<Entry> entries_;
   std::vector<int> refs_;
 };

@@ -184,46 +184,46 @@ class LearnedPolicy final : public Policy {
     RoundOutputs& r = net_->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
-    if (!training_ && skip_refused_ && refused_.size() > 0) {
-      act = unrefused_greedy(s, r);
+    if (!training_ && skip_refused_ && refused_.size() > 0 && unrefused_greedy(s, r, act)) {
+      r.action = act;
+      return {act.slot / concepts_, act.slot % concepts_, act.reference};
+    }
+    if (!training_) {
+      act.slot = nn::argmax(r.pi);
+    } else if (eps > 0 && rng.uniform() < eps) {
+      int pick = rng.below(r.num_choosable);
+      for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
+        if (r.choosable[q] && pick-- == 0) {
+          act.slot = q;
+          break;
+        }
     } else {
+      act.slot = nn::sample_categorical(r.pi, rng);
+    }
+    const int target = act.slot / concepts_;
+    if (objects_ > 1) {
+      net_->forward_reference(act.slot);
       if (!training_) {
-        act.slot = nn::argmax(r.pi);
+        act.use_reference = r.p_use >= 0.5;
       } else if (eps > 0 && rng.uniform() < eps) {
-        int pick = rng.below(r.num_choosable);
-        for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
-          if (r.choosable[q] && pick-- == 0) {
-            act.slot = q;
-            break;
-          }
+        act.use_reference = rng.uniform() < 0.5;
       } else {
-        act.slot = nn::sample_categorical(r.pi, rng);
+        act.use_reference = nn::sample_bernoulli(r.p_use, rng);
       }
-      const int target = act.slot / concepts_;
-      if (objects_ > 1) {
-        net_->forward_reference(act.slot);
+      if (act.use_reference) {
+        int ci;
         if (!training_) {
-          act.use_reference = r.p_use >= 0.5;
+          ci = nn::argmax(r.rho);
         } else if (eps > 0 && rng.uniform() < eps) {
-          act.use_reference = rng.uniform() < 0.5;
+          ci = rng.below(objects_ - 1);
         } else {
-          act.use_reference = nn::sample_bernoulli(r.p_use, rng);
+          ci = nn::sample_categorical(r.rho, rng);
         }
-        if (act.use_reference) {
-          int ci;
-          if (!training_) {
-            ci = nn::argmax(r.rho);
-          } else if (eps > 0 && rng.uniform() < eps) {
-            ci = rng.below(objects_ - 1);
-          } else {
-            ci = nn::sample_categorical(r.rho, rng);
-          }
-          act.reference = PolicyNetwork::candidate_object(ci, target);
-        }
+        act.reference = PolicyNetwork::candidate_object(ci, target);
       }
     }
     r.action = act;
-    return {act.slot / concepts_, act.slot % concepts_, act.reference};
+    return {target, act.slot % concepts_, act.reference};
   }
 
   void observe(const RoundOutcome& outcome) override {
@@ -441,8 +441,9 @@ class LearnedPolicy final : public Policy {
   // The greedy action among the questions not refused on this image: slots by decreasing
   // pi, each worded first as the network prefers (a reference or none; references by
   // decreasing rho), then the other ways. A greedy policy otherwise repeats a refused
-  // question, since a refusal hardly changes its inputs. Every way refused: plain greedy.
-  RoundAction unrefused_greedy(const RoundState& s, RoundOutputs& r) {
+  // question, since a refusal hardly changes its inputs. False when every way is refused
+  // (the caller then plays plain greedy).
+  bool unrefused_greedy(const RoundState& s, RoundOutputs& r, RoundAction& act) {
     slot_order_.clear();
     for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
       if (r.choosable[q]) slot_order_.push_back(q);
@@ -450,28 +451,22 @@ class LearnedPolicy final : public Policy {
                      [&](int x, int y) { return r.pi(x) > r.pi(y); });
     for (const int q : slot_order_) {
       const int target = q / concepts_, a = q % concepts_;
-      const auto open = [&](int reference) {
-        return !refused_.refused(s, QuestionChoice{target, a, reference});
+      const auto take = [&](int reference) {
+        if (refused_.refused(s, QuestionChoice{target, a, reference})) return false;
+        act = {q, reference >= 0, reference};
+        return true;
       };
       const bool prefer_reference = objects_ > 1 && net_->forward_reference(q).p_use >= 0.5;
-      if (!prefer_reference && open(-1)) return {q, false, -1};
+      if (!prefer_reference && take(-1)) return true;
       ref_order_.clear();
       for (int i = 0; objects_ > 1 && i < objects_ - 1; ++i) ref_order_.push_back(i);
       std::stable_sort(ref_order_.begin(), ref_order_.end(),
                        [&](int x, int y) { return r.rho(x) > r.rho(y); });
-      for (const int i : ref_order_) {
-        const int j = PolicyNetwork::candidate_object(i, target);
-        if (open(j)) return {q, true, j};
-      }
-      if (prefer_reference && open(-1)) return {q, false, -1};
+      for (const int i : ref_order_)
+        if (take(PolicyNetwork::candidate_object(i, target))) return true;
+      if (prefer_reference && take(-1)) return true;
     }
-    RoundAction act;
-    act.slot = nn::argmax(r.pi);
-    if (objects_ > 1 && net_->forward_reference(act.slot).p_use >= 0.5) {
-      act.use_reference = true;
-      act.reference = PolicyNetwork::candidate_object(nn::argmax(r.rho), act.slot / concepts_);
-    }
-    return act;
+    return false;
   }
 
   // Back-propagates the open image's dialog (training) and closes it.
