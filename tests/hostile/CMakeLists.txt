@@ -8,7 +8,8 @@ foreach(test_source ${hostile_tests})
   string(REGEX REPLACE "_test$" "" unit ${stem})
   curio_add_test(${unit} SOURCES ${test_source})
   target_compile_definitions(curio_${unit}_test PRIVATE
-    FIXTURE_THROWS_IN_CHOOSE="$<TARGET_FILE:fixture_throws_in_choose>")
+    FIXTURE_THROWS_IN_CHOOSE="$<TARGET_FILE:fixture_throws_in_choose>"
+    FIXTURE_GOOD_POLICY="$<TARGET_FILE:fixture_good_policy>")
   target_include_directories(curio_${unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  add_dependencies(curio_${unit}_test fixture_throws_in_choose)
+  add_dependencies(curio_${unit}_test fixture_throws_in_choose fixture_good_policy)
 endforeach()

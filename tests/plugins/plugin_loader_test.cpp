@@ -186,14 +186,15 @@ TEST(PluginRegistryTest, UnknownNameWithoutCloseMatch) {
   }
 }
 
-TEST(PluginRegistryTest, ResolvesExplicitPathRelativeToBaseDir) {
+TEST(PluginRegistryTest, ResolvesAnExplicitPathAsGiven) {
   const PluginRegistry registry({});
   const fs::path full(FIXTURE_GOOD_POLICY);
-  const LoadedPlugin p = resolve_plugin(registry, PluginKind::policy, "", full.filename().string(),
-                                        full.parent_path().string());
+  const LoadedPlugin p = resolve_plugin(registry, PluginKind::policy, "", full.string());
   EXPECT_EQ(p.name, "fixture_good");
-  EXPECT_THROW(resolve_plugin(registry, PluginKind::oracle, "", full.string(), ""),
+  // A bare file name is relative to the working directory, never to some other folder.
+  EXPECT_THROW(resolve_plugin(registry, PluginKind::policy, "", full.filename().string()),
                PluginLoadError);
+  EXPECT_THROW(resolve_plugin(registry, PluginKind::oracle, "", full.string()), PluginLoadError);
 }
 
 TEST(PluginRegistryTest, ShippedPluginsAreFoundInTheBuildTree) {

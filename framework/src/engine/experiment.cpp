@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include <curio/core/yaml_reader.hpp>
+#include <curio/engine/path_names.hpp>
+#include <curio/engine/results.hpp>
 
 namespace curio {
 
@@ -374,8 +376,11 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     throw doc.error("schema_version", "this curio reads schema_version 1, got " +
                                           std::to_string(version));
   e.name = doc.get_string("experiment");
-  if (e.name.empty() || e.name.find('/') != std::string::npos)
-    throw doc.error("experiment", "must be a non-empty name without '/'");
+  // The name is a folder below output_dir (curio/engine/path_names.hpp).
+  if (const std::string why = path_component_problem(e.name); !why.empty())
+    throw doc.error("experiment", "'" + e.name + "' " + why +
+                                      "; it names the results folder <output_dir>/<experiment>, "
+                                      "so it must be one plain folder name");
   e.seed = static_cast<uint64_t>(get_in_range(doc, "seed", 0, 0, std::numeric_limits<long long>::max()));
   if (doc.has("seeds")) {
     const YAML::Node list = doc.required("seeds");
@@ -403,6 +408,10 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   for (const auto& kv : ds) {
     DatasetSpec d;
     d.name = kv.first.Scalar();
+    if (const std::string why = path_component_problem(d.name); !why.empty())
+      throw yaml_error(f, kv.first, "dataset name '" + d.name + "' " + why +
+                                        "; it names a results folder, so it must be one "
+                                        "plain folder name");
     const YamlMap m(f, kv.second, "datasets." + d.name, children("datasets.*"));
     d.where = yaml_where(f, kv.second);
     d.path = m.get_string("path", "");
@@ -532,13 +541,19 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     throw doc.error("policies", "expected a non-empty list of policy slots, got " +
                                     yaml_describe(pol));
   std::set<std::string> labels;
+  std::vector<NamedComponent> folders;
   for (size_t i = 0; i < pol.size(); ++i) {
     PluginSlot s = read_slot(f, pol[i], "policies[" + std::to_string(i) + "]", e.base_dir, true);
     if (!labels.insert(s.label).second)
       throw yaml_error(f, pol[i], "policies[" + std::to_string(i) + "]: duplicate label '" +
                                       s.label + "'");
+    folders.push_back({s.label, label_directory(s.label), s.where});
     e.policies.push_back(s);
   }
+  // Two labels that differ only in case or punctuation would write one folder, and the
+  // second policy's folds would silently stand for both rows.
+  if (const std::string clash = component_collision(folders, "policy labels"); !clash.empty())
+    throw yaml_error(f, pol, "policies: " + clash);
   if (doc.has("train")) {
     const YamlMap t(f, doc.required("train"), "train", children("train"));
     TrainingSpec& tr = e.train;

@@ -40,7 +40,7 @@ BoundPlugin::BoundPlugin(const PluginRegistry& registry, PluginKind kind, const 
                          const std::string& cache_dir)
     : slot_(slot), slot_path_(slot_path), base_dir_(base_dir), cache_dir_(cache_dir) {
   try {
-    plugin_ = resolve_plugin(registry, kind, slot.type, slot.path, base_dir);
+    plugin_ = resolve_plugin(registry, kind, slot.type, slot.path);
   } catch (const PluginLoadError& e) {
     throw PluginLoadError(e.path(), (slot.where.empty() ? "" : slot.where + ": ") + slot_path +
                                         ": " + e.what());

@@ -200,12 +200,9 @@ const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& nam
 }
 
 LoadedPlugin resolve_plugin(const PluginRegistry& registry, PluginKind kind,
-                            const std::string& name, const std::string& path,
-                            const std::string& base_dir) {
+                            const std::string& name, const std::string& path) {
   if (!path.empty()) {
-    fs::path p(path);
-    if (p.is_relative() && !base_dir.empty()) p = fs::path(base_dir) / p;
-    LoadedPlugin plugin = open_plugin(p.lexically_normal().string());
+    LoadedPlugin plugin = open_plugin(fs::path(path).lexically_normal().string());
     check_plugin_kind(plugin, kind);
     return plugin;
   }

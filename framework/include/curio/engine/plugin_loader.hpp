@@ -117,10 +117,11 @@ class PluginRegistry {
   std::vector<RejectedPlugin> rejected_;
 };
 
-/// Resolves one experiment slot: by `path` (relative to `base_dir`) when given, else by
-/// registry `name`.
+/// Resolves one experiment slot: by `path` when given, else by registry `name`. The path
+/// is used as it is: an experiment file's slot paths were already resolved against the
+/// file's folder when it was read (load_experiment), and resolving them again here would
+/// prepend that folder twice.
 LoadedPlugin resolve_plugin(const PluginRegistry& registry, PluginKind kind,
-                            const std::string& name, const std::string& path,
-                            const std::string& base_dir);
+                            const std::string& name, const std::string& path);
 
 }  // namespace curio
