@@ -87,7 +87,7 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   const fs::path out = root_ / "a" / "tiny";
   for (const char* f : {"manifest.json", "summary.json", "table.md", "table.tex",
                         "random/tiny/fold_00.csv", "random/tiny/fold_01.csv",
-                        "random/tiny/fold_00_recognition.csv",
+                        "random/tiny/fold_00_recognition.csv", "random/tiny/fold_00_bound.csv",
                         "entropy_context/tiny/fold_01.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
@@ -112,7 +112,20 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
       EXPECT_TRUE(e.contains(key)) << key;
     EXPECT_EQ(e["n"], 2);
   }
-  EXPECT_EQ(metrics, (std::set<std::string>{"R@1", "R@5", "AUC", "VR@final"}));
+  EXPECT_EQ(metrics, (std::set<std::string>{"R@1", "R@5", "AUC", "VR@final", "bound R@1",
+                                            "bound R@5", "bound AUC", "blind bound R@1",
+                                            "blind bound R@5", "blind bound AUC", "share R@1",
+                                            "share R@5"}));
+  // The bound holds: no policy's recall exceeds its own bound at any K (blind vision, so
+  // every round-0 memory is uniform and the bound is exact).
+  for (const auto& e : summary["results"]) {
+    const std::string m = e["metric"];
+    if (m.rfind("share ", 0) == 0)
+      for (double v : e["values"]) EXPECT_LE(v, 1.0) << e["policy"] << " " << m;
+  }
+  EXPECT_NE(slurp(out / "table.md").find("| Question bound (blind) |"), std::string::npos);
+  for (const auto& c : summary["comparisons"])
+    EXPECT_EQ(c["metric"].get<std::string>().find("bound"), std::string::npos) << c;
 
   const auto manifest = nlohmann::json::parse(slurp(out / "manifest.json"));
   EXPECT_EQ(manifest["experiment"], "tiny");

@@ -194,6 +194,8 @@ void write_unit(const Unit& u, const EpisodeLog& log, const AttributeSchema& sch
   fs::remove(u.error(), ec);
   // The recognition file first: the fold CSV's presence marks a finished unit.
   write_file_atomic(u.recognition().string(), recognition_csv(log, u.fold));
+  if (!log.bounds.empty())
+    write_file_atomic((u.dir / bound_file_name(u.fold)).string(), bound_csv(log, u.fold));
   write_file_atomic(u.csv().string(), fold_csv(log, u.fold, schema));
 }
 
@@ -317,6 +319,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         RolloutOptions fold_options = ro;
         fold_options.initial_vision_state =
             &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
+        fold_options.question_bound = true;
         const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
         write_unit(u, log, *d.schema);
         recall = recall_at(curves_of(log, ro.rounds), ro.rounds);

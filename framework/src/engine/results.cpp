@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/file_util.hpp>
+#include <curio/engine/question_bound.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {
@@ -97,6 +98,26 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   for (const auto& e : entries)
     if (e.policy == policy && e.dataset == dataset && e.metric == metric) return &e.stat;
   return nullptr;
+}
+
+bool has_bound(const std::vector<SummaryEntry>& entries) {
+  for (const auto& e : entries)
+    if (e.metric.rfind("bound ", 0) == 0) return true;
+  return false;
+}
+
+// The bound row's cell: the highest "bound <metric>" of any policy, or the first policy's
+// "blind bound <metric>" (the same for every policy: it needs no memory).
+const Statistic* bound_cell(const std::vector<SummaryEntry>& entries,
+                            const std::vector<std::string>& policies, const std::string& dataset,
+                            const std::string& metric, bool blind) {
+  const Statistic* best = nullptr;
+  for (const auto& p : policies) {
+    const Statistic* st = find(entries, p, dataset, (blind ? "blind bound " : "bound ") + metric);
+    if (st && st->n > 0 && (!best || st->mean > best->mean)) best = st;
+    if (blind && best) break;
+  }
+  return best;
 }
 
 // "†" on the leader of a column whose lead over the runner-up is not significant
@@ -237,6 +258,76 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
   return f;
 }
 
+std::string bound_file_name(int fold) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "fold_%02d_bound.csv", fold);
+  return buf;
+}
+
+namespace {
+const char* kBoundHeader = "fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable";
+}  // namespace
+
+std::string bound_csv(const EpisodeLog& log, int fold) {
+  std::string s = std::string(kBoundHeader) + "\n";
+  for (size_t i = 0; i < log.bounds.size(); ++i) {
+    const ImageBound& b = log.bounds[i];
+    s += std::to_string(fold) + "," + std::to_string(i) + "," +
+         std::to_string(i < log.images.size() ? log.images[i].dataset_index : -1) + "," +
+         std::to_string(b.entries) + "," + std::to_string(b.right_at_start) + "," +
+         std::to_string(b.reachable) + "," + std::to_string(b.blind_reachable) + "\n";
+  }
+  return s;
+}
+
+std::vector<ImageBound> read_bound_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::string line;
+  std::getline(in, line);
+  if (line != kBoundHeader) throw ConfigError(path, 1, 1, "not a curio bound CSV (unexpected header)");
+  std::vector<ImageBound> out;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const auto cells = split_csv(line);
+    if (cells.size() != 7)
+      throw ConfigError(path, line_no, 1, "expected 7 columns, got " + std::to_string(cells.size()));
+    const Cells c{path, line_no, cells};
+    ImageBound b;
+    b.entries = c.integer(3, "entries", 1);
+    b.right_at_start = c.integer(4, "right_at_start", 0);
+    b.reachable = c.integer(5, "reachable", 0);
+    b.blind_reachable = c.integer(6, "blind_reachable", 0);
+    if (b.right_at_start + b.reachable > b.entries || b.blind_reachable > b.entries)
+      throw ConfigError(path, line_no, 1, "more entries right or reachable than the image has");
+    out.push_back(b);
+  }
+  return out;
+}
+
+FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool blind) {
+  FoldCurves f;
+  for (const ImageBound& b : bounds) {
+    QuestionBound q;
+    q.entries = b.entries;
+    q.right_at_start = blind ? 0 : b.right_at_start;
+    q.reachable = blind ? b.blind_reachable : b.reachable;
+    std::vector<double> curve;
+    // Rounded as a fold CSV rounds recall (6 decimals), so a policy that reaches the bound
+    // has a share of exactly 1.
+    for (int t = 0; t <= rounds; ++t) curve.push_back(std::round(q.recall_after(t) * 1e6) / 1e6);
+    f.recall.push_back(std::move(curve));
+  }
+  return f;
+}
+
+bool is_bound_metric(const std::string& metric) {
+  return metric.rfind("bound ", 0) == 0 || metric.rfind("blind bound ", 0) == 0 ||
+         metric.rfind("share ", 0) == 0;
+}
+
 std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
                                     const std::vector<FoldCurves>& folds,
                                     const std::vector<int>& recall_at, int n_failed,
@@ -281,7 +372,7 @@ std::vector<Comparison> compare_policies(const std::vector<SummaryEntry>& entrie
   for (size_t b = 0; b < policies.size(); ++b)
     for (size_t p = b + 1; p < policies.size(); ++p)
       for (const SummaryEntry& x : entries) {
-        if (x.policy != policies[p]) continue;
+        if (x.policy != policies[p] || is_bound_metric(x.metric)) continue;
         for (const SummaryEntry& y : entries) {
           if (y.policy != policies[b] || y.dataset != x.dataset || y.metric != x.metric) continue;
           Comparison c{policies[p], policies[b], x.dataset, x.metric};
@@ -388,11 +479,15 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
         if (e.folds.size() != e.values.size())
           throw ConfigError(path + ": results[" + std::to_string(out.size()) +
                             "]: \"folds\" and \"values\" differ in length");
-        for (double v : e.values)
-          if (!std::isfinite(v) || v < 0 || v > 1)
-            throw ConfigError(path + ": results[" + std::to_string(out.size()) +
-                              "]: a per-fold value outside [0, 1]");
       }
+      e.metric = r.at("metric").get<std::string>();
+      // Every metric is a recall or an accuracy, a fraction; a share of the bound is a
+      // ratio of two, above 1 only where a policy beat a bound that is not exact.
+      const double top = e.metric.rfind("share ", 0) == 0 ? 1e6 : 1.0;
+      for (double v : e.values)
+        if (!std::isfinite(v) || v < 0 || v > top)
+          throw ConfigError(path + ": results[" + std::to_string(out.size()) +
+                            "]: a per-fold value outside [0, " + fixed(top, 0) + "]");
       // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
       const std::string at = path + ": results[" + std::to_string(out.size()) + "] (" + e.policy +
                              ", " + e.dataset + ", " + e.metric + ")";
@@ -401,8 +496,8 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
           throw ConfigError(at + ": " + field + " " + std::to_string(v) + " is outside [" +
                             fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
       };
-      in(e.stat.mean, 0.0, 1.0, "mean");
-      in(e.stat.std, 0.0, 1.0, "std");
+      in(e.stat.mean, 0.0, top, "mean");
+      in(e.stat.std, 0.0, top, "std");
       in(e.stat.ci95, 0.0, 1e6, "ci95");
       if (e.stat.n < 0 || e.n_failed < 0) throw ConfigError(at + ": negative n or n_failed");
       out.push_back(e);
@@ -440,10 +535,29 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
     }
     s += "\n";
   }
+  const bool bounded = has_bound(entries);
+  if (bounded)
+    for (const bool blind : {false, true}) {
+      s += std::string("| ") + (blind ? "Question bound (blind)" : "Question bound") + " |";
+      for (const auto& d : datasets) {
+        for (int k : recall_at) {
+          const Statistic* st = bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
+        }
+        const Statistic* st = bound_cell(entries, policies, d, "AUC", blind);
+        s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
+      }
+      s += "\n";
+    }
   int n = 0;
   for (const auto& e : entries) n = std::max(n, e.stat.n);
   s += "\nRecall in percent (mean ± 95% CI over " + std::to_string(n) +
        " folds); AUC of recall over rounds 0..T, normalised to [0, 1].\n";
+  if (bounded)
+    s += "Question bound: the highest recall any sequence of questions can reach with curio's "
+         "composer and Oracle, from the round-0 memories of the row whose bound is highest; "
+         "blind: from uniform memories, the bound without a visual system (docs/semantics.md, "
+         "The question bound; summary.json also gives each row's own bound and its share of it).\n";
   if (!comparisons.empty())
     s += "† the best of its column, but its lead over the runner-up is not significant "
          "(paired Wilcoxon signed-rank test over folds, p >= 0.05; summary.json: comparisons).\n";
@@ -484,6 +598,21 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
               : " & --";
     }
     s += " \\\\\n";
+  }
+  if (has_bound(entries)) {
+    s += "\\midrule\n";
+    for (const bool blind : {false, true}) {
+      s += blind ? "\\textit{Question bound (blind)}" : "\\textit{Question bound}";
+      for (const auto& d : datasets) {
+        for (int k : recall_at) {
+          const Statistic* st = bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
+        }
+        const Statistic* st = bound_cell(entries, policies, d, "AUC", blind);
+        s += st ? " & " + fixed(st->mean, 2) : " & --";
+      }
+      s += " \\\\\n";
+    }
   }
   s += "\\bottomrule\n\\end{tabular}\n";
   if (!comparisons.empty())
@@ -529,6 +658,48 @@ std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seed
   return out;
 }
 
+namespace {
+
+/// "bound R@K", "bound AUC", the same with "blind bound ", and "share R@K" of one
+/// (policy, dataset), from its folds' curves and bound files.
+std::vector<SummaryEntry> bound_entries(const std::string& policy, const std::string& dataset,
+                                        const std::vector<FoldCurves>& curves,
+                                        const std::vector<std::vector<ImageBound>>& bounds,
+                                        const std::vector<int>& recall_at, int failed,
+                                        const std::vector<int>& ids) {
+  std::vector<SummaryEntry> out;
+  for (const bool blind : {false, true}) {
+    std::vector<FoldCurves> b;
+    for (size_t i = 0; i < bounds.size(); ++i)
+      b.push_back(bound_curves(bounds[i], curves[i].rounds(), blind));
+    for (SummaryEntry e : summarize(policy, dataset, b, recall_at, failed, ids)) {
+      if (e.metric == "VR@final") continue;
+      e.metric = (blind ? "blind bound " : "bound ") + e.metric;
+      out.push_back(std::move(e));
+    }
+    if (blind) continue;
+    for (int k : recall_at) {
+      std::vector<double> share;
+      for (size_t i = 0; i < curves.size(); ++i) {
+        const double top = curio::recall_at(b[i], k);
+        share.push_back(top > 0 ? curio::recall_at(curves[i], k) / top : 1.0);
+      }
+      SummaryEntry e;
+      e.policy = policy;
+      e.dataset = dataset;
+      e.metric = "share R@" + std::to_string(k);
+      e.stat = statistic(share);
+      e.n_failed = failed;
+      e.folds = ids;
+      e.values = share;
+      out.push_back(std::move(e));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
                                      const std::vector<std::string>& datasets, int folds,
@@ -540,6 +711,8 @@ DirectorySummary summarize_directory(const std::string& results_dir,
     for (const auto& dataset : datasets) {
       std::vector<FoldCurves> curves;
       std::vector<int> ids;
+      std::vector<std::vector<ImageBound>> bounds;  // one per fold read, while every fold has one
+      bool all_bounds = true;
       int failed = 0;
       for (size_t r = 0; r < replicates.size(); ++r)
       for (int f = 0; f < folds; ++f) {
@@ -559,10 +732,24 @@ DirectorySummary summarize_directory(const std::string& results_dir,
         }
         curves.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
         ids.push_back(static_cast<int>(r) * folds + f);
+        const fs::path bound = dir / bound_file_name(f);
+        all_bounds = all_bounds && fs::exists(bound);
+        if (all_bounds) {
+          bounds.push_back(read_bound_csv(bound.string()));
+          if (bounds.back().size() != curves.back().recall.size())
+            throw ConfigError(bound.string() + ": holds " + std::to_string(bounds.back().size()) +
+                              " images, but its fold has " +
+                              std::to_string(curves.back().recall.size()));
+        }
       }
       out.failed += failed;
       auto s = summarize(policy, dataset, curves, recall_at, failed, ids);
       out.entries.insert(out.entries.end(), s.begin(), s.end());
+      // Runs written before the bound existed have no bound files: no bound rows then.
+      if (all_bounds && !curves.empty()) {
+        const auto b = bound_entries(policy, dataset, curves, bounds, recall_at, failed, ids);
+        out.entries.insert(out.entries.end(), b.begin(), b.end());
+      }
     }
   out.comparisons = compare_policies(out.entries, policies);
   return out;

@@ -7,6 +7,7 @@
 
 #include <curio/core/composer.hpp>
 #include <curio/engine/metrics.hpp>
+#include <curio/engine/question_bound.hpp>
 
 namespace curio {
 namespace {
@@ -95,6 +96,19 @@ class ImageDialog {
 
   const ImageRef& image() const { return *image_; }
   const GraphMemory& memory() const { return memory_; }
+
+  /// The question bound from the memory as it stands (call it at round 0) and from a
+  /// blind one. The bound asks the agent's Oracle; no policy sees it.
+  ImageBound bound(const Agent& agent) const {
+    const OracleReply oracle = [&](const Question& q) { return agent.answer(q, *truth_); };
+    auto of = [&](const GraphMemory& start) {
+      return question_bound(*data_.schema, start, *truth_, image_->boxes, image_->width,
+                            image_->height, options_.dialog_end, oracle);
+    };
+    const QuestionBound seen = of(memory_);
+    const QuestionBound blind = of(GraphMemory(*data_.schema, memory_.num_objects()));
+    return {seen.entries, seen.right_at_start, seen.reachable, blind.reachable};
+  }
 
  private:
   RoundState state(int t) {
@@ -208,6 +222,7 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
   for (int i = 0; i < n; ++i) {                                        // 2: each image
     log.images.push_back(dialog.begin(i, images[static_cast<size_t>(i)], n, agent));  // G^v, f_v
     log.rounds.push_back(dialog.record(0));
+    if (options.question_bound) log.bounds.push_back(dialog.bound(agent));
     for (int t = 1; t <= options.rounds; ++t)                          // the dialog
       log.rounds.push_back(dialog.round(t, agent, policy_rng, log.images.back()));
     updater.after_image(dialog.image(), dialog.memory(), i, agent);    // train V

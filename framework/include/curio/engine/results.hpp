@@ -34,6 +34,19 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
 /// "fold_03.csv" and "fold_03_recognition.csv".
 std::string fold_file_name(int fold);
 std::string recognition_file_name(int fold);
+/// "fold_03_bound.csv": the question bound of each image of a fold (curio/engine/question_bound.hpp).
+std::string bound_file_name(int fold);
+/// That file's text: fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable.
+std::string bound_csv(const EpisodeLog& log, int fold);
+/// Reads it back; a malformed file is a ConfigError naming the line.
+std::vector<ImageBound> read_bound_csv(const std::string& path);
+/// The bound as a recall curve over rounds 0..T per image (blind: from uniform memories),
+/// so that it is summarised like a policy's fold.
+FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool blind);
+/// Summary metrics of the bound carry these prefixes ("bound R@50", "blind bound AUC") and
+/// the policy's share of it "share R@50" (R@K over bound R@K per fold); comparisons skip them.
+bool is_bound_metric(const std::string& metric);
+
 /// A label as a directory name: "Entropy+Context" -> "entropy_context".
 std::string label_directory(const std::string& label);
 

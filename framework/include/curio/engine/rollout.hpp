@@ -47,10 +47,20 @@ struct RecognitionPoint {
   double accuracy = 0.0;
 };
 
+/// The question bound of one image (curio/engine/question_bound.hpp), from the memory the
+/// dialog started with and from a blind (uniform) memory.
+struct ImageBound {
+  int entries = 0;
+  int right_at_start = 0;
+  int reachable = 0;
+  int blind_reachable = 0;
+};
+
 struct EpisodeLog {
   std::vector<RoundRecord> rounds;   ///< (T + 1) rows per image, image-major
   std::vector<ImageRecord> images;
   std::vector<RecognitionPoint> recognition;
+  std::vector<ImageBound> bounds;    ///< one per image with RolloutOptions::question_bound
 };
 
 /// Runs Algorithm 1 on `images` (indices into `data`): per image, f_v from the visual

@@ -46,6 +46,8 @@ struct RolloutOptions {
   int recognition_every = 5;         ///< 0: never measure recognition
   bool training_policy = false;      ///< EpisodeInfo::training for the policy
   bool defer_update = false;         ///< EpisodeInfo::defer_update (batch training)
+  /// Compute each image's question bound (EpisodeLog::bounds); evaluation does, training not.
+  bool question_bound = false;
   /// Visual-system state loaded right after the episode's reset (Ours-Partial); null or
   /// empty: the episode starts from the seeded random initialisation.
   const std::string* initial_vision_state = nullptr;
