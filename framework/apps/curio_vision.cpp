@@ -22,6 +22,9 @@
 #include <curio/engine/plugin_loader.hpp>
 #include <curio/engine/tool.hpp>
 #include <curio/errors.hpp>
+#include <curio/engine/file_util.hpp>
+#include <curio/vision/box_crops.hpp>
+#include <curio/vision/features.hpp>
 
 namespace {
 
@@ -41,6 +44,7 @@ struct ProbeOptions {
   bool no_cache = false;
   std::string errors;
   std::string log_level = "warn";
+  std::vector<std::string> params;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -81,6 +85,16 @@ curio::BoundPlugin bind_vision(const curio::PluginRegistry& registry, const std:
   }
   return curio::BoundPlugin(registry, curio::PluginKind::visual_system, slot, "--vision",
                             fs::current_path().string(), cache_dir);
+}
+
+/// --param key=value options into a plug-in's params (each value read as a YAML scalar).
+void add_params(YAML::Node& params, const std::vector<std::string>& pairs) {
+  for (const std::string& kv : pairs) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw curio::ConfigError("--param " + kv + ": expected key=value");
+    params[kv.substr(0, eq)] = YAML::Load(kv.substr(eq + 1));
+  }
 }
 
 struct Accuracy {
@@ -137,6 +151,7 @@ int run_probe(const ProbeOptions& opt) {
   params["hidden"] = opt.hidden;
   params["batch_size"] = opt.batch_size;
   if (opt.no_cache) params["cache"] = false;
+  add_params(params, opt.params);
   const std::string cache = opt.cache_dir.empty()
                                 ? (fs::path(curio::cache_directory()) / "features").string()
                                 : opt.cache_dir;
@@ -198,6 +213,7 @@ struct FeaturesOptions {
   bool no_cache = false;
   int threads = 0;
   std::string log_level = "warn";
+  std::vector<std::string> params;
 };
 
 /// Prepares one dataset with a plug-in and reports how long it took, as one JSON line.
@@ -207,6 +223,7 @@ int run_features(const FeaturesOptions& opt) {
   YAML::Node params;
   params["threads"] = opt.threads;
   if (opt.no_cache) params["cache"] = false;
+  add_params(params, opt.params);
   const std::string cache = opt.cache_dir.empty()
                                 ? (fs::path(curio::cache_directory()) / "features").string()
                                 : opt.cache_dir;
@@ -225,6 +242,43 @@ int run_features(const FeaturesOptions& opt) {
   j["images_per_second"] = s > 0 ? data.size() / s : 0.0;
   j["cached"] = !opt.no_cache;
   std::cout << j.dump() << "\n" << std::flush;
+  return 0;
+}
+
+struct CropsOptions {
+  std::vector<std::string> data;
+  std::string out;
+  int size = 32;
+};
+
+/// Every box of one or more datasets as a square crop (curio/vision/box_crops.hpp), in one
+/// file a training script reads: "CURIOCROPS1\n", a JSON line {"count", "size",
+/// "datasets"}, then count x size x size x 3 bytes (RGB). Only pixels and boxes go in:
+/// no label is written, so a network trained on the file learns without supervision.
+int run_crops(const CropsOptions& opt) {
+  if (opt.size < 8 || opt.size > 256)
+    throw curio::ConfigError("--size: expected 8..256, got " + std::to_string(opt.size));
+  std::string pixels;
+  nlohmann::ordered_json sources = nlohmann::ordered_json::array();
+  long long count = 0;
+  for (const std::string& dir : opt.data) {
+    const curio::Dataset data = load_for("--data", dir, "", "crops");
+    for (const auto& im : data.view.images) {
+      const curio::vision::PixelImage image = curio::vision::read_image(im.image_path);
+      for (const curio::Box& b : im.boxes) {
+        const std::vector<uint8_t> c = curio::vision::square_box_crop(image, b, opt.size);
+        pixels.append(reinterpret_cast<const char*>(c.data()), c.size());
+        ++count;
+      }
+    }
+    sources.push_back({{"directory", dir}, {"id", data.view.id}, {"images", data.size()}});
+  }
+  nlohmann::ordered_json header;
+  header["count"] = count;
+  header["size"] = opt.size;
+  header["datasets"] = sources;
+  curio::write_file_atomic(opt.out, "CURIOCROPS1\n" + header.dump() + "\n" + pixels);
+  std::cout << header.dump() << "\n";
   return 0;
 }
 
@@ -261,6 +315,8 @@ int main(int argc, char** argv) {
   probe_cmd->add_option("--cache-dir", probe.cache_dir,
                         "feature cache directory (default: <curio cache>/features)");
   probe_cmd->add_flag("--no-cache", probe.no_cache, "neither read nor write the feature cache");
+  probe_cmd->add_option("--param", probe.params,
+                        "a plug-in parameter, key=value (repeatable; e.g. model=net.onnx)");
   probe_cmd->add_option("--errors", probe.errors,
                         "write every misclassified test object to this file (JSON lines)");
   probe_cmd->add_option("--log-level", probe.log_level, "debug, info, warn or error")
@@ -277,10 +333,20 @@ int main(int argc, char** argv) {
   features_cmd->add_option("--schema", features.schema, "attribute schema name or .yaml file");
   features_cmd->add_option("--cache-dir", features.cache_dir, "feature cache directory");
   features_cmd->add_flag("--no-cache", features.no_cache, "compute, neither read nor write");
+  features_cmd->add_option("--param", features.params, "a plug-in parameter, key=value (repeatable)");
   features_cmd->add_option("--threads", features.threads, "extraction threads (0: all cores)")
       ->capture_default_str();
   features_cmd->add_option("--log-level", features.log_level, "debug, info, warn or error")
       ->capture_default_str();
+
+  CropsOptions crops;
+  CLI::App* crops_cmd = app.add_subcommand(
+      "crops",
+      "Writes every box of the --data datasets as a square RGB crop of --size pixels into one "
+      "file (no labels), the input of scripts/vision/train_generic_cnn.py.");
+  crops_cmd->add_option("--data", crops.data, "dataset directory (repeatable)")->required();
+  crops_cmd->add_option("--size", crops.size, "side of each crop in pixels")->capture_default_str();
+  crops_cmd->add_option("--out", crops.out, "output file")->required();
 
   try {
     app.parse(argc, argv);
@@ -290,6 +356,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   return curio::run_tool("curio-vision", [&] {
+    if (crops_cmd->parsed()) return run_crops(crops);
     if (probe_cmd->parsed()) {
       curio::setup_logging(probe.log_level);
       return run_probe(probe);

@@ -57,6 +57,16 @@ TEST_F(HostileTrain, AFlippedBitInTheStateIsRefused) {
   EXPECT_FALSE(fs::exists(root_ / "flip.ckpt"));
 }
 
+TEST_F(HostileTrain, ATestSplitIsRefusedAsTheValidationSet) {
+  const fs::path ckpt = root_ / "testval" / "c.ckpt";
+  const auto r = train(args("testval", 2, ckpt) + " --set datasets.tiny_val.generate.subset=test");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("validation_dataset: 'tiny_val' is the test subset of standard"),
+            std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_FALSE(fs::exists(root_ / "testval"));
+}
+
 TEST_F(HostileTrain, ResumeWithoutAStateIsAnError) {
   const auto r = train(args("nostate", 4, root_ / "nostate.ckpt") + " --resume");
   EXPECT_EQ(r.code, 1) << r.out;

@@ -573,7 +573,16 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     require_positive(t, "episodes", tr.episodes);
     tr.images_per_episode = get_int32(t, "images_per_episode", tr.images_per_episode);
     require_positive(t, "images_per_episode", tr.images_per_episode);
-    if (t.has("validation_dataset")) tr.validation_dataset = dataset_name("validation_dataset");
+    if (t.has("validation_dataset")) {
+      tr.validation_dataset = dataset_name("validation_dataset");
+      // Validation picks the checkpoint: a test split there would make the test a tuning set.
+      const DatasetSpec& v = e.dataset(tr.validation_dataset);
+      if (v.has_generate && v.generate.subset == "test")
+        throw t.error("validation_dataset",
+                      "'" + v.name + "' is the test subset of " + v.generate.split +
+                          "; the checkpoint is chosen on it, so validate on a val subset "
+                          "(generate: {split: " + v.generate.split + ", subset: val})");
+    }
     tr.batch_episodes = get_int32(t, "batch_episodes", tr.batch_episodes);
     require_positive(t, "batch_episodes", tr.batch_episodes);
     tr.validate_every = get_int32(t, "validate_every", tr.validate_every);

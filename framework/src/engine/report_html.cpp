@@ -114,9 +114,24 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
       h += "</tr>\n";
     }
   }
+  const bool bounded = has_bound(entries);
+  if (bounded)
+    for (const bool blind : {false, true}) {
+      h += std::string("<tr class=\"bound\"><th>") +
+           (blind ? "Question bound (blind)" : "Question bound") + "</th>";
+      for (const auto& d : datasets)
+        for (const auto& m : metrics) {
+          const Statistic* s = question_bound_cell(entries, policies, d, m, blind);
+          h += s ? "<td><i>" + cell_text(m, s->mean) + "</i></td>" : "<td>&ndash;</td>";
+        }
+      h += "</tr>\n";
+    }
   h += "</tbody></table>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
        "area under recall over rounds 0..T, in [0, 1]; mean &plusmn; 95% CI over folds. Bold: the "
        "best of each column.";
+  if (bounded)
+    h += " Question bound: the highest recall any sequence of questions can reach from the "
+         "round-0 memories of the row whose bound is highest; blind: from uniform memories.";
   if (reference) h += " Grey rows: " + escape(reference->source) + ".";
   h += "</p>\n";
   return h;

@@ -100,24 +100,10 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   return nullptr;
 }
 
-bool has_bound(const std::vector<SummaryEntry>& entries) {
-  for (const auto& e : entries)
-    if (e.metric.rfind("bound ", 0) == 0) return true;
-  return false;
-}
-
-// The bound row's cell: the highest "bound <metric>" of any policy, or the first policy's
-// "blind bound <metric>" (the same for every policy: it needs no memory).
 const Statistic* bound_cell(const std::vector<SummaryEntry>& entries,
                             const std::vector<std::string>& policies, const std::string& dataset,
                             const std::string& metric, bool blind) {
-  const Statistic* best = nullptr;
-  for (const auto& p : policies) {
-    const Statistic* st = find(entries, p, dataset, (blind ? "blind bound " : "bound ") + metric);
-    if (st && st->n > 0 && (!best || st->mean > best->mean)) best = st;
-    if (blind && best) break;
-  }
-  return best;
+  return question_bound_cell(entries, policies, dataset, metric, blind);
 }
 
 // "†" on the leader of a column whose lead over the runner-up is not significant
@@ -256,6 +242,25 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
     }
   }
   return f;
+}
+
+bool has_bound(const std::vector<SummaryEntry>& entries) {
+  for (const auto& e : entries)
+    if (e.metric.rfind("bound ", 0) == 0) return true;
+  return false;
+}
+
+const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
+                                     const std::vector<std::string>& policies,
+                                     const std::string& dataset, const std::string& metric,
+                                     bool blind) {
+  const Statistic* best = nullptr;
+  for (const auto& p : policies) {
+    const Statistic* st = find(entries, p, dataset, (blind ? "blind bound " : "bound ") + metric);
+    if (st && st->n > 0 && (!best || st->mean > best->mean)) best = st;
+    if (blind && best) break;
+  }
+  return best;
 }
 
 std::string bound_file_name(int fold) {

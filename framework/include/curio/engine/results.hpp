@@ -61,6 +61,15 @@ struct SummaryEntry {
   std::vector<double> values;  ///< the metric of each of those folds
 };
 
+/// Whether a summary holds bound metrics (a run of this version; older ones do not).
+bool has_bound(const std::vector<SummaryEntry>& entries);
+/// The table's bound cell for (dataset, metric R@K or AUC): the highest of the policies'
+/// own bounds, or with `blind` the blind bound (the same for every policy). Null when none.
+const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
+                                     const std::vector<std::string>& policies,
+                                     const std::string& dataset, const std::string& metric,
+                                     bool blind);
+
 /// A paired comparison of two policies on one split and metric over the folds both have
 /// (the folds share seeds, so fold f of each starts from the same visual system).
 struct Comparison {

@@ -50,6 +50,11 @@ class FeatureVisualSystem : public VisualSystem {
   /// The prepared features of `dataset_id`, or null.
   std::shared_ptr<const DatasetFeatures> features(const std::string& dataset_id) const;
 
+ protected:
+  /// For a plug-in whose extractor depends on its parameters (a learned network's file):
+  /// its configure() calls this with the extractor, then FeatureVisualSystem::configure().
+  void set_extractor(std::unique_ptr<FeatureExtractor> extractor);
+
  private:
   const DatasetFeatures& prepared(const ImageRef& image) const;
 

@@ -18,6 +18,12 @@ FeatureVisualSystem::FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extra
   if (!extractor_) throw Error("FeatureVisualSystem: no feature extractor");
 }
 
+void FeatureVisualSystem::set_extractor(std::unique_ptr<FeatureExtractor> extractor) {
+  if (!extractor) throw Error("FeatureVisualSystem: no feature extractor");
+  extractor_ = std::move(extractor);
+  datasets_.clear();
+}
+
 std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
   return {
       {"hidden", ParamType::integer, "64", false,

@@ -1,0 +1,14 @@
+# experiments/ours_partial_paper_regime.yaml: "Ours-Partial" in the paper's regime: Mixed,
+# with the cnn_features visual system pre-trained on Standard's true labels (as
+# ours_partial.yaml; the pre-training schedule is the one chosen on validation there).
+#   curio-run experiments/ours_partial_paper_regime.yaml
+schema_version: 1
+extends: ours_partial.yaml
+experiment: ours_partial_paper_regime
+vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
+policies:
+  - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
+  - {label: Entropy+Context (partial), type: entropy_context}
+  - {label: "Entropy+Context (partial, skip_refused)", type: entropy_context,
+     params: {skip_refused: true}}
+  - {label: Random (partial), type: random}
