@@ -2,7 +2,8 @@
 # policy trained with cnn_features, evaluated with a visual system that never learns.
 #   curio-run experiments/ablation_wo_v_paper_regime.yaml
 schema_version: 1
-extends: table1_paper_regime.yaml
+extends: table1.yaml
+vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 experiment: ablation_wo_v_paper_regime
 training: {enabled: false}
 policies:

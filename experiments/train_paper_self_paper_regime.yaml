@@ -3,12 +3,20 @@
 # the paper's episodes of 100 images, 200 of them.
 # Its learning rate and gamma are its own, chosen on validation by
 # sweeps/train_paper_lr_paper_regime_val.yaml and sweeps/train_paper_gamma_paper_regime_val.yaml
-# (docs/learned_policy.md, "A fair trial of the paper's network").
+# (docs/learned_policy.md, "A fair trial of the paper's network"). Written out whole,
+# not with extends:, so that the sweeps can extend it.
 #   curio-train experiments/train_paper_self_paper_regime.yaml [--set seed=S --set train.checkpoint=F]
 schema_version: 1
-extends: train_learned.yaml
 experiment: train_paper_self_paper_regime
+seed: 2018
+datasets:
+  standard_train: {generate: {split: standard, subset: train}}
+  standard_val: {generate: {split: standard, subset: val}}
+evaluate: [standard_val]
+protocol: {folds: 2, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
+training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
+oracle: {type: clevr}
 policies:
   - label: Ours (paper net + self)
     type: learned
