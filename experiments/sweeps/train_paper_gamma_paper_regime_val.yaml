@@ -7,4 +7,6 @@
 schema_version: 1
 extends: ../train_paper_paper_regime.yaml
 experiment: train_paper_gamma_paper_regime_val
+# Paths in an extended file resolve against this file: the network is named again.
+vision: {type: cnn_features, params: {model: ../models/cnn_w96.onnx}}
 sweep: {key: policies.0.params.gamma, values: [0.5, 0.9, 0.99]}

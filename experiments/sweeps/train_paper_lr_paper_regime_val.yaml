@@ -6,4 +6,6 @@
 schema_version: 1
 extends: ../train_paper_paper_regime.yaml
 experiment: train_paper_lr_paper_regime_val
+# Paths in an extended file resolve against this file: the network is named again.
+vision: {type: cnn_features, params: {model: ../models/cnn_w96.onnx}}
 sweep: {key: policies.0.params.learning_rate, values: [1.0e-3, 3.0e-3, 1.0e-2]}
