@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   libcpp-httplib-dev
+  python3 python3-yaml
 )
 
 for arg in "$@"; do

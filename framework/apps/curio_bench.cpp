@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -31,7 +32,9 @@
 #include <yaml-cpp/yaml.h>
 
 #include <curio/beliefs.hpp>
+#include <curio/engine/dataset.hpp>
 #include <curio/engine/manifest.hpp>
+#include <curio/engine/rollout.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>
 #include <curio/engine/tool.hpp>
@@ -95,6 +98,10 @@ struct Options {
   int tries = 6;
   bool quick = false;
   std::vector<std::string> checkpoints;  ///< S: paper-network checkpoints to measure
+  std::string data;                      ///< S: a dataset whose images it plays instead of stubs
+  std::string vision = "clevr_features"; ///< S on --data: the visual system
+  std::vector<std::string> vision_params;
+  int s_images = 50;
 };
 
 // Runs `bench` until no more than max_other cores were busy with other work (pausing 10 s
@@ -205,6 +212,16 @@ class Plugins {
   curio::PluginConfig config(const std::string& type, const std::string& params_yaml,
                              uint64_t seed) const {
     return bind(type, params_yaml).config(seed);
+  }
+  /// A visual system or an Oracle bound as an experiment slot would be (S on real images).
+  curio::BoundPlugin bind(curio::PluginKind kind, const std::string& type,
+                          const YAML::Node& params, const std::string& cache_dir) const {
+    curio::PluginSlot slot;
+    slot.label = type;
+    slot.type = type;
+    slot.params = params;
+    slot.file = "curio-bench";
+    return curio::BoundPlugin(registry_, kind, slot, "--vision", ".", cache_dir);
   }
 
  private:
@@ -378,6 +395,69 @@ double object_similarity(const curio::nn::Matrix& m, int concepts) {
   return n ? sum / n : 0.0;
 }
 
+// S on real dialogs: the greedy paper network plays run_episode on the first --S-images
+// images of --data (its own visual system learning as in an evaluation fold), and every
+// round's similarities are read right after its choice.
+class RecordingPolicy final : public curio::Policy {
+ public:
+  RecordingPolicy(curio::learned::LearnedPolicy& inner, curio::learned::PaperNet& net, int concepts)
+      : inner_(inner), net_(net), concepts_(concepts) {}
+  curio::PolicyTraits traits() const override { return inner_.traits(); }
+  void begin_episode(const curio::EpisodeInfo& e) override { inner_.begin_episode(e); }
+  void begin_image(int k, int c) override { inner_.begin_image(k, c); }
+  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
+    const curio::QuestionChoice c = inner_.choose(s, rng);
+    const curio::learned::PaperRound& r = net_.round(net_.rounds() - 1);
+    if (r.lstm.h.rows() > 1) {  // one object has no pair to compare
+      h.push_back(object_similarity(r.lstm.h, concepts_));
+      c1.push_back(object_similarity(r.t1.out, concepts_));
+      c2.push_back(object_similarity(r.t2.out, concepts_));
+      double e = 0.0;
+      for (int q = 0; q < r.pi.size(); ++q)
+        if (r.pi(q) > 0) e -= r.pi(q) * std::log(r.pi(q));
+      ent.push_back(e / std::log(static_cast<double>(r.pi.size())));
+    }
+    return c;
+  }
+  void observe(const curio::RoundOutcome& o) override { inner_.observe(o); }
+  void end_episode() override { inner_.end_episode(); }
+  std::vector<double> h, c1, c2, ent;
+
+ private:
+  curio::learned::LearnedPolicy& inner_;
+  curio::learned::PaperNet& net_;
+  int concepts_;
+};
+
+json bench_s_on_images(const Options& o, const Plugins& plugins,
+                       curio::learned::LearnedPolicy& policy, curio::learned::PaperNet& net) {
+  const curio::Dataset data = curio::load_dataset(o.data, "", "bench-s", true);
+  YAML::Node vparams = YAML::Load("{}");
+  for (const std::string& kv : o.vision_params) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw curio::ConfigError("--vision-param " + kv + ": expected key=value");
+    vparams[kv.substr(0, eq)] = YAML::Load(kv.substr(eq + 1));
+  }
+  const std::string cache = (std::filesystem::path(curio::cache_directory()) / "features").string();
+  const curio::BoundPlugin vb = plugins.bind(curio::PluginKind::visual_system, o.vision, vparams, cache);
+  const curio::BoundPlugin ob = plugins.bind(curio::PluginKind::oracle, "clevr", YAML::Load("{}"), cache);
+  auto vision = vb.make_vision(1, *data.schema);
+  auto oracle = ob.make_oracle(1);
+  curio::call_plugin(vb.name(), "prepare", [&] { vision->prepare(data.view); });
+  RecordingPolicy rec(policy, net, data.schema->num_concepts());
+  const curio::Agent agent{&rec, vision.get(), oracle.get(), "learned", vb.name(), ob.name()};
+  std::vector<int> images;
+  for (int i = 0; i < std::min(o.s_images, data.size()); ++i) images.push_back(i);
+  curio::RolloutOptions ro;
+  ro.rounds = o.rounds;
+  curio::run_episode(data, images, agent, ro, 2018);
+  return {{"bench", "S"}, {"data", o.data}, {"vision", vb.name()},
+          {"images", images.size()}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},
+          {"cos_conv2", median(rec.c2)}, {"target_entropy", median(rec.ent)},
+          {"n_rounds", rec.h.size()}};
+}
+
 // Greedy dialogs on the stub environment; per round the similarity of the objects' LSTM
 // states and of the target branch's two convolution outputs, and the normalised entropy of
 // the target distribution (1: the network cannot tell the entries apart).
@@ -414,6 +494,12 @@ json bench_s(const Options& o, const Plugins& plugins, const std::string& checkp
   policy.configure(paper_config(self_weight));
   if (!bytes.empty()) policy.load_state(bytes);
   auto& net = dynamic_cast<curio::learned::PaperNet&>(policy.net());
+  if (!o.data.empty()) {
+    json j = bench_s_on_images(o, plugins, policy, net);
+    j["checkpoint"] = checkpoint.empty() ? "untrained" : checkpoint;
+    j["self_weight"] = self_weight;
+    return j;
+  }
   const curio::AttributeSchema schema = bench_schema();
   curio::Rng env_rng(1), policy_rng(2);
   curio::Answer answer;
@@ -478,6 +564,15 @@ int main(int argc, char** argv) {
     app.add_option("--checkpoint", o.checkpoints,
                    "S: paper-network checkpoints to measure besides the untrained networks")
         ->check(CLI::ExistingFile);
+    app.add_option("--data", o.data,
+                   "S: play real dialogs on this dataset's first --S-images images (e.g. the "
+                   "Standard val split) instead of stub images")
+        ->check(CLI::ExistingDirectory);
+    app.add_option("--vision", o.vision, "S with --data: the visual system plug-in")
+        ->capture_default_str();
+    app.add_option("--vision-param", o.vision_params, "S with --data: a vision parameter key=value");
+    app.add_option("--S-images", o.s_images, "S with --data: images played (one episode)")
+        ->check(CLI::PositiveNumber)->capture_default_str();
     app.add_option("--threads", o.threads,
                    "thread counts to report; curio's kernels run on one thread each (curio-run "
                    "and curio-train parallelise across folds and episodes), so only 1 is timed")

@@ -65,7 +65,7 @@ struct VisionPretraining {
   bool present = false;
   std::string dataset;           ///< whose true labels
   int steps = 300;               ///< Adam steps, once, before the evaluation
-  double learning_rate = 1e-3;
+  double learning_rate = 3e-4;
 };
 
 /// Algorithm 2: how curio-train trains a learning policy (the `train:` section).
