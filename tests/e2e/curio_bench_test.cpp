@@ -58,6 +58,36 @@ TEST(CurioBenchTest, QuickRunPrintsEveryWorkloadInTheReferencesFields) {
   EXPECT_EQ(seen.count("C"), 2u);  // double and float products
 }
 
+TEST(CurioBenchTest, TheOverSmoothingDiagnosticPlaysRealDialogs) {
+  // S on a rendered dataset: greedy dialogs of the paper network through run_episode, with
+  // the dataset's own visual system; similarities are cosines, the entropy is normalised.
+  curio::testing::ScratchDir dir("curio_bench");
+  ::setenv("CURIO_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
+  const std::string data = (dir.path() / "data").string();
+  const auto gen = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-data generate --split standard --subset val "
+      "--count 4 --width 120 --height 80 --out " + curio::testing::shell_quote(data), dir.path());
+  ASSERT_EQ(gen.exit_code, 0) << gen.all();
+  const auto r = curio::testing::run_command(
+      kTool + " --bench S --T 5 --S-images 4 --vision blind --data " +
+          curio::testing::shell_quote(data), dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const std::vector<nlohmann::json> lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 3u) << r.out;  // env, the untrained network with and without self
+  for (size_t i = 1; i < lines.size(); ++i) {
+    const nlohmann::json& j = lines[i];
+    EXPECT_EQ(j["images"], 4) << j.dump();
+    EXPECT_EQ(j["vision"], "blind") << j.dump();
+    EXPECT_GT(j["n_rounds"].get<int>(), 0) << j.dump();
+    for (const char* k : {"cos_lstm", "cos_conv1", "cos_conv2"}) {
+      EXPECT_LE(j[k].get<double>(), 1.0 + 1e-9) << k;
+      EXPECT_GE(j[k].get<double>(), -1.0 - 1e-9) << k;
+    }
+    EXPECT_GT(j["target_entropy"].get<double>(), 0.0);
+    EXPECT_LE(j["target_entropy"].get<double>(), 1.0 + 1e-9);
+  }
+}
+
 TEST(CurioBenchTest, HelpAndBadArguments) {
   curio::testing::ScratchDir dir("curio_bench");
   const auto help = curio::testing::run_command(kTool + " --help", dir.path());
