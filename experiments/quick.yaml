@@ -10,3 +10,4 @@ vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
   - {label: Random, type: random}
+  - {label: Entropy+Context, type: entropy_context}

@@ -1,5 +1,5 @@
 # experiments/train_paper_paper_regime.yaml: the paper's appendix network in the paper's
-# regime: cnn_features (docs/vision.md) and the paper's episodes of 100 images, 200 of them.
+# regime: cnn_features (docs/vision.md) and the paper's episodes of 100 images, 400 of them.
 # Its learning rate and gamma are its own, chosen on validation by
 # sweeps/train_paper_lr_paper_regime_val.yaml and sweeps/train_paper_gamma_paper_regime_val.yaml
 # (docs/learned_policy.md, "A fair trial of the paper's network"). Written out whole,
@@ -19,11 +19,14 @@ oracle: {type: clevr}
 policies:
   - label: Ours (paper net)
     type: learned
-    params: {random_init: true, architecture: paper, spatial_inputs: false}
+    # Its own learning rate and gamma, chosen on validation (sweeps/train_paper_*_paper_regime_val.yaml).
+    params: {random_init: true, architecture: paper, spatial_inputs: false,
+             learning_rate: 1.0e-2, gamma: 0.5}
 train:
   policy: Ours (paper net)
   dataset: standard_train
-  episodes: 200
+  # 400: at 200 the sweeps' curves were still rising (docs/learned_policy.md).
+  episodes: 400
   images_per_episode: 100
   validation_dataset: standard_val
   validate_every: 10

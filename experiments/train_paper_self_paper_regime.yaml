@@ -1,6 +1,6 @@
 # experiments/train_paper_self_paper_regime.yaml: the paper's appendix network with a self
 # term in its graph convolutions, in the paper's regime: cnn_features (docs/vision.md) and
-# the paper's episodes of 100 images, 200 of them.
+# the paper's episodes of 100 images, 400 of them.
 # Its learning rate and gamma are its own, chosen on validation by
 # sweeps/train_paper_lr_paper_regime_val.yaml and sweeps/train_paper_gamma_paper_regime_val.yaml
 # (docs/learned_policy.md, "A fair trial of the paper's network"). Written out whole,
@@ -20,11 +20,14 @@ oracle: {type: clevr}
 policies:
   - label: Ours (paper net + self)
     type: learned
-    params: {random_init: true, architecture: paper, spatial_inputs: false, self_weight: true}
+    # The paper network's learning rate and gamma, chosen on validation (sweeps/train_paper_*_paper_regime_val.yaml).
+    params: {random_init: true, architecture: paper, spatial_inputs: false, self_weight: true,
+             learning_rate: 1.0e-2, gamma: 0.5}
 train:
   policy: Ours (paper net + self)
   dataset: standard_train
-  episodes: 200
+  # 400: at 200 the sweeps' curves were still rising (docs/learned_policy.md).
+  episodes: 400
   images_per_episode: 100
   validation_dataset: standard_val
   validate_every: 10

@@ -8,4 +8,18 @@ extends: ../train_paper_paper_regime.yaml
 experiment: train_paper_lr_paper_regime_val
 # Paths in an extended file resolve against this file: the network is named again.
 vision: {type: cnn_features, params: {model: ../models/cnn_w96.onnx}}
-sweep: {key: policies.0.params.learning_rate, values: [1.0e-3, 3.0e-3, 1.0e-2]}
+policies:
+  - label: Ours (paper net)
+    type: learned
+    params: {random_init: true, architecture: paper, spatial_inputs: false, gamma: 0.5}
+train:  # the sweeps' budget: 200 episodes (the final trainings run 400)
+  policy: Ours (paper net)
+  dataset: standard_train
+  episodes: 200
+  images_per_episode: 100
+  validation_dataset: standard_val
+  validate_every: 10
+  validation_folds: 4
+  validation_images_per_fold: 50
+  checkpoint: ../checkpoints/paper_regime/paper.ckpt
+sweep: {key: policies.0.params.learning_rate, values: [1.0e-3, 3.0e-3, 1.0e-2, 3.0e-2]}
