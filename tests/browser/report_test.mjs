@@ -58,12 +58,15 @@ try {
     const t = document.querySelector("table.results");
     return t && {
       rows: t.querySelectorAll("tbody tr").length,
+      bound: Array.from(t.querySelectorAll("tr.bound th")).map(th => th.textContent.trim()),
       bold: t.querySelectorAll("tbody td b").length,
       reference: Array.from(t.querySelectorAll("tr.reference td")).map(td => td.textContent.trim()),
     };
   });
   check(table !== null, "the results are an HTML table");
-  check(table && table.rows === 4, "one row per policy plus the reference row");
+  check(table && table.rows === 6, "one row per policy, the reference row and two bound rows");
+  check(table && table.bound.join("|") === "Question bound|Question bound (blind)",
+        "the question bound's two rows close the table");
   check(table && table.bold >= 3, "the best value of each column is bold");
   check(table && table.reference[0] === "paper" && table.reference[1] === "12.5",
         "the reference row sits under Random with its numbers");

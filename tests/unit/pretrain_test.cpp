@@ -118,7 +118,7 @@ TEST_F(PretrainSectionTest, DefaultsAndValues) {
   EXPECT_TRUE(e.pretrain.present);
   EXPECT_EQ(e.pretrain.dataset, "src");
   EXPECT_EQ(e.pretrain.steps, 20);
-  EXPECT_DOUBLE_EQ(e.pretrain.learning_rate, 1e-3);
+  EXPECT_DOUBLE_EQ(e.pretrain.learning_rate, 3e-4);
 }
 
 TEST_F(PretrainSectionTest, BadValuesAreLocated) {
