@@ -2,7 +2,8 @@
 // Names that become paths: every configuration name is one folder below the output
 // directory (curio/engine/path_names.hpp), two names on one folder are refused before any
 // work, and a slot's `path:` is resolved once, against the experiment file's folder, from
-// any working directory.
+// any working directory. A key given twice is refused (the run and its record would
+// disagree).
 #include <unistd.h>
 
 #include <filesystem>
@@ -98,6 +99,23 @@ TEST_F(HostileNames, AnExperimentNameIsOneFolderOrRefused) {
     EXPECT_NE(r.out.find("experiment"), std::string::npos) << name << ": " << r.out;
     EXPECT_FALSE(fs::exists(dir / "out")) << name;
   }
+}
+
+TEST_F(HostileNames, ARepeatedKeyIsRefusedWithBothPlaces) {
+  // yaml-cpp keeps both: the run would read the first value and its record the last.
+  const fs::path dir = root_ / "dupkeys";
+  std::string yaml = experiment("ds", "dup", "  - {label: Random, type: random}\n");
+  yaml.replace(yaml.find("seed: 5\n"), 8, "seed: 2018\nseed: 5\n");
+  const auto top = run_in(dir, dir / "exp.yaml", yaml, "--set output_dir=" + q(dir / "out"));
+  EXPECT_EQ(top.code, 1) << top.out;
+  EXPECT_NE(top.out.find("exp.yaml:4:1: duplicate key 'seed' (first at line 3, column 1)"),
+            std::string::npos) << top.out;
+  // Inside a flow mapping too.
+  std::string nested = experiment("ds", "dup", "  - {label: Random, type: random, label: R}\n");
+  const auto inner = run_in(dir, dir / "exp.yaml", nested, "--set output_dir=" + q(dir / "out"));
+  EXPECT_EQ(inner.code, 1) << inner.out;
+  EXPECT_NE(inner.out.find("duplicate key 'label'"), std::string::npos) << inner.out;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 TEST_F(HostileNames, APluginPathIsResolvedOnceFromAnyWorkingDirectory) {

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace curio {
 namespace {
@@ -39,16 +41,47 @@ bool parse_number(const std::string& s, double& out) {
   return errno == 0 && end && *end == '\0' && std::isfinite(out);
 }
 
+// yaml-cpp keeps both entries of a repeated key, and node[key] finds the first while a walk
+// over the map meets the last: the run would use one value and its record hold the other.
+// Refuses a mapping that names a key twice, with both places. The walk is bounded, so that
+// aliases that fan out (a "billion laughs" document) cannot make it run for ever; a curio
+// configuration has a few hundred nodes.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& source, long& budget) {
+  if (--budget < 0) return;
+  if (node.IsSequence()) {
+    for (const auto& item : node) refuse_duplicate_keys(item, source, budget);
+  } else if (node.IsMap()) {
+    std::vector<std::pair<std::string, YAML::Mark>> seen;
+    for (const auto& kv : node) {
+      if (kv.first.IsScalar()) {
+        const std::string key = kv.first.Scalar();
+        for (const auto& [k, mark] : seen)
+          if (k == key)
+            throw ConfigError(source, kv.first.Mark().line + 1, kv.first.Mark().column + 1,
+                              "duplicate key '" + key + "' (first at line " +
+                                  std::to_string(mark.line + 1) + ", column " +
+                                  std::to_string(mark.column + 1) + ")");
+        seen.emplace_back(key, kv.first.Mark());
+      }
+      refuse_duplicate_keys(kv.second, source, budget);
+    }
+  }
+}
+
 }  // namespace
 
 YAML::Node load_yaml_string(const std::string& text, const std::string& source_name) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     // yaml-cpp's marks are 0-based.
     throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1,
                       "invalid YAML: " + e.msg);
   }
+  long budget = 100000;
+  refuse_duplicate_keys(root, source_name, budget);
+  return root;
 }
 
 YAML::Node load_yaml_file(const std::string& path) {
