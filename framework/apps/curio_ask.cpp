@@ -571,6 +571,7 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", opt.log_level, "debug, info, warn or error")
       ->capture_default_str()
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
+  app.set_version_flag("--version", curio::version_line("curio-ask"));
   CLI11_PARSE(app, argc, argv);
 
   return curio::run_tool("curio-ask", [&]() -> int {

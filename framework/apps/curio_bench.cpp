@@ -594,6 +594,7 @@ int main(int argc, char** argv) {
                    "rerun a benchmark (after 10 s) while other processes used more cores than this");
     app.add_option("--tries", o.tries, "most runs of one benchmark")->check(CLI::PositiveNumber);
     app.add_flag("--quick", o.quick, "a smoke test: few repetitions");
+    app.set_version_flag("--version", curio::version_line("curio-bench"));
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

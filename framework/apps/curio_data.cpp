@@ -2,6 +2,8 @@
 // curio-data: dataset tools: `generate` renders CLEVR-style scenes with curio's ray caster,
 // `import-clevr` and `import-boxes` turn real data into curio datasets.
 #include <CLI/CLI.hpp>
+
+#include <curio/engine/tool.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -204,6 +206,7 @@ int main(int argc, char** argv) {
   ImportOptions import;
   CLI::App *clevr_cmd = nullptr, *boxes_cmd = nullptr;
   add_import_commands(app, &import, &clevr_cmd, &boxes_cmd);
+  app.set_version_flag("--version", curio::version_line("curio-data"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,6 +11,8 @@
 #include <unordered_map>
 
 #include <CLI/CLI.hpp>
+
+#include <curio/engine/tool.hpp>
 #include <nlohmann/json.hpp>
 
 #include <curio/core/executor.hpp>
@@ -101,6 +103,7 @@ int main(int argc, char** argv) {
   app.add_option("--schema", opt.schema,
                  "attribute schema: a name (clevr, standard, ...) or a .yaml path")
       ->capture_default_str();
+  app.set_version_flag("--version", curio::version_line("curio-oracle"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
                  "join these shard directories (curio-run --shard I/N, one configuration) "
                  "into RESULTS, which must be new or empty")
       ->expected(1, -1);
+  app.set_version_flag("--version", curio::version_line("curio-report"));
   CLI11_PARSE(app, argc, argv);
   return curio::run_tool("curio-report", [&] {
     curio::setup_logging("warn");

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
                  "episodes, and validation beside them; the checkpoint does not depend on it");
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--stop-after", stop_after, "stop, as if killed, once N episodes of this call are done (whole batches; to test --resume)");
+  app.set_version_flag("--version", curio::version_line("curio-train"));
   CLI11_PARSE(app, argc, argv);
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);

@@ -348,6 +348,8 @@ int main(int argc, char** argv) {
   crops_cmd->add_option("--size", crops.size, "side of each crop in pixels")->capture_default_str();
   crops_cmd->add_option("--out", crops.out, "output file")->required();
 
+  app.set_version_flag("--version", curio::version_line("curio-vision"));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

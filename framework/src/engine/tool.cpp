@@ -3,10 +3,13 @@
 #include <curio/engine/tool.hpp>
 
 #include <cstdio>
+#include <string>
 #include <exception>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+
+#include <curio/version.hpp>
 
 namespace curio {
 
@@ -36,6 +39,11 @@ int run_tool(const char* tool, const std::function<int()>& body) {
     std::fprintf(stderr, "%s: unknown error\n", tool);
     return 1;
   }
+}
+
+std::string version_line(const char* tool) {
+  return std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
+         std::to_string(CURIO_PLUGIN_ABI_VERSION) + ")";
 }
 
 }  // namespace curio

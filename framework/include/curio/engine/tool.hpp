@@ -11,6 +11,9 @@ namespace curio {
 /// on stderr at `level` ("debug", "info", "warn", "error").
 void setup_logging(const std::string& level);
 
+/// What every tool's --version prints: "<tool> <curio version> (plug-in ABI <n>)".
+std::string version_line(const char* tool);
+
 /// Runs a tool's body: any exception becomes one line "<tool>: <message>" on stderr and
 /// exit code 1; otherwise the body's return value.
 int run_tool(const char* tool, const std::function<int()>& body);
