@@ -595,6 +595,11 @@ int main(int argc, char** argv) {
     app.add_option("--tries", o.tries, "most runs of one benchmark")->check(CLI::PositiveNumber);
     app.add_flag("--quick", o.quick, "a smoke test: few repetitions");
     app.set_version_flag("--version", curio::version_line("curio-bench"));
+    // The whole benchmark takes minutes: it runs only when asked for by some option.
+    if (argc <= 1) {
+      std::printf("%s", app.help().c_str());
+      return 0;
+    }
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -93,6 +93,11 @@ TEST(CurioBenchTest, HelpAndBadArguments) {
   const auto help = curio::testing::run_command(kTool + " --help", dir.path());
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--bench"), std::string::npos);
+  // With no argument at all it explains itself instead of starting minutes of work.
+  const auto bare = curio::testing::run_command(kTool, dir.path());
+  EXPECT_EQ(bare.exit_code, 0);
+  EXPECT_NE(bare.out.find("--bench"), std::string::npos) << bare.out;
+  EXPECT_EQ(bare.out.find("\"bench\":\"env\""), std::string::npos) << "it must not run";
   const auto bad = curio::testing::run_command(kTool + " --bench E", dir.path());
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("E"), std::string::npos) << bad.err;
