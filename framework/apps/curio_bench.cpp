@@ -556,7 +556,7 @@ int main(int argc, char** argv) {
         "curio-bench: times curio's compute-heavy workloads (A policy forward per round, B A2C "
         "update per round, C 50 Adam steps of the attribute heads, D Entropy bookkeeping) and "
         "prints one JSON object per line, in the PyTorch reference's field names "
-        "(docs/performance.md)."};
+        "(docs/performance.md).", "curio-bench"};
     app.footer("Example: curio-bench --bench A B --K 7 --quick");
     app.add_option("--bench", o.benches,
                    "workloads to run (A B C D; S, the over-smoothing diagnostic, only when named)")

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   CLI::App app{"curio-report: redraws table.md, table.tex, the recall and recognition plots "
                "(PNG and SVG) and report.html of a curio results directory from its files "
                "(manifest.json, summary.json, fold CSVs), without re-running anything.\n"
-               "Example: curio-report results/table1"};
+               "Example: curio-report results/table1", "curio-report"};
   std::string dir;
   bool no_plots = false;
   std::vector<std::string> merge;

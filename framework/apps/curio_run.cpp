@@ -56,7 +56,7 @@ void list_plugins(bool verbose) {
 int main(int argc, char** argv) {
   CLI::App app{"curio-run: runs a curio experiment (policies x datasets x folds) and writes "
                "results/<experiment>/: per-fold CSVs, summary.json, tables and a manifest.\n"
-               "Example: curio-run experiments/table1.yaml --set protocol.folds=2"};
+               "Example: curio-run experiments/table1.yaml --set protocol.folds=2", "curio-run"};
   std::string file;
   std::vector<std::string> sets;
   int threads = -1;

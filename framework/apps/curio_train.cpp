@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
                "validates it, and writes the best checkpoint. The training state is saved "
                "after every batch; --resume continues a killed run exactly. Under mpirun the "
                "episodes of each batch (train.batch_episodes) are spread over the ranks.\n"
-               "Example: curio-train experiments/train_learned.yaml --set train.episodes=20"};
+               "Example: curio-train experiments/train_learned.yaml --set train.episodes=20", "curio-train"};
   std::string file;
   std::vector<std::string> sets;
   bool resume = false, force = false, allow_dirty = false, quiet = false;

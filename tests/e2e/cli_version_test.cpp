@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Every curio tool answers --version with its name, curio's version and the plug-in ABI,
-// and exits 0 (docs: README, Tools).
+// and exits 0, and its usage line names the tool (docs: README, Tools).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -22,6 +22,12 @@ TEST(CliVersion, EveryToolPrintsItsNameAndVersion) {
         std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
         std::to_string(CURIO_PLUGIN_ABI_VERSION);
     EXPECT_EQ(r.out.rfind(want, 0), 0u) << tool << " printed: " << r.all();
+    // Usage names the tool, not the path it was started from.
+    const auto help = curio::testing::run_command(
+        std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " --help", dir.path());
+    EXPECT_EQ(help.exit_code, 0) << tool;
+    EXPECT_NE(help.out.find("Usage: " + std::string(tool) + " "), std::string::npos)
+        << tool << ": " << help.out.substr(0, 400);
   }
 }
 
