@@ -142,6 +142,11 @@ TEST_F(HostileRun, BadKeysAndValuesGetLocatedMessages) {
       {"--set datasets.tiny.generate.width=2147483647", "width: expected 16..8192, got 2147483647"},
       {"--set seed=-1", "seed: expected 0..9223372036854775807, got -1"},
       {"--set protocol.rounds=1000000000", "rounds: expected 1..10000, got 1000000000"},
+      // An unknown key names the override, not the file it was applied to.
+      {"--set protocol.foldz=3",
+       "--set protocol.foldz=3: unknown key 'foldz' in 'protocol'; did you mean 'folds'?"},
+      {"--set datasets.tiny.generate.widht=3",
+       "--set datasets.tiny.generate.widht=3: unknown key 'widht' in 'datasets.tiny.generate'"},
   };
   for (const auto& [args, needle] : cases) {
     const auto r = run(out("keys") + " " + args);

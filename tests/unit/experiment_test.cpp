@@ -155,7 +155,8 @@ TEST_F(ExperimentTest, BadSetValuesNameTheOption) {
   EXPECT_EQ(error_of(f, {"policies.5.type=x"}),
             "--set policies.5.type=x: '5' is not an index of 'policies' (it has 2 items)");
   const std::string msg = error_of(f, {"protocol.foldz=3"});
-  EXPECT_NE(msg.find("unknown key 'foldz' in 'protocol'; did you mean 'folds'? (known keys: folds"), std::string::npos)
+  EXPECT_EQ(msg.rfind("--set protocol.foldz=3: unknown key 'foldz' in 'protocol'; did you mean "
+                      "'folds'? (known keys: folds", 0), 0u)
       << msg;
 }
 

@@ -138,12 +138,35 @@ std::string pattern_of(const std::vector<std::string>& parts) {
   return p;
 }
 
+std::string join_keys(const std::vector<std::string>& keys) {
+  std::string out;
+  for (const auto& k : keys) out += (out.empty() ? "" : ", ") + k;
+  return out;
+}
+
 // Checks an override's value against the key table, so that a bad --set fails with the
 // option in the message rather than a location in the file.
 void check_override_type(const std::string& option, const std::vector<std::string>& parts,
                          const YAML::Node& value) {
   const ExperimentKey* key = find_key(pattern_of(parts));
-  if (!key) return;  // plug-in params and list items are checked later, against their specs
+  if (!key) {
+    // A key the schema does not know, in a section whose keys it lists, is a typo in the
+    // override: say so with the option, not with the file the override was applied to.
+    // Plug-in params and list items are checked later, against their specs.
+    const std::string parent =
+        parts.size() > 1 ? pattern_of({parts.begin(), parts.end() - 1}) : std::string();
+    const ExperimentKey* section = parent.empty() ? nullptr : find_key(parent);
+    if (parent.empty() || (section && std::string(section->type) == "mapping")) {
+      const std::vector<std::string> known = children(parent);
+      if (!known.empty() && std::find(known.begin(), known.end(), parts.back()) == known.end())
+        throw ConfigError("--set " + option + ": unknown key '" + parts.back() + "'" +
+                          (parent.empty() ? std::string()
+                                          : " in '" + option.substr(0, option.rfind('.', option.find('='))) + "'") +
+                          did_you_mean(parts.back(), known) + " (known keys: " +
+                          join_keys(known) + ")");
+    }
+    return;
+  }
   const std::string type = key->type;
   const std::string where = "--set " + option;
   try {
