@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -89,6 +90,26 @@ struct Cells {
   }
 };
 
+// Calls `row` with every non-empty data line of a curio CSV: the file must open, its first
+// line must be `header`, and every row must have `columns` cells ("not a curio <kind> CSV").
+void for_each_csv_row(const std::string& path, const std::string& header, size_t columns,
+                      const char* kind, const std::function<void(const Cells&)>& row) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  std::string line;
+  std::getline(in, line);
+  if (line != header)
+    throw ConfigError(path, 1, 1, std::string("not a curio ") + kind + " CSV (unexpected header)");
+  for (int line_no = 2; std::getline(in, line); ++line_no) {
+    if (line.empty()) continue;
+    const auto cells = split_csv(line);
+    if (cells.size() != columns)
+      throw ConfigError(path, line_no, 1, "expected " + std::to_string(columns) + " columns, got " +
+                                              std::to_string(cells.size()));
+    row(Cells{path, line_no, cells});
+  }
+}
+
 const char* kFoldHeader =
     "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,recall,"
     "reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,question,answer";
@@ -98,12 +119,6 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   for (const auto& e : entries)
     if (e.policy == policy && e.dataset == dataset && e.metric == metric) return &e.stat;
   return nullptr;
-}
-
-const Statistic* bound_cell(const std::vector<SummaryEntry>& entries,
-                            const std::vector<std::string>& policies, const std::string& dataset,
-                            const std::string& metric, bool blind) {
-  return question_bound_cell(entries, policies, dataset, metric, blind);
 }
 
 // "†" on the leader of a column whose lead over the runner-up is not significant
@@ -186,23 +201,10 @@ std::string recognition_csv(const EpisodeLog& log, int fold) {
 FoldCurves read_fold_curves(const std::string& fold_csv_path,
                             const std::string& recognition_csv_path) {
   FoldCurves f;
-  std::ifstream in(fold_csv_path);
-  if (!in) throw ConfigError(fold_csv_path + ": cannot open file");
-  std::string line;
-  std::getline(in, line);
-  if (line != kFoldHeader)
-    throw ConfigError(fold_csv_path, 1, 1, "not a curio fold CSV (unexpected header)");
-  int line_no = 1;
   int last_image = -1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const auto cells = split_csv(line);
-    if (cells.size() != 19)
-      throw ConfigError(fold_csv_path, line_no, 1,
-                        "expected 19 columns, got " + std::to_string(cells.size()));
+  for_each_csv_row(fold_csv_path, kFoldHeader, 19, "fold", [&](const Cells& c) {
+    const std::vector<std::string>& cells = c.cells;
     FoldRow row;
-    const Cells c{fold_csv_path, line_no, cells};
     row.image = c.integer(1, "image", 0);
     row.num_objects = c.integer(3, "num_objects", 0);
     row.round = c.integer(4, "round", 0);
@@ -211,7 +213,7 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
     for (int k = 0; k < 3; ++k)
       if (cells[10] == reply_kind_name(static_cast<ReplyKind>(k))) row.kind = k;
     if (row.played && row.kind < 0)
-      throw ConfigError(fold_csv_path, line_no, 1, "column 'answer_kind': unknown kind '" +
+      throw ConfigError(fold_csv_path, c.line, 1, "column 'answer_kind': unknown kind '" +
                                                        cells[10] + "'");
     const double recall = c.number(11, "recall", 0.0, 1.0);
     row.known_bottom_up = c.integer(13, "known_bottom_up", 0);
@@ -224,12 +226,13 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
     }
     f.recall.back().push_back(recall);
     f.rows.push_back(row);
-  }
+  });
   if (!recognition_csv_path.empty()) {
     std::ifstream rin(recognition_csv_path);
     if (rin) {
+      std::string line;
       std::getline(rin, line);
-      line_no = 1;
+      int line_no = 1;
       while (std::getline(rin, line)) {
         ++line_no;
         if (line.empty()) continue;
@@ -286,29 +289,17 @@ std::string bound_csv(const EpisodeLog& log, int fold) {
 }
 
 std::vector<ImageBound> read_bound_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open file");
-  std::string line;
-  std::getline(in, line);
-  if (line != kBoundHeader) throw ConfigError(path, 1, 1, "not a curio bound CSV (unexpected header)");
   std::vector<ImageBound> out;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    const auto cells = split_csv(line);
-    if (cells.size() != 7)
-      throw ConfigError(path, line_no, 1, "expected 7 columns, got " + std::to_string(cells.size()));
-    const Cells c{path, line_no, cells};
+  for_each_csv_row(path, kBoundHeader, 7, "bound", [&](const Cells& c) {
     ImageBound b;
     b.entries = c.integer(3, "entries", 1);
     b.right_at_start = c.integer(4, "right_at_start", 0);
     b.reachable = c.integer(5, "reachable", 0);
     b.blind_reachable = c.integer(6, "blind_reachable", 0);
     if (b.right_at_start + b.reachable > b.entries || b.blind_reachable > b.entries)
-      throw ConfigError(path, line_no, 1, "more entries right or reachable than the image has");
+      throw ConfigError(path, c.line, 1, "more entries right or reachable than the image has");
     out.push_back(b);
-  }
+  });
   return out;
 }
 
@@ -546,10 +537,10 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
       s += std::string("| ") + (blind ? "Question bound (blind)" : "Question bound") + " |";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          const Statistic* st = question_bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
           s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
         }
-        const Statistic* st = bound_cell(entries, policies, d, "AUC", blind);
+        const Statistic* st = question_bound_cell(entries, policies, d, "AUC", blind);
         s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
       }
       s += "\n";
@@ -610,10 +601,10 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
       s += blind ? "\\textit{Question bound (blind)}" : "\\textit{Question bound}";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          const Statistic* st = question_bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
           s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
         }
-        const Statistic* st = bound_cell(entries, policies, d, "AUC", blind);
+        const Statistic* st = question_bound_cell(entries, policies, d, "AUC", blind);
         s += st ? " & " + fixed(st->mean, 2) : " & --";
       }
       s += " \\\\\n";
@@ -627,19 +618,9 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
 }
 
 std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
-  std::ifstream in(fold_csv_path);
-  if (!in) throw ConfigError(fold_csv_path + ": cannot open file");
-  std::string line;
-  std::getline(in, line);
-  if (line != kFoldHeader)
-    throw ConfigError(fold_csv_path, 1, 1, "not a curio fold CSV (unexpected header)");
   std::vector<DialogRound> out;
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (line.empty()) continue;
-    const auto cells = split_csv(line);
-    if (cells.size() != 19)
-      throw ConfigError(fold_csv_path, line_no, 1, "expected 19 columns, got " + std::to_string(cells.size()));
-    const Cells c{fold_csv_path, line_no, cells};
+  for_each_csv_row(fold_csv_path, kFoldHeader, 19, "fold", [&](const Cells& c) {
+    const std::vector<std::string>& cells = c.cells;
     DialogRound r;
     r.image = c.integer(1, "image", 0);
     r.dataset_index = c.integer(2, "dataset_index", 0);
@@ -652,7 +633,7 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
     r.question = cells[17];
     r.answer = cells[18];
     out.push_back(std::move(r));
-  }
+  });
   return out;
 }
 
