@@ -554,7 +554,8 @@ int main(int argc, char** argv) {
                  "its images, else blind)");
   app.add_option("--rounds", opt.rounds, "at most this many questions per image")->capture_default_str();
   app.add_option("--seed", opt.seed, "episode seed (the policy's and visual system's streams)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return curio::unsigned_problem(v); }, "UINT"));
   app.add_option("--session", opt.session,
                  "session file: every reply is saved here, and an existing one is resumed")
       ->capture_default_str();

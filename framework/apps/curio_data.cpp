@@ -124,7 +124,8 @@ void add_generate_command(CLI::App& app, GenerateOptions* opt, CLI::App** cmd) {
                   "images to write directly into DIR (default: 900/300/600 into "
                   "DIR/train, DIR/val, DIR/test)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", opt->seed, "random seed")->capture_default_str();
+  sub->add_option("--seed", opt->seed, "random seed")->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return curio::unsigned_problem(v); }, "UINT"));
   sub->add_option("--out", opt->out, "output directory DIR (new or empty)")->required();
   sub->add_flag("--force", opt->force, "replace DIR if it holds an earlier curio dataset");
   sub->add_option("--width", opt->width, "image width in pixels")->capture_default_str();

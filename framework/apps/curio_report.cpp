@@ -14,11 +14,13 @@ int main(int argc, char** argv) {
                "(manifest.json, summary.json, fold CSVs), without re-running anything.\n"
                "Example: curio-report results/table1", "curio-report"};
   std::string dir;
-  bool no_plots = false;
+  bool no_plots = false, recompute = false;
   std::vector<std::string> merge;
   app.add_option("results", dir, "a results directory written by curio-run (with --merge: the "
                                  "new directory to write)")->required();
   app.add_flag("--no-plots", no_plots, "tables and HTML only");
+  app.add_flag("--recompute", recompute,
+               "re-summarise summary.json from the fold files first (each fold must be whole)");
   app.add_option("--merge", merge,
                  "join these shard directories (curio-run --shard I/N, one configuration) "
                  "into RESULTS, which must be new or empty")
@@ -27,7 +29,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   return curio::run_tool("curio-report", [&] {
     curio::setup_logging("warn");
-    const curio::ReportOptions options{true, !no_plots};
+    const curio::ReportOptions options{true, !no_plots, recompute};
     const auto files = merge.empty() ? curio::write_report(dir, options)
                                      : curio::merge_shards(dir, merge, options);
     for (const auto& f : files) std::printf("%s\n", f.c_str());

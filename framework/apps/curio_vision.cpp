@@ -311,7 +311,8 @@ int main(int argc, char** argv) {
   probe_cmd->add_option("--batch-size", probe.batch_size, "rows per step (0: full batch)")
       ->capture_default_str();
   probe_cmd->add_option("--seed", probe.seed, "seed of the heads' initialisation")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Validator([](std::string& v) { return curio::unsigned_problem(v); }, "UINT"));
   probe_cmd->add_option("--cache-dir", probe.cache_dir,
                         "feature cache directory (default: <curio cache>/features)");
   probe_cmd->add_flag("--no-cache", probe.no_cache, "neither read nor write the feature cache");

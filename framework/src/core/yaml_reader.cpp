@@ -31,28 +31,36 @@ bool parse_integer(const std::string& s, long long& out) {
   return errno == 0 && end && *end == '\0';
 }
 
+// Finite numbers only: no curio setting means anything at infinity, and ".inf" or "1e999"
+// as a learning rate would silently stop learning.
 bool parse_number(const std::string& s, double& out) {
   if (s.empty()) return false;
-  if (s == ".inf" || s == "+.inf") { out = INFINITY; return true; }
-  if (s == "-.inf") { out = -INFINITY; return true; }
   errno = 0;
   char* end = nullptr;
   out = std::strtod(s.c_str(), &end);
   return errno == 0 && end && *end == '\0' && std::isfinite(out);
 }
 
-// yaml-cpp keeps both entries of a repeated key, and node[key] finds the first while a walk
-// over the map meets the last: the run would use one value and its record hold the other.
-// Refuses a mapping that names a key twice, with both places. The walk is bounded, so that
-// aliases that fan out (a "billion laughs" document) cannot make it run for ever; a curio
-// configuration has a few hundred nodes.
-void refuse_duplicate_keys(const YAML::Node& node, const std::string& source, long& budget) {
+// Everything a configuration may not hold that yaml-cpp accepts, refused with its place:
+// - a key named twice: yaml-cpp keeps both entries, node[key] finds the first while a walk
+//   over the map meets the last, so the run would use one value and its record the other;
+// - an explicit tag (!!str 12, !custom x): curio reads plain YAML, and a tag would make a
+//   value mean what its type-less reading does not say.
+// The walk is bounded, so that aliases that fan out (a "billion laughs" document) cannot
+// make it run for ever; a curio configuration has a few hundred nodes.
+void refuse_loose_nodes(const YAML::Node& node, const std::string& source, long& budget) {
   if (--budget < 0) return;
+  const std::string& tag = node.Tag();
+  if (!tag.empty() && tag != "?" && tag != "!")
+    throw ConfigError(source, node.Mark().line + 1, node.Mark().column + 1,
+                      "explicit YAML tag '" + tag + "' is not supported; write the value "
+                      "plainly (a string in quotes, a number or boolean without)");
   if (node.IsSequence()) {
-    for (const auto& item : node) refuse_duplicate_keys(item, source, budget);
+    for (const auto& item : node) refuse_loose_nodes(item, source, budget);
   } else if (node.IsMap()) {
     std::vector<std::pair<std::string, YAML::Mark>> seen;
     for (const auto& kv : node) {
+      refuse_loose_nodes(kv.first, source, budget);
       if (kv.first.IsScalar()) {
         const std::string key = kv.first.Scalar();
         for (const auto& [k, mark] : seen)
@@ -63,24 +71,40 @@ void refuse_duplicate_keys(const YAML::Node& node, const std::string& source, lo
                                   std::to_string(mark.column + 1) + ")");
         seen.emplace_back(key, kv.first.Mark());
       }
-      refuse_duplicate_keys(kv.second, source, budget);
+      refuse_loose_nodes(kv.second, source, budget);
     }
   }
+}
+
+// A quoted scalar ("12", 'true'; tag "!") is a string: it is not read as a number or a
+// boolean. Scalars built in code (sweep values, --set) have no tag and count as plain.
+bool plain(const YAML::Node& n) { return n.IsScalar() && n.Tag() != "!"; }
+
+std::string typed_description(const YAML::Node& n) {
+  if (n.IsScalar() && n.Tag() == "!") return "the quoted string " + yaml_describe(n);
+  return yaml_describe(n);
 }
 
 }  // namespace
 
 YAML::Node load_yaml_string(const std::string& text, const std::string& source_name) {
-  YAML::Node root;
+  std::vector<YAML::Node> documents;
   try {
-    root = YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     // yaml-cpp's marks are 0-based.
     throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1,
                       "invalid YAML: " + e.msg);
   }
+  // A second document would be read by nobody: the run would silently ignore it.
+  if (documents.size() > 1) {
+    const YAML::Mark m = documents[1].Mark();
+    throw ConfigError(source_name, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1,
+                      "a second YAML document ('---'); a curio file holds one");
+  }
+  YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
   long budget = 100000;
-  refuse_duplicate_keys(root, source_name, budget);
+  refuse_loose_nodes(root, source_name, budget);
   return root;
 }
 
@@ -152,25 +176,25 @@ std::string yaml_as_string(const std::string& file, const YAML::Node& n, const s
 
 long long yaml_as_int(const std::string& file, const YAML::Node& n, const std::string& what) {
   long long v = 0;
-  if (!n.IsScalar() || !parse_integer(n.Scalar(), v))
-    throw yaml_error(file, n, what + ": expected an integer, got " + yaml_describe(n));
+  if (!plain(n) || !parse_integer(n.Scalar(), v))
+    throw yaml_error(file, n, what + ": expected an integer, got " + typed_description(n));
   return v;
 }
 
 double yaml_as_double(const std::string& file, const YAML::Node& n, const std::string& what) {
   double v = 0;
-  if (!n.IsScalar() || !parse_number(n.Scalar(), v))
-    throw yaml_error(file, n, what + ": expected a number, got " + yaml_describe(n));
+  if (!plain(n) || !parse_number(n.Scalar(), v))
+    throw yaml_error(file, n, what + ": expected a finite number, got " + typed_description(n));
   return v;
 }
 
 bool yaml_as_bool(const std::string& file, const YAML::Node& n, const std::string& what) {
-  if (n.IsScalar()) {
+  if (plain(n)) {
     const std::string& s = n.Scalar();
     if (s == "true" || s == "True" || s == "yes") return true;
     if (s == "false" || s == "False" || s == "no") return false;
   }
-  throw yaml_error(file, n, what + ": expected true or false, got " + yaml_describe(n));
+  throw yaml_error(file, n, what + ": expected true or false, got " + typed_description(n));
 }
 
 YamlMap::YamlMap(std::string file, YAML::Node node, std::string path,
@@ -195,9 +219,9 @@ std::string YamlMap::key_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
 
-bool YamlMap::has(const std::string& key) const {
-  return node_[key].IsDefined() && !node_[key].IsNull();
-}
+// A key written with no value (`seed:` or `seed: ~`) is present: its getter then refuses
+// "nothing" rather than falling back to the default the user did not ask for.
+bool YamlMap::has(const std::string& key) const { return node_[key].IsDefined(); }
 
 YAML::Node YamlMap::optional(const std::string& key) const {
   if (!has(key)) return YAML::Node(YAML::NodeType::Undefined);

@@ -265,7 +265,11 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   std::optional<DirectoryLock> lock;
   collective(group, root, "claiming the results directory", [&] {
     lock.emplace(out.string(), "curio-run");
-    claim_results_directory(out, options, run_record);
+    if (claim_results_directory(out, options, run_record)) {
+      // Writers killed mid-write leave "<file>.tmp.<pid>" beside the units they never finished.
+      if (const int n = remove_stale_temporaries(out.string()))
+        engine_log()->info("resuming: removed {} temporary file(s) of an interrupted run", n);
+    }
     mark_output_directory(out.string(), "results");
     write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
   });
@@ -278,9 +282,18 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (size_t i = 0; i < units.size(); ++i)
     if (static_cast<int>(i % static_cast<size_t>(options.shard_count)) == options.shard_index)
       mine.push_back(i);
+  std::vector<FoldShape> shapes;
+  for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
   std::vector<size_t> pending;
-  for (size_t i : mine)
-    if (!(keep_units && fs::exists(units[i].csv()))) pending.push_back(i);
+  for (size_t i : mine) {
+    if (!(keep_units && fs::exists(units[i].csv()))) {
+      pending.push_back(i);
+      continue;
+    }
+    // A kept unit must be whole: a cut file would otherwise pass into the summary.
+    if (root) read_complete_fold(units[i].dir.string(), units[i].fold,
+                                 shapes[static_cast<size_t>(units[i].dataset)]);
+  }
   // The pending units dealt round-robin over the processes of the run.
   for (size_t k = 0; k < pending.size(); ++k)
     if (static_cast<int>(k % static_cast<size_t>(group.size())) == group.rank())
@@ -299,6 +312,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
 
   std::atomic<size_t> next{0};
   std::atomic<int> done{0};
+  // Each failure's message as it happened: on a full disk its .error file cannot be written.
+  std::vector<std::string> failures(units.size());
   std::mutex progress_mutex;
   auto worker = [&] {
     for (size_t k = next++; k < todo.size(); k = next++) {
@@ -325,6 +340,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         recall = recall_at(curves_of(log, ro.rounds), ro.rounds);
       } catch (const std::exception& ex) {
         error = failure_text(ex, e, n);
+        failures[todo[k]] = error;
         try {
           write_file_atomic(u.error().string(), error + "\n");
         } catch (const std::exception& wex) {
@@ -404,11 +420,20 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     return shard_failed;
   }
   const DirectorySummary summary =
-      summarize_directory(out.string(), labels, names, e.protocol.folds, e.protocol.recall_at,
+      summarize_directory(out.string(), labels, names, shapes, e.protocol.folds, e.protocol.recall_at,
                           replicate_directories(e.seeds));
-  if (summary.failed == summary.units && summary.units > 0)
+  if (summary.failed == summary.units && summary.units > 0) {
+    std::string first = summary.first_failure;
+    for (size_t k : todo)
+      if (!failures[k].empty()) {
+        first = e.policies[units[k].policy].label + " on " +
+                data.datasets[units[k].dataset].name + " fold " + std::to_string(units[k].fold) +
+                ": " + failures[k];
+        break;
+      }
     throw Error("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
-                "The first: " + summary.first_failure);
+                "The first: " + first);
+  }
   const int failed_total = summary.failed;
   const auto& entries = summary.entries;
   write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries, summary.comparisons));

@@ -280,6 +280,14 @@ long long get_in_range(const YamlMap& m, const std::string& key, long long fallb
   return v;
 }
 
+// An Adam step size: above 1 the weights leave any useful range in one step (1e300 made
+// every prediction NaN, and the visual system silently stopped learning).
+void check_learning_rate(const YamlMap& m, double v) {
+  if (!(v > 0 && v <= 1))
+    throw m.error("learning_rate", "must lie in (0, 1], got " +
+                                       yaml_as_string(m.file(), m.required("learning_rate"), "learning_rate"));
+}
+
 int get_int32(const YamlMap& m, const std::string& key, long long fallback) {
   return static_cast<int>(get_in_range(m, key, fallback, std::numeric_limits<int>::min(),
                                        std::numeric_limits<int>::max()));
@@ -336,7 +344,12 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
     ParamValue v;
     v.type = spec.type;
     YAML::Node value = node[spec.name];
-    if (!value.IsDefined() || value.IsNull()) {
+    if (value.IsDefined() && value.IsNull())
+      throw yaml_error(file, value, where_path + "." + spec.name + ": expected a " +
+                                        param_type_name(spec.type) + ", got nothing (leave the "
+                                        "key out for its default, " +
+                                        (spec.default_value.empty() ? "\"\"" : spec.default_value) + ")");
+    if (!value.IsDefined()) {
       if (spec.required)
         throw yaml_error(file, node, "missing key '" + spec.name + "' in '" + where_path + "'");
       value = YAML::Node(spec.default_value);
@@ -423,6 +436,9 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   e.threads = get_int32(doc, "threads", 0);
   if (e.threads < 0) throw doc.error("threads", "must be 0 (one per core) or positive");
   e.output_dir = doc.get_string("output_dir", "results");
+  // "" would silently mean the working directory.
+  if (e.output_dir.empty())
+    throw doc.error("output_dir", "is empty; name a folder (the default is 'results')");
 
   // datasets
   const YAML::Node ds = doc.required("datasets");
@@ -481,6 +497,11 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     if (!found)
       throw yaml_error(f, doc.required("evaluate")[i],
                        "evaluate: no dataset named '" + e.evaluate[i] + "'; declared: " + names);
+    // A repeated entry would give two identical columns and twice the folds of one dataset.
+    for (size_t j = 0; j < i; ++j)
+      if (e.evaluate[j] == e.evaluate[i])
+        throw yaml_error(f, doc.required("evaluate")[i],
+                         "evaluate: '" + e.evaluate[i] + "' is listed twice");
   }
 
   if (doc.has("protocol")) {
@@ -494,10 +515,15 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     pr.rounds = static_cast<int>(get_in_range(p, "rounds", pr.rounds, 1, 10000,
                                               "each round of each image is kept in memory"));
     if (p.has("recall_at")) pr.recall_at = read_int_list(p, "recall_at");
-    for (int k : pr.recall_at)
+    for (size_t i = 0; i < pr.recall_at.size(); ++i) {
+      const int k = pr.recall_at[i];
       if (k < 0 || k > pr.rounds)
         throw p.error("recall_at", "each K must lie in 0..rounds (" + std::to_string(pr.rounds) +
                                        "), got " + std::to_string(k));
+      for (size_t j = 0; j < i; ++j)
+        if (pr.recall_at[j] == k)
+          throw p.error("recall_at", std::to_string(k) + " is listed twice (each K is one column)");
+    }
     if (p.has("dialog_end")) {
       const std::string end = p.get_string("dialog_end", "");
       if (end == "all_known") {
@@ -520,6 +546,10 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
       pr.dialog_end = old;
     }
     pr.threshold_floor = p.get_double("threshold_floor", pr.threshold_floor);
+    // A probability threshold: outside [0, 1] every belief (or none) would pass.
+    if (!(pr.threshold_floor >= 0 && pr.threshold_floor <= 1))
+      throw p.error("threshold_floor", "must lie in [0, 1] (a probability), got " +
+                                           yaml_as_string(f, p.required("threshold_floor"), "threshold_floor"));
     pr.recognition_every = get_int32(p, "recognition_every", pr.recognition_every);
     require_positive(p, "recognition_every", pr.recognition_every);
     pr.fit_to_data = p.get_bool("fit_to_data", pr.fit_to_data);
@@ -531,7 +561,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     tr.steps = get_int32(t, "steps", tr.steps);
     require_positive(t, "steps", tr.steps);
     tr.learning_rate = t.get_double("learning_rate", tr.learning_rate);
-    if (!(tr.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
+    check_learning_rate(t, tr.learning_rate);
     tr.lr_decay = t.get_double("lr_decay", tr.lr_decay);
     if (!(tr.lr_decay > 0 && tr.lr_decay <= 1)) throw t.error("lr_decay", "must lie in (0, 1]");
     tr.min_labels_per_state =
@@ -550,7 +580,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     pt.steps = get_int32(t, "steps", pt.steps);
     require_positive(t, "steps", pt.steps);
     pt.learning_rate = t.get_double("learning_rate", pt.learning_rate);
-    if (!(pt.learning_rate > 0)) throw t.error("learning_rate", "must be positive");
+    check_learning_rate(t, pt.learning_rate);
   }
   e.vision = read_slot(f, doc.required("vision"), "vision", e.base_dir, false);
   if (doc.has("oracle")) {

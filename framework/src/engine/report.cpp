@@ -2,6 +2,7 @@
 // Report generation from results files (curio/engine/report.hpp).
 #include <curio/engine/report.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -17,6 +18,7 @@
 #include <curio/engine/plot.hpp>
 #include <curio/engine/results.hpp>
 #include <curio/engine/dataset.hpp>
+#include <curio/engine/experiment.hpp>
 #include <curio/errors.hpp>
 
 #include "engine/report_html.hpp"
@@ -31,6 +33,7 @@ struct RunInfo {
   std::vector<std::string> datasets;
   std::vector<int> recall_at;
   int folds = 0;
+  std::vector<FoldShape> shapes;  ///< per dataset: images per fold, rounds
   std::vector<std::string> replicates{""};  ///< seed_<s> sub-directories of a several-seed run
 };
 
@@ -45,8 +48,13 @@ RunInfo read_manifest(const fs::path& dir) {
     RunInfo info;
     info.experiment = m.at("experiment").get<std::string>();
     for (const auto& p : m.at("plugins").at("policies")) info.policies.push_back(p.at("label"));
-    for (const auto& d : m.at("datasets")) info.datasets.push_back(d.at("name"));
     const auto& protocol = m.at("config").value("protocol", nlohmann::json::object());
+    const int rounds =
+        protocol.contains("rounds") ? std::stoi(protocol["rounds"].get<std::string>()) : Protocol{}.rounds;
+    for (const auto& d : m.at("datasets")) {
+      info.datasets.push_back(d.at("name"));
+      info.shapes.push_back({d.at("images_per_fold").get<int>(), rounds});
+    }
     if (protocol.contains("recall_at"))
       for (const auto& k : protocol["recall_at"]) info.recall_at.push_back(std::stoi(k.get<std::string>()));
     else
@@ -59,8 +67,12 @@ RunInfo read_manifest(const fs::path& dir) {
   }
 }
 
-// Every fold of one (policy, dataset) that has a CSV (failed folds have none).
-std::vector<FoldCurves> read_folds(const fs::path& unit_dir, const RunInfo& info) {
+// Every fold of one (policy, dataset) that has a CSV (failed folds have none), each whole.
+std::vector<FoldCurves> read_folds(const fs::path& results_dir, const std::string& policy,
+                                   const RunInfo& info, const std::string& dataset) {
+  const fs::path unit_dir = results_dir / label_directory(policy) / dataset;
+  const size_t d = static_cast<size_t>(
+      std::find(info.datasets.begin(), info.datasets.end(), dataset) - info.datasets.begin());
   std::vector<FoldCurves> out;
   for (const auto& replicate : info.replicates)
   for (int f = 0; f < info.folds; ++f) {
@@ -72,7 +84,7 @@ std::vector<FoldCurves> read_folds(const fs::path& unit_dir, const RunInfo& info
       throw ConfigError(csv.string() + ": missing (and no " + error.filename().string() +
                         " says the fold failed); the results directory is incomplete");
     }
-    out.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
+    out.push_back(read_complete_fold(dir.string(), f, info.shapes.at(d)));
   }
   return out;
 }
@@ -221,11 +233,31 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
   return d;
 }
 
+// summary.json of a results directory from its fold files (damaged ones are refused).
+DirectorySummary resummarize(const fs::path& dir, const RunInfo& info, const std::string& who) {
+  const DirectorySummary summary = summarize_directory(dir.string(), info.policies, info.datasets,
+                                                       info.shapes, info.folds, info.recall_at,
+                                                       info.replicates);
+  if (summary.failed == summary.units && summary.units > 0)
+    throw Error(who + ": every fold (" + std::to_string(summary.units) + ") failed; the first: " +
+                summary.first_failure);
+  write_file_atomic((dir / "summary.json").string(),
+                    summary_json(info.experiment, summary.entries, summary.comparisons));
+  return summary;
+}
+
 }  // namespace
 
 std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
   const fs::path dir(results_dir);
+  // Only into a directory curio made: a report must not scatter files through a folder
+  // that merely holds a manifest.json.
+  if (inspect_output_directory(results_dir, "results") != OutputState::owned)
+    throw Error("'" + results_dir + "' is not a results directory of curio-run (it has no " +
+                kOwnerMarker + " naming it as results); curio-report writes only into "
+                "directories that curio owns");
   const RunInfo info = read_manifest(dir);
+  if (options.recompute) resummarize(dir, info, "curio-report --recompute");
   const std::vector<SummaryEntry> entries = read_summary_json((dir / "summary.json").string());
   std::vector<std::string> written;
   if (options.tables) {
@@ -244,7 +276,7 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     Chart recog{"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
                 "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
     for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir / label_directory(p) / d, info);
+      const auto folds = read_folds(dir, p, info, d);
       if (folds.empty()) continue;
       std::vector<std::vector<double>> curves, vr;
       for (const auto& f : folds) {
@@ -278,7 +310,7 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     Chart length_t{"Dialog length over the episode on " + d, "image in the fold",
                    "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
     for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir / label_directory(p) / d, info);
+      const auto folds = read_folds(dir, p, info, d);
       if (folds.empty()) continue;
       length_k.y_max = length_t.y_max = static_cast<double>(folds[0].rounds());
       one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
@@ -439,13 +471,7 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
   mark_output_directory(out.string(), "results");
   write_file_atomic((out / "run.json").string(), run.dump(2) + "\n");
 
-  const RunInfo info = read_manifest(first.dir);
-  const DirectorySummary summary = summarize_directory(out.string(), info.policies, info.datasets,
-                                                       info.folds, info.recall_at, info.replicates);
-  if (summary.failed == summary.units && summary.units > 0)
-    throw Error("--merge: every fold (" + std::to_string(summary.units) + ") failed; the first: " +
-                summary.first_failure);
-  write_file_atomic((out / "summary.json").string(), summary_json(info.experiment, summary.entries, summary.comparisons));
+  const DirectorySummary summary = resummarize(out, read_manifest(first.dir), "--merge");
   nlohmann::ordered_json m = first.manifest;
   m.erase("shard");
   m["failed_folds"] = summary.failed;
@@ -456,7 +482,9 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
                                 {"host", s.manifest.value("host", "")},
                                 {"wall_seconds", s.manifest.value("wall_seconds", 0.0)}});
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
-  return write_report(out.string(), options);
+  ReportOptions drawn = options;
+  drawn.recompute = false;  // summary.json was just written from the merged folds
+  return write_report(out.string(), drawn);
 }
 
 }  // namespace curio

@@ -247,6 +247,48 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
   return f;
 }
 
+FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldShape& shape) {
+  namespace fs = std::filesystem;
+  const fs::path dir(unit_dir);
+  const std::string csv = (dir / fold_file_name(fold)).string();
+  const std::string recognition = (dir / recognition_file_name(fold)).string();
+  const std::string recover =
+      "; delete it and run curio-run --resume to recompute that fold";
+  // The recognition file is written before the fold CSV, so a fold CSV without it was not
+  // written by a finished unit.
+  if (!fs::is_regular_file(recognition))
+    throw ConfigError(recognition + ": missing beside " + fold_file_name(fold) +
+                      " (the fold is incomplete); delete " + fold_file_name(fold) +
+                      " and run curio-run --resume to recompute that fold");
+  FoldCurves f = read_fold_curves(csv, recognition);
+  const int per_image = shape.rounds + 1;
+  const std::string expected = std::to_string(shape.images) + " images x rounds 0.." +
+                               std::to_string(shape.rounds) + " (" +
+                               std::to_string(static_cast<long long>(shape.images) * per_image) +
+                               " rows)";
+  auto incomplete = [&](const std::string& what) {
+    return ConfigError(csv + ": incomplete: " + what + ", but the protocol asks for " + expected +
+                       recover);
+  };
+  if (static_cast<int>(f.recall.size()) != shape.images)
+    throw incomplete("it holds " + std::to_string(f.recall.size()) + " images");
+  for (size_t i = 0; i < f.rows.size(); ++i) {
+    const FoldRow& r = f.rows[i];
+    const int image = static_cast<int>(i) / per_image, round = static_cast<int>(i) % per_image;
+    if (r.image != image || r.round != round)
+      throw incomplete("row " + std::to_string(i + 2) + " is image " + std::to_string(r.image) +
+                       " round " + std::to_string(r.round) + " where image " +
+                       std::to_string(image) + " round " + std::to_string(round) + " belongs");
+  }
+  if (f.rows.size() != static_cast<size_t>(shape.images) * per_image)
+    throw incomplete("it holds " + std::to_string(f.rows.size()) + " rows");
+  if (!f.recognition.empty() && f.recognition.back().images_seen != shape.images)
+    throw ConfigError(recognition + ": incomplete: its last row is after " +
+                      std::to_string(f.recognition.back().images_seen) + " images, not the fold's " +
+                      std::to_string(shape.images) + recover);
+  return f;
+}
+
 bool has_bound(const std::vector<SummaryEntry>& entries) {
   for (const auto& e : entries)
     if (e.metric.rfind("bound ", 0) == 0) return true;
@@ -496,6 +538,19 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
       in(e.stat.std, 0.0, top, "std");
       in(e.stat.ci95, 0.0, 1e6, "ci95");
       if (e.stat.n < 0 || e.n_failed < 0) throw ConfigError(at + ": negative n or n_failed");
+      // The statistics are those of the per-fold values: a table never prints a mean that
+      // the file's own folds contradict (a hand edit, or a summary of other folds).
+      if (r.contains("values")) {
+        const Statistic st = statistic(e.values);
+        const double tol = 1e-9 * std::max(1.0, std::fabs(st.mean));
+        if (e.stat.n != static_cast<int>(e.values.size()) || std::fabs(st.mean - e.stat.mean) > tol ||
+            std::fabs(st.std - e.stat.std) > tol)
+          throw ConfigError(at + ": mean " + std::to_string(e.stat.mean) + " (n " +
+                            std::to_string(e.stat.n) + ") disagrees with its per-fold values (mean " +
+                            std::to_string(st.mean) + ", n " + std::to_string(e.values.size()) +
+                            "); the file was edited or damaged: redraw it from the fold files "
+                            "(curio-report --recompute)");
+      }
       out.push_back(e);
     }
   } catch (const nlohmann::json::exception& e) {
@@ -688,13 +743,18 @@ std::vector<SummaryEntry> bound_entries(const std::string& policy, const std::st
 
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
-                                     const std::vector<std::string>& datasets, int folds,
+                                     const std::vector<std::string>& datasets,
+                                     const std::vector<FoldShape>& shapes, int folds,
                                      const std::vector<int>& recall_at,
                                      const std::vector<std::string>& replicates) {
   namespace fs = std::filesystem;
+  if (shapes.size() != datasets.size())
+    throw Error("summarize_directory: " + std::to_string(shapes.size()) + " fold shapes for " +
+                std::to_string(datasets.size()) + " datasets");
   DirectorySummary out;
   for (const auto& policy : policies)
-    for (const auto& dataset : datasets) {
+    for (size_t d_index = 0; d_index < datasets.size(); ++d_index) {
+      const std::string& dataset = datasets[d_index];
       std::vector<FoldCurves> curves;
       std::vector<int> ids;
       std::vector<std::vector<ImageBound>> bounds;  // one per fold read, while every fold has one
@@ -716,7 +776,7 @@ DirectorySummary summarize_directory(const std::string& results_dir,
           }
           continue;
         }
-        curves.push_back(read_fold_curves(csv.string(), (dir / recognition_file_name(f)).string()));
+        curves.push_back(read_complete_fold(dir.string(), f, shapes[d_index]));
         ids.push_back(static_cast<int>(r) * folds + f);
         const fs::path bound = dir / bound_file_name(f);
         all_bounds = all_bounds && fs::exists(bound);

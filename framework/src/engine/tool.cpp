@@ -41,6 +41,15 @@ int run_tool(const char* tool, const std::function<int()>& body) {
   }
 }
 
+std::string unsigned_problem(const std::string& text) {
+  const std::string expected = "expected an integer >= 0, got '" + text + "'";
+  if (text.empty() || text.size() > 20) return expected;
+  for (char c : text)
+    if (c < '0' || c > '9') return expected;
+  if (text.size() == 20 && text > "18446744073709551615") return expected + " (above 2^64 - 1)";
+  return "";
+}
+
 std::string version_line(const char* tool) {
   return std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
          std::to_string(CURIO_PLUGIN_ABI_VERSION) + ")";

@@ -128,7 +128,8 @@ class LearnedPolicy final : public Policy {
     if (!(loss_.gamma >= 0 && loss_.gamma <= 1)) throw config.error("gamma", "must lie in [0, 1]");
     if (!(loss_.epsilon >= 0 && loss_.epsilon < 1))
       throw config.error("epsilon", "must lie in [0, 1)");
-    if (!(learning_rate_ > 0)) throw config.error("learning_rate", "must be positive");
+    if (!(learning_rate_ > 0 && learning_rate_ <= 1))
+      throw config.error("learning_rate", "must lie in (0, 1]");
     if (!(loss_.entropy_weight >= 0)) throw config.error("entropy_weight", "must be >= 0");
     if (!(loss_.value_weight >= 0)) throw config.error("value_weight", "must be >= 0");
     if (!(grad_clip_ >= 0)) throw config.error("grad_clip", "must be >= 0");

@@ -8,7 +8,13 @@ namespace curio {
 
 /// Writes `bytes` to `path` via a temporary file in the same directory and a rename, so a
 /// reader never sees a half-written file. Creates parent directories. Throws curio::Error.
+/// The message names the path and the cause ("No space left on device (the disk or quota is
+/// full)"), and a failed write leaves no temporary file.
 void write_file_atomic(const std::string& path, const std::string& bytes);
+
+/// Removes the "<file>.tmp.<pid>" files that writers killed mid-write left below `dir`;
+/// returns how many. A resumed run calls it before it trusts what the directory holds.
+int remove_stale_temporaries(const std::string& dir);
 
 /// The whole file; throws curio::Error naming the path when it cannot be read.
 std::string read_file(const std::string& path);

@@ -11,6 +11,8 @@ namespace curio {
 struct ReportOptions {
   bool tables = true;
   bool plots = true;
+  /// Re-summarise summary.json from the fold files first (after an edit or a repair).
+  bool recompute = false;
 };
 
 /// Writes table.md, table.tex, recall_vs_round_<dataset>.{png,svg},

@@ -21,6 +21,18 @@ std::string recognition_csv(const EpisodeLog& log, int fold);
 FoldCurves read_fold_curves(const std::string& fold_csv_path,
                             const std::string& recognition_csv_path);
 
+/// What a finished fold holds: `images` images, each with the rows of rounds 0..`rounds`.
+struct FoldShape {
+  int images = 0;
+  int rounds = 0;
+};
+/// A finished unit's files, read and checked complete: the fold CSV holds every row of
+/// `shape` in order, the recognition CSV is there and ends at the fold's last image, and a
+/// bound file, when there is one, holds every image. A short, cut or missing file is a
+/// located ConfigError that says how to recover: damaged results are refused, never
+/// summarised.
+FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldShape& shape);
+
 /// One played round of a fold CSV, as the report's dialog viewer shows it.
 struct DialogRound {
   int image = 0, dataset_index = 0, round = 0;
@@ -109,9 +121,11 @@ struct DirectorySummary {
 /// With several seeds every (policy, dataset) has one sub-directory per seed
 /// (`replicates`, from replicate_directories()); the summary then spans seeds x folds, and
 /// comparisons pair unit (seed, fold) with the same unit.
+/// `shapes[d]` is what each fold of `datasets[d]` must hold (read_complete_fold).
 DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<std::string>& policies,
-                                     const std::vector<std::string>& datasets, int folds,
+                                     const std::vector<std::string>& datasets,
+                                     const std::vector<FoldShape>& shapes, int folds,
                                      const std::vector<int>& recall_at,
                                      const std::vector<std::string>& replicates = {""});
 

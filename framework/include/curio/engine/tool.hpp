@@ -14,6 +14,10 @@ void setup_logging(const std::string& level);
 /// What every tool's --version prints: "<tool> <curio version> (plug-in ABI <n>)".
 std::string version_line(const char* tool);
 
+/// "" when `text` is a plain decimal integer >= 0 that fits 64 bits, else what is wrong. For
+/// seed options: "-1" would otherwise wrap to 18446744073709551615.
+std::string unsigned_problem(const std::string& text);
+
 /// Runs a tool's body: any exception becomes one line "<tool>: <message>" on stderr and
 /// exit code 1; otherwise the body's return value.
 int run_tool(const char* tool, const std::function<int()>& body);
