@@ -28,6 +28,7 @@
 #include <curio/engine/report.hpp>
 #include <curio/engine/results.hpp>
 #include <curio/engine/rollout.hpp>
+#include <curio/engine/run_inputs.hpp>
 #include <curio/version.hpp>
 
 namespace curio {
@@ -167,6 +168,10 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
       mismatch = "another shard (" + before.value("shard", std::string("none")) + ")";
     else if (before.value("code", "") != run_record["code"].get<std::string>())
       mismatch = "different code (curio or plug-in binaries changed)";
+    else if (const std::string changed =
+                 input_difference(before.value("inputs", nlohmann::json()), run_record["inputs"]);
+             !changed.empty())
+      mismatch = "other inputs (" + changed + ")";
   } catch (const std::exception&) {
     mismatch = "a run whose run.json is missing or unreadable";
   }
@@ -242,12 +247,28 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   run_record["config"] = config_json(e);
   if (options.shard_count > 1) run_record["shard"] = shard_text(options);
 
+  std::optional<Dataset> pretrain_source;
+  if (e.pretrain.present) pretrain_source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+  {
+    // What the results are computed from, and the guard that they cannot overwrite it.
+    std::vector<std::pair<std::string, const BoundPlugin*>> slots{{"vision", bound.vision.get()},
+                                                                  {"oracle", bound.oracle.get()}};
+    for (size_t p = 0; p < bound.policies.size(); ++p)
+      slots.emplace_back("policies[" + std::to_string(p) + "]", &bound.policies[p]);
+    std::vector<const Dataset*> read;
+    for (const auto& d : data.datasets) read.push_back(&d);
+    if (pretrain_source) read.push_back(&*pretrain_source);
+    const std::vector<NamedPath> inputs = run_inputs(e, slots, read);
+    refuse_outputs_on_inputs({{"results directory", out.string(), true}}, inputs);
+    run_record["inputs"] = input_identity(inputs, read);
+  }
+
   // Ours-Partial: one pre-trained state per (seed, evaluated dataset) (its schema), loaded
   // at the start of every fold of that dataset.
   std::vector<std::vector<std::string>> pretrained(
       e.seeds.size(), std::vector<std::string>(data.datasets.size()));
   if (e.pretrain.present) {
-    const Dataset source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+    const Dataset& source = *pretrain_source;
     for (size_t r = 0; r < e.seeds.size(); ++r)
       for (size_t d = 0; d < data.datasets.size(); ++d) {
         const auto t0 = std::chrono::steady_clock::now();

@@ -177,7 +177,7 @@ void check_override_type(const std::string& option, const std::vector<std::strin
   } catch (const ConfigError& e) {
     throw ConfigError(where + ": expected " +
                       (type == "integer" ? std::string("an integer")
-                       : type == "number" ? std::string("a number")
+                       : type == "number" ? std::string("a finite number")
                        : type == "boolean" ? std::string("true or false")
                                            : std::string("a string")) +
                       ", got " + yaml_describe(value));
@@ -392,6 +392,7 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
     if (!fs::exists(base_path))
       throw yaml_error(path, root["extends"], "extends: no such file '" + base_path + "'");
     YAML::Node base = load_yaml_file(base_path);
+    e.extends_file = base_path;
     if (!base.IsMap()) throw yaml_error(base_path, base, "expected a mapping at the top");
     if (base["extends"].IsDefined())
       throw yaml_error(base_path, base["extends"],

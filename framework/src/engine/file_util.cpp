@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdio>
@@ -143,14 +144,18 @@ namespace {
 class Sha256 {
  public:
   void update(const unsigned char* data, size_t n) {
-    for (size_t i = 0; i < n; ++i) {
-      block_[fill_++] = data[i];
-      if (fill_ == 64) {
+    length_ += n;
+    while (n > 0) {
+      const size_t take = std::min(n, sizeof block_ - fill_);
+      std::memcpy(block_ + fill_, data, take);
+      fill_ += take;
+      data += take;
+      n -= take;
+      if (fill_ == sizeof block_) {
         compress();
         fill_ = 0;
       }
     }
-    length_ += n;
   }
   std::string hex() {
     const uint64_t bits = length_ * 8;

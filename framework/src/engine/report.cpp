@@ -17,6 +17,7 @@
 #include <curio/engine/metrics.hpp>
 #include <curio/engine/plot.hpp>
 #include <curio/engine/results.hpp>
+#include <curio/engine/run_inputs.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/errors.hpp>
@@ -440,6 +441,11 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
                   ", not one of " + std::to_string(first.count));
     if (seen[static_cast<size_t>(s.index)]++)
       throw Error("--merge: shard " + s.run.value("shard", "") + " is named twice");
+    if (const std::string changed = input_difference(first.run.value("inputs", nlohmann::json()),
+                                                     s.run.value("inputs", nlohmann::json()));
+        !changed.empty())
+      throw Error("--merge: '" + s.dir.string() + "' read other inputs than '" + first.dir.string() +
+                  "' (" + changed + "); refusing to mix them");
     if (s.run.value("code", "") != first.run.value("code", ""))
       spdlog::warn("--merge: '{}' was computed by another build than '{}'", s.dir.string(),
                    first.dir.string());

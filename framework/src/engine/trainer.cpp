@@ -28,6 +28,7 @@
 #include <curio/engine/process_group.hpp>
 #include <curio/engine/protocol.hpp>
 #include <curio/engine/rollout.hpp>
+#include <curio/engine/run_inputs.hpp>
 #include <curio/version.hpp>
 
 namespace curio {
@@ -448,12 +449,6 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
       log->warn("the source tree's commit is unknown (no git repository at '{}'); the sidecar "
                 "records none", source.tree);
   });
-  std::optional<DirectoryLock> lock;
-  collective(group, root, "claiming the training directory", [&] {
-    lock.emplace(out.string(), "curio-train");
-    if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
-    mark_output_directory(out.string(), "training");
-  });
   const std::string cache = (fs::path(cache_directory()) / "features").string();
   const PluginRegistry registry(PluginRegistry::default_directories());
 
@@ -482,6 +477,39 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   };
   collective(group, root, "preparing the datasets", materialize);
   collective(group, !root, "preparing the datasets", materialize);
+
+  // The checkpoint, its sidecar and the training directory must not be anything the
+  // training reads (train.checkpoint naming the experiment file would overwrite it), and
+  // a resumed training must read what the interrupted one read.
+  std::vector<const Dataset*> read{&train};
+  if (validate) read.push_back(&val);
+  const std::vector<NamedPath> inputs =
+      run_inputs(e, {{"policies[" + std::to_string(slot_index) + "]", &policy_slot},
+                     {"vision", &vision}, {"oracle", &oracle}}, read);
+  refuse_outputs_on_inputs({{"train.checkpoint", spec.checkpoint, false},
+                            {"its sidecar", spec.checkpoint + ".json", false},
+                            {"the training directory", out.string(), true}},
+                           inputs);
+  const nlohmann::ordered_json input_record = input_identity(inputs, read);
+  const fs::path inputs_path = out / "inputs.json";
+  collective(group, root, "checking the training's inputs", [&] {
+    if (!options.resume || !fs::exists(inputs_path)) return;
+    const std::string changed =
+        input_difference(nlohmann::json::parse(read_file(inputs_path.string()), nullptr, false),
+                         input_record);
+    if (!changed.empty())
+      throw Error("--resume: the training in '" + out.string() + "' read other inputs (" +
+                  changed + "); pass --force to start afresh");
+  });
+  std::optional<DirectoryLock> lock;
+  collective(group, root, "claiming the training directory", [&] {
+    lock.emplace(out.string(), "curio-train");
+    if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
+    mark_output_directory(out.string(), "training");
+  });
+  collective(group, root, "recording the training's inputs", [&] {
+    write_file_atomic(inputs_path.string(), input_record.dump(2) + "\n");
+  });
 
   auto policy = policy_slot.make_policy(e.seed);
   if (!policy->traits().trainable)

@@ -96,6 +96,7 @@ struct SweepSpec {
 
 struct Experiment {
   std::string file;        ///< the experiment file as given
+  std::string extends_file;  ///< the file named by `extends:`, resolved ("" when none)
   std::string base_dir;    ///< its directory
   std::string name;
   uint64_t seed = 0;
