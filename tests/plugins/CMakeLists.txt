@@ -21,3 +21,10 @@ curio_add_test(plugin_loader SOURCES plugin_loader_test.cpp)
 target_compile_definitions(curio_plugin_loader_test PRIVATE ${fixture_defs}
                            FIXTURE_DIR="${fixture_dir}")
 add_dependencies(curio_plugin_loader_test ${fixture_targets})
+
+# A stray file that ends the process from a static constructor: in a folder of its own, since
+# a registry that scans it (a listing) ends with it.
+add_library(fixture_stray_exits MODULE EXCLUDE_FROM_ALL stray_exits.cpp)
+set_target_properties(fixture_stray_exits PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-plugins-stray PREFIX "lib"
+  OUTPUT_NAME curio_stray_exits)

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <sstream>
+#include <curio/core/bounded_read.hpp>
 
 namespace curio::json_util {
 
@@ -19,14 +20,11 @@ std::string read_file(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0)
     throw ConfigError(path, 0, 0, std::string("cannot read file: ") + std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) throw ConfigError(path, 0, 0, "cannot read file: is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path, 0, 0, std::string("cannot read file: ") + std::strerror(errno));
-  std::string bytes;
-  if (st.st_size > 0) bytes.reserve(static_cast<std::size_t>(st.st_size));
-  bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  if (in.bad()) throw ConfigError(path, 0, 0, "cannot read file: read error");
-  return bytes;
+  try {
+    return read_regular_file(path, kMaxDataFileBytes, "a JSON file");
+  } catch (const Error& e) {
+    throw ConfigError(e.what());
+  }
 }
 
 std::pair<int, int> line_column(const std::string& text, std::size_t offset) {

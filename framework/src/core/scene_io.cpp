@@ -133,6 +133,10 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
   if (auto size = f.find("image_size")) parse_image_size(*size, &scene.width, &scene.height);
 
   const Field objects = f.at("objects");
+  if (objects.size() > kMaxObjectsPerImage)
+    throw objects.error("holds " + std::to_string(objects.size()) + " objects; curio takes at most " +
+                        std::to_string(kMaxObjectsPerImage) + " per image (the memory and every "
+                        "question's program grow with the square of the count)");
   scene.objects.reserve(objects.size());
   for (std::size_t k = 0; k < objects.size(); ++k)
     scene.objects.push_back(parse_object(objects[k], *schema, labels));

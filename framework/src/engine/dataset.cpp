@@ -18,6 +18,7 @@
 #include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/image_file.hpp>
+#include <curio/core/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -36,13 +37,15 @@ std::string fnv1a_hex(const std::string& bytes) {
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
                      const std::string& name, bool require_images, LabelPolicy labels) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
-  std::ifstream in(scenes_path, std::ios::binary);
-  if (!in)
+  if (!fs::exists(scenes_path))
     throw ConfigError(scenes_path.string() + ": cannot open file (is '" + directory +
                       "' a curio dataset directory?)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string bytes = buffer.str();
+  std::string bytes;
+  try {
+    bytes = read_regular_file(scenes_path.string(), kMaxDataFileBytes, "a scenes.json file");
+  } catch (const Error& e) {
+    throw ConfigError(e.what());
+  }
 
   std::string schema_name = schema_name_or_path;
   if (schema_name.empty()) {

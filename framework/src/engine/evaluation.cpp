@@ -60,8 +60,6 @@ struct BoundExperiment {
 
 BoundExperiment bind_plugins(const Experiment& e, const std::string& feature_cache) {
   const PluginRegistry registry(PluginRegistry::default_directories());
-  for (const auto& r : registry.rejected())
-    engine_log()->debug("plug-in refused: {}: {}", r.path, r.reason);
   BoundExperiment b;
   b.vision = std::make_unique<BoundPlugin>(registry, PluginKind::visual_system, e.vision, "vision",
                                            e.base_dir, feature_cache);

@@ -18,6 +18,7 @@
 
 #include <curio/engine/output_dir.hpp>
 #include <curio/errors.hpp>
+#include <curio/core/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -131,11 +132,7 @@ void StagingDirectory::commit() {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot read '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  return read_regular_file(path, kMaxDataFileBytes, "a file curio reads");
 }
 
 namespace {

@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <mutex>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -53,16 +55,38 @@ std::string executable_dir() {
   return ec ? std::string() : exe.parent_path().string();
 }
 
+// The plug-in being opened. A shared object's static constructors run inside dlopen, and
+// one that calls exit() would end the tool with no word: an exit handler names it.
+std::mutex loading_mutex;
+std::string loading;
+
+void report_exit_while_loading() {
+  // No lock: the process is ending, and the loading thread is the one calling exit().
+  if (!loading.empty())
+    std::fprintf(stderr, "curio: the process ended while loading the plug-in '%s' (its static "
+                         "constructors called exit()); remove the file from the plug-in folder "
+                         "or fix it\n", loading.c_str());
+}
+
 }  // namespace
 
 LoadedPlugin open_plugin(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec))
     throw PluginLoadError(path, "cannot load '" + path + "': no such file");
+  // dlopen of a FIFO or a device waits for ever; a directory gives an obscure message.
+  if (!fs::is_regular_file(path, ec))
+    throw PluginLoadError(path, "cannot load '" + path + "': not a regular file (a plug-in is a "
+                                "shared object, libcurio_<kind>_<name>.so)");
+  static std::once_flag exit_hook;
+  std::call_once(exit_hook, [] { std::atexit(report_exit_while_loading); });
+  std::lock_guard<std::mutex> guard(loading_mutex);
+  loading = path;
   dlerror();
   // RTLD_NOW: fail here on unresolved symbols rather than at the first call. RTLD_LOCAL:
   // plug-ins do not see each other's symbols (each may carry its own copy of curio_core).
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  loading.clear();
   if (!handle) {
     const char* err = dlerror();
     throw PluginLoadError(path, "cannot load '" + path + "': " +
@@ -125,32 +149,48 @@ void check_plugin_kind(const LoadedPlugin& plugin, PluginKind kind) {
 
 PluginRegistry::PluginRegistry(std::vector<std::string> directories)
     : directories_(std::move(directories)) {
-  std::set<std::pair<PluginKind, std::string>> seen;
   for (const auto& dir : directories_) {
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
-    std::vector<fs::path> files;
+    std::vector<std::string> files;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
       const std::string file = e.path().filename().string();
       if (file.rfind("libcurio_", 0) == 0 && e.path().extension() == ".so")
-        files.push_back(e.path());
+        files.push_back(e.path().string());
     }
     std::sort(files.begin(), files.end());  // directory order is not stable
-    for (const auto& f : files) {
-      try {
-        LoadedPlugin p = open_plugin(f.string());
-        if (!seen.insert({p.kind, p.name}).second) {
-          rejected_.push_back({p.path, "shadowed by an earlier " +
-                                           std::string(plugin_kind_name(p.kind)) + " named '" +
-                                           p.name + "'"});
-          continue;
-        }
-        plugins_.push_back(std::move(p));
-      } catch (const PluginLoadError& e) {
-        rejected_.push_back({f.string(), e.what()});
+    candidates_.insert(candidates_.end(), files.begin(), files.end());
+  }
+}
+
+void PluginRegistry::scan_all() const {
+  if (scanned_) return;
+  scanned_ = true;
+  std::set<std::pair<PluginKind, std::string>> seen;
+  for (const auto& f : candidates_) {
+    try {
+      LoadedPlugin p = open_plugin(f);
+      if (!seen.insert({p.kind, p.name}).second) {
+        rejected_.push_back({p.path, "shadowed by an earlier " +
+                                         std::string(plugin_kind_name(p.kind)) + " named '" +
+                                         p.name + "'"});
+        continue;
       }
+      plugins_.push_back(std::move(p));
+    } catch (const PluginLoadError& e) {
+      rejected_.push_back({f, e.what()});
     }
   }
+}
+
+const std::vector<LoadedPlugin>& PluginRegistry::plugins() const {
+  scan_all();
+  return plugins_;
+}
+
+const std::vector<RejectedPlugin>& PluginRegistry::rejected() const {
+  scan_all();
+  return rejected_;
 }
 
 std::vector<std::string> PluginRegistry::default_directories() {
@@ -178,6 +218,7 @@ std::vector<std::string> PluginRegistry::default_directories() {
 }
 
 std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
+  scan_all();
   std::vector<std::string> out;
   for (const auto& p : plugins_)
     if (p.kind == kind) out.push_back(p.name);
@@ -186,6 +227,23 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
 }
 
 const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& name) const {
+  // The file curio_add_plugin makes for this kind and name, first folder first.
+  const char* prefix = kind == PluginKind::policy ? "policy" : kind == PluginKind::oracle ? "oracle" : "vision";
+  const std::string conventional = std::string("libcurio_") + prefix + "_" + name + ".so";
+  for (const auto& p : direct_)
+    if (p.kind == kind && p.name == name) return p;
+  if (!scanned_)
+    for (const auto& f : candidates_) {
+      if (fs::path(f).filename() != conventional) continue;
+      try {
+        LoadedPlugin p = open_plugin(f);
+        if (p.kind == kind && p.name == name) return direct_.emplace_back(std::move(p));
+      } catch (const PluginLoadError&) {
+        break;  // the scan below records why, beside everything else it finds
+      }
+      break;
+    }
+  scan_all();
   for (const auto& p : plugins_)
     if (p.kind == kind && p.name == name) return p;
   const std::vector<std::string> available = names(kind);

@@ -32,6 +32,7 @@
 #include <curio/policy_util.hpp>
 
 #include "learned_net.hpp"
+#include <curio/core/bounded_read.hpp>
 
 namespace curio::learned {
 
@@ -144,12 +145,9 @@ class LearnedPolicy final : public Policy {
                          "no checkpoint given: name one (e.g. experiments/checkpoints/learned.ckpt) "
                          "or set random_init: true for an untrained policy (to train it)");
     if (!path.empty()) {
-      std::ifstream in(path, std::ios::binary);
-      if (!in) throw config.error("checkpoint", "cannot read '" + path + "'");
-      std::stringstream bytes;
-      bytes << in.rdbuf();
       try {
-        load_state(bytes.str());
+        // A FIFO or /dev/zero named as the checkpoint would be read for ever.
+        load_state(read_regular_file(path, kMaxCheckpointBytes, "a checkpoint"));
       } catch (const Error& e) {
         throw config.error("checkpoint", e.what());
       }

@@ -22,6 +22,11 @@ struct SceneFile {
 /// person is still to label (curio-ask): a missing concept reads as state -1 (unknown).
 enum class LabelPolicy { required, optional };
 
+/// The most objects one image may hold. CLEVR draws 3 to 10; a photo with boxes may have a
+/// few dozen. The memory, the question bound and every program grow with the square of the
+/// count, so a scene of thousands of objects is refused where it is read, not after minutes.
+inline constexpr std::size_t kMaxObjectsPerImage = 100;
+
 /// Parses a CLEVR 1.0 scene file. Every object's attribute (one key per schema concept, e.g.
 /// "color") must name a state of `schema`. When a scene has no "relationships", they are
 /// derived from boxes (curio/spatial.hpp). Errors are ConfigError located by line:column

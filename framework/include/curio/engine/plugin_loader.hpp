@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <memory>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -92,7 +93,12 @@ struct RejectedPlugin {
   std::string reason;
 };
 
-/// Plug-ins found in search directories. Only files named libcurio_*.so are opened.
+/// Plug-ins found in search directories. Only files named libcurio_*.so are candidates, and
+/// a file is opened (dlopen runs its constructors) only when it is needed: find() opens the
+/// file curio_add_plugin names libcurio_<policy|vision|oracle>_<name>.so, directory by
+/// directory, and scans every candidate only when no such file is the plug-in (an
+/// out-of-tree file named otherwise) or to list them. So a stray or broken .so in a search
+/// folder cannot affect a run that does not name it.
 class PluginRegistry {
  public:
   /// Searches `directories` in order; the first plug-in of a (kind, name) wins.
@@ -102,19 +108,25 @@ class PluginRegistry {
   static std::vector<std::string> default_directories();
 
   const std::vector<std::string>& directories() const { return directories_; }
-  const std::vector<LoadedPlugin>& plugins() const { return plugins_; }
-  const std::vector<RejectedPlugin>& rejected() const { return rejected_; }
+  /// Every candidate opened (a full scan): for listings.
+  const std::vector<LoadedPlugin>& plugins() const;
+  const std::vector<RejectedPlugin>& rejected() const;
 
   /// The plug-in of `kind` named `name`; PluginLoadError listing what is available
   /// (with a did-you-mean) and where it looked.
   const LoadedPlugin& find(PluginKind kind, const std::string& name) const;
-  /// Names of the plug-ins of one kind, sorted.
+  /// Names of the plug-ins of one kind, sorted (a full scan).
   std::vector<std::string> names(PluginKind kind) const;
 
  private:
+  void scan_all() const;
   std::vector<std::string> directories_;
-  std::vector<LoadedPlugin> plugins_;
-  std::vector<RejectedPlugin> rejected_;
+  std::vector<std::string> candidates_;  ///< libcurio_*.so files, in search order
+  // Filled on demand; find() is called while an experiment is bound, on one thread.
+  mutable bool scanned_ = false;
+  mutable std::vector<LoadedPlugin> plugins_;
+  mutable std::vector<RejectedPlugin> rejected_;
+  mutable std::deque<LoadedPlugin> direct_;  ///< opened by their conventional file name
 };
 
 /// Resolves one experiment slot: by `path` when given, else by registry `name`. The path

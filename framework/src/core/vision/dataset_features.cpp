@@ -65,19 +65,37 @@ PixelImage read_image(const std::string& path) {
 }
 
 DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
-                                         const DatasetRef& dataset, int threads) {
+                                         const DatasetRef& dataset, int threads,
+                                         const std::function<void(int, const std::string&)>& log) {
   const int n = static_cast<int>(dataset.images.size());
   const int dim = extractor.dimension();
   std::vector<FeatureMatrix> per_image(static_cast<size_t>(n));
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, finished{0};
   std::mutex error_mutex;
   std::string error;
+  const auto start = std::chrono::steady_clock::now();
+  auto last_report = start;
+  auto progress = [&] {
+    const int done = ++finished;
+    if (!log) return;
+    std::lock_guard<std::mutex> lock(error_mutex);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_report < std::chrono::seconds(10) || done == n) return;
+    last_report = now;
+    const double elapsed = std::chrono::duration<double>(now - start).count();
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "%s features: %d of %d images of '%s' (%.0f s, about %.0f s left)",
+                  extractor.name().c_str(), done, n, dataset.id.c_str(), elapsed,
+                  elapsed / done * (n - done));
+    log(2, msg);
+  };
   auto worker = [&] {
     for (int i = next++; i < n; i = next++) {
       const ImageRef& ref = dataset.images[static_cast<size_t>(i)];
       try {
         const PixelImage image = read_image(ref.image_path);
         per_image[static_cast<size_t>(i)] = extractor.extract(image, ref.boxes);
+        progress();
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (error.empty())
@@ -334,7 +352,7 @@ std::shared_ptr<const DatasetFeatures> dataset_features(const FeatureExtractor& 
     }
     if (!result) {
       const auto t0 = std::chrono::steady_clock::now();
-      DatasetFeatures f = compute_dataset_features(extractor, dataset, options.threads);
+      DatasetFeatures f = compute_dataset_features(extractor, dataset, options.threads, options.log);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       char msg[256];
       std::snprintf(msg, sizeof msg, "%s features of %d images (%lld boxes, %d dims) in %.2f s",

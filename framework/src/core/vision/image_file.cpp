@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Image file checks (curio/vision/image_file.hpp).
+#include <curio/core/bounded_read.hpp>
 #include <curio/vision/image_file.hpp>
+
+#include <unistd.h>
 
 #include <cstdint>
 #include <fstream>
@@ -15,12 +18,10 @@ namespace curio {
 namespace {
 
 std::vector<unsigned char> read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("image '" + path + "' does not exist or cannot be read");
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                   std::istreambuf_iterator<char>());
-  if (in.bad()) throw Error("image '" + path + "': read error");
-  return bytes;
+  if (::access(path.c_str(), R_OK) != 0)
+    throw Error("image '" + path + "' does not exist or cannot be read");
+  const std::string bytes = read_regular_file(path, kMaxImageBytes, "an image");
+  return std::vector<unsigned char>(bytes.begin(), bytes.end());
 }
 
 uint32_t be32(const unsigned char* p) {
@@ -105,6 +106,9 @@ ImageFileSize size_of(const std::vector<unsigned char>& b, const std::string& pa
 }  // namespace
 
 ImageFileSize probe_image_file(const std::string& path) {
+  if (::access(path.c_str(), R_OK) != 0)
+    throw Error("image '" + path + "' does not exist or cannot be read");
+  require_regular_file(path, kMaxImageBytes, "an image");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("image '" + path + "' does not exist or cannot be read");
   // A PNG header fits in 33 bytes; a JPEG's frame header may follow large EXIF segments.
