@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Fuzzes the results readers curio-report uses (curio/engine/results.hpp):
-// read_fold_curves (a fold CSV and its recognition CSV) and read_summary_json.
+// read_fold_curves (a fold CSV and its recognition CSV), read_complete_fold (the same,
+// checked whole against a protocol's shape) and read_summary_json.
 //
 // Input: fold CSV, then a line "#--recognition--#", the recognition CSV, then a line
 // "#--summary--#" and summary.json. Missing parts are empty files.
@@ -27,6 +28,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const curio::FoldCurves f = curio::read_fold_curves(fold.string(), recognition.string());
     (void)f;
   });
+  // Completeness against the shapes of tiny.yaml (3 images x rounds 0..5) and of a one-image,
+  // one-round fold: a cut or reordered file must be a located error, never a summary.
+  for (const curio::FoldShape shape : {curio::FoldShape{3, 5}, curio::FoldShape{1, 1}})
+    fz::expect_curio_errors("read_complete_fold", [&] {
+      const curio::FoldCurves f = curio::read_complete_fold(fz::scratch_dir().string(), 0, shape);
+      (void)f;
+    });
   fz::expect_curio_errors("read_summary_json", [&] {
     const auto entries = curio::read_summary_json(summary.string());
     (void)entries;

@@ -118,4 +118,20 @@ TEST_F(HostileReads, AStrayPluginIsNotLoadedAndIsNamedWhenItEndsAListing) {
             std::string::npos) << list.out;
 }
 
+// A cache that cannot be created names the folder and the cause, not the ENOENT of the
+// open that followed (root writes read-only folders, so a file stands in the way here).
+TEST_F(HostileReads, ACacheThatCannotBeCreatedSaysWhy) {
+  write(root_ / "a_file", "x");
+  const std::string cache = (root_ / "a_file" / "cache").string();
+  ::setenv("CURIO_CACHE_DIR", cache.c_str(), 1);
+  const auto bad = curio::testing::run_tool(
+      "curio-run", q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+                       " --quiet --set output_dir=" + q(root_ / "nocache2"),
+      root_);
+  ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.out.find("cannot create its folder '" + cache + "/datasets': Not a directory"),
+            std::string::npos) << bad.out;
+}
+
 }  // namespace

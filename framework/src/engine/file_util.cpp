@@ -32,12 +32,22 @@ std::string io_reason(int err) {
   return why;
 }
 
+// Creates the folders above `target`. Their failure is the cause to report: a read-only
+// cache otherwise surfaces as "No such file or directory" from the open that follows.
+void make_parent_directories(const fs::path& target, const std::string& doing) {
+  if (!target.has_parent_path()) return;
+  std::error_code ec;
+  fs::create_directories(target.parent_path(), ec);
+  if (ec && !fs::is_directory(target.parent_path()))
+    throw Error("cannot " + doing + ": cannot create its folder '" +
+                target.parent_path().string() + "': " + io_reason(ec.value()));
+}
+
 }  // namespace
 
 void write_file_atomic(const std::string& path, const std::string& bytes) {
   const fs::path target(path);
-  std::error_code ec;
-  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
+  make_parent_directories(target, "write '" + path + "'");
   // The pid keeps concurrent writers of the same file from sharing a temporary name.
   const std::string tmp = target.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -91,7 +101,7 @@ StagingDirectory::StagingDirectory(std::string target, std::string kind, bool fo
   check_output_directory(target_, kind_, force_, option_);
   const fs::path t(target_);
   std::error_code ec;
-  if (t.has_parent_path()) fs::create_directories(t.parent_path(), ec);
+  make_parent_directories(t, "create '" + target_ + "'");
   // A fresh name, never an existing directory: staging must not remove what it did not make.
   const std::string base = target_ + ".partial." + std::to_string(::getpid());
   for (int n = 0;; ++n) {
