@@ -63,6 +63,11 @@ include(cmake/curioPluginHelpers.cmake)
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+# What the main job (scripts/run-main.sh: curio-run experiments/table1.yaml) needs, and no
+# test: the tools that run and redraw an experiment and every shipped plug-in.
+get_property(curio_shipped_plugins GLOBAL PROPERTY CURIO_SHIPPED_PLUGINS)
+add_custom_target(curio_main)
+add_dependencies(curio_main curio-run curio-report ${curio_shipped_plugins})
 if(CURIO_NATIVE)
   # Eigen's alignment follows the instruction set (16 bytes for SSE2, 32 for AVX, 64 for
   # AVX-512), and a matrix allocated on one side of the plug-in boundary is freed on the

@@ -31,6 +31,8 @@ function(curio_add_plugin)
   if(DEFINED CURIO_PLUGIN_OUTPUT_DIR)
     set_target_properties(${target} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CURIO_PLUGIN_OUTPUT_DIR})
     install(TARGETS ${target} LIBRARY DESTINATION ${CURIO_INSTALL_PLUGIN_DIR})
+    # The shipped plug-ins, for the main job's target (curio_main).
+    set_property(GLOBAL APPEND PROPERTY CURIO_SHIPPED_PLUGINS ${target})
   endif()
   set(CURIO_LAST_PLUGIN_TARGET ${target} PARENT_SCOPE)
 endfunction()

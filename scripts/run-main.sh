@@ -4,7 +4,9 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/setup.sh"
-"$root/scripts/build.sh"
+# Only what the main job needs (the tools and plug-ins, target curio_main); the test
+# command builds the rest.
+"$root/scripts/build.sh" --target curio_main
 cd "$root"
 # --resume --force: an interrupted run goes on where it stopped; results of another
 # configuration or build are replaced.
