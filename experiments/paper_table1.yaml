@@ -3,6 +3,9 @@
 # prints each row under curio's (outputs.reference in table1.yaml and ablation_wo_v.yaml).
 source: "the paper's Table 1 (Yang et al., CoRL 2018)"
 label: paper
+# What the paper measured with (its section 5: 12 folds of 50 images per test set, and R@K up
+# to 50 rounds): report.html shows these rows only beside a run with the same protocol.
+protocol: {folds: 12, images_per_fold: 50, rounds: 50}
 rows:
   Random:
     standard: {R@10: 28.3, R@20: 36.5, R@50: 59.4, AUC: 0.41}

@@ -7,7 +7,7 @@
 //   node report_test.mjs   with CURIO_TEST_BIN (curio-run), CURIO_TEST_SOURCE (the
 //   repository), CHROMIUM, CURIO_SHOTS_DIR (where report.png goes).
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, writeFileSync, rmSync, mkdirSync } from "node:fs";
+import { cpSync, mkdtempSync, writeFileSync, rmSync, mkdirSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import puppeteer from "puppeteer-core";
@@ -87,7 +87,15 @@ try {
   const numbers = await page.$$eval(".dialog text.boxnum", t => t.map(e => e.textContent));
   check(numbers.length === boxes && numbers[0] === "0", "the boxes are numbered from 0");
   const loaded = await page.$eval(".dialog svg image", i => i.getAttribute("href"));
-  check(loaded && loaded.endsWith(".png"), "the image is the dataset's render");
+  check(loaded && loaded.startsWith("viewer_images/") && loaded.endsWith(".jpg"),
+        "the image is the report's own copy of the render");
+  const loads = href => page.evaluate(h => new Promise(done => {
+    const i = new Image();
+    i.onload = () => done(i.naturalWidth);
+    i.onerror = () => done(0);
+    i.src = h;
+  }), href);
+  check(await loads(loaded) > 0, "the image loads");
   const rounds = await page.$$(".dialog ol.rounds li");
   check(rounds.length >= 2, `round 0 and the played rounds are listed (${rounds.length})`);
   await rounds[1].click();
@@ -101,6 +109,16 @@ try {
   await page.screenshot({ path: path.join(shots, "report.png"), fullPage: false });
   await page.evaluate(() => document.getElementById("dialogs").scrollIntoView());
   await page.screenshot({ path: path.join(shots, "report-dialogs.png"), fullPage: false });
+
+  // The folder copied elsewhere, the dataset and the cache gone: the report keeps its image.
+  const moved = path.join(scratch, "moved");
+  cpSync(path.join(scratch, "out", "tiny"), moved, { recursive: true });
+  rmSync(path.join(scratch, "out"), { recursive: true, force: true });
+  rmSync(path.join(scratch, "data"), { recursive: true, force: true });
+  rmSync(path.join(scratch, "cache"), { recursive: true, force: true });
+  await page.goto("file://" + path.join(moved, "report.html"), { waitUntil: "load" });
+  const href = await page.$eval(".dialog svg image", i => i.getAttribute("href"));
+  check(await loads(href) > 0, "a moved report still shows its images");
 } finally {
   await browser.close();
 }

@@ -22,6 +22,7 @@ struct Layout {
   double left = 64, right = 170, top = 40, bottom = 56;
   double x0, x1;  // data range
   double y0, y1;
+  bool integral_x = true;  // every x is a whole number (rounds, images): whole ticks only
   double px(double x) const {
     return left + (x - x0) / (x1 - x0 > 0 ? x1 - x0 : 1) * (width - left - right);
   }
@@ -35,7 +36,10 @@ Layout layout_of(const Chart& c) {
   Layout l;
   l.x0 = 1e300, l.x1 = -1e300;
   for (const auto& s : c.series)
-    for (double x : s.x) l.x0 = std::min(l.x0, x), l.x1 = std::max(l.x1, x);
+    for (double x : s.x) {
+      l.x0 = std::min(l.x0, x), l.x1 = std::max(l.x1, x);
+      l.integral_x = l.integral_x && std::fabs(x - std::round(x)) < 1e-9;
+    }
   if (l.x0 > l.x1) l.x0 = 0, l.x1 = 1;
   l.y0 = c.y_min;
   l.y1 = c.y_max;
@@ -43,7 +47,9 @@ Layout layout_of(const Chart& c) {
   // character), so that no label is clipped at the right edge.
   size_t longest = 0;
   for (const auto& s : c.series) longest = std::max(longest, s.label.size());
-  l.right = std::clamp(46.0 + 6.4 * static_cast<double>(longest), 120.0, 320.0);
+  // The canvas grows with it: the plot area keeps its 456 px whatever the labels.
+  l.right = std::clamp(46.0 + 6.4 * static_cast<double>(longest), 120.0, 400.0);
+  l.width = 640 - 120 + l.right;
   return l;
 }
 
@@ -60,13 +66,16 @@ std::string tick_label(double v) {
   return b;
 }
 
-std::vector<double> ticks(double lo, double hi, int target) {
+std::vector<double> ticks(double lo, double hi, int target, bool integral = false) {
   const double span = hi - lo > 0 ? hi - lo : 1;
-  const double raw = span / target;
+  const double raw = integral ? std::max(1.0, span / target) : span / target;
   const double mag = std::pow(10.0, std::floor(std::log10(raw)));
   double step = mag;
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+  // 2.5 would put ticks between whole rounds (2.5, 7.5) on an axis of whole numbers.
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
+    if (integral && m == 2.5 && mag < 10) continue;
     if (m * mag >= raw) { step = m * mag; break; }
+  }
   std::vector<double> t;
   for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9; v += step) t.push_back(v);
   return t;
@@ -94,9 +103,10 @@ std::string rgb(int i) {
 
 std::string chart_svg(const Chart& c) {
   const Layout l = layout_of(c);
-  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"640\" height=\"420\" "
-                  "viewBox=\"0 0 640 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
-                  "<rect width=\"640\" height=\"420\" fill=\"white\"/>\n";
+  const std::string w = fmt(l.width);
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"420\" "
+                  "viewBox=\"0 0 " + w + " 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
+                  "<rect width=\"" + w + "\" height=\"420\" fill=\"white\"/>\n";
   s += "<text x=\"" + fmt(l.left) + "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" +
        escape(c.title) + "</text>\n";
   for (double t : ticks(l.y0, l.y1, 5)) {
@@ -105,7 +115,7 @@ std::string chart_svg(const Chart& c) {
     s += "<text x=\"" + fmt(l.left - 6) + "\" y=\"" + fmt(l.py(t) + 4) +
          "\" font-size=\"11\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
   }
-  for (double t : ticks(l.x0, l.x1, 8))
+  for (double t : ticks(l.x0, l.x1, 8, l.integral_x))
     s += "<text x=\"" + fmt(l.px(t)) + "\" y=\"" + fmt(l.height - l.bottom + 16) +
          "\" font-size=\"11\" text-anchor=\"middle\">" + tick_label(t) + "</text>\n";
   s += "<rect x=\"" + fmt(l.left) + "\" y=\"" + fmt(l.top) + "\" width=\"" +
@@ -183,7 +193,7 @@ std::string chart_png(const Chart& chart) {
                                   static_cast<int>((l.py(t) + 4) * k)),
                 font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  for (double t : ticks(l.x0, l.x1, 8)) {
+  for (double t : ticks(l.x0, l.x1, 8, l.integral_x)) {
     const std::string s = tick_label(t);
     int base = 0;
     const cv::Size sz = cv::getTextSize(s, font, 0.6, 1, &base);

@@ -3,12 +3,15 @@
 #include <curio/engine/report.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
 #include <set>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -34,6 +37,7 @@ struct RunInfo {
   std::vector<std::string> datasets;
   std::vector<int> recall_at;
   int folds = 0;
+  int images_per_fold = 0;  ///< the protocol's (a dataset may have fewer: fit_to_data)
   std::vector<FoldShape> shapes;  ///< per dataset: images per fold, rounds
   std::vector<std::string> replicates{""};  ///< seed_<s> sub-directories of a several-seed run
 };
@@ -61,6 +65,9 @@ RunInfo read_manifest(const fs::path& dir) {
     else
       info.recall_at = {10, 20, 50};
     info.folds = protocol.contains("folds") ? std::stoi(protocol["folds"].get<std::string>()) : 12;
+    info.images_per_fold = protocol.contains("images_per_fold")
+                               ? std::stoi(protocol["images_per_fold"].get<std::string>())
+                               : Protocol{}.images_per_fold;
     if (m.contains("seeds")) info.replicates = replicate_directories(m["seeds"].get<std::vector<uint64_t>>());
     return info;
   } catch (const std::exception& e) {
@@ -178,6 +185,59 @@ Series smoothed(Series s, int window) {
 constexpr int kViewerFolds = 2;
 constexpr int kViewerImages = 8;
 
+// "" when the reference's protocol is the run's (or it names none), else the difference:
+// "folds 12, rounds 50 (this run: folds 2, rounds 20)".
+std::string protocol_difference(const report_html::Reference& reference, const RunInfo& info) {
+  std::map<std::string, int> run{{"folds", info.folds}, {"images_per_fold", info.images_per_fold},
+                                 {"rounds", info.shapes.empty() ? Protocol{}.rounds : info.shapes[0].rounds}};
+  for (const FoldShape& s : info.shapes) run["images_per_fold"] = std::min(run["images_per_fold"], s.images);
+  std::string theirs, ours;
+  for (const auto& [key, value] : reference.protocol) {
+    const auto it = run.find(key);
+    if (it == run.end() || it->second == value) continue;
+    theirs += (theirs.empty() ? "" : ", ") + key + " " + std::to_string(value);
+    ours += (ours.empty() ? "" : ", ") + key + " " + std::to_string(it->second);
+  }
+  return theirs.empty() ? "" : theirs + " (this run: " + ours + ")";
+}
+
+// A copy of one shown image inside the results folder (viewer_images/<split>/<stem>.jpg, at
+// most 480 px wide), so that report.html keeps its images when the folder is copied or
+// opened elsewhere; the data cache it came from stays on this machine. Returns the path
+// relative to the folder, or "" when the image cannot be read.
+std::string viewer_image(const fs::path& dir, const std::string& split, const std::string& source) {
+  const fs::path rel = fs::path("viewer_images") / split / (fs::path(source).stem().string() + ".jpg");
+  cv::Mat image;
+  try {
+    if (fs::is_regular_file(source)) image = cv::imread(source, cv::IMREAD_COLOR);
+  } catch (const cv::Exception&) {
+    image.release();
+  }
+  if (image.empty()) return "";
+  if (image.cols > 480) {
+    // The boxes are drawn in the scene's pixel coordinates, scaled by the page: any width works.
+    cv::Mat small;
+    cv::resize(image, small, cv::Size(480, static_cast<int>(std::lround(image.rows * 480.0 / image.cols))),
+               0, 0, cv::INTER_AREA);
+    image = small;
+  }
+  std::vector<unsigned char> jpeg;
+  cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  write_file_atomic((dir / rel).string(), std::string(jpeg.begin(), jpeg.end()));
+  return rel.string();
+}
+
+// What the page says about the viewer's reach, so that nobody looks for fold 5 in it.
+std::string viewer_limit(const RunInfo& info) {
+  const int folds = std::min(kViewerFolds, info.folds);
+  return "The viewer holds the first " + std::to_string(folds) + " of the " +
+         std::to_string(info.folds) + " folds and the first " + std::to_string(kViewerImages) +
+         " images of each (of " + std::to_string(info.images_per_fold) +
+         "), to keep this page small. Every dialog of every fold is in the fold CSVs "
+         "(<policy>/<split>/fold_NN.csv, docs/results-format.md).";
+}
+
+
 nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohmann::json& manifest) {
   nlohmann::json d;
   d["splits"] = info.datasets;
@@ -222,7 +282,7 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
         nlohmann::json boxes = nlohmann::json::array();
         for (const Box& b : ref.boxes) boxes.push_back({b.x1, b.y1, b.x2, b.y2});
         scenes[std::to_string(i)] = {
-            {"image", fs::relative(ref.image_path, fs::absolute(dir)).string()},
+            {"image", viewer_image(dir, name, ref.image_path)},
             {"width", ref.width}, {"height", ref.height}, {"boxes", boxes},
             {"objects", static_cast<int>(ref.boxes.size())}};
       }
@@ -392,11 +452,23 @@ std::vector<std::string> write_report(const std::string& results_dir, const Repo
     if (fs::exists(path)) reference = report_html::read_reference(path);
     else reference_note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
                           ") were not found.</p>\n";
+    // Numbers of another protocol are not comparable: no rows then, and a line saying why.
+    if (reference) {
+      const std::string differs = protocol_difference(*reference, info);
+      if (!differs.empty()) {
+        reference_note = "<p class=\"note\">" + report_html::escape(reference->source) +
+                         " is not shown beside this run: it was measured with " +
+                         report_html::escape(differs) + ".</p>\n";
+        reference.reset();
+      }
+    }
   }
+  const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
   const std::string body =
-      report_html::results_table(entries, info.policies, info.datasets, info.recall_at,
+      report_html::results_table(entries, comparisons, info.policies, info.datasets, info.recall_at,
                                  reference ? &*reference : nullptr) +
-      reference_note + figures + report_html::dialog_viewer(dialog_data(dir, info, manifest)) +
+      reference_note + figures +
+      report_html::dialog_viewer(dialog_data(dir, info, manifest), viewer_limit(info)) +
       "<p class=\"note\">Files: manifest.json (what ran), run.json, summary.json, table.md, "
       "table.tex, per-fold CSVs (docs/results-format.md).</p>\n";
   const std::string html = report_html::page(info.experiment, body);

@@ -52,6 +52,8 @@ Reference read_reference(const std::string& path) {
         for (const auto& metric : split.second)
           r.values[row.first.as<std::string>()][split.first.as<std::string>()]
                   [metric.first.as<std::string>()] = metric.second.as<double>();
+    if (doc["protocol"])
+      for (const auto& kv : doc["protocol"]) r.protocol[kv.first.as<std::string>()] = kv.second.as<int>();
   } catch (const std::exception& e) {
     throw ConfigError(path + ": not a reference file ({source, rows: {LABEL: {SPLIT: {METRIC: "
                       "VALUE}}}}): " + e.what());
@@ -60,6 +62,7 @@ Reference read_reference(const std::string& path) {
 }
 
 std::string results_table(const std::vector<SummaryEntry>& entries,
+                          const std::vector<Comparison>& comparisons,
                           const std::vector<std::string>& policies,
                           const std::vector<std::string>& datasets,
                           const std::vector<int>& recall_at, const Reference* reference) {
@@ -85,6 +88,7 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
         if (const Statistic* s = find(entries, p, d, m)) top = std::max(top, s->mean);
       if (top >= 0) best[d + "/" + m] = cell_text(m, top);
     }
+  bool marked = false;
   for (const auto& p : policies) {
     h += "<tr><th>" + escape(p) + "</th>";
     for (const auto& d : datasets)
@@ -97,7 +101,9 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
         const std::string v = cell_text(m, s->mean);
         const std::string ci = m == "AUC" ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
         const bool top = best[d + "/" + m] == v;
-        h += std::string("<td>") + (top ? "<b>" : "") + v + (top ? "</b>" : "") +
+        const std::string mark = lead_mark(entries, comparisons, policies, p, d, m);
+        marked = marked || !mark.empty();
+        h += std::string("<td>") + (top ? "<b>" : "") + v + mark + (top ? "</b>" : "") +
              "<span class=\"ci\"> &plusmn; " + ci + "</span></td>";
       }
     h += "</tr>\n";
@@ -132,17 +138,21 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
   if (bounded)
     h += " Question bound: the highest recall any sequence of questions can reach from the "
          "round-0 memories of the row whose bound is highest; blind: from uniform memories.";
+  if (marked)
+    h += " &dagger;: the best of its column, but its lead over the runner-up is not significant "
+         "(paired Wilcoxon signed-rank test over folds, p &ge; 0.05).";
   if (reference) h += " Grey rows: " + escape(reference->source) + ".";
   h += "</p>\n";
   return h;
 }
 
 std::string figure(const std::string& svg_file, const std::string& caption) {
-  return "<figure><img src=\"" + escape(svg_file) + "\" width=\"640\" alt=\"" + escape(caption) +
+  // No width: a chart with long labels is wider than 640 (its plot area is not narrower).
+  return "<figure><img src=\"" + escape(svg_file) + "\" alt=\"" + escape(caption) +
          "\"><figcaption>" + escape(caption) + "</figcaption></figure>\n";
 }
 
-std::string dialog_viewer(const nlohmann::json& dialogs) {
+std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limit_note) {
   // The data goes in a JSON script element; "</" is escaped so no string can end it.
   std::string data = dialogs.dump();
   for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
@@ -152,6 +162,7 @@ Click a round to see its question on the image: red is the target, blue the refe
 A valid answer sets the entry shown (one-hop answers may also confirm the reference's
 attributes, not listed here). Recall is the share of (object, attribute) entries the agent
 holds correctly after the round.</p>
+<p class="note" id="viewer-limit">)HTML" + escape(limit_note) + R"HTML(</p>
 <div id="viewer-controls"></div>
 <div id="viewer" class="viewer"></div>
 <script type="application/json" id="dialog-data">)HTML" +
@@ -260,7 +271,8 @@ std::string page(const std::string& title, const std::string& body) {
          "table.results th{background:#f4f4f4}\ntable.results tbody th{text-align:left}\n"
          "tr.reference td{color:#777;font-size:90%}\n.ci{color:#888;font-size:80%}\n"
          ".note{color:#555;font-size:90%;max-width:70em}\n"
-         "figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:640px}\n"
+         "figure{display:inline-block;margin:0.5em;vertical-align:top;max-width:100%}\n"
+         "figure img{max-width:100%;height:auto}\n"
          "figcaption{font-size:90%;color:#444}\n"
          ".viewer{display:flex;gap:1.5em;flex-wrap:wrap}.dialog{flex:1;min-width:420px}\n"
          "svg.scene{width:100%;max-width:640px;border:1px solid #ccc}\n"

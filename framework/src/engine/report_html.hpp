@@ -18,14 +18,19 @@ struct Reference {
   std::string source;
   std::string label = "reference";  ///< the row header of its numbers, e.g. "paper"
   std::map<std::string, std::map<std::string, std::map<std::string, double>>> values;
+  /// The protocol its numbers were measured with (folds, images_per_fold, rounds), when the
+  /// file says; the report prints the rows only beside a run with the same protocol.
+  std::map<std::string, int> protocol;
 };
 /// Reads a reference YAML file: {source: TEXT, label: ROW HEADER, rows: {LABEL: {SPLIT:
 /// {METRIC: VALUE}}}}.
 Reference read_reference(const std::string& path);
 
 /// Table 1 as HTML: a row per policy, per split R@K... and AUC with ± CI; the best mean of
-/// every column in bold; the reference's row under each policy that has one.
+/// every column in bold, with † where its lead is not significant (lead_mark); the
+/// reference's row under each policy that has one.
 std::string results_table(const std::vector<SummaryEntry>& entries,
+                          const std::vector<Comparison>& comparisons,
                           const std::vector<std::string>& policies,
                           const std::vector<std::string>& datasets,
                           const std::vector<int>& recall_at, const Reference* reference);
@@ -37,7 +42,8 @@ std::string figure(const std::string& svg_file, const std::string& caption);
 /// and an image; the image with numbered boxes, then per round the question, the reply,
 /// the entry it set and the recall, with the round's target and reference highlighted.
 /// `dialogs` is the JSON the page embeds (see report.cpp).
-std::string dialog_viewer(const nlohmann::json& dialogs);
+/// `limit_note` says which folds and images it holds.
+std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limit_note);
 
 /// The page around everything.
 std::string page(const std::string& title, const std::string& body);

@@ -121,8 +121,8 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   return nullptr;
 }
 
-// "†" on the leader of a column whose lead over the runner-up is not significant
-// (paired Wilcoxon signed-rank over folds, p >= 0.05); "" otherwise or without comparisons.
+}  // namespace
+
 std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vector<Comparison>& cmp,
                       const std::vector<std::string>& policies, const std::string& policy,
                       const std::string& dataset, const std::string& metric) {
@@ -144,6 +144,7 @@ std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vecto
   return "";
 }
 
+namespace {
 }  // namespace
 
 std::string fold_file_name(int fold) {

@@ -20,7 +20,8 @@ struct Chart {
   std::string footnote;  ///< e.g. "mean ± 95% CI over 12 folds"
 };
 
-/// The chart as a standalone SVG document (640 x 420 user units).
+/// The chart as a standalone SVG document, 420 user units high and 640 wide, wider when the
+/// legend's labels need it (the plot area keeps its width).
 std::string chart_svg(const Chart& chart);
 /// The chart rendered to PNG bytes (1280 x 840 pixels).
 std::string chart_png(const Chart& chart);

@@ -91,6 +91,13 @@ struct Comparison {
   int n = 0;               ///< paired folds
   double p_value = 1.0;    ///< two-sided, Wilcoxon signed-rank, exact
 };
+/// "†" on the leader of a column (dataset, metric) whose lead over the runner-up is not
+/// significant (paired Wilcoxon signed-rank over folds, p >= 0.05); "" for every other
+/// cell, and without comparisons. Every table (Markdown, LaTeX, HTML) marks through this.
+std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vector<Comparison>& cmp,
+                      const std::vector<std::string>& policies, const std::string& policy,
+                      const std::string& dataset, const std::string& metric);
+
 /// Every pair of policies (the later-listed one as `policy`), per split and metric.
 std::vector<Comparison> compare_policies(const std::vector<SummaryEntry>& entries,
                                          const std::vector<std::string>& policies);
