@@ -573,7 +573,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   app.set_version_flag("--version", curio::version_line("curio-ask"));
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = curio::parse_command_line(app, "curio-ask", argc, argv); code >= 0) return code;
 
   return curio::run_tool("curio-ask", [&]() -> int {
     curio::setup_logging(opt.log_level);

@@ -600,11 +600,8 @@ int main(int argc, char** argv) {
       std::printf("%s", app.help().c_str());
       return 0;
     }
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
+    if (const int code = curio::parse_command_line(app, "curio-bench", argc, argv); code >= 0)
+      return code;
     if (o.quick) {
       o.episodes_a = o.episodes_b = 2;
       o.reps_c = o.reps_d = 1;

@@ -208,13 +208,7 @@ int main(int argc, char** argv) {
   CLI::App *clevr_cmd = nullptr, *boxes_cmd = nullptr;
   add_import_commands(app, &import, &clevr_cmd, &boxes_cmd);
   app.set_version_flag("--version", curio::version_line("curio-data"));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "curio-data: " << e.what() << " (see curio-data --help)\n";
-    return 1;
-  }
+  if (const int code = curio::parse_command_line(app, "curio-data", argc, argv); code >= 0) return code;
   try {
     if (generate_cmd->parsed()) return run_generate(generate);
     if (clevr_cmd->parsed()) return run_import_clevr(import);

@@ -104,13 +104,7 @@ int main(int argc, char** argv) {
                  "attribute schema: a name (clevr, standard, ...) or a .yaml path")
       ->capture_default_str();
   app.set_version_flag("--version", curio::version_line("curio-oracle"));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "curio-oracle: " << e.what() << " (see curio-oracle --help)\n";
-    return 1;
-  }
+  if (const int code = curio::parse_command_line(app, "curio-oracle", argc, argv); code >= 0) return code;
 
   try {
     const std::string lines = answer_lines(opt);

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
                  "into RESULTS, which must be new or empty")
       ->expected(1, -1);
   app.set_version_flag("--version", curio::version_line("curio-report"));
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = curio::parse_command_line(app, "curio-report", argc, argv); code >= 0) return code;
   return curio::run_tool("curio-report", [&] {
     curio::setup_logging("warn");
     const curio::ReportOptions options{true, !no_plots, recompute};

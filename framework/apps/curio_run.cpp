@@ -85,8 +85,9 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   app.add_flag("--version", version, "print the version and exit");
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = curio::parse_command_line(app, "curio-run", argc, argv); code >= 0) return code;
 
+  curio::exit_on_interrupt("curio-run");
   return curio::run_tool("curio-run", [&]() -> int {
     curio::setup_logging(quiet ? "warn" : log_level);
     if (version) {
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",
                    failed, e.output_dir.c_str(), e.name.c_str());
-      return 2;
+      return curio::kExitRunFailed;
     }
     return 0;
   });

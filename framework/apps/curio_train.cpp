@@ -40,9 +40,10 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", quiet, "no progress lines");
   app.add_option("--stop-after", stop_after, "stop, as if killed, once N episodes of this call are done (whole batches; to test --resume)");
   app.set_version_flag("--version", curio::version_line("curio-train"));
-  CLI11_PARSE(app, argc, argv);
+  if (const int code = curio::parse_command_line(app, "curio-train", argc, argv); code >= 0) return code;
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
+  curio::exit_on_interrupt("curio-train");
   return curio::run_tool("curio-train", [&] {
     curio::setup_logging(quiet ? "warn" : "info");
     const curio::Experiment e = curio::load_experiment(file, sets);

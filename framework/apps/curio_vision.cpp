@@ -351,13 +351,7 @@ int main(int argc, char** argv) {
 
   app.set_version_flag("--version", curio::version_line("curio-vision"));
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << "curio-vision: " << e.what() << " (see curio-vision --help)\n";
-    return 1;
-  }
+  if (const int code = curio::parse_command_line(app, "curio-vision", argc, argv); code >= 0) return code;
   return curio::run_tool("curio-vision", [&] {
     if (crops_cmd->parsed()) return run_crops(crops);
     if (probe_cmd->parsed()) {

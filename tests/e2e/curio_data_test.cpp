@@ -143,7 +143,7 @@ TEST_F(CurioDataTest, HelpExitsZero) {
 TEST_F(CurioDataTest, BadSplitIsOneClearLine) {
   const Result r =
       run("generate --split fancy --count 1 --out " + shell_quote((dir_ / "x").string()));
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // a value the option refuses: a usage error (docs/cli.md)
   EXPECT_NE(r.err.find("--split"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("fancy"), std::string::npos) << r.err;
   ASSERT_FALSE(r.err.empty());
@@ -152,8 +152,9 @@ TEST_F(CurioDataTest, BadSplitIsOneClearLine) {
 }
 
 TEST_F(CurioDataTest, MissingArgumentsFail) {
-  EXPECT_EQ(run("generate --split standard").exit_code, 1);
-  EXPECT_EQ(run("").exit_code, 1);
+  // Usage errors (docs/cli.md): exit code 2.
+  EXPECT_EQ(run("generate --split standard").exit_code, 2);
+  EXPECT_EQ(run("").exit_code, 2);
 }
 
 }  // namespace

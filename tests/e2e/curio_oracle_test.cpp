@@ -162,7 +162,7 @@ TEST_F(CurioOracleTest, OtherErrorsGiveExitOneAndOneLine) {
   EXPECT_NE(r.err.find("question_index 6): program node 2 (count)"), std::string::npos) << r.err;
   // A missing option and an unknown schema.
   r = run("--scenes " + scenes);
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // a usage error (docs/cli.md)
   EXPECT_EQ(r.err.rfind("curio-oracle: ", 0), 0u) << r.err;
   EXPECT_NE(r.err.find("--questions"), std::string::npos) << r.err;
   r = run("--scenes " + scenes + " --questions " + quote(kData + "/val_zero_hop_questions.json") +

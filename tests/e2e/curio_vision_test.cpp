@@ -191,10 +191,10 @@ TEST_F(CurioVisionProbeTest, UnknownPluginAndBadOptionsFail) {
   EXPECT_NE(r.err.find("clevr_features"), std::string::npos)
       << "should list what exists: " << r.err;
   const Result no_args = run("probe --vision clevr_features");
-  EXPECT_EQ(no_args.exit_code, 1);
+  EXPECT_EQ(no_args.exit_code, 2);  // usage errors (docs/cli.md)
   EXPECT_NE(no_args.err.find("--train"), std::string::npos) << no_args.err;
   const Result bad_hidden = run(probe_args("clevr_features", " --hidden 0"));
-  EXPECT_EQ(bad_hidden.exit_code, 1);
+  EXPECT_EQ(bad_hidden.exit_code, 2);
   EXPECT_NE(bad_hidden.err.find("hidden"), std::string::npos) << bad_hidden.err;
 }
 

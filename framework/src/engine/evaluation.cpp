@@ -29,6 +29,7 @@
 #include <curio/engine/results.hpp>
 #include <curio/engine/rollout.hpp>
 #include <curio/engine/run_inputs.hpp>
+#include <curio/engine/tool.hpp>
 #include <curio/version.hpp>
 
 namespace curio {
@@ -450,8 +451,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
                 ": " + failures[k];
         break;
       }
-    throw Error("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
-                "The first: " + first);
+    throw RunFailed("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
+                    "The first: " + first);
   }
   const int failed_total = summary.failed;
   const auto& entries = summary.entries;

@@ -21,6 +21,7 @@
 #include <curio/engine/plot.hpp>
 #include <curio/engine/results.hpp>
 #include <curio/engine/run_inputs.hpp>
+#include <curio/engine/tool.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/errors.hpp>
@@ -300,8 +301,8 @@ DirectorySummary resummarize(const fs::path& dir, const RunInfo& info, const std
                                                        info.shapes, info.folds, info.recall_at,
                                                        info.replicates);
   if (summary.failed == summary.units && summary.units > 0)
-    throw Error(who + ": every fold (" + std::to_string(summary.units) + ") failed; the first: " +
-                summary.first_failure);
+    throw RunFailed(who + ": every fold (" + std::to_string(summary.units) + ") failed; the first: " +
+                    summary.first_failure);
   write_file_atomic((dir / "summary.json").string(),
                     summary_json(info.experiment, summary.entries, summary.comparisons));
   return summary;

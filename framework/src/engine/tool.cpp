@@ -2,10 +2,15 @@
 // Shared tool plumbing (curio/engine/tool.hpp).
 #include <curio/engine/tool.hpp>
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <exception>
 
+#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -29,9 +34,56 @@ void setup_logging(const std::string& level) {
   spdlog::set_default_logger(def);
 }
 
+int parse_command_line(CLI::App& app, const char* tool, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
+    return kExitUsage;
+  }
+}
+
+namespace {
+
+// Filled before the handlers are installed; the handler only reads it (write(2) and
+// _exit(2) are async-signal-safe, printf is not).
+char interrupt_message[256];
+
+void on_interrupt(int sig) {
+  const ssize_t ignored = ::write(2, interrupt_message, std::strlen(interrupt_message));
+  (void)ignored;
+  ::_exit(128 + sig);
+}
+
+}  // namespace
+
+void exit_on_interrupt(const char* tool) {
+  std::snprintf(interrupt_message, sizeof interrupt_message,
+                "\n%s: interrupted; what is written is whole: run the same command with "
+                "--resume to continue\n", tool);
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+}
+
 int run_tool(const char* tool, const std::function<int()>& body) {
   try {
     return body();
+  } catch (const CLI::Error& e) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
+    return kExitUsage;
+  } catch (const RunFailed& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return kExitRunFailed;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", tool, e.what());
     return 1;
