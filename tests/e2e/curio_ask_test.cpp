@@ -2,21 +2,10 @@
 // curio-ask (docs/ask.md): the engine against run_episode, and the real tool over HTTP and a
 // pipe. The test plays the person: it answers every question by running the question's
 // program on the true scene graph of data/clevr-real, exactly as the `clevr` Oracle would.
-#include <arpa/inet.h>
-#include <fcntl.h>
-#include <netinet/in.h>
-#include <signal.h>
-#include <sys/socket.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -31,17 +20,22 @@
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>
 
+#include "support/ask_client.hpp"
 #include "support/tool_runner.hpp"
 
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using curio::testing::AskProcess;
+using curio::testing::http;
+using curio::testing::Http;
+using curio::testing::kJson;
 using curio::testing::read_text;
 using curio::testing::run_command;
 using curio::testing::shell_quote;
 
 const std::string kBin = CURIO_TEST_BIN_DIR;
-const std::string kAsk = kBin + "/curio-ask";
+const std::string kAsk = curio::testing::ask_binary();
 
 bool ask_built() { return fs::exists(kAsk); }
 #define REQUIRE_CURIO_ASK()                                                                   \
@@ -79,124 +73,6 @@ double recall_of(const json& state, const curio::Scene& truth) {
   }
   return total ? static_cast<double>(hit) / total : 0.0;
 }
-
-// ---- a tiny HTTP/1.1 client (one request per connection) -------------------------------------
-
-struct Http {
-  int status = 0;
-  std::string body;
-  json parsed() const { return json::parse(body, nullptr, false); }
-};
-
-Http http(int port, const std::string& method, const std::string& target,
-          const std::string& body = "", std::vector<std::string> headers = {},
-          const std::string& ip = "127.0.0.1") {
-  Http out;
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  if (fd < 0) return out;
-  timeval tv{60, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  ::inet_pton(AF_INET, ip.c_str(), &addr.sin_addr);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    return out;
-  }
-  bool has_host = false;
-  for (const auto& h : headers) has_host = has_host || h.rfind("Host:", 0) == 0;
-  std::string req = method + " " + target + " HTTP/1.1\r\nConnection: close\r\n";
-  if (!has_host) req += "Host: " + ip + ":" + std::to_string(port) + "\r\n";
-  for (const auto& h : headers) req += h + "\r\n";
-  if (method == "POST") req += "Content-Length: " + std::to_string(body.size()) + "\r\n";
-  req += "\r\n" + body;
-  for (size_t sent = 0; sent < req.size();) {
-    const ssize_t n = ::send(fd, req.data() + sent, req.size() - sent, MSG_NOSIGNAL);
-    if (n <= 0) break;
-    sent += static_cast<size_t>(n);
-  }
-  std::string raw;
-  char buf[65536];
-  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) raw.append(buf, static_cast<size_t>(n));
-  ::close(fd);
-  const size_t head = raw.find("\r\n\r\n");
-  if (raw.rfind("HTTP/1.1 ", 0) != 0 || head == std::string::npos) return out;
-  out.status = std::stoi(raw.substr(9, 3));
-  out.body = raw.substr(head + 4);
-  return out;
-}
-
-const std::vector<std::string> kJson = {"Content-Type: application/json"};
-
-// ---- the tool as a process -------------------------------------------------------------------
-
-/// curio-ask in the background, its output in files; the port is read from its first line.
-class AskProcess {
- public:
-  AskProcess(const std::vector<std::string>& args, const fs::path& dir, const std::string& tag)
-      : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int o = ::open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int e = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int in = ::open("/dev/null", O_RDONLY);
-      ::dup2(o, 1);
-      ::dup2(e, 2);
-      ::dup2(in, 0);
-      std::vector<char*> argv{const_cast<char*>(kAsk.c_str())};
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(kAsk.c_str(), argv.data());
-      ::_exit(127);
-    }
-  }
-  ~AskProcess() { stop(); }
-
-  /// Waits for "curio-ask: open http://HOST:PORT/"; false when the tool exited instead.
-  bool ready() {
-    const std::regex line(R"(open http://[^ ]*:([0-9]+)/)");
-    for (int i = 0; i < 1200; ++i) {
-      std::smatch m;
-      const std::string text = read_text(out_);
-      if (std::regex_search(text, m, line)) {
-        port_ = std::stoi(m[1]);
-        return true;
-      }
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        return false;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    return false;
-  }
-  int port() const { return port_; }
-  /// What it printed, and how it ended if it did (127: it could not be started).
-  std::string output() const {
-    return read_text(out_) + read_text(err_) +
-           (exit_code_ >= 0 ? "[exit code " + std::to_string(exit_code_) + "]" : "");
-  }
-  /// SIGTERM, as a person's Ctrl-C would be; returns the exit code.
-  int stop() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      int status = 0;
-      ::waitpid(pid_, &status, 0);
-      exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      pid_ = -1;
-    }
-    return exit_code_;
-  }
-
- private:
-  fs::path out_, err_;
-  pid_t pid_ = -1;
-  int port_ = 0;
-  int exit_code_ = -1;
-};
 
 // ---- the data --------------------------------------------------------------------------------
 
