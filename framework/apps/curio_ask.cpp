@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -353,6 +354,14 @@ std::string host_name_of(const std::string& host) {
   return host.substr(0, host.find(':'));
 }
 
+/// A whole number >= 0 that fits an int under `key`, as the ids of /api/state are.
+std::optional<int> id_field(const nlohmann::json& body, const char* key) {
+  if (!body.contains(key) || !body[key].is_number_unsigned()) return std::nullopt;
+  const uint64_t v = body[key].get<uint64_t>();
+  if (v > static_cast<uint64_t>(std::numeric_limits<int>::max())) return std::nullopt;
+  return static_cast<int>(v);
+}
+
 std::atomic<httplib::Server*> g_server{nullptr};
 
 int run_web(Dialog& d, const Options& opt) {
@@ -443,18 +452,27 @@ int run_web(Dialog& d, const Options& opt) {
     std::lock_guard<std::mutex> lock(mutex);
     reply_json(res, 200, s.labels_json());
   });
+  // Each change names what it acts on (the question, the image it leaves), so a request a
+  // browser or proxy resends is refused (409) instead of answering the next question or
+  // skipping the next image.
   server.Post("/api/answer", [&](const httplib::Request& req, httplib::Response& res) {
     nlohmann::json body;
     if (!json_body(req, res, body)) return;
-    if (!body.contains("answer") || !body["answer"].is_string())
-      return reply_error(res, 400, "expected {\"answer\": CHOICE} with CHOICE a string");
+    const std::optional<int> id = id_field(body, "question_id");
+    if (!id || !body.contains("answer") || !body["answer"].is_string())
+      return reply_error(res, 400, "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
+                                   "question.id of GET /api/state, CHOICE a string");
     const std::string reply = body["answer"];
-    change(res, [&] { s.answer(reply); });
+    change(res, [&] { s.answer(*id, reply); });
   });
   server.Post("/api/next", [&](const httplib::Request& req, httplib::Response& res) {
     nlohmann::json body;
     if (!json_body(req, res, body)) return;
-    change(res, [&] { s.next_image(); });
+    const std::optional<int> image = id_field(body, "image");
+    if (!image)
+      return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
+                                   "the image to leave");
+    change(res, [&] { s.next_image(*image); });
   });
   server.Get(R"(/image/(.*))", [&](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];

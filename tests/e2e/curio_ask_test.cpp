@@ -98,7 +98,8 @@ class CurioAskTest : public ::testing::Test {
   json answer_truthfully(int port, const json& state) {
     const std::string reply =
         truthful_reply(program_of(state["question"]["program"]), truth_[state["image_index"].get<int>()]);
-    const Http r = http(port, "POST", "/api/answer", json{{"answer", reply}}.dump(), kJson);
+    const Http r = http(port, "POST", "/api/answer",
+                        json{{"question_id", state["question"]["id"]}, {"answer", reply}}.dump(), kJson);
     EXPECT_EQ(r.status, 200) << r.body;
     return r.parsed();
   }
@@ -247,7 +248,7 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
         continue;
       }
       final_recall[i] = recall_of(state, truth_[i]);
-      const Http next = http(port, "POST", "/api/next", "{}", kJson);
+      const Http next = http(port, "POST", "/api/next", json{{"image", i}}.dump(), kJson);
       ASSERT_EQ(next.status, 200) << next.body;
       state = next.parsed();
     }
@@ -326,8 +327,8 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   ASSERT_EQ(import.exit_code, 0) << import.all();
   EXPECT_NE(import.out.find(std::to_string(objects) + " objects"), std::string::npos) << import.out;
   // Done is done: nothing more to answer.
-  EXPECT_EQ(http(port, "POST", "/api/next", "{}", kJson).status, 409);
-  EXPECT_EQ(http(port, "POST", "/api/answer", R"({"answer": "red"})", kJson).status, 409);
+  EXPECT_EQ(http(port, "POST", "/api/next", R"({"image": 30})", kJson).status, 409);
+  EXPECT_EQ(http(port, "POST", "/api/answer", R"({"question_id": 0, "answer": "red"})", kJson).status, 409);
 }
 
 TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
@@ -338,6 +339,7 @@ TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
   const int port = server.port();
   const json state = http(port, "GET", "/api/state").parsed();
   ASSERT_TRUE(state["question"].is_object());
+  ASSERT_EQ(state["question"]["id"], 0);
   const std::string file = read_text(session);
 
   struct Case {
@@ -348,10 +350,16 @@ TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
   const std::vector<Case> cases = {
       {"POST", "/api/answer", "{not json", kJson, 400},
       {"POST", "/api/answer", "[1, 2]", kJson, 400},
-      {"POST", "/api/answer", R"({"reply": "red"})", kJson, 400},
-      {"POST", "/api/answer", R"({"answer": 3})", kJson, 400},
-      {"POST", "/api/answer", R"({"answer": "no_such_state"})", kJson, 400},
-      {"POST", "/api/answer", R"({"answer": "red"})", {"Content-Type: text/plain"}, 415},
+      {"POST", "/api/answer", R"({"question_id": 0, "reply": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": 0, "answer": 3})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": 0, "answer": "no_such_state"})", kJson, 400},
+      {"POST", "/api/answer", R"({"answer": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": "0", "answer": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": -1, "answer": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": 0.5, "answer": "red"})", kJson, 400},
+      {"POST", "/api/answer", R"({"question_id": 0, "answer": "red"})", {"Content-Type: text/plain"}, 415},
+      {"POST", "/api/next", "{}", kJson, 400},
+      {"POST", "/api/next", R"({"image": "0"})", kJson, 400},
       {"POST", "/api/answer", std::string(100000, 'x'), kJson, 413},
       {"GET", "/image/../scenes.json", "", {}, 400},
       {"GET", "/image/..%2Fscenes.json", "", {}, 400},
@@ -375,9 +383,9 @@ TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
                                           short_session.string(), "--port", "0", "--rounds", "1"},
                  dir(), "short");
   ASSERT_TRUE(one.ready()) << one.output();
-  EXPECT_EQ(http(one.port(), "POST", "/api/answer", R"({"answer": "invalid_question"})", kJson).status, 200);
+  EXPECT_EQ(http(one.port(), "POST", "/api/answer", R"({"question_id": 0, "answer": "invalid_question"})", kJson).status, 200);
   const std::string after_one = read_text(short_session);
-  const Http late = http(one.port(), "POST", "/api/answer", R"({"answer": "invalid_question"})", kJson);
+  const Http late = http(one.port(), "POST", "/api/answer", R"({"question_id": 1, "answer": "invalid_question"})", kJson);
   EXPECT_EQ(late.status, 409) << late.body;
   EXPECT_EQ(read_text(short_session), after_one);
 }
@@ -396,7 +404,7 @@ TEST_F(CurioAskTest, TokenIsRequiredOnEveryRequest) {
   EXPECT_EQ(http(port, "GET", "/", "", {}, ip).status, 401);
   EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer wrong"}, ip).status, 401);
   EXPECT_EQ(http(port, "GET", "/api/state?token=s3cre", "", {}, ip).status, 401);
-  EXPECT_EQ(http(port, "POST", "/api/next", "{}", kJson, ip).status, 401);
+  EXPECT_EQ(http(port, "POST", "/api/next", R"({"image": 0})", kJson, ip).status, 401);
   EXPECT_EQ(http(port, "GET", "/image/" + truth_[0].image_filename, "", {}, ip).status, 401);
   EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer s3cret"}, ip).status, 200);
   EXPECT_EQ(http(port, "GET", "/api/state?token=s3cret", "", {}, ip).status, 200);

@@ -54,6 +54,7 @@ struct AskAnswer {
   QuestionChoice choice;   ///< what the policy had chosen
   std::string question;    ///< the text the person read
   std::string reply;       ///< a state of the asked concept, ambiguous_question or invalid_question
+  int question_id = 0;     ///< AskSession::question_id() of the question answered
 };
 
 /// The reply names a person can give besides a state.
@@ -81,6 +82,10 @@ class AskSession {
   /// The question waiting for a reply; null when the dialog on this image is over (budget
   /// spent or every entry known) or every image is done.
   const Question* question() const { return pending_ ? &*pending_ : nullptr; }
+  /// The pending question's id: how many questions the policy asked before it in this
+  /// session (answered, or left behind by next_image); -1 when none waits. Counted, not
+  /// stored, so a resumed session numbers its questions as the first run did.
+  int question_id() const { return pending_ ? asked_ - 1 : -1; }
   /// The replies the pending question accepts: the asked concept's states, in schema order,
   /// then ambiguous_question and invalid_question.
   std::vector<std::string> choices() const;
@@ -91,9 +96,16 @@ class AskSession {
   /// The person's reply to the pending question: f_o, then the policy's next question.
   /// Throws AskRequestError (changing nothing) for a reply that is not one of choices().
   void answer(const std::string& reply);
+  /// The same, for a reply that names its question: one sent twice (or late, or to a
+  /// question not yet asked) is refused with AskRequestError(wrong_time), changing
+  /// nothing, instead of being taken as the reply to the question after it.
+  void answer(int question_id, const std::string& reply);
   /// Ends the dialog on the current image (whether or not questions remain): the visual
   /// system trains on every final memory so far, and the next image starts.
   void next_image();
+  /// The same, naming the image it leaves (position()): a resent request is refused with
+  /// AskRequestError(wrong_time) instead of skipping the image after it.
+  void next_image(int from_image);
 
   /// Feeds the replies of a session file (session_json's layout) through this fresh session.
   /// Each recorded question must be the one the policy asks again, so a file made with
@@ -111,6 +123,7 @@ class AskSession {
  private:
   void begin_image();
   void ask_next();
+  void check_waiting() const;  ///< AskRequestError(wrong_time) unless a question waits
   Answer parse_reply(const std::string& reply) const;
   nlohmann::ordered_json answer_json(const AskAnswer& a) const;
 
@@ -125,6 +138,7 @@ class AskSession {
   VisionUpdater updater_;
 
   int position_ = 0, round_ = 0;
+  int asked_ = 0;  ///< questions the policy asked in this session, the pending one included
   GraphMemory memory_;
   VisualGraph visual_;
   BeliefComposer composer_;

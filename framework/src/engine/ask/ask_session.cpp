@@ -117,6 +117,7 @@ void AskSession::ask_next() {
   check_policy_choice(choice, memory_.num_objects(), memory_.num_concepts(), traits_.asks_one_hop,
                       policy_name_);
   pending_ = composer_.compose(choice);
+  ++asked_;
 }
 
 std::vector<std::string> AskSession::choices() const {
@@ -127,12 +128,16 @@ std::vector<std::string> AskSession::choices() const {
   return out;
 }
 
-Answer AskSession::parse_reply(const std::string& reply) const {
+void AskSession::check_waiting() const {
   if (!pending_)
     throw AskRequestError(AskRequestError::wrong_time,
                           done() ? "every image is done; there is no question to answer"
                                  : "no question is waiting on this image (the dialog is over); "
                                    "go on with the next image");
+}
+
+Answer AskSession::parse_reply(const std::string& reply) const {
+  check_waiting();
   const int a = pending_->choice.concept_index;
   const Concept& c = data_->schema->concepts[a];
   Answer out;
@@ -157,7 +162,7 @@ Answer AskSession::parse_reply(const std::string& reply) const {
 
 void AskSession::answer(const std::string& reply) {
   const Answer answer = parse_reply(reply);
-  AskAnswer record{position_, round_ + 1, pending_->choice, pending_->text, reply};
+  AskAnswer record{position_, round_ + 1, pending_->choice, pending_->text, reply, question_id()};
   if (saver_) {
     // The file first: a reply is either saved and applied, or neither.
     ojson file = session_json();
@@ -180,6 +185,29 @@ void AskSession::answer(const std::string& reply) {
   outcome.dialog_over = round_ == config_.rounds || memory_.all_one_hot();
   call_plugin(policy_name_, "observe", [&] { policy_->observe(outcome); });
   ask_next();
+}
+
+void AskSession::answer(int question_id, const std::string& reply) {
+  check_waiting();
+  const int waiting = this->question_id();
+  if (question_id != waiting)
+    throw AskRequestError(AskRequestError::wrong_time,
+                          "question " + std::to_string(question_id) +
+                              (question_id < waiting ? " is already answered or passed"
+                                                     : " has not been asked") +
+                              "; the question waiting is " + std::to_string(waiting) +
+                              " (GET /api/state)");
+  answer(reply);
+}
+
+void AskSession::next_image(int from_image) {
+  if (!done() && from_image != position_)
+    throw AskRequestError(AskRequestError::wrong_time,
+                          "image " + std::to_string(from_image) +
+                              (from_image < position_ ? " is already done" : " is not reached yet") +
+                              "; the current image is " + std::to_string(position_) +
+                              " (GET /api/state)");
+  next_image();
 }
 
 void AskSession::next_image() {
@@ -303,7 +331,8 @@ ojson AskSession::state_json() const {
   j["dialog_over"] = !pending_;
   if (pending_) {
     const QuestionChoice& c = pending_->choice;
-    j["question"] = {{"text", pending_->text},
+    j["question"] = {{"id", question_id()},
+                     {"text", pending_->text},
                      {"choices", choices()},
                      {"target", c.target},
                      {"reference", reference_json(c.reference)},
@@ -314,7 +343,8 @@ ojson AskSession::state_json() const {
   }
   if (last_question_) {
     const QuestionChoice& c = last_question_->choice;
-    j["last"] = {{"round", round_},
+    j["last"] = {{"id", answers_.back().question_id},
+                 {"round", round_},
                  {"text", last_question_->text},
                  {"answer", answers_.back().reply},
                  {"target", c.target},

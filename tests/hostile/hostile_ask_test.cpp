@@ -1,0 +1,136 @@
+// SPDX-License-Identifier: MIT
+// Hostile requests and files for curio-ask: replies and moves sent twice, bodies that do not
+// say how long they are, idle connections, Host headers that only look local, tokens that
+// need escaping, outputs that are inputs, session files that are not files. Each is refused
+// (a 4xx, or a located one-line error and exit 1) and changes nothing.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "hostile/hostile_support.hpp"
+#include "support/ask_client.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using curio::testing::AskProcess;
+using curio::testing::http;
+using curio::testing::Http;
+using curio::testing::kJson;
+using curio::testing::q;
+using curio::testing::read_text;
+using nlohmann::json;
+
+class HostileAsk : public ::testing::Test {
+ protected:
+  // One dataset for the suite: the 30 real renders, imported once.
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("curio_hostile_ask_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    const fs::path real = fs::path(CURIO_TEST_DATA_DIR) / "clevr-real";
+    const auto r = curio::testing::run_tool(
+        "curio-data", "import-clevr --scenes " + q(real / "scenes.json") + " --images " +
+                          q(real / "images") + " --out " + q(data()),
+        root_);
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+  void SetUp() override {
+    if (!fs::exists(curio::testing::ask_binary()))
+      GTEST_SKIP() << "curio-ask was not built (cpp-httplib missing when CMake ran)";
+    dir_ = root_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(dir_);
+  }
+  static fs::path data() { return root_ / "clevr"; }
+  const fs::path& dir() const { return dir_; }
+  /// The blind visual system: nothing here needs learning, and it starts at once.
+  std::vector<std::string> args(const fs::path& session) const {
+    return {"--data", data().string(), "--schema", "clevr", "--vision", "blind",
+            "--session", session.string(), "--port", "0"};
+  }
+  static json state(int port) { return http(port, "GET", "/api/state").parsed(); }
+
+  static fs::path root_;
+  fs::path dir_;
+};
+fs::path HostileAsk::root_;
+
+// A reply or a move that is sent twice (a double click, a retry after a lost response) is
+// applied once: the copy names a question or an image that is no longer current.
+TEST_F(HostileAsk, AReplyOrANextSentTwiceIsAppliedOnce) {
+  const fs::path session = dir() / "session.json";
+  auto server = std::make_unique<AskProcess>(args(session), dir(), "first");
+  ASSERT_TRUE(server->ready()) << server->output();
+  int port = server->port();
+  const json first = state(port);
+  ASSERT_TRUE(first["question"].is_object()) << first.dump();
+  EXPECT_EQ(first["question"]["id"], 0);
+  const int id = 0;
+  const std::string reply = first["question"]["choices"][0];
+  const std::string body = json{{"question_id", id}, {"answer", reply}}.dump();
+
+  const Http once = http(port, "POST", "/api/answer", body, kJson);
+  ASSERT_EQ(once.status, 200) << once.body;
+  const json answered = once.parsed();
+  EXPECT_EQ(answered["last"]["id"], id);
+  EXPECT_EQ(answered["answers"], 1);
+  ASSERT_TRUE(answered["question"].is_object());
+  EXPECT_EQ(answered["question"]["id"], id + 1);
+  const std::string file = read_text(session);
+
+  auto expect_unchanged = [&](const Http& r, int status, const std::string& what) {
+    EXPECT_EQ(r.status, status) << what << ": " << r.body;
+    EXPECT_TRUE(r.parsed().contains("error")) << what << ": " << r.body;
+    EXPECT_EQ(read_text(session), file) << what;
+    EXPECT_EQ(state(port), answered) << what;
+  };
+  expect_unchanged(http(port, "POST", "/api/answer", body, kJson), 409, "the same reply again");
+  expect_unchanged(http(port, "POST", "/api/answer", json{{"question_id", id + 5}, {"answer", reply}}.dump(), kJson),
+                   409, "a reply to a question not asked yet");
+  const Http no_id = http(port, "POST", "/api/answer", json{{"answer", reply}}.dump(), kJson);
+  expect_unchanged(no_id, 400, "a reply without question_id");
+  EXPECT_NE(no_id.parsed().value("error", "").find("question_id"), std::string::npos) << no_id.body;
+  EXPECT_EQ(json::parse(file)["answers"].size(), 1u);
+
+  // Leaving image 0 twice moves one image on; the copy is refused.
+  const Http next = http(port, "POST", "/api/next", R"({"image": 0})", kJson);
+  ASSERT_EQ(next.status, 200) << next.body;
+  const json moved = next.parsed();
+  EXPECT_EQ(moved["image_index"], 1);
+  const std::string moved_file = read_text(session);
+  for (const std::string& copy : {std::string(R"({"image": 0})"), std::string(R"({"image": 2})")}) {
+    const Http again = http(port, "POST", "/api/next", copy, kJson);
+    EXPECT_EQ(again.status, 409) << copy << ": " << again.body;
+    EXPECT_EQ(read_text(session), moved_file) << copy;
+    EXPECT_EQ(state(port), moved) << copy;
+  }
+  const Http no_image = http(port, "POST", "/api/next", "{}", kJson);
+  EXPECT_EQ(no_image.status, 400) << no_image.body;
+  EXPECT_NE(no_image.parsed().value("error", "").find("image"), std::string::npos) << no_image.body;
+  EXPECT_EQ(read_text(session), moved_file);
+
+  // The ids are counted, not stored: a restart numbers the questions as before (the file
+  // format is unchanged), and the pending one is answered by its id.
+  EXPECT_EQ(server->stop(), 0) << server->output();
+  EXPECT_FALSE(json::parse(moved_file)["answers"][0].contains("question_id"));
+  server = std::make_unique<AskProcess>(args(session), dir(), "second");
+  ASSERT_TRUE(server->ready()) << server->output();
+  port = server->port();
+  EXPECT_EQ(state(port), moved);
+  const json pending = moved["question"];
+  ASSERT_TRUE(pending.is_object());
+  EXPECT_EQ(pending["id"], id + 2);  // question 1, on image 0, was passed by the move
+  const Http after = http(port, "POST", "/api/answer",
+                          json{{"question_id", pending["id"]}, {"answer", pending["choices"][0]}}.dump(), kJson);
+  EXPECT_EQ(after.status, 200) << after.body;
+}
+
+}  // namespace
