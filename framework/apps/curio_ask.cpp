@@ -10,6 +10,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -354,6 +355,28 @@ std::string host_name_of(const std::string& host) {
   return host.substr(0, host.find(':'));
 }
 
+constexpr size_t kMaxBody = 64 * 1024;  ///< the largest request body read
+
+/// Answers a request whose body is not to be read, from its headers alone (true). A body
+/// must say how long it is: httplib (0.11) bounds only a Content-Length body by
+/// set_payload_max_length (and reads an oversized one to the end to discard it), but reads
+/// a chunked one, or inflates a compressed one, whole. A body refused here is never read,
+/// and with one request per connection never taken for a next request either.
+bool refuse_body(const httplib::Request& req, httplib::Response& res) {
+  if (req.has_header("Transfer-Encoding")) {
+    reply_error(res, 411, "send the body with a Content-Length (no Transfer-Encoding)");
+  } else if (req.has_header("Content-Encoding")) {
+    reply_error(res, 415, "a compressed body (Content-Encoding) is not accepted");
+  } else if (req.get_header_value_count("Content-Length") > 1) {
+    reply_error(res, 400, "more than one Content-Length header");
+  } else if (std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10) > kMaxBody) {
+    reply_error(res, 413, "the body is larger than " + std::to_string(kMaxBody / 1024) + " KiB");
+  } else {
+    return false;
+  }
+  return true;
+}
+
 /// A whole number >= 0 that fits an int under `key`, as the ids of /api/state are.
 std::optional<int> id_field(const nlohmann::json& body, const char* key) {
   if (!body.contains(key) || !body[key].is_number_unsigned()) return std::nullopt;
@@ -373,8 +396,13 @@ int run_web(Dialog& d, const Options& opt) {
     images[d.data.scenes[i].image_filename] = d.data.view.images[i].image_path;
 
   httplib::Server server;
-  server.set_payload_max_length(64 * 1024);
+  server.set_payload_max_length(kMaxBody);
+  // One request per connection: httplib keeps a connection open after a response even when
+  // the request's body was refused unread, and would then parse that body as requests. The
+  // page loses a millisecond a request by reconnecting.
+  server.set_keep_alive_max_count(1);
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
+    if (refuse_body(req, res)) return httplib::Server::HandlerResponse::Handled;
     if (!opt.token.empty()) {
       const std::string auth = req.get_header_value("Authorization");
       const bool ok = same_secret(auth, "Bearer " + opt.token) ||
@@ -481,7 +509,8 @@ int run_web(Dialog& d, const Options& opt) {
         name.find("..") != std::string::npos)
       return reply_error(res, 400, "an image name is a plain file name");
     const auto it = images.find(name);
-    if (it == images.end()) return reply_error(res, 404, "no image named '" + name + "' in the dataset");
+    if (it == images.end())
+      return reply_error(res, 404, "no image named " + curio::quoted_excerpt(name) + " in the dataset");
     std::string bytes;
     try {
       bytes = curio::read_file(it->second);

@@ -7,7 +7,10 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -131,6 +134,70 @@ TEST_F(HostileAsk, AReplyOrANextSentTwiceIsAppliedOnce) {
   const Http after = http(port, "POST", "/api/answer",
                           json{{"question_id", pending["id"]}, {"answer", pending["choices"][0]}}.dump(), kJson);
   EXPECT_EQ(after.status, 200) << after.body;
+}
+
+// A body must say how long it is. httplib applies the 64 KiB limit to Content-Length only:
+// a chunked or compressed body was read (or inflated) whole, and the error quoted it back.
+TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
+  const fs::path session = dir() / "session.json";
+  AskProcess server(args(session), dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  const json before = state(port);
+  const std::string file = read_text(session);
+  const std::string head = "POST /api/answer HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                           "Content-Type: application/json\r\n";
+  const std::string big = std::string(4 << 20, 'x');  // 4 MiB
+  auto expect_refused = [&](const Http& r, int status, double seconds, const std::string& what) {
+    EXPECT_EQ(r.status, status) << what << ": " << r.body.substr(0, 200);
+    EXPECT_LT(r.body.size(), 1000u) << what << ": the response quotes the body";
+    EXPECT_LT(seconds, 5.0) << what;
+    EXPECT_EQ(read_text(session), file) << what;
+    EXPECT_EQ(state(port), before) << what;
+  };
+  auto timed = [&](const std::string& request) {
+    const auto start = std::chrono::steady_clock::now();
+    const Http r = curio::testing::http_raw(port, request);
+    return std::make_pair(r, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  };
+
+  // 4 MiB in 64 KiB chunks: refused from the headers, before any chunk is read.
+  std::string chunked = head + "Transfer-Encoding: chunked\r\n\r\n";
+  const std::string payload = R"({"question_id": 0, "answer": ")" + big + R"("})";
+  for (size_t at = 0; at < payload.size(); at += 65536) {
+    const std::string piece = payload.substr(at, 65536);
+    char size[16];
+    std::snprintf(size, sizeof size, "%zx\r\n", piece.size());
+    chunked += size + piece + "\r\n";
+  }
+  chunked += "0\r\n\r\n";
+  const auto [c, c_seconds] = timed(chunked);
+  expect_refused(c, 411, c_seconds, "a chunked body");
+
+  // The same reply, gzip-compressed to a few KiB: refused before it is inflated.
+  std::ofstream(dir() / "reply.json", std::ios::binary) << payload;
+  ASSERT_EQ(std::system(("gzip -9 -c " + q(dir() / "reply.json") + " > " + q(dir() / "reply.gz")).c_str()), 0);
+  const std::string gz = read_text(dir() / "reply.gz");
+  ASSERT_LT(gz.size(), 64u * 1024);
+  const auto [z, z_seconds] = timed(head + "Content-Encoding: gzip\r\nContent-Length: " +
+                                    std::to_string(gz.size()) + "\r\n\r\n" + gz);
+  expect_refused(z, 415, z_seconds, "a gzip body");
+
+  // Over the limit by its Content-Length: refused at once, not read to the end to discard.
+  const auto [o, o_seconds] = timed(head + "Content-Length: 1000000000000\r\n\r\n" + payload.substr(0, 1 << 20));
+  expect_refused(o, 413, o_seconds, "a body of 1 TB announced");
+  EXPECT_LT(o_seconds, 2.0);
+  const std::string good = json{{"question_id", 0}, {"answer", before["question"]["choices"][0]}}.dump();
+  expect_refused(http(port, "POST", "/api/answer", good,
+                      {"Content-Type: application/json", "Content-Length: " + std::to_string(good.size())}),
+                 400, 0, "two Content-Length headers");
+
+  // Within the limit, a reply that is not a choice is named, not quoted whole.
+  const std::string long_reply = R"({"question_id": 0, "answer": ")" + std::string(60000, 'y') + R"("})";
+  const auto [l, l_seconds] = timed(head + "Content-Length: " + std::to_string(long_reply.size()) +
+                                    "\r\nConnection: close\r\n\r\n" + long_reply);
+  expect_refused(l, 400, l_seconds, "a long reply");
+  EXPECT_NE(l.parsed().value("error", "").find("yyyy"), std::string::npos) << l.body;
 }
 
 }  // namespace

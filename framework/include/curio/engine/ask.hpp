@@ -61,6 +61,11 @@ struct AskAnswer {
 inline constexpr const char* kAmbiguousReply = "ambiguous_question";
 inline constexpr const char* kInvalidReply = "invalid_question";
 
+/// What a message may show of text a client sent: at most `max` bytes of it (cut between
+/// UTF-8 characters, control characters as '?'), quoted, with its length when cut. An error
+/// never echoes a whole request body back.
+std::string quoted_excerpt(const std::string& text, size_t max = 40);
+
 class AskSession {
  public:
   /// Called with the complete session file (JSON) *before* a change is applied; when it

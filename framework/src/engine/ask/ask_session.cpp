@@ -55,6 +55,18 @@ struct Reader {
 
 }  // namespace
 
+std::string quoted_excerpt(const std::string& text, size_t max) {
+  size_t end = std::min(text.size(), max);
+  while (end > 0 && end < text.size() && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;
+  std::string out = "'";
+  for (size_t i = 0; i < end; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    out += c < 0x20 || c == 0x7F ? '?' : text[i];
+  }
+  if (end == text.size()) return out + "'";
+  return out + "...' (" + std::to_string(text.size()) + " bytes)";
+}
+
 AskSession::AskSession(const Dataset& data, Policy& policy, std::string policy_name,
                        VisualSystem& vision, std::string vision_name, AskConfig config)
     : data_(&data),
@@ -153,8 +165,8 @@ Answer AskSession::parse_reply(const std::string& reply) const {
   } else {
     std::string known;
     for (const auto& s : choices()) known += (known.empty() ? "" : ", ") + s;
-    throw AskRequestError(AskRequestError::bad_reply, "'" + reply +
-                                                          "' is not a reply to a question about " +
+    throw AskRequestError(AskRequestError::bad_reply, quoted_excerpt(reply) +
+                                                          " is not a reply to a question about " +
                                                           c.name + "; expected one of: " + known);
   }
   return out;
