@@ -401,6 +401,14 @@ int run_web(Dialog& d, const Options& opt) {
   // the request's body was refused unread, and would then parse that body as requests. The
   // page loses a millisecond a request by reconnecting.
   server.set_keep_alive_max_count(1);
+  // A connection that sends nothing, or half a request, holds a worker until a timeout: the
+  // defaults (5 s each, 8 workers) let twenty idle connections stall the page for 20 s. A
+  // request comes whole within milliseconds from a browser, and the pool is larger than
+  // the connections a browser opens, so a stray or hostile few cannot take every worker.
+  server.set_keep_alive_timeout(1);  // for the first request of a connection too
+  server.set_read_timeout(2, 0);
+  server.set_write_timeout(5, 0);
+  server.new_task_queue = [] { return new httplib::ThreadPool(64); };
   server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
     if (refuse_body(req, res)) return httplib::Server::HandlerResponse::Handled;
     if (!opt.token.empty()) {

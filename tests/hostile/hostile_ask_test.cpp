@@ -3,6 +3,7 @@
 // say how long they are, idle connections, Host headers that only look local, tokens that
 // need escaping, outputs that are inputs, session files that are not files. Each is refused
 // (a 4xx, or a located one-line error and exit 1) and changes nothing.
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -198,6 +200,56 @@ TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
                                     "\r\nConnection: close\r\n\r\n" + long_reply);
   expect_refused(l, 400, l_seconds, "a long reply");
   EXPECT_NE(l.parsed().value("error", "").find("yyyy"), std::string::npos) << l.body;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// Connections that connect and then send nothing, or half a request and then nothing.
+std::vector<int> idle_connections(int port, int n) {
+  std::vector<int> fds;
+  for (int i = 0; i < n; ++i) {
+    const int fd = curio::testing::connect_to(port);
+    if (fd < 0) continue;
+    const std::string half = "GET /api/state HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+    if (i % 2) ::send(fd, half.data(), half.size(), MSG_NOSIGNAL);
+    fds.push_back(fd);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // accepted, each on a worker
+  return fds;
+}
+
+// Twenty idle connections held every worker of httplib's pool (8) for its 5 s timeouts, and
+// stalled the page for 20 s. Short timeouts and a pool larger than a browser's connections
+// keep it answering; the server closes the idle ones and still stops at once.
+TEST_F(HostileAsk, IdleConnectionsDoNotStallTheServer) {
+  AskProcess server(args(dir() / "session.json"), dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+
+  std::vector<int> idle = idle_connections(port, 20);
+  ASSERT_EQ(idle.size(), 20u);
+  auto start = std::chrono::steady_clock::now();
+  const Http r = http(port, "GET", "/api/state");
+  EXPECT_EQ(r.status, 200);
+  EXPECT_LT(seconds_since(start), 2.0) << "GET /api/state behind 20 idle connections";
+
+  // The server ends each idle connection itself, within its read or keep-alive timeout.
+  start = std::chrono::steady_clock::now();
+  for (const int fd : idle) {
+    char buf[4096];
+    while (::recv(fd, buf, sizeof buf, 0) > 0) {
+    }
+    ::close(fd);
+  }
+  EXPECT_LT(seconds_since(start), 5.0) << "the idle connections were not closed by the server";
+
+  idle = idle_connections(port, 20);
+  start = std::chrono::steady_clock::now();
+  EXPECT_EQ(server.stop(), 0) << server.output();
+  EXPECT_LT(seconds_since(start), 4.0) << "SIGTERM with 20 idle connections open";
+  for (const int fd : idle) ::close(fd);
 }
 
 }  // namespace
