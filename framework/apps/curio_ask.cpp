@@ -4,9 +4,11 @@
 // replies, and trains its visual system after each image (docs/ask.md).
 #include <fcntl.h>
 #include <signal.h>
+#include <strings.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -349,10 +351,18 @@ bool same_secret(const std::string& given, const std::string& expected) {
   return diff == 0;
 }
 
-/// The name part of a Host header ("localhost:8080" -> "localhost", "[::1]:80" -> "[::1]").
-std::string host_name_of(const std::string& host) {
-  if (!host.empty() && host[0] == '[') return host.substr(0, host.find(']') + 1);
-  return host.substr(0, host.find(':'));
+/// A Host header that names this machine: localhost, 127.0.0.1 or [::1], then at most an
+/// optional ":PORT" of 1 to 5 digits. Nothing looser: "127.0.0.1:1@evil.com" or
+/// "localhost:evil" begin like a local name but are not one.
+bool names_this_machine(const std::string& host) {
+  for (const std::string name : {"localhost", "127.0.0.1", "[::1]"}) {
+    if (host.size() < name.size() || strncasecmp(host.c_str(), name.c_str(), name.size()) != 0) continue;
+    const std::string port = host.substr(name.size());
+    if (port.empty()) return true;
+    return port[0] == ':' && port.size() >= 2 && port.size() <= 6 &&
+           std::all_of(port.begin() + 1, port.end(), [](char c) { return c >= '0' && c <= '9'; });
+  }
+  return false;
 }
 
 constexpr size_t kMaxBody = 64 * 1024;  ///< the largest request body read
@@ -420,10 +430,15 @@ int run_web(Dialog& d, const Options& opt) {
         reply_error(res, 401, "missing or wrong token (send Authorization: Bearer T or ?token=T)");
         return httplib::Server::HandlerResponse::Handled;
       }
-    } else if (!is_loopback(host_name_of(req.get_header_value("Host")))) {
+    } else if (req.get_header_value_count("Host") != 1 ||
+               !names_this_machine(req.get_header_value("Host"))) {
       // Without a token only this machine may talk to us, and a web page must not reach us
-      // through a DNS name that resolves to 127.0.0.1 (DNS rebinding).
-      reply_error(res, 403, "the Host header must name this machine (localhost or 127.0.0.1)");
+      // through a DNS name that resolves to 127.0.0.1 (DNS rebinding). One Host header only:
+      // with two, a proxy and httplib could each read another.
+      reply_error(res, 403, req.get_header_value_count("Host") > 1
+                                ? "more than one Host header"
+                                : "the Host header must name this machine: localhost, 127.0.0.1 "
+                                  "or [::1], with an optional :PORT");
       return httplib::Server::HandlerResponse::Handled;
     }
     return httplib::Server::HandlerResponse::Unhandled;

@@ -202,6 +202,35 @@ TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
   EXPECT_NE(l.parsed().value("error", "").find("yyyy"), std::string::npos) << l.body;
 }
 
+// Without --token only this machine may talk to curio-ask, by a name that cannot be an
+// attacker's DNS name for 127.0.0.1. The Host check took the text before the first ':' and
+// the first of two Host headers.
+TEST_F(HostileAsk, AHostHeaderMustNameThisMachineExactly) {
+  AskProcess server(args(dir() / "session.json"), dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  const std::string p = std::to_string(port);
+  for (const std::string& host : std::vector<std::string>{"localhost", "localhost:" + p, "127.0.0.1", "127.0.0.1:" + p, "[::1]",
+                                 "[::1]:" + p, "LocalHost:80"})
+    EXPECT_EQ(http(port, "GET", "/api/state", "", {"Host: " + host}).status, 200) << host;
+  for (const std::string& host : std::vector<std::string>{"127.0.0.1:1@evil.com", "localhost:evil", "localhost:", "localhost:123456",
+                                 "localhost.evil.com", "127.0.0.1.nip.io", "evil.com", "evil.com:" + p,
+                                 "[::1]x", "[::1]:80:80", "127.0.0.1:80/", "localhost:8080 evil", ""}) {
+    const Http r = http(port, "GET", "/api/state", "", {"Host: " + host});
+    EXPECT_EQ(r.status, 403) << "Host: " << host;
+    EXPECT_TRUE(r.parsed().contains("error")) << host << ": " << r.body;
+  }
+  const std::vector<std::vector<std::string>> twice = {{"Host: localhost", "Host: evil.com"},
+                                                       {"Host: evil.com", "Host: localhost"},
+                                                       {"Host: localhost", "Host: localhost"}};
+  for (const auto& two : twice)
+    EXPECT_EQ(http(port, "GET", "/api/state", "", two).status, 403) << two[0] << ", " << two[1];
+  EXPECT_EQ(curio::testing::http_raw(port, "GET /api/state HTTP/1.1\r\nConnection: close\r\n\r\n").status, 403)
+      << "no Host header";
+  // Nothing refused reached the session.
+  EXPECT_EQ(json::parse(read_text(dir() / "session.json"))["answers"].size(), 0u);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
