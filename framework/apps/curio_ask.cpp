@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -387,6 +388,24 @@ bool refuse_body(const httplib::Request& req, httplib::Response& res) {
   return true;
 }
 
+/// `text` as one URL query value: every byte but A-Z a-z 0-9 - . _ ~ as %XX, so a token
+/// with '&', ' ' or '#' in it survives the printed address (httplib decodes it back).
+std::string percent_encoded(const std::string& text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (const char ch : text) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
+      out += ch;
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
 /// A whole number >= 0 that fits an int under `key`, as the ids of /api/state are.
 std::optional<int> id_field(const nlohmann::json& body, const char* key) {
   if (!body.contains(key) || !body[key].is_number_unsigned()) return std::nullopt;
@@ -572,7 +591,7 @@ int run_web(Dialog& d, const Options& opt) {
   const std::string shown_host = opt.host.find(':') != std::string::npos && opt.host[0] != '['
                                      ? "[" + opt.host + "]" : opt.host;
   std::printf("curio-ask: open http://%s:%d/%s\n", shown_host.c_str(), port,
-              opt.token.empty() ? "" : ("?token=" + opt.token).c_str());
+              opt.token.empty() ? "" : ("?token=" + percent_encoded(opt.token)).c_str());
   std::fflush(stdout);
   g_server = &server;
   server.listen_after_bind();

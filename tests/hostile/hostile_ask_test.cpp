@@ -231,6 +231,29 @@ TEST_F(HostileAsk, AHostHeaderMustNameThisMachineExactly) {
   EXPECT_EQ(json::parse(read_text(dir() / "session.json"))["answers"].size(), 0u);
 }
 
+// The address printed at start is the one a person pastes: a token with URL syntax in it
+// (&, space, #) must be percent-encoded there, and that address must let them in.
+TEST_F(HostileAsk, TheTokenIsEncodedInThePrintedAddress) {
+  std::vector<std::string> a = args(dir() / "session.json");
+  a.insert(a.end(), {"--token", "a&b #c+d%"});
+  AskProcess server(a, dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  const std::string out = server.stdout_text();
+  const std::string query = "?token=a%26b%20%23c%2Bd%25";
+  const std::string address = "http://127.0.0.1:" + std::to_string(port) + "/" + query;
+  EXPECT_NE(out.find("curio-ask: open " + address + "\n"), std::string::npos) << out;
+  // The printed address as it is: what follows host and port is the request target.
+  const size_t at = out.find("open http://");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string printed = out.substr(at + 12, out.find('\n', at) - at - 12);
+  const std::string target = printed.substr(printed.find('/'));
+  EXPECT_EQ(http(port, "GET", target).status, 200) << target;
+  EXPECT_EQ(http(port, "GET", "/api/state" + query).status, 200);
+  EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer a&b #c+d%"}).status, 200);
+  EXPECT_EQ(http(port, "GET", "/api/state?token=a%26b").status, 401);
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
