@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <strings.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,10 +24,12 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <curio/core/schema_io.hpp>
 #include <curio/engine/ask.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/file_util.hpp>
@@ -165,6 +168,83 @@ std::string labels_path(const Options& opt) {
   if (!opt.export_labels.empty()) return opt.export_labels;
   fs::path p(opt.session);
   return (p.parent_path() / (p.stem().string() + ".labels.json")).string();
+}
+
+// ---- outputs are not inputs ------------------------------------------------------------------
+
+/// The path with symlinks and "." / ".." resolved as far as it exists.
+fs::path resolved(const fs::path& p) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(p, ec);
+  if (ec) return p.lexically_normal();
+  const fs::path r = fs::weakly_canonical(absolute, ec);
+  return ec ? absolute.lexically_normal() : r;
+}
+
+/// A path as a file: its device and inode when it exists (after symlinks), so that a hard
+/// link, a symlink and another spelling of one file are one file, and its resolved path,
+/// which also matches a file not made yet, or "new/../file" (file, once new/ is made).
+struct FileKey {
+  std::optional<std::pair<dev_t, ino_t>> inode;
+  fs::path path;
+  explicit FileKey(const fs::path& p) : path(resolved(p)) {
+    struct stat st;
+    if (::stat(p.c_str(), &st) == 0) inode = std::make_pair(st.st_dev, st.st_ino);
+  }
+  bool operator==(const FileKey& o) const { return (inode && inode == o.inode) || path == o.path; }
+};
+
+struct NamedPath {
+  std::string what;  ///< "--export-labels", "the session file", ...
+  fs::path path;
+};
+
+/// The files curio-ask reads and must never write: the schema file, and every file under
+/// --data. The dataset's own files (scenes.json, .curio-owner, everything in images/)
+/// always count; any other is left out when it is curio-ask's own session, lock or labels
+/// file, which may be kept beside the dataset and resumed.
+std::vector<NamedPath> dataset_inputs(const Options& opt, const std::vector<FileKey>& own) {
+  std::vector<NamedPath> in;
+  // As load_schema finds it: a .yaml/.yml path, else a schema of the data directory.
+  const fs::path schema(opt.schema);
+  const bool is_path = schema.extension() == ".yaml" || schema.extension() == ".yml";
+  in.push_back({"the schema file",
+                is_path ? schema : fs::path(curio::data_directory()) / "schemas" / (opt.schema + ".yaml")});
+  std::error_code ec;
+  if (!fs::is_directory(opt.data, ec)) return in;  // load() says what is wrong with --data
+  for (fs::recursive_directory_iterator it(opt.data, fs::directory_options::skip_permission_denied, ec), end;
+       !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file(ec)) continue;
+    const fs::path relative = it->path().lexically_relative(opt.data);
+    const bool dataset_file =
+        relative == "scenes.json" || relative == ".curio-owner" || *relative.begin() == "images";
+    if (!dataset_file && std::find(own.begin(), own.end(), FileKey(it->path())) != own.end()) continue;
+    in.push_back({"a file of the dataset", it->path()});
+  }
+  return in;
+}
+
+/// An output never replaces an input: the labels file (--export-labels, or the one beside
+/// the session) and the session file are checked against every file curio-ask reads,
+/// before anything is written. `--export-labels S`, S the session file, replaced its
+/// replies; with the dataset's scenes.json it destroyed the dataset.
+void refuse_outputs_that_are_inputs(const Options& opt) {
+  const NamedPath session{"the session file", opt.session};
+  const NamedPath labels{opt.export_labels.empty() ? "the labels file beside --session" : "--export-labels",
+                         labels_path(opt)};
+  auto refuse = [](const NamedPath& out, const NamedPath& in) {
+    throw curio::Error(out.what + " '" + out.path.string() + "' is " + in.what + " '" + in.path.string() +
+                       "'; curio-ask never writes over a file it reads: choose another path");
+  };
+  const FileKey labels_key(labels.path), session_key(session.path);
+  if (labels_key == session_key) refuse(labels, session);
+  const std::vector<NamedPath> inputs =
+      dataset_inputs(opt, {session_key, FileKey(opt.session + ".lock"), labels_key});
+  for (const NamedPath& in : inputs) {
+    const FileKey key(in.path);
+    if (labels_key == key) refuse(labels, in);
+    if (session_key == key) refuse({"--session", session.path}, in);
+  }
 }
 
 /// Everything a dialog needs, in destruction order: the session refers to the plug-ins,
@@ -671,6 +751,7 @@ int main(int argc, char** argv) {
                          "(every request must then carry it)");
     if (opt.port < 0 || opt.port > 65535) throw curio::Error("--port must be 0..65535");
     if (!opt.tty) handle_stop_signals();
+    refuse_outputs_that_are_inputs(opt);
     SessionLock lock(opt.session);
     Dialog dialog;
     start_dialog(app, opt, dialog);

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -252,6 +253,91 @@ TEST_F(HostileAsk, TheTokenIsEncodedInThePrintedAddress) {
   EXPECT_EQ(http(port, "GET", "/api/state" + query).status, 200);
   EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer a&b #c+d%"}).status, 200);
   EXPECT_EQ(http(port, "GET", "/api/state?token=a%26b").status, 401);
+}
+
+/// Every file under `dir` with its bytes and every name in it (links included).
+std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> files = curio::testing::snapshot(dir);
+  for (const auto& e : fs::recursive_directory_iterator(dir)) files.emplace(e.path().string(), "");
+  return files;
+}
+
+// An output never overwrites an input: --export-labels (or the labels file beside the
+// session) and --session are refused, before anything is written, when they are the
+// session file, a file of the dataset or the schema, however they are spelt or linked.
+TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
+  // A copy of the dataset, with a file of its own beside scenes.json, and a session with
+  // one reply.
+  const fs::path work = dir() / "work", d = work / "data", session = work / "session.json";
+  fs::create_directories(work);
+  fs::copy(data(), d, fs::copy_options::recursive);
+  std::ofstream(d / "images" / "notes.labels.json") << "{}";
+  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/schemas/clevr.yaml", work / "schema.yaml");
+  std::vector<std::string> a = args(session);
+  a[1] = d.string();
+  {
+    AskProcess server(a, dir(), "first");
+    ASSERT_TRUE(server.ready()) << server.output();
+    const json st = state(server.port());
+    ASSERT_EQ(http(server.port(), "POST", "/api/answer",
+                   json{{"question_id", 0}, {"answer", st["question"]["choices"][0]}}.dump(), kJson).status, 200);
+  }
+  fs::create_symlink(session, work / "link.json");
+  fs::create_hard_link(d / "scenes.json", work / "hard.json");
+  const std::string image = (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
+  const auto before = tree(work);
+
+  struct Case {
+    std::vector<std::string> args;
+    std::string output, input;  // the two paths the error must name
+  };
+  const std::string sp = session.string();
+  auto with = [&](std::vector<std::string> extra, const std::string& session_path = "",
+                  const std::string& schema = "") {
+    std::vector<std::string> v = a;
+    if (!session_path.empty()) v[7] = session_path;
+    if (!schema.empty()) v[3] = schema;
+    v.insert(v.end(), extra.begin(), extra.end());
+    return v;
+  };
+  const std::string dotted = (work / "." / "data" / ".." / "session.json").string();
+  const std::string unmade = (work / "new" / ".." / "session.json").string();
+  const std::vector<Case> cases = {
+      {with({"--export-labels", sp}), sp, sp},
+      {with({"--export-labels", dotted}), dotted, sp},
+      {with({"--export-labels", unmade}), unmade, sp},  // new/ would be made, then ../
+      {with({"--export-labels", (work / "link.json").string()}), (work / "link.json").string(), sp},
+      {with({"--export-labels", (d / "scenes.json").string()}), (d / "scenes.json").string(), "scenes.json"},
+      {with({"--export-labels", (work / "hard.json").string()}), (work / "hard.json").string(), "scenes.json"},
+      {with({"--export-labels", image}), image, image},
+      {with({"--export-labels", (work / "schema.yaml").string()}, "", (work / "schema.yaml").string()),
+       (work / "schema.yaml").string(), (work / "schema.yaml").string()},
+      // The default labels file, <session>.labels.json, is a file of the dataset.
+      {with({}, (d / "images" / "notes.json").string()), (d / "images" / "notes.labels.json").string(),
+       (d / "images" / "notes.labels.json").string()},
+      {with({"--export-labels", (d / ".curio-owner").string()}), (d / ".curio-owner").string(), ".curio-owner"},
+      {with({}, (d / "scenes.json").string()), (d / "scenes.json").string(), (d / "scenes.json").string()},
+  };
+  for (const Case& c : cases) {
+    std::string line;
+    for (const auto& arg : c.args) line += " " + q(arg);
+    // --tty from /dev/null: a run that is wrongly let through ends at once.
+    const auto r = curio::testing::run_tool("curio-ask", line.substr(1) + " --tty </dev/null", root_);
+    EXPECT_EQ(r.code, 1) << line << "\n" << r.out;
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    EXPECT_NE(r.out.find("curio-ask never writes over a file it reads"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("'" + c.output + "'"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(c.input), std::string::npos) << r.out;
+    EXPECT_EQ(tree(work), before) << line << "\n" << r.out;
+  }
+  // A session and labels kept beside the dataset's files are curio-ask's own: they resume.
+  AskProcess inside(with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
+                    dir(), "inside");
+  ASSERT_TRUE(inside.ready()) << inside.output();
+  EXPECT_EQ(inside.stop(), 0);
+  AskProcess again(with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
+                   dir(), "again");
+  EXPECT_TRUE(again.ready()) << again.output();
 }
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
