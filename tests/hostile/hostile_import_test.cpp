@@ -2,6 +2,8 @@
 // Hostile inputs to curio-data import-clevr / import-boxes / generate: output directories
 // that hold other data, paths that leave --out, images and numbers that are not what they
 // claim. Each is refused with one line, a non-zero exit, and nothing written or removed.
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -125,6 +127,14 @@ TEST_F(HostileImport, ImagesThatAreNotWhatTheyClaim) {
   expect_refused(scenes_, "is truncated or corrupt");
   write(images() / name, "this is not a PNG\n");
   expect_refused(scenes_, "neither a PNG nor a JPEG");
+  // Not a file: opening a named pipe would wait for a writer for ever.
+  fs::remove(images() / name);
+  ASSERT_EQ(::mkfifo((images() / name).c_str(), 0644), 0);
+  expect_refused(scenes_, "' is a named pipe (FIFO), not an image file");
+  fs::remove(images() / name);
+  fs::create_directory(images() / name);
+  expect_refused(scenes_, "' is a directory, not an image file");
+  fs::remove(images() / name);
   std::string huge = png.substr(0, 33);
   for (int k : {16, 20}) {  // IHDR width and height: 1,000,000 each
     huge[k] = 0, huge[k + 1] = 0x0f, huge[k + 2] = 0x42, huge[k + 3] = 0x40;

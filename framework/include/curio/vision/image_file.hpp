@@ -16,7 +16,8 @@ struct ImageFileSize {
 };
 
 /// Reads only the header of a PNG or JPEG file and returns its pixel size. Throws
-/// curio::Error naming the path for a missing, empty or unreadable file, a file that is
+/// curio::Error naming the path for a missing, empty or unreadable file, one that is not a
+/// regular file (a directory, or a named pipe, which is never waited on), a file that is
 /// neither PNG nor JPEG, a malformed header, or a side outside 1..kMaxImageSide.
 ImageFileSize probe_image_file(const std::string& path);
 

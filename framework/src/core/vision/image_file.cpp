@@ -6,7 +6,7 @@
 #include <unistd.h>
 
 #include <cstdint>
-#include <fstream>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/core/utils/logger.hpp>
@@ -17,10 +17,12 @@
 namespace curio {
 namespace {
 
-std::vector<unsigned char> read_bytes(const std::string& path) {
+/// The file's first `limit` bytes (all of them when 0), read without blocking: a named
+/// pipe would wait for a writer for ever, and a directory reads as nothing.
+std::vector<unsigned char> read_bytes(const std::string& path, size_t limit = 0) {
   if (::access(path.c_str(), R_OK) != 0)
     throw Error("image '" + path + "' does not exist or cannot be read");
-  const std::string bytes = read_regular_file(path, kMaxImageBytes, "an image");
+  const std::string bytes = read_regular_file(path, kMaxImageBytes, "image", "an image file", limit);
   return std::vector<unsigned char>(bytes.begin(), bytes.end());
 }
 
@@ -106,15 +108,8 @@ ImageFileSize size_of(const std::vector<unsigned char>& b, const std::string& pa
 }  // namespace
 
 ImageFileSize probe_image_file(const std::string& path) {
-  if (::access(path.c_str(), R_OK) != 0)
-    throw Error("image '" + path + "' does not exist or cannot be read");
-  require_regular_file(path, kMaxImageBytes, "an image");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("image '" + path + "' does not exist or cannot be read");
   // A PNG header fits in 33 bytes; a JPEG's frame header may follow large EXIF segments.
-  std::vector<unsigned char> head(1 << 16);
-  in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
-  head.resize(static_cast<size_t>(in.gcount()));
+  std::vector<unsigned char> head = read_bytes(path, 1 << 16);
   if (is_jpeg(head) && head.size() == (1u << 16)) head = read_bytes(path);
   return size_of(head, path);
 }
