@@ -69,6 +69,10 @@ class HostileAsk : public ::testing::Test {
 };
 fs::path HostileAsk::root_;
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 // A reply or a move that is sent twice (a double click, a retry after a lost response) is
 // applied once: the copy names a question or an image that is no longer current.
 TEST_F(HostileAsk, AReplyOrANextSentTwiceIsAppliedOnce) {
@@ -161,7 +165,7 @@ TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
   auto timed = [&](const std::string& request) {
     const auto start = std::chrono::steady_clock::now();
     const Http r = curio::testing::http_raw(port, request);
-    return std::make_pair(r, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    return std::make_pair(r, seconds_since(start));
   };
 
   // 4 MiB in 64 KiB chunks: refused from the headers, before any chunk is read.
@@ -340,8 +344,62 @@ TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
   EXPECT_TRUE(again.ready()) << again.output();
 }
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+// curio-ask reads only regular files of a sane size. A directory as the session file was
+// "not valid JSON", and a named pipe blocked the tool for ever; so did a pipe in place of
+// scenes.json or an image. Each is now a one-line error naming the path, at once.
+TEST_F(HostileAsk, FilesThatAreNotRegularAreRefusedAtOnce) {
+  const fs::path work = dir() / "work", d = work / "data";
+  fs::create_directories(work / "folder.json");
+  ASSERT_EQ(::mkfifo((work / "pipe.json").c_str(), 0644), 0);
+  { std::ofstream(work / "huge.json"); }
+  fs::resize_file(work / "huge.json", (64u << 20) + 1);  // sparse: no disk is used
+  fs::copy(data(), d, fs::copy_options::recursive);
+
+  struct Case {
+    std::string data, session, expected;
+  };
+  const std::string image = (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
+  const std::vector<Case> cases = {
+      {data().string(), (work / "folder.json").string(),
+       "session '" + (work / "folder.json").string() + "' is a directory, not a session file"},
+      {data().string(), (work / "pipe.json").string(),
+       "session '" + (work / "pipe.json").string() + "' is a named pipe (FIFO), not a session file"},
+      {data().string(), "/dev/null", "session '/dev/null' is a device, not a session file"},
+      {data().string(), (work / "huge.json").string(),
+       "session '" + (work / "huge.json").string() + "' is larger than 64 MiB, not a session file"},
+      {d.string(), (work / "s1.json").string(),
+       "dataset file '" + (d / "scenes.json").string() + "' is a named pipe (FIFO), not a scenes.json file"},
+      {d.string(), (work / "s2.json").string(), "image '" + image + "' is a named pipe (FIFO), not an image file"},
+  };
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    // The dataset's scenes.json, then one of its images, becomes a pipe.
+    if (i == 4) {
+      fs::rename(d / "scenes.json", work / "scenes.json");
+      ASSERT_EQ(::mkfifo((d / "scenes.json").c_str(), 0644), 0);
+    }
+    if (i == 5) {
+      fs::remove(d / "scenes.json");
+      fs::rename(work / "scenes.json", d / "scenes.json");
+      fs::remove(image);
+      ASSERT_EQ(::mkfifo(image.c_str(), 0644), 0);
+    }
+    const auto before = tree(work);
+    const auto start = std::chrono::steady_clock::now();
+    // The default vision reads every image at start; `timeout`: the old tool never ended.
+    const auto r = curio::testing::run_command(
+        "timeout 20 " + q(curio::testing::ask_binary()) + " --data " + q(c.data) + " --schema clevr --session " +
+            q(c.session) + " --port 0",
+        root_ / ".io");
+    EXPECT_LT(seconds_since(start), 10.0) << c.session;
+    EXPECT_EQ(r.exit_code, 1) << c.session << ": " << r.all();
+    EXPECT_EQ(r.out, "") << c.session;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+    if (i < 5) {  // refused before the lock file is made
+      EXPECT_EQ(tree(work), before) << c.session << ": something was written";
+    }
+  }
 }
 
 /// Connections that connect and then send nothing, or half a request and then nothing.
