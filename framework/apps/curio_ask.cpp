@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/core/schema_io.hpp>
+#include <curio/core/bounded_read.hpp>
 #include <curio/engine/ask.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/file_util.hpp>
@@ -89,55 +90,13 @@ class SessionLock {
 
 // ---- reading files ---------------------------------------------------------------------------
 
-constexpr off_t kMaxFileBytes = off_t(64) << 20;  ///< a session file or an image
+constexpr std::uintmax_t kMaxSessionBytes = std::uintmax_t(64) << 20;
 
-/// Why a file of this status cannot be read as `noun`, or "" when it can: a directory or a
-/// device reads as nothing or for ever, and opening a named pipe blocks until someone
-/// writes to it. The size bound keeps a wrong file from filling the memory.
-std::string unreadable_because(const struct stat& st, const std::string& noun, bool bounded = true) {
-  if (S_ISDIR(st.st_mode)) return "is a directory, not " + noun;
-  if (S_ISFIFO(st.st_mode)) return "is a named pipe (FIFO), not " + noun;
-  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "is a device, not " + noun;
-  if (!S_ISREG(st.st_mode)) return "is not a regular file, not " + noun;
-  if (bounded && st.st_size > kMaxFileBytes) return "is larger than 64 MiB, not " + noun;
-  return "";
-}
-
-/// Refuses (curio::Error "WHAT 'PATH' is a directory, not NOUN") a path that exists and is
-/// not a regular file of at most 64 MiB (any size unless `bounded`), following symlinks.
-/// One that does not exist passes: the caller knows whether that is fine.
-void require_regular_file(const std::string& path, const std::string& what, const std::string& noun,
-                          bool bounded = true) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0) return;
-  if (const std::string why = unreadable_because(st, noun, bounded); !why.empty())
-    throw curio::Error(what + " '" + path + "' " + why);
-}
-
-/// The whole of a regular file of at most 64 MiB. Opened without blocking and checked on
-/// the open descriptor, so a pipe put in the file's place after a check cannot hang us.
-std::string read_regular_file(const std::string& path, const std::string& what, const std::string& noun) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) throw curio::Error("cannot read " + what + " '" + path + "': " + std::strerror(errno));
-  struct stat st;
-  std::string why =
-      ::fstat(fd, &st) != 0 ? "cannot be read: " + std::string(std::strerror(errno)) : unreadable_because(st, noun);
-  std::string bytes(why.empty() ? static_cast<size_t>(st.st_size) : 0, '\0');
-  size_t got = 0;
-  while (got < bytes.size()) {  // at most the size fstat gave: a file that grows is cut there
-    const ssize_t n = ::read(fd, &bytes[got], bytes.size() - got);
-    if (n == 0) break;
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      why = std::string("cannot be read: ") + std::strerror(errno);
-      break;
-    }
-    got += static_cast<size_t>(n);
-  }
-  bytes.resize(got);
-  ::close(fd);
-  if (!why.empty()) throw curio::Error(what + " '" + path + "' " + why);
-  return bytes;
+/// Refuses a path that exists and is not a regular file of at most `max_bytes` (one that
+/// does not exist passes: the caller knows whether that is fine).
+void require_if_present(const std::string& path, std::uintmax_t max_bytes, const std::string& what,
+                        const std::string& noun) {
+  if (fs::exists(path)) curio::require_regular_file(path, max_bytes, what, noun);
 }
 
 /// A plug-in named as on curio-run's command line: a registered type, or a .so path.
@@ -164,7 +123,7 @@ curio::Dataset load(const Options& opt) {
     curio::ImageRef& ref = d.view.images[i];
     // The visual system reads every image whole (probe_image_file, which refused a pipe
     // already, reads only the header).
-    require_regular_file(ref.image_path, "image", "an image file");
+    require_if_present(ref.image_path, curio::kMaxImageBytes, "image", "an image file");
     if ((ref.width > 0 && ref.height > 0) || !fs::exists(ref.image_path)) continue;
     const curio::ImageFileSize size = curio::probe_image_file(ref.image_path);
     ref.width = d.scenes[i].width = size.width;
@@ -326,7 +285,7 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   const bool resume = fs::exists(opt.session);
   if (resume) {
     try {
-      saved = nlohmann::json::parse(read_regular_file(opt.session, "session", "a session file"));
+      saved = nlohmann::json::parse(curio::read_regular_file(opt.session, kMaxSessionBytes, "session", "a session file"));
     } catch (const nlohmann::json::exception& e) {
       throw curio::Error(opt.session + ": not valid JSON (" + e.what() + ")");
     }
@@ -691,7 +650,7 @@ int run_web(Dialog& d, const Options& opt) {
       return reply_error(res, 404, "no image named " + curio::quoted_excerpt(name) + " in the dataset");
     std::string bytes;
     try {
-      bytes = read_regular_file(it->second, "image", "an image file");
+      bytes = curio::read_regular_file(it->second, curio::kMaxImageBytes, "image", "an image file");
     } catch (const std::exception& e) {
       return reply_error(res, 404, e.what());
     }
@@ -809,10 +768,10 @@ int main(int argc, char** argv) {
     if (!opt.tty) handle_stop_signals();
     refuse_outputs_that_are_inputs(opt);
     // Before the lock file is made: a wrong --session writes nothing.
-    require_regular_file(opt.session, "session", "a session file");
+    require_if_present(opt.session, kMaxSessionBytes, "session", "a session file");
     // scenes.json may be large (every tool reads it whole): a regular file is all it must be.
-    require_regular_file((fs::path(opt.data) / "scenes.json").string(), "dataset file", "a scenes.json file",
-                         false);
+    require_if_present((fs::path(opt.data) / "scenes.json").string(), curio::kMaxDataFileBytes,
+                       "dataset file", "a scenes.json file");
     SessionLock lock(opt.session);
     Dialog dialog;
     start_dialog(app, opt, dialog);

@@ -52,7 +52,7 @@ fs::path HostileReads::root_;
 TEST_F(HostileReads, NonRegularFilesAreRefusedAtOnce) {
   const std::pair<std::string, std::string> cases[] = {
       {"--set policies.1.type=learned --set policies.1.params.checkpoint=" + q(root_ / "fifo"),
-       "is a FIFO, not a checkpoint"},
+       "is a named pipe (FIFO), not a checkpoint"},
       {"--set policies.1.type=learned --set policies.1.params.checkpoint=/dev/zero",
        "'/dev/zero' is a device, not a checkpoint"},
       {"--set policies.1.type=learned --set policies.1.params.checkpoint=" + q(root_),
@@ -81,7 +81,7 @@ TEST_F(HostileReads, NonRegularFilesAreRefusedAtOnce) {
                         q(clevr / "images") + " --out " + q(root_ / "imported"),
       root_);
   EXPECT_NE(imp.code, 0) << imp.out;
-  EXPECT_NE(imp.out.find("is a FIFO, not an image"), std::string::npos) << imp.out;
+  EXPECT_NE(imp.out.find("is a named pipe (FIFO), not an image file"), std::string::npos) << imp.out;
 }
 
 TEST_F(HostileReads, TooManyObjectsAreRefusedWhereTheSceneIsRead) {

@@ -21,7 +21,7 @@ std::string read_file(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0)
     throw ConfigError(path, 0, 0, std::string("cannot read file: ") + std::strerror(errno));
   try {
-    return read_regular_file(path, kMaxDataFileBytes, "a JSON file");
+    return read_regular_file(path, kMaxDataFileBytes, "file", "a JSON file");
   } catch (const Error& e) {
     throw ConfigError(e.what());
   }

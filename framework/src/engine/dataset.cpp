@@ -42,7 +42,7 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
                       "' a curio dataset directory?)");
   std::string bytes;
   try {
-    bytes = read_regular_file(scenes_path.string(), kMaxDataFileBytes, "a scenes.json file");
+    bytes = read_regular_file(scenes_path.string(), kMaxDataFileBytes, "scenes file", "a scenes.json file");
   } catch (const Error& e) {
     throw ConfigError(e.what());
   }

@@ -142,7 +142,7 @@ void StagingDirectory::commit() {
 }
 
 std::string read_file(const std::string& path) {
-  return read_regular_file(path, kMaxDataFileBytes, "a file curio reads");
+  return read_regular_file(path, kMaxDataFileBytes, "file", "a file curio reads");
 }
 
 namespace {

@@ -147,7 +147,7 @@ class LearnedPolicy final : public Policy {
     if (!path.empty()) {
       try {
         // A FIFO or /dev/zero named as the checkpoint would be read for ever.
-        load_state(read_regular_file(path, kMaxCheckpointBytes, "a checkpoint"));
+        load_state(read_regular_file(path, kMaxCheckpointBytes, "checkpoint", "a checkpoint"));
       } catch (const Error& e) {
         throw config.error("checkpoint", e.what());
       }

@@ -4,6 +4,7 @@
 // would block or be read for ever; a directory gives a misleading parse error.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -15,14 +16,17 @@ inline constexpr std::uintmax_t kMaxCheckpointBytes = 1ull << 30;
 inline constexpr std::uintmax_t kMaxDataFileBytes = 4ull << 30;  ///< scenes.json, CSVs, JSON
 
 /// Throws curio::Error unless `path` is a regular file of at most `max_bytes`. The message
-/// says what the file should have been: "'x' is a directory, not a checkpoint".
+/// names the file as `what` and says what it should have been (`noun`): "checkpoint 'x' is a
+/// directory, not a checkpoint"; "cannot read checkpoint 'x': No such file or directory".
 void require_regular_file(const std::string& path, std::uintmax_t max_bytes,
-                          const std::string& expected);
+                          const std::string& what, const std::string& noun);
 
-/// The whole file, after the same checks. It never blocks on a FIFO (the file is opened
-/// non-blocking and refused unless regular), and it stops at `max_bytes` even if the file
+/// The whole file (or its first `prefix` bytes when `prefix` > 0), after the same checks.
+/// It never blocks on a named pipe (the file is opened non-blocking and refused unless
+/// regular, checked on the open descriptor), and it stops at `max_bytes` even if the file
 /// grows while it is read.
 std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes,
-                              const std::string& expected);
+                              const std::string& what, const std::string& noun,
+                              std::size_t prefix = 0);
 
 }  // namespace curio
