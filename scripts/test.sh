@@ -17,10 +17,12 @@ if [ "${1:-}" = "--sanitize" ]; then
   [ -f "$CURIO_BUILD_DIR/CMakeCache.txt" ] || export CC=gcc CXX=g++
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  # Full stacks for every allocation (about 30% slower): a leak inside a library built
-  # without frame pointers (Open MPI) is otherwise one frame deep, too short to match
-  # scripts/lsan.supp, whose entries each name a library that is not curio's.
-  export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0:fast_unwind_on_malloc=0"
+  # Full stacks for every allocation (about 30% slower) only where Open MPI runs: a leak
+  # inside a library built without frame pointers is otherwise one frame deep, too short to
+  # match scripts/lsan.supp, whose entries each name a library that is not curio's. MPI is
+  # initialised only under mpirun, so the other tests keep the fast unwinder.
+  export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+  full_stacks="$LSAN_OPTIONS:fast_unwind_on_malloc=0"
   started=$SECONDS
   status=0
   if ! "$root/scripts/build.sh"; then
@@ -35,7 +37,15 @@ if [ "${1:-}" = "--sanitize" ]; then
     cmake --build "$CURIO_BUILD_DIR" -j "${CURIO_JOBS:-$(nproc)}" -- "${keep_going[@]}" || true
   fi
   built=$SECONDS
-  (cd "$CURIO_BUILD_DIR" && ctest --output-on-failure -j "${CURIO_JOBS:-$(nproc)}" "$@") || status=1
+  jobs=(-j "${CURIO_JOBS:-$(nproc)}")
+  if [ $# -eq 0 ]; then
+    (cd "$CURIO_BUILD_DIR" && ctest --output-on-failure "${jobs[@]}" -E Mpi) || status=1
+    (cd "$CURIO_BUILD_DIR" && LSAN_OPTIONS="$full_stacks" ctest --output-on-failure "${jobs[@]}" -R Mpi) ||
+      status=1
+  else
+    (cd "$CURIO_BUILD_DIR" && LSAN_OPTIONS="$full_stacks" ctest --output-on-failure "${jobs[@]}" "$@") ||
+      status=1
+  fi
   echo "test: sanitized build $((built - started)) s, tests $((SECONDS - built)) s" \
        "($CURIO_BUILD_DIR)"
   exit $status
