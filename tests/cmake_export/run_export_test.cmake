@@ -86,3 +86,26 @@ if(NOT csv MATCHES ",answer,")
   message(FATAL_ERROR "the out-of-tree policy got no valid answer:\n${csv}")
 endif()
 message(STATUS "out-of-tree policy ran through the installed curio-run")
+
+# docs/tutorial.md, step by step: the example builds against the installed SDK, and its
+# experiment file runs as the tutorial says, from the example's own folder. So the
+# tutorial cannot rot without this test failing.
+file(COPY ${EXAMPLE_DIR}/ DESTINATION ${WORK_DIR}/tutorial)
+run(${CMAKE_COMMAND} -S ${WORK_DIR}/tutorial -B ${WORK_DIR}/tutorial/build
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/tutorial/build)
+execute_process(COMMAND ${prefix}/bin/curio-run first_baseline.yaml --quiet
+                        --set datasets.small.generate.count=12 --set protocol.images_per_fold=4
+                WORKING_DIRECTORY ${WORK_DIR}/tutorial RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the tutorial's experiment failed (${rc}):\n${out}\n${err}")
+endif()
+file(READ ${WORK_DIR}/tutorial/results/first_baseline/table.md table)
+foreach(row "| Most uncertain |" "| Most uncertain (repeats refused) |" "| Random |")
+  string(FIND "${table}" "${row}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "the tutorial's table has no row '${row}':\n${table}")
+  endif()
+endforeach()
+message(STATUS "the tutorial's baseline built and ran against the installed SDK")
