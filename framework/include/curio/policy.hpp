@@ -36,8 +36,8 @@ struct RoundState {
   const Answer* last_answer = nullptr;
   QuestionComposer* composer = nullptr;       ///< never null during an engine run
   /// G^v: the visual system's beliefs about this image, from before the dialog (what f_v
-  /// made the memory's bottom-up entries from); never null during an engine run. Appended
-  /// in 1.1: plug-ins built against 1.0 never read it.
+  /// made the memory's bottom-up entries from); never null during an engine run. The last
+  /// field, so that the struct only ever grows at its end.
   const VisualGraph* visual = nullptr;
 };
 

@@ -153,7 +153,6 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
       spdlog::warn("{}: taking over a stale lock of {} (pid {} on {} since {}, no longer running)",
                    dir_, h.tool.empty() ? "?" : h.tool, h.pid, h.host, h.since);
       fs::remove(path_, ec);
-      took_over_ = true;
       continue;
     }
     throw Error("output directory '" + dir_ + "' is being written by " +

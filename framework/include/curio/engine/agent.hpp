@@ -52,9 +52,6 @@ struct Agent {
   void observe(const RoundOutcome& outcome) const {
     call_plugin(policy_name, "observe", [&] { policy->observe(outcome); });
   }
-  void train_vision(const TrainingRequest& request) const {
-    call_plugin(vision_name, "train", [&] { vision->train(request); });
-  }
   void end_episode() const {
     call_plugin(policy_name, "end_episode", [&] { policy->end_episode(); });
   }

@@ -44,7 +44,6 @@ struct DatasetSpec {
   std::string where;
 };
 
-/// When an image's dialog ends before its budget T (it always ends at T).
 /// The evaluation protocol (paper section 5.2) and the dialog budget.
 struct Protocol {
   int folds = 12;

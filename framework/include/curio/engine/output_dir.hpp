@@ -50,12 +50,9 @@ class DirectoryLock {
   DirectoryLock& operator=(const DirectoryLock&) = delete;
 
   const std::string& directory() const { return dir_; }
-  /// Whether this lock replaced a stale one (its holder was dead).
-  bool took_over() const { return took_over_; }
 
  private:
   std::string dir_, path_;
-  bool took_over_ = false;
 };
 
 }  // namespace curio
