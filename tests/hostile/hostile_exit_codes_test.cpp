@@ -17,9 +17,7 @@ const char* const kTools[] = {"curio-run",    "curio-train",  "curio-report", "c
 class ExitCodes : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / ("curio_exit_codes_" + std::to_string(::getpid()));
-    fs::create_directories(root_);
-    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    root_ = curio::testing::suite_root("exit_codes");
   }
   void TearDown() override { fs::remove_all(root_); }
   std::string tiny(const std::string& name) const {

@@ -15,20 +15,14 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
+using curio::testing::write;
 using curio::testing::read_text;
 using curio::testing::snapshot;
-
-void write(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << bytes;
-}
 
 class HostileInputs : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("curio_hostile_inputs_" + std::to_string(::getpid()));
-    fs::create_directories(root_);
-    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    root_ = curio::testing::suite_root("hostile_inputs");
     ::setenv("CURIO_SOURCE_TREE", "", 1);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }

@@ -16,18 +16,12 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
-
-void write(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << bytes;
-}
+using curio::testing::write;
 
 class HostileNames : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("curio_hostile_names_" + std::to_string(::getpid()));
-    fs::create_directories(root_);
-    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    root_ = curio::testing::suite_root("hostile_names");
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 

@@ -19,19 +19,13 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
+using curio::testing::write;
 using curio::testing::read_text;
-
-void write(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << bytes;
-}
 
 class HostileReads : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("curio_hostile_reads_" + std::to_string(::getpid()));
-    fs::create_directories(root_);
-    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    root_ = curio::testing::suite_root("hostile_reads");
     ::mkfifo((root_ / "fifo").c_str(), 0600);
     // A run that renders the dataset once.
     ASSERT_EQ(run("--set output_dir=" + q(root_ / "first")).code, 0);

@@ -17,20 +17,14 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
+using curio::testing::write;
 using curio::testing::read_text;
 using curio::testing::snapshot;
-
-void write(const fs::path& p, const std::string& bytes) {
-  fs::create_directories(p.parent_path());
-  std::ofstream(p, std::ios::binary) << bytes;
-}
 
 class HostileResults : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = fs::temp_directory_path() / ("curio_hostile_results_" + std::to_string(::getpid()));
-    fs::create_directories(root_);
-    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+    root_ = curio::testing::suite_root("hostile_results");
     // One finished run that the damage tests copy.
     const auto r = run(q(tiny_file()) + out("good"));
     ASSERT_EQ(r.code, 0) << r.out;

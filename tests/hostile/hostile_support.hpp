@@ -2,7 +2,11 @@
 // Helpers of the hostile-input suite: run a tool, snapshot a directory tree.
 #pragma once
 
+#include <unistd.h>
+
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -34,5 +38,21 @@ inline std::map<std::string, std::string> snapshot(const std::filesystem::path& 
 }
 
 inline std::string q(const std::filesystem::path& p) { return shell_quote(p.string()); }
+
+/// Writes `bytes` to `p`, creating its folders: the hostile tests' way to plant a file.
+inline void write(const std::filesystem::path& p, const std::string& bytes) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p, std::ios::binary) << bytes;
+}
+
+/// A suite's scratch folder, /tmp/curio_<name>_<pid>, created, with a data cache of its own
+/// (CURIO_CACHE_DIR), so that suites running side by side never share a rendered dataset.
+inline std::filesystem::path suite_root(const std::string& name) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / ("curio_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(root);
+  ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
+  return root;
+}
 
 }  // namespace curio::testing
