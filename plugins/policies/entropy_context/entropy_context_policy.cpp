@@ -10,12 +10,11 @@
 //                         and c_k > 0, else none (a zero-hop question: a neighbour with
 //                         nothing known is no ground, even at min_context 0)
 //
-// min_context = 0.7 (was 0.2) comes from experiments/sweeps/ec_min_context_val.yaml, on the
-// Standard *val* split (4 folds of 50): R@50 84.7 / 85.8 / 86.8 / 81.6 for 0.5 / 0.6 / 0.7 /
-// 0.8 and 65.1 for 0.2 (seed 2018; 0.6 and 0.7 tie at seed 1, docs/results.md). A low bar
-// grounds questions on objects with one known attribute ("the sphere"), whose descriptions
-// are rarely unique: at 0.2, 61% of its one-hop questions came
-// back ambiguous and 23% invalid. Only a mostly-known neighbour is a reliable reference.
+// The default min_context is chosen on the Standard *val* split by
+// experiments/sweeps/ec_min_context_val.yaml (its numbers, with their command, are in
+// docs/results.md). A low bar grounds questions on objects with one known attribute ("the
+// sphere"), whose descriptions are rarely unique, so most of those one-hop questions come
+// back ambiguous or invalid: only a mostly-known neighbour is a reliable reference.
 //
 // Ties in j* go to the lowest index. Early in a dialog (nothing known) every c_k is 0 and it
 // behaves like Entropy with zero-hop questions; as neighbours become known it grounds on
