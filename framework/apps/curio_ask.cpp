@@ -50,13 +50,28 @@ namespace {
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
+/// A plug-in as a session file keeps it: its type or .so path, and the params given to it
+/// as YAML scalar texts, paths made absolute so that a resume from another folder reads
+/// the same files. Params left out take the plug-in's defaults.
+struct PluginChoice {
+  std::string name;
+  std::map<std::string, std::string> params;
+};
+
 struct Options {
-  std::string data, schema, policy = "entropy", vision, host = "127.0.0.1", token;
-  std::string session = "curio-ask-session.json", export_labels;
+  std::string data, schema, policy = "learned", vision, host = "127.0.0.1", token;
+  std::string session = "curio-ask-session.json", export_labels, experiment;
+  std::vector<std::string> params;  ///< --param KEY=VALUE, in order
   int port = 8080, rounds = 20;
   uint64_t seed = 0;
   bool tty = false;
   std::string log_level = "warn";
+
+  // Resolved by choose_plugins (from --experiment, --policy, --vision, --param):
+  PluginChoice policy_choice, vision_choice;
+  curio::DialogEnd dialog_end = curio::DialogEnd::all_known;
+  double threshold_floor = 0.9;
+  curio::VisionTraining training;
 };
 
 bool is_loopback(const std::string& host) {
@@ -99,18 +114,98 @@ void require_if_present(const std::string& path, std::uintmax_t max_bytes, const
   if (fs::exists(path)) curio::require_regular_file(path, max_bytes, what, noun);
 }
 
-/// A plug-in named as on curio-run's command line: a registered type, or a .so path.
-curio::BoundPlugin bind_plugin(const curio::PluginRegistry& registry, curio::PluginKind kind,
-                               const std::string& name, const std::string& option,
-                               const std::string& cache_dir) {
+bool names_a_file(const std::string& name) {
+  return name.find('/') != std::string::npos || fs::path(name).extension() == ".so";
+}
+
+/// The slot of a chosen plug-in, as an experiment file would declare it.
+curio::PluginSlot slot_of(const PluginChoice& choice, const std::string& option) {
   curio::PluginSlot slot;
-  slot.label = name;
-  slot.file = "command line";
-  if (name.find('/') != std::string::npos || fs::path(name).extension() == ".so")
-    slot.path = fs::absolute(name).string();
+  slot.label = choice.name;
+  slot.file = option;
+  if (names_a_file(choice.name))
+    slot.path = fs::absolute(choice.name).string();
   else
-    slot.type = name;
-  return curio::BoundPlugin(registry, kind, slot, option, fs::current_path().string(), cache_dir);
+    slot.type = choice.name;
+  slot.params = YAML::Node(YAML::NodeType::Map);
+  for (const auto& [key, text] : choice.params) slot.params[key] = text;
+  return slot;
+}
+
+/// A plug-in named as on curio-run's command line (a registered type, or a .so path), its
+/// params validated as an experiment's: an unknown key or a bad value is a one-line error.
+curio::BoundPlugin bind_plugin(const curio::PluginRegistry& registry, curio::PluginKind kind,
+                               const PluginChoice& choice, const std::string& option,
+                               const std::string& cache_dir) {
+  return curio::BoundPlugin(registry, kind, slot_of(choice, option), option,
+                            fs::current_path().string(), cache_dir);
+}
+
+/// The params a plug-in declares, to know which values are paths.
+std::vector<curio::ParamSpec> param_specs(const curio::PluginRegistry& registry, curio::PluginKind kind,
+                                          const PluginChoice& choice, const std::string& option) {
+  const curio::PluginSlot slot = slot_of(choice, option);
+  curio::LoadedPlugin plugin;
+  try {
+    plugin = curio::resolve_plugin(registry, kind, slot.type, slot.path);
+  } catch (const curio::PluginLoadError& e) {
+    throw curio::PluginLoadError(e.path(), option + ": " + e.what());
+  }
+  return curio::call_plugin(plugin.name, "param_specs", [&] {
+    return kind == curio::PluginKind::policy ? curio::instantiate<curio::Policy>(plugin)->param_specs()
+                                             : curio::instantiate<curio::VisualSystem>(plugin)->param_specs();
+  });
+}
+
+/// Sets one param; a relative path is taken from `base_dir` (the experiment file's folder
+/// for its params, the current one for --param), as curio-run would read it.
+void set_param(PluginChoice& choice, const std::vector<curio::ParamSpec>& specs, const std::string& key,
+               const std::string& text, const fs::path& base_dir) {
+  std::string value = text;
+  for (const curio::ParamSpec& spec : specs)
+    if (spec.name == key && spec.type == curio::ParamType::path && !text.empty() && fs::path(text).is_relative())
+      value = (fs::absolute(base_dir) / text).lexically_normal().string();
+  choice.params[key] = value;  // an unknown key is refused when the plug-in is bound
+}
+
+/// An experiment's slot as a choice: its type or path, and its params.
+PluginChoice choice_of(const curio::PluginSlot& slot, const std::vector<curio::ParamSpec>& specs,
+                       const std::string& base_dir) {
+  PluginChoice choice{slot.path.empty() ? slot.type : fs::absolute(slot.path).string(), {}};
+  if (!slot.params.IsDefined() || slot.params.IsNull()) return choice;
+  if (!slot.params.IsMap()) throw curio::Error(slot.where + ": params: expected a mapping");
+  for (const auto& kv : slot.params) {
+    const std::string key = kv.first.Scalar();
+    if (!kv.second.IsScalar())
+      throw curio::Error(slot.where + ": params." + key + ": expected a single value");
+    set_param(choice, specs, key, kv.second.Scalar(), base_dir);
+  }
+  return choice;
+}
+
+/// The shipped Ours checkpoint: experiments/checkpoints/learned.ckpt. data_directory() is
+/// the source tree's experiments/ (run from a build) or the installed share/curio, which
+/// holds the experiments under experiments/.
+std::string shipped_checkpoint() {
+  const fs::path data = curio::data_directory();
+  for (const fs::path& p : {data / "checkpoints" / "learned.ckpt",
+                            data / "experiments" / "checkpoints" / "learned.ckpt"})
+    if (fs::is_regular_file(p)) return fs::absolute(p).lexically_normal().string();
+  return "";
+}
+
+/// `learned` without a checkpoint refuses to run untrained; curio-ask means Ours, the
+/// shipped checkpoint, unless random_init asks for an untrained policy.
+void default_checkpoint(PluginChoice& policy) {
+  if (policy.name != "learned" || policy.params.count("checkpoint") || policy.params.count("random_init")) return;
+  const std::string ckpt = shipped_checkpoint();
+  if (ckpt.empty())
+    throw curio::Error("--policy learned needs a checkpoint: pass --param checkpoint=FILE (the shipped "
+                       "experiments/checkpoints/learned.ckpt is not under " + curio::data_directory() +
+                       "), or --policy entropy");
+  policy.params["checkpoint"] = ckpt;
+  std::fprintf(stderr, "curio-ask: policy learned with the shipped checkpoint %s (--param checkpoint=FILE for another)\n",
+               ckpt.c_str());
 }
 
 /// The dataset, readable without labels. Sizes missing from scenes.json come from the image
@@ -138,8 +233,55 @@ bool all_images_exist(const curio::Dataset& d) {
   return true;
 }
 
-/// The options a session file fixes. Given on the command line they must agree with it;
-/// left out, they are taken from it, so `curio-ask --data D --schema S --session F` resumes.
+/// --experiment FILE --policy LABEL: that policy slot of the experiment, with its params,
+/// and the experiment's vision (unless --vision), rounds (unless --rounds), dialog end,
+/// threshold floor and visual-system training, so the person meets the agent curio-run
+/// evaluates. Without it, --policy and --vision name plug-ins. Then every --param.
+void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, Options& opt) {
+  opt.policy_choice = {opt.policy, {}};
+  opt.vision_choice = {opt.vision, {}};
+  if (!opt.experiment.empty()) {
+    const curio::Experiment exp = curio::load_experiment(opt.experiment, {});
+    std::string labels;
+    for (const auto& p : exp.policies) labels += (labels.empty() ? "'" : ", '") + p.label + "'";
+    if (!app.count("--policy"))
+      throw curio::Error("--experiment needs --policy LABEL, one of the experiment's policies: " + labels);
+    const auto slot = std::find_if(exp.policies.begin(), exp.policies.end(),
+                                   [&](const curio::PluginSlot& p) { return p.label == opt.policy; });
+    if (slot == exp.policies.end())
+      throw curio::Error(opt.experiment + ": no policy labelled '" + opt.policy + "'; its labels: " + labels);
+    auto name_of = [](const curio::PluginSlot& p) { return p.path.empty() ? p.type : p.path; };
+    opt.policy_choice = choice_of(
+        *slot, param_specs(registry, curio::PluginKind::policy, {name_of(*slot), {}}, slot->where), exp.base_dir);
+    if (!app.count("--vision") && !name_of(exp.vision).empty())
+      opt.vision_choice = choice_of(
+          exp.vision, param_specs(registry, curio::PluginKind::visual_system, {name_of(exp.vision), {}}, exp.vision.where),
+          exp.base_dir);
+    if (!app.count("--rounds")) opt.rounds = exp.protocol.rounds;
+    opt.dialog_end = exp.protocol.dialog_end;
+    opt.threshold_floor = exp.protocol.threshold_floor;
+    opt.training = exp.training;
+  }
+  if (opt.params.empty()) return;
+  const auto specs = param_specs(registry, curio::PluginKind::policy, opt.policy_choice, "--policy");
+  for (const std::string& kv : opt.params) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw curio::Error("--param " + curio::quoted_excerpt(kv) + ": expected KEY=VALUE (e.g. skip_refused=true)");
+    set_param(opt.policy_choice, specs, kv.substr(0, eq), kv.substr(eq + 1), fs::current_path());
+  }
+}
+
+std::optional<curio::DialogEnd> dialog_end_named(const std::string& name) {
+  for (const auto end : {curio::DialogEnd::budget, curio::DialogEnd::all_known, curio::DialogEnd::all_confirmed})
+    if (name == curio::dialog_end_name(end)) return end;
+  return std::nullopt;
+}
+
+/// The options a session file fixes. Given on the command line (or by --experiment) they
+/// must agree with it; left out, they are taken from it, so `curio-ask --data D --schema S
+/// --session F` resumes. Files from before params and dialog_end were kept read as none
+/// and all_known, which is what they ran with.
 void adopt_session_config(const nlohmann::json& file, const std::string& path,
                           const curio::Dataset& data, const CLI::App& app, Options& opt) {
   auto fail = [&](const std::string& what) {
@@ -159,23 +301,61 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   if (ds.value("schema", "") != data.schema->name)
     fail("was made with --schema " + ds.value("schema", std::string("?")));
   const auto& c = file.value("config", nlohmann::json::object());
-  auto adopt_text = [&](const char* option, const char* key, std::string& value) {
+  const bool from_experiment = !opt.experiment.empty();
+  auto adopt_text = [&](bool given, const char* option, const char* key, std::string& value) {
     const std::string saved = c.value(key, std::string());
-    if (app.count(option) && value != saved) fail("was made with " + std::string(option) + " " + saved);
+    if (given && value != saved) fail("was made with " + std::string(option) + " " + saved);
     value = saved;
   };
-  auto adopt_number = [&](const char* option, const char* key, auto& value) {
+  auto adopt_number = [&](bool given, const char* option, const char* key, auto& value) {
     using T = std::decay_t<decltype(value)>;
     if (!c.contains(key) || !c[key].is_number_integer()) fail("has no integer config." + std::string(key));
     const T saved = c[key].get<T>();
-    if (app.count(option) && value != saved)
+    if (given && value != saved)
       fail("was made with " + std::string(option) + " " + std::to_string(saved));
     value = saved;
   };
-  adopt_text("--policy", "policy", opt.policy);
-  adopt_text("--vision", "vision", opt.vision);
-  adopt_number("--rounds", "rounds", opt.rounds);
-  adopt_number("--seed", "seed", opt.seed);
+  auto adopt_params = [&](bool given, const char* key, std::map<std::string, std::string>& value) {
+    std::map<std::string, std::string> saved;
+    const nlohmann::json texts = c.value(key, nlohmann::json::object());
+    for (const auto& [k, v] : texts.items()) {
+      if (!v.is_string()) fail("has a config." + std::string(key) + "." + k + " that is not a string");
+      saved[k] = v.get<std::string>();
+    }
+    if (given && value != saved)
+      fail("was made with " + std::string(key) + " " + nlohmann::json(saved).dump() + ", not " +
+           nlohmann::json(value).dump());
+    value = saved;
+  };
+  adopt_text(app.count("--policy") > 0, "--policy", "policy", opt.policy_choice.name);
+  adopt_params(from_experiment || app.count("--param") > 0, "params", opt.policy_choice.params);
+  const bool vision_given = app.count("--vision") > 0 || !opt.vision_choice.name.empty();
+  adopt_text(vision_given, "--vision", "vision", opt.vision_choice.name);
+  adopt_params(vision_given, "vision_params", opt.vision_choice.params);
+  adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.rounds);
+  adopt_number(app.count("--seed") > 0, "--seed", "seed", opt.seed);
+  // The protocol an experiment brings; a session without one ran with the defaults.
+  const std::string end = c.value("dialog_end", std::string("all_known"));
+  const std::optional<curio::DialogEnd> saved_end = dialog_end_named(end);
+  if (!saved_end) fail("has an unknown config.dialog_end " + curio::quoted_excerpt(end));
+  if (from_experiment && *saved_end != opt.dialog_end) fail("was made with protocol.dialog_end " + end);
+  opt.dialog_end = *saved_end;
+  const double floor = c.value("threshold_floor", 0.9);
+  if (from_experiment && floor != opt.threshold_floor)
+    fail("was made with protocol.threshold_floor " + std::to_string(floor));
+  opt.threshold_floor = floor;
+  const auto& t = c.value("training", nlohmann::json::object());
+  curio::VisionTraining saved;
+  saved.enabled = t.value("enabled", saved.enabled);
+  saved.steps = t.value("steps", saved.steps);
+  saved.learning_rate = t.value("learning_rate", saved.learning_rate);
+  saved.lr_decay = t.value("lr_decay", saved.lr_decay);
+  saved.min_labels_per_state = t.value("min_labels_per_state", saved.min_labels_per_state);
+  const curio::VisionTraining& w = opt.training;
+  if (from_experiment && (w.enabled != saved.enabled || w.steps != saved.steps || w.learning_rate != saved.learning_rate ||
+                          w.lr_decay != saved.lr_decay || w.min_labels_per_state != saved.min_labels_per_state))
+    fail("was made with another visual-system training (config.training)");
+  opt.training = saved;
 }
 
 /// Where the labels go: --export-labels, else beside the session file.
@@ -262,25 +442,53 @@ void refuse_outputs_that_are_inputs(const Options& opt) {
   }
 }
 
-/// Everything a dialog needs, in destruction order: the session refers to the plug-ins,
-/// which refer to the dataset.
+/// The plug-ins and the session on them, made together from the seed.
+struct Agent {
+  curio::PluginPtr<curio::Policy> policy;
+  curio::PluginPtr<curio::VisualSystem> vision;
+  std::unique_ptr<curio::AskSession> session;  ///< last: destroyed before the plug-ins it uses
+};
+
+/// Everything a dialog needs, in destruction order: the agent refers to the bound
+/// plug-ins, which refer to the dataset.
 struct Dialog {
   curio::Dataset data;
-  std::optional<curio::PluginPtr<curio::Policy>> policy;
-  std::optional<curio::PluginPtr<curio::VisualSystem>> vision;
-  std::optional<curio::AskSession> session;
-  std::string labels_file;
+  std::optional<curio::BoundPlugin> policy, vision;
+  curio::AskConfig config;
+  uint64_t seed = 0;
+  std::string session_file, labels_file;
   bool export_always = false;
+  std::unique_ptr<Agent> agent;
+
+  curio::AskSession& session() const { return *agent->session; }
 
   /// After every change: the labels file when asked to keep it current, or once all is done.
   void export_labels() const {
-    if (export_always || session->done())
-      curio::write_file_atomic(labels_file, session->labels_json().dump(1) + "\n");
+    if (export_always || session().done())
+      curio::write_file_atomic(labels_file, session().labels_json().dump(1) + "\n");
   }
+
+  /// Fresh plug-ins from the seed and a session on them, the replies of `file` (when given)
+  /// replayed; saving to the session file from then on.
+  std::unique_ptr<Agent> make_agent(const nlohmann::json* file, const std::string& source) const {
+    auto a = std::make_unique<Agent>();
+    a->policy = policy->make_policy(seed);
+    a->vision = vision->make_vision(seed, *data.schema);
+    curio::call_plugin(vision->name(), "prepare", [&] { a->vision->prepare(data.view); });
+    a->session = std::make_unique<curio::AskSession>(data, *a->policy, policy->name(), *a->vision,
+                                                     vision->name(), config);
+    if (file) a->session->replay(*file, source);
+    const std::string path = session_file;
+    a->session->set_saver([path](const ojson& j) { curio::write_file_atomic(path, j.dump(1) + "\n"); });
+    return a;
+  }
+
 };
 
 void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   d.data = load(opt);
+  const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
+  choose_plugins(app, registry, opt);
   nlohmann::json saved;
   const bool resume = fs::exists(opt.session);
   if (resume) {
@@ -291,39 +499,37 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
     }
     adopt_session_config(saved, opt.session, d.data, app, opt);
   }
-  if (opt.vision.empty()) opt.vision = all_images_exist(d.data) ? "clevr_features" : "blind";
+  if (opt.vision_choice.name.empty())
+    opt.vision_choice.name = all_images_exist(d.data) ? "clevr_features" : "blind";
+  default_checkpoint(opt.policy_choice);
   if (opt.rounds < 1) throw curio::Error("--rounds must be at least 1");
 
-  const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
   const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
-  const curio::BoundPlugin policy = bind_plugin(registry, curio::PluginKind::policy, opt.policy, "--policy", cache);
-  const curio::BoundPlugin vision =
-      bind_plugin(registry, curio::PluginKind::visual_system, opt.vision, "--vision", cache);
-  d.policy = policy.make_policy(opt.seed);
-  d.vision = vision.make_vision(opt.seed, *d.data.schema);
-  curio::call_plugin(vision.name(), "prepare", [&] { (*d.vision)->prepare(d.data.view); });
-
-  curio::AskConfig config;
-  config.policy = opt.policy;
-  config.vision = opt.vision;
+  d.policy.emplace(bind_plugin(registry, curio::PluginKind::policy, opt.policy_choice, "--policy", cache));
+  d.vision.emplace(bind_plugin(registry, curio::PluginKind::visual_system, opt.vision_choice, "--vision", cache));
+  d.seed = opt.seed;
+  d.session_file = opt.session;
+  curio::AskConfig& config = d.config;
+  config.policy = opt.policy_choice.name;
+  config.params = opt.policy_choice.params;
+  config.vision = opt.vision_choice.name;
+  config.vision_params = opt.vision_choice.params;
   config.rounds = opt.rounds;
   config.seed = opt.seed;
-  d.session.emplace(d.data, **d.policy, policy.name(), **d.vision, vision.name(), config);
-  if (resume) d.session->replay(saved, opt.session);
-  const std::string session_file = opt.session;
-  d.session->set_saver([session_file](const ojson& j) {
-    curio::write_file_atomic(session_file, j.dump(1) + "\n");
-  });
+  config.dialog_end = opt.dialog_end;
+  config.threshold_floor = opt.threshold_floor;
+  config.training = opt.training;
+  d.agent = d.make_agent(resume ? &saved : nullptr, opt.session);
   // Written now, not at the first reply: an unwritable place fails before any work.
-  curio::write_file_atomic(session_file, d.session->session_json().dump(1) + "\n");
+  curio::write_file_atomic(d.session_file, d.session().session_json().dump(1) + "\n");
   d.labels_file = labels_path(opt);
   d.export_always = !opt.export_labels.empty();
   d.export_labels();
   std::fprintf(stderr, "curio-ask: %d images (schema %s), policy %s, vision %s; session %s%s\n",
-               d.data.size(), d.data.schema->name.c_str(), policy.name().c_str(),
-               vision.name().c_str(), opt.session.c_str(),
-               resume ? (" resumed at image " + std::to_string(d.session->position() + 1) +
-                         ", round " + std::to_string(d.session->round()))
+               d.data.size(), d.data.schema->name.c_str(), d.policy->name().c_str(),
+               d.vision->name().c_str(), opt.session.c_str(),
+               resume ? (" resumed at image " + std::to_string(d.session().position() + 1) +
+                         ", round " + std::to_string(d.session().round()))
                             .c_str()
                       : "");
 }
@@ -359,19 +565,18 @@ void print_beliefs(const ojson& state) {
 }
 
 int run_tty(Dialog& d) {
-  curio::AskSession& s = *d.session;
   int shown_image = -1;
   std::string line;
-  while (!s.done()) {
-    const ojson state = s.state_json();
-    if (shown_image != s.position()) {
-      shown_image = s.position();
-      std::printf("\nimage %d of %d: %s (%zu objects)\n", s.position() + 1, s.num_images(),
+  while (!d.session().done()) {
+    const ojson state = d.session().state_json();
+    if (shown_image != d.session().position()) {
+      shown_image = d.session().position();
+      std::printf("\nimage %d of %d: %s (%zu objects)\n", d.session().position() + 1, d.session().num_images(),
                   state["image"].get<std::string>().c_str(), state["beliefs"].size());
     }
-    const std::vector<std::string> choices = s.choices();
-    if (const curio::Question* q = s.question()) {
-      std::printf("Q%d: %s\n", s.round() + 1, q->text.c_str());
+    const std::vector<std::string> choices = d.session().choices();
+    if (const curio::Question* q = d.session().question()) {
+      std::printf("Q%d: %s\n", d.session().round() + 1, q->text.c_str());
       for (size_t i = 0; i < choices.size(); ++i)
         std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
       std::printf("  n) next image   b) beliefs   q) quit\n> ");
@@ -389,15 +594,15 @@ int run_tty(Dialog& d) {
     }
     try {
       if (line == "n") {
-        s.next_image();
+        d.session().next_image();
       } else {
         std::string reply = line;
         char* end = nullptr;
         const long n = std::strtol(line.c_str(), &end, 10);
         if (!line.empty() && end && *end == '\0' && n >= 1 && n <= static_cast<long>(choices.size()))
           reply = choices[static_cast<size_t>(n - 1)];
-        s.answer(reply);
-        const ojson after = s.state_json();
+        d.session().answer(reply);
+        const ojson after = d.session().state_json();
         const ojson& last = after["last"];
         std::printf("  -> %s: the %s of object %d%s\n", reply_words(reply).c_str(),
                     last["concept"].get<std::string>().c_str(), last["target"].get<int>(),
@@ -410,7 +615,7 @@ int run_tty(Dialog& d) {
       std::printf("  %s\n", e.what());
     }
   }
-  if (s.done()) std::printf("\nAll %d images are done; labels in %s\n", s.num_images(), d.labels_file.c_str());
+  if (d.session().done()) std::printf("\nAll %d images are done; labels in %s\n", d.session().num_images(), d.labels_file.c_str());
   std::printf("session saved in the session file; run the same command to go on\n");
   return 0;
 }
@@ -512,7 +717,6 @@ std::optional<int> id_field(const nlohmann::json& body, const char* key) {
 std::atomic<httplib::Server*> g_server{nullptr};
 
 int run_web(Dialog& d, const Options& opt) {
-  curio::AskSession& s = *d.session;
   std::mutex mutex;       // one request at a time changes or reads the session
   std::string broken;     // set when a plug-in failed half-way through a change
   std::map<std::string, std::string> images;  // the only files /image/ serves
@@ -526,7 +730,7 @@ int run_web(Dialog& d, const Options& opt) {
   // page loses a millisecond a request by reconnecting.
   server.set_keep_alive_max_count(1);
   // A connection that sends nothing, or half a request, holds a worker until a timeout: the
-  // defaults (5 s each, 8 workers) let twenty idle connections stall the page for 20 s. A
+  // defaults (5 s each, 8 workers) let twenty idle connections stall the page for 20 d.session(). A
   // request comes whole within milliseconds from a browser, and the pool is larger than
   // the connections a browser opens, so a stray or hostile few cannot take every worker.
   server.set_keep_alive_timeout(1);  // for the first request of a connection too
@@ -559,8 +763,8 @@ int run_web(Dialog& d, const Options& opt) {
   });
 
   auto state = [&] {
-    ojson j = s.state_json();
-    j["labels_file"] = (d.export_always || s.done()) ? ojson(d.labels_file) : ojson(nullptr);
+    ojson j = d.session().state_json();
+    j["labels_file"] = (d.export_always || d.session().done()) ? ojson(d.labels_file) : ojson(nullptr);
     return j;
   };
   // A change: checked, saved, applied, labels exported. 4xx when the request is wrong for the
@@ -615,7 +819,7 @@ int run_web(Dialog& d, const Options& opt) {
   });
   server.Get("/api/labels", [&](const httplib::Request&, httplib::Response& res) {
     std::lock_guard<std::mutex> lock(mutex);
-    reply_json(res, 200, s.labels_json());
+    reply_json(res, 200, d.session().labels_json());
   });
   // Each change names what it acts on (the question, the image it leaves), so a request a
   // browser or proxy resends is refused (409) instead of answering the next question or
@@ -628,7 +832,7 @@ int run_web(Dialog& d, const Options& opt) {
       return reply_error(res, 400, "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
                                    "question.id of GET /api/state, CHOICE a string");
     const std::string reply = body["answer"];
-    change(res, [&] { s.answer(*id, reply); });
+    change(res, [&] { d.session().answer(*id, reply); });
   });
   server.Post("/api/next", [&](const httplib::Request& req, httplib::Response& res) {
     nlohmann::json body;
@@ -637,7 +841,7 @@ int run_web(Dialog& d, const Options& opt) {
     if (!image)
       return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
                                    "the image to leave");
-    change(res, [&] { s.next_image(*image); });
+    change(res, [&] { d.session().next_image(*image); });
   });
   server.Get(R"(/image/(.*))", [&](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];
@@ -731,8 +935,18 @@ int main(int argc, char** argv) {
                                      "need a bbox, attribute labels are optional")
       ->required();
   app.add_option("--schema", opt.schema, "attribute schema name or .yaml file (e.g. clevr)")->required();
-  app.add_option("--policy", opt.policy, "question policy: a type (entropy, random, ...) or a .so path")
+  app.add_option("--policy", opt.policy,
+                 "question policy: a type (entropy, random, ...) or a .so path; with --experiment, "
+                 "the label of one of its policies (e.g. Ours). Default: learned with the shipped "
+                 "checkpoint (Ours)")
       ->capture_default_str();
+  app.add_option("--experiment", opt.experiment,
+                 "experiment file: --policy LABEL is its policy of that label, with its params; its "
+                 "vision, protocol.rounds, protocol.dialog_end and training are used too");
+  app.add_option("--param", opt.params,
+                 "KEY=VALUE: set one param of the policy (repeatable), validated as in an "
+                 "experiment file, e.g. --param skip_refused=true")
+      ->allow_extra_args(false);
   app.add_option("--vision", opt.vision,
                  "visual system type or .so path (default: clevr_features when the dataset has "
                  "its images, else blind)");

@@ -2,6 +2,7 @@
 // curio-ask (docs/ask.md): the engine against run_episode, and the real tool over HTTP and a
 // pipe. The test plays the person: it answers every question by running the question's
 // program on the true scene graph of data/clevr-real, exactly as the `clevr` Oracle would.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -212,7 +213,9 @@ TEST_F(CurioAskTest, HelpAndRefusedHost) {
 TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "session.json";
-  auto server = std::make_unique<AskProcess>(base_args(session), dir(), "first");
+  std::vector<std::string> first = base_args(session);
+  first.insert(first.end(), {"--policy", "entropy"});
+  auto server = std::make_unique<AskProcess>(first, dir(), "first");
   ASSERT_TRUE(server->ready()) << server->output();
   int port = server->port();
 
@@ -429,7 +432,8 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
   other.insert(other.end(), {"--policy", "random"});
   AskProcess refused(other, dir(), "refused");
   EXPECT_FALSE(refused.ready());
-  EXPECT_NE(refused.output().find("was made with --policy entropy"), std::string::npos) << refused.output();
+  // The default policy is Ours: learned with the shipped checkpoint.
+  EXPECT_NE(refused.output().find("was made with --policy learned"), std::string::npos) << refused.output();
   // A session file that does not replay (edited) is refused, never half-used.
   json edited = json::parse(read_text(session));
   edited["answers"][0]["question"] = "What color is the moon?";
@@ -527,6 +531,129 @@ TEST_F(CurioAskTest, UnlabelledPhotosBecomeADataset) {
                                       " --schema clevr --out " + shell_quote((dir() / "labelled").string()),
                                   dir() / "import-labels");
   EXPECT_EQ(import.exit_code, 0) << import.all();
+}
+
+// ---- any policy, with its parameters --------------------------------------------------------
+
+/// curio-ask in a terminal with `args`, one reply and quit; its result.
+curio::testing::ToolResult ask_once(const fs::path& scratch, const std::string& args, const std::string& name) {
+  return run_command("printf '1\\nq\\n' | " + shell_quote(kAsk) + " --tty " + args, scratch / name);
+}
+
+// The default policy is Ours, and `--policy learned` needs no checkpoint: the shipped one.
+TEST_F(CurioAskTest, LearnedPolicyUsesTheShippedCheckpoint) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "ours.json";
+  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session ";
+  for (const std::string policy : {"", " --policy learned"}) {
+    fs::remove(session);
+    const auto r = ask_once(dir(), common + shell_quote(session.string()) + policy, "ours" + std::to_string(policy.size()));
+    ASSERT_EQ(r.exit_code, 0) << r.all();
+    EXPECT_NE(r.err.find("shipped checkpoint"), std::string::npos) << r.err;
+    const json saved = json::parse(read_text(session));
+    EXPECT_EQ(saved["config"]["policy"], "learned");
+    const std::string ckpt = saved["config"]["params"]["checkpoint"];
+    EXPECT_TRUE(fs::path(ckpt).is_absolute()) << ckpt;
+    EXPECT_EQ(fs::path(ckpt).filename(), "learned.ckpt");
+    EXPECT_EQ(saved["answers"].size(), 1u);
+  }
+}
+
+// --param sets one param of the policy, validated as an experiment's; the session keeps it,
+// and a resume with another value is refused.
+TEST_F(CurioAskTest, ParamsAreValidatedKeptAndMustMatchOnResume) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "params.json";
+  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+                             shell_quote(session.string()) + " --policy entropy";
+  const auto r = ask_once(dir(), common + " --param skip_refused=true", "set");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  json saved = json::parse(read_text(session));
+  EXPECT_EQ(saved["config"]["params"], (json{{"skip_refused", "true"}}));
+  EXPECT_EQ(saved["config"]["dialog_end"], "all_known");
+
+  // Left out on resume, the params come from the file; different ones are refused.
+  const auto resumed = ask_once(dir(), common, "resume");
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.all();
+  EXPECT_EQ(json::parse(read_text(session))["answers"].size(), 2u);
+  const auto other = ask_once(dir(), common + " --param skip_refused=false", "other");
+  EXPECT_EQ(other.exit_code, 1);
+  EXPECT_NE(other.err.find("was made with params {\"skip_refused\":\"true\"}"), std::string::npos) << other.err;
+
+  // Mistakes are one line each, before any file is made.
+  const fs::path fresh = dir() / "fresh.json";
+  const std::string fresh_args = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+                                 shell_quote(fresh.string()) + " --policy entropy";
+  for (const auto& [param, message] : std::vector<std::pair<std::string, std::string>>{
+           {"nope=1", "unknown key 'nope'"},
+           {"skip_refused=maybe", "skip_refused"},
+           {"skip_refused", "expected KEY=VALUE"}}) {
+    const auto bad = ask_once(dir(), fresh_args + " --param " + param, "bad");
+    EXPECT_EQ(bad.exit_code, 1) << param << ": " << bad.all();
+    EXPECT_NE(bad.err.find(message), std::string::npos) << param << ": " << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+    EXPECT_FALSE(fs::exists(fresh)) << param;
+  }
+
+  // A session file from before params and dialog_end were kept resumes as one without.
+  const fs::path old_session = dir() / "old.json";
+  const std::string old_args = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+                               shell_quote(old_session.string());
+  ASSERT_EQ(ask_once(dir(), old_args + " --policy entropy", "old1").exit_code, 0);
+  saved = json::parse(read_text(old_session));
+  for (const char* key : {"params", "vision_params", "dialog_end"}) saved["config"].erase(key);
+  std::ofstream(old_session) << saved.dump();
+  const auto old = ask_once(dir(), old_args, "old2");
+  EXPECT_EQ(old.exit_code, 0) << old.all();
+  EXPECT_EQ(json::parse(read_text(old_session))["answers"].size(), 2u);
+}
+
+// --experiment FILE --policy LABEL: the slot of that label with its params, and the
+// experiment's vision, rounds and dialog end.
+TEST_F(CurioAskTest, PolicyFromAnExperiment) {
+  REQUIRE_CURIO_ASK();
+  const fs::path exp_dir = dir() / "exp";
+  fs::create_directories(exp_dir / "ckpt");
+  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/checkpoints/learned.ckpt", exp_dir / "ckpt/mine.ckpt");
+  const fs::path experiment = exp_dir / "ask.yaml";
+  std::ofstream(experiment) << "schema_version: 1\nexperiment: ask_test\n"
+                               "datasets:\n  d: {path: " << data().string() << ", schema: clevr}\n"
+                               "evaluate: [d]\n"
+                               "protocol: {folds: 1, images_per_fold: 30, rounds: 7, recall_at: [5], dialog_end: all_confirmed}\n"
+                               "vision: {type: blind}\noracle: {type: clevr}\n"
+                               "policies:\n"
+                               "  - {label: Careful, type: entropy, params: {skip_refused: true}}\n"
+                               "  - {label: Mine, type: learned, params: {checkpoint: ckpt/mine.ckpt}}\n";
+  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --experiment " +
+                             shell_quote(experiment.string()) + " --session ";
+  const fs::path careful = dir() / "careful.json";
+  auto r = ask_once(dir(), common + shell_quote(careful.string()) + " --policy Careful", "careful");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  json saved = json::parse(read_text(careful));
+  EXPECT_EQ(saved["config"]["policy"], "entropy");
+  EXPECT_EQ(saved["config"]["params"], (json{{"skip_refused", "true"}}));
+  EXPECT_EQ(saved["config"]["vision"], "blind");
+  EXPECT_EQ(saved["config"]["rounds"], 7);
+  EXPECT_EQ(saved["config"]["dialog_end"], "all_confirmed");
+  // Resuming without the experiment takes everything from the file.
+  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --schema clevr --session " +
+                          shell_quote(careful.string()), "careful-resume");
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_EQ(json::parse(read_text(careful))["answers"].size(), 2u);
+  // --param over the slot's params, and a relative checkpoint from the experiment's folder.
+  const fs::path mine = dir() / "mine.json";
+  r = ask_once(dir(), common + shell_quote(mine.string()) + " --policy Mine --param epsilon=0.2 --rounds 3", "mine");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  saved = json::parse(read_text(mine));
+  EXPECT_EQ(saved["config"]["policy"], "learned");
+  EXPECT_EQ(saved["config"]["params"],
+            (json{{"checkpoint", (exp_dir / "ckpt/mine.ckpt").string()}, {"epsilon", "0.2"}}));
+  EXPECT_EQ(saved["config"]["rounds"], 3);
+  // A label the experiment lacks is one line naming its labels.
+  r = ask_once(dir(), common + shell_quote((dir() / "none.json").string()) + " --policy Ours", "none");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no policy labelled 'Ours'; its labels: 'Careful', 'Mine'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir() / "none.json"));
 }
 
 }  // namespace

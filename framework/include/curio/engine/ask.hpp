@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,10 +41,15 @@ class AskRequestError : public Error {
 /// What a dialog is configured with; the session file keeps it and a resume must match it.
 struct AskConfig {
   std::string policy = "entropy";  ///< a policy type, or a path to its .so
+  /// The policy's params as their YAML scalar texts (paths absolute), as the session file
+  /// keeps them: what was given (experiment slot, --param), not the defaults.
+  std::map<std::string, std::string> params;
   std::string vision;              ///< a visual-system type or path
+  std::map<std::string, std::string> vision_params;  ///< as `params`, for the visual system
   int rounds = 20;                 ///< T, the question budget per image
   uint64_t seed = 0;               ///< the episode seed (as run_episode's)
   double threshold_floor = 0.9;    ///< tau_i = max(floor, exp(-i/n))
+  DialogEnd dialog_end = DialogEnd::all_known;  ///< an experiment's protocol.dialog_end
   VisionTraining training;         ///< the paper's schedule (experiment.hpp defaults)
 };
 

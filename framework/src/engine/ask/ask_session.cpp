@@ -110,8 +110,8 @@ void AskSession::begin_image() {
 
 void AskSession::ask_next() {
   pending_.reset();
-  // run_episode's end of a dialog: the budget is spent, or every entry is known.
-  if (round_ >= config_.rounds || memory_.all_one_hot()) return;
+  // run_episode's end of a dialog: the budget is spent, or the experiment's rule says so.
+  if (round_ >= config_.rounds || dialog_done(memory_, config_.dialog_end)) return;
   const ImageRef& image = data_->view.images[position_];
   RoundState state;
   state.memory = &memory_;
@@ -194,7 +194,7 @@ void AskSession::answer(const std::string& reply) {
   RoundOutcome outcome;
   outcome.question = &*last_question_;
   outcome.answer = &last_answer_;
-  outcome.dialog_over = round_ == config_.rounds || memory_.all_one_hot();
+  outcome.dialog_over = round_ == config_.rounds || dialog_done(memory_, config_.dialog_end);
   call_plugin(policy_name_, "observe", [&] { policy_->observe(outcome); });
   ask_next();
 }
@@ -300,8 +300,16 @@ ojson AskSession::session_json() const {
                   {"scenes_hash", data_->content_hash},
                   {"images", num_images()},
                   {"schema", data_->schema->name}};
+  auto texts = [](const std::map<std::string, std::string>& m) {
+    ojson o = ojson::object();
+    for (const auto& [key, text] : m) o[key] = text;
+    return o;
+  };
   j["config"] = {{"policy", config_.policy},
+                 {"params", texts(config_.params)},
+                 {"dialog_end", dialog_end_name(config_.dialog_end)},
                  {"vision", config_.vision},
+                 {"vision_params", texts(config_.vision_params)},
                  {"rounds", config_.rounds},
                  {"seed", config_.seed},
                  {"threshold_floor", config_.threshold_floor},
