@@ -442,7 +442,8 @@ void refuse_outputs_that_are_inputs(const Options& opt) {
   }
 }
 
-/// The plug-ins and the session on them, made together from the seed.
+/// The plug-ins and the session on them, made together from the seed: an undo replaces
+/// all three.
 struct Agent {
   curio::PluginPtr<curio::Policy> policy;
   curio::PluginPtr<curio::VisualSystem> vision;
@@ -483,6 +484,15 @@ struct Dialog {
     return a;
   }
 
+  /// Takes back the reply to `question_id`, which must be the last one: the session without
+  /// it is replayed into fresh plug-ins, so memory, policy and visual system are exactly as
+  /// before that reply; it is saved, and only then replaces the current one.
+  void undo(int question_id) {
+    const nlohmann::json before = nlohmann::json::parse(session().session_before_last(question_id).dump());
+    std::unique_ptr<Agent> fresh = make_agent(&before, session_file + " (undo)");
+    curio::write_file_atomic(session_file, fresh->session->session_json().dump(1) + "\n");
+    agent = std::move(fresh);
+  }
 };
 
 void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
@@ -579,9 +589,9 @@ int run_tty(Dialog& d) {
       std::printf("Q%d: %s\n", d.session().round() + 1, q->text.c_str());
       for (size_t i = 0; i < choices.size(); ++i)
         std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
-      std::printf("  n) next image   b) beliefs   q) quit\n> ");
+      std::printf("  n) next image   u) undo   b) beliefs   q) quit\n> ");
     } else {
-      std::printf("The dialog on this image is over.  n) next image   b) beliefs   q) quit\n> ");
+      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   q) quit\n> ");
     }
     std::fflush(stdout);
     if (!std::getline(std::cin, line)) break;  // end of input: everything is saved already
@@ -595,6 +605,10 @@ int run_tty(Dialog& d) {
     try {
       if (line == "n") {
         d.session().next_image();
+      } else if (line == "u") {
+        const auto& answers = d.session().answers();
+        d.undo(answers.empty() ? -1 : answers.back().question_id);
+        std::printf("  the last reply is taken back\n");
       } else {
         std::string reply = line;
         char* end = nullptr;
@@ -842,6 +856,17 @@ int run_web(Dialog& d, const Options& opt) {
       return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
                                    "the image to leave");
     change(res, [&] { d.session().next_image(*image); });
+  });
+  // Undo names the question whose reply it takes back, the last one answered (last.id of
+  // GET /api/state): a resent undo is refused instead of taking back the reply before it.
+  server.Post("/api/undo", [&](const httplib::Request& req, httplib::Response& res) {
+    nlohmann::json body;
+    if (!json_body(req, res, body)) return;
+    const std::optional<int> id = id_field(body, "question_id");
+    if (!id)
+      return reply_error(res, 400, "expected {\"question_id\": ID}: ID the last.id of GET /api/state, "
+                                   "the question whose reply to take back");
+    change(res, [&] { d.undo(*id); });
   });
   server.Get(R"(/image/(.*))", [&](const httplib::Request& req, httplib::Response& res) {
     const std::string name = req.matches[1];

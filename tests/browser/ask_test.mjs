@@ -42,7 +42,7 @@ const labels = path.join(scratch, "labels.json");
 function startServer(extra = []) {
   const child = spawn(path.join(bin, "curio-ask"),
                       ["--data", data, "--schema", "clevr", "--session", session, "--port", "0",
-                       "--rounds", "40", ...extra], { stdio: ["ignore", "pipe", "inherit"] });
+                       "--rounds", "40", "--policy", "entropy", ...extra], { stdio: ["ignore", "pipe", "inherit"] });
   return new Promise((resolve, reject) => {
     let out = "";
     const timer = setTimeout(() => reject(new Error("curio-ask did not start in 120 s")), 120000);
@@ -84,9 +84,9 @@ async function answerUntilOver(page, server) {
   while ((await getState(server)).question) { await answer(page, server); n++; }
   return n;
 }
-async function next(page, server) {
+async function next(page, server, byKey = false) {
   const state = await getState(server);
-  await page.click("#next");
+  if (byKey) await page.keyboard.press("n"); else await page.click("#next");
   await bodyIs(page, state.image_index + 1 >= state.images ? "done" : "image",
                state.image_index + 1 >= state.images ? "true" : state.image_index + 1);
 }
@@ -100,6 +100,7 @@ let server;
 try {
   const page = await browser.newPage();
   await page.setViewport({ width: 1360, height: 860 });
+  page.on("pageerror", e => { failed++; console.log(`not ok - the page threw: ${e.message}`); });
   const external = [];
   page.on("request", r => { if (!r.url().startsWith("http://127.0.0.1:") && !r.url().startsWith("data:")) external.push(r.url()); });
 
@@ -111,8 +112,40 @@ try {
   const buttons = await page.$$eval("#choices button", bs => bs.map(b => b.dataset.choice));
   check(JSON.stringify(buttons) === JSON.stringify(first.question.choices), "one button per choice, refusals last");
   check((await page.$$(".box")).length === truth[0].objects.length, "one numbered box per object");
-  check(await page.$eval("button[data-choice=ambiguous_question]", b => b.textContent) === "I can't tell which one",
+  check(await page.$eval("button[data-choice=ambiguous_question] .label", b => b.textContent) === "I can't tell which one",
         "the refusal buttons speak plainly");
+
+  // Keys: every button shows one; a digit or a first letter answers, u and Ctrl+Z undo.
+  const hints = await page.$$eval("#choices button", bs => bs.map(b => b.querySelector("kbd")?.textContent));
+  check(hints.every((k, i) => k === String(i + 1)), "every reply button shows its digit key");
+  check(await page.$eval("#next kbd", k => k.textContent) === "n" && await page.$eval("#undo kbd", k => k.textContent) === "u",
+        "Next image and Undo show their keys");
+  await page.keyboard.press("2");
+  await bodyIs(page, "answers", 1);
+  check(JSON.parse(readFileSync(session, "utf8")).answers[0].answer === first.question.choices[1], "key 2 sends the second reply");
+  await page.keyboard.press("u");
+  await bodyIs(page, "answers", 0);
+  check(JSON.stringify(await getState(server)) === JSON.stringify(first), "key u undoes it");
+  const lettered = await page.$$eval("#choices button", bs => bs.filter(b => b.querySelector("u"))
+                                                                 .map(b => [b.dataset.choice, b.querySelector("u").textContent]));
+  check(lettered.length > 0, "replies with a unique first letter show it underlined");
+  await page.keyboard.press(lettered[0][1].toLowerCase());
+  await bodyIs(page, "answers", 1);
+  check(JSON.parse(readFileSync(session, "utf8")).answers[0].answer === lettered[0][0], `key ${lettered[0][1]} sends ${lettered[0][0]}`);
+  await page.keyboard.down("Control");
+  await page.keyboard.press("z");
+  await page.keyboard.up("Control");
+  await bodyIs(page, "answers", 0);
+  check(JSON.stringify(await getState(server)) === JSON.stringify(first), "Ctrl+Z undoes it");
+
+  // Undo: a reply taken back leaves the state as it was before it, and the file one shorter.
+  check(await page.$eval("#undo", b => b.disabled), "Undo is disabled before any reply");
+  await answer(page, server, "invalid_question");
+  await page.click("#undo");
+  await bodyIs(page, "answers", 0);
+  check(JSON.stringify(await getState(server)) === JSON.stringify(first), "Undo restores the state before the reply");
+  check(JSON.parse(readFileSync(session, "utf8")).answers.length === 0, "Undo removes the reply from the session file");
+  check(await page.$eval("#question", e => e.textContent) === first.question.text, "the page asks the question again");
 
   // Image 1: a refusal, then every question answered; a screenshot mid-dialog.
   let clicks = 0;
@@ -142,8 +175,8 @@ try {
   await page.screenshot({ path: path.join(shots, "curio-ask-resumed.png") });
   clicks += await answerUntilOver(page, server);
 
-  // The other 28 images: straight on, which trains the visual system each time.
-  while (!(await getState(server)).done) await next(page, server);
+  // The other 28 images: straight on (by key n), which trains the visual system each time.
+  while (!(await getState(server)).done) await next(page, server, true);
   check((await page.$eval("#question", e => e.textContent)).startsWith("Every image is done"), "the page says all is done");
 
   const saved = JSON.parse(readFileSync(session, "utf8"));

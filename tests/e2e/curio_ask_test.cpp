@@ -656,4 +656,69 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
   EXPECT_FALSE(fs::exists(dir() / "none.json"));
 }
 
+// ---- undo ------------------------------------------------------------------------------------
+
+// POST /api/undo takes back the last reply: the state is the one before it, beliefs and
+// visual guesses included (across a "next image", whose training is undone too), and the
+// session file has one reply fewer. Anything but the last reply is 409.
+TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "undo.json";
+  std::vector<std::string> args = base_args(session);
+  args.insert(args.end(), {"--policy", "entropy"});
+  AskProcess server(args, dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  const int port = server.port();
+  auto undo = [&](const json& id) { return http(port, "POST", "/api/undo", json{{"question_id", id}}.dump(), kJson); };
+  auto replies = [&] { return json::parse(read_text(session))["answers"].size(); };
+
+  const json start = http(port, "GET", "/api/state").parsed();
+  EXPECT_EQ(undo(0).status, 409);  // nothing to undo yet
+  const json one = answer_truthfully(port, start);
+  ASSERT_EQ(replies(), 1u);
+  Http r = undo(one["last"]["id"]);
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.parsed(), start);
+  EXPECT_EQ(http(port, "GET", "/api/state").parsed(), start);
+  EXPECT_EQ(replies(), 0u);
+
+  // Two replies: only the second can be undone, and only once.
+  const json first = answer_truthfully(port, start);
+  const json second = answer_truthfully(port, first);
+  EXPECT_EQ(undo(first["last"]["id"]).status, 409);
+  EXPECT_EQ(undo(second["last"]["id"] .get<int>() + 1).status, 409);
+  r = undo(second["last"]["id"]);
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.parsed(), first);
+  EXPECT_EQ(undo(second["last"]["id"]).status, 409);  // resent
+  EXPECT_EQ(replies(), 1u);
+  EXPECT_EQ(http(port, "POST", "/api/undo", "{}", kJson).status, 400);
+
+  // Across the next image: back on image 0, its visual training undone.
+  json state = first;
+  for (int i = 0; i < 40 && state["image_index"] == 0; ++i) {
+    if (state["question"].is_object()) {
+      state = answer_truthfully(port, state);
+      continue;
+    }
+    const json before_next = state;
+    state = http(port, "POST", "/api/next", json{{"image", 0}}.dump(), kJson).parsed();
+    ASSERT_EQ(state["image_index"], 1);
+    const json last_reply = json::parse(read_text(session))["answers"].back();
+    const size_t n = replies();
+    r = undo(before_next["last"]["id"]);
+    ASSERT_EQ(r.status, 200) << r.body;
+    const json back = r.parsed();
+    EXPECT_EQ(back["image_index"], 0);
+    EXPECT_EQ(back["round"], before_next["round"].get<int>() - 1);
+    EXPECT_EQ(replies(), n - 1);
+    // Answering the same again gives the state before "next image", exactly.
+    const Http again = http(port, "POST", "/api/answer",
+                            json{{"question_id", back["question"]["id"]}, {"answer", last_reply["answer"]}}.dump(), kJson);
+    ASSERT_EQ(again.status, 200) << again.body;
+    EXPECT_EQ(again.parsed(), before_next);
+    break;
+  }
+}
+
 }  // namespace

@@ -118,6 +118,13 @@ class AskSession {
   /// AskRequestError(wrong_time) instead of skipping the image after it.
   void next_image(int from_image);
 
+  /// The session file without its last reply, positioned at the question that reply
+  /// answered (undoing a "next image" after it too). Plug-ins keep state that cannot be
+  /// rolled back, so an undo replays this file into a fresh session instead of reversing
+  /// this one. Throws AskRequestError(wrong_time) unless `question_id` is the last reply's:
+  /// a resent undo must not take back the reply before it.
+  nlohmann::ordered_json session_before_last(int question_id) const;
+
   /// Feeds the replies of a session file (session_json's layout) through this fresh session.
   /// Each recorded question must be the one the policy asks again, so a file made with
   /// another policy, vision, seed or dataset is refused (curio::Error naming the reply).

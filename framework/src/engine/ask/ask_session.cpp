@@ -234,6 +234,20 @@ void AskSession::next_image() {
   begin_image();
 }
 
+ojson AskSession::session_before_last(int question_id) const {
+  if (answers_.empty())
+    throw AskRequestError(AskRequestError::wrong_time, "there is no reply to undo");
+  const AskAnswer& last = answers_.back();
+  if (question_id != last.question_id)
+    throw AskRequestError(AskRequestError::wrong_time,
+                          "question " + std::to_string(question_id) + " is not the last one answered; only " +
+                              std::to_string(last.question_id) + " can be undone (GET /api/state)");
+  ojson file = session_json();
+  file["answers"].erase(file["answers"].end() - 1);
+  file["position"] = {{"image", last.image}, {"round", last.round - 1}, {"done", false}};
+  return file;
+}
+
 void AskSession::replay(const nlohmann::json& session, const std::string& file) {
   const Reader r{file};
   const auto& list = r.at(session, "answers", "session");
@@ -337,6 +351,9 @@ ojson AskSession::state_json() const {
   j["rounds"] = config_.rounds;
   j["round"] = round_;
   j["answers"] = answers_.size();
+  // The question whose reply POST /api/undo takes back: the last one answered, which may be
+  // on an image already left (last is only the current image's).
+  j["undo_id"] = answers_.empty() ? ojson(nullptr) : ojson(answers_.back().question_id);
   if (done()) {
     j["image"] = nullptr;
     j["question"] = nullptr;
