@@ -833,7 +833,7 @@ int run_web(Dialog& d, const Options& opt) {
   });
   server.Get("/api/labels", [&](const httplib::Request&, httplib::Response& res) {
     std::lock_guard<std::mutex> lock(mutex);
-    reply_json(res, 200, d.session().labels_json());
+    reply_json(res, 200, d.session().labels_json(true));
   });
   // Each change names what it acts on (the question, the image it leaves), so a request a
   // browser or proxy resends is refused (409) instead of answering the next question or

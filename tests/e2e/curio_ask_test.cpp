@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -301,7 +302,10 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   ASSERT_TRUE(fs::exists(labels));
   EXPECT_EQ(state["labels_file"], labels.string());
   const json exported = json::parse(read_text(labels));
-  EXPECT_EQ(exported, http(port, "GET", "/api/labels").parsed());
+  json so_far = http(port, "GET", "/api/labels").parsed();
+  ASSERT_TRUE(so_far["incomplete"].is_array());
+  so_far.erase("incomplete");
+  EXPECT_EQ(exported, so_far);
   int objects = 0, right = 0, total = 0;
   for (const auto& im : exported["images"]) {
     const std::string file = im["file"];
@@ -719,6 +723,33 @@ TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
     EXPECT_EQ(again.parsed(), before_next);
     break;
   }
+}
+
+// GET /api/labels shows every answer given, the current image's too: objects not answered
+// about every concept are listed under "incomplete" with what was said of them.
+TEST_F(CurioAskTest, LabelsSoFarShowEveryAnswer) {
+  REQUIRE_CURIO_ASK();
+  std::vector<std::string> args = base_args(dir() / "labels.json");
+  args.insert(args.end(), {"--policy", "entropy"});
+  AskProcess server(args, dir(), "server");
+  ASSERT_TRUE(server.ready()) << server.output();
+  json state = http(server.port(), "GET", "/api/state").parsed();
+  std::map<int, json> said;  // object -> concept -> state, as answered
+  for (int i = 0; i < 3; ++i) {
+    const json q = state["question"];
+    state = answer_truthfully(server.port(), state);
+    const std::string reply = state["last"]["answer"];
+    if (reply != "ambiguous_question" && reply != "invalid_question")
+      said[q["target"].get<int>()][q["concept"].get<std::string>()] = reply;
+  }
+  ASSERT_FALSE(said.empty());
+  const json labels = http(server.port(), "GET", "/api/labels").parsed();
+  EXPECT_EQ(labels["images"], json::array());  // no object is answered whole yet
+  ASSERT_EQ(labels["incomplete"].size(), 1u) << labels.dump();
+  EXPECT_EQ(labels["incomplete"][0]["file"], truth_[0].image_filename);
+  std::map<int, json> shown;
+  for (const auto& o : labels["incomplete"][0]["objects"]) shown[o["object"].get<int>()] = o["labels"];
+  EXPECT_EQ(shown, said);
 }
 
 }  // namespace

@@ -136,7 +136,10 @@ class AskSession {
   nlohmann::ordered_json session_json() const;
   /// The person's labels in curio-data import-boxes' input format: every object whose every
   /// concept the person has answered (the last answer wins), in dataset order.
-  nlohmann::ordered_json labels_json() const;
+  /// With `incomplete`, also "incomplete": the objects answered about but not about every
+  /// concept, current image included, with the states given so far (GET /api/labels: every
+  /// answer shows, while import-boxes needs whole objects).
+  nlohmann::ordered_json labels_json(bool incomplete = false) const;
 
  private:
   void begin_image();

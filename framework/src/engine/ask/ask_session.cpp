@@ -410,7 +410,7 @@ ojson AskSession::state_json() const {
   return j;
 }
 
-ojson AskSession::labels_json() const {
+ojson AskSession::labels_json(bool incomplete) const {
   const AttributeSchema& schema = *data_->schema;
   // (image, object) -> state per concept; a later answer overwrites, as f_o does.
   std::map<std::pair<int, int>, std::vector<int>> labels;
@@ -421,22 +421,25 @@ ojson AskSession::labels_json() const {
     row.resize(schema.num_concepts(), -1);
     row[a.choice.concept_index] = state;
   }
-  ojson images = ojson::array();
-  int current = -1;
+  // import-boxes needs every concept of an object: incomplete objects go to their own list.
+  ojson complete = ojson::array(), partial = ojson::array();
   for (const auto& [key, states] : labels) {
-    // import-boxes needs every concept of an object: incomplete objects are left out.
-    if (std::find(states.begin(), states.end(), -1) != states.end()) continue;
+    const bool whole = std::find(states.begin(), states.end(), -1) == states.end();
+    if (!whole && !incomplete) continue;
+    ojson& images = whole ? complete : partial;
     const auto [image, object] = key;
-    if (image != current) {
-      images.push_back({{"file", data_->scenes[image].image_filename}, {"objects", ojson::array()}});
-      current = image;
-    }
-    ojson l;
-    for (int a = 0; a < schema.num_concepts(); ++a) l[schema.concepts[a].name] = schema.concepts[a].states[states[a]];
+    const std::string& file = data_->scenes[image].image_filename;
+    if (images.empty() || images.back()["file"] != file)
+      images.push_back({{"file", file}, {"objects", ojson::array()}});
+    ojson l = ojson::object();
+    for (int a = 0; a < schema.num_concepts(); ++a)
+      if (states[a] >= 0) l[schema.concepts[a].name] = schema.concepts[a].states[states[a]];
     const Box& b = data_->view.images[image].boxes[object];
     images.back()["objects"].push_back({{"object", object}, {"bbox", {b.x1, b.y1, b.x2, b.y2}}, {"labels", l}});
   }
-  return {{"schema", schema.name}, {"images", images}};
+  ojson out = {{"schema", schema.name}, {"images", complete}};
+  if (incomplete) out["incomplete"] = partial;
+  return out;
 }
 
 }  // namespace curio
