@@ -160,6 +160,9 @@ try {
         "a finished image says so");
   await next(page, server);
 
+  check(/After image 1 the visual system (trained on|kept) \d+ labels? of \d+ objects?/.test(
+          await page.$eval("#trained", e => e.textContent)), "after Next image a line says what the visual system trained on");
+
   // Image 2: three answers, then the server restarts and the page picks up where it was.
   for (let i = 0; i < 3; i++) { await answer(page, server); clicks++; }
   const before = await getState(server);

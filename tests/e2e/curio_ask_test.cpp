@@ -240,7 +240,7 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   EXPECT_EQ(image.body.substr(1, 3), "PNG");
 
   std::vector<double> first_recall(30, -1), final_recall(30, -1);
-  int answers = 0;
+  int answers = 0, trainings = 0, changed = 0;
   auto play_until = [&](int stop_image) {
     while (!state["done"].get<bool>() && state["image_index"].get<int>() < stop_image) {
       const int i = state["image_index"];
@@ -252,9 +252,21 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
         continue;
       }
       final_recall[i] = recall_of(state, truth_[i]);
+      int known = 0;
+      for (const auto& o : state["beliefs"])
+        for (const auto& c : o["concepts"]) known += !c["state"].is_null();
+      const size_t entries = 4 * state["beliefs"].size();
       const Http next = http(port, "POST", "/api/next", json{{"image", i}}.dump(), kJson);
       ASSERT_EQ(next.status, 200) << next.body;
       state = next.parsed();
+      // What the visual system trained on after image i, and how its guesses there changed.
+      const json& t = state["trained"];
+      EXPECT_EQ(t["image"], i);
+      EXPECT_EQ(t["labels"], known);
+      EXPECT_EQ(t["guesses"], entries);
+      EXPECT_LE(t["changed"].get<int>(), t["guesses"].get<int>());
+      trainings += t["trained"].get<bool>();
+      changed += t["changed"].get<int>();
     }
   };
   play_until(10);
@@ -295,6 +307,8 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   EXPECT_LT(early, 0.05);
   EXPECT_GT(late, early + 0.2) << "recall after f_v: first ten images " << early << ", last ten " << late;
   EXPECT_GT(answered, 0.5);
+  EXPECT_GT(trainings, 10);
+  EXPECT_GT(changed, 0);
 
   // Labels: complete objects only, nearly all true (a question about a wrongly believed
   // object can pin its answer on the wrong one), and import-boxes reads them.

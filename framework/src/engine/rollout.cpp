@@ -168,7 +168,7 @@ VisionUpdater::VisionUpdater(const AttributeSchema& schema, const VisionTraining
   request_.steps = training.steps;
 }
 
-void VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory, int position,
+bool VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory, int position,
                                 VisualSystem& vision, const std::string& vision_name) {
   const int concepts = schema_->num_concepts();
   // Train V on the final memories of images 1..i: every one-hot entry is a label.
@@ -187,7 +187,7 @@ void VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
     }
     if (any) request_.examples.push_back(std::move(ex));
   }
-  if (!training_.enabled) return;
+  if (!training_.enabled) return false;
   request_.concept_active.assign(concepts, false);
   bool any_active = false;
   for (int a = 0; a < concepts; ++a) {
@@ -197,6 +197,7 @@ void VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
   }
   request_.learning_rate = training_.learning_rate * std::pow(training_.lr_decay, position);
   if (any_active) call_plugin(vision_name, "train", [&] { vision.train(request_); });
+  return any_active;
 }
 
 EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, const Agent& agent,

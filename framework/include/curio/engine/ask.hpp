@@ -63,6 +63,17 @@ struct AskAnswer {
   int question_id = 0;     ///< AskSession::question_id() of the question answered
 };
 
+/// What the visual system trained on after an image, and how that changed its guesses
+/// there (shown after "Next image").
+struct AskTraining {
+  int image = -1;        ///< the image left; -1: none yet
+  int labels = 0;        ///< one-hot entries of its final memory, each a label
+  int objects = 0;       ///< objects with at least one
+  bool trained = false;  ///< false: training is off, or no concept has enough labels yet
+  int guesses = 0;       ///< entries of the image (objects x concepts)
+  int changed = 0;       ///< of them, the visual system's most likely state changed
+};
+
 /// The reply names a person can give besides a state.
 inline constexpr const char* kAmbiguousReply = "ambiguous_question";
 inline constexpr const char* kInvalidReply = "invalid_question";
@@ -103,6 +114,8 @@ class AskSession {
   const GraphMemory& memory() const { return memory_; }
   const std::vector<AskAnswer>& answers() const { return answers_; }
   const AskConfig& config() const { return config_; }
+  /// The last "next image": what the visual system trained on, and what changed.
+  const AskTraining& last_training() const { return training_note_; }
 
   /// The person's reply to the pending question: f_o, then the policy's next question.
   /// Throws AskRequestError (changing nothing) for a reply that is not one of choices().
@@ -144,6 +157,7 @@ class AskSession {
  private:
   void begin_image();
   void ask_next();
+  void note_training();  ///< step 2.4 for the current image, noted in training_note_
   void check_waiting() const;  ///< AskRequestError(wrong_time) unless a question waits
   Answer parse_reply(const std::string& reply) const;
   nlohmann::ordered_json answer_json(const AskAnswer& a) const;
@@ -167,6 +181,7 @@ class AskSession {
   std::optional<Question> last_question_;  ///< answered on this image, for the policy
   Answer last_answer_;
   std::vector<AskAnswer> answers_;
+  AskTraining training_note_;
 };
 
 }  // namespace curio

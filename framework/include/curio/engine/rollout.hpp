@@ -95,13 +95,13 @@ class VisionUpdater {
   VisionUpdater(const AttributeSchema& schema, const VisionTraining& training);
   /// Adds the final `memory` of `image` (which must outlive the updater) as labels, then,
   /// when training is enabled and a concept is active, trains `vision` with the learning
-  /// rate of image `position` (0-based).
-  void after_image(const ImageRef& image, const GraphMemory& memory, int position,
+  /// rate of image `position` (0-based). Returns whether it trained (curio-ask says so).
+  bool after_image(const ImageRef& image, const GraphMemory& memory, int position,
                    VisualSystem& vision, const std::string& vision_name);
   /// The same, through the agent's guarded call.
-  void after_image(const ImageRef& image, const GraphMemory& memory, int position,
+  bool after_image(const ImageRef& image, const GraphMemory& memory, int position,
                    const Agent& agent) {
-    after_image(image, memory, position, *agent.vision, agent.vision_name);
+    return after_image(image, memory, position, *agent.vision, agent.vision_name);
   }
 
  private:

@@ -212,6 +212,30 @@ void AskSession::answer(int question_id, const std::string& reply) {
   answer(reply);
 }
 
+void AskSession::note_training() {
+  const ImageRef& image = data_->view.images[position_];
+  AskTraining note;
+  note.image = position_;
+  for (int k = 0; k < memory_.num_objects(); ++k) {
+    int known = 0;
+    for (int a = 0; a < memory_.num_concepts(); ++a) known += memory_.known_state(k, a) >= 0;
+    note.labels += known;
+    note.objects += known > 0;
+  }
+  note.trained = updater_.after_image(image, memory_, position_, *vision_, vision_name_);
+  // The guesses on the image left, before and after: predicting is pure (run_episode
+  // measures recognition between images the same way), so this changes no later step.
+  VisualGraph after;
+  const Agent seeing{nullptr, vision_, nullptr, "", vision_name_, ""};
+  if (note.trained) seeing.predict(image, memory_.num_concepts(), after);
+  for (int k = 0; k < memory_.num_objects(); ++k)
+    for (int a = 0; a < memory_.num_concepts(); ++a) {
+      ++note.guesses;
+      note.changed += note.trained && after.argmax(k, a) != visual_.argmax(k, a);
+    }
+  training_note_ = note;
+}
+
 void AskSession::next_image(int from_image) {
   if (!done() && from_image != position_)
     throw AskRequestError(AskRequestError::wrong_time,
@@ -229,7 +253,7 @@ void AskSession::next_image() {
     file["position"] = {{"image", position_ + 1}, {"round", 0}, {"done", position_ + 1 >= num_images()}};
     saver_(file);
   }
-  updater_.after_image(data_->view.images[position_], memory_, position_, *vision_, vision_name_);
+  note_training();
   ++position_;
   begin_image();
 }
@@ -354,6 +378,10 @@ ojson AskSession::state_json() const {
   // The question whose reply POST /api/undo takes back: the last one answered, which may be
   // on an image already left (last is only the current image's).
   j["undo_id"] = answers_.empty() ? ojson(nullptr) : ojson(answers_.back().question_id);
+  const AskTraining& t = training_note_;
+  j["trained"] = t.image < 0 ? ojson(nullptr)
+                             : ojson{{"image", t.image}, {"labels", t.labels}, {"objects", t.objects},
+                                     {"trained", t.trained}, {"guesses", t.guesses}, {"changed", t.changed}};
   if (done()) {
     j["image"] = nullptr;
     j["question"] = nullptr;
