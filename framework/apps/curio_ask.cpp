@@ -581,17 +581,21 @@ int run_tty(Dialog& d) {
     const ojson state = d.session().state_json();
     if (shown_image != d.session().position()) {
       shown_image = d.session().position();
-      std::printf("\nimage %d of %d: %s (%zu objects)\n", d.session().position() + 1, d.session().num_images(),
-                  state["image"].get<std::string>().c_str(), state["beliefs"].size());
+      // The path, so the person can open the image beside the terminal.
+      std::printf("\nimage %d of %d: %s (%zu objects)\n  file: %s\n", d.session().position() + 1,
+                  d.session().num_images(), state["image"].get<std::string>().c_str(), state["beliefs"].size(),
+                  d.data.view.images[d.session().position()].image_path.c_str());
     }
     const std::vector<std::string> choices = d.session().choices();
     if (const curio::Question* q = d.session().question()) {
       std::printf("Q%d: %s\n", d.session().round() + 1, q->text.c_str());
       for (size_t i = 0; i < choices.size(); ++i)
         std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
-      std::printf("  n) next image   u) undo   b) beliefs   q) quit\n> ");
+      std::printf("  n) next image   u) undo   b) beliefs   q) quit\n");
+      std::printf("  (type 1-%zu or a reply's name, or n, u, b, q; then Enter)\n> ", choices.size());
     } else {
-      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   q) quit\n> ");
+      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   q) quit\n");
+      std::printf("  (type n, u, b or q; then Enter)\n> ");
     }
     std::fflush(stdout);
     if (!std::getline(std::cin, line)) break;  // end of input: everything is saved already

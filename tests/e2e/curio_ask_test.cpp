@@ -471,6 +471,10 @@ TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
   const auto r = run_command(cmd, dir() / "tty");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.out.find("image 1 of 30: " + truth_[0].image_filename), std::string::npos) << r.out;
+  // The image's path, and what may be typed.
+  EXPECT_NE(r.out.find("  file: " + (data() / "images" / truth_[0].image_filename).string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(type 1-"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" or a reply's name, or n, u, b, q; then Enter)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q1: What"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q2: What"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("'99' is not a reply"), std::string::npos) << r.out;  // numbers out of range are words
