@@ -69,6 +69,7 @@ struct Options {
 
   // Resolved by choose_plugins (from --experiment, --policy, --vision, --param):
   PluginChoice policy_choice, vision_choice;
+  std::string experiment_dataset;  ///< the first dataset the experiment evaluates
   curio::DialogEnd dialog_end = curio::DialogEnd::all_known;
   double threshold_floor = 0.9;
   curio::VisionTraining training;
@@ -257,6 +258,7 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
       opt.vision_choice = choice_of(
           exp.vision, param_specs(registry, curio::PluginKind::visual_system, {name_of(exp.vision), {}}, exp.vision.where),
           exp.base_dir);
+    if (!exp.evaluate.empty()) opt.experiment_dataset = exp.evaluate.front();
     if (!app.count("--rounds")) opt.rounds = exp.protocol.rounds;
     opt.dialog_end = exp.protocol.dialog_end;
     opt.threshold_floor = exp.protocol.threshold_floor;
@@ -544,6 +546,45 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
                       : "");
 }
 
+// ---- the end ---------------------------------------------------------------------------------
+
+/// `text` as one shell word: as it is when nothing in it is special, else single-quoted.
+std::string shell_word(const std::string& text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("_-./=:+,@%", c);
+  });
+  if (plain) return text;
+  std::string out = "'";
+  for (const char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+/// What the person has once every image is done: the files written, and the commands that
+/// turn the labels into a dataset and evaluate on it (docs/datasets.md).
+ojson end_summary(const Dialog& d, const Options& opt) {
+  const fs::path session(opt.session);
+  const std::string out = (session.parent_path() / (session.stem().string() + "-dataset")).string();
+  const std::string experiment = opt.experiment.empty() ? "EXPERIMENT.yaml" : opt.experiment;
+  const std::string dataset = opt.experiment_dataset.empty() ? "NAME" : opt.experiment_dataset;
+  return {{"files", {opt.session, d.labels_file}},
+          {"commands",
+           {"curio-data import-boxes --labels " + shell_word(d.labels_file) + " --images " +
+                shell_word((fs::path(opt.data) / "images").string()) + " --schema " +
+                shell_word(opt.schema) + " --out " + shell_word(out),
+            "curio-run " + shell_word(experiment) + " --set datasets." + dataset + ".path=" +
+                shell_word(fs::absolute(out).string())}},
+          {"stop", "curio-ask keeps serving (Undo, the labels) until you stop it: Ctrl-C in its terminal"}};
+}
+
+/// The end, for a terminal: the files, the commands, and how to stop a server.
+void print_end(const ojson& end, bool server) {
+  std::fprintf(stderr, "curio-ask: every image is done. Written: %s and %s\n",
+               end["files"][0].get<std::string>().c_str(), end["files"][1].get<std::string>().c_str());
+  std::fprintf(stderr, "curio-ask: the labels as a dataset, then an experiment on it:\n  %s\n  %s\n",
+               end["commands"][0].get<std::string>().c_str(), end["commands"][1].get<std::string>().c_str());
+  if (server) std::fprintf(stderr, "curio-ask: %s\n", end["stop"].get<std::string>().c_str());
+}
+
 // ---- terminal --------------------------------------------------------------------------------
 
 std::string words(std::string s) {
@@ -574,7 +615,7 @@ void print_beliefs(const ojson& state) {
   std::printf("  (* your answer, ~ visual system, ? unknown: the visual guess)\n");
 }
 
-int run_tty(Dialog& d) {
+int run_tty(Dialog& d, const Options& opt) {
   int shown_image = -1;
   std::string line;
   while (!d.session().done()) {
@@ -633,7 +674,10 @@ int run_tty(Dialog& d) {
       std::printf("  %s\n", e.what());
     }
   }
-  if (d.session().done()) std::printf("\nAll %d images are done; labels in %s\n", d.session().num_images(), d.labels_file.c_str());
+  if (d.session().done()) {
+    std::printf("\nAll %d images are done; labels in %s\n", d.session().num_images(), d.labels_file.c_str());
+    print_end(end_summary(d, opt), false);
+  }
   std::printf("session saved in the session file; run the same command to go on\n");
   return 0;
 }
@@ -737,6 +781,7 @@ std::atomic<httplib::Server*> g_server{nullptr};
 int run_web(Dialog& d, const Options& opt) {
   std::mutex mutex;       // one request at a time changes or reads the session
   std::string broken;     // set when a plug-in failed half-way through a change
+  bool done_shown = d.session().done();  // the end was printed (or the session began done)
   std::map<std::string, std::string> images;  // the only files /image/ serves
   for (size_t i = 0; i < d.data.scenes.size(); ++i)
     images[d.data.scenes[i].image_filename] = d.data.view.images[i].image_path;
@@ -783,6 +828,7 @@ int run_web(Dialog& d, const Options& opt) {
   auto state = [&] {
     ojson j = d.session().state_json();
     j["labels_file"] = (d.export_always || d.session().done()) ? ojson(d.labels_file) : ojson(nullptr);
+    j["end"] = d.session().done() ? end_summary(d, opt) : ojson(nullptr);
     return j;
   };
   // A change: checked, saved, applied, labels exported. 4xx when the request is wrong for the
@@ -802,11 +848,15 @@ int run_web(Dialog& d, const Options& opt) {
     } catch (const std::exception& e) {
       return reply_error(res, 500, std::string("nothing was changed: ") + e.what());
     }
+    const bool was_done = done_shown;
+    done_shown = d.session().done();
     try {
       d.export_labels();
     } catch (const std::exception& e) {
       return reply_error(res, 500, std::string("the reply is saved, but the labels file could not be written: ") + e.what());
     }
+    // Once, in the terminal that started the server: the page may be closed already.
+    if (done_shown && !was_done) print_end(end_summary(d, opt), true);
     reply_json(res, 200, state());
   };
   // POST bodies must be JSON: besides catching mistakes, a cross-site page cannot send
@@ -1018,6 +1068,6 @@ int main(int argc, char** argv) {
     SessionLock lock(opt.session);
     Dialog dialog;
     start_dialog(app, opt, dialog);
-    return opt.tty ? run_tty(dialog) : run_web(dialog, opt);
+    return opt.tty ? run_tty(dialog, opt) : run_web(dialog, opt);
   });
 }

@@ -181,6 +181,10 @@ try {
   // The other 28 images: straight on (by key n), which trains the visual system each time.
   while (!(await getState(server)).done) await next(page, server, true);
   check((await page.$eval("#question", e => e.textContent)).startsWith("Every image is done"), "the page says all is done");
+  const endText = await page.$eval("#end", e => e.textContent);
+  check(endText.includes(session) && endText.includes("curio-data import-boxes --labels " + labels) &&
+        endText.includes("curio-run ") && endText.includes("Ctrl-C"),
+        "the end names the files written, the commands that use the labels, and how to stop");
 
   const saved = JSON.parse(readFileSync(session, "utf8"));
   check(saved.answers.length === clicks, `the session file holds every click (${clicks})`);

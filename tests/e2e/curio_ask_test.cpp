@@ -315,6 +315,19 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   const fs::path labels = dir() / "session.labels.json";
   ASSERT_TRUE(fs::exists(labels));
   EXPECT_EQ(state["labels_file"], labels.string());
+  // The end names the files written and the commands that use the labels; the first runs.
+  const json& end = state["end"];
+  EXPECT_EQ(end["files"], (json{session.string(), labels.string()}));
+  ASSERT_EQ(end["commands"].size(), 2u);
+  const std::string make_dataset = end["commands"][0];
+  EXPECT_EQ(make_dataset.rfind("curio-data import-boxes --labels " + labels.string(), 0), 0u) << make_dataset;
+  EXPECT_EQ(end["commands"][1].get<std::string>().rfind("curio-run ", 0), 0u);
+  EXPECT_NE(end["stop"].get<std::string>().find("Ctrl-C"), std::string::npos);
+  const auto made = run_command(kBin + "/" + make_dataset, dir() / "end-command");
+  EXPECT_EQ(made.exit_code, 0) << made.all();
+  EXPECT_TRUE(fs::exists(dir() / "session-dataset" / "scenes.json"));
+  EXPECT_NE(server->output().find("every image is done. Written: " + session.string()), std::string::npos)
+      << server->output();
   const json exported = json::parse(read_text(labels));
   json so_far = http(port, "GET", "/api/labels").parsed();
   ASSERT_TRUE(so_far["incomplete"].is_array());
