@@ -115,6 +115,22 @@ try {
   check(await page.$eval("button[data-choice=ambiguous_question] .label", b => b.textContent) === "I can't tell which one",
         "the refusal buttons speak plainly");
 
+  // Layout: from 800 to 1920 px nothing overflows sideways, no belief column is cut, and the
+  // image grows with the window.
+  const layout = async width => {
+    await page.setViewport({ width, height: 900 });
+    return page.evaluate(() => ({
+      fits: document.documentElement.scrollWidth <= window.innerWidth,
+      table: (() => { const w = document.querySelector(".tablewrap"); return w.scrollWidth <= w.clientWidth; })(),
+      image: document.getElementById("image").getBoundingClientRect().width,
+    }));
+  };
+  const narrow = await layout(800), wide = await layout(1920);
+  check(narrow.fits && wide.fits, `nothing overflows horizontally at 800 and 1920 px`);
+  check(narrow.table && wide.table, "the belief table shows every column at 800 and 1920 px");
+  check(wide.image > 1000 && wide.image > narrow.image, `the image grows with the window (${narrow.image} px at 800, ${wide.image} at 1920)`);
+  await page.setViewport({ width: 1360, height: 860 });
+
   // Keys: every button shows one; a digit or a first letter answers, u and Ctrl+Z undo.
   const hints = await page.$$eval("#choices button", bs => bs.map(b => b.querySelector("kbd")?.textContent));
   check(hints.every((k, i) => k === String(i + 1)), "every reply button shows its digit key");
