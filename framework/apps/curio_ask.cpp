@@ -274,6 +274,24 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
   }
 }
 
+/// --schema left out: the experiment's, from its dataset at --data, else from the first it
+/// evaluates, so `--experiment F --policy L --data D` is the agent curio-run runs on D.
+std::string experiment_schema(const Options& opt) {
+  if (opt.experiment.empty()) throw curio::Error("--schema is required (or --experiment FILE, whose dataset names one)");
+  const curio::Experiment exp = curio::load_experiment(opt.experiment, {});
+  std::error_code ec;
+  const fs::path data = fs::weakly_canonical(fs::absolute(opt.data), ec);
+  const curio::DatasetSpec* chosen = nullptr;
+  for (const curio::DatasetSpec& d : exp.datasets)
+    if (!chosen && fs::weakly_canonical(fs::absolute(d.path), ec) == data) chosen = &d;
+  if (!chosen)
+    for (const curio::DatasetSpec& d : exp.datasets)
+      if (!exp.evaluate.empty() && d.name == exp.evaluate.front()) chosen = &d;
+  if (!chosen || chosen->schema.empty())
+    throw curio::Error(opt.experiment + ": no dataset of it names a schema for --data " + opt.data + "; pass --schema");
+  return chosen->schema;
+}
+
 std::optional<curio::DialogEnd> dialog_end_named(const std::string& name) {
   for (const auto end : {curio::DialogEnd::budget, curio::DialogEnd::all_known, curio::DialogEnd::all_confirmed})
     if (name == curio::dialog_end_name(end)) return end;
@@ -1013,7 +1031,9 @@ int main(int argc, char** argv) {
   app.add_option("--data", opt.data, "curio dataset directory (scenes.json + images/); objects "
                                      "need a bbox, attribute labels are optional")
       ->required();
-  app.add_option("--schema", opt.schema, "attribute schema name or .yaml file (e.g. clevr)")->required();
+  app.add_option("--schema", opt.schema,
+                 "attribute schema name or .yaml file (e.g. clevr); with --experiment, default: "
+                 "the schema of its dataset at --data, else of the first it evaluates");
   app.add_option("--policy", opt.policy,
                  "question policy: a type (entropy, random, ...) or a .so path; with --experiment, "
                  "the label of one of its policies (e.g. Ours). Default: learned with the shipped "
@@ -1059,6 +1079,7 @@ int main(int argc, char** argv) {
                          "(every request must then carry it)");
     if (opt.port < 0 || opt.port > 65535) throw curio::Error("--port must be 0..65535");
     if (!opt.tty) handle_stop_signals();
+    if (opt.schema.empty()) opt.schema = experiment_schema(opt);
     refuse_outputs_that_are_inputs(opt);
     // Before the lock file is made: a wrong --session writes nothing.
     require_if_present(opt.session, kMaxSessionBytes, "session", "a session file");

@@ -675,6 +675,12 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
                           shell_quote(careful.string()), "careful-resume");
   EXPECT_EQ(r.exit_code, 0) << r.all();
   EXPECT_EQ(json::parse(read_text(careful))["answers"].size(), 2u);
+  // --schema left out: the experiment's dataset at --data names it.
+  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --experiment " + shell_quote(experiment.string()) +
+                          " --policy Careful --session " + shell_quote((dir() / "schemaless.json").string()),
+               "schemaless");
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_EQ(json::parse(read_text(dir() / "schemaless.json"))["dataset"]["schema"], "clevr");
   // --param over the slot's params, and a relative checkpoint from the experiment's folder.
   const fs::path mine = dir() / "mine.json";
   r = ask_once(dir(), common + shell_quote(mine.string()) + " --policy Mine --param epsilon=0.2 --rounds 3", "mine");
