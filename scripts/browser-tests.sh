@@ -4,7 +4,8 @@
 # Node.js (scripts/setup.sh --browser) and puppeteer-core (npm ci in tests/browser; never a
 # browser download: the test drives Debian's /usr/bin/chromium), then configures and builds
 # (so that CMake registers the test) and runs it with CTest.
-#   --update-docs  also copy the mid-dialog screenshot to docs/img/curio-ask.png
+#   --update-docs  also copy the screenshots to docs/img/ (curio-ask mid-dialog, at 800 and
+#                  1920 px, and report.html's table and dialog viewer)
 # Further arguments go to ctest.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -29,6 +30,8 @@ build="${CURIO_BUILD_DIR:-$root/build}"
 (cd "$build" && ctest --no-tests=error -R "Curio(Ask|Report)Browser" --output-on-failure "$@")
 if [ "$update_docs" = 1 ]; then
   mkdir -p "$root/docs/img"
-  cp "$build/tests/browser/screenshots/curio-ask.png" "$root/docs/img/curio-ask.png"
-  echo "browser-tests: docs/img/curio-ask.png updated"
+  for shot in curio-ask curio-ask-800 curio-ask-1920 report report-dialogs; do
+    cp "$build/tests/browser/screenshots/$shot.png" "$root/docs/img/$shot.png"
+  done
+  echo "browser-tests: docs/img/curio-ask*.png and report*.png updated"
 fi

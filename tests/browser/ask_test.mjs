@@ -119,6 +119,7 @@ try {
   // image grows with the window.
   const layout = async width => {
     await page.setViewport({ width, height: 900 });
+    await page.screenshot({ path: path.join(shots, `curio-ask-${width}.png`) });
     return page.evaluate(() => ({
       fits: document.documentElement.scrollWidth <= window.innerWidth,
       table: (() => { const w = document.querySelector(".tablewrap"); return w.scrollWidth <= w.clientWidth; })(),
