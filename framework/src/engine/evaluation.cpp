@@ -259,7 +259,9 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     if (pretrain_source) read.push_back(&*pretrain_source);
     const std::vector<NamedPath> inputs = run_inputs(e, slots, read);
     refuse_outputs_on_inputs({{"results directory", out.string(), true}}, inputs);
-    run_record["inputs"] = input_identity(inputs, read);
+    // Hashing every image takes a second or two: only rank 0 claims the directory and
+    // writes run.json, so only it needs the record.
+    if (root) run_record["inputs"] = input_identity(inputs, read);
   }
 
   // Ours-Partial: one pre-trained state per (seed, evaluated dataset) (its schema), loaded

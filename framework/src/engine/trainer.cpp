@@ -490,9 +490,11 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
                             {"its sidecar", spec.checkpoint + ".json", false},
                             {"the training directory", out.string(), true}},
                            inputs);
-  const nlohmann::ordered_json input_record = input_identity(inputs, read);
+  // Only rank 0 reads and writes the record (hashing every image takes a second or two).
+  nlohmann::ordered_json input_record;
   const fs::path inputs_path = out / "inputs.json";
   collective(group, root, "checking the training's inputs", [&] {
+    input_record = input_identity(inputs, read);
     if (!options.resume || !fs::exists(inputs_path)) return;
     const std::string changed =
         input_difference(nlohmann::json::parse(read_file(inputs_path.string()), nullptr, false),
