@@ -127,6 +127,26 @@ TEST_F(ExperimentTest, BadYamlSyntaxIsLocated) {
   EXPECT_NE(msg.find("invalid YAML"), std::string::npos) << msg;
 }
 
+// yaml-cpp 0.7's LoadAll() never returned on these (the fuzzer's timeout on a stray ','):
+// each must be a located error, at once, and a real second document is still told apart.
+TEST_F(ExperimentTest, StrayPunctuationIsLocatedNotALoop) {
+  const std::pair<std::string, std::string> cases[] = {
+      {",xtends: table1.yaml\nexperiment: child\n", ":1:1: invalid YAML: unexpected ','"},
+      {"experiment: x\n,\n", ":2:1: invalid YAML"},
+      {"]\n", ":1:1: invalid YAML"},
+      {"schema_version: 1\n}\n", "invalid YAML"},
+  };
+  for (const auto& [text, needle] : cases) {
+    const std::string f = write("e.yaml", text);
+    const std::string msg = error_of(f);
+    EXPECT_EQ(msg.rfind(f + ":", 0), 0u) << text << ": " << msg;
+    EXPECT_NE(msg.find(needle), std::string::npos) << text << ": " << msg;
+  }
+  const std::string two = write("two.yaml", "schema_version: 1\n---\nseed: 6\n");
+  EXPECT_NE(error_of(two).find(two + ":2:1: a second YAML document"), std::string::npos)
+      << error_of(two);
+}
+
 TEST_F(ExperimentTest, MissingFile) {
   EXPECT_EQ(error_of((dir_ / "nope.yaml").string()), (dir_ / "nope.yaml").string() +
                                                          ": cannot open file");

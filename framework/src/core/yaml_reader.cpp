@@ -12,6 +12,9 @@
 #include <utility>
 #include <vector>
 
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
+
 namespace curio {
 namespace {
 
@@ -85,24 +88,61 @@ std::string typed_description(const YAML::Node& n) {
   return yaml_describe(n);
 }
 
+// Where each document of a YAML stream starts, at most `limit` of them. yaml-cpp 0.7's
+// LoadAll() never returns on some invalid streams (a ',' or ']' where a node should start):
+// its parser reports an empty document there without consuming the token, and LoadAll asks
+// for the next document for ever, growing its list until memory runs out. Counting the
+// documents with a bound, and seeing two start at one place, turns that into an error.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> marks;
+  void OnDocumentStart(const YAML::Mark& mark) override { marks.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+std::vector<YAML::Mark> document_starts(const std::string& text, size_t limit) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  while (starts.marks.size() < limit && parser.HandleNextDocument(starts)) {
+  }
+  return starts.marks;
+}
+
 }  // namespace
 
 YAML::Node load_yaml_string(const std::string& text, const std::string& source_name) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    const std::vector<YAML::Mark> starts = document_starts(text, 3);
+    for (size_t i = 1; i < starts.size(); ++i)
+      if (starts[i].pos == starts[i - 1].pos) {
+        const YAML::Mark& m = starts[i];
+        const char c = m.pos >= 0 && static_cast<size_t>(m.pos) < text.size() ? text[m.pos] : '?';
+        throw ConfigError(source_name, m.line + 1, m.column + 1,
+                          std::string("invalid YAML: unexpected '") + c +
+                              "' where a value or a key should start");
+      }
+    // A second document would be read by nobody: the run would silently ignore it.
+    if (starts.size() > 1)
+      throw ConfigError(source_name, starts[1].line + 1, starts[1].column + 1,
+                        "a second YAML document ('---'); a curio file holds one");
+    if (!starts.empty()) root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     // yaml-cpp's marks are 0-based.
     throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1,
                       "invalid YAML: " + e.msg);
   }
-  // A second document would be read by nobody: the run would silently ignore it.
-  if (documents.size() > 1) {
-    const YAML::Mark m = documents[1].Mark();
-    throw ConfigError(source_name, m.is_null() ? 0 : m.line + 1, m.is_null() ? 0 : m.column + 1,
-                      "a second YAML document ('---'); a curio file holds one");
-  }
-  YAML::Node root = documents.empty() ? YAML::Node() : documents.front();
   long budget = 100000;
   refuse_loose_nodes(root, source_name, budget);
   return root;
