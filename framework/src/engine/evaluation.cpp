@@ -203,165 +203,157 @@ void write_unit(const Unit& u, const EpisodeLog& log, const AttributeSchema& sch
   write_file_atomic(u.csv().string(), fold_csv(log, u.fold, schema));
 }
 
-}  // namespace
-
-int run_experiment(const Experiment& e, const RunOptions& options) {
-  const auto t_start = std::chrono::steady_clock::now();
-  const std::string started = utc_now();
-  const fs::path out = fs::path(e.output_dir) / e.name;
-  // Refuse a directory that cannot be used before binding, rendering or running anything.
+/// Refuses, before any binding or rendering, a results directory that cannot be used: a
+/// foreign one, or one below a file or an unwritable folder.
+void check_results_writable(const fs::path& out, const RunOptions& options) {
   if (inspect_output_directory(out.string(), "results") == OutputState::foreign)
     check_output_directory(out.string(), "results", options.force, "the results directory");
-  {
-    fs::path probe = fs::absolute(out);
-    while (!fs::exists(probe) && probe.has_parent_path() && probe != probe.parent_path())
-      probe = probe.parent_path();
-    if (!fs::is_directory(probe))
-      throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
-                  "' is not a directory");
-    if (::access(probe.c_str(), W_OK) != 0)
-      throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
-                  "' is not writable");
-  }
+  fs::path probe = fs::absolute(out);
+  while (!fs::exists(probe) && probe.has_parent_path() && probe != probe.parent_path())
+    probe = probe.parent_path();
+  if (!fs::is_directory(probe))
+    throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
+                "' is not a directory");
+  if (::access(probe.c_str(), W_OK) != 0)
+    throw Error("cannot write the results directory '" + out.string() + "': '" + probe.string() +
+                "' is not writable");
+}
 
-  const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
-  SingleProcess single;
-  ProcessGroup& group = options.group ? *options.group : single;
-  const bool root = group.rank() == 0;
-  const BoundExperiment bound = bind_plugins(e, feature_cache);
-  // Rank 0 first: it may render a dataset into the cache, which the others then read.
-  EvaluationData data;
-  collective(group, root, "preparing the datasets", [&] { data = materialize_datasets(e); });
-  collective(group, !root, "preparing the datasets", [&] { data = materialize_datasets(e); });
-  // Check once that each plug-in configures, so a bad parameter is not reported per fold.
-  for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
-  bound.oracle->make_oracle(0);
-  for (const auto& p : bound.policies) p.make_policy(0);
+/// run.json: what the results are computed from (configuration, code, inputs).
+nlohmann::ordered_json run_record_of(const Experiment& e, const BoundExperiment& bound,
+                                     const RunOptions& options) {
+  nlohmann::ordered_json r;
+  r["schema_version"] = kResultsSchemaVersion;
+  r["experiment"] = e.name;
+  r["computation_hash"] = computation_hash(e);
+  r["code"] = code_identity(bound.all());
+  r["config"] = config_json(e);
+  if (options.shard_count > 1) r["shard"] = shard_text(options);
+  return r;
+}
 
-  nlohmann::ordered_json run_record;
-  run_record["schema_version"] = kResultsSchemaVersion;
-  run_record["experiment"] = e.name;
-  run_record["computation_hash"] = computation_hash(e);
-  run_record["code"] = code_identity(bound.all());
-  run_record["config"] = config_json(e);
-  if (options.shard_count > 1) run_record["shard"] = shard_text(options);
+/// Every file the results are computed from, refused as an output place; on rank 0 also
+/// hashed into run.json's "inputs" (hashing every image takes a second or two, and only
+/// rank 0 claims the directory and writes run.json).
+void record_inputs(const Experiment& e, const BoundExperiment& bound, const EvaluationData& data,
+                   const std::optional<Dataset>& pretrain_source, const fs::path& out, bool root,
+                   nlohmann::ordered_json& run_record) {
+  std::vector<std::pair<std::string, const BoundPlugin*>> slots{{"vision", bound.vision.get()},
+                                                                {"oracle", bound.oracle.get()}};
+  for (size_t p = 0; p < bound.policies.size(); ++p)
+    slots.emplace_back("policies[" + std::to_string(p) + "]", &bound.policies[p]);
+  std::vector<const Dataset*> read;
+  for (const auto& d : data.datasets) read.push_back(&d);
+  if (pretrain_source) read.push_back(&*pretrain_source);
+  const std::vector<NamedPath> inputs = run_inputs(e, slots, read);
+  refuse_outputs_on_inputs({{"results directory", out.string(), true}}, inputs);
+  if (root) run_record["inputs"] = input_identity(inputs, read);
+}
 
-  std::optional<Dataset> pretrain_source;
-  if (e.pretrain.present) pretrain_source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
-  {
-    // What the results are computed from, and the guard that they cannot overwrite it.
-    std::vector<std::pair<std::string, const BoundPlugin*>> slots{{"vision", bound.vision.get()},
-                                                                  {"oracle", bound.oracle.get()}};
-    for (size_t p = 0; p < bound.policies.size(); ++p)
-      slots.emplace_back("policies[" + std::to_string(p) + "]", &bound.policies[p]);
-    std::vector<const Dataset*> read;
-    for (const auto& d : data.datasets) read.push_back(&d);
-    if (pretrain_source) read.push_back(&*pretrain_source);
-    const std::vector<NamedPath> inputs = run_inputs(e, slots, read);
-    refuse_outputs_on_inputs({{"results directory", out.string(), true}}, inputs);
-    // Hashing every image takes a second or two: only rank 0 claims the directory and
-    // writes run.json, so only it needs the record.
-    if (root) run_record["inputs"] = input_identity(inputs, read);
-  }
-
-  // Ours-Partial: one pre-trained state per (seed, evaluated dataset) (its schema), loaded
-  // at the start of every fold of that dataset.
+/// Ours-Partial: one pre-trained visual state per (seed, evaluated dataset) (its schema),
+/// loaded at the start of every fold of that dataset; empty states without `pretrain:`.
+std::vector<std::vector<std::string>> pretrained_states(const Experiment& e,
+                                                        const BoundExperiment& bound,
+                                                        const EvaluationData& data,
+                                                        const std::optional<Dataset>& source) {
   std::vector<std::vector<std::string>> pretrained(
       e.seeds.size(), std::vector<std::string>(data.datasets.size()));
-  if (e.pretrain.present) {
-    const Dataset& source = *pretrain_source;
-    for (size_t r = 0; r < e.seeds.size(); ++r)
-      for (size_t d = 0; d < data.datasets.size(); ++d) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
-        pretrained[r][d] =
-            pretrain_vision(*bound.vision, source, *data.datasets[d].schema, e.pretrain, seed);
-        engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-                           source.name, data.datasets[d].name, e.pretrain.steps,
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      }
-  }
-
-  // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
-  // whether units on disk are kept from the directory itself.
-  std::optional<DirectoryLock> lock;
-  collective(group, root, "claiming the results directory", [&] {
-    lock.emplace(out.string(), "curio-run");
-    if (claim_results_directory(out, options, run_record)) {
-      // Writers killed mid-write leave "<file>.tmp.<pid>" beside the units they never finished.
-      if (const int n = remove_stale_temporaries(out.string()))
-        engine_log()->info("resuming: removed {} temporary file(s) of an interrupted run", n);
+  if (!e.pretrain.present) return pretrained;
+  for (size_t r = 0; r < e.seeds.size(); ++r)
+    for (size_t d = 0; d < data.datasets.size(); ++d) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
+      pretrained[r][d] =
+          pretrain_vision(*bound.vision, *source, *data.datasets[d].schema, e.pretrain, seed);
+      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
+                         source->name, data.datasets[d].name, e.pretrain.steps,
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
-    mark_output_directory(out.string(), "results");
-    write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
-  });
-  const bool keep_units = options.resume;
+  return pretrained;
+}
 
-  const std::vector<Unit> units = protocol_units(e, data, out);
-  // A shard runs every shard_count-th unit of the fixed order, starting at shard_index.
-  const bool sharded = options.shard_count > 1;
+/// Which units are this shard's (`mine`) and which of those this process runs (`todo`).
+struct Assignment {
   std::vector<size_t> mine, todo;
+  size_t kept = 0;  ///< units of `mine` already whole on disk (a resume)
+};
+
+/// A shard takes every shard_count-th unit of the fixed order, starting at shard_index; a
+/// resume keeps the units already whole on disk; the rest are dealt round-robin over the
+/// processes of the run.
+Assignment assign_units(const std::vector<Unit>& units, const std::vector<FoldShape>& shapes,
+                        const RunOptions& options, const ProcessGroup& group, bool keep_units) {
+  Assignment a;
   for (size_t i = 0; i < units.size(); ++i)
     if (static_cast<int>(i % static_cast<size_t>(options.shard_count)) == options.shard_index)
-      mine.push_back(i);
-  std::vector<FoldShape> shapes;
-  for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
+      a.mine.push_back(i);
   std::vector<size_t> pending;
-  for (size_t i : mine) {
+  for (size_t i : a.mine) {
     if (!(keep_units && fs::exists(units[i].csv()))) {
       pending.push_back(i);
       continue;
     }
     // A kept unit must be whole: a cut file would otherwise pass into the summary.
-    if (root) read_complete_fold(units[i].dir.string(), units[i].fold,
-                                 shapes[static_cast<size_t>(units[i].dataset)]);
+    if (group.rank() == 0)
+      read_complete_fold(units[i].dir.string(), units[i].fold,
+                         shapes[static_cast<size_t>(units[i].dataset)]);
   }
-  // The pending units dealt round-robin over the processes of the run.
   for (size_t k = 0; k < pending.size(); ++k)
     if (static_cast<int>(k % static_cast<size_t>(group.size())) == group.rank())
-      todo.push_back(pending[k]);
-  // Nobody writes a unit before every rank has chosen its units from the directory.
-  group.barrier();
-  if (keep_units && root)
-    engine_log()->info("resuming: {} of {} folds already on disk", mine.size() - pending.size(),
-                       mine.size());
+      a.todo.push_back(pending[k]);
+  a.kept = a.mine.size() - pending.size();
+  return a;
+}
 
-  const RolloutOptions ro = rollout_options(e);
+/// What the worker threads share: the run's fixed inputs.
+struct FoldRunner {
+  const Experiment& e;
+  const BoundExperiment& bound;
+  const EvaluationData& data;
+  const std::vector<std::vector<std::string>>& pretrained;
+  const RolloutOptions& ro;
 
-  int threads = options.threads >= 0 ? options.threads : e.threads;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(todo.size())));
+  /// Plays one unit and writes its files; returns its R@T, throws what failed it.
+  double run(const Unit& u) const {
+    const Dataset& d = data.datasets[static_cast<size_t>(u.dataset)];
+    const int n = data.images_per_fold[static_cast<size_t>(u.dataset)];
+    const BoundPlugin& policy = bound.policies[static_cast<size_t>(u.policy)];
+    auto pol = policy.make_policy(u.seed);
+    auto vis = bound.vision->make_vision(u.seed, *d.schema);
+    auto ora = bound.oracle->make_oracle(u.seed);
+    call_plugin(bound.vision->name(), "prepare", [&] { vis->prepare(d.view); });
+    const FoldImages split = fold_images(e.protocol.folds, n, u.fold);
+    Agent agent{pol.get(), vis.get(), ora.get(), policy.name(), bound.vision->name(),
+                bound.oracle->name()};
+    RolloutOptions fold_options = ro;
+    fold_options.initial_vision_state =
+        &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
+    fold_options.question_bound = true;
+    const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
+    write_unit(u, log, *d.schema);
+    return recall_at(curves_of(log, ro.rounds), ro.rounds);
+  }
+};
 
+/// Runs `todo` on `threads` threads, one progress line per finished unit. A unit that fails
+/// leaves its message in `failures` (indexed like `units`) and, where it can, an .error file.
+void run_units(const FoldRunner& runner, const std::vector<Unit>& units,
+               const std::vector<size_t>& todo, int threads, bool progress,
+               std::chrono::steady_clock::time_point t_start, std::vector<std::string>& failures) {
+  const Experiment& e = runner.e;
   std::atomic<size_t> next{0};
   std::atomic<int> done{0};
-  // Each failure's message as it happened: on a full disk its .error file cannot be written.
-  std::vector<std::string> failures(units.size());
   std::mutex progress_mutex;
   auto worker = [&] {
     for (size_t k = next++; k < todo.size(); k = next++) {
       const Unit& u = units[todo[k]];
       const auto t0 = std::chrono::steady_clock::now();
-      const Dataset& d = data.datasets[static_cast<size_t>(u.dataset)];
-      const int n = data.images_per_fold[static_cast<size_t>(u.dataset)];
       std::string error;
       double recall = 0.0;
       try {
-        auto pol = bound.policies[static_cast<size_t>(u.policy)].make_policy(u.seed);
-        auto vis = bound.vision->make_vision(u.seed, *d.schema);
-        auto ora = bound.oracle->make_oracle(u.seed);
-        call_plugin(bound.vision->name(), "prepare", [&] { vis->prepare(d.view); });
-        const FoldImages split = fold_images(e.protocol.folds, n, u.fold);
-        Agent agent{pol.get(), vis.get(), ora.get(), bound.policies[static_cast<size_t>(u.policy)].name(),
-                    bound.vision->name(), bound.oracle->name()};
-        RolloutOptions fold_options = ro;
-        fold_options.initial_vision_state =
-            &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
-        fold_options.question_bound = true;
-        const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
-        write_unit(u, log, *d.schema);
-        recall = recall_at(curves_of(log, ro.rounds), ro.rounds);
+        recall = runner.run(u);
       } catch (const std::exception& ex) {
-        error = failure_text(ex, e, n);
+        error = failure_text(ex, e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
         failures[todo[k]] = error;
         try {
           write_file_atomic(u.error().string(), error + "\n");
@@ -372,38 +364,32 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const int finished = ++done;
-      if (options.progress) {
-        std::lock_guard<std::mutex> guard(progress_mutex);
-        const double elapsed =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-        const double eta = elapsed / finished * (static_cast<double>(todo.size()) - finished);
-        if (error.empty())
-          engine_log()->info("[{}/{}] {} on {} fold {}: R@{} {:.1f} ({:.1f} s), ETA {}", finished,
-                             todo.size(), e.policies[u.policy].label, d.name, u.fold, ro.rounds,
-                             100 * recall, seconds, hms(eta));
-        else
-          engine_log()->error("[{}/{}] {} on {} fold {} FAILED: {}", finished, todo.size(),
-                              e.policies[u.policy].label, d.name, u.fold, error);
-      }
+      if (!progress) continue;
+      std::lock_guard<std::mutex> guard(progress_mutex);
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double eta = elapsed / finished * (static_cast<double>(todo.size()) - finished);
+      const std::string& dataset = runner.data.datasets[static_cast<size_t>(u.dataset)].name;
+      if (error.empty())
+        engine_log()->info("[{}/{}] {} on {} fold {}: R@{} {:.1f} ({:.1f} s), ETA {}", finished,
+                           todo.size(), e.policies[u.policy].label, dataset, u.fold,
+                           runner.ro.rounds, 100 * recall, seconds, hms(eta));
+      else
+        engine_log()->error("[{}/{}] {} on {} fold {} FAILED: {}", finished, todo.size(),
+                            e.policies[u.policy].label, dataset, u.fold, error);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  group.barrier();
-  if (!root) {
-    int failed = 0;
-    for (size_t k : todo) failed += fs::exists(units[k].csv()) ? 0 : 1;
-    return failed;
-  }
+}
 
-  // Results from the files on disk, in a fixed order whatever the thread count or resume.
-  std::vector<std::string> labels, names;
-  for (const auto& p : e.policies) labels.push_back(p.label);
-  for (const auto& d : data.datasets) names.push_back(d.name);
-  int shard_failed = 0;
-  for (size_t k : mine)
-    if (!fs::exists(units[k].csv())) ++shard_failed;
+/// manifest.json: the run record plus where, when and with what it ran.
+nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& bound,
+                                   const EvaluationData& data, const nlohmann::ordered_json& run_record,
+                                   const RunOptions& options, int threads, int processes,
+                                   const std::string& started,
+                                   std::chrono::steady_clock::time_point t_start) {
   nlohmann::ordered_json m;
   m["schema_version"] = kResultsSchemaVersion;
   m["experiment"] = e.name;
@@ -419,8 +405,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   m["finished_utc"] = utc_now();
   m["wall_seconds"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  m["processes"] = group.size();
-  if (sharded) m["shard"] = shard_text(options);
+  m["processes"] = processes;
+  if (options.shard_count > 1) m["shard"] = shard_text(options);
   m["computation_hash"] = run_record["computation_hash"];
   m["config"] = run_record["config"];
   if (!e.reference.empty()) m["reference"] = e.reference;
@@ -432,39 +418,135 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   for (size_t i = 0; i < data.datasets.size(); ++i)
     m["datasets"].push_back(dataset_identity(data.datasets[i], data.images_per_fold[i]));
   m["answer_kinds"] = {"answer", "ambiguous_question", "invalid_question"};
-  if (sharded) {
+  return m;
+}
+
+/// The message of a run whose every fold failed: the first failure of this process, in
+/// unit order, else the first the directory's .error files hold.
+std::string first_failure(const Experiment& e, const EvaluationData& data,
+                          const std::vector<Unit>& units, const std::vector<size_t>& todo,
+                          const std::vector<std::string>& failures, const std::string& on_disk) {
+  for (size_t k : todo)
+    if (!failures[k].empty())
+      return e.policies[units[k].policy].label + " on " + data.datasets[units[k].dataset].name +
+             " fold " + std::to_string(units[k].fold) + ": " + failures[k];
+  return on_disk;
+}
+
+/// Rank 0, after every unit ran: the manifest, and (unless a shard) the summary and the
+/// report, all from the files on disk, in a fixed order whatever the thread count or resume.
+/// Returns the number of failed folds.
+int finish_run(const Experiment& e, const BoundExperiment& bound, const EvaluationData& data,
+               const nlohmann::ordered_json& run_record, const RunOptions& options,
+               const std::vector<Unit>& units, const Assignment& assigned,
+               const std::vector<std::string>& failures, int threads, int processes,
+               const std::string& started, std::chrono::steady_clock::time_point t_start) {
+  const fs::path out = fs::path(e.output_dir) / e.name;
+  std::vector<FoldShape> shapes;
+  for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
+  nlohmann::ordered_json m =
+      manifest_of(e, bound, data, run_record, options, threads, processes, started, t_start);
+  if (options.shard_count > 1) {
     // A shard holds some units only: no summary until curio-report --merge joins them.
+    int shard_failed = 0;
+    for (size_t k : assigned.mine)
+      if (!fs::exists(units[k].csv())) ++shard_failed;
     m["failed_folds"] = shard_failed;
     write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
     engine_log()->info("shard {} in {} ({} folds, {} failed); join the shards with "
-                       "curio-report --merge", shard_text(options), out.string(), mine.size(),
-                       shard_failed);
+                       "curio-report --merge", shard_text(options), out.string(),
+                       assigned.mine.size(), shard_failed);
     return shard_failed;
   }
+  std::vector<std::string> labels, names;
+  for (const auto& p : e.policies) labels.push_back(p.label);
+  for (const auto& d : data.datasets) names.push_back(d.name);
   const DirectorySummary summary =
       summarize_directory(out.string(), labels, names, shapes, e.protocol.folds, e.protocol.recall_at,
                           replicate_directories(e.seeds));
-  if (summary.failed == summary.units && summary.units > 0) {
-    std::string first = summary.first_failure;
-    for (size_t k : todo)
-      if (!failures[k].empty()) {
-        first = e.policies[units[k].policy].label + " on " +
-                data.datasets[units[k].dataset].name + " fold " + std::to_string(units[k].fold) +
-                ": " + failures[k];
-        break;
-      }
+  if (summary.failed == summary.units && summary.units > 0)
     throw RunFailed("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
-                    "The first: " + first);
-  }
-  const int failed_total = summary.failed;
-  const auto& entries = summary.entries;
-  write_file_atomic((out / "summary.json").string(), summary_json(e.name, entries, summary.comparisons));
-  m["failed_folds"] = failed_total;
+                    "The first: " +
+                    first_failure(e, data, units, assigned.todo, failures, summary.first_failure));
+  write_file_atomic((out / "summary.json").string(),
+                    summary_json(e.name, summary.entries, summary.comparisons));
+  m["failed_folds"] = summary.failed;
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
   write_report(out.string(), ReportOptions{e.write_tables, e.write_plots});
   engine_log()->info("results in {} ({} folds, {} failed, {})", out.string(), units.size(),
-                     failed_total, hms(m["wall_seconds"].get<double>()));
-  return failed_total;
+                     summary.failed, hms(m["wall_seconds"].get<double>()));
+  return summary.failed;
+}
+
+}  // namespace
+
+int run_experiment(const Experiment& e, const RunOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::string started = utc_now();
+  const fs::path out = fs::path(e.output_dir) / e.name;
+  check_results_writable(out, options);
+
+  const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
+  SingleProcess single;
+  ProcessGroup& group = options.group ? *options.group : single;
+  const bool root = group.rank() == 0;
+  const BoundExperiment bound = bind_plugins(e, feature_cache);
+  // Rank 0 first: it may render a dataset into the cache, which the others then read.
+  EvaluationData data;
+  collective(group, root, "preparing the datasets", [&] { data = materialize_datasets(e); });
+  collective(group, !root, "preparing the datasets", [&] { data = materialize_datasets(e); });
+  // Check once that each plug-in configures, so a bad parameter is not reported per fold.
+  for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
+  bound.oracle->make_oracle(0);
+  for (const auto& p : bound.policies) p.make_policy(0);
+
+  nlohmann::ordered_json run_record = run_record_of(e, bound, options);
+  std::optional<Dataset> pretrain_source;
+  if (e.pretrain.present) pretrain_source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+  record_inputs(e, bound, data, pretrain_source, out, root, run_record);
+  const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
+
+  // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
+  // whether units on disk are kept from the directory itself.
+  std::optional<DirectoryLock> lock;
+  collective(group, root, "claiming the results directory", [&] {
+    lock.emplace(out.string(), "curio-run");
+    if (claim_results_directory(out, options, run_record)) {
+      // Writers killed mid-write leave "<file>.tmp.<pid>" beside the units they never finished.
+      if (const int n = remove_stale_temporaries(out.string()))
+        engine_log()->info("resuming: removed {} temporary file(s) of an interrupted run", n);
+    }
+    mark_output_directory(out.string(), "results");
+    write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
+  });
+
+  const std::vector<Unit> units = protocol_units(e, data, out);
+  std::vector<FoldShape> shapes;
+  for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
+  const Assignment assigned = assign_units(units, shapes, options, group, options.resume);
+  // Nobody writes a unit before every rank has chosen its units from the directory.
+  group.barrier();
+  if (options.resume && root)
+    engine_log()->info("resuming: {} of {} folds already on disk", assigned.kept,
+                       assigned.mine.size());
+
+  const RolloutOptions ro = rollout_options(e);
+  int threads = options.threads >= 0 ? options.threads : e.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(assigned.todo.size())));
+  // Each failure's message as it happened: on a full disk its .error file cannot be written.
+  std::vector<std::string> failures(units.size());
+  run_units(FoldRunner{e, bound, data, pretrained, ro}, units, assigned.todo, threads,
+            options.progress, t_start, failures);
+  group.barrier();
+  if (!root) {
+    int failed = 0;
+    for (size_t k : assigned.todo) failed += fs::exists(units[k].csv()) ? 0 : 1;
+    return failed;
+  }
+
+  return finish_run(e, bound, data, run_record, options, units, assigned, failures, threads,
+                    group.size(), started, t_start);
 }
 
 }  // namespace curio
