@@ -402,53 +402,246 @@ std::string training_directory(const Experiment& e) {
   return (fs::path(e.output_dir) / (e.name + "_training")).string();
 }
 
+namespace {
+
+std::shared_ptr<spdlog::logger> train_log() {
+  return spdlog::get("curio.engine") ? spdlog::get("curio.engine") : spdlog::default_logger();
+}
+
+/// What may refuse a training before its first episode, checked by rank 0: the directory
+/// (new, or this training's own), the resume state, the checkpoint's folder, the source tree.
+struct Preflight {
+  SourceState source;
+  bool have_state = false;  ///< a train_state.bin is on disk
+};
+
+Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::path& out,
+                    const fs::path& state_path) {
+  const TrainingSpec& spec = e.train;
+  Preflight pf;
+  check_output_directory(out.string(), "training", true, "the training directory");
+  pf.have_state = fs::exists(state_path);
+  if (options.resume && !pf.have_state)
+    throw Error("--resume: no training state '" + state_path.string() +
+                "' to continue; run without --resume to start");
+  if (!options.resume && pf.have_state && !options.force)
+    throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
+                "continue it or --force to start afresh");
+  if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
+  const fs::path ck = fs::absolute(spec.checkpoint);
+  std::error_code ec;
+  fs::create_directories(ck.parent_path(), ec);
+  if (fs::is_directory(ck))
+    throw Error("train.checkpoint '" + spec.checkpoint + "' is a directory, not a file path");
+  const fs::path probe = ck.parent_path() / (".curio-probe." + std::to_string(::getpid()));
+  std::ofstream test(probe);
+  const bool ok = static_cast<bool>(test << "x");
+  test.close();
+  fs::remove(probe, ec);
+  if (!ok)
+    throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
+                ck.parent_path().string() + "' is not writable");
+  pf.source = source_state();
+  if (pf.source.known && !pf.source.clean && !options.allow_dirty)
+    throw Error("the source tree '" + pf.source.tree + "' has uncommitted changes (git status); "
+                "commit them so that the checkpoint names its code, or pass --allow-dirty "
+                "(recorded in the checkpoint's sidecar)");
+  if (!pf.source.known)
+    train_log()->warn("the source tree's commit is unknown (no git repository at '{}'); the "
+                      "sidecar records none", pf.source.tree);
+  return pf;
+}
+
+/// The training and validation sets, each checked to be large enough.
+void load_training_data(const Experiment& e, bool validate, Dataset& train, Dataset& val) {
+  const TrainingSpec& spec = e.train;
+  train = materialize_dataset(e.dataset(spec.dataset), false);
+  if (train.size() < spec.images_per_episode)
+    throw ConfigError(e.file + ": train.dataset '" + spec.dataset + "' has " +
+                      std::to_string(train.size()) + " images, fewer than train.images_per_episode");
+  if (!validate) return;
+  val = materialize_dataset(e.dataset(spec.validation_dataset), false);
+  if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
+    throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
+                      std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
+}
+
+/// Validation reads a snapshot of the policy, so with a spare thread it runs beside the
+/// next episodes; only one is in flight, so the best checkpoint is picked in episode order.
+class Validator {
+ public:
+  Validator(const TrainingRun& run, TrainState& st, bool background, bool progress)
+      : run_(run), st_(st), background_(background), progress_(progress) {}
+
+  void launch(int episode, std::string snapshot) {
+    pending_.episode = episode;
+    pending_.state = std::move(snapshot);
+    const std::string* state = &pending_.state;
+    const TrainingRun* run = &run_;
+    pending_.result = std::async(background_ ? std::launch::async : std::launch::deferred,
+                                 [run, state] { return validate_policy(*run, *state); });
+  }
+  /// Waits for the validation in flight, if any, and records it in the state.
+  void finish() {
+    if (pending_.episode < 0) return;
+    const auto [vr, va] = pending_.result.get();
+    fill_validation_cells(st_.curves, pending_.episode, "," + fixed(vr) + "," + fixed(va));
+    const bool best = vr > st_.best_validation;
+    if (best) {
+      st_.best_validation = vr;
+      st_.best_episode = pending_.episode;
+      st_.best_policy_state = std::move(pending_.state);
+    }
+    if (progress_)
+      train_log()->info("validation after episode {}: R@{} {:.3f}{}", pending_.episode,
+                        run_.rollout.rounds, vr, best ? " (best so far)" : "");
+    pending_ = Pending{};
+  }
+  bool in_flight() const { return pending_.episode >= 0; }
+  /// The state to write: a validation in flight is run again by a resumed training.
+  void record_in_flight() {
+    st_.pending_episode = pending_.episode;
+    st_.pending_state = pending_.episode >= 0 ? pending_.state : std::string();
+  }
+  bool background() const { return background_; }
+
+ private:
+  struct Pending {
+    int episode = -1;
+    std::string state;
+    std::future<std::pair<double, double>> result;
+  };
+  const TrainingRun& run_;
+  TrainState& st_;
+  bool background_, progress_;
+  Pending pending_;
+};
+
+/// One update's episodes (Algorithm 2): run by the policy itself, or, in batches, by the
+/// workers of every rank from the state the batch starts with, then applied in order.
+std::vector<EpisodeOutcome> run_update(const TrainingRun& run, Policy& policy,
+                                       std::vector<PluginPtr<Policy>>& workers, ProcessGroup& group,
+                                       bool batched, int ep, int n, int episode_threads) {
+  std::vector<EpisodeOutcome> outcomes(static_cast<size_t>(n));
+  if (!batched) {
+    outcomes[0] = run_training_episode(run, policy, ep, false);
+    return outcomes;
+  }
+  // Each rank runs episodes i = rank, rank + P, ... of the batch, every one from the
+  // state the batch starts with; rank 0's order of the updates is the batch's order.
+  const std::string& name = run.policy_slot.name();
+  const std::string start = policy.save_state();
+  std::vector<int> mine;
+  for (int i = group.rank(); i < n; i += group.size()) mine.push_back(i);
+  std::vector<EpisodeOutcome> local(mine.size());
+  collective(group, true, "running a batch of episodes", [&] {
+    parallel_for(static_cast<int>(mine.size()), episode_threads, [&](int k, int slot) {
+      Policy& w = *workers[static_cast<size_t>(slot)];
+      call_plugin(name, "load_state", [&] { w.load_state(start); });
+      local[static_cast<size_t>(k)] = run_training_episode(run, w, ep + mine[static_cast<size_t>(k)], true);
+    });
+  });
+  std::vector<std::pair<int, EpisodeOutcome>> indexed;
+  for (size_t k = 0; k < mine.size(); ++k) indexed.emplace_back(mine[k], std::move(local[k]));
+  for (const std::string& part : group.all_gather(encode_outcomes(indexed)))
+    decode_outcomes(part, outcomes);
+  std::vector<std::string> updates;
+  for (auto& o : outcomes) updates.push_back(std::move(o.update));
+  call_plugin(name, "apply_updates", [&] { policy.apply_updates(updates); });
+  return outcomes;
+}
+
+/// training_curves.csv: one row per episode; the header comes with the first, from the
+/// policy's statistics, and the validation cells are filled in later.
+void append_curve_rows(TrainState& st, std::vector<std::string>& stat_names,
+                       const std::vector<EpisodeOutcome>& outcomes, int first_episode) {
+  for (size_t i = 0; i < outcomes.size(); ++i) {
+    const EpisodeOutcome& o = outcomes[i];
+    if (st.curves.empty()) {
+      st.curves = "episode,reward,recall";
+      for (const auto& [name, v] : o.stats) st.curves += "," + name, stat_names.push_back(name);
+      st.curves += ",val_recall,val_auc\n";
+    }
+    std::string row = std::to_string(first_episode + static_cast<int>(i) + 1) + "," +
+                      fixed(o.reward) + "," + fixed(o.recall);
+    for (const auto& name : stat_names) {
+      double v = 0.0;
+      for (const auto& [n2, x] : o.stats)
+        if (n2 == name) v = x;
+      row += "," + fixed(v);
+    }
+    st.curves += row + ",,\n";
+  }
+}
+
+void log_episodes(const std::vector<EpisodeOutcome>& outcomes, int ep, int episodes,
+                  int run_this_call, std::chrono::steady_clock::time_point t0) {
+  const int n = static_cast<int>(outcomes.size());
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double eta = el / run_this_call * (episodes - ep);
+  for (int i = 0; i < n; ++i) {
+    const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
+    std::string extra;
+    for (const auto& [name, v] : o.stats) extra += fmt::format(", {} {:.3f}", name, v);
+    train_log()->info("episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)",
+                      ep - n + i + 1, episodes, o.reward, o.recall, extra, el / run_this_call, eta);
+  }
+}
+
+/// The best policy as the checkpoint, its sidecar (command, config, code, data, curves)
+/// and the curve plots.
+void write_checkpoint(const Experiment& e, const TrainOptions& options, const TrainState& st,
+                      const TrainingRun& run, const SourceState& source, int processes,
+                      const fs::path& out) {
+  const TrainingSpec& spec = e.train;
+  const bool validate = !spec.validation_dataset.empty();
+  write_file_atomic(spec.checkpoint, st.best_policy_state);
+  nlohmann::ordered_json side;
+  side["curio_version"] = CURIO_VERSION_STRING;
+  side["command"] = options.command;
+  side["experiment_file"] = e.file;
+  side["seed"] = e.seed;
+  side["policy"] = run.policy_slot.name();
+  side["policy_version"] = run.policy_slot.plugin().version;
+  side["episodes"] = spec.episodes;
+  side["images_per_episode"] = spec.images_per_episode;
+  side["batch_episodes"] = spec.batch_episodes;
+  side["processes"] = processes;
+  side["best_episode"] = st.best_episode;
+  side["best_validation_recall"] = st.best_validation;
+  side["validation_dataset"] = spec.validation_dataset;
+  side["config"] = yaml_text(e.resolved);
+  side["source"] = {{"tree", source.tree},
+                    {"commit", source.known ? source.commit : "unknown"},
+                    {"clean", source.known && source.clean},
+                    {"allow_dirty", options.allow_dirty}};
+  side["policy_params"] = plugin_identity(run.policy_slot, spec.policy)["params"];
+  side["vision_params"] = plugin_identity(run.vision, e.vision.type)["params"];
+  side["datasets"] = {{"train", fs::path(run.train.directory).filename().string()},
+                      {"validation", validate ? fs::path(run.val.directory).filename().string() : ""}};
+  side["training_curves"] = st.curves;
+  write_file_atomic(spec.checkpoint + ".json", side.dump(2) + "\n");
+  plot_curves(out, st.curves);
+  train_log()->info("best checkpoint (episode {}, validation R@{} {:.3f}) written to {}",
+                    st.best_episode, run.rollout.rounds, st.best_validation, spec.checkpoint);
+}
+
+}  // namespace
+
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.train.present)
     throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
-  auto log = spdlog::get("curio.engine") ? spdlog::get("curio.engine") : spdlog::default_logger();
+  auto log = train_log();
   SingleProcess single;
   ProcessGroup& group = options.group ? *options.group : single;
   const bool root = group.rank() == 0;
   const TrainingSpec& spec = e.train;
   const fs::path out = training_directory(e);
   const fs::path state_path = out / "train_state.bin";
-  // Everything that can refuse the run, before the first episode: the directory (new,
-  // or this training's own), the resume state, the checkpoint's folder, the source tree.
   // Rank 0 owns the files; the others learn its verdict.
-  SourceState source;
-  bool have_state = false;
-  collective(group, root, "checking the training directory", [&] {
-    check_output_directory(out.string(), "training", true, "the training directory");
-    have_state = fs::exists(state_path);
-    if (options.resume && !have_state)
-      throw Error("--resume: no training state '" + state_path.string() +
-                  "' to continue; run without --resume to start");
-    if (!options.resume && have_state && !options.force)
-      throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
-                  "continue it or --force to start afresh");
-    if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
-    const fs::path ck = fs::absolute(spec.checkpoint);
-    std::error_code ec;
-    fs::create_directories(ck.parent_path(), ec);
-    if (fs::is_directory(ck))
-      throw Error("train.checkpoint '" + spec.checkpoint + "' is a directory, not a file path");
-    const fs::path probe = ck.parent_path() / (".curio-probe." + std::to_string(::getpid()));
-    std::ofstream test(probe);
-    const bool ok = static_cast<bool>(test << "x");
-    test.close();
-    fs::remove(probe, ec);
-    if (!ok)
-      throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
-                  ck.parent_path().string() + "' is not writable");
-    source = source_state();
-    if (source.known && !source.clean && !options.allow_dirty)
-      throw Error("the source tree '" + source.tree + "' has uncommitted changes (git status); "
-                  "commit them so that the checkpoint names its code, or pass --allow-dirty "
-                  "(recorded in the checkpoint's sidecar)");
-    if (!source.known)
-      log->warn("the source tree's commit is unknown (no git repository at '{}'); the sidecar "
-                "records none", source.tree);
-  });
+  Preflight pf;
+  collective(group, root, "checking the training directory",
+             [&] { pf = preflight(e, options, out, state_path); });
   const std::string cache = (fs::path(cache_directory()) / "features").string();
   const PluginRegistry registry(PluginRegistry::default_directories());
 
@@ -463,20 +656,8 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   // Rank 0 renders and caches the data sets first; the others then read the cache.
   Dataset train, val;
   const bool validate = !spec.validation_dataset.empty();
-  auto materialize = [&] {
-    train = materialize_dataset(e.dataset(spec.dataset), false);
-    if (train.size() < spec.images_per_episode)
-      throw ConfigError(e.file + ": train.dataset '" + spec.dataset + "' has " +
-                        std::to_string(train.size()) + " images, fewer than train.images_per_episode");
-    if (validate) {
-      val = materialize_dataset(e.dataset(spec.validation_dataset), false);
-      if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
-        throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
-                          std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
-    }
-  };
-  collective(group, root, "preparing the datasets", materialize);
-  collective(group, !root, "preparing the datasets", materialize);
+  collective(group, root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
+  collective(group, !root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
 
   // The checkpoint, its sidecar and the training directory must not be anything the
   // training reads (train.checkpoint naming the experiment file would overwrite it), and
@@ -506,7 +687,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   std::optional<DirectoryLock> lock;
   collective(group, root, "claiming the training directory", [&] {
     lock.emplace(out.string(), "curio-train");
-    if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
+    if (!options.resume && pf.have_state) clear_owned_directory(out.string(), "training");
     mark_output_directory(out.string(), "training");
   });
   collective(group, root, "recording the training's inputs", [&] {
@@ -549,52 +730,21 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
     st = decode(state_bytes, state_path.string());
     call_plugin(policy_slot.name(), "load_state", [&] { policy->load_state(st.policy_state); });
     if (root) log->info("resuming after episode {} of {}", st.episodes_done, spec.episodes);
-  } else if (have_state && root) {
+  } else if (pf.have_state && root) {
     log->info("starting afresh (--force: replacing {})", state_path.string());
   }
 
   RolloutOptions ro = rollout_options(e);
   ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
   const TrainingRun run{e, policy_slot, vision, oracle, train, val, ro};
-
-  // Validation reads a snapshot of the policy, so with a spare thread it runs beside the
-  // next episodes; only one is in flight, so the best checkpoint is picked in episode order.
-  const bool background = root && threads >= 2;
-  struct Pending {
-    int episode = -1;
-    std::string state;
-    std::future<std::pair<double, double>> result;
-  } pending;
-  auto launch_validation = [&](int episode, std::string snapshot) {
-    pending.episode = episode;
-    pending.state = std::move(snapshot);
-    const std::string* state = &pending.state;
-    pending.result = std::async(background ? std::launch::async : std::launch::deferred,
-                                [&run, state] { return validate_policy(run, *state); });
-  };
-  auto finish_validation = [&] {
-    if (pending.episode < 0) return;
-    const auto [vr, va] = pending.result.get();
-    fill_validation_cells(st.curves, pending.episode, "," + fixed(vr) + "," + fixed(va));
-    const bool best = vr > st.best_validation;
-    if (best) {
-      st.best_validation = vr;
-      st.best_episode = pending.episode;
-      st.best_policy_state = std::move(pending.state);
-    }
-    if (options.progress)
-      log->info("validation after episode {}: R@{} {:.3f}{}", pending.episode, ro.rounds, vr,
-                best ? " (best so far)" : "");
-    pending = Pending{};
-  };
+  Validator validator(run, st, root && threads >= 2, options.progress);
   auto save = [&] {
-    st.pending_episode = pending.episode;
-    st.pending_state = pending.episode >= 0 ? pending.state : std::string();
+    validator.record_in_flight();
     write_file_atomic(state_path.string(), encode(st));
     write_file_atomic((out / "training_curves.csv").string(), st.curves);
   };
   // A resumed state may hold the validation that was running when it was written.
-  if (root && st.pending_episode >= 0) launch_validation(st.pending_episode, st.pending_state);
+  if (root && st.pending_episode >= 0) validator.launch(st.pending_episode, st.pending_state);
 
   // Per-thread policy instances for the episodes of a batch (rank-local).
   std::vector<PluginPtr<Policy>> workers;
@@ -612,47 +762,9 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   while (ep < spec.episodes) {
     if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
     const int n = std::min(batch, spec.episodes - ep);
-    std::vector<EpisodeOutcome> outcomes(static_cast<size_t>(n));
-    if (!batched) {
-      outcomes[0] = run_training_episode(run, *policy, ep, false);
-    } else {
-      // Each rank runs episodes i = rank, rank + P, ... of the batch, every one from the
-      // state the batch starts with; rank 0's order of the updates is the batch's order.
-      const std::string start = policy->save_state();
-      std::vector<int> mine;
-      for (int i = group.rank(); i < n; i += group.size()) mine.push_back(i);
-      std::vector<EpisodeOutcome> local(mine.size());
-      collective(group, true, "running a batch of episodes", [&] {
-        parallel_for(static_cast<int>(mine.size()), episode_threads, [&](int k, int slot) {
-          Policy& w = *workers[static_cast<size_t>(slot)];
-          call_plugin(policy_slot.name(), "load_state", [&] { w.load_state(start); });
-          local[static_cast<size_t>(k)] = run_training_episode(run, w, ep + mine[static_cast<size_t>(k)], true);
-        });
-      });
-      std::vector<std::pair<int, EpisodeOutcome>> indexed;
-      for (size_t k = 0; k < mine.size(); ++k) indexed.emplace_back(mine[k], std::move(local[k]));
-      for (const std::string& part : group.all_gather(encode_outcomes(indexed)))
-        decode_outcomes(part, outcomes);
-      std::vector<std::string> updates;
-      for (auto& o : outcomes) updates.push_back(std::move(o.update));
-      call_plugin(policy_slot.name(), "apply_updates", [&] { policy->apply_updates(updates); });
-    }
-    for (int i = 0; i < n; ++i) {
-      const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
-      if (st.curves.empty()) {
-        st.curves = "episode,reward,recall";
-        for (const auto& [name, v] : o.stats) st.curves += "," + name, stat_names.push_back(name);
-        st.curves += ",val_recall,val_auc\n";
-      }
-      std::string row = std::to_string(ep + i + 1) + "," + fixed(o.reward) + "," + fixed(o.recall);
-      for (const auto& name : stat_names) {
-        double v = 0.0;
-        for (const auto& [n2, x] : o.stats)
-          if (n2 == name) v = x;
-        row += "," + fixed(v);
-      }
-      st.curves += row + ",,\n";
-    }
+    const std::vector<EpisodeOutcome> outcomes =
+        run_update(run, *policy, workers, group, batched, ep, n, episode_threads);
+    append_curve_rows(st, stat_names, outcomes, ep);
     ep += n;
     run_this_call += n;
     const bool last = ep == spec.episodes;
@@ -660,67 +772,28 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
       st.episodes_done = static_cast<uint32_t>(ep);
       st.policy_state = policy->save_state();
       if (validate && (ep % spec.validate_every == 0 || last)) {
-        finish_validation();
-        launch_validation(ep, st.policy_state);
-        if (!background) finish_validation();
+        validator.finish();
+        validator.launch(ep, st.policy_state);
+        if (!validator.background()) validator.finish();
       } else if (!validate && last) {
         st.best_episode = ep;
         st.best_policy_state = st.policy_state;
       }
       save();
     }
-    if (options.progress && root) {
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double eta = el / run_this_call * (spec.episodes - ep);
-      for (int i = 0; i < n; ++i) {
-        const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
-        std::string extra;
-        for (const auto& [name, v] : o.stats) extra += fmt::format(", {} {:.3f}", name, v);
-        log->info("episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)",
-                  ep - n + i + 1, spec.episodes, o.reward, o.recall, extra, el / run_this_call, eta);
-      }
-    }
+    if (options.progress && root) log_episodes(outcomes, ep, spec.episodes, run_this_call, t0);
   }
   // After the last episode its validation decides the checkpoint. A run stopped early
   // (--stop-after, as if killed) leaves a running validation in the state it wrote, for
   // --resume to run again.
-  if (root && ep == spec.episodes && pending.episode >= 0) {
-    finish_validation();
+  if (root && ep == spec.episodes && validator.in_flight()) {
+    validator.finish();
     save();
   }
 
   TrainSummary summary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
-  if (root && st.episodes_done == static_cast<uint32_t>(spec.episodes) && !st.best_policy_state.empty()) {
-    write_file_atomic(spec.checkpoint, st.best_policy_state);
-    nlohmann::ordered_json side;
-    side["curio_version"] = CURIO_VERSION_STRING;
-    side["command"] = options.command;
-    side["experiment_file"] = e.file;
-    side["seed"] = e.seed;
-    side["policy"] = policy_slot.name();
-    side["policy_version"] = policy_slot.plugin().version;
-    side["episodes"] = spec.episodes;
-    side["images_per_episode"] = spec.images_per_episode;
-    side["batch_episodes"] = spec.batch_episodes;
-    side["processes"] = group.size();
-    side["best_episode"] = st.best_episode;
-    side["best_validation_recall"] = st.best_validation;
-    side["validation_dataset"] = spec.validation_dataset;
-    side["config"] = yaml_text(e.resolved);
-    side["source"] = {{"tree", source.tree},
-                      {"commit", source.known ? source.commit : "unknown"},
-                      {"clean", source.known && source.clean},
-                      {"allow_dirty", options.allow_dirty}};
-    side["policy_params"] = plugin_identity(policy_slot, spec.policy)["params"];
-    side["vision_params"] = plugin_identity(vision, e.vision.type)["params"];
-    side["datasets"] = {{"train", fs::path(train.directory).filename().string()},
-                        {"validation", validate ? fs::path(val.directory).filename().string() : ""}};
-    side["training_curves"] = st.curves;
-    write_file_atomic(spec.checkpoint + ".json", side.dump(2) + "\n");
-    plot_curves(out, st.curves);
-    log->info("best checkpoint (episode {}, validation R@{} {:.3f}) written to {}", st.best_episode,
-              ro.rounds, st.best_validation, spec.checkpoint);
-  }
+  if (root && st.episodes_done == static_cast<uint32_t>(spec.episodes) && !st.best_policy_state.empty())
+    write_checkpoint(e, options, st, run, pf.source, group.size(), out);
   group.barrier();
   return summary;
 }
