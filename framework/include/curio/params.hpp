@@ -20,6 +20,12 @@ inline const char* param_type_name(ParamType t) {
 
 /// One parameter a plug-in accepts under `params:`. The host checks names and types against
 /// these before configure() (unknown, missing and mistyped keys are located errors).
+/// A spec named kAnyOtherParam lets a plug-in take keys it cannot list in advance (the
+/// python policy passes them on to its class): every key no other spec names is accepted,
+/// with ParamValue::text its scalar as written (or, for a list or mapping, YAML flow text)
+/// and ParamValue::type string. Its own default and required flag are ignored.
+inline constexpr const char* kAnyOtherParam = "*";
+
 struct ParamSpec {
   std::string name;           ///< snake_case key
   ParamType type = ParamType::number;

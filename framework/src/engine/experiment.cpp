@@ -325,13 +325,33 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
                                                   const std::string& where_path,
                                                   const std::string& base_dir) {
   std::vector<std::string> known;
-  for (const auto& s : specs) known.push_back(s.name);
+  bool open = false;
+  for (const auto& s : specs) {
+    if (s.name == kAnyOtherParam) open = true;
+    else known.push_back(s.name);
+  }
   std::map<std::string, ParamValue> out;
   YAML::Node node = params.IsDefined() && !params.IsNull() ? params : YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap())
     throw yaml_error(file, node, where_path + ": expected a mapping, got " + yaml_describe(node));
   for (const auto& kv : node) {
     const std::string key = kv.first.Scalar();
+    if (open && std::find(known.begin(), known.end(), key) == known.end()) {
+      ParamValue v;
+      v.type = ParamType::string;
+      v.where = yaml_where(file, kv.second);
+      if (kv.second.IsScalar()) {
+        v.text = kv.second.Scalar();
+      } else {
+        YAML::Emitter flow;
+        flow.SetMapFormat(YAML::Flow);
+        flow.SetSeqFormat(YAML::Flow);
+        flow << kv.second;
+        v.text = flow.c_str();
+      }
+      out[key] = v;
+      continue;
+    }
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -341,6 +361,7 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
     }
   }
   for (const auto& spec : specs) {
+    if (spec.name == kAnyOtherParam) continue;
     ParamValue v;
     v.type = spec.type;
     YAML::Node value = node[spec.name];
