@@ -61,6 +61,32 @@ endif()
 
 include(cmake/curioPluginHelpers.cmake)
 
+# Python (docs/python.md): the python policy plug-in embeds CPython, the curio module is a
+# pybind11 extension; both need Debian's python3-dev, python3-numpy and pybind11-dev
+# (scripts/setup.sh). Off in sanitized and fuzzing builds: libpython, NumPy and torch are
+# not instrumented, keep allocations for the life of the process (LeakSanitizer would
+# report the interpreter itself) and an ASan runtime would have to be preloaded into every
+# Python process; the plain build runs the Python tests.
+option(CURIO_PYTHON "Build the python policy plug-in and the curio Python module" ON)
+if(CURIO_PYTHON AND (CURIO_SANITIZE OR CURIO_BUILD_FUZZERS))
+  message(STATUS "curio: no Python parts in a sanitized or fuzzing build")
+  set(CURIO_PYTHON OFF)
+endif()
+if(CURIO_PYTHON)
+  # Debian's interpreter, whose packages (numpy, torch) the tests import, even where a
+  # pyenv or venv python3 comes first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development NumPy)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(NOT Python3_FOUND OR NOT Python3_NumPy_FOUND OR NOT pybind11_FOUND)
+    message(WARNING "curio: building without Python policies and the curio module (missing: "
+                    "python3-dev, python3-numpy or pybind11-dev; scripts/setup.sh installs them)")
+    set(CURIO_PYTHON OFF)
+  endif()
+endif()
+
 add_subdirectory(framework)
 add_subdirectory(plugins)
 # What the main job (scripts/run-main.sh: curio-run experiments/table1.yaml) needs, and no

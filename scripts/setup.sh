@@ -17,6 +17,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libcpp-httplib-dev
   python3 python3-yaml
+  python3-dev python3-numpy pybind11-dev
 )
 
 for arg in "$@"; do

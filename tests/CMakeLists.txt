@@ -44,7 +44,7 @@ foreach(test_source ${unit_tests})
 endforeach()
 
 # Extra test wiring (plug-in fixtures, compile-fail and install tests) lives beside them.
-foreach(sub plugins hostile compile_fail cmake_export browser analysis)
+foreach(sub plugins hostile compile_fail cmake_export browser analysis python)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -1,0 +1,8 @@
+# SPDX-License-Identifier: MIT
+# The Python parts (docs/python.md): only where they are built (CURIO_PYTHON; never in the
+# sanitized build, see the top-level CMakeLists.txt).
+if(NOT CURIO_PYTHON)
+  return()
+endif()
+curio_add_test(python_policy SOURCES python_policy_test.cpp)
+target_include_directories(curio_python_policy_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -1,0 +1,149 @@
+// SPDX-License-Identifier: MIT
+// End to end: the python policy plug-in under the real curio-run. The Python port of the
+// Entropy baseline writes the C++ plug-in's fold files byte for byte (with fold threads, and
+// under mpirun);
+// NumPy imports inside the embedded interpreter; a Python exception fails its fold with the
+// traceback while the other fold goes on; bad params are located errors.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "support/tool_runner.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using curio::testing::read_text;
+using curio::testing::shell_quote;
+
+class PythonPolicyTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = fs::temp_directory_path() / ("curio_python_policy_test_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  static curio::testing::ToolResult run(const std::string& args) {
+    return curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + args,
+                                       root_ / "io");
+  }
+  static std::string policies_dir() {
+    return std::string(CURIO_TEST_SOURCE_DIR) + "/tests/python/policies";
+  }
+  // An experiment of `policies` (YAML list items) on the shared tiny dataset.
+  static fs::path experiment(const std::string& name, const std::string& policies) {
+    const fs::path p = root_ / (name + ".yaml");
+    std::ofstream(p) << "schema_version: 1\nexperiment: " << name << "\nseed: 7\n"
+                     << "datasets:\n  tiny: {path: " << (root_ / "tiny").string()
+                     << ", generate: {split: standard, subset: test, count: 8, width: 120, "
+                        "height: 80}}\n"
+                     << "evaluate: [tiny]\nprotocol: {folds: 2, images_per_fold: 4, rounds: 8, "
+                        "recall_at: [1, 8]}\nvision: {type: clevr_features}\noracle: {type: clevr}\n"
+                     << "output_dir: " << (root_ / "out").string() << "\npolicies:\n" << policies;
+    return p;
+  }
+  static std::string policy(const std::string& label, const std::string& file,
+                            const std::string& cls, const std::string& extra = "") {
+    return "  - {label: " + label + ", type: python, params: {file: " + policies_dir() + "/" +
+           file + ", class: " + cls + (extra.empty() ? "" : ", " + extra) + "}}\n";
+  }
+  static fs::path root_;
+};
+fs::path PythonPolicyTest::root_;
+
+TEST_F(PythonPolicyTest, ThePythonEntropyPortWritesTheCppPluginsBytes) {
+  const std::string file = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/python_tiny.yaml";
+  const auto r = run(shell_quote(file) + " --quiet --threads 2 --set datasets.tiny.path=" +
+                     (root_ / "tiny").string() + " --set output_dir=" + (root_ / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const fs::path out = root_ / "out" / "python_tiny";
+  for (const auto& [cpp, py] : {std::pair{"entropy", "entropypy"}, {"entropyall", "entropyallpy"}})
+    for (const char* name : {"fold_00.csv", "fold_01.csv", "fold_00_recognition.csv",
+                             "fold_01_recognition.csv"}) {
+      const fs::path a = out / cpp / "tiny" / name, b = out / py / "tiny" / name;
+      if (!fs::exists(a)) continue;  // recognition files only where the protocol measures it
+      const std::string bytes = read_text(a);
+      ASSERT_FALSE(bytes.empty()) << a;
+      EXPECT_EQ(bytes, read_text(b)) << a << " vs " << b;
+    }
+  // The two settings ask different questions: the comparison above is not vacuous.
+  EXPECT_NE(read_text(out / "entropy" / "tiny" / "fold_00.csv"),
+            read_text(out / "entropyall" / "tiny" / "fold_00.csv"));
+
+  // Under mpirun every rank embeds its own interpreter; the bytes stay those of threads.
+  const std::string mpiexec = CURIO_TEST_MPIEXEC;
+  if (mpiexec.empty() || run("--version").out.find("MPI") == std::string::npos) return;
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  const auto mpi = curio::testing::run_command(
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + CURIO_TEST_BIN_DIR + "/curio-run " +
+          shell_quote(file) + " --quiet --set datasets.tiny.path=" + (root_ / "tiny").string() +
+          " --set output_dir=" + (root_ / "mpi").string(),
+      root_ / "io");
+  ASSERT_EQ(mpi.exit_code, 0) << mpi.all();
+  for (const char* policy : {"entropypy", "entropyallpy"})
+    for (const char* name : {"fold_00.csv", "fold_01.csv"})
+      EXPECT_EQ(read_text(out / policy / "tiny" / name),
+                read_text(root_ / "mpi" / "python_tiny" / policy / "tiny" / name))
+          << policy << "/" << name;
+}
+
+TEST_F(PythonPolicyTest, NumPyImportsAndAPythonExceptionFailsOnlyItsFold) {
+  const fs::path e = experiment("failing", policy("Numpy", "numpy_greedy.py", "NumpyGreedy") +
+                                               policy("Fails", "failing.py", "FailsOnce"));
+  const auto r = run(shell_quote(e.string()) + " --quiet --threads 1");
+  EXPECT_EQ(r.exit_code, 3) << r.all();  // kExitRunFailed: some folds failed
+  const fs::path out = root_ / "out" / "failing";
+  EXPECT_TRUE(fs::exists(out / "numpy" / "tiny" / "fold_00.csv")) << r.all();
+  EXPECT_TRUE(fs::exists(out / "numpy" / "tiny" / "fold_01.csv"));
+  EXPECT_TRUE(fs::exists(out / "fails" / "tiny" / "fold_01.csv"));
+  ASSERT_TRUE(fs::exists(out / "fails" / "tiny" / "fold_00.error")) << r.all();
+  const std::string error = read_text(out / "fails" / "tiny" / "fold_00.error");
+  EXPECT_NE(error.find("Traceback (most recent call last)"), std::string::npos) << error;
+  EXPECT_NE(error.find("failing.py\", line 8, in explode"), std::string::npos) << error;
+  EXPECT_NE(error.find("RuntimeError: deliberate failure in round 3"), std::string::npos) << error;
+  EXPECT_NE(error.find("FailsOnce.choose() raised"), std::string::npos) << error;
+}
+
+TEST_F(PythonPolicyTest, BadParamsAreLocatedErrors) {
+  struct Case {
+    std::string name, policy, message;
+    int code;
+  };
+  const std::string bad = policies_dir() + "/bad.py";
+  const Case cases[] = {
+      {"missing_file", policy("P", "nope.py", "X"), "params.file: no such Python file", 1},
+      {"missing_class", policy("P", "bad.py", "Nope"),
+       "defines no class 'Nope' (its classes: NoChoose, WrongReturn, Params)", 1},
+      {"no_choose", policy("P", "bad.py", "NoChoose"),
+       bad + ":5: class 'NoChoose' has no choose(self, state, rng) method", 1},
+      {"wrong_return", policy("P", "bad.py", "WrongReturn"),
+       bad + ":14: WrongReturn.choose() returned a str; expected (target, concept)", 3},
+      {"missing_params", policy("P", "bad.py", "Params"), "ValueError: params {} !=", 1},
+  };
+  for (const Case& c : cases) {
+    const auto r = run(shell_quote(experiment(c.name, c.policy).string()) + " --quiet");
+    EXPECT_EQ(r.exit_code, c.code) << c.name << ": " << r.all();
+    std::string text = r.all();
+    const fs::path error = root_ / "out" / c.name / "p" / "tiny" / "fold_00.error";
+    if (fs::exists(error)) text += read_text(error);
+    EXPECT_NE(text.find(c.message), std::string::npos) << c.name << ": " << text;
+    if (c.code == 1) {
+      EXPECT_NE(text.find(c.name + ".yaml:"), std::string::npos) << c.name << ": " << text;
+    }
+  }
+  const auto r = run(shell_quote(experiment("typed_params",
+                                            policy("P", "bad.py", "Params",
+                                                   "count: 3, rate: 0.25, flag: true, "
+                                                   "name: x y, items: [1, 2]")).string()) +
+                     " --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+}
+
+}  // namespace
