@@ -7,6 +7,9 @@
 #               with build-essential, so nothing more)
 #   --browser   also Chromium and Node.js (scripts/browser-tests.sh); npm only when no npm
 #               is on PATH (NodeSource's nodejs carries its own, and conflicts with Debian's)
+#   --torch     also PyTorch (python3-torch, about 230 MB installed with libtorch and its test
+#               package), for examples/python/reinforce_torch.py and its test; the test
+#               suite (scripts/test.sh) asks for it, the main job does not need it
 set -euo pipefail
 
 packages=(
@@ -24,10 +27,11 @@ for arg in "$@"; do
   case "$arg" in
     --fuzz) packages+=(clang-14 libfuzzer-14-dev libclang-rt-14-dev) ;;
     --sanitize) ;;
+    --torch) packages+=(python3-torch) ;;
     --browser) packages+=(chromium nodejs)
                command -v npm >/dev/null 2>&1 || packages+=(npm) ;;
-    -h|--help) echo "usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser]"; exit 0 ;;
-    *) echo "setup: unknown option '$arg' (usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser])" >&2
+    -h|--help) echo "usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser] [--torch]"; exit 0 ;;
+    *) echo "setup: unknown option '$arg' (usage: scripts/setup.sh [--fuzz] [--sanitize] [--browser] [--torch])" >&2
        exit 2 ;;
   esac
 done

@@ -50,7 +50,8 @@ if [ "${1:-}" = "--sanitize" ]; then
        "($CURIO_BUILD_DIR)"
   exit $status
 fi
-"$root/scripts/setup.sh"
+# PyTorch for the Python policy example's training test (tests/python).
+"$root/scripts/setup.sh" --torch
 "$root/scripts/build.sh"
 cd "${CURIO_BUILD_DIR:-$root/build}"
 ctest --output-on-failure -j "${CURIO_JOBS:-$(nproc)}" "$@"

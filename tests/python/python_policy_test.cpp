@@ -11,6 +11,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "support/tool_runner.hpp"
 
@@ -144,6 +145,42 @@ TEST_F(PythonPolicyTest, BadParamsAreLocatedErrors) {
                                                    "name: x y, items: [1, 2]")).string()) +
                      " --quiet");
   EXPECT_EQ(r.exit_code, 0) << r.all();
+}
+
+double metric(const nlohmann::json& summary, const std::string& policy, const std::string& name) {
+  for (const auto& e : summary["results"])
+    if (e["policy"] == policy && e["metric"] == name) return e["mean"].get<double>();
+  ADD_FAILURE() << "no " << name << " for " << policy;
+  return -1;
+}
+
+// curio-train trains the PyTorch example through its end_episode() hook and checkpoints it
+// with save_state(); evaluated from that checkpoint it beats Random (and its untrained self).
+TEST_F(PythonPolicyTest, TheTrainedTorchPolicyBeatsRandom) {
+  if (std::system(("\"" + std::string(CURIO_TEST_PYTHON) + "\" -c 'import torch' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "PyTorch is not installed (Debian's python3-torch: scripts/setup.sh --torch)";
+  const std::string file =
+      std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/python_reinforce_tiny.yaml";
+  const std::string ckpt = (root_ / "reinforce.ckpt").string();
+  const std::string sets = " --quiet --set datasets.tiny_train.path=" + (root_ / "train").string() +
+                           " --set datasets.tiny_val.path=" + (root_ / "val").string() +
+                           " --set output_dir=" + (root_ / "out").string() +
+                           " --set train.checkpoint=" + ckpt +
+                           " --set policies.2.params.checkpoint=" + ckpt;
+  const auto train = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-train " + shell_quote(file) + sets + " --allow-dirty",
+      root_ / "io");
+  ASSERT_EQ(train.exit_code, 0) << train.all();
+  ASSERT_TRUE(fs::exists(ckpt));
+  const auto r = run(shell_quote(file) + sets);
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const auto summary =
+      nlohmann::json::parse(read_text(root_ / "out" / "python_reinforce_tiny" / "summary.json"));
+  const double random = metric(summary, "Random", "R@10");
+  const double untrained = metric(summary, "Untrained", "R@10");
+  const double trained = metric(summary, "Trained", "R@10");
+  EXPECT_GT(trained, random + 0.05) << "trained " << trained << ", random " << random;
+  EXPECT_GT(trained, untrained + 0.05) << "trained " << trained << ", untrained " << untrained;
 }
 
 }  // namespace
