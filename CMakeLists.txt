@@ -89,6 +89,7 @@ endif()
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+add_subdirectory(python)
 # What the main job (scripts/run-main.sh: curio-run experiments/table1.yaml) needs, and no
 # test: the tools that run and redraw an experiment and every shipped plug-in.
 get_property(curio_shipped_plugins GLOBAL PROPERTY CURIO_SHIPPED_PLUGINS)

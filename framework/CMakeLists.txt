@@ -37,6 +37,9 @@ target_compile_definitions(curio_core PUBLIC
 file(GLOB_RECURSE curio_engine_sources CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/engine/*.cpp)
 add_library(curio_engine STATIC ${curio_engine_sources})
+# Position-independent like curio_core, so that the curio Python module (a shared object,
+# python/) can link it.
+set_target_properties(curio_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(curio_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(curio_engine PRIVATE
   CURIO_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_PLUGIN_DIR}")

@@ -1,0 +1,113 @@
+# SPDX-License-Identifier: MIT
+"""curio from Python (docs/python.md).
+
+    import curio
+    results = curio.run("experiments/quick.yaml", ["protocol.folds=2"])
+    results.summary["results"]            # summary.json
+    results.curve("Random", "standard_test", 0)   # mean recall per round, rounds 0..T
+    results.comparisons                    # paired tests between policies
+
+    env = curio.Env("experiments/quick.yaml", fold=0)
+    obs, info = env.reset()
+    while True:
+        obs, reward, terminated, truncated, info = env.step((0, 0, None))
+        if terminated:
+            break
+
+Env follows Gymnasium's reset/step protocol without depending on Gymnasium: the
+observation is a dict of NumPy arrays (the round state a Python policy sees), the action a
+(target, concept, reference) choice, the reward the engine's S_t - S_{t-1}.
+"""
+import csv
+import json
+import os
+import re
+
+import numpy as np
+
+from ._curio import Env, Error, __version__, load_experiment, run_experiment
+
+__all__ = ["Env", "Error", "Results", "load_experiment", "read_results", "run", "run_experiment"]
+
+
+def run(file, overrides=(), *, threads=-1, progress=True, force=False, resume=False):
+    """Runs an experiment as curio-run does (overrides: "key=value" strings, as --set) and
+    returns its Results. Progress lines go to stderr, one per finished fold."""
+    overrides = list(overrides)
+    experiment = load_experiment(file, overrides)
+    failed = run_experiment(file, overrides, threads=threads, progress=progress, force=force,
+                            resume=resume)
+    results = read_results(experiment["results_dir"])
+    results.failed = failed
+    return results
+
+
+def label_directory(label):
+    """The folder of a policy's label (docs/results-format.md): lower case, every run of
+    other characters one underscore."""
+    return re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
+
+
+class Results:
+    """A results directory written by curio-run (docs/results-format.md)."""
+
+    def __init__(self, directory):
+        self.directory = os.fspath(directory)
+        self.failed = None
+        with open(os.path.join(self.directory, "summary.json"), encoding="utf-8") as f:
+            self.summary = json.load(f)
+        manifest = os.path.join(self.directory, "manifest.json")
+        self.manifest = None
+        if os.path.exists(manifest):
+            with open(manifest, encoding="utf-8") as f:
+                self.manifest = json.load(f)
+
+    @property
+    def comparisons(self):
+        return self.summary.get("comparisons", [])
+
+    @property
+    def policies(self):
+        return list(dict.fromkeys(r["policy"] for r in self.summary.get("results", [])))
+
+    def metric(self, policy, split, metric):
+        """The summary entry of (policy, split, metric), e.g. ("Random", "standard", "R@10")."""
+        for r in self.summary.get("results", []):
+            if r["policy"] == policy and r["split"] == split and r["metric"] == metric:
+                return r
+        raise KeyError((policy, split, metric))
+
+    def fold_rows(self, policy, dataset, fold, seed_dir=""):
+        path = os.path.join(self.directory, label_directory(policy), dataset, seed_dir,
+                            f"fold_{fold:02d}.csv")
+        with open(path, newline="", encoding="utf-8") as f:
+            return list(csv.DictReader(f))
+
+    def curve(self, policy, dataset, fold, seed_dir=""):
+        """Mean graph recall over the fold's images after each round 0..T, as an array."""
+        rows = self.fold_rows(policy, dataset, fold, seed_dir)
+        rounds = max(int(r["round"]) for r in rows)
+        total = np.zeros(rounds + 1)
+        count = np.zeros(rounds + 1)
+        for r in rows:
+            t = int(r["round"])
+            total[t] += float(r["recall"])
+            count[t] += 1
+        return total / np.maximum(count, 1)
+
+    def final_recalls(self, policy, dataset, fold, seed_dir=""):
+        """S_T of every image of the fold, in order, as an array."""
+        rows = self.fold_rows(policy, dataset, fold, seed_dir)
+        rounds = max(int(r["round"]) for r in rows)
+        return np.array([float(r["recall"]) for r in rows if int(r["round"]) == rounds])
+
+    def curves(self, policy, dataset):
+        """Every fold's curve on disk, as a folds x (T + 1) array."""
+        folder = os.path.join(self.directory, label_directory(policy), dataset)
+        folds = sorted(int(m.group(1)) for name in os.listdir(folder)
+                       if (m := re.fullmatch(r"fold_(\d+)\.csv", name)))
+        return np.stack([self.curve(policy, dataset, f) for f in folds])
+
+
+def read_results(directory):
+    return Results(directory)

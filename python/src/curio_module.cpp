@@ -1,0 +1,395 @@
+// SPDX-License-Identifier: MIT
+// curio._curio: the engine as a Python extension (docs/python.md). The package around it
+// (python/curio/__init__.py) reads results directories in Python; this file loads and runs
+// experiments and provides curio.Env.
+//
+// Env plays one fold's episode with the engine's own run_episode, on a worker thread whose
+// policy hands each round's choice over to the caller: reset() and step() wait for the
+// engine to ask, so Algorithm 1 is not re-implemented here and an episode driven through
+// Env is exactly the one curio-run plays for the same seed and choices.
+#include <dlfcn.h>
+
+#include <condition_variable>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <curio/engine/agent.hpp>
+#include <curio/engine/dataset.hpp>
+#include <curio/engine/evaluation.hpp>
+#include <curio/engine/experiment.hpp>
+#include <curio/engine/plugin_host.hpp>
+#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/protocol.hpp>
+#include <curio/engine/rollout.hpp>
+#include <curio/engine/sweep.hpp>
+#include <curio/engine/tool.hpp>
+#include <curio/errors.hpp>
+#include <curio/version.hpp>
+
+#include "round_arrays.hpp"
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---- Env -----------------------------------------------------------------------------------
+
+struct Aborted : std::exception {
+  const char* what() const noexcept override { return "the episode was abandoned (reset or close)"; }
+};
+
+// The policy of an Env episode: it runs on the engine's thread and waits in choose() for
+// the caller's action. Every field is guarded by `mutex`; the two threads alternate, one
+// always waiting while the other works.
+class BridgePolicy final : public curio::Policy {
+ public:
+  enum class Phase { running, choosing, acted, done };
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  Phase phase = Phase::running;
+  bool abort = false;
+  const curio::RoundState* state = nullptr;  // valid while phase == choosing
+  curio::QuestionChoice action;
+  double reward = 0.0, recall = 0.0;
+  std::string question, answer;
+  bool valid = false;
+  int image = -1;
+  curio::python::RoundArrays* arrays = nullptr;
+
+  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng&) override {
+    std::unique_lock<std::mutex> lock(mutex);
+    state = &s;
+    phase = Phase::choosing;
+    changed.notify_all();
+    changed.wait(lock, [&] { return phase == Phase::acted || abort; });
+    state = nullptr;
+    if (abort) throw Aborted();
+    phase = Phase::running;
+    return action;
+  }
+  void begin_image(int, int) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++image;
+    arrays->begin_image();
+  }
+  void observe(const curio::RoundOutcome& o) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    arrays->observe(o);
+    reward = o.reward;
+    recall = o.recall;
+    question = o.question ? o.question->text : "";
+    answer = o.answer ? o.answer->text() : "";
+    valid = o.answer && o.answer->valid();
+  }
+};
+
+class Env {
+ public:
+  Env(const std::string& file, const std::vector<std::string>& overrides, std::string dataset,
+      int fold, int replicate)
+      : experiment_(curio::load_experiment(file, overrides)),
+        registry_(curio::PluginRegistry::default_directories()) {
+    const curio::Experiment& e = experiment_;
+    if (e.pretrain.present)
+      throw curio::ConfigError(file + ": curio.Env does not support pretrain: (Ours-Partial)");
+    if (dataset.empty()) {
+      if (e.evaluate.empty()) throw curio::ConfigError(file + ": evaluate: names no dataset");
+      dataset = e.evaluate.front();
+    }
+    if (replicate < 0 || replicate >= static_cast<int>(e.seeds.size()))
+      throw curio::ConfigError("replicate " + std::to_string(replicate) + ": the experiment has " +
+                               std::to_string(e.seeds.size()) + " seed(s)");
+    const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
+    vision_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::visual_system, e.vision,
+                                                   "vision", e.base_dir, cache);
+    oracle_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::oracle, e.oracle,
+                                                   "oracle", e.base_dir, cache);
+    data_ = curio::materialize_dataset(e.dataset(dataset), false);
+    int n = e.protocol.images_per_fold;
+    if (data_.size() < e.protocol.folds * n && e.protocol.fit_to_data) n = data_.size() / e.protocol.folds;
+    if (n <= 0 || data_.size() < e.protocol.folds * n)
+      throw curio::ConfigError(file + ": dataset '" + dataset + "' has too few images for " +
+                               std::to_string(e.protocol.folds) + " folds of " + std::to_string(n));
+    if (fold < 0 || fold >= e.protocol.folds)
+      throw curio::ConfigError("fold " + std::to_string(fold) + ": the protocol has " +
+                               std::to_string(e.protocol.folds) + " folds");
+    split_ = curio::fold_images(e.protocol.folds, n, fold);
+    seed_ = curio::evaluation_fold_seed(e.seeds[static_cast<size_t>(replicate)], data_.name, fold);
+    options_ = curio::rollout_options(e);
+    options_.question_bound = false;  // the bound asks the Oracle only; no memory changes
+  }
+  ~Env() { stop(); }
+
+  py::tuple reset(std::optional<uint64_t> seed) {
+    stop();
+    arrays_ = std::make_unique<curio::python::RoundArrays>();
+    bridge_ = std::make_unique<BridgePolicy>();
+    bridge_->arrays = arrays_.get();
+    policy_ = bridge_.get();
+    const uint64_t s = seed.value_or(seed_);
+    vision_instance_ = vision_->make_vision(s, *data_.schema);
+    oracle_instance_ = oracle_->make_oracle(s);
+    curio::call_plugin(vision_->name(), "prepare", [&] { vision_instance_->prepare(data_.view); });
+    error_.clear();
+    log_.reset();
+    total_reward_ = 0.0;
+    worker_ = std::thread([this, s] {
+      try {
+        const curio::Agent agent{policy_, vision_instance_.get(), oracle_instance_.get(), "curio.Env",
+                                 vision_->name(), oracle_->name()};
+        log_ = std::make_unique<curio::EpisodeLog>(
+            curio::run_episode(data_, split_.fold, agent, options_, s, split_.heldout));
+      } catch (const std::exception& ex) {
+        std::lock_guard<std::mutex> lock(bridge_->mutex);
+        if (!bridge_->abort) error_ = ex.what();
+      }
+      std::lock_guard<std::mutex> lock(bridge_->mutex);
+      bridge_->phase = BridgePolicy::Phase::done;
+      bridge_->changed.notify_all();
+    });
+    wait();
+    py::dict info = round_info();
+    return py::make_tuple(observation(), info);
+  }
+
+  py::tuple step(const py::object& action) {
+    if (!bridge_) throw std::runtime_error("curio.Env.step() before reset()");
+    curio::QuestionChoice c = parse_action(action);
+    {
+      std::lock_guard<std::mutex> lock(bridge_->mutex);
+      if (bridge_->phase != BridgePolicy::Phase::choosing)
+        throw std::runtime_error("curio.Env.step(): the episode is over; call reset()");
+      const curio::RoundState& s = *bridge_->state;
+      const int objects = s.memory->num_objects(), concepts = s.memory->num_concepts();
+      if (c.target < 0 || c.target >= objects || c.concept_index < 0 || c.concept_index >= concepts ||
+          c.reference < -1 || c.reference >= objects || c.reference == c.target)
+        throw py::value_error("curio.Env.step(): illegal action (" + std::to_string(c.target) + ", " +
+                              std::to_string(c.concept_index) + ", " + std::to_string(c.reference) +
+                              ") for " + std::to_string(objects) + " objects and " +
+                              std::to_string(concepts) + " concepts");
+      bridge_->action = c;
+      bridge_->phase = BridgePolicy::Phase::acted;
+      bridge_->changed.notify_all();
+    }
+    wait();
+    const double reward = bridge_->reward;
+    total_reward_ += reward;
+    py::dict info = round_info();
+    info["question"] = bridge_->question;
+    info["answer"] = bridge_->answer;
+    info["valid"] = bridge_->valid;
+    const bool terminated = bridge_->phase == BridgePolicy::Phase::done;
+    return py::make_tuple(observation(), reward, terminated, false, info);
+  }
+
+  void close() { stop(); }
+
+  int num_images() const { return static_cast<int>(split_.fold.size()); }
+  int rounds() const { return options_.rounds; }
+  uint64_t seed() const { return seed_; }
+  std::string dataset() const { return data_.name; }
+  std::vector<std::string> concepts() const {
+    std::vector<std::string> out;
+    for (const auto& c : data_.schema->concepts) out.push_back(c.name);
+    return out;
+  }
+
+ private:
+  void wait() {
+    {
+      py::gil_scoped_release release;
+      std::unique_lock<std::mutex> lock(bridge_->mutex);
+      bridge_->changed.wait(lock, [&] {
+        return bridge_->phase == BridgePolicy::Phase::choosing ||
+               bridge_->phase == BridgePolicy::Phase::done;
+      });
+    }
+    if (bridge_->phase == BridgePolicy::Phase::done) {
+      if (worker_.joinable()) {
+        py::gil_scoped_release release;
+        worker_.join();
+      }
+      if (!error_.empty()) throw curio::Error(error_);
+    }
+  }
+
+  void stop() {
+    if (!bridge_) return;
+    {
+      std::lock_guard<std::mutex> lock(bridge_->mutex);
+      bridge_->abort = true;
+      bridge_->changed.notify_all();
+    }
+    if (worker_.joinable()) {
+      py::gil_scoped_release release;
+      worker_.join();
+    }
+    bridge_.reset();
+  }
+
+  py::object observation() {
+    if (bridge_->phase != BridgePolicy::Phase::choosing) return py::none();
+    const curio::RoundState& s = *bridge_->state;
+    arrays_->fill(s);
+    // Copies: an RL library may keep observations (replay buffers), and the arrays are
+    // refilled in place every round.
+    const auto copy = [](const py::object& a) { return a.attr("copy")(); };
+    py::dict obs;
+    obs["beliefs"] = copy(arrays_->beliefs);
+    obs["entropy"] = copy(arrays_->entropy);
+    obs["source"] = copy(arrays_->source);
+    obs["known"] = copy(arrays_->known);
+    obs["visual"] = copy(arrays_->visual);
+    obs["boxes"] = copy(arrays_->boxes);
+    obs["num_states"] = copy(arrays_->num_states);
+    obs["refused"] = copy(arrays_->refused);
+    obs["round"] = s.round;
+    obs["budget"] = s.budget;
+    obs["num_objects"] = s.memory->num_objects();
+    obs["num_concepts"] = s.memory->num_concepts();
+    return std::move(obs);
+  }
+
+  py::dict round_info() {
+    py::dict info;
+    info["image"] = bridge_->image;
+    info["recall"] = bridge_->recall;
+    info["total_reward"] = total_reward_;
+    if (bridge_->phase == BridgePolicy::Phase::done && log_) {
+      // What curio-run's fold CSV holds: S_T of every image, and the fold's curve.
+      std::vector<double> finals;
+      for (const auto& r : log_->rounds)
+        if (r.round == options_.rounds) finals.push_back(r.recall);
+      info["final_recalls"] = finals;
+    }
+    return info;
+  }
+
+  static curio::QuestionChoice parse_action(const py::object& a) {
+    if (!py::isinstance<py::sequence>(a) || py::isinstance<py::str>(a))
+      throw py::type_error("curio.Env.step(action): action is (target, concept[, reference])");
+    const py::sequence seq = py::reinterpret_borrow<py::sequence>(a);
+    if (seq.size() != 2 && seq.size() != 3)
+      throw py::type_error("curio.Env.step(action): action is (target, concept[, reference])");
+    curio::QuestionChoice c;
+    c.target = py::cast<int>(seq[0]);
+    c.concept_index = py::cast<int>(seq[1]);
+    c.reference = seq.size() == 3 && !seq[2].is_none() ? py::cast<int>(seq[2]) : -1;
+    return c;
+  }
+
+  curio::Experiment experiment_;
+  curio::PluginRegistry registry_;
+  std::unique_ptr<curio::BoundPlugin> vision_, oracle_;
+  curio::Dataset data_;
+  curio::FoldImages split_;
+  uint64_t seed_ = 0;
+  curio::RolloutOptions options_;
+  std::unique_ptr<curio::python::RoundArrays> arrays_;
+  std::unique_ptr<BridgePolicy> bridge_;
+  curio::Policy* policy_ = nullptr;
+  curio::PluginPtr<curio::VisualSystem> vision_instance_;
+  curio::PluginPtr<curio::Oracle> oracle_instance_;
+  std::thread worker_;
+  std::string error_;
+  std::unique_ptr<curio::EpisodeLog> log_;
+  double total_reward_ = 0.0;
+};
+
+// ---- experiments ---------------------------------------------------------------------------
+
+py::dict describe(const curio::Experiment& e) {
+  py::dict d;
+  d["file"] = e.file;
+  d["name"] = e.name;
+  d["output_dir"] = e.output_dir;
+  d["results_dir"] = (fs::path(e.output_dir) / e.name).string();
+  d["seeds"] = e.seeds;
+  d["evaluate"] = e.evaluate;
+  py::list labels;
+  for (const auto& p : e.policies) labels.append(p.label);
+  d["policies"] = labels;
+  d["folds"] = e.protocol.folds;
+  d["images_per_fold"] = e.protocol.images_per_fold;
+  d["rounds"] = e.protocol.rounds;
+  d["sweep"] = e.sweep.present;
+  d["train"] = e.train.present;
+  return d;
+}
+
+int run(const std::string& file, const std::vector<std::string>& overrides, int threads,
+        bool progress, bool force, bool resume) {
+  const curio::Experiment e = curio::load_experiment(file, overrides);
+  curio::setup_logging(progress ? "info" : "warn");
+  curio::RunOptions options;
+  options.threads = threads;
+  options.progress = progress;
+  options.force = force;
+  options.resume = resume;
+  // The folds run on the engine's threads; Python policies take the GIL per call.
+  py::gil_scoped_release release;
+  return e.sweep.present ? curio::run_sweep(file, overrides, options) : curio::run_experiment(e, options);
+}
+
+// Where this module's build or install keeps the plug-ins: the tools find them beside
+// their executable, and a Python process's executable is python3.
+void default_plugin_path() {
+  if (const char* p = std::getenv("CURIO_PLUGIN_PATH"); p && *p) return;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&default_plugin_path), &info) == 0 || info.dli_fname == nullptr) return;
+  const fs::path here = fs::path(info.dli_fname).parent_path();  // <build>/python/curio
+  for (const fs::path& d : {here / ".." / ".." / "plugins", here / "plugins"})
+    if (fs::is_directory(d)) {
+      ::setenv("CURIO_PLUGIN_PATH", fs::weakly_canonical(d).c_str(), 0);
+      return;
+    }
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_curio, m) {
+  m.doc() = "curio's engine: experiments, runs and the Gymnasium-style Env (docs/python.md)";
+  default_plugin_path();
+  static py::exception<curio::Error> error(m, "Error", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const curio::Error& e) {
+      PyErr_SetString(error.ptr(), e.what());
+    }
+  });
+  m.attr("__version__") = CURIO_VERSION_STRING;
+  m.def("load_experiment", [](const std::string& file, const std::vector<std::string>& overrides) {
+    return describe(curio::load_experiment(file, overrides));
+  }, py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
+     "the experiment after extends and --set style overrides (key=value), as a dict");
+  m.def("run_experiment", &run, py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
+        py::arg("threads") = -1, py::arg("progress") = true, py::arg("force") = false,
+        py::arg("resume") = false, "what curio-run does; returns the number of failed folds");
+
+  py::class_<Env>(m, "Env", "one fold's episode of an experiment, driven round by round")
+      .def(py::init<const std::string&, const std::vector<std::string>&, std::string, int, int>(),
+           py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
+           py::arg("dataset") = "", py::arg("fold") = 0, py::arg("replicate") = 0)
+      .def("reset", [](Env& env, std::optional<uint64_t> seed, const py::object&) { return env.reset(seed); },
+           py::arg("seed") = py::none(), py::arg("options") = py::none(),
+           "starts the episode: (observation, info); seed defaults to curio-run's fold seed")
+      .def("step", &Env::step, py::arg("action"),
+           "(target, concept[, reference]) -> (observation, reward, terminated, truncated, info)")
+      .def("close", &Env::close)
+      .def_property_readonly("num_images", &Env::num_images)
+      .def_property_readonly("rounds", &Env::rounds)
+      .def_property_readonly("seed", &Env::seed)
+      .def_property_readonly("dataset", &Env::dataset)
+      .def_property_readonly("concepts", &Env::concepts);
+}

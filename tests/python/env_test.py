@@ -1,0 +1,117 @@
+# SPDX-License-Identifier: MIT
+"""curio as a Python module (tests/python/CMakeLists.txt runs it with the build's
+PYTHONPATH): curio.Env driven by a random agent plays the episode curio-run plays for the
+same seed and choices, curio.run() writes curio-run's bytes (with a Python policy running
+inside this interpreter), and Results reads the summary, curves and comparisons."""
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+import curio
+
+SOURCE = os.environ["CURIO_TEST_SOURCE_DIR"]
+BIN = os.environ["CURIO_TEST_BIN_DIR"]
+POLICIES = os.path.join(SOURCE, "tests", "python", "policies")
+
+
+class EnvTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="curio_env_test_")
+        os.environ["CURIO_CACHE_DIR"] = os.path.join(cls.root, "cache")
+        cls.file = os.path.join(cls.root, "env.yaml")
+        with open(cls.file, "w", encoding="utf-8") as f:
+            f.write(f"""schema_version: 1
+experiment: env
+seed: 11
+datasets:
+  tiny: {{path: {cls.root}/tiny, generate: {{split: standard, subset: test, count: 8, width: 120, height: 80}}}}
+evaluate: [tiny]
+protocol: {{folds: 2, images_per_fold: 4, rounds: 8, recall_at: [1, 8]}}
+vision: {{type: clevr_features}}
+oracle: {{type: clevr}}
+output_dir: {cls.root}/out
+policies:
+  - {{label: NpRandom, type: python, params: {{file: {POLICIES}/np_random.py, class: NpRandom, seed: 5}}}}
+  - {{label: Random, type: random}}
+""")
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.root, ignore_errors=True)
+
+    def curio_run(self, output_dir):
+        r = subprocess.run([os.path.join(BIN, "curio-run"), self.file, "--quiet",
+                            "--set", f"output_dir={output_dir}"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        return os.path.join(output_dir, "env")
+
+    def test_an_env_episode_is_curio_runs_fold(self):
+        sys.path.insert(0, POLICIES)
+        from np_random import NpRandom
+
+        env = curio.Env(self.file, fold=0)
+        self.assertEqual(env.num_images, 4)
+        self.assertEqual(env.rounds, 8)
+        agent = NpRandom({"seed": 5})
+        obs, info = env.reset()
+        choices, rewards = [], []
+        terminated = False
+        while not terminated:
+            k, a = obs["num_objects"], obs["num_concepts"]
+            self.assertEqual(obs["beliefs"].shape[:2], (k, a))
+            self.assertEqual(obs["source"].shape, (k, a))
+            self.assertEqual(obs["boxes"].shape, (k, 4))
+            self.assertTrue(np.allclose(obs["beliefs"].sum(axis=2), 1.0))
+            action = agent.pick(k, a)
+            choices.append(action)
+            obs, reward, terminated, truncated, info = env.step(action)
+            self.assertFalse(truncated)
+            rewards.append(reward)
+        env.close()
+
+        results = curio.read_results(self.curio_run(os.path.join(self.root, "cli")))
+        rows = [r for r in results.fold_rows("NpRandom", "tiny", 0) if r["played"] == "1"]
+        concepts = env.concepts  # the CSV names a concept, the action indexes it
+        self.assertEqual([(int(r["target"]), concepts.index(r["concept"]), int(r["reference"]))
+                          for r in rows], choices)
+        np.testing.assert_allclose([float(r["reward"]) for r in rows], rewards, atol=1e-6)
+        np.testing.assert_allclose(results.final_recalls("NpRandom", "tiny", 0),
+                                   info["final_recalls"], atol=1e-6)
+        self.assertGreater(sum(rewards), 0.0)
+
+    def test_run_reads_and_matches_curio_run(self):
+        cli = self.curio_run(os.path.join(self.root, "cli2"))
+        experiment = curio.load_experiment(self.file, [f"output_dir={self.root}/module"])
+        self.assertEqual(experiment["policies"], ["NpRandom", "Random"])
+        results = curio.run(self.file, [f"output_dir={self.root}/module"], progress=False)
+        self.assertEqual(results.failed, 0)
+        for policy in ("nprandom", "random"):
+            for fold in (0, 1):
+                name = os.path.join(policy, "tiny", f"fold_{fold:02d}.csv")
+                with open(os.path.join(cli, name), "rb") as a, \
+                        open(os.path.join(results.directory, name), "rb") as b:
+                    self.assertEqual(a.read(), b.read(), name)
+        curves = results.curves("Random", "tiny")
+        self.assertEqual(curves.shape, (2, 9))
+        self.assertTrue(np.all(np.diff(curves, axis=1) >= -1e-12))  # recall never drops
+        self.assertEqual(results.metric("Random", "tiny", "R@8")["n"], 2)
+        self.assertIsInstance(results.comparisons, list)
+
+    def test_errors_are_curio_errors(self):
+        with self.assertRaises(curio.Error):
+            curio.load_experiment(os.path.join(self.root, "missing.yaml"))
+        env = curio.Env(self.file, fold=1)
+        obs, _ = env.reset()
+        with self.assertRaises(ValueError):
+            env.step((obs["num_objects"], 0))
+        env.close()
+
+
+if __name__ == "__main__":
+    unittest.main()
