@@ -6,7 +6,9 @@
 //      stub environment's step;
 //   B  one advantage actor-critic update over a T-round dialog, per round;
 //   C  50 full-batch Adam steps of the visual system's four attribute heads;
-//   D  the Entropy baseline's bookkeeping (its choose() and the memory update), rounds/s.
+//   D  the Entropy baseline's bookkeeping (its choose() and the memory update), rounds/s;
+//   P  (only when named) a Python policy's cost per round beside the C++ Entropy plug-in,
+//      and a constant Python policy's: the cost of crossing into Python (docs/python.md).
 // A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, so what is
 // timed is what an experiment runs.
 // One diagnostic is not a timing: S measures how alike the paper network's graph
@@ -102,6 +104,8 @@ struct Options {
   std::string vision = "clevr_features"; ///< S on --data: the visual system
   std::vector<std::string> vision_params;
   int s_images = 50;
+  /// P: the Python policy timed beside the C++ Entropy plug-in, FILE:CLASS.
+  std::string python_policy = std::string(CURIO_SOURCE_DIR) + "/examples/python/entropy.py:Entropy";
 };
 
 // Runs `bench` until no more than max_other cores were busy with other work (pausing 10 s
@@ -374,6 +378,56 @@ json bench_d(const Options& o, const Plugins& plugins, int k) {
           {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
 }
 
+// ---- P: a Python policy beside the C++ Entropy plug-in ---------------------------------------
+
+// Microseconds per round of D's loop (choose, the stub's step) plus observe(), with `policy`.
+double us_per_round(curio::Policy& policy, const Options& o, int k) {
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  StubImage image(schema, k, env_rng);
+  curio::Answer answer;
+  curio::Question question;
+  std::vector<double> rates;
+  for (int rep = 0; rep <= o.reps_d; ++rep) {
+    const auto t0 = Clock::now();
+    for (int r = 0; r < o.rounds_d; ++r) {
+      if (r % o.rounds == 0) {
+        image.reset();
+        policy.begin_image(image.objects(), image.concepts());
+      }
+      question.choice = policy.choose(image.state(r % o.rounds + 1, o.rounds), policy_rng);
+      curio::RoundOutcome outcome;
+      outcome.question = &question;
+      outcome.answer = &answer;
+      outcome.reward = image.step(question.choice, env_rng, answer);
+      outcome.dialog_over = (r + 1) % o.rounds == 0;
+      policy.observe(outcome);
+    }
+    if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
+  }
+  return 1e6 / median(rates);
+}
+
+json bench_p(const Options& o, const Plugins& plugins, int k) {
+  const auto python = [&](const std::string& spec) {
+    const size_t colon = spec.rfind(':');
+    if (colon == std::string::npos)
+      throw curio::Error("--python-policy '" + spec + "': expected FILE:CLASS");
+    return plugins.policy("python", "{file: '" + spec.substr(0, colon) + "', class: " +
+                                        spec.substr(colon + 1) + "}", 3);
+  };
+  auto cpp = plugins.policy("entropy", "{}", 3);
+  auto py = python(o.python_policy);
+  auto constant = python(std::string(CURIO_SOURCE_DIR) + "/bench/python/constant_policy.py:Constant");
+  const double cpp_us = us_per_round(*cpp, o, k), py_us = us_per_round(*py, o, k);
+  const double constant_us = us_per_round(*constant, o, k);
+  return {{"bench", "P"}, {"K", k}, {"T", o.rounds}, {"python_policy", o.python_policy},
+          {"cpp_entropy_ms_per_round", cpp_us / 1e3}, {"python_ms_per_round", py_us / 1e3},
+          {"python_constant_ms_per_round", constant_us / 1e3},
+          {"python_minus_cpp_us_per_round", py_us - cpp_us},
+          {"crossing_us_per_round", constant_us}, {"n_reps", o.reps_d}};
+}
+
 // ---- S: over-smoothing of the paper network -------------------------------------------------
 
 // Mean cosine similarity, over concepts and object pairs, of the concept blocks of `m`'s rows
@@ -559,8 +613,12 @@ int main(int argc, char** argv) {
         "(docs/performance.md).", "curio-bench"};
     app.footer("Example: curio-bench --bench A B --K 7 --quick");
     app.add_option("--bench", o.benches,
-                   "workloads to run (A B C D; S, the over-smoothing diagnostic, only when named)")
-        ->check(CLI::IsMember({"A", "B", "C", "D", "S"}));
+                   "workloads to run (A B C D; S, the over-smoothing diagnostic, and P, a "
+                   "Python policy beside the C++ Entropy plug-in, only when named)")
+        ->check(CLI::IsMember({"A", "B", "C", "D", "S", "P"}));
+    app.add_option("--python-policy", o.python_policy,
+                   "P: the Python policy, FILE:CLASS (the python plug-in's file and class)")
+        ->capture_default_str();
     app.add_option("--checkpoint", o.checkpoints,
                    "S: paper-network checkpoints to measure besides the untrained networks")
         ->check(CLI::ExistingFile);
@@ -638,6 +696,8 @@ int main(int argc, char** argv) {
             emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
       if (wants("D"))
         for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
+      if (wants("P"))
+        for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_p(o, plugins, k); })));
       if (wants("S"))
         for (const int k : o.ks) {
           emit(tagged(bench_s(o, plugins, "", false, k)));

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -181,6 +182,26 @@ TEST_F(PythonPolicyTest, TheTrainedTorchPolicyBeatsRandom) {
   const double trained = metric(summary, "Trained", "R@10");
   EXPECT_GT(trained, random + 0.05) << "trained " << trained << ", random " << random;
   EXPECT_GT(trained, untrained + 0.05) << "trained " << trained << ", untrained " << untrained;
+}
+
+// curio-bench --bench P: one line with the Python policy's and the C++ plug-in's cost.
+TEST_F(PythonPolicyTest, BenchPTimesAPythonPolicyBesideTheCppOne) {
+  const auto r = curio::testing::run_command(
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-bench --bench P --quick --K 3 --max-other 100", root_ / "io");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  bool found = false;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) {
+    const auto j = nlohmann::json::parse(line);
+    if (j["bench"] != "P") continue;
+    found = true;
+    EXPECT_EQ(j["K"], 3);
+    for (const char* key : {"cpp_entropy_ms_per_round", "python_ms_per_round",
+                            "python_constant_ms_per_round"})
+      EXPECT_GT(j[key].get<double>(), 0.0) << key;
+    EXPECT_NE(j["python_policy"].get<std::string>().find("entropy.py:Entropy"), std::string::npos);
+  }
+  EXPECT_TRUE(found) << r.out;
 }
 
 }  // namespace
