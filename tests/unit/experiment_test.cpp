@@ -259,6 +259,29 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
   }
 }
 
+// kAnyOtherParam: the declared keys are checked as ever, every other key passes as text.
+TEST(ValidateParamsTest, AnOpenSpecPassesOtherKeysAsText) {
+  const std::vector<ParamSpec> specs = {
+      {"file", ParamType::path, "", true, ""},
+      {kAnyOtherParam, ParamType::string, "", false, "any other key"},
+  };
+  const auto v = validate_params(specs, YAML::Load("{file: p.py, rate: 0.5, items: [1, 2], m: {a: 1}}"),
+                                 "e.yaml", "policies[0].params", "/base");
+  EXPECT_EQ(v.count(kAnyOtherParam), 0u);
+  EXPECT_EQ(v.at("file").text, "/base/p.py");
+  EXPECT_EQ(v.at("rate").type, ParamType::string);
+  EXPECT_EQ(v.at("rate").text, "0.5");
+  EXPECT_EQ(v.at("rate").where, "e.yaml:1:20");
+  EXPECT_EQ(v.at("items").text, "[1, 2]");
+  EXPECT_EQ(v.at("m").text, "{a: 1}");
+  try {
+    validate_params(specs, YAML::Load("{rate: 1}"), "e.yaml", "p", "/");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "e.yaml:1:1: missing key 'file' in 'p'");
+  }
+}
+
 TEST(ExperimentKeysTest, KeysMarkdownIsCheckedIn) {
   std::ifstream in(std::string(CURIO_TEST_SOURCE_DIR) + "/experiments/KEYS.md");
   ASSERT_TRUE(in) << "experiments/KEYS.md is missing; run curio-run --print-keys";

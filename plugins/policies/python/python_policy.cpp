@@ -166,7 +166,9 @@ Interpreter& interpreter() {
       if (dladdr(reinterpret_cast<void*>(&interpreter), &self) != 0 && self.dli_fname != nullptr)
         dlopen(self.dli_fname, RTLD_NOW | RTLD_NODELETE | RTLD_NOLOAD);
     }
-    if (!hosted) py::initialize_interpreter(false);  // curio keeps its own signal handling
+    // curio keeps its own signal handling (Ctrl-C stops a run as it always did), and the
+    // tool's folder has no business on sys.path.
+    if (!hosted) py::initialize_interpreter(false, 0, nullptr, false);
     {
       py::gil_scoped_acquire gil;
       it.host = new py::module_(py::reinterpret_steal<py::module_>(PyModule_New("curio_policy_host")));
