@@ -438,12 +438,10 @@ std::string first_failure(const Experiment& e, const EvaluationData& data,
 /// Returns the number of failed folds.
 int finish_run(const Experiment& e, const BoundExperiment& bound, const EvaluationData& data,
                const nlohmann::ordered_json& run_record, const RunOptions& options,
+               const fs::path& out, const std::vector<FoldShape>& shapes,
                const std::vector<Unit>& units, const Assignment& assigned,
                const std::vector<std::string>& failures, int threads, int processes,
                const std::string& started, std::chrono::steady_clock::time_point t_start) {
-  const fs::path out = fs::path(e.output_dir) / e.name;
-  std::vector<FoldShape> shapes;
-  for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
   nlohmann::ordered_json m =
       manifest_of(e, bound, data, run_record, options, threads, processes, started, t_start);
   if (options.shard_count > 1) {
@@ -545,8 +543,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     return failed;
   }
 
-  return finish_run(e, bound, data, run_record, options, units, assigned, failures, threads,
-                    group.size(), started, t_start);
+  return finish_run(e, bound, data, run_record, options, out, shapes, units, assigned, failures,
+                    threads, group.size(), started, t_start);
 }
 
 }  // namespace curio
