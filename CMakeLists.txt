@@ -125,10 +125,12 @@ endif()
 
 # ---- install and CMake package -------------------------------------------------------------
 include(CMakePackageConfigHelpers)
+# framework/include holds exactly the public headers: the SDK and the exported libraries'
+# (the internal ones live in framework/internal and are never installed).
 install(DIRECTORY framework/include/curio DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.hpp" PATTERN "engine" EXCLUDE PATTERN "core" EXCLUDE)
+        FILES_MATCHING PATTERN "*.hpp")
 install(DIRECTORY experiments/schemas DESTINATION ${CURIO_INSTALL_DATA_DIR})
-install(TARGETS curio_sdk curio_nn EXPORT curioTargets
+install(TARGETS curio_sdk curio_io curio_nn curio_vision curio_clevr EXPORT curioTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # The experiment files with their shipped checkpoints, so that an installed curio runs
 # `curio-run <prefix>/share/curio/experiments/table1.yaml` as the source tree does.

@@ -6,6 +6,6 @@ file(GLOB curio_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench
 foreach(bench_source ${curio_benchmarks})
   get_filename_component(bench_name ${bench_source} NAME_WE)
   add_executable(${bench_name} ${bench_source})
-  target_link_libraries(${bench_name} PRIVATE curio_core benchmark::benchmark
+  target_link_libraries(${bench_name} PRIVATE curio_nn benchmark::benchmark
                                               benchmark::benchmark_main)
 endforeach()

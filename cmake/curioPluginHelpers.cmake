@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 # curio_add_plugin(NAME <name> KIND <policy|oracle|vision> SOURCES <files...> [LINK <targets...>])
-# (LINK curio::nn for a plug-in that uses <curio/nn/...>.)
+# (LINK curio::nn for a plug-in that uses <curio/nn/...>, curio::vision for <curio/vision/...>,
+# curio::clevr for <curio/clevr/...>, curio::io for <curio/io/...>.)
 #
 # Builds one curio plug-in as a MODULE library (dlopen-only) named
 # libcurio_<kind>_<name>.so, linked against curio::sdk, with hidden visibility so the

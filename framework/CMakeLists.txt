@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: MIT
+# The libraries, from the bottom up (docs/architecture.md):
 # curio::sdk    - header-only plug-in SDK (what every out-of-tree plug-in links)
-# curio::nn     - static PIC neural-network library, installed for plug-ins that use it
-# curio_core    - parsing, program execution and question composition (static, PIC: the
-#                 in-tree plug-ins link it too)
+# curio::io, curio::nn, curio::vision, curio::clevr - exported libraries plug-ins may link
+# curio_render, curio_learned, curio_core - internal libraries (headers in internal/curio/)
 # curio_engine  - host side: plug-in loader, experiment files, rollout, results
 # apps/*.cpp    - one tool each; apps/curio_run.cpp becomes bin/curio-run
 
@@ -15,21 +15,50 @@ target_include_directories(curio_sdk INTERFACE
 target_link_libraries(curio_sdk INTERFACE Eigen3::Eigen)
 target_compile_features(curio_sdk INTERFACE cxx_std_17)
 
-# curio::nn - the small neural-network library (layers, Adam, serialisation) that plug-ins
-# may use; installed and exported with its headers <curio/nn/...>.
-file(GLOB curio_nn_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/nn/*.cpp)
-add_library(curio_nn STATIC ${curio_nn_sources})
-add_library(curio::nn ALIAS curio_nn)
-set_target_properties(curio_nn PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME nn)
-target_link_libraries(curio_nn PUBLIC curio_sdk)
+# curio_add_library(<name> <source folder> [PUBLIC ...] [PRIVATE ...]): one static,
+# position-independent library (plug-ins and the Python module are shared objects that
+# link it) from every .cpp under src/<folder>/.
+function(curio_add_library name folder)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${folder}/*.cpp)
+  add_library(curio_${name} STATIC ${sources})
+  set_target_properties(curio_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${name})
+  target_include_directories(curio_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(curio_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+endfunction()
 
-file(GLOB_RECURSE curio_core_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/*.cpp)
-list(FILTER curio_core_sources EXCLUDE REGEX "/src/core/nn/")
-add_library(curio_core STATIC ${curio_core_sources})
-set_target_properties(curio_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(curio_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(curio_core PUBLIC curio_sdk curio_nn nlohmann_json::nlohmann_json yaml-cpp ${OpenCV_LIBS})
+# The exported libraries: installed with their headers (<curio/io|nn|vision|clevr/...>)
+# and found by out-of-tree plug-ins through find_package(curio).
+#   curio::io     - bounded reads of regular files (checkpoints, images, data files)
+#   curio::nn     - the small neural-network library (layers, Adam, serialisation)
+#   curio::vision - the feature visual systems: frozen features + one MLP per concept
+#   curio::clevr  - the program executor with CLEVR's semantics (the Oracle's engine)
+curio_add_library(io io PUBLIC curio_sdk)
+curio_add_library(nn nn PUBLIC curio_sdk)
+curio_add_library(vision vision PUBLIC curio_sdk curio_nn
+                                PRIVATE curio_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+curio_add_library(clevr clevr PUBLIC curio_sdk)
+foreach(lib io nn vision clevr)
+  add_library(curio::${lib} ALIAS curio_${lib})
+endforeach()
+
+# Internal libraries (not installed): their headers live under internal/curio/.
+add_library(curio_internal_headers INTERFACE)
+target_include_directories(curio_internal_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+#   curio_render  - the CLEVR-style scene sampler and ray-casting renderer
+#   curio_learned - the learned policy's networks and A2C loss (header-only), shared by its
+#                   plug-in, the tests, curio-bench and the fuzz targets
+#   curio_core    - readers of scenes, schemas, questions and YAML; the question composer
+curio_add_library(render render PUBLIC curio_sdk curio_internal_headers PRIVATE ${OpenCV_LIBS})
+add_library(curio_learned INTERFACE)
+target_link_libraries(curio_learned INTERFACE curio_sdk curio_nn curio_io curio_internal_headers)
+#   curio_pybind  - the round state as NumPy arrays (header-only), shared by the python
+#                   policy plug-in and the curio Python module
+add_library(curio_pybind INTERFACE)
+target_link_libraries(curio_pybind INTERFACE curio_sdk curio_internal_headers)
+curio_add_library(core core PUBLIC curio_sdk curio_io curio_internal_headers
+                                   nlohmann_json::nlohmann_json yaml-cpp
+                            PRIVATE curio_vision)
 target_compile_definitions(curio_core PUBLIC
   CURIO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CURIO_INSTALL_DATA_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_DATA_DIR}")
@@ -43,7 +72,8 @@ set_target_properties(curio_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(curio_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(curio_engine PRIVATE
   CURIO_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CURIO_INSTALL_PLUGIN_DIR}")
-target_link_libraries(curio_engine PUBLIC curio_core spdlog::spdlog CLI11::CLI11
+target_link_libraries(curio_engine PUBLIC curio_core curio_render curio_vision curio_clevr curio_nn
+                                          curio_io ${OpenCV_LIBS} spdlog::spdlog CLI11::CLI11
                                           Threads::Threads ${CMAKE_DL_LIBS})
 
 file(GLOB curio_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
@@ -66,7 +96,7 @@ endif()
 string(STRIP "${curio_bench_flags}" curio_bench_flags)
 target_compile_definitions(curio-bench PRIVATE CURIO_BENCH_CXX_FLAGS="${curio_bench_flags}")
 # Its over-smoothing diagnostic (S) reads the learned policy's network internals.
-target_include_directories(curio-bench PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/learned)
+target_link_libraries(curio-bench PRIVATE curio_learned)
 include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
 
 # MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun, and

@@ -34,7 +34,7 @@ foreach(target ${curio_fuzz_targets})
     if(target STREQUAL "fuzz_checkpoint")
       # The learned policy is header-only: built into the target, its checkpoint reader runs
       # without dlopen, so sanitizer reports keep their symbols.
-      target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/learned)
+      target_link_libraries(${exe} PRIVATE curio_learned)
     endif()
   endforeach()
 endforeach()
@@ -44,9 +44,7 @@ endif()
 
 # Regenerates fuzz/corpus/fuzz_checkpoint/ (learned.ckpt is 1 MB, far too big for a seed).
 add_executable(fuzz_make_checkpoint_seeds make_checkpoint_seeds.cpp)
-target_link_libraries(fuzz_make_checkpoint_seeds PRIVATE curio_engine)
-target_include_directories(fuzz_make_checkpoint_seeds
-                           PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/learned)
+target_link_libraries(fuzz_make_checkpoint_seeds PRIVATE curio_engine curio_learned)
 set_target_properties(fuzz_make_checkpoint_seeds PROPERTIES
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 

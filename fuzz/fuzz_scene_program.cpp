@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 #include <curio/core/question_io.hpp>
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>

@@ -9,7 +9,7 @@
 
 #include <curio/params.hpp>
 
-#include "learned_policy.hpp"
+#include <curio/learned/learned_policy.hpp>
 
 namespace curio::fuzz {
 

@@ -7,7 +7,7 @@ endif()
 # NO_EXTRAS: no link-time optimisation, which would double the link time for nothing here.
 pybind11_add_module(curio_python MODULE NO_EXTRAS src/curio_module.cpp)
 target_link_libraries(curio_python PRIVATE curio_engine)
-target_include_directories(curio_python PRIVATE ${PROJECT_SOURCE_DIR}/plugins/policies/python)
+target_link_libraries(curio_python PRIVATE curio_pybind)
 set_target_properties(curio_python PROPERTIES
   OUTPUT_NAME _curio
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/curio)

@@ -21,6 +21,7 @@ packages=(
   libcpp-httplib-dev
   python3 python3-yaml
   python3-dev python3-numpy pybind11-dev
+  universal-ctags  # scripts/analysis/function_lengths.py, for the tests/layers checks
 )
 
 for arg in "$@"; do

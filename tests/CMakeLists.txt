@@ -22,7 +22,8 @@ function(curio_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
   set(target curio_${name}_test)
   add_executable(${target} ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE curio_engine GTest::gtest GTest::gtest_main ${ARG_LINK})
+  target_link_libraries(${target} PRIVATE curio_engine curio_learned GTest::gtest GTest::gtest_main
+                                          ${ARG_LINK})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/framework/src
                                                ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE ${CURIO_TEST_DEFINITIONS})
@@ -44,7 +45,7 @@ foreach(test_source ${unit_tests})
 endforeach()
 
 # Extra test wiring (plug-in fixtures, compile-fail and install tests) lives beside them.
-foreach(sub plugins hostile compile_fail cmake_export browser analysis python)
+foreach(sub plugins hostile compile_fail cmake_export browser analysis python layers)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

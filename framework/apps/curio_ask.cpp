@@ -30,7 +30,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/core/schema_io.hpp>
-#include <curio/core/bounded_read.hpp>
+#include <curio/io/bounded_read.hpp>
 #include <curio/engine/ask.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/file_util.hpp>

@@ -47,7 +47,7 @@
 #include <curio/schema.hpp>
 #include <curio/version.hpp>
 
-#include "learned_policy.hpp"  // plugins/policies/learned: the networks' internals, for S
+#include <curio/learned/learned_policy.hpp>  // the learned policy's networks (curio_learned), for S
 
 #ifndef CURIO_BENCH_CXX_FLAGS
 #define CURIO_BENCH_CXX_FLAGS "unknown"

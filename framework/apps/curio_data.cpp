@@ -14,7 +14,7 @@
 #include <curio/engine/file_util.hpp>
 #include <curio/engine/generate.hpp>
 #include <curio/engine/output_dir.hpp>
-#include <curio/core/render.hpp>
+#include <curio/render/render.hpp>
 #include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/rng.hpp>

@@ -15,7 +15,7 @@
 #include <curio/engine/tool.hpp>
 #include <nlohmann/json.hpp>
 
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 #include <curio/core/question_io.hpp>
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>

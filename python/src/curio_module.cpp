@@ -34,7 +34,7 @@
 #include <curio/errors.hpp>
 #include <curio/version.hpp>
 
-#include "round_arrays.hpp"
+#include <curio/pybind/round_arrays.hpp>
 
 namespace py = pybind11;
 namespace fs = std::filesystem;

@@ -15,7 +15,7 @@
 
 #include <curio/engine/ask.hpp>
 #include <curio/engine/dataset.hpp>
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 #include <curio/engine/plugin_host.hpp>
 #include <curio/engine/plugin_loader.hpp>
 #include <curio/engine/rollout.hpp>

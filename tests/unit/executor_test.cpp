@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: execute_program (CLEVR 1.0 semantics plus curio's positional functions)
 // and the CLEVR question reader it is checked with.
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 #include "support/fixtures.hpp"
 #include "support/malloc_counter.hpp"
 
-#include "../../plugins/policies/learned/learned_policy.hpp"
+#include <curio/learned/learned_policy.hpp>
 
 using curio::testing::g_allocations;
 using curio::testing::g_counting;

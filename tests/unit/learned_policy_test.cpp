@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../plugins/policies/learned/learned_policy.hpp"
+#include <curio/learned/learned_policy.hpp>
 #include "support/fixtures.hpp"
 #include "support/nn_grad_check.hpp"
 

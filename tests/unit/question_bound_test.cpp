@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <curio/core/composer.hpp>
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 #include <curio/engine/question_bound.hpp>
 
 #include "support/fixtures.hpp"

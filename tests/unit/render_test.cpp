@@ -6,7 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <curio/core/render.hpp>
+#include <curio/render/render.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <curio/core/executor.hpp>
+#include <curio/clevr/executor.hpp>
 #include <curio/engine/metrics.hpp>
 
 #include "support/fixtures.hpp"

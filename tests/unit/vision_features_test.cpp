@@ -19,7 +19,7 @@
 
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/generate.hpp>
-#include <curio/core/render.hpp>
+#include <curio/render/render.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/feature_visual_system.hpp>
 #include <curio/vision/features.hpp>

@@ -11,7 +11,7 @@
 #include <iterator>
 #include <limits>
 #include <sstream>
-#include <curio/core/bounded_read.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio::json_util {
 

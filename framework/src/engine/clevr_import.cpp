@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/file_util.hpp>
-#include <curio/core/render.hpp>
+#include <curio/render/render.hpp>
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>
 #include <curio/vision/image_file.hpp>

@@ -18,7 +18,7 @@
 #include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/image_file.hpp>
-#include <curio/core/bounded_read.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -18,7 +18,7 @@
 
 #include <curio/engine/output_dir.hpp>
 #include <curio/errors.hpp>
-#include <curio/core/bounded_read.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -15,7 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <curio/engine/file_util.hpp>
-#include <curio/core/render.hpp>
+#include <curio/render/render.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

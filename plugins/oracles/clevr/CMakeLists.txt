@@ -1,1 +1,1 @@
-curio_add_plugin(NAME clevr KIND oracle SOURCES clevr_oracle.cpp LINK curio_core)
+curio_add_plugin(NAME clevr KIND oracle SOURCES clevr_oracle.cpp LINK curio::clevr)

@@ -1,1 +1,1 @@
-curio_add_plugin(NAME learned KIND policy SOURCES learned_policy.cpp LINK curio_core)
+curio_add_plugin(NAME learned KIND policy SOURCES learned_policy.cpp LINK curio_learned)

@@ -31,7 +31,7 @@
 
 #include <curio/plugin.hpp>
 
-#include "round_arrays.hpp"
+#include <curio/pybind/round_arrays.hpp>
 
 namespace {
 

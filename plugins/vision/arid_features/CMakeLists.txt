@@ -1,1 +1,1 @@
-curio_add_plugin(NAME arid_features KIND vision SOURCES arid_features.cpp LINK curio_core)
+curio_add_plugin(NAME arid_features KIND vision SOURCES arid_features.cpp LINK curio::vision)

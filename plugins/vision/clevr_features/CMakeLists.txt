@@ -1,1 +1,1 @@
-curio_add_plugin(NAME clevr_features KIND vision SOURCES clevr_features.cpp LINK curio_core)
+curio_add_plugin(NAME clevr_features KIND vision SOURCES clevr_features.cpp LINK curio::vision)

@@ -1,1 +1,1 @@
-curio_add_plugin(NAME cnn_features KIND vision SOURCES cnn_features.cpp LINK curio_core)
+curio_add_plugin(NAME cnn_features KIND vision SOURCES cnn_features.cpp LINK curio::vision)
