@@ -308,185 +308,222 @@ DirectorySummary resummarize(const fs::path& dir, const RunInfo& info, const std
   return summary;
 }
 
-}  // namespace
 
-std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
-  const fs::path dir(results_dir);
-  // Only into a directory curio made: a report must not scatter files through a folder
-  // that merely holds a manifest.json.
-  if (inspect_output_directory(results_dir, "results") != OutputState::owned)
-    throw Error("'" + results_dir + "' is not a results directory of curio-run (it has no " +
-                kOwnerMarker + " naming it as results); curio-report writes only into "
-                "directories that curio owns");
-  const RunInfo info = read_manifest(dir);
-  if (options.recompute) resummarize(dir, info, "curio-report --recompute");
-  const std::vector<SummaryEntry> entries = read_summary_json((dir / "summary.json").string());
-  std::vector<std::string> written;
-  if (options.tables) {
-    const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
-    write_file_atomic((dir / "table.md").string(),
-                      table_markdown(entries, info.policies, info.datasets, info.recall_at, comparisons));
-    write_file_atomic((dir / "table.tex").string(),
-                      table_latex(entries, info.policies, info.datasets, info.recall_at, comparisons));
-    written.push_back((dir / "table.md").string());
-    written.push_back((dir / "table.tex").string());
-  }
-  std::string figures;
-  for (const auto& d : info.datasets) {
-    Chart recall{"Graph recall on " + d, "dialog round", "graph recall", {}, 0.0, 1.0,
-                 "mean ± 95% CI over folds"};
-    Chart recog{"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
-                "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
-    for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir, p, info, d);
-      if (folds.empty()) continue;
-      std::vector<std::vector<double>> curves, vr;
-      for (const auto& f : folds) {
-        curves.push_back(mean_curve(f));
-        std::vector<double> acc;
-        for (const auto& r : f.recognition) acc.push_back(r.accuracy);
-        if (!acc.empty()) vr.push_back(acc);
-      }
-      std::vector<double> rounds(curves[0].size());
-      for (size_t t = 0; t < rounds.size(); ++t) rounds[t] = static_cast<double>(t);
-      recall.series.push_back(band(p + " (n=" + std::to_string(folds.size()) + ")", curves, rounds));
-      if (!vr.empty() && !folds[0].recognition.empty()) {
-        std::vector<double> seen;
-        for (const auto& r : folds[0].recognition) seen.push_back(r.images_seen);
-        recog.series.push_back(band(p, vr, seen));
-      }
+// table.md and table.tex: Table 1 of the paper, from summary.json.
+void write_tables(const fs::path& dir, const RunInfo& info, const std::vector<SummaryEntry>& entries,
+                  std::vector<std::string>& written) {
+  const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
+  write_file_atomic((dir / "table.md").string(),
+                    table_markdown(entries, info.policies, info.datasets, info.recall_at, comparisons));
+  write_file_atomic((dir / "table.tex").string(),
+                    table_latex(entries, info.policies, info.datasets, info.recall_at, comparisons));
+  written.push_back((dir / "table.md").string());
+  written.push_back((dir / "table.tex").string());
+}
+
+// How each policy learns on one split: graph recall by dialog round and the visual system's
+// held-out accuracy by images seen, each a band over folds.
+struct ProgressCharts {
+  Chart recall, recog;
+};
+
+ProgressCharts progress_charts(const fs::path& dir, const RunInfo& info, const std::string& d) {
+  ProgressCharts c{{"Graph recall on " + d, "dialog round", "graph recall", {}, 0.0, 1.0,
+                    "mean ± 95% CI over folds"},
+                   {"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
+                    "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"}};
+  for (const auto& p : info.policies) {
+    const auto folds = read_folds(dir, p, info, d);
+    if (folds.empty()) continue;
+    std::vector<std::vector<double>> curves, vr;
+    for (const auto& f : folds) {
+      curves.push_back(mean_curve(f));
+      std::vector<double> acc;
+      for (const auto& r : f.recognition) acc.push_back(r.accuracy);
+      if (!acc.empty()) vr.push_back(acc);
     }
-    // Figure 4 of the paper: question types, object counts, reply kinds, and the share of
-    // the memory that vision and answers fill over the episode.
-    Chart one_hop{"One-hop questions by round on " + d, "dialog round", "share of questions",
-                  {}, 0.0, 1.0, "mean ± 95% CI over folds"};
-    Chart by_k{"Final recall by number of objects on " + d, "objects in the image",
-               "graph recall after the dialog", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
-    Chart length_k{"Dialog length by number of objects on " + d, "objects in the image",
-                   "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
-    Chart valid_k{"Valid answers by number of objects on " + d, "objects in the image",
-                  "share of replies that answer", {}, 0.0, 1.0, "mean ± 95% CI over folds"};
-    Chart bottom_up{"Memory filled bottom-up over the episode on " + d, "image in the fold",
-                    "share of entries right from vision", {}, 0.0, 1.0,
-                    "at the end of each dialog; the rest of the recall comes from answers"};
-    Chart length_t{"Dialog length over the episode on " + d, "image in the fold",
-                   "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"};
-    for (const auto& p : info.policies) {
-      const auto folds = read_folds(dir, p, info, d);
-      if (folds.empty()) continue;
-      length_k.y_max = length_t.y_max = static_cast<double>(folds[0].rounds());
-      one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for (const auto& r : f.rows)
-          if (r.played) add(r.round, r.one_hop ? 1.0 : 0.0);
-      }));
-      by_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for (size_t i = 0; i < f.recall.size(); ++i) {
-          int k = 0;
-          for (const auto& r : f.rows)
-            if (r.image == static_cast<int>(i)) k = r.num_objects;
-          add(k, f.recall[i].back());
-        }
-      }));
-      length_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for_each_final_row(f, [&](const FoldRow& r) { add(r.num_objects, dialog_length(f, r.image)); });
-      }));
-      valid_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for (const auto& r : f.rows)
-          if (r.played) add(r.num_objects, r.kind == 0 ? 1.0 : 0.0);
-      }));
-      bottom_up.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for_each_final_row(f, [&](const FoldRow& r) {
-          // recall = correct entries / all entries, so the bottom-up share of all entries
-          // is recall scaled by the bottom-up share of the correct ones.
-          const int correct = r.correct_bottom_up + r.correct_top_down;
-          add(r.image, correct > 0 ? f.recall[r.image].back() * r.correct_bottom_up / correct : 0.0);
-        });
-      }));
-      length_t.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
-        for_each_final_row(f, [&](const FoldRow& r) { add(r.image, dialog_length(f, r.image)); });
-      }));
-    }
-    write_chart(dir, "recall_vs_round_" + d, recall, options.plots, written);
-    write_chart(dir, "one_hop_by_round_" + d, one_hop, options.plots, written);
-    write_chart(dir, "recall_by_objects_" + d, by_k, options.plots, written);
-    write_chart(dir, "dialog_length_by_objects_" + d, length_k, options.plots, written);
-    write_chart(dir, "valid_by_objects_" + d, valid_k, options.plots, written);
-    for (auto& se : bottom_up.series) se = smoothed(se, 5);
-    for (auto& se : length_t.series) se = smoothed(se, 5);
-    bottom_up.footnote = length_t.footnote = "mean over folds, moving average over 5 images";
-    write_chart(dir, "bottom_up_over_episode_" + d, bottom_up, options.plots, written);
-    write_chart(dir, "dialog_length_over_episode_" + d, length_t, options.plots, written);
-    write_chart(dir, "recognition_" + d, recog, options.plots && !recog.series.empty(), written);
-    if (options.plots) {
-      using report_html::figure;
-      figures += "<h2>" + report_html::escape(d) + "</h2>\n";
-      figures += figure("recall_vs_round_" + d + ".svg",
-                        "Graph recall after each dialog round (mean over the fold's images), "
-                        "with its 95% band over folds: how fast each policy's questions fill "
-                        "the belief graph correctly.");
-      if (!recog.series.empty())
-        figures += figure("recognition_" + d + ".svg",
-                          "Accuracy of the visual system on the held-out folds as it learns "
-                          "from the answers, by images seen: better questions teach better eyes.");
-      figures += figure("one_hop_by_round_" + d + ".svg",
-                        "Share of one-hop questions (grounded on a reference object) in each round.");
-      figures += figure("recall_by_objects_" + d + ".svg",
-                        "Final graph recall by the number of objects in the image.");
-      figures += figure("dialog_length_by_objects_" + d + ".svg",
-                        "Rounds played before the dialog ended, by the number of objects.");
-      figures += figure("valid_by_objects_" + d + ".svg",
-                        "Share of questions the Oracle could answer (neither ambiguous nor "
-                        "invalid), by the number of objects.");
-      figures += figure("bottom_up_over_episode_" + d + ".svg",
-                        "Share of the graph the visual system fills correctly before any "
-                        "question, image by image through the fold (moving average of 5).");
-      figures += figure("dialog_length_over_episode_" + d + ".svg",
-                        "Rounds played per image through the fold (moving average of 5): the "
-                        "dialogs get shorter as the visual system learns.");
+    std::vector<double> rounds(curves[0].size());
+    for (size_t t = 0; t < rounds.size(); ++t) rounds[t] = static_cast<double>(t);
+    c.recall.series.push_back(band(p + " (n=" + std::to_string(folds.size()) + ")", curves, rounds));
+    if (!vr.empty() && !folds[0].recognition.empty()) {
+      std::vector<double> seen;
+      for (const auto& r : folds[0].recognition) seen.push_back(r.images_seen);
+      c.recog.series.push_back(band(p, vr, seen));
     }
   }
-  nlohmann::json manifest = nlohmann::json::parse(read_file((dir / "manifest.json").string()));
+  return c;
+}
+
+// Figure 4 of the paper: question types, object counts, reply kinds, and the share of
+// the memory that vision and answers fill over the episode.
+struct DialogCharts {
+  Chart one_hop, by_k, length_k, valid_k, bottom_up, length_t;
+};
+
+DialogCharts empty_dialog_charts(const std::string& d) {
+  return {{"One-hop questions by round on " + d, "dialog round", "share of questions",
+           {}, 0.0, 1.0, "mean ± 95% CI over folds"},
+          {"Final recall by number of objects on " + d, "objects in the image",
+           "graph recall after the dialog", {}, 0.0, 1.0, "mean ± 95% CI over folds"},
+          {"Dialog length by number of objects on " + d, "objects in the image",
+           "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"},
+          {"Valid answers by number of objects on " + d, "objects in the image",
+           "share of replies that answer", {}, 0.0, 1.0, "mean ± 95% CI over folds"},
+          {"Memory filled bottom-up over the episode on " + d, "image in the fold",
+           "share of entries right from vision", {}, 0.0, 1.0,
+           "at the end of each dialog; the rest of the recall comes from answers"},
+          {"Dialog length over the episode on " + d, "image in the fold",
+           "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"}};
+}
+
+// One policy's series on each of the dialog charts.
+void add_dialog_series(DialogCharts& c, const std::string& p, const std::vector<FoldCurves>& folds) {
+  c.one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for (const auto& r : f.rows)
+      if (r.played) add(r.round, r.one_hop ? 1.0 : 0.0);
+  }));
+  c.by_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for (size_t i = 0; i < f.recall.size(); ++i) {
+      int k = 0;
+      for (const auto& r : f.rows)
+        if (r.image == static_cast<int>(i)) k = r.num_objects;
+      add(k, f.recall[i].back());
+    }
+  }));
+  c.length_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for_each_final_row(f, [&](const FoldRow& r) { add(r.num_objects, dialog_length(f, r.image)); });
+  }));
+  c.valid_k.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for (const auto& r : f.rows)
+      if (r.played) add(r.num_objects, r.kind == 0 ? 1.0 : 0.0);
+  }));
+  c.bottom_up.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for_each_final_row(f, [&](const FoldRow& r) {
+      // recall = correct entries / all entries, so the bottom-up share of all entries
+      // is recall scaled by the bottom-up share of the correct ones.
+      const int correct = r.correct_bottom_up + r.correct_top_down;
+      add(r.image, correct > 0 ? f.recall[r.image].back() * r.correct_bottom_up / correct : 0.0);
+    });
+  }));
+  c.length_t.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
+    for_each_final_row(f, [&](const FoldRow& r) { add(r.image, dialog_length(f, r.image)); });
+  }));
+}
+
+DialogCharts dialog_charts(const fs::path& dir, const RunInfo& info, const std::string& d) {
+  DialogCharts c = empty_dialog_charts(d);
+  for (const auto& p : info.policies) {
+    const auto folds = read_folds(dir, p, info, d);
+    if (folds.empty()) continue;
+    c.length_k.y_max = c.length_t.y_max = static_cast<double>(folds[0].rounds());
+    add_dialog_series(c, p, folds);
+  }
+  // The two per-image series through the fold are smoothed (one image is noise).
+  for (auto& se : c.bottom_up.series) se = smoothed(se, 5);
+  for (auto& se : c.length_t.series) se = smoothed(se, 5);
+  c.bottom_up.footnote = c.length_t.footnote = "mean over folds, moving average over 5 images";
+  return c;
+}
+
+void write_split_charts(const fs::path& dir, const std::string& d, const ProgressCharts& progress,
+                        const DialogCharts& dialog, bool plots, std::vector<std::string>& written) {
+  write_chart(dir, "recall_vs_round_" + d, progress.recall, plots, written);
+  write_chart(dir, "one_hop_by_round_" + d, dialog.one_hop, plots, written);
+  write_chart(dir, "recall_by_objects_" + d, dialog.by_k, plots, written);
+  write_chart(dir, "dialog_length_by_objects_" + d, dialog.length_k, plots, written);
+  write_chart(dir, "valid_by_objects_" + d, dialog.valid_k, plots, written);
+  write_chart(dir, "bottom_up_over_episode_" + d, dialog.bottom_up, plots, written);
+  write_chart(dir, "dialog_length_over_episode_" + d, dialog.length_t, plots, written);
+  write_chart(dir, "recognition_" + d, progress.recog, plots && !progress.recog.series.empty(), written);
+}
+
+// report.html's section of one split: its charts, each with a caption saying what to read
+// in it.
+std::string split_figures_html(const std::string& d, bool has_recognition) {
+  using report_html::figure;
+  std::string figures = "<h2>" + report_html::escape(d) + "</h2>\n";
+  figures += figure("recall_vs_round_" + d + ".svg",
+                    "Graph recall after each dialog round (mean over the fold's images), "
+                    "with its 95% band over folds: how fast each policy's questions fill "
+                    "the belief graph correctly.");
+  if (has_recognition)
+    figures += figure("recognition_" + d + ".svg",
+                      "Accuracy of the visual system on the held-out folds as it learns "
+                      "from the answers, by images seen: better questions teach better eyes.");
+  figures += figure("one_hop_by_round_" + d + ".svg",
+                    "Share of one-hop questions (grounded on a reference object) in each round.");
+  figures += figure("recall_by_objects_" + d + ".svg",
+                    "Final graph recall by the number of objects in the image.");
+  figures += figure("dialog_length_by_objects_" + d + ".svg",
+                    "Rounds played before the dialog ended, by the number of objects.");
+  figures += figure("valid_by_objects_" + d + ".svg",
+                    "Share of questions the Oracle could answer (neither ambiguous nor "
+                    "invalid), by the number of objects.");
+  figures += figure("bottom_up_over_episode_" + d + ".svg",
+                    "Share of the graph the visual system fills correctly before any "
+                    "question, image by image through the fold (moving average of 5).");
+  figures += figure("dialog_length_over_episode_" + d + ".svg",
+                    "Rounds played per image through the fold (moving average of 5): the "
+                    "dialogs get shorter as the visual system learns.");
+  return figures;
+}
+
+// The reference numbers the manifest names (outputs.reference), when they exist and were
+// measured with this run's protocol; otherwise a note saying why none are shown.
+struct ReferenceRows {
   std::optional<report_html::Reference> reference;
-  std::string reference_note;
-  if (manifest.contains("reference") && manifest["reference"].is_string()) {
-    const std::string path = manifest["reference"].get<std::string>();
-    if (fs::exists(path)) reference = report_html::read_reference(path);
-    else reference_note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
-                          ") were not found.</p>\n";
-    // Numbers of another protocol are not comparable: no rows then, and a line saying why.
-    if (reference) {
-      const std::string differs = protocol_difference(*reference, info);
-      if (!differs.empty()) {
-        reference_note = "<p class=\"note\">" + report_html::escape(reference->source) +
-                         " is not shown beside this run: it was measured with " +
-                         report_html::escape(differs) + ".</p>\n";
-        reference.reset();
-      }
+  std::string note;  ///< HTML, "" when there is nothing to say
+};
+
+ReferenceRows reference_rows(const nlohmann::json& manifest, const RunInfo& info) {
+  ReferenceRows out;
+  if (!manifest.contains("reference") || !manifest["reference"].is_string()) return out;
+  const std::string path = manifest["reference"].get<std::string>();
+  if (fs::exists(path)) out.reference = report_html::read_reference(path);
+  else out.note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
+                  ") were not found.</p>\n";
+  // Numbers of another protocol are not comparable: no rows then, and a line saying why.
+  if (out.reference) {
+    const std::string differs = protocol_difference(*out.reference, info);
+    if (!differs.empty()) {
+      out.note = "<p class=\"note\">" + report_html::escape(out.reference->source) +
+                 " is not shown beside this run: it was measured with " +
+                 report_html::escape(differs) + ".</p>\n";
+      out.reference.reset();
     }
   }
+  return out;
+}
+
+// report.html: the results table, the figures of every split and the dialog viewer.
+void write_report_html(const fs::path& dir, const RunInfo& info,
+                       const std::vector<SummaryEntry>& entries, const std::string& figures,
+                       std::vector<std::string>& written) {
+  const nlohmann::json manifest = nlohmann::json::parse(read_file((dir / "manifest.json").string()));
+  const ReferenceRows ref = reference_rows(manifest, info);
   const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
   const std::string body =
       report_html::results_table(entries, comparisons, info.policies, info.datasets, info.recall_at,
-                                 reference ? &*reference : nullptr) +
-      reference_note + figures +
+                                 ref.reference ? &*ref.reference : nullptr) +
+      ref.note + figures +
       report_html::dialog_viewer(dialog_data(dir, info, manifest), viewer_limit(info)) +
       "<p class=\"note\">Files: manifest.json (what ran), run.json, summary.json, table.md, "
       "table.tex, per-fold CSVs (docs/results-format.md).</p>\n";
   const std::string html = report_html::page(info.experiment, body);
   write_file_atomic((dir / "report.html").string(), html);
   written.push_back((dir / "report.html").string());
-  return written;
 }
 
-std::vector<std::string> merge_shards(const std::string& out_dir,
-                                      const std::vector<std::string>& shard_dirs,
-                                      const ReportOptions& options) {
-  if (shard_dirs.empty()) throw Error("--merge: name the shard directories to join");
-  struct Shard {
-    fs::path dir;
-    nlohmann::ordered_json run, manifest;
-    int index = 0, count = 0;
-  };
+
+// One shard directory of a run split by curio-run --shard I/N.
+struct Shard {
+  fs::path dir;
+  nlohmann::ordered_json run, manifest;
+  int index = 0, count = 0;
+};
+
+// Each directory's run.json and manifest.json, refused when it is no shard.
+std::vector<Shard> read_shards(const std::vector<std::string>& shard_dirs) {
   std::vector<Shard> shards;
   for (const auto& d : shard_dirs) {
     Shard s;
@@ -502,6 +539,12 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
     }
     shards.push_back(std::move(s));
   }
+  return shards;
+}
+
+// The shards must be the N pieces of one run: one configuration, one set of inputs, each
+// index once and none missing. Another build only warns: its numbers may still agree.
+void check_shards_join(const std::vector<Shard>& shards) {
   const Shard& first = shards.front();
   std::vector<int> seen(static_cast<size_t>(first.count), 0);
   for (const Shard& s : shards) {
@@ -527,11 +570,10 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
     if (!seen[i])
       throw Error("--merge: shard " + std::to_string(i) + "/" + std::to_string(first.count) +
                   " is missing");
+}
 
-  check_output_directory(out_dir, "results", false, "--merge output");
-  const DirectoryLock lock(out_dir, "curio-report --merge");
-  const fs::path out(out_dir);
-  // The shards' unit files, each from the one shard that ran it.
+// The shards' unit files, each from the one shard that ran it.
+void copy_fold_files(const std::vector<Shard>& shards, const fs::path& out) {
   for (const Shard& s : shards)
     for (const auto& entry : fs::recursive_directory_iterator(s.dir)) {
       if (!entry.is_regular_file()) continue;
@@ -545,13 +587,13 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
         throw Error("--merge: '" + rel.string() + "' is in two shards");
       write_file_atomic(target.string(), read_file(entry.path().string()));
     }
-  nlohmann::ordered_json run = first.run;
-  run.erase("shard");
-  mark_output_directory(out.string(), "results");
-  write_file_atomic((out / "run.json").string(), run.dump(2) + "\n");
+}
 
-  const DirectorySummary summary = resummarize(out, read_manifest(first.dir), "--merge");
-  nlohmann::ordered_json m = first.manifest;
+// The first shard's manifest, no longer a shard's: the merged run's failed folds and where
+// each piece ran.
+void write_merged_manifest(const fs::path& out, const std::vector<Shard>& shards,
+                           const DirectorySummary& summary) {
+  nlohmann::ordered_json m = shards.front().manifest;
   m.erase("shard");
   m["failed_folds"] = summary.failed;
   m["merged_from"] = nlohmann::ordered_json::array();
@@ -561,6 +603,53 @@ std::vector<std::string> merge_shards(const std::string& out_dir,
                                 {"host", s.manifest.value("host", "")},
                                 {"wall_seconds", s.manifest.value("wall_seconds", 0.0)}});
   write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
+}
+
+}  // namespace
+
+std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
+  const fs::path dir(results_dir);
+  // Only into a directory curio made: a report must not scatter files through a folder
+  // that merely holds a manifest.json.
+  if (inspect_output_directory(results_dir, "results") != OutputState::owned)
+    throw Error("'" + results_dir + "' is not a results directory of curio-run (it has no " +
+                kOwnerMarker + " naming it as results); curio-report writes only into "
+                "directories that curio owns");
+  const RunInfo info = read_manifest(dir);
+  if (options.recompute) resummarize(dir, info, "curio-report --recompute");
+  const std::vector<SummaryEntry> entries = read_summary_json((dir / "summary.json").string());
+  std::vector<std::string> written;
+  if (options.tables) write_tables(dir, info, entries, written);
+  std::string figures;
+  for (const auto& d : info.datasets) {
+    const ProgressCharts progress = progress_charts(dir, info, d);
+    const DialogCharts dialog = dialog_charts(dir, info, d);
+    write_split_charts(dir, d, progress, dialog, options.plots, written);
+    if (options.plots) figures += split_figures_html(d, !progress.recog.series.empty());
+  }
+  write_report_html(dir, info, entries, figures, written);
+  return written;
+}
+
+std::vector<std::string> merge_shards(const std::string& out_dir,
+                                      const std::vector<std::string>& shard_dirs,
+                                      const ReportOptions& options) {
+  if (shard_dirs.empty()) throw Error("--merge: name the shard directories to join");
+  const std::vector<Shard> shards = read_shards(shard_dirs);
+  check_shards_join(shards);
+  const Shard& first = shards.front();
+
+  check_output_directory(out_dir, "results", false, "--merge output");
+  const DirectoryLock lock(out_dir, "curio-report --merge");
+  const fs::path out(out_dir);
+  copy_fold_files(shards, out);
+  nlohmann::ordered_json run = first.run;
+  run.erase("shard");
+  mark_output_directory(out.string(), "results");
+  write_file_atomic((out / "run.json").string(), run.dump(2) + "\n");
+
+  const DirectorySummary summary = resummarize(out, read_manifest(first.dir), "--merge");
+  write_merged_manifest(out, shards, summary);
   ReportOptions drawn = options;
   drawn.recompute = false;  // summary.json was just written from the merged folds
   return write_report(out.string(), drawn);

@@ -25,6 +25,127 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
   return nullptr;
 }
 
+
+// A cell as the table prints it: AUC as a fraction, R@K in percent.
+std::string cell_text(const std::string& metric, double v) {
+  return metric == "AUC" ? fixed(v, 2) : fixed(100 * v, 1);
+}
+
+// The columns under each split: R@K for every K, then AUC.
+std::vector<std::string> metric_names(const std::vector<int>& recall_at) {
+  std::vector<std::string> metrics;
+  for (int k : recall_at) metrics.push_back("R@" + std::to_string(k));
+  metrics.push_back("AUC");
+  return metrics;
+}
+
+// The two header rows: the splits, then their metrics.
+std::string table_head(const std::vector<std::string>& datasets, const std::vector<std::string>& metrics) {
+  std::string h = "<table class=\"results\">\n<thead><tr><th rowspan=\"2\">policy</th>";
+  for (const auto& d : datasets)
+    h += "<th colspan=\"" + std::to_string(metrics.size()) + "\">" + escape(d) + "</th>";
+  h += "</tr>\n<tr>";
+  for (size_t i = 0; i < datasets.size(); ++i)
+    for (const auto& m : metrics) h += "<th>" + m + "</th>";
+  h += "</tr></thead>\n<tbody>\n";
+  return h;
+}
+
+// The best mean of each column ("split/metric"), compared at the precision printed, so
+// that ties print bold alike.
+std::map<std::string, std::string> best_cells(const std::vector<SummaryEntry>& entries,
+                                              const std::vector<std::string>& policies,
+                                              const std::vector<std::string>& datasets,
+                                              const std::vector<std::string>& metrics) {
+  std::map<std::string, std::string> best;
+  for (const auto& d : datasets)
+    for (const auto& m : metrics) {
+      double top = -1;
+      for (const auto& p : policies)
+        if (const Statistic* s = find(entries, p, d, m)) top = std::max(top, s->mean);
+      if (top >= 0) best[d + "/" + m] = cell_text(m, top);
+    }
+  return best;
+}
+
+// One policy's row; `marked` becomes true when a cell carries a † (lead_mark).
+std::string policy_row(const std::vector<SummaryEntry>& entries,
+                       const std::vector<Comparison>& comparisons,
+                       const std::vector<std::string>& policies, const std::string& p,
+                       const std::vector<std::string>& datasets,
+                       const std::vector<std::string>& metrics,
+                       std::map<std::string, std::string>& best, bool& marked) {
+  std::string h = "<tr><th>" + escape(p) + "</th>";
+  for (const auto& d : datasets)
+    for (const auto& m : metrics) {
+      const Statistic* s = find(entries, p, d, m);
+      if (!s || s->n == 0) {
+        h += "<td>&ndash;</td>";
+        continue;
+      }
+      const std::string v = cell_text(m, s->mean);
+      const std::string ci = m == "AUC" ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
+      const bool top = best[d + "/" + m] == v;
+      const std::string mark = lead_mark(entries, comparisons, policies, p, d, m);
+      marked = marked || !mark.empty();
+      h += std::string("<td>") + (top ? "<b>" : "") + v + mark + (top ? "</b>" : "") +
+           "<span class=\"ci\"> &plusmn; " + ci + "</span></td>";
+    }
+  return h + "</tr>\n";
+}
+
+// The reference's grey row under policy p, or "" when it has none for p.
+std::string reference_row(const Reference* reference, const std::string& p,
+                          const std::vector<std::string>& datasets,
+                          const std::vector<std::string>& metrics) {
+  if (!reference || !reference->values.count(p)) return "";
+  const auto& row = reference->values.at(p);
+  std::string h = "<tr class=\"reference\"><td>&nbsp;&nbsp;" + escape(reference->label) + "</td>";
+  for (const auto& d : datasets)
+    for (const auto& m : metrics) {
+      const auto split = row.find(d);
+      const bool has = split != row.end() && split->second.count(m);
+      h += "<td>" + (has ? (m == "AUC" ? fixed(split->second.at(m), 2) : fixed(split->second.at(m), 1))
+                         : std::string("&ndash;")) + "</td>";
+    }
+  return h + "</tr>\n";
+}
+
+// The question bound's two rows (from the round-0 memories, then from uniform ones).
+std::string bound_rows(const std::vector<SummaryEntry>& entries,
+                       const std::vector<std::string>& policies,
+                       const std::vector<std::string>& datasets,
+                       const std::vector<std::string>& metrics) {
+  std::string h;
+  for (const bool blind : {false, true}) {
+    h += std::string("<tr class=\"bound\"><th>") +
+         (blind ? "Question bound (blind)" : "Question bound") + "</th>";
+    for (const auto& d : datasets)
+      for (const auto& m : metrics) {
+        const Statistic* s = question_bound_cell(entries, policies, d, m, blind);
+        h += s ? "<td><i>" + cell_text(m, s->mean) + "</i></td>" : "<td>&ndash;</td>";
+      }
+    h += "</tr>\n";
+  }
+  return h;
+}
+
+// The note under the table: what the numbers are, and only the marks the table uses.
+std::string table_note(bool bounded, bool marked, const Reference* reference) {
+  std::string h =
+      "</tbody></table>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
+      "area under recall over rounds 0..T, in [0, 1]; mean &plusmn; 95% CI over folds. Bold: the "
+      "best of each column.";
+  if (bounded)
+    h += " Question bound: the highest recall any sequence of questions can reach from the "
+         "round-0 memories of the row whose bound is highest; blind: from uniform memories.";
+  if (marked)
+    h += " &dagger;: the best of its column, but its lead over the runner-up is not significant "
+         "(paired Wilcoxon signed-rank test over folds, p &ge; 0.05).";
+  if (reference) h += " Grey rows: " + escape(reference->source) + ".";
+  return h + "</p>\n";
+}
+
 }  // namespace
 
 std::string escape(const std::string& s) {
@@ -66,84 +187,17 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
                           const std::vector<std::string>& policies,
                           const std::vector<std::string>& datasets,
                           const std::vector<int>& recall_at, const Reference* reference) {
-  std::vector<std::string> metrics;
-  for (int k : recall_at) metrics.push_back("R@" + std::to_string(k));
-  metrics.push_back("AUC");
-  auto cell_text = [](const std::string& metric, double v) {
-    return metric == "AUC" ? fixed(v, 2) : fixed(100 * v, 1);
-  };
-  std::string h = "<table class=\"results\">\n<thead><tr><th rowspan=\"2\">policy</th>";
-  for (const auto& d : datasets)
-    h += "<th colspan=\"" + std::to_string(metrics.size()) + "\">" + escape(d) + "</th>";
-  h += "</tr>\n<tr>";
-  for (size_t i = 0; i < datasets.size(); ++i)
-    for (const auto& m : metrics) h += "<th>" + m + "</th>";
-  h += "</tr></thead>\n<tbody>\n";
-  // The best mean of each column, compared at the precision printed.
-  std::map<std::string, std::string> best;
-  for (const auto& d : datasets)
-    for (const auto& m : metrics) {
-      double top = -1;
-      for (const auto& p : policies)
-        if (const Statistic* s = find(entries, p, d, m)) top = std::max(top, s->mean);
-      if (top >= 0) best[d + "/" + m] = cell_text(m, top);
-    }
+  const std::vector<std::string> metrics = metric_names(recall_at);
+  std::string h = table_head(datasets, metrics);
+  std::map<std::string, std::string> best = best_cells(entries, policies, datasets, metrics);
   bool marked = false;
   for (const auto& p : policies) {
-    h += "<tr><th>" + escape(p) + "</th>";
-    for (const auto& d : datasets)
-      for (const auto& m : metrics) {
-        const Statistic* s = find(entries, p, d, m);
-        if (!s || s->n == 0) {
-          h += "<td>&ndash;</td>";
-          continue;
-        }
-        const std::string v = cell_text(m, s->mean);
-        const std::string ci = m == "AUC" ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
-        const bool top = best[d + "/" + m] == v;
-        const std::string mark = lead_mark(entries, comparisons, policies, p, d, m);
-        marked = marked || !mark.empty();
-        h += std::string("<td>") + (top ? "<b>" : "") + v + mark + (top ? "</b>" : "") +
-             "<span class=\"ci\"> &plusmn; " + ci + "</span></td>";
-      }
-    h += "</tr>\n";
-    if (reference && reference->values.count(p)) {
-      const auto& row = reference->values.at(p);
-      h += "<tr class=\"reference\"><td>&nbsp;&nbsp;" + escape(reference->label) + "</td>";
-      for (const auto& d : datasets)
-        for (const auto& m : metrics) {
-          const auto split = row.find(d);
-          const bool has = split != row.end() && split->second.count(m);
-          h += "<td>" + (has ? (m == "AUC" ? fixed(split->second.at(m), 2) : fixed(split->second.at(m), 1))
-                             : std::string("&ndash;")) + "</td>";
-        }
-      h += "</tr>\n";
-    }
+    h += policy_row(entries, comparisons, policies, p, datasets, metrics, best, marked);
+    h += reference_row(reference, p, datasets, metrics);
   }
   const bool bounded = has_bound(entries);
-  if (bounded)
-    for (const bool blind : {false, true}) {
-      h += std::string("<tr class=\"bound\"><th>") +
-           (blind ? "Question bound (blind)" : "Question bound") + "</th>";
-      for (const auto& d : datasets)
-        for (const auto& m : metrics) {
-          const Statistic* s = question_bound_cell(entries, policies, d, m, blind);
-          h += s ? "<td><i>" + cell_text(m, s->mean) + "</i></td>" : "<td>&ndash;</td>";
-        }
-      h += "</tr>\n";
-    }
-  h += "</tbody></table>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
-       "area under recall over rounds 0..T, in [0, 1]; mean &plusmn; 95% CI over folds. Bold: the "
-       "best of each column.";
-  if (bounded)
-    h += " Question bound: the highest recall any sequence of questions can reach from the "
-         "round-0 memories of the row whose bound is highest; blind: from uniform memories.";
-  if (marked)
-    h += " &dagger;: the best of its column, but its lead over the runner-up is not significant "
-         "(paired Wilcoxon signed-rank test over folds, p &ge; 0.05).";
-  if (reference) h += " Grey rows: " + escape(reference->source) + ".";
-  h += "</p>\n";
-  return h;
+  if (bounded) h += bound_rows(entries, policies, datasets, metrics);
+  return h + table_note(bounded, marked, reference);
 }
 
 std::string figure(const std::string& svg_file, const std::string& caption) {
@@ -152,21 +206,21 @@ std::string figure(const std::string& svg_file, const std::string& caption) {
          "\"><figcaption>" + escape(caption) + "</figcaption></figure>\n";
 }
 
-std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limit_note) {
-  // The data goes in a JSON script element; "</" is escaped so no string can end it.
-  std::string data = dialogs.dump();
-  for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
-  return R"HTML(<h2 id="dialogs">Dialogs</h2>
+// The dialog viewer's page text, in the order it appears; dialog_viewer puts the limit
+// note and the data between the pieces. Raw literals, so that the script reads as script.
+constexpr const char* kViewerIntro = R"HTML(<h2 id="dialogs">Dialogs</h2>
 <p class="note">Pick a policy (and a second one to compare), a split, a fold and an image.
 Click a round to see its question on the image: red is the target, blue the reference.
 A valid answer sets the entry shown (one-hop answers may also confirm the reference's
 attributes, not listed here). Recall is the share of (object, attribute) entries the agent
 holds correctly after the round.</p>
-<p class="note" id="viewer-limit">)HTML" + escape(limit_note) + R"HTML(</p>
+<p class="note" id="viewer-limit">)HTML";
+constexpr const char* kViewerContainers = R"HTML(</p>
 <div id="viewer-controls"></div>
 <div id="viewer" class="viewer"></div>
-<script type="application/json" id="dialog-data">)HTML" +
-         data + R"HTML(</script>
+<script type="application/json" id="dialog-data">)HTML";
+// The script: reads the data, then builds the selects (policy, compare, split, fold, image).
+constexpr const char* kViewerControlsScript = R"HTML(</script>
 <script>
 (function () {
   const D = JSON.parse(document.getElementById('dialog-data').textContent);
@@ -191,7 +245,10 @@ holds correctly after the round.</p>
   select('split', D.splits, draw);
   select('fold', D.folds.map(String), draw);
   select('image', D.images_shown.map(function (i) { return String(i); }), draw);
-  function panel(policy, split, fold, image) {
+)HTML";
+// panel(): one policy's dialog on one image: the scene with numbered boxes and the rounds;
+// a click on a round highlights its target and reference.
+constexpr const char* kViewerPanelScript = R"HTML(  function panel(policy, split, fold, image) {
     const div = document.createElement('div');
     div.className = 'dialog';
     const runs = D.policies.find(function (p) { return p.label === policy; }).runs;
@@ -250,7 +307,9 @@ holds correctly after the round.</p>
     div.appendChild(list);
     return div;
   }
-  function draw() {
+)HTML";
+// draw(): one panel, or two side by side when a second policy is picked; redrawn on every change.
+constexpr const char* kViewerDrawScript = R"HTML(  function draw() {
     viewer.innerHTML = '';
     const split = sel.split.value, fold = sel.fold.value, image = sel.image.value;
     viewer.appendChild(panel(sel.policy.value, split, fold, image));
@@ -260,6 +319,13 @@ holds correctly after the round.</p>
 })();
 </script>
 )HTML";
+
+std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limit_note) {
+  // The data goes in a JSON script element; "</" is escaped so no string can end it.
+  std::string data = dialogs.dump();
+  for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
+  return kViewerIntro + escape(limit_note) + kViewerContainers + data + kViewerControlsScript +
+         kViewerPanelScript + kViewerDrawScript;
 }
 
 std::string page(const std::string& title, const std::string& body) {

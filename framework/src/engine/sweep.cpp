@@ -39,6 +39,101 @@ std::vector<std::string> run_names(const std::string& file, const SweepSpec& swe
   return names;
 }
 
+
+// One value's metric for one (policy, dataset), as its summary.json has it; n == 0: no
+// such row in that run.
+struct SweepCell {
+  double mean = 0.0, ci95 = 0.0;
+  int n = 0;
+};
+
+// The metric per (policy, dataset) for every value, rows in first-seen order.
+struct SweepCells {
+  std::vector<std::pair<std::string, std::string>> rows;  // (policy, dataset)
+  std::map<std::pair<std::string, std::string>, std::vector<SweepCell>> cells;
+};
+
+SweepCells read_sweep_cells(const fs::path& dir, const std::vector<std::string>& names,
+                            const std::string& metric) {
+  SweepCells t;
+  for (size_t i = 0; i < names.size(); ++i) {
+    const fs::path summary = dir / names[i] / "summary.json";
+    const nlohmann::json j = nlohmann::json::parse(read_file(summary.string()));
+    for (const auto& r : j.at("results")) {
+      if (r.at("metric") != metric) continue;
+      const std::pair<std::string, std::string> id{r.at("policy"), r.at("split")};
+      auto& v = t.cells[id];
+      if (v.empty()) t.rows.push_back(id), v.resize(names.size());
+      v[i] = {r.at("mean").get<double>(), r.at("ci95").get<double>(), r.at("n").get<int>()};
+    }
+  }
+  return t;
+}
+
+// The value with the highest mean among those that have one (the first when none has).
+size_t best_value(const std::vector<SweepCell>& v) {
+  size_t best = 0;
+  for (size_t i = 1; i < v.size(); ++i)
+    if (v[i].n > 0 && (v[best].n == 0 || v[i].mean > v[best].mean)) best = i;
+  return best;
+}
+
+// sweep.md's title, explanation and column heads.
+std::string sweep_markdown_head(const std::string& experiment, const SweepSpec& sweep) {
+  std::string md = "# Sweep " + experiment + ": " + sweep.key + "\n\n" + sweep.metric +
+                   " in percent, mean ± 95% interval over folds; best value in bold. Each "
+                   "column is the results directory named under it.\n\n| policy | dataset |";
+  for (const auto& v : sweep.values) md += " " + v + " |";
+  md += " best |\n| --- | --- |";
+  for (size_t i = 0; i < sweep.values.size(); ++i) md += " ---: |";
+  return md + " --- |\n";
+}
+
+// One cell of sweep.md: "mean ± ci" (AUC as a fraction, R@K in percent), bold when best.
+std::string sweep_markdown_cell(const std::string& metric, const SweepCell& c, bool best) {
+  char b[64];
+  const double scale = metric == "AUC" ? 1.0 : 100.0;
+  std::snprintf(b, sizeof b, metric == "AUC" ? "%.3f ± %.3f" : "%.1f ± %.1f", scale * c.mean,
+                scale * c.ci95);
+  return c.n == 0 ? " — |" : (best ? " **" + std::string(b) + "** |" : " " + std::string(b) + " |");
+}
+
+// sweep.json and sweep.md: the metric per (policy, dataset) for every value, from each
+// run's summary.json, and the best value of each row.
+void write_sweep_table(const fs::path& dir, const std::string& experiment, const SweepSpec& sweep,
+                       const std::vector<std::string>& names) {
+  SweepCells t = read_sweep_cells(dir, names, sweep.metric);
+  nlohmann::ordered_json out;
+  out["experiment"] = experiment;
+  out["key"] = sweep.key;
+  out["values"] = sweep.values;
+  out["metric"] = sweep.metric;
+  out["runs"] = names;
+  out["rows"] = nlohmann::ordered_json::array();
+  std::string md = sweep_markdown_head(experiment, sweep);
+  for (const auto& id : t.rows) {
+    const std::vector<SweepCell>& v = t.cells[id];
+    const size_t best = best_value(v);
+    nlohmann::ordered_json row;
+    row["policy"] = id.first;
+    row["dataset"] = id.second;
+    row["mean"] = nlohmann::ordered_json::array();
+    row["ci95"] = nlohmann::ordered_json::array();
+    md += "| " + id.first + " | " + id.second + " |";
+    for (size_t i = 0; i < v.size(); ++i) {
+      row["mean"].push_back(v[i].mean);
+      row["ci95"].push_back(v[i].ci95);
+      md += sweep_markdown_cell(sweep.metric, v[i], i == best);
+    }
+    row["best"] = sweep.values[best];
+    md += " " + sweep.values[best] + " |\n";
+    out["rows"].push_back(row);
+  }
+  write_file_atomic((dir / "sweep.json").string(), out.dump(2) + "\n");
+  write_file_atomic((dir / "sweep.md").string(), md);
+  spdlog::info("sweep table in {}", (dir / "sweep.md").string());
+}
+
 }  // namespace
 
 int run_sweep(const std::string& file, const std::vector<std::string>& overrides,
@@ -63,67 +158,8 @@ int run_sweep(const std::string& file, const std::vector<std::string>& overrides
                            sweep.values.size());
     failed += run_experiment(run, options);
   }
-  if (!root) return failed;
-
-  // The table: metric per (policy, dataset) for every value, from each run's summary.json.
-  struct Cell {
-    double mean = 0.0, ci95 = 0.0;
-    int n = 0;
-  };
-  std::vector<std::pair<std::string, std::string>> rows;  // (policy, dataset), first-seen order
-  std::map<std::pair<std::string, std::string>, std::vector<Cell>> cells;
-  for (size_t i = 0; i < names.size(); ++i) {
-    const fs::path summary = dir / names[i] / "summary.json";
-    const nlohmann::json j = nlohmann::json::parse(read_file(summary.string()));
-    for (const auto& r : j.at("results")) {
-      if (r.at("metric") != sweep.metric) continue;
-      const std::pair<std::string, std::string> id{r.at("policy"), r.at("split")};
-      auto& v = cells[id];
-      if (v.empty()) rows.push_back(id), v.resize(names.size());
-      v[i] = {r.at("mean").get<double>(), r.at("ci95").get<double>(), r.at("n").get<int>()};
-    }
-  }
-  nlohmann::ordered_json out;
-  out["experiment"] = base.name;
-  out["key"] = sweep.key;
-  out["values"] = sweep.values;
-  out["metric"] = sweep.metric;
-  out["runs"] = names;
-  out["rows"] = nlohmann::ordered_json::array();
-  std::string md = "# Sweep " + base.name + ": " + sweep.key + "\n\n" + sweep.metric +
-                   " in percent, mean ± 95% interval over folds; best value in bold. Each "
-                   "column is the results directory named under it.\n\n| policy | dataset |";
-  for (const auto& v : sweep.values) md += " " + v + " |";
-  md += " best |\n| --- | --- |";
-  for (size_t i = 0; i < sweep.values.size(); ++i) md += " ---: |";
-  md += " --- |\n";
-  for (const auto& id : rows) {
-    const std::vector<Cell>& v = cells[id];
-    size_t best = 0;
-    for (size_t i = 1; i < v.size(); ++i)
-      if (v[i].n > 0 && (v[best].n == 0 || v[i].mean > v[best].mean)) best = i;
-    nlohmann::ordered_json row;
-    row["policy"] = id.first;
-    row["dataset"] = id.second;
-    row["mean"] = nlohmann::ordered_json::array();
-    row["ci95"] = nlohmann::ordered_json::array();
-    md += "| " + id.first + " | " + id.second + " |";
-    for (size_t i = 0; i < v.size(); ++i) {
-      row["mean"].push_back(v[i].mean);
-      row["ci95"].push_back(v[i].ci95);
-      char b[64];
-      const double scale = sweep.metric == "AUC" ? 1.0 : 100.0;
-      std::snprintf(b, sizeof b, sweep.metric == "AUC" ? "%.3f ± %.3f" : "%.1f ± %.1f",
-                    scale * v[i].mean, scale * v[i].ci95);
-      md += v[i].n == 0 ? " — |" : (i == best ? " **" + std::string(b) + "** |" : " " + std::string(b) + " |");
-    }
-    row["best"] = sweep.values[best];
-    md += " " + sweep.values[best] + " |\n";
-    out["rows"].push_back(row);
-  }
-  write_file_atomic((dir / "sweep.json").string(), out.dump(2) + "\n");
-  write_file_atomic((dir / "sweep.md").string(), md);
-  spdlog::info("sweep table in {}", (dir / "sweep.md").string());
+  // Only rank 0 writes the table, so that the ranks of an MPI run do not race on its files.
+  if (root) write_sweep_table(dir, base.name, sweep, names);
   return failed;
 }
 
