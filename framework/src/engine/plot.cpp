@@ -166,85 +166,136 @@ static std::string ascii(const std::string& s) {
   return o;
 }
 
-std::string chart_png(const Chart& chart) {
+namespace {
+
+// The PNG chart's pixels and the layout it shares with the SVG, in SVG units (k pixels each).
+struct PngCanvas {
+  cv::Mat img;
+  Layout l;
+  double k = 2.0;  // PNG pixels per SVG unit
+  cv::Point at(double x, double y) const {
+    return cv::Point(static_cast<int>(x * k), static_cast<int>(y * k));
+  }
+};
+
+constexpr int kPngFont = cv::FONT_HERSHEY_SIMPLEX;
+
+// Series i's colour, in OpenCV's BGR order.
+cv::Scalar png_color(size_t i) {
+  const int* c3 = kColors[i % 8];
+  return cv::Scalar(c3[2], c3[1], c3[0]);
+}
+
+// The chart's texts in ASCII, which is all the Hershey fonts can draw.
+Chart ascii_chart(const Chart& chart) {
   Chart c = chart;
   c.title = ascii(c.title);
   c.x_label = ascii(c.x_label);
   c.y_label = ascii(c.y_label);
   c.footnote = ascii(c.footnote);
   for (auto& se : c.series) se.label = ascii(se.label);
-  const Layout l = layout_of(c);
-  const double k = 2.0;  // PNG pixels per SVG unit
-  cv::Mat img(static_cast<int>(l.height * k), static_cast<int>(l.width * k), CV_8UC3,
-              cv::Scalar(255, 255, 255));
-  auto P = [&](double x, double y) { return cv::Point(static_cast<int>(x * k), static_cast<int>(y * k)); };
-  auto color = [](size_t i) {
-    const int* c3 = kColors[i % 8];
-    return cv::Scalar(c3[2], c3[1], c3[0]);
-  };
-  const int font = cv::FONT_HERSHEY_SIMPLEX;
-  cv::putText(img, c.title, P(l.left, 26), font, 0.9, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+  return c;
+}
+
+// The grid lines of the y ticks, and the labels of both axes' ticks.
+void draw_png_ticks(PngCanvas& canvas) {
+  const Layout& l = canvas.l;
+  const double k = canvas.k;
   for (double t : ticks(l.y0, l.y1, 5)) {
-    cv::line(img, P(l.left, l.py(t)), P(l.width - l.right, l.py(t)), cv::Scalar(221, 221, 221), 1);
+    cv::line(canvas.img, canvas.at(l.left, l.py(t)), canvas.at(l.width - l.right, l.py(t)),
+             cv::Scalar(221, 221, 221), 1);
     const std::string s = tick_label(t);
     int base = 0;
-    const cv::Size sz = cv::getTextSize(s, font, 0.6, 1, &base);
-    cv::putText(img, s, cv::Point(static_cast<int>((l.left - 6) * k) - sz.width,
-                                  static_cast<int>((l.py(t) + 4) * k)),
-                font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const cv::Size sz = cv::getTextSize(s, kPngFont, 0.6, 1, &base);
+    cv::putText(canvas.img, s, cv::Point(static_cast<int>((l.left - 6) * k) - sz.width,
+                                      static_cast<int>((l.py(t) + 4) * k)),
+                kPngFont, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   for (double t : ticks(l.x0, l.x1, 8, l.integral_x)) {
     const std::string s = tick_label(t);
     int base = 0;
-    const cv::Size sz = cv::getTextSize(s, font, 0.6, 1, &base);
-    cv::putText(img, s, cv::Point(static_cast<int>(l.px(t) * k) - sz.width / 2,
-                                  static_cast<int>((l.height - l.bottom + 18) * k)),
-                font, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const cv::Size sz = cv::getTextSize(s, kPngFont, 0.6, 1, &base);
+    cv::putText(canvas.img, s, cv::Point(static_cast<int>(l.px(t) * k) - sz.width / 2,
+                                      static_cast<int>((l.height - l.bottom + 18) * k)),
+                kPngFont, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
+}
+
+// Each series' confidence band, blended in lightly so that overlapping bands stay readable.
+void draw_png_bands(PngCanvas& canvas, const Chart& c) {
+  const Layout& l = canvas.l;
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& se = c.series[i];
     if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
       std::vector<cv::Point> poly;
-      for (size_t j = 0; j < se.x.size(); ++j) poly.push_back(P(l.px(se.x[j]), l.py(se.hi[j])));
-      for (size_t j = se.x.size(); j-- > 0;) poly.push_back(P(l.px(se.x[j]), l.py(se.lo[j])));
-      cv::Mat overlay = img.clone();
-      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, color(i), cv::LINE_AA);
-      cv::addWeighted(overlay, 0.18, img, 0.82, 0, img);
+      for (size_t j = 0; j < se.x.size(); ++j) poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.hi[j])));
+      for (size_t j = se.x.size(); j-- > 0;) poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.lo[j])));
+      cv::Mat overlay = canvas.img.clone();
+      cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, png_color(i), cv::LINE_AA);
+      cv::addWeighted(overlay, 0.18, canvas.img, 0.82, 0, canvas.img);
     }
   }
+}
+
+// Each series' mean line over the bands, and its legend entry right of the plot.
+void draw_png_lines(PngCanvas& canvas, const Chart& c) {
+  const Layout& l = canvas.l;
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& se = c.series[i];
     for (size_t j = 1; j < se.x.size(); ++j)
-      cv::line(img, P(l.px(se.x[j - 1]), l.py(se.y[j - 1])), P(l.px(se.x[j]), l.py(se.y[j])),
-               color(i), 3, cv::LINE_AA);
+      cv::line(canvas.img, canvas.at(l.px(se.x[j - 1]), l.py(se.y[j - 1])),
+               canvas.at(l.px(se.x[j]), l.py(se.y[j])), png_color(i), 3, cv::LINE_AA);
     const double ly = l.top + 14 + 20.0 * i;
-    cv::line(img, P(l.width - l.right + 12, ly - 4), P(l.width - l.right + 32, ly - 4), color(i), 5);
-    cv::putText(img, se.label, P(l.width - l.right + 38, ly), font, 0.55, cv::Scalar(0, 0, 0), 1,
-                cv::LINE_AA);
+    cv::line(canvas.img, canvas.at(l.width - l.right + 12, ly - 4), canvas.at(l.width - l.right + 32, ly - 4),
+             png_color(i), 5);
+    cv::putText(canvas.img, se.label, canvas.at(l.width - l.right + 38, ly), kPngFont, 0.55,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
-  cv::rectangle(img, P(l.left, l.top), P(l.width - l.right, l.height - l.bottom),
-                cv::Scalar(51, 51, 51), 1);
+}
+
+// The axis labels (the y label drawn horizontally and rotated into place) and the footnote.
+void draw_png_labels(PngCanvas& canvas, const Chart& c) {
+  const Layout& l = canvas.l;
+  const double k = canvas.k;
   int base = 0;
-  const cv::Size xs = cv::getTextSize(c.x_label, font, 0.65, 1, &base);
-  cv::putText(img, c.x_label,
+  const cv::Size xs = cv::getTextSize(c.x_label, kPngFont, 0.65, 1, &base);
+  cv::putText(canvas.img, c.x_label,
               cv::Point(static_cast<int>((l.left + l.width - l.right) / 2 * k) - xs.width / 2,
                         static_cast<int>((l.height - 22) * k)),
-              font, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  // The y label, drawn horizontally and rotated into place.
-  const cv::Size ys = cv::getTextSize(c.y_label, font, 0.65, 1, &base);
+              kPngFont, 0.65, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const cv::Size ys = cv::getTextSize(c.y_label, kPngFont, 0.65, 1, &base);
   cv::Mat label(ys.height + base + 4, ys.width + 4, CV_8UC3, cv::Scalar(255, 255, 255));
-  cv::putText(label, c.y_label, cv::Point(2, ys.height + 1), font, 0.65, cv::Scalar(0, 0, 0), 1,
+  cv::putText(label, c.y_label, cv::Point(2, ys.height + 1), kPngFont, 0.65, cv::Scalar(0, 0, 0), 1,
               cv::LINE_AA);
   cv::Mat rotated;
   cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
   const int cy = static_cast<int>((l.top + l.height - l.bottom) / 2 * k) - rotated.rows / 2;
-  if (cy >= 0 && cy + rotated.rows <= img.rows && rotated.cols + 8 < img.cols)
-    rotated.copyTo(img(cv::Rect(8, cy, rotated.cols, rotated.rows)));
+  if (cy >= 0 && cy + rotated.rows <= canvas.img.rows && rotated.cols + 8 < canvas.img.cols)
+    rotated.copyTo(canvas.img(cv::Rect(8, cy, rotated.cols, rotated.rows)));
   if (!c.footnote.empty())
-    cv::putText(img, c.footnote, P(l.left, l.height - 5), font, 0.5, cv::Scalar(85, 85, 85), 1,
-                cv::LINE_AA);
+    cv::putText(canvas.img, c.footnote, canvas.at(l.left, l.height - 5), kPngFont, 0.5,
+                cv::Scalar(85, 85, 85), 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+std::string chart_png(const Chart& chart) {
+  const Chart c = ascii_chart(chart);
+  PngCanvas canvas;
+  canvas.l = layout_of(c);
+  const Layout& l = canvas.l;
+  canvas.img = cv::Mat(static_cast<int>(l.height * canvas.k), static_cast<int>(l.width * canvas.k),
+                       CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::putText(canvas.img, c.title, canvas.at(l.left, 26), kPngFont, 0.9, cv::Scalar(0, 0, 0), 2,
+              cv::LINE_AA);
+  draw_png_ticks(canvas);
+  draw_png_bands(canvas, c);
+  draw_png_lines(canvas, c);
+  cv::rectangle(canvas.img, canvas.at(l.left, l.top), canvas.at(l.width - l.right, l.height - l.bottom),
+                cv::Scalar(51, 51, 51), 1);
+  draw_png_labels(canvas, c);
   std::vector<unsigned char> buf;
-  cv::imencode(".png", img, buf, {cv::IMWRITE_PNG_COMPRESSION, 6});
+  cv::imencode(".png", canvas.img, buf, {cv::IMWRITE_PNG_COMPRESSION, 6});
   return std::string(buf.begin(), buf.end());
 }
 
