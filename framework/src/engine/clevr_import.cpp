@@ -115,9 +115,102 @@ std::array<double, 4> clevr_object_box(const ClevrObjectGeometry& o, const Camer
   return {b.x1, b.y1, b.x2, b.y2};
 }
 
+namespace {
+
+constexpr int kClevrWidth = 480, kClevrHeight = 320;  // CLEVR v1.0's render size
+
+// The scene's image: present, readable, and of CLEVR v1.0's size (its boxes are computed
+// through CLEVR's camera at that size).
+fs::path checked_clevr_image(const nlohmann::json& scene, const std::string& where,
+                             const std::string& images_dir) {
+  const std::string image = scene["image_filename"].get<std::string>();
+  const fs::path src = fs::path(images_dir) / image;
+  if (!fs::exists(src)) throw ConfigError(where + ": image '" + src.string() + "' not found");
+  ImageFileSize size;
+  try {
+    size = verify_image_file(src.string());
+  } catch (const Error& e) {
+    throw ConfigError(where + ".image_filename: " + e.what());
+  }
+  if (size.width != kClevrWidth || size.height != kClevrHeight)
+    throw ConfigError(where + ".image_filename: '" + src.string() + "' is " +
+                      std::to_string(size.width) + " x " + std::to_string(size.height) +
+                      " pixels; CLEVR v1.0 renders are " + std::to_string(kClevrWidth) + " x " +
+                      std::to_string(kClevrHeight));
+  return src;
+}
+
+// One object's shape, position, pixel coordinates and rotation, refused when they are
+// not a believable CLEVR object's.
+ClevrObjectGeometry object_geometry(const nlohmann::json& o, const std::string& at) {
+  ClevrObjectGeometry g;
+  try {
+    g.shape = o.at("shape").get<std::string>();
+    const auto p = o.at("3d_coords").get<std::vector<double>>();
+    const auto px = o.at("pixel_coords").get<std::vector<double>>();
+    if (p.size() != 3 || px.size() != 3) throw std::runtime_error("need 3 numbers");
+    g.position = {p[0], p[1], p[2]};
+    g.pixel = {px[0], px[1], px[2]};
+    g.rotation = o.at("rotation").get<double>();
+    shape_of(g.shape);
+  } catch (const std::exception& e) {
+    throw ConfigError(at + ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
+                           "and rotation (" + e.what() + ")");
+  }
+  for (double v : g.position)
+    if (!(std::abs(v) <= kMaxCoordinate))
+      throw ConfigError(at + ".3d_coords: expected numbers within +-" +
+                        std::to_string(static_cast<int>(kMaxCoordinate)) +
+                        " scene units (CLEVR's lie within +-4)");
+  if (!(g.position[2] > 0))
+    throw ConfigError(at + ".3d_coords: z is the object's half-size and must be > 0");
+  for (double v : g.pixel)
+    if (!std::isfinite(v)) throw ConfigError(at + ".pixel_coords: expected finite numbers");
+  if (!std::isfinite(g.rotation)) throw ConfigError(at + ".rotation: expected a finite number");
+  return g;
+}
+
+// The camera that best explains the objects' pixel coordinates; a poor fit means the
+// scene's 3d_coords and pixel_coords do not belong together.
+CameraFit fitted_camera(const std::vector<ClevrObjectGeometry>& geometry, const std::string& where) {
+  const CameraFit fit = fit_clevr_camera(geometry, kClevrWidth, kClevrHeight);
+  if (!(fit.max_px <= kMaxFitResidualPx))
+    throw ConfigError(where + ": the camera fitted to its pixel_coords misses an object by " +
+                      fixed2(fit.max_px) + " px (at most " + fixed2(kMaxFitResidualPx) +
+                      " is accepted): its 3d_coords and pixel_coords disagree");
+  return fit;
+}
+
+// Completes scenes[i] in place (every object's bbox, the image size, the fitted camera)
+// and copies its image into images/. Returns the camera fit, for the summary.
+CameraFit import_scene(nlohmann::json& scene, const std::string& where,
+                       const std::string& images_dir, const fs::path& tmp) {
+  if (!scene.is_object() || !scene.contains("objects") || !scene["objects"].is_array() ||
+      !scene.contains("image_filename") || !scene["image_filename"].is_string())
+    throw ConfigError(where + ": expected \"image_filename\" and an \"objects\" list");
+  const fs::path src = checked_clevr_image(scene, where, images_dir);
+  std::vector<ClevrObjectGeometry> geometry;
+  for (size_t k = 0; k < scene["objects"].size(); ++k)
+    geometry.push_back(object_geometry(scene["objects"][k], where + ".objects[" + std::to_string(k) + "]"));
+  if (geometry.empty()) throw ConfigError(where + ": a scene needs at least one object");
+  const CameraFit fit = fitted_camera(geometry, where);
+  for (size_t k = 0; k < geometry.size(); ++k) {
+    const auto b = clevr_object_box(geometry[k], fit, kClevrWidth, kClevrHeight);
+    if (!(b[0] < b[2] && b[1] < b[3]))
+      throw ConfigError(where + ".objects[" + std::to_string(k) +
+                        "]: its box is empty: the object lies outside the image");
+    scene["objects"][k]["bbox"] = {b[0], b[1], b[2], b[3]};
+  }
+  scene["image_size"] = {{"width", kClevrWidth}, {"height", kClevrHeight}};
+  scene["camera_center"] = {fit.center[0], fit.center[1], fit.center[2]};
+  fs::copy_file(src, tmp / "images" / scene["image_filename"].get<std::string>());
+  return fit;
+}
+
+}  // namespace
+
 ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
                                 const std::string& out_dir, bool force) {
-  constexpr int kWidth = 480, kHeight = 320;  // CLEVR v1.0's render size
   const std::string bytes = json_util::read_file(scenes_json);
   nlohmann::json file = json_util::parse(bytes, scenes_json);
   const std::string name = fs::path(scenes_json).filename().string();
@@ -131,78 +224,14 @@ ClevrImportSummary import_clevr(const std::string& scenes_json, const std::strin
   fs::create_directories(tmp / "images");
   ClevrImportSummary summary;
   std::vector<double> rms;
-  {
-    for (size_t i = 0; i < file["scenes"].size(); ++i) {
-      nlohmann::json& scene = file["scenes"][i];
-      const std::string where = name + ": scenes[" + std::to_string(i) + "]";
-      if (!scene.is_object() || !scene.contains("objects") || !scene["objects"].is_array() ||
-          !scene.contains("image_filename") || !scene["image_filename"].is_string())
-        throw ConfigError(where + ": expected \"image_filename\" and an \"objects\" list");
-      const std::string image = scene["image_filename"].get<std::string>();
-      const fs::path src = fs::path(images_dir) / image;
-      if (!fs::exists(src)) throw ConfigError(where + ": image '" + src.string() + "' not found");
-      ImageFileSize size;
-      try {
-        size = verify_image_file(src.string());
-      } catch (const Error& e) {
-        throw ConfigError(where + ".image_filename: " + e.what());
-      }
-      if (size.width != kWidth || size.height != kHeight)
-        throw ConfigError(where + ".image_filename: '" + src.string() + "' is " +
-                          std::to_string(size.width) + " x " + std::to_string(size.height) +
-                          " pixels; CLEVR v1.0 renders are " + std::to_string(kWidth) + " x " +
-                          std::to_string(kHeight));
-      std::vector<ClevrObjectGeometry> geometry;
-      for (size_t k = 0; k < scene["objects"].size(); ++k) {
-        const nlohmann::json& o = scene["objects"][k];
-        const std::string at = where + ".objects[" + std::to_string(k) + "]";
-        ClevrObjectGeometry g;
-        try {
-          g.shape = o.at("shape").get<std::string>();
-          const auto p = o.at("3d_coords").get<std::vector<double>>();
-          const auto px = o.at("pixel_coords").get<std::vector<double>>();
-          if (p.size() != 3 || px.size() != 3) throw std::runtime_error("need 3 numbers");
-          g.position = {p[0], p[1], p[2]};
-          g.pixel = {px[0], px[1], px[2]};
-          g.rotation = o.at("rotation").get<double>();
-          shape_of(g.shape);
-        } catch (const std::exception& e) {
-          throw ConfigError(at + ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
-                                 "and rotation (" + e.what() + ")");
-        }
-        for (double v : g.position)
-          if (!(std::abs(v) <= kMaxCoordinate))
-            throw ConfigError(at + ".3d_coords: expected numbers within +-" +
-                              std::to_string(static_cast<int>(kMaxCoordinate)) +
-                              " scene units (CLEVR's lie within +-4)");
-        if (!(g.position[2] > 0))
-          throw ConfigError(at + ".3d_coords: z is the object's half-size and must be > 0");
-        for (double v : g.pixel)
-          if (!std::isfinite(v)) throw ConfigError(at + ".pixel_coords: expected finite numbers");
-        if (!std::isfinite(g.rotation)) throw ConfigError(at + ".rotation: expected a finite number");
-        geometry.push_back(g);
-      }
-      if (geometry.empty()) throw ConfigError(where + ": a scene needs at least one object");
-      const CameraFit fit = fit_clevr_camera(geometry, kWidth, kHeight);
-      if (!(fit.max_px <= kMaxFitResidualPx))
-        throw ConfigError(where + ": the camera fitted to its pixel_coords misses an object by " +
-                          fixed2(fit.max_px) + " px (at most " + fixed2(kMaxFitResidualPx) +
-                          " is accepted): its 3d_coords and pixel_coords disagree");
-      rms.push_back(fit.rms_px);
-      summary.max_px = std::max(summary.max_px, fit.max_px);
-      for (size_t k = 0; k < geometry.size(); ++k) {
-        const auto b = clevr_object_box(geometry[k], fit, kWidth, kHeight);
-        if (!(b[0] < b[2] && b[1] < b[3]))
-          throw ConfigError(where + ".objects[" + std::to_string(k) +
-                            "]: its box is empty: the object lies outside the image");
-        scene["objects"][k]["bbox"] = {b[0], b[1], b[2], b[3]};
-      }
-      scene["image_size"] = {{"width", kWidth}, {"height", kHeight}};
-      scene["camera_center"] = {fit.center[0], fit.center[1], fit.center[2]};
-      fs::copy_file(src, tmp / "images" / image);
-      ++summary.scenes;
-      summary.objects += static_cast<int>(geometry.size());
-    }
+  for (size_t i = 0; i < file["scenes"].size(); ++i) {
+    nlohmann::json& scene = file["scenes"][i];
+    const CameraFit fit =
+        import_scene(scene, name + ": scenes[" + std::to_string(i) + "]", images_dir, tmp);
+    rms.push_back(fit.rms_px);
+    summary.max_px = std::max(summary.max_px, fit.max_px);
+    ++summary.scenes;
+    summary.objects += static_cast<int>(scene["objects"].size());
   }
   file["schema"] = "clevr";
   write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
