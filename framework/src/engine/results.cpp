@@ -492,6 +492,68 @@ std::vector<Comparison> read_summary_comparisons(const std::string& path) {
   return out;
 }
 
+namespace {
+
+// summary.json's results[index], as written; nlohmann's exceptions say what is missing.
+SummaryEntry summary_entry(const nlohmann::json& r, const std::string& path, size_t index) {
+  SummaryEntry e;
+  e.policy = r.at("policy").get<std::string>();
+  e.dataset = r.at("split").get<std::string>();
+  e.metric = r.at("metric").get<std::string>();
+  e.stat.mean = r.at("mean").get<double>();
+  e.stat.std = r.at("std").get<double>();
+  e.stat.ci95 = r.at("ci95").get<double>();
+  e.stat.n = r.at("n").get<int>();
+  e.n_failed = r.value("n_failed", 0);
+  if (r.contains("folds")) {
+    e.folds = r.at("folds").get<std::vector<int>>();
+    e.values = r.at("values").get<std::vector<double>>();
+    if (e.folds.size() != e.values.size())
+      throw ConfigError(path + ": results[" + std::to_string(index) +
+                        "]: \"folds\" and \"values\" differ in length");
+  }
+  return e;
+}
+
+// Refuses an entry no run can have written: values out of range, or statistics that its
+// own per-fold values contradict. `has_values`: the entry lists them.
+void check_summary_entry(const SummaryEntry& e, bool has_values, const std::string& path, size_t index) {
+  // Every metric is a recall or an accuracy, a fraction; a share of the bound is a
+  // ratio of two, above 1 only where a policy beat a bound that is not exact.
+  const double top = e.metric.rfind("share ", 0) == 0 ? 1e6 : 1.0;
+  for (double v : e.values)
+    if (!std::isfinite(v) || v < 0 || v > top)
+      throw ConfigError(path + ": results[" + std::to_string(index) +
+                        "]: a per-fold value outside [0, " + fixed(top, 0) + "]");
+  // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
+  const std::string at = path + ": results[" + std::to_string(index) + "] (" + e.policy + ", " +
+                         e.dataset + ", " + e.metric + ")";
+  auto in = [&](double v, double lo, double hi, const char* field) {
+    if (!std::isfinite(v) || v < lo || v > hi)
+      throw ConfigError(at + ": " + field + " " + std::to_string(v) + " is outside [" +
+                        fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
+  };
+  in(e.stat.mean, 0.0, top, "mean");
+  in(e.stat.std, 0.0, top, "std");
+  in(e.stat.ci95, 0.0, 1e6, "ci95");
+  if (e.stat.n < 0 || e.n_failed < 0) throw ConfigError(at + ": negative n or n_failed");
+  // The statistics are those of the per-fold values: a table never prints a mean that
+  // the file's own folds contradict (a hand edit, or a summary of other folds).
+  if (has_values) {
+    const Statistic st = statistic(e.values);
+    const double tol = 1e-9 * std::max(1.0, std::fabs(st.mean));
+    if (e.stat.n != static_cast<int>(e.values.size()) || std::fabs(st.mean - e.stat.mean) > tol ||
+        std::fabs(st.std - e.stat.std) > tol)
+      throw ConfigError(at + ": mean " + std::to_string(e.stat.mean) + " (n " +
+                        std::to_string(e.stat.n) + ") disagrees with its per-fold values (mean " +
+                        std::to_string(st.mean) + ", n " + std::to_string(e.values.size()) +
+                        "); the file was edited or damaged: redraw it from the fold files "
+                        "(curio-report --recompute)");
+  }
+}
+
+}  // namespace
+
 std::vector<SummaryEntry> read_summary_json(const std::string& path) {
   const std::string bytes = read_file(path);
   nlohmann::json j;
@@ -503,56 +565,9 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
   std::vector<SummaryEntry> out;
   try {
     for (const auto& r : j.at("results")) {
-      SummaryEntry e;
-      e.policy = r.at("policy").get<std::string>();
-      e.dataset = r.at("split").get<std::string>();
-      e.metric = r.at("metric").get<std::string>();
-      e.stat.mean = r.at("mean").get<double>();
-      e.stat.std = r.at("std").get<double>();
-      e.stat.ci95 = r.at("ci95").get<double>();
-      e.stat.n = r.at("n").get<int>();
-      e.n_failed = r.value("n_failed", 0);
-      if (r.contains("folds")) {
-        e.folds = r.at("folds").get<std::vector<int>>();
-        e.values = r.at("values").get<std::vector<double>>();
-        if (e.folds.size() != e.values.size())
-          throw ConfigError(path + ": results[" + std::to_string(out.size()) +
-                            "]: \"folds\" and \"values\" differ in length");
-      }
-      e.metric = r.at("metric").get<std::string>();
-      // Every metric is a recall or an accuracy, a fraction; a share of the bound is a
-      // ratio of two, above 1 only where a policy beat a bound that is not exact.
-      const double top = e.metric.rfind("share ", 0) == 0 ? 1e6 : 1.0;
-      for (double v : e.values)
-        if (!std::isfinite(v) || v < 0 || v > top)
-          throw ConfigError(path + ": results[" + std::to_string(out.size()) +
-                            "]: a per-fold value outside [0, " + fixed(top, 0) + "]");
-      // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
-      const std::string at = path + ": results[" + std::to_string(out.size()) + "] (" + e.policy +
-                             ", " + e.dataset + ", " + e.metric + ")";
-      auto in = [&](double v, double lo, double hi, const char* field) {
-        if (!std::isfinite(v) || v < lo || v > hi)
-          throw ConfigError(at + ": " + field + " " + std::to_string(v) + " is outside [" +
-                            fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
-      };
-      in(e.stat.mean, 0.0, top, "mean");
-      in(e.stat.std, 0.0, top, "std");
-      in(e.stat.ci95, 0.0, 1e6, "ci95");
-      if (e.stat.n < 0 || e.n_failed < 0) throw ConfigError(at + ": negative n or n_failed");
-      // The statistics are those of the per-fold values: a table never prints a mean that
-      // the file's own folds contradict (a hand edit, or a summary of other folds).
-      if (r.contains("values")) {
-        const Statistic st = statistic(e.values);
-        const double tol = 1e-9 * std::max(1.0, std::fabs(st.mean));
-        if (e.stat.n != static_cast<int>(e.values.size()) || std::fabs(st.mean - e.stat.mean) > tol ||
-            std::fabs(st.std - e.stat.std) > tol)
-          throw ConfigError(at + ": mean " + std::to_string(e.stat.mean) + " (n " +
-                            std::to_string(e.stat.n) + ") disagrees with its per-fold values (mean " +
-                            std::to_string(st.mean) + ", n " + std::to_string(e.values.size()) +
-                            "); the file was edited or damaged: redraw it from the fold files "
-                            "(curio-report --recompute)");
-      }
-      out.push_back(e);
+      SummaryEntry e = summary_entry(r, path, out.size());
+      check_summary_entry(e, r.contains("values"), path, out.size());
+      out.push_back(std::move(e));
     }
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(path + ": not a curio summary.json: " + e.what());
