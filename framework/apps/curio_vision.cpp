@@ -136,6 +136,47 @@ Accuracy measure(curio::VisualSystem& vis, const curio::Dataset& data, std::ostr
   return acc;
 }
 
+// The plug-in's parameters: the probe's own (hidden units, batch size, the cache) under
+// any --param.
+YAML::Node probe_params(const ProbeOptions& opt) {
+  YAML::Node params;
+  params["hidden"] = opt.hidden;
+  params["batch_size"] = opt.batch_size;
+  if (opt.no_cache) params["cache"] = false;
+  add_params(params, opt.params);
+  return params;
+}
+
+// One training request with every object of the dataset and all its true labels.
+curio::TrainingRequest full_request(const curio::Dataset& train, const ProbeOptions& opt) {
+  curio::TrainingRequest request;
+  for (int i = 0; i < train.size(); ++i)
+    for (int k = 0; k < train.scenes[i].num_objects(); ++k)
+      request.examples.push_back({&train.view.images[i], k, train.scenes[i].objects[k].states});
+  request.concept_active.assign(train.schema->num_concepts(), true);
+  request.steps = opt.steps;
+  request.learning_rate = opt.lr;
+  return request;
+}
+
+// One line per concept, spaced like the docs' examples; accuracies to 4 decimals.
+void print_probe_lines(const curio::AttributeSchema& schema, const Accuracy& on_test,
+                       const Accuracy& on_train) {
+  for (int a = 0; a < schema.num_concepts(); ++a) {
+    const int n = on_test.total[a], m = on_train.total[a];
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "{\"concept\": %s, \"accuracy\": %.4f, \"n\": %d, \"train_accuracy\": %.4f, "
+                  "\"train_n\": %d}",
+                  nlohmann::json(schema.concepts[a].name).dump().c_str(),
+                  n > 0 ? static_cast<double>(on_test.correct[a]) / n : 0.0, n,
+                  m > 0 ? static_cast<double>(on_train.correct[a]) / m : 0.0, m);
+    std::cout << line << "\n";
+  }
+  std::cout << std::flush;
+  if (!std::cout) throw curio::Error("cannot write to standard output");
+}
+
 int run_probe(const ProbeOptions& opt) {
   if (opt.steps < 0) throw curio::ConfigError("--steps: must be >= 0");
   if (!(opt.lr > 0)) throw curio::ConfigError("--lr: must be > 0");
@@ -147,15 +188,10 @@ int run_probe(const ProbeOptions& opt) {
                              train.schema->name + "'; pass --schema to read both alike");
 
   const curio::PluginRegistry registry(curio::PluginRegistry::default_directories());
-  YAML::Node params;
-  params["hidden"] = opt.hidden;
-  params["batch_size"] = opt.batch_size;
-  if (opt.no_cache) params["cache"] = false;
-  add_params(params, opt.params);
   const std::string cache = opt.cache_dir.empty()
                                 ? (fs::path(curio::cache_directory()) / "features").string()
                                 : opt.cache_dir;
-  const curio::BoundPlugin bound = bind_vision(registry, opt.vision, params, cache);
+  const curio::BoundPlugin bound = bind_vision(registry, opt.vision, probe_params(opt), cache);
   auto vis = bound.make_vision(opt.seed, *train.schema);
   const std::string& name = bound.name();
 
@@ -164,13 +200,7 @@ int run_probe(const ProbeOptions& opt) {
   curio::call_plugin(name, "prepare", [&] { vis->prepare(test.view); });
   const double prepare_s = seconds_since(t0);
 
-  curio::TrainingRequest request;
-  for (int i = 0; i < train.size(); ++i)
-    for (int k = 0; k < train.scenes[i].num_objects(); ++k)
-      request.examples.push_back({&train.view.images[i], k, train.scenes[i].objects[k].states});
-  request.concept_active.assign(train.schema->num_concepts(), true);
-  request.steps = opt.steps;
-  request.learning_rate = opt.lr;
+  const curio::TrainingRequest request = full_request(train, opt);
   const auto t1 = std::chrono::steady_clock::now();
   curio::call_plugin(name, "reset", [&] { vis->reset(opt.seed); });
   curio::call_plugin(name, "train", [&] { vis->train(request); });
@@ -187,21 +217,7 @@ int run_probe(const ProbeOptions& opt) {
       curio::call_plugin(name, "predict", [&] { return measure(*vis, train, nullptr); });
   spdlog::info("{}: features {:.2f} s, training {:.2f} s ({} examples, {} steps)", name, prepare_s,
                train_s, request.examples.size(), opt.steps);
-
-  // One line per concept, spaced like the docs' examples; accuracies to 4 decimals.
-  for (int a = 0; a < train.schema->num_concepts(); ++a) {
-    const int n = on_test.total[a], m = on_train.total[a];
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "{\"concept\": %s, \"accuracy\": %.4f, \"n\": %d, \"train_accuracy\": %.4f, "
-                  "\"train_n\": %d}",
-                  nlohmann::json(train.schema->concepts[a].name).dump().c_str(),
-                  n > 0 ? static_cast<double>(on_test.correct[a]) / n : 0.0, n,
-                  m > 0 ? static_cast<double>(on_train.correct[a]) / m : 0.0, m);
-    std::cout << line << "\n";
-  }
-  std::cout << std::flush;
-  if (!std::cout) throw curio::Error("cannot write to standard output");
+  print_probe_lines(*train.schema, on_test, on_train);
   return 0;
 }
 
@@ -282,13 +298,9 @@ int run_crops(const CropsOptions& opt) {
   return 0;
 }
 
-}  // namespace
 
-int main(int argc, char** argv) {
-  CLI::App app{"curio-vision: measures visual-system plug-ins on curio datasets.", "curio-vision"};
-  app.require_subcommand(1);
-
-  ProbeOptions probe;
+// The subcommands' options, each bound to the struct its run_* reads.
+CLI::App* add_probe_command(CLI::App& app, ProbeOptions& probe) {
   CLI::App* probe_cmd = app.add_subcommand(
       "probe",
       "Trains a vision plug-in's classifiers on ALL true labels of the --train dataset (one "
@@ -322,8 +334,10 @@ int main(int argc, char** argv) {
                         "write every misclassified test object to this file (JSON lines)");
   probe_cmd->add_option("--log-level", probe.log_level, "debug, info, warn or error")
       ->capture_default_str();
+  return probe_cmd;
+}
 
-  FeaturesOptions features;
+CLI::App* add_features_command(CLI::App& app, FeaturesOptions& features) {
   CLI::App* features_cmd = app.add_subcommand(
       "features",
       "Computes (or loads from the cache) a vision plug-in's features of every box of a dataset "
@@ -339,8 +353,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   features_cmd->add_option("--log-level", features.log_level, "debug, info, warn or error")
       ->capture_default_str();
+  return features_cmd;
+}
 
-  CropsOptions crops;
+CLI::App* add_crops_command(CLI::App& app, CropsOptions& crops) {
   CLI::App* crops_cmd = app.add_subcommand(
       "crops",
       "Writes every box of the --data datasets as a square RGB crop of --size pixels into one "
@@ -348,6 +364,21 @@ int main(int argc, char** argv) {
   crops_cmd->add_option("--data", crops.data, "dataset directory (repeatable)")->required();
   crops_cmd->add_option("--size", crops.size, "side of each crop in pixels")->capture_default_str();
   crops_cmd->add_option("--out", crops.out, "output file")->required();
+  return crops_cmd;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"curio-vision: measures visual-system plug-ins on curio datasets.", "curio-vision"};
+  app.require_subcommand(1);
+
+  ProbeOptions probe;
+  CLI::App* probe_cmd = add_probe_command(app, probe);
+  FeaturesOptions features;
+  add_features_command(app, features);
+  CropsOptions crops;
+  CLI::App* crops_cmd = add_crops_command(app, crops);
 
   app.set_version_flag("--version", curio::version_line("curio-vision"));
 
