@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: experiment files (load_experiment, --set overrides, validate_params).
 #include <curio/engine/experiment.hpp>
+#include <curio/engine/config_fields.hpp>
+#include <curio/engine/manifest.hpp>
+#include <curio/engine/plugin_params.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -8,6 +11,8 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 namespace curio {
 namespace {
@@ -87,8 +92,8 @@ TEST_F(ExperimentTest, UnknownTopLevelKey) {
   const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
   EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
                              "schema_version, experiment, extends, seed, seeds, threads, output_dir, "
-                             "datasets, evaluate, protocol, training, pretrain, vision, oracle, policies, "
-                             "train, sweep, outputs)");
+                             "datasets, evaluate, protocol, vision_training, vision_pretraining, vision, "
+                             "oracle, policies, policy_training, sweep, outputs)");
 }
 
 TEST_F(ExperimentTest, MissingKey) {
@@ -241,6 +246,128 @@ TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
   EXPECT_NE(error_of(write("t.yaml", std::string(kValid) + "sweep: {key: seed, values: [1]}\n"))
                 .find("evaluated dataset 'toy' is read from a path, not generated"),
             std::string::npos);
+}
+
+// What load_experiment logs while `body` runs.
+template <class F>
+std::string warnings_of(F&& body) {
+  std::ostringstream out;
+  auto logger = std::make_shared<spdlog::logger>("capture",
+                                                 std::make_shared<spdlog::sinks::ostream_sink_mt>(out));
+  logger->set_pattern("%v");
+  const auto before = spdlog::default_logger();
+  spdlog::set_default_logger(logger);
+  body();
+  spdlog::set_default_logger(before);
+  return out.str();
+}
+
+constexpr const char* kOldSections =
+    "training: {steps: 7}\n"
+    "pretrain: {dataset: toy, steps: 9}\n"
+    "train: {dataset: toy, checkpoint: p.ckpt, episodes: 3}\n";
+constexpr const char* kNewSections =
+    "vision_training: {steps: 7}\n"
+    "vision_pretraining: {dataset: toy, steps: 9}\n"
+    "policy_training: {dataset: toy, checkpoint: p.ckpt, episodes: 3}\n";
+
+TEST_F(ExperimentTest, OldSectionNamesAreReadWithOneWarningPerFile) {
+  const std::string f = write("old.yaml", std::string(kValid) + kOldSections);
+  Experiment e;
+  const std::string log = warnings_of([&] { e = load_experiment(f, {}); });
+  EXPECT_EQ(e.training.steps, 7);
+  EXPECT_EQ(e.pretrain.steps, 9);
+  EXPECT_TRUE(e.pretrain.present);
+  EXPECT_EQ(e.train.episodes, 3);
+  EXPECT_EQ(e.train.checkpoint, (dir_ / "p.ckpt").string());
+  EXPECT_EQ(log, f + ":13:1: 'training:' is the old name of 'vision_training:'; it is read as that, rename it\n" +
+                     f + ":14:1: 'pretrain:' is the old name of 'vision_pretraining:'; it is read as that, rename it\n" +
+                     f + ":15:1: 'train:' is the old name of 'policy_training:'; it is read as that, rename it\n");
+  // Once per file: a sweep reads its file again for every value.
+  EXPECT_EQ(warnings_of([&] { load_experiment(f, {}); }), "");
+  // The manifest records the new names.
+  EXPECT_TRUE(e.resolved["policy_training"].IsDefined());
+  EXPECT_FALSE(e.resolved["train"].IsDefined());
+  // Errors name the key as the file writes it.
+  const std::string bad = write("bad.yaml", std::string(kValid) + "training: {steps: 0}\n");
+  warnings_of([&] { EXPECT_EQ(error_of(bad), bad + ":13:19: training.steps: must be positive, got 0"); });
+}
+
+TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
+  const std::string old_file = write("old.yaml", std::string(kValid) + kOldSections);
+  const std::string new_file = write("new.yaml", std::string(kValid) + kNewSections);
+  Experiment old_e, new_e;
+  warnings_of([&] { old_e = load_experiment(old_file, {}); });
+  const std::string log = warnings_of([&] { new_e = load_experiment(new_file, {}); });
+  EXPECT_EQ(log, "");
+  EXPECT_EQ(new_e.training.steps, 7);
+  EXPECT_EQ(new_e.pretrain.dataset, "toy");
+  EXPECT_EQ(new_e.train.checkpoint, old_e.train.checkpoint);
+  EXPECT_EQ(computation_hash(new_e), computation_hash(old_e));
+  EXPECT_EQ(config_json(new_e).dump(), config_json(old_e).dump());
+}
+
+TEST_F(ExperimentTest, BothNamesOfOneSectionAreALocatedError) {
+  const std::string f = write("e.yaml", std::string(kValid) + "train: {dataset: toy, checkpoint: a}\n" +
+                                            "policy_training: {dataset: toy, checkpoint: b}\n");
+  EXPECT_EQ(error_of(f), f + ":13:1: 'train' and 'policy_training' are the old and the new name "
+                             "of one section; keep only 'policy_training'");
+}
+
+TEST_F(ExperimentTest, SetTakesEitherNameOfASection) {
+  const std::string new_file = write("new.yaml", std::string(kValid) + kNewSections);
+  const Experiment a = load_experiment(new_file, {"train.episodes=5", "training.steps=11"});
+  EXPECT_EQ(a.train.episodes, 5);
+  EXPECT_EQ(a.training.steps, 11);
+  EXPECT_FALSE(a.resolved["train"].IsDefined());
+  const Experiment b = load_experiment(new_file, {"policy_training.episodes=6"});
+  EXPECT_EQ(b.train.episodes, 6);
+  // A section the file does not have yet, under either name.
+  const std::string plain = write("plain.yaml", kValid);
+  EXPECT_EQ(load_experiment(plain, {"vision_training.steps=4"}).training.steps, 4);
+  EXPECT_EQ(load_experiment(plain, {"training.steps=3"}).training.steps, 3);
+  EXPECT_EQ(error_of(new_file, {"train.episodez=3"}).rfind("--set train.episodez=3: unknown key "
+                                                           "'episodez' in 'train'; did you mean "
+                                                           "'episodes'?", 0),
+            0u);
+}
+
+TEST_F(ExperimentTest, ExtendsReplacesASectionUnderEitherName) {
+  write("base.yaml", std::string(kValid) + kOldSections);
+  const std::string f = write("child.yaml", "extends: base.yaml\n"
+                                            "policy_training: {dataset: toy, checkpoint: c.ckpt}\n");
+  Experiment e;
+  warnings_of([&] { e = load_experiment(f, {}); });
+  EXPECT_EQ(e.train.checkpoint, (dir_ / "c.ckpt").string());
+  EXPECT_EQ(e.train.episodes, 200);  // the whole section was replaced
+  EXPECT_EQ(e.training.steps, 7);
+}
+
+// The checkpoint curio-train writes and the one a policy slot reads are one path.
+TEST_F(ExperimentTest, TrainedAndReadCheckpointsResolveAlike) {
+  std::string text = kValid;
+  text.replace(text.find("{one_hop: false}"), 16, "{checkpoint: ckpt/p.ckpt}");
+  const Experiment e = load_experiment(
+      write("e.yaml", text + "policy_training: {dataset: toy, checkpoint: ckpt/p.ckpt}\n"), {});
+  EXPECT_EQ(slot_checkpoint(e.policies[0], e.base_dir), e.train.checkpoint);
+  EXPECT_EQ(e.train.checkpoint, (dir_ / "ckpt/p.ckpt").string());
+  EXPECT_EQ(slot_checkpoint(e.policies[1], e.base_dir), "");
+  EXPECT_EQ(resolve_experiment_path("/base", "/abs/x.ckpt"), "/abs/x.ckpt");
+  EXPECT_EQ(resolve_experiment_path("/base/d", "../x.ckpt"), "/base/x.ckpt");
+}
+
+TEST(ExperimentKeysTest, DefaultsInTheKeysComeFromTheStructs) {
+  auto default_of = [](const std::string& key) {
+    for (const auto& k : experiment_keys())
+      if (k.path == key) return k.default_value;
+    return std::string("(no such key)");
+  };
+  EXPECT_EQ(default_of("vision_training.learning_rate"), default_text(VisionTraining{}.learning_rate));
+  EXPECT_EQ(default_of("vision_training.learning_rate"), "0.0001");
+  EXPECT_EQ(default_of("protocol.folds"), std::to_string(Protocol{}.folds));
+  EXPECT_EQ(default_of("policy_training.episodes"), std::to_string(TrainingSpec{}.episodes));
+  EXPECT_EQ(default_of("datasets.*.generate.seed"), "2018");
+  EXPECT_EQ(default_of("training.steps"), "(no such key)");
 }
 
 TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <curio/engine/config_fields.hpp>
 #include <curio/engine/file_util.hpp>
 #include <curio/version.hpp>
 
@@ -34,8 +35,18 @@ nlohmann::ordered_json yaml_to_json(const YAML::Node& n) {
 
 nlohmann::ordered_json config_json(const Experiment& e) { return yaml_to_json(e.resolved); }
 
+// The renamed sections under the names they had when hashes were first recorded, so that
+// a file with the old names and the same file with the new ones hash alike (and resume and
+// merge with results computed before the rename).
+static nlohmann::ordered_json with_hashed_names(const nlohmann::ordered_json& c) {
+  if (!c.is_object()) return c;
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : c.items()) out[hashed_section_name(k)] = v;
+  return out;
+}
+
 std::string computation_hash(const Experiment& e) {
-  nlohmann::ordered_json c = config_json(e);
+  nlohmann::ordered_json c = with_hashed_names(config_json(e));
   if (c.is_object()) {
     for (const char* key : {"experiment", "output_dir", "threads", "outputs"}) c.erase(key);
     if (c.contains("train") && c["train"].is_object()) c["train"].erase("checkpoint");

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/experiment.hpp: experiment files (YAML), validated against one key table.
+// curio/engine/experiment.hpp: experiment files (YAML), read and validated by one field table
+// per section (curio/engine/config_fields.hpp).
 #pragma once
 
 #include <cstdint>
@@ -27,9 +28,9 @@ struct PluginSlot {
 /// How to render an embedded synthetic dataset when its path does not exist yet.
 struct GenerateSpec {
   std::string split;        ///< standard | novel | mixed
-  std::string subset;       ///< train | val | test
-  int count = 0;
-  uint64_t seed = 0;
+  std::string subset = "test";  ///< train | val | test
+  int count = 0;                ///< read with the subset's size as its default
+  uint64_t seed = 2018;
   int width = 480;
   int height = 320;
 };
@@ -59,7 +60,7 @@ struct Protocol {
 };
 
 /// "Ours-Partial": the visual system starts every fold trained on another dataset's true
-/// labels (the `pretrain:` section), e.g. Standard's, when it is tested on Mixed.
+/// labels (the `vision_pretraining:` section, formerly `pretrain:`), e.g. Standard's, when it is tested on Mixed.
 struct VisionPretraining {
   bool present = false;
   std::string dataset;           ///< whose true labels
@@ -67,7 +68,8 @@ struct VisionPretraining {
   double learning_rate = 3e-4;
 };
 
-/// Algorithm 2: how curio-train trains a learning policy (the `train:` section).
+/// Algorithm 2: how curio-train trains a learning policy (the `policy_training:` section,
+/// formerly `train:`).
 struct TrainingSpec {
   bool present = false;
   std::string policy;              ///< label of the policy slot to train
@@ -81,7 +83,9 @@ struct TrainingSpec {
   int validate_every = 10;         ///< episodes
   int validation_folds = 2;
   int validation_images_per_fold = 50;
-  std::string checkpoint;          ///< where the best policy checkpoint is written
+  /// Where the best policy checkpoint is written, resolved like a policy slot's
+  /// params.checkpoint that reads it back (slot_checkpoint, config_fields.hpp).
+  std::string checkpoint;
 };
 
 /// `sweep:` (curio-run): the experiment once per value of one key, to choose a default on
@@ -107,28 +111,30 @@ struct Experiment {
   std::vector<DatasetSpec> datasets;
   std::vector<std::string> evaluate;
   Protocol protocol;
-  VisionTraining training;
-  VisionPretraining pretrain;
+  VisionTraining training;     ///< `vision_training:` (formerly `training:`)
+  VisionPretraining pretrain;  ///< `vision_pretraining:` (formerly `pretrain:`)
   PluginSlot vision, oracle;
   std::vector<PluginSlot> policies;
-  TrainingSpec train;
+  TrainingSpec train;          ///< `policy_training:` (formerly `train:`)
   SweepSpec sweep;
   bool write_tables = true;
   bool write_plots = true;
   std::string reference;   ///< outputs.reference, absolute: numbers shown beside the results
-  YAML::Node resolved;     ///< the document after extends and --set, for the manifest
+  /// The document after extends and --set, sections under their current names, for the
+  /// manifest (the computation hash spells them as before: hashed_section_name).
+  YAML::Node resolved;
 
   const DatasetSpec& dataset(const std::string& name) const;
 };
 
-/// One documented key of the experiment schema.
+/// One documented key of the experiment schema, from the field tables.
 struct ExperimentKey {
-  const char* path;      ///< dotted; "*" stands for any dataset name, "[]" for list items
-  const char* type;
-  const char* default_value;
-  const char* meaning;
+  std::string path;      ///< dotted; "*" stands for any dataset name
+  std::string type;
+  std::string default_value;
+  std::string meaning;
 };
-/// Every key an experiment file may contain (experiments/KEYS.md is generated from it).
+/// Every key an experiment file may contain, in table order (KEYS.md lists them).
 const std::vector<ExperimentKey>& experiment_keys();
 /// experiments/KEYS.md's text.
 std::string experiment_keys_markdown();
@@ -136,15 +142,8 @@ std::string experiment_keys_markdown();
 /// Reads an experiment file, applies `extends:` (one level) and then each "key=value" of
 /// `overrides` (dotted keys, list items by index: policies.0.params.x=1; values are YAML),
 /// and validates everything. Every violation is a ConfigError naming file:line:column.
+/// A section under its old name (training:, pretrain:, train:) is read as the renamed one,
+/// with one warning per file; --set takes either name.
 Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides);
-
-/// Checks a `params:` mapping against a plug-in's specs and fills every declared key
-/// (defaults for absent ones). Unknown keys, missing required keys and wrong types are
-/// located errors that list the known keys.
-std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& specs,
-                                                  const YAML::Node& params,
-                                                  const std::string& file,
-                                                  const std::string& where_path,
-                                                  const std::string& base_dir);
 
 }  // namespace curio

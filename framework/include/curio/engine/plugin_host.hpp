@@ -8,6 +8,7 @@
 
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/plugin_params.hpp>
 
 namespace curio {
 
