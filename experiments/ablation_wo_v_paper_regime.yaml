@@ -5,6 +5,6 @@ schema_version: 1
 extends: table1.yaml
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 experiment: ablation_wo_v_paper_regime
-training: {enabled: false}
+vision_training: {enabled: false}
 policies:
   - {label: Ours w/o V, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}

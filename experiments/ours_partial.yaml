@@ -13,7 +13,7 @@ evaluate: [mixed]
 # 300 steps at 3e-4, the best cell of experiments/sweeps/pretrain_steps_val.yaml and
 # pretrain_lr_val.yaml on Mixed *validation* (docs/results.md): pre-training that fits
 # Standard's vocabulary harder leaves the visual system slower to learn Mixed's.
-pretrain: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
+vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 policies:
   - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
   - {label: Entropy+Context (partial), type: entropy_context}

@@ -10,7 +10,7 @@ datasets:
   standard_train: {generate: {split: standard, subset: train}}
   mixed: {generate: {split: mixed, subset: test}}
 evaluate: [mixed]
-pretrain: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
+vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 policies:
   - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}

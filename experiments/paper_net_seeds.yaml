@@ -1,6 +1,6 @@
 # experiments/paper_net_seeds.yaml: the paper's network in today's regime (clevr_features),
 # trained at three seeds (train_paper.yaml at its validation-chosen learning rate and gamma;
-# --set seed=S --set experiment=train_paper_seedS --set train.checkpoint=checkpoints/paper_seedS.ckpt),
+# --set seed=S --set experiment=train_paper_seedS --set policy_training.checkpoint=checkpoints/paper_seedS.ckpt),
 # each evaluated on Table 1's test sets beside Entropy+Context, so that its lead is reported
 # as mean ± sd over training seeds (docs/results.md, "A fair trial of the paper's network").
 # Seed 2018's checkpoint is paper.ckpt, Table 1's "Ours (paper net)" row.

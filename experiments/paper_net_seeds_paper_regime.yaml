@@ -1,6 +1,6 @@
 # experiments/paper_net_seeds_paper_regime.yaml: the paper's network in the paper's regime,
 # trained at three seeds (train_paper_paper_regime.yaml at its validation-chosen learning
-# rate and gamma; --set seed=S --set train.checkpoint=checkpoints/paper_regime/paper_seedS.ckpt),
+# rate and gamma; --set seed=S --set policy_training.checkpoint=checkpoints/paper_regime/paper_seedS.ckpt),
 # each evaluated on Table 1's test sets beside Entropy+Context, so that its lead is reported
 # as mean ± sd over training seeds (docs/results.md, "A fair trial of the paper's network").
 #   curio-run experiments/paper_net_seeds_paper_regime.yaml

@@ -10,7 +10,7 @@ datasets:
 evaluate: [standard, novel, mixed]
 outputs: {reference: paper_table1.yaml}   # the paper's numbers beside curio's in report.html
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
-training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
+vision_training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
 # Frozen pixel features of each box + one MLP per concept, reset at every fold.
 vision: {type: clevr_features}
 oracle: {type: clevr}

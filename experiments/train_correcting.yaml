@@ -19,7 +19,7 @@ policies:
   - label: Ours (correcting)
     type: learned
     params: {random_init: true, mask: answered, source_input: true}
-train:  # as train_learned.yaml's (extends: replaces a top-level section whole)
+policy_training:  # as train_learned.yaml's (extends: replaces a top-level section whole)
   policy: Ours (correcting)
   dataset: standard_train
   episodes: 200

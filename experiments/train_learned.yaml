@@ -13,18 +13,18 @@ datasets:
   standard_val: {generate: {split: standard, subset: val}}
 evaluate: [standard_val]
 protocol: {folds: 2, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
-training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
+vision_training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
 vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
   - {label: Ours, type: learned, params: {random_init: true}}
-train:
+policy_training:
   policy: Ours
   dataset: standard_train
   episodes: 200
   # The paper's episodes have 100 images; 50 (the length of an evaluation fold) gives the
   # same 200 updates in half the time: 33 minutes on this 2-core machine (the checkpoint's
-  # run, docs/learned_policy.md). --set train.images_per_episode=100 runs the paper's setting.
+  # run, docs/learned_policy.md). --set policy_training.images_per_episode=100 runs the paper's setting.
   images_per_episode: 50
   validation_dataset: standard_val
   validate_every: 10

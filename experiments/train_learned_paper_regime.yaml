@@ -7,7 +7,7 @@ schema_version: 1
 extends: train_learned.yaml
 experiment: train_learned_paper_regime
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
-train:
+policy_training:
   policy: Ours
   dataset: standard_train
   episodes: 200

@@ -7,11 +7,11 @@
 # trains the paper's episodes of 100 images, 400 of them (docs/results.md, "A fair trial of
 # the paper's network in today's regime"). The best policy goes to checkpoints/paper.ckpt.
 #   curio-train experiments/train_paper.yaml [--set seed=S --set experiment=train_paper_seedS
-#                                             --set train.checkpoint=checkpoints/paper_seedS.ckpt]
+#                                             --set policy_training.checkpoint=checkpoints/paper_seedS.ckpt]
 #   curio-train experiments/train_paper.yaml --resume
 # The paper's "Adam for the whole model, learning rate 1e-4 decreasing by 0.99 after each
 # image" is read as the visual system's schedule (it is the part updated after each image;
-# training.learning_rate / lr_decay). The other reading, the policy's Adam at 1e-4 too, is
+# vision_training.learning_rate / lr_decay). The other reading, the policy's Adam at 1e-4 too, is
 # one key away: --set policies.0.params.learning_rate=1e-4.
 extends: train_learned.yaml
 experiment: train_paper
@@ -20,7 +20,7 @@ policies:
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false,
              learning_rate: 1.0e-2, gamma: 0.5}
-train:  # the paper's episodes of 100 images (extends: replaces a top-level section whole)
+policy_training:  # the paper's episodes of 100 images (extends: replaces a top-level section whole)
   policy: Ours (paper net)
   dataset: standard_train
   episodes: 400

@@ -9,7 +9,7 @@ policies:
   - label: Ours (paper net + self)
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false, self_weight: true}
-train:
+policy_training:
   policy: Ours (paper net + self)
   dataset: standard_train
   episodes: 200

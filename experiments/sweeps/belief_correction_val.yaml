@@ -14,7 +14,7 @@ datasets:
   standard_val: {generate: {split: standard, subset: val}}
 evaluate: [standard_val]
 protocol: {folds: 4, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50]}
-training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
+vision_training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
 vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:

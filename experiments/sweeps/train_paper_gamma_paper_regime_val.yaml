@@ -13,7 +13,7 @@ policies:
   - label: Ours (paper net)
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false, learning_rate: 3.0e-3}
-train:  # the sweeps' budget: 200 episodes (the final trainings run 400)
+policy_training:  # the sweeps' budget: 200 episodes (the final trainings run 400)
   policy: Ours (paper net)
   dataset: standard_train
   episodes: 200

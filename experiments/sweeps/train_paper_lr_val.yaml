@@ -14,7 +14,7 @@ policies:
   - label: Ours (paper net)
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false, gamma: 0.5}
-train:  # curio's network's sweep budget (train_learned.yaml's training)
+policy_training:  # curio's network's sweep budget (train_learned.yaml's training)
   policy: Ours (paper net)
   dataset: standard_train
   episodes: 200

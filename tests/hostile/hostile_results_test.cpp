@@ -69,9 +69,9 @@ TEST_F(HostileResults, LooseValuesAreRefusedWithTheirPlace) {
       {"seed: !custom 12\n", "explicit YAML tag '!custom' is not supported"},
       {"seed: 5\n---\nseed: 6\n", "a second YAML document"},
       {"output_dir: \"\"\n", "output_dir: is empty"},
-      {"training: {learning_rate: .inf}\n", "training.learning_rate: expected a finite number, got '.inf'"},
-      {"training: {learning_rate: 1e300}\n", "training.learning_rate: must lie in (0, 1], got 1e300"},
-      {"training: {enabled: \"no\"}\n", "training.enabled: expected true or false, got the quoted string 'no'"},
+      {"vision_training: {learning_rate: .inf}\n", "vision_training.learning_rate: expected a finite number, got '.inf'"},
+      {"vision_training: {learning_rate: 1e300}\n", "vision_training.learning_rate: must lie in (0, 1], got 1e300"},
+      {"vision_training: {enabled: \"no\"}\n", "vision_training.enabled: expected true or false, got the quoted string 'no'"},
   };
   int i = 0;
   for (const auto& [edit, needle] : edits) {

@@ -14,7 +14,7 @@ oracle: {type: clevr}
 policies:
   - {label: Untrained, type: learned, params: {random_init: true}}
   - {label: Trained, type: learned, params: {checkpoint: learned_tiny.ckpt}}
-train:
+policy_training:
   policy: Untrained
   dataset: tiny_train
   episodes: 40

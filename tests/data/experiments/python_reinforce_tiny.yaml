@@ -21,7 +21,7 @@ policies:
   - {label: Trained, type: python,
      params: {file: ../../../examples/python/reinforce_torch.py, class: Reinforce,
               checkpoint: reinforce_tiny.ckpt}}
-train:
+policy_training:
   policy: Untrained
   dataset: tiny_train
   episodes: 6

@@ -11,7 +11,7 @@ datasets:
   tiny: {generate: {split: standard, subset: test, count: 8, width: 120, height: 80}}
 evaluate: [tiny]
 protocol: {folds: 2, images_per_fold: 4, rounds: 8, recall_at: [1, 8], threshold_floor: 0.3}
-training: {min_labels_per_state: 1}
+vision_training: {min_labels_per_state: 1}
 vision: {type: clevr_features}
 oracle: {type: clevr}
 policies:
