@@ -12,19 +12,19 @@
 #include "mpi/mpi_group.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"curio-train: trains the policy named by the experiment's `train:` section over "
+  CLI::App app{"curio-train: trains the policy named by the experiment's `policy_training:` section over "
                "episodes of images (visual system reset each episode, A2C update after each), "
                "validates it, and writes the best checkpoint. The training state is saved "
                "after every batch; --resume continues a killed run exactly. Under mpirun the "
-               "episodes of each batch (train.batch_episodes) are spread over the ranks.\n"
-               "Example: curio-train experiments/train_learned.yaml --set train.episodes=20", "curio-train"};
+               "episodes of each batch (policy_training.batch_episodes) are spread over the ranks.\n"
+               "Example: curio-train experiments/train_learned.yaml --set policy_training.episodes=20", "curio-train"};
   std::string file;
   std::vector<std::string> sets;
   bool resume = false, force = false, allow_dirty = false, quiet = false;
   int stop_after = -1;
   int threads = -1;
-  app.add_option("experiment", file, "experiment YAML with a train: section")->required();
-  app.add_option("--set", sets, "override a key: --set train.episodes=20 (repeatable)")
+  app.add_option("experiment", file, "experiment YAML with a policy_training: section")->required();
+  app.add_option("--set", sets, "override a key: --set policy_training.episodes=20 (repeatable)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--resume", resume,

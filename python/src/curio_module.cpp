@@ -101,7 +101,7 @@ class Env {
         registry_(curio::PluginRegistry::default_directories()) {
     const curio::Experiment& e = experiment_;
     if (e.pretrain.present)
-      throw curio::ConfigError(file + ": curio.Env does not support pretrain: (Ours-Partial)");
+      throw curio::ConfigError(file + ": curio.Env does not support vision_pretraining: (Ours-Partial)");
     if (dataset.empty()) {
       if (e.evaluate.empty()) throw curio::ConfigError(file + ": evaluate: names no dataset");
       dataset = e.evaluate.front();

@@ -72,6 +72,12 @@ const std::vector<RenamedSection>& renamed_sections() {
   return renamed;
 }
 
+std::string previous_section_name(const std::string& name) {
+  for (const auto& r : renamed_sections())
+    if (name == r.name) return r.old_name;
+  return "";
+}
+
 std::string current_section_name(const std::string& key) {
   for (const auto& r : renamed_sections())
     if (key == r.old_name) return r.name;
@@ -79,9 +85,8 @@ std::string current_section_name(const std::string& key) {
 }
 
 std::string hashed_section_name(const std::string& key) {
-  for (const auto& r : renamed_sections())
-    if (key == r.name) return r.old_name;
-  return key;
+  const std::string previous = previous_section_name(key);
+  return previous.empty() ? key : previous;
 }
 
 }  // namespace curio

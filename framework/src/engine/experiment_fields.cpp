@@ -571,12 +571,12 @@ std::vector<Field<Experiment>> document_fields() {
                       "named datasets; each a path, or how to generate it", read_datasets),
       custom_field<E>("evaluate", "list of strings", "(required)",
                       "dataset names to evaluate every policy on", read_evaluate),
-      section_field("protocol", nullptr, &E::protocol, protocol_section(),
+      section_field("protocol", &E::protocol, protocol_section(),
                     "evaluation protocol (paper section 5.2)"),
-      section_field("vision_training", "training", &E::training, vision_training_section(),
+      section_field("vision_training", &E::training, vision_training_section(),
                     "visual-system updates after each image (paper appendix); formerly "
                     "`training:`"),
-      section_field("vision_pretraining", "pretrain", &E::pretrain, vision_pretraining_section(),
+      section_field("vision_pretraining", &E::pretrain, vision_pretraining_section(),
                     "start every fold with a visual system trained on a dataset's true labels "
                     "(Ours-Partial); formerly `pretrain:`"),
       custom_field<E>("vision", "slot", "(required)",
@@ -584,9 +584,9 @@ std::vector<Field<Experiment>> document_fields() {
       custom_field<E>("oracle", "slot", "{type: clevr}", "Oracle plug-in", read_oracle),
       custom_field<E>("policies", "list of slots", "(required)",
                       "question policies, each {label, type | path, params}", read_policies),
-      section_field("policy_training", "train", &E::train, policy_training_section(),
+      section_field("policy_training", &E::train, policy_training_section(),
                     "curio-train only: Algorithm 2 for one learning policy; formerly `train:`"),
-      section_field("sweep", nullptr, &E::sweep, sweep_section(),
+      section_field("sweep", &E::sweep, sweep_section(),
                     "the experiment (curio-run) or the training (curio-train) once per value of "
                     "one key, to choose a default on validation data (evaluated and validation "
                     "datasets must be generated train or val subsets)"),

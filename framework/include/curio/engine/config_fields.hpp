@@ -152,14 +152,16 @@ Field<T> custom_field(const char* key, const char* type, std::string default_doc
   return f;
 }
 
+std::string previous_section_name(const std::string& name);  // below, with the renames
+
 /// A nested mapping read into `member` by `section` when it is written (under its key, or
-/// under `old_key`, the name it had before; errors then name the key as written).
+/// under the name it had before, renamed_sections(); errors then name the key as written).
 template <class T, class S>
-Field<T> section_field(const char* key, const char* old_key, S T::*member,
-                       const Section<S>& section, const char* doc) {
+Field<T> section_field(const char* key, S T::*member, const Section<S>& section,
+                       const char* doc) {
   Field<T> f;
   f.doc = {key, "mapping", "", doc};
-  f.old_key = old_key ? old_key : "";
+  f.old_key = previous_section_name(key);
   f.children = section.docs();
   const std::vector<std::string> known = section.keys();
   f.read = [f_key = f.doc.key, f_old = f.old_key, member, &section, known](
@@ -192,6 +194,8 @@ struct RenamedSection {
   const char* old_name;  ///< training, pretrain, train
 };
 const std::vector<RenamedSection>& renamed_sections();
+/// The name a renamed section had before ("" for any other key).
+std::string previous_section_name(const std::string& name);
 /// The current name of a top-level key (an old name gives its new one; others as given).
 std::string current_section_name(const std::string& key);
 /// The name the computation hash spells a top-level key with: the old one, so that results
