@@ -464,13 +464,13 @@ void refuse_outputs_that_are_inputs(const Options& opt) {
 
 /// The plug-ins and the session on them, made together from the seed: an undo replaces
 /// all three.
-struct Agent {
+struct LiveSession {
   curio::PluginPtr<curio::Policy> policy;
   curio::PluginPtr<curio::VisualSystem> vision;
   std::unique_ptr<curio::AskSession> session;  ///< last: destroyed before the plug-ins it uses
 };
 
-/// Everything a dialog needs, in destruction order: the agent refers to the bound
+/// Everything a dialog needs, in destruction order: the live session refers to the bound
 /// plug-ins, which refer to the dataset.
 struct Dialog {
   curio::Dataset data;
@@ -479,9 +479,9 @@ struct Dialog {
   uint64_t seed = 0;
   std::string session_file, labels_file;
   bool export_always = false;
-  std::unique_ptr<Agent> agent;
+  std::unique_ptr<LiveSession> live;
 
-  curio::AskSession& session() const { return *agent->session; }
+  curio::AskSession& session() const { return *live->session; }
 
   /// After every change: the labels file when asked to keep it current, or once all is done.
   void export_labels() const {
@@ -491,8 +491,8 @@ struct Dialog {
 
   /// Fresh plug-ins from the seed and a session on them, the replies of `file` (when given)
   /// replayed; saving to the session file from then on.
-  std::unique_ptr<Agent> make_agent(const nlohmann::json* file, const std::string& source) const {
-    auto a = std::make_unique<Agent>();
+  std::unique_ptr<LiveSession> make_live(const nlohmann::json* file, const std::string& source) const {
+    auto a = std::make_unique<LiveSession>();
     a->policy = policy->make_policy(seed);
     a->vision = vision->make_vision(seed, *data.schema);
     curio::call_plugin(vision->name(), "prepare", [&] { a->vision->prepare(data.view); });
@@ -509,9 +509,9 @@ struct Dialog {
   /// before that reply; it is saved, and only then replaces the current one.
   void undo(int question_id) {
     const nlohmann::json before = nlohmann::json::parse(session().session_before_last(question_id).dump());
-    std::unique_ptr<Agent> fresh = make_agent(&before, session_file + " (undo)");
+    std::unique_ptr<LiveSession> fresh = make_live(&before, session_file + " (undo)");
     curio::write_file_atomic(session_file, fresh->session->session_json().dump(1) + "\n");
-    agent = std::move(fresh);
+    live = std::move(fresh);
   }
 };
 
@@ -549,7 +549,7 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   config.dialog_end = opt.dialog_end;
   config.threshold_floor = opt.threshold_floor;
   config.training = opt.training;
-  d.agent = d.make_agent(resume ? &saved : nullptr, opt.session);
+  d.live = d.make_live(resume ? &saved : nullptr, opt.session);
   // Written now, not at the first reply: an unwritable place fails before any work.
   curio::write_file_atomic(d.session_file, d.session().session_json().dump(1) + "\n");
   d.labels_file = labels_path(opt);
@@ -796,38 +796,73 @@ std::optional<int> id_field(const nlohmann::json& body, const char* key) {
 
 std::atomic<httplib::Server*> g_server{nullptr};
 
-int run_web(Dialog& d, const Options& opt) {
-  std::mutex mutex;       // one request at a time changes or reads the session
-  std::string broken;     // set when a plug-in failed half-way through a change
-  bool done_shown = d.session().done();  // the end was printed (or the session began done)
-  std::map<std::string, std::string> images;  // the only files /image/ serves
-  for (size_t i = 0; i < d.data.scenes.size(); ++i)
-    images[d.data.scenes[i].image_filename] = d.data.view.images[i].image_path;
+/// The web front end of one dialog (docs/ask.md): the page, the API over the session, and
+/// the dataset's images, one request at a time changing or reading the session.
+class WebFront {
+ public:
+  WebFront(Dialog& d, const Options& opt) : d_(d), opt_(opt), done_shown_(d.session().done()) {
+    for (size_t i = 0; i < d.data.scenes.size(); ++i)
+      images_[d.data.scenes[i].image_filename] = d.data.view.images[i].image_path;
+    set_limits();
+    server_.set_pre_routing_handler(
+        [this](const httplib::Request& req, httplib::Response& res) { return guard(req, res); });
+    route_reads();
+    route_changes();
+    route_errors();
+  }
 
-  httplib::Server server;
-  server.set_payload_max_length(kMaxBody);
-  // One request per connection: httplib keeps a connection open after a response even when
-  // the request's body was refused unread, and would then parse that body as requests. The
-  // page loses a millisecond a request by reconnecting.
-  server.set_keep_alive_max_count(1);
-  // A connection that sends nothing, or half a request, holds a worker until a timeout: the
-  // defaults (5 s each, 8 workers) let twenty idle connections stall the page for 20 d.session(). A
-  // request comes whole within milliseconds from a browser, and the pool is larger than
-  // the connections a browser opens, so a stray or hostile few cannot take every worker.
-  server.set_keep_alive_timeout(1);  // for the first request of a connection too
-  server.set_read_timeout(2, 0);
-  server.set_write_timeout(5, 0);
-  server.new_task_queue = [] { return new httplib::ThreadPool(64); };
-  server.set_pre_routing_handler([&](const httplib::Request& req, httplib::Response& res) {
-    if (refuse_body(req, res)) return httplib::Server::HandlerResponse::Handled;
-    if (!opt.token.empty()) {
+  /// Binds, prints the address, and serves until stopped (SIGINT, SIGTERM).
+  int run() {
+    int port = opt_.port;
+    if (port == 0) {
+      port = server_.bind_to_any_port(opt_.host);
+      if (port < 0) throw curio::Error("cannot listen on " + opt_.host + " (any port)");
+    } else if (!server_.bind_to_port(opt_.host, port)) {
+      throw curio::Error("cannot listen on " + opt_.host + ":" + std::to_string(port) +
+                         " (in use? pass another --port, or --port 0 for a free one)");
+    }
+    const std::string shown_host = opt_.host.find(':') != std::string::npos && opt_.host[0] != '['
+                                       ? "[" + opt_.host + "]" : opt_.host;
+    std::printf("curio-ask: open http://%s:%d/%s\n", shown_host.c_str(), port,
+                opt_.token.empty() ? "" : ("?token=" + percent_encoded(opt_.token)).c_str());
+    std::fflush(stdout);
+    g_server = &server_;
+    server_.listen_after_bind();
+    g_server = nullptr;
+    std::fprintf(stderr, "curio-ask: stopped; every reply is in %s\n", opt_.session.c_str());
+    return 0;
+  }
+
+ private:
+  using Handled = httplib::Server::HandlerResponse;
+
+  void set_limits() {
+    server_.set_payload_max_length(kMaxBody);
+    // One request per connection: httplib keeps a connection open after a response even when
+    // the request's body was refused unread, and would then parse that body as requests. The
+    // page loses a millisecond a request by reconnecting.
+    server_.set_keep_alive_max_count(1);
+    // A connection that sends nothing, or half a request, holds a worker until a timeout: the
+    // defaults (5 s each, 8 workers) let twenty idle connections stall the page for 20 s. A
+    // request comes whole within milliseconds from a browser, and the pool is larger than
+    // the connections a browser opens, so a stray or hostile few cannot take every worker.
+    server_.set_keep_alive_timeout(1);  // for the first request of a connection too
+    server_.set_read_timeout(2, 0);
+    server_.set_write_timeout(5, 0);
+    server_.new_task_queue = [] { return new httplib::ThreadPool(64); };
+  }
+
+  /// Before any route: the body rules, then the token, or without one this machine only.
+  Handled guard(const httplib::Request& req, httplib::Response& res) const {
+    if (refuse_body(req, res)) return Handled::Handled;
+    if (!opt_.token.empty()) {
       const std::string auth = req.get_header_value("Authorization");
-      const bool ok = same_secret(auth, "Bearer " + opt.token) ||
-                      same_secret(req.get_param_value("token"), opt.token);
+      const bool ok = same_secret(auth, "Bearer " + opt_.token) ||
+                      same_secret(req.get_param_value("token"), opt_.token);
       if (!ok) {
         res.set_header("WWW-Authenticate", "Bearer");
         reply_error(res, 401, "missing or wrong token (send Authorization: Bearer T or ?token=T)");
-        return httplib::Server::HandlerResponse::Handled;
+        return Handled::Handled;
       }
     } else if (req.get_header_value_count("Host") != 1 ||
                !names_this_machine(req.get_header_value("Host"))) {
@@ -838,48 +873,50 @@ int run_web(Dialog& d, const Options& opt) {
                                 ? "more than one Host header"
                                 : "the Host header must name this machine: localhost, 127.0.0.1 "
                                   "or [::1], with an optional :PORT");
-      return httplib::Server::HandlerResponse::Handled;
+      return Handled::Handled;
     }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
+    return Handled::Unhandled;
+  }
 
-  auto state = [&] {
-    ojson j = d.session().state_json();
-    j["labels_file"] = (d.export_always || d.session().done()) ? ojson(d.labels_file) : ojson(nullptr);
-    j["end"] = d.session().done() ? end_summary(d, opt) : ojson(nullptr);
+  ojson state() const {
+    ojson j = d_.session().state_json();
+    j["labels_file"] = (d_.export_always || d_.session().done()) ? ojson(d_.labels_file) : ojson(nullptr);
+    j["end"] = d_.session().done() ? end_summary(d_, opt_) : ojson(nullptr);
     return j;
-  };
-  // A change: checked, saved, applied, labels exported. 4xx when the request is wrong for the
-  // session, 500 when saving failed (nothing changed) or a plug-in failed (the server stops
-  // changing anything; a restart resumes from the file).
-  auto change = [&](httplib::Response& res, const std::function<void()>& apply) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!broken.empty()) return reply_error(res, 500, broken);
+  }
+
+  /// A change: checked, saved, applied, labels exported. 4xx when the request is wrong for
+  /// the session, 500 when saving failed (nothing changed) or a plug-in failed (the server
+  /// stops changing anything; a restart resumes from the file).
+  void change(httplib::Response& res, const std::function<void()>& apply) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!broken_.empty()) return reply_error(res, 500, broken_);
     try {
       apply();
     } catch (const curio::AskRequestError& e) {
       return reply_error(res, e.kind() == curio::AskRequestError::bad_reply ? 400 : 409, e.what());
     } catch (const curio::PluginError& e) {
-      broken = std::string("stopped after a plug-in error: ") + e.what() +
-               "; restart curio-ask to resume from the session file";
-      return reply_error(res, 500, broken);
+      broken_ = std::string("stopped after a plug-in error: ") + e.what() +
+                "; restart curio-ask to resume from the session file";
+      return reply_error(res, 500, broken_);
     } catch (const std::exception& e) {
       return reply_error(res, 500, std::string("nothing was changed: ") + e.what());
     }
-    const bool was_done = done_shown;
-    done_shown = d.session().done();
+    const bool was_done = done_shown_;
+    done_shown_ = d_.session().done();
     try {
-      d.export_labels();
+      d_.export_labels();
     } catch (const std::exception& e) {
       return reply_error(res, 500, std::string("the reply is saved, but the labels file could not be written: ") + e.what());
     }
     // Once, in the terminal that started the server: the page may be closed already.
-    if (done_shown && !was_done) print_end(end_summary(d, opt), true);
+    if (done_shown_ && !was_done) print_end(end_summary(d_, opt_), true);
     reply_json(res, 200, state());
-  };
-  // POST bodies must be JSON: besides catching mistakes, a cross-site page cannot send
-  // application/json without a CORS preflight, which this server never grants.
-  auto json_body = [](const httplib::Request& req, httplib::Response& res, nlohmann::json& out) {
+  }
+
+  /// POST bodies must be JSON: besides catching mistakes, a cross-site page cannot send
+  /// application/json without a CORS preflight, which this server never grants.
+  static bool json_body(const httplib::Request& req, httplib::Response& res, nlohmann::json& out) {
     if (req.get_header_value("Content-Type").rfind("application/json", 0) != 0) {
       reply_error(res, 415, "expected Content-Type: application/json");
       return false;
@@ -890,64 +927,37 @@ int run_web(Dialog& d, const Options& opt) {
       return false;
     }
     return true;
-  };
+  }
 
-  server.Get("/", [&](const httplib::Request&, httplib::Response& res) {
-    res.set_header("Cache-Control", "no-store");
-    res.set_header("Content-Security-Policy",
-                   "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
-                   "img-src 'self'; connect-src 'self'");
-    res.set_content(curio_ask::kPage, "text/html; charset=utf-8");
-  });
-  server.Get("/api/state", [&](const httplib::Request&, httplib::Response& res) {
-    std::lock_guard<std::mutex> lock(mutex);
-    reply_json(res, 200, state());
-  });
-  server.Get("/api/labels", [&](const httplib::Request&, httplib::Response& res) {
-    std::lock_guard<std::mutex> lock(mutex);
-    reply_json(res, 200, d.session().labels_json(true));
-  });
-  // Each change names what it acts on (the question, the image it leaves), so a request a
-  // browser or proxy resends is refused (409) instead of answering the next question or
-  // skipping the next image.
-  server.Post("/api/answer", [&](const httplib::Request& req, httplib::Response& res) {
-    nlohmann::json body;
-    if (!json_body(req, res, body)) return;
-    const std::optional<int> id = id_field(body, "question_id");
-    if (!id || !body.contains("answer") || !body["answer"].is_string())
-      return reply_error(res, 400, "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
-                                   "question.id of GET /api/state, CHOICE a string");
-    const std::string reply = body["answer"];
-    change(res, [&] { d.session().answer(*id, reply); });
-  });
-  server.Post("/api/next", [&](const httplib::Request& req, httplib::Response& res) {
-    nlohmann::json body;
-    if (!json_body(req, res, body)) return;
-    const std::optional<int> image = id_field(body, "image");
-    if (!image)
-      return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
-                                   "the image to leave");
-    change(res, [&] { d.session().next_image(*image); });
-  });
-  // Undo names the question whose reply it takes back, the last one answered (last.id of
-  // GET /api/state): a resent undo is refused instead of taking back the reply before it.
-  server.Post("/api/undo", [&](const httplib::Request& req, httplib::Response& res) {
-    nlohmann::json body;
-    if (!json_body(req, res, body)) return;
-    const std::optional<int> id = id_field(body, "question_id");
-    if (!id)
-      return reply_error(res, 400, "expected {\"question_id\": ID}: ID the last.id of GET /api/state, "
-                                   "the question whose reply to take back");
-    change(res, [&] { d.undo(*id); });
-  });
-  server.Get(R"(/image/(.*))", [&](const httplib::Request& req, httplib::Response& res) {
-    const std::string name = req.matches[1];
+  /// The page, the state, the labels and the images: nothing here changes the session.
+  void route_reads() {
+    server_.Get("/", [](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      res.set_header("Content-Security-Policy",
+                     "default-src 'self'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+                     "img-src 'self'; connect-src 'self'");
+      res.set_content(curio_ask::kPage, "text/html; charset=utf-8");
+    });
+    server_.Get("/api/state", [this](const httplib::Request&, httplib::Response& res) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reply_json(res, 200, state());
+    });
+    server_.Get("/api/labels", [this](const httplib::Request&, httplib::Response& res) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      reply_json(res, 200, d_.session().labels_json(true));
+    });
+    server_.Get(R"(/image/(.*))", [this](const httplib::Request& req, httplib::Response& res) {
+      serve_image(req.matches[1], res);
+    });
+  }
+
+  void serve_image(const std::string& name, httplib::Response& res) const {
     // Only the dataset's own images, by their plain names: never a path.
     if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos ||
         name.find("..") != std::string::npos)
       return reply_error(res, 400, "an image name is a plain file name");
-    const auto it = images.find(name);
-    if (it == images.end())
+    const auto it = images_.find(name);
+    if (it == images_.end())
       return reply_error(res, 404, "no image named " + curio::quoted_excerpt(name) + " in the dataset");
     std::string bytes;
     try {
@@ -957,44 +967,74 @@ int run_web(Dialog& d, const Options& opt) {
     }
     res.set_header("Cache-Control", "private, max-age=3600");
     res.set_content(bytes, mime_type(name));
-  });
-  // Routing errors (404, 413, malformed requests) get a JSON body too.
-  server.set_error_handler(httplib::Server::HandlerWithResponse(
-      [](const httplib::Request&, httplib::Response& res) {
-        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-        reply_error(res, res.status, res.status == 404 ? "not found" : "bad request");
-        return httplib::Server::HandlerResponse::Handled;
-      }));
-  server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
-    std::string what = "internal error";
-    try {
-      if (ep) std::rethrow_exception(ep);
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
-    reply_error(res, 500, what);
-  });
-
-  int port = opt.port;
-  if (port == 0) {
-    port = server.bind_to_any_port(opt.host);
-    if (port < 0) throw curio::Error("cannot listen on " + opt.host + " (any port)");
-  } else if (!server.bind_to_port(opt.host, port)) {
-    throw curio::Error("cannot listen on " + opt.host + ":" + std::to_string(port) +
-                       " (in use? pass another --port, or --port 0 for a free one)");
   }
-  const std::string shown_host = opt.host.find(':') != std::string::npos && opt.host[0] != '['
-                                     ? "[" + opt.host + "]" : opt.host;
-  std::printf("curio-ask: open http://%s:%d/%s\n", shown_host.c_str(), port,
-              opt.token.empty() ? "" : ("?token=" + percent_encoded(opt.token)).c_str());
-  std::fflush(stdout);
-  g_server = &server;
-  server.listen_after_bind();
-  g_server = nullptr;
-  std::fprintf(stderr, "curio-ask: stopped; every reply is in %s\n", opt.session.c_str());
-  return 0;
-}
+
+  /// Each change names what it acts on (the question, the image it leaves), so a request a
+  /// browser or proxy resends is refused (409) instead of answering the next question or
+  /// skipping the next image.
+  void route_changes() {
+    server_.Post("/api/answer", [this](const httplib::Request& req, httplib::Response& res) {
+      nlohmann::json body;
+      if (!json_body(req, res, body)) return;
+      const std::optional<int> id = id_field(body, "question_id");
+      if (!id || !body.contains("answer") || !body["answer"].is_string())
+        return reply_error(res, 400, "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
+                                     "question.id of GET /api/state, CHOICE a string");
+      const std::string reply = body["answer"];
+      change(res, [&] { d_.session().answer(*id, reply); });
+    });
+    server_.Post("/api/next", [this](const httplib::Request& req, httplib::Response& res) {
+      nlohmann::json body;
+      if (!json_body(req, res, body)) return;
+      const std::optional<int> image = id_field(body, "image");
+      if (!image)
+        return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
+                                     "the image to leave");
+      change(res, [&] { d_.session().next_image(*image); });
+    });
+    // Undo names the question whose reply it takes back, the last one answered (last.id of
+    // GET /api/state): a resent undo is refused instead of taking back the reply before it.
+    server_.Post("/api/undo", [this](const httplib::Request& req, httplib::Response& res) {
+      nlohmann::json body;
+      if (!json_body(req, res, body)) return;
+      const std::optional<int> id = id_field(body, "question_id");
+      if (!id)
+        return reply_error(res, 400, "expected {\"question_id\": ID}: ID the last.id of GET /api/state, "
+                                     "the question whose reply to take back");
+      change(res, [&] { d_.undo(*id); });
+    });
+  }
+
+  /// Routing errors (404, 413, malformed requests) and exceptions get a JSON body too.
+  void route_errors() {
+    server_.set_error_handler(httplib::Server::HandlerWithResponse(
+        [](const httplib::Request&, httplib::Response& res) {
+          if (!res.body.empty()) return Handled::Unhandled;
+          reply_error(res, res.status, res.status == 404 ? "not found" : "bad request");
+          return Handled::Handled;
+        }));
+    server_.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+      std::string what = "internal error";
+      try {
+        if (ep) std::rethrow_exception(ep);
+      } catch (const std::exception& e) {
+        what = e.what();
+      } catch (...) {
+      }
+      reply_error(res, 500, what);
+    });
+  }
+
+  Dialog& d_;
+  const Options& opt_;
+  std::mutex mutex_;     // one request at a time changes or reads the session
+  std::string broken_;   // set when a plug-in failed half-way through a change
+  bool done_shown_;      // the end was printed (or the session began done)
+  std::map<std::string, std::string> images_;  // the only files /image/ serves
+  httplib::Server server_;
+};
+
+int run_web(Dialog& d, const Options& opt) { return WebFront(d, opt).run(); }
 
 /// SIGINT and SIGTERM stop the server between requests. They are taken by a thread with
 /// sigwait (blocked everywhere else), because stopping the server is not async-signal-safe.

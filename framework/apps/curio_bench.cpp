@@ -6,11 +6,12 @@
 //      stub environment's step;
 //   B  one advantage actor-critic update over a T-round dialog, per round;
 //   C  50 full-batch Adam steps of the visual system's four attribute heads;
-//   D  the Entropy baseline's bookkeeping (its choose() and the memory update), rounds/s;
+//   D  the Entropy baseline's round (its choose(), the composed question, the stub Oracle's
+//      reply, f_o and observe()), rounds/s;
 //   P  (only when named) a Python policy's cost per round beside the C++ Entropy plug-in,
 //      and a constant Python policy's: the cost of crossing into Python (docs/python.md).
-// A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, so what is
-// timed is what an experiment runs.
+// A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, in the
+// engine's own dialog (EpisodeDialog), so what is timed is what an experiment runs.
 // One diagnostic is not a timing: S measures how alike the paper network's graph
 // convolutions make the objects (over-smoothing), untrained or for a --checkpoint.
 #include <sys/resource.h>
@@ -23,6 +24,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -126,7 +128,7 @@ json measured(const Options& o, const std::function<json()>& bench) {
   return result;
 }
 
-// ---- the dialog environment stub (the reference's, in curio's types) ------------------------
+// ---- the dialog environment stub (the reference's, played by the engine's dialog) ----------
 
 // The reference's attribute sizes: shape 3, color 6, material 2, size 2.
 curio::AttributeSchema bench_schema() {
@@ -144,63 +146,83 @@ curio::AttributeSchema bench_schema() {
   return s;
 }
 
-// One image of K objects: random boxes in a unit image, random true states. The memory is
-// curio's: every entry starts uniform (the visual system's beliefs enter it only as one-hot
-// entries, docs/semantics.md) and a valid answer makes the target entry one-hot. A target
-// answer is valid with probability 0.9, a reference answer with 0.8; the reward is the drop
-// in total entropy, minus 0.1 for an invalid question.
-class StubImage {
+// One image of K objects: random boxes in a unit image, random true states. The dialog is the
+// engine's own (EpisodeDialog): the memory starts uniform (the stub's visual system is
+// blind, and the visual system's beliefs enter the memory only as one-hot entries,
+// docs/semantics.md), and a valid answer makes the target entry one-hot. The stub Oracle
+// answers a target validly with probability 0.9, a reference with 0.8; the reward is the
+// engine's, the gain in recall.
+class StubWorld {
  public:
-  StubImage(const curio::AttributeSchema& schema, int k, curio::Rng& rng) : schema_(schema) {
+  StubWorld(const curio::AttributeSchema& schema, int k, curio::Rng& rng)
+      : schema_(schema), vision_(schema) {
+    image_.width = image_.height = 1;
+    truth_.schema = std::make_shared<const curio::AttributeSchema>(schema);
     for (int i = 0; i < k; ++i) {
       const double x = 0.8 * rng.uniform(), y = 0.8 * rng.uniform();
-      boxes_.push_back({x, y, x + 0.05 + 0.15 * rng.uniform(), y + 0.05 + 0.15 * rng.uniform()});
-      std::vector<int> truth;
-      for (const curio::Concept& c : schema.concepts) truth.push_back(rng.below(c.size()));
-      truth_.push_back(truth);
+      image_.boxes.push_back({x, y, x + 0.05 + 0.15 * rng.uniform(), y + 0.05 + 0.15 * rng.uniform()});
+      curio::SceneObject object;
+      for (const curio::Concept& c : schema.concepts) object.states.push_back(rng.below(c.size()));
+      truth_.objects.push_back(object);
     }
   }
-  void reset() {
-    memory_.reset(schema_, static_cast<int>(boxes_.size()));
-    entropy_ = total_entropy();
+  /// The agent of `policy` with the stub's blind visual system.
+  curio::Agent agent(curio::Policy* policy, const std::string& name) {
+    return {policy, &vision_, name, "uniform"};
   }
-  curio::RoundState state(int round, int budget) const {
-    curio::RoundState s;
-    s.memory = &memory_;
-    s.boxes = &boxes_;
-    s.image_width = 1;
-    s.image_height = 1;
-    s.round = round;
-    s.budget = budget;
-    return s;
+  /// A dialog of `rounds` rounds per image, never ending early (the reference's stub plays
+  /// every round), over `images` images.
+  static curio::RolloutOptions options(int rounds, bool training) {
+    curio::RolloutOptions ro;
+    ro.rounds = rounds;
+    ro.dialog_end = curio::DialogEnd::budget;
+    ro.training.enabled = false;
+    ro.training_policy = training;
+    return ro;
   }
-  // Applies the answer to `c` and returns the reward; `answer` says whether it was valid.
-  double step(const curio::QuestionChoice& c, curio::Rng& rng, curio::Answer& answer) {
+  void begin_image(curio::EpisodeDialog& dialog) const { dialog.begin_image(image_, &truth_, 0); }
+  /// The stub Oracle's reply to `c`.
+  curio::Answer reply(const curio::QuestionChoice& c, curio::Rng& rng) const {
     const bool target_ok = rng.uniform() < 0.9;
     const bool reference_ok = c.reference >= 0 && rng.uniform() < 0.8;
     (void)reference_ok;  // the reference only matters to the stub's feature channels
-    if (target_ok) memory_.apply_answer(c.target, c.concept_index, truth_[c.target][c.concept_index]);
-    answer.kind = target_ok ? curio::ReplyKind::answer : curio::ReplyKind::invalid_question;
-    const double h = total_entropy();
-    const double reward = (entropy_ - h) - (target_ok ? 0.0 : 0.1);
-    entropy_ = h;
-    return reward;
+    curio::Answer a;
+    if (!target_ok) return a;  // invalid_question
+    a.kind = curio::ReplyKind::answer;
+    a.concept_index = c.concept_index;
+    a.state = truth_.objects[static_cast<size_t>(c.target)].states[static_cast<size_t>(c.concept_index)];
+    a.value = schema_.concepts[static_cast<size_t>(c.concept_index)].states[static_cast<size_t>(a.state)];
+    return a;
   }
-  int objects() const { return static_cast<int>(boxes_.size()); }
+  /// One round: the dialog's policy chooses, the stub Oracle answers, f_o, the policy observes.
+  curio::RoundRecord round(curio::EpisodeDialog& dialog, curio::Rng& rng) const {
+    const curio::Question& q = dialog.ask();
+    return dialog.answer(reply(q.choice, rng));
+  }
+  int objects() const { return static_cast<int>(image_.boxes.size()); }
   int concepts() const { return schema_.num_concepts(); }
 
  private:
-  double total_entropy() const {
-    double s = 0.0;
-    for (int k = 0; k < memory_.num_objects(); ++k)
-      for (int a = 0; a < memory_.num_concepts(); ++a) s += memory_.entropy(k, a);
-    return s;
-  }
+  // Uniform beliefs: f_v leaves the memory uniform.
+  class UniformVision final : public curio::VisualSystem {
+   public:
+    explicit UniformVision(const curio::AttributeSchema& schema) : schema_(schema) {}
+    void configure(const curio::PluginConfig&, const curio::AttributeSchema&) override {}
+    void prepare(const curio::DatasetRef&) override {}
+    void reset(uint64_t) override {}
+    void predict(const curio::ImageRef& image, curio::VisualGraph& out) override {
+      out.resize(schema_, static_cast<int>(image.boxes.size()));
+    }
+    void train(const curio::TrainingRequest&) override {}
+
+   private:
+    const curio::AttributeSchema& schema_;
+  };
+
   const curio::AttributeSchema& schema_;
-  std::vector<curio::Box> boxes_;
-  std::vector<std::vector<int>> truth_;
-  curio::GraphMemory memory_;
-  double entropy_ = 0.0;
+  UniformVision vision_;
+  curio::ImageRef image_;
+  curio::Scene truth_;
 };
 
 // ---- plug-ins --------------------------------------------------------------------------------
@@ -255,29 +277,26 @@ std::string learned_params(const std::string& arch, double epsilon) {
 json bench_a(const Options& o, const Plugins& plugins, const std::string& arch, int k) {
   const curio::AttributeSchema schema = bench_schema();
   curio::Rng env_rng(1), policy_rng(2);
-  StubImage image(schema, k, env_rng);
+  StubWorld world(schema, k, env_rng);
   auto policy = plugins.policy("learned", learned_params(arch, 0.0), 3);
+  const curio::Agent agent = world.agent(policy.get(), "learned");
+  const curio::RolloutOptions ro = StubWorld::options(o.rounds, false);
   std::vector<double> t_policy, t_round;
-  curio::Answer answer;
   for (int ep = 0; ep < o.warm + o.episodes_a; ++ep) {
-    policy->begin_episode({1, false, static_cast<uint64_t>(ep)});
-    policy->begin_image(image.objects(), image.concepts());
-    image.reset();
-    for (int t = 1; t <= o.rounds; ++t) {
+    curio::EpisodeDialog dialog(schema, agent, ro, 1, static_cast<uint64_t>(ep));
+    world.begin_image(dialog);
+    while (!dialog.done()) {
+      // The policy chooses here, outside the dialog, so that its forward pass is timed alone.
       const auto t0 = Clock::now();
-      const curio::QuestionChoice c = policy->choose(image.state(t, o.rounds), policy_rng);
+      const curio::QuestionChoice c = policy->choose(dialog.state(), policy_rng);
       const double ms_policy = ms_since(t0);
-      curio::RoundOutcome out;
-      out.reward = image.step(c, env_rng, answer);
-      out.answer = &answer;
-      out.dialog_over = t == o.rounds;
-      policy->observe(out);
+      dialog.answer(world.reply(dialog.ask(c).choice, env_rng));
       if (ep >= o.warm) {
         t_policy.push_back(ms_policy);
         t_round.push_back(ms_since(t0));
       }
     }
-    policy->end_episode();
+    dialog.end_episode();
   }
   return {{"bench", "A"}, {"arch", arch}, {"K", k}, {"T", o.rounds},
           {"policy_ms_per_round", median(t_policy)}, {"round_with_env_ms", median(t_round)},
@@ -288,29 +307,23 @@ json bench_a(const Options& o, const Plugins& plugins, const std::string& arch, 
 
 json bench_b(const Options& o, const Plugins& plugins, const std::string& arch, int k) {
   const curio::AttributeSchema schema = bench_schema();
-  curio::Rng env_rng(1), policy_rng(2);
-  StubImage image(schema, k, env_rng);
+  curio::Rng env_rng(1);
+  StubWorld world(schema, k, env_rng);
   auto policy = plugins.policy("learned", learned_params(arch, 0.1), 3);
+  const curio::Agent agent = world.agent(policy.get(), "learned");
+  const curio::RolloutOptions ro = StubWorld::options(o.rounds, true);
   std::vector<double> total, forward, backward;
-  curio::Answer answer;
   for (int ep = 0; ep < o.warm + o.episodes_b; ++ep) {
     const auto t0 = Clock::now();
-    policy->begin_episode({1, true, static_cast<uint64_t>(ep)});
-    policy->begin_image(image.objects(), image.concepts());
-    image.reset();
-    curio::RoundOutcome out;
-    for (int t = 1; t <= o.rounds; ++t) {
-      const curio::QuestionChoice c = policy->choose(image.state(t, o.rounds), policy_rng);
-      out.reward = image.step(c, env_rng, answer);
-      out.answer = &answer;
-      out.dialog_over = t == o.rounds;
-      if (!out.dialog_over) policy->observe(out);
-    }
+    curio::EpisodeDialog dialog(schema, agent, ro, 1, static_cast<uint64_t>(ep));
+    world.begin_image(dialog);
+    for (int t = 1; t < o.rounds; ++t) world.round(dialog, env_rng);
+    const curio::Answer last = world.reply(dialog.ask().choice, env_rng);
     const double ms_forward = ms_since(t0);
     // The last observe() closes the dialog: the loss and its backward pass through time;
     // end_episode() takes the Adam step.
-    policy->observe(out);
-    policy->end_episode();
+    dialog.answer(last);
+    dialog.end_episode();
     const double ms_total = ms_since(t0);
     if (ep >= o.warm) {
       total.push_back(ms_total / o.rounds);
@@ -353,60 +366,35 @@ json bench_c(const Options& o, int n, bool float_products) {
 
 // ---- D: the Entropy baseline's bookkeeping ---------------------------------------------------
 
-json bench_d(const Options& o, const Plugins& plugins, int k) {
-  const curio::AttributeSchema schema = bench_schema();
-  curio::Rng env_rng(1), policy_rng(2);
-  StubImage image(schema, k, env_rng);
-  auto policy = plugins.policy("entropy", "{}", 3);
-  curio::Answer answer;
-  std::vector<double> rates;
-  for (int rep = 0; rep <= o.reps_d; ++rep) {
-    const auto t0 = Clock::now();
-    for (int r = 0; r < o.rounds_d; ++r) {
-      if (r % o.rounds == 0) {
-        image.reset();
-        policy->begin_image(image.objects(), image.concepts());
-      }
-      const curio::QuestionChoice c = policy->choose(image.state(r % o.rounds + 1, o.rounds),
-                                                     policy_rng);
-      image.step(c, env_rng, answer);
-    }
-    if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
-  }
-  const double r = median(rates);
-  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", r},
-          {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
-}
-
-// ---- P: a Python policy beside the C++ Entropy plug-in ---------------------------------------
-
-// Microseconds per round of D's loop (choose, the stub's step) plus observe(), with `policy`.
+// Microseconds per round of the stub's dialogs with `policy`: its choose(), the composed
+// question, the stub Oracle, f_o and observe(), a new image every T rounds.
 double us_per_round(curio::Policy& policy, const Options& o, int k) {
   const curio::AttributeSchema schema = bench_schema();
-  curio::Rng env_rng(1), policy_rng(2);
-  StubImage image(schema, k, env_rng);
-  curio::Answer answer;
-  curio::Question question;
+  curio::Rng env_rng(1);
+  StubWorld world(schema, k, env_rng);
+  const curio::Agent agent = world.agent(&policy, "bench");
+  const curio::RolloutOptions ro = StubWorld::options(o.rounds, false);
   std::vector<double> rates;
   for (int rep = 0; rep <= o.reps_d; ++rep) {
+    curio::EpisodeDialog dialog(schema, agent, ro, o.rounds_d / o.rounds + 1, 3);
     const auto t0 = Clock::now();
     for (int r = 0; r < o.rounds_d; ++r) {
-      if (r % o.rounds == 0) {
-        image.reset();
-        policy.begin_image(image.objects(), image.concepts());
-      }
-      question.choice = policy.choose(image.state(r % o.rounds + 1, o.rounds), policy_rng);
-      curio::RoundOutcome outcome;
-      outcome.question = &question;
-      outcome.answer = &answer;
-      outcome.reward = image.step(question.choice, env_rng, answer);
-      outcome.dialog_over = (r + 1) % o.rounds == 0;
-      policy.observe(outcome);
+      if (r % o.rounds == 0) world.begin_image(dialog);
+      world.round(dialog, env_rng);
     }
     if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
   }
   return 1e6 / median(rates);
 }
+
+json bench_d(const Options& o, const Plugins& plugins, int k) {
+  auto policy = plugins.policy("entropy", "{}", 3);
+  const double us = us_per_round(*policy, o, k);
+  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", 1e6 / us},
+          {"us_per_round", us}, {"n_reps", o.reps_d}};
+}
+
+// ---- P: a Python policy beside the C++ Entropy plug-in ---------------------------------------
 
 json bench_p(const Options& o, const Plugins& plugins, int k) {
   const auto python = [&](const std::string& spec) {
@@ -449,9 +437,9 @@ double object_similarity(const curio::nn::Matrix& m, int concepts) {
   return n ? sum / n : 0.0;
 }
 
-// S on real dialogs: the greedy paper network plays run_episode on the first --S-images
-// images of --data (its own visual system learning as in an evaluation fold), and every
-// round's similarities are read right after its choice.
+// S: the greedy paper network's similarities, read right after each choice. On real dialogs
+// it plays run_episode on the first --S-images images of --data (its own visual system
+// learning as in an evaluation fold).
 class RecordingPolicy final : public curio::Policy {
  public:
   RecordingPolicy(curio::learned::LearnedPolicy& inner, curio::learned::PaperNet& net, int concepts)
@@ -500,23 +488,24 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
   auto oracle = ob.make_oracle(1);
   curio::call_plugin(vb.name(), "prepare", [&] { vision->prepare(data.view); });
   RecordingPolicy rec(policy, net, data.schema->num_concepts());
-  const curio::Agent agent{&rec, vision.get(), oracle.get(), "learned", vb.name(), ob.name()};
+  const curio::Agent agent{&rec, vision.get(), "learned", vb.name()};
+  const curio::Environment env{&data, oracle.get(), ob.name()};
   std::vector<int> images;
   for (int i = 0; i < std::min(o.s_images, data.size()); ++i) images.push_back(i);
   curio::RolloutOptions ro;
   ro.rounds = o.rounds;
-  curio::run_episode(data, images, agent, ro, 2018);
+  curio::run_episode(env, images, agent, ro, 2018);
   return {{"bench", "S"}, {"data", o.data}, {"vision", vb.name()},
           {"images", images.size()}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},
           {"cos_conv2", median(rec.c2)}, {"target_entropy", median(rec.ent)},
           {"n_rounds", rec.h.size()}};
 }
 
-// Greedy dialogs on the stub environment; per round the similarity of the objects' LSTM
-// states and of the target branch's two convolution outputs, and the normalised entropy of
-// the target distribution (1: the network cannot tell the entries apart).
-json bench_s(const Options& o, const Plugins& plugins, const std::string& checkpoint,
-             bool self_weight, int k) {
+// The paper network, untrained (with or without self weights) or from `checkpoint`, whose
+// architecture code (0 curio, 1 paper, 2 paper with self weights) then decides `self_weight`.
+std::unique_ptr<curio::learned::LearnedPolicy> paper_policy(const Plugins& plugins,
+                                                            const std::string& checkpoint,
+                                                            bool& self_weight) {
   const auto paper_config = [&](bool sw) {
     return plugins.config("learned",
                           std::string("{random_init: true, architecture: paper, "
@@ -531,7 +520,6 @@ json bench_s(const Options& o, const Plugins& plugins, const std::string& checkp
     std::ostringstream b;
     b << in.rdbuf();
     bytes = b.str();
-    // The architecture code (0 curio, 1 paper, 2 paper with self weights) decides the network.
     curio::learned::LearnedPolicy probe;
     for (const bool sw : {false, true}) {
       probe.configure(paper_config(sw));
@@ -544,47 +532,50 @@ json bench_s(const Options& o, const Plugins& plugins, const std::string& checkp
       }
     }
   }
-  curio::learned::LearnedPolicy policy;
-  policy.configure(paper_config(self_weight));
-  if (!bytes.empty()) policy.load_state(bytes);
-  auto& net = dynamic_cast<curio::learned::PaperNet&>(policy.net());
-  if (!o.data.empty()) {
-    json j = bench_s_on_images(o, plugins, policy, net);
-    j["checkpoint"] = checkpoint.empty() ? "untrained" : checkpoint;
-    j["self_weight"] = self_weight;
-    return j;
-  }
+  auto policy = std::make_unique<curio::learned::LearnedPolicy>();
+  policy->configure(paper_config(self_weight));
+  if (!bytes.empty()) policy->load_state(bytes);
+  return policy;
+}
+
+// Greedy dialogs on the stub environment, a fresh image each.
+json bench_s_on_stub(const Options& o, RecordingPolicy& rec, int k) {
   const curio::AttributeSchema schema = bench_schema();
-  curio::Rng env_rng(1), policy_rng(2);
-  curio::Answer answer;
-  std::vector<double> h, c1, c2, ent;
+  curio::Rng env_rng(1);
+  const curio::RolloutOptions ro = StubWorld::options(o.rounds, false);
   for (int ep = 0; ep < o.episodes_a; ++ep) {
-    StubImage image(schema, k, env_rng);
-    policy.begin_episode({1, false, static_cast<uint64_t>(ep)});
-    policy.begin_image(image.objects(), image.concepts());
-    image.reset();
-    for (int t = 1; t <= o.rounds; ++t) {
-      const curio::QuestionChoice c = policy.choose(image.state(t, o.rounds), policy_rng);
-      const curio::learned::PaperRound& r = net.round(net.rounds() - 1);
-      h.push_back(object_similarity(r.lstm.h, image.concepts()));
-      c1.push_back(object_similarity(r.t1.out, image.concepts()));
-      c2.push_back(object_similarity(r.t2.out, image.concepts()));
-      double e = 0.0;
-      for (int q = 0; q < r.pi.size(); ++q)
-        if (r.pi(q) > 0) e -= r.pi(q) * std::log(r.pi(q));
-      ent.push_back(e / std::log(static_cast<double>(r.pi.size())));
-      curio::RoundOutcome out;
-      out.reward = image.step(c, env_rng, answer);
-      out.answer = &answer;
-      out.dialog_over = t == o.rounds;
-      policy.observe(out);
-    }
-    policy.end_episode();
+    StubWorld world(schema, k, env_rng);
+    const curio::Agent agent = world.agent(&rec, "learned");
+    curio::EpisodeDialog dialog(schema, agent, ro, 1, static_cast<uint64_t>(ep));
+    world.begin_image(dialog);
+    while (!dialog.done()) world.round(dialog, env_rng);
+    dialog.end_episode();
   }
-  return {{"bench", "S"}, {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
-          {"self_weight", self_weight}, {"K", k}, {"cos_lstm", median(h)},
-          {"cos_conv1", median(c1)}, {"cos_conv2", median(c2)},
-          {"target_entropy", median(ent)}, {"n_rounds", h.size()}};
+  return {{"bench", "S"}, {"K", k}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},
+          {"cos_conv2", median(rec.c2)}, {"target_entropy", median(rec.ent)},
+          {"n_rounds", rec.h.size()}};
+}
+
+// Per round the similarity of the objects' LSTM states and of the target branch's two
+// convolution outputs, and the normalised entropy of the target distribution (1: the
+// network cannot tell the entries apart); on the stub, or on --data's images.
+json bench_s(const Options& o, const Plugins& plugins, const std::string& checkpoint,
+             bool self_weight, int k) {
+  const auto policy = paper_policy(plugins, checkpoint, self_weight);
+  auto& net = dynamic_cast<curio::learned::PaperNet&>(policy->net());
+  const json head = {{"bench", "S"}, {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
+                     {"self_weight", self_weight}};
+  json j;
+  if (o.data.empty()) {
+    RecordingPolicy rec(*policy, net, bench_schema().num_concepts());
+    j = bench_s_on_stub(o, rec, k);
+  } else {
+    j = bench_s_on_images(o, plugins, *policy, net);
+  }
+  json out = head;  // the fields in their old order: bench, checkpoint, self_weight, then the rest
+  for (auto it = j.begin(); it != j.end(); ++it)
+    if (it.key() != "bench") out[it.key()] = it.value();
+  return out;
 }
 
 json env_line(const Options& o) {
@@ -601,6 +592,94 @@ json env_line(const Options& o) {
           {"threads", o.threads}};
 }
 
+/// The command line's options, into `o`.
+void add_options(CLI::App& app, Options& o) {
+  app.add_option("--bench", o.benches,
+                 "workloads to run (A B C D; S, the over-smoothing diagnostic, and P, a "
+                 "Python policy beside the C++ Entropy plug-in, only when named)")
+      ->check(CLI::IsMember({"A", "B", "C", "D", "S", "P"}));
+  app.add_option("--python-policy", o.python_policy,
+                 "P: the Python policy, FILE:CLASS (the python plug-in's file and class)")
+      ->capture_default_str();
+  app.add_option("--checkpoint", o.checkpoints,
+                 "S: paper-network checkpoints to measure besides the untrained networks")
+      ->check(CLI::ExistingFile);
+  app.add_option("--data", o.data,
+                 "S: play real dialogs on this dataset's first --S-images images (e.g. the "
+                 "Standard val split) instead of stub images")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--vision", o.vision, "S with --data: the visual system plug-in")
+      ->capture_default_str();
+  app.add_option("--vision-param", o.vision_params, "S with --data: a vision parameter key=value");
+  app.add_option("--S-images", o.s_images, "S with --data: images played (one episode)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--threads", o.threads,
+                 "thread counts to report; curio's kernels run on one thread each (curio-run "
+                 "and curio-train parallelise across folds and episodes), so only 1 is timed")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--K", o.ks, "objects per image (A, B, D)")->check(CLI::Range(1, 64));
+  app.add_option("--arch", o.architectures, "policy networks for A and B (paper curio)")
+      ->check(CLI::IsMember({"paper", "curio"}));
+  app.add_option("--T", o.rounds, "dialog rounds")->check(CLI::Range(1, 10000));
+  app.add_option("--episodes-A", o.episodes_a, "timed dialogs of A")->check(CLI::PositiveNumber);
+  app.add_option("--episodes-B", o.episodes_b, "timed updates of B")->check(CLI::PositiveNumber);
+  app.add_option("--N", o.ns, "labelled objects for C")->check(CLI::Range(1, 1000000));
+  app.add_option("--D", o.d, "feature width for C")->check(CLI::Range(1, 100000));
+  app.add_option("--H", o.h, "hidden width for C")->check(CLI::Range(1, 100000));
+  app.add_option("--steps", o.steps, "Adam steps per repetition of C")->check(CLI::PositiveNumber);
+  app.add_option("--reps-C", o.reps_c, "timed repetitions of C")->check(CLI::PositiveNumber);
+  app.add_option("--rounds-D", o.rounds_d, "rounds per repetition of D")->check(CLI::PositiveNumber);
+  app.add_option("--reps-D", o.reps_d, "timed repetitions of D")->check(CLI::PositiveNumber);
+  app.add_option("--max-other", o.max_other,
+                 "rerun a benchmark (after 10 s) while other processes used more cores than this");
+  app.add_option("--tries", o.tries, "most runs of one benchmark")->check(CLI::PositiveNumber);
+  app.add_flag("--quick", o.quick, "a smoke test: few repetitions");
+}
+
+/// Every benchmark `o` names, one JSON line each, after the machine's line.
+void run_benches(const Options& o) {
+  curio::setup_logging("warn");
+  const auto emit = [](const json& j) { std::printf("%s\n", j.dump().c_str()); std::fflush(stdout); };
+  emit(env_line(o));
+  const Plugins plugins;
+  const auto wants = [&](const char* b) {
+    return std::find(o.benches.begin(), o.benches.end(), b) != o.benches.end();
+  };
+  for (const int threads : o.threads) {
+    if (threads != 1) {
+      emit({{"bench", "note"}, {"threads", threads},
+            {"text", "not timed: curio's kernels are single-threaded"}});
+      continue;
+    }
+    const auto tagged = [&](json j) {
+      json out = {{"bench", j["bench"]}, {"threads", 1}};
+      for (auto it = j.begin(); it != j.end(); ++it)
+        if (it.key() != "bench") out[it.key()] = it.value();
+      return out;
+    };
+    for (const int k : o.ks)
+      for (const std::string& arch : o.architectures) {
+        if (wants("A")) emit(tagged(measured(o, [&] { return bench_a(o, plugins, arch, k); })));
+        if (wants("B")) emit(tagged(measured(o, [&] { return bench_b(o, plugins, arch, k); })));
+      }
+    if (wants("C"))
+      for (const int n : o.ns)
+        for (const bool f : {false, true})
+          emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
+    if (wants("D"))
+      for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
+    if (wants("P"))
+      for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_p(o, plugins, k); })));
+    if (wants("S"))
+      for (const int k : o.ks) {
+        emit(tagged(bench_s(o, plugins, "", false, k)));
+        emit(tagged(bench_s(o, plugins, "", true, k)));
+        for (const std::string& ckpt : o.checkpoints)
+          emit(tagged(bench_s(o, plugins, ckpt, false, k)));
+      }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -612,46 +691,7 @@ int main(int argc, char** argv) {
         "prints one JSON object per line, in the PyTorch reference's field names "
         "(docs/performance.md).", "curio-bench"};
     app.footer("Example: curio-bench --bench A B --K 7 --quick");
-    app.add_option("--bench", o.benches,
-                   "workloads to run (A B C D; S, the over-smoothing diagnostic, and P, a "
-                   "Python policy beside the C++ Entropy plug-in, only when named)")
-        ->check(CLI::IsMember({"A", "B", "C", "D", "S", "P"}));
-    app.add_option("--python-policy", o.python_policy,
-                   "P: the Python policy, FILE:CLASS (the python plug-in's file and class)")
-        ->capture_default_str();
-    app.add_option("--checkpoint", o.checkpoints,
-                   "S: paper-network checkpoints to measure besides the untrained networks")
-        ->check(CLI::ExistingFile);
-    app.add_option("--data", o.data,
-                   "S: play real dialogs on this dataset's first --S-images images (e.g. the "
-                   "Standard val split) instead of stub images")
-        ->check(CLI::ExistingDirectory);
-    app.add_option("--vision", o.vision, "S with --data: the visual system plug-in")
-        ->capture_default_str();
-    app.add_option("--vision-param", o.vision_params, "S with --data: a vision parameter key=value");
-    app.add_option("--S-images", o.s_images, "S with --data: images played (one episode)")
-        ->check(CLI::PositiveNumber)->capture_default_str();
-    app.add_option("--threads", o.threads,
-                   "thread counts to report; curio's kernels run on one thread each (curio-run "
-                   "and curio-train parallelise across folds and episodes), so only 1 is timed")
-        ->check(CLI::PositiveNumber);
-    app.add_option("--K", o.ks, "objects per image (A, B, D)")->check(CLI::Range(1, 64));
-    app.add_option("--arch", o.architectures, "policy networks for A and B (paper curio)")
-        ->check(CLI::IsMember({"paper", "curio"}));
-    app.add_option("--T", o.rounds, "dialog rounds")->check(CLI::Range(1, 10000));
-    app.add_option("--episodes-A", o.episodes_a, "timed dialogs of A")->check(CLI::PositiveNumber);
-    app.add_option("--episodes-B", o.episodes_b, "timed updates of B")->check(CLI::PositiveNumber);
-    app.add_option("--N", o.ns, "labelled objects for C")->check(CLI::Range(1, 1000000));
-    app.add_option("--D", o.d, "feature width for C")->check(CLI::Range(1, 100000));
-    app.add_option("--H", o.h, "hidden width for C")->check(CLI::Range(1, 100000));
-    app.add_option("--steps", o.steps, "Adam steps per repetition of C")->check(CLI::PositiveNumber);
-    app.add_option("--reps-C", o.reps_c, "timed repetitions of C")->check(CLI::PositiveNumber);
-    app.add_option("--rounds-D", o.rounds_d, "rounds per repetition of D")->check(CLI::PositiveNumber);
-    app.add_option("--reps-D", o.reps_d, "timed repetitions of D")->check(CLI::PositiveNumber);
-    app.add_option("--max-other", o.max_other,
-                   "rerun a benchmark (after 10 s) while other processes used more cores than this");
-    app.add_option("--tries", o.tries, "most runs of one benchmark")->check(CLI::PositiveNumber);
-    app.add_flag("--quick", o.quick, "a smoke test: few repetitions");
+    add_options(app, o);
     app.set_version_flag("--version", curio::version_line("curio-bench"));
     // The whole benchmark takes minutes: it runs only when asked for by some option.
     if (argc <= 1) {
@@ -666,46 +706,7 @@ int main(int argc, char** argv) {
       o.rounds_d = 500;
       o.warm = 1;
     }
-    curio::setup_logging("warn");
-    const auto emit = [](const json& j) { std::printf("%s\n", j.dump().c_str()); std::fflush(stdout); };
-    emit(env_line(o));
-    const Plugins plugins;
-    const auto wants = [&](const char* b) {
-      return std::find(o.benches.begin(), o.benches.end(), b) != o.benches.end();
-    };
-    for (const int threads : o.threads) {
-      if (threads != 1) {
-        emit({{"bench", "note"}, {"threads", threads},
-              {"text", "not timed: curio's kernels are single-threaded"}});
-        continue;
-      }
-      const auto tagged = [&](json j) {
-        json out = {{"bench", j["bench"]}, {"threads", 1}};
-        for (auto it = j.begin(); it != j.end(); ++it)
-          if (it.key() != "bench") out[it.key()] = it.value();
-        return out;
-      };
-      for (const int k : o.ks)
-        for (const std::string& arch : o.architectures) {
-          if (wants("A")) emit(tagged(measured(o, [&] { return bench_a(o, plugins, arch, k); })));
-          if (wants("B")) emit(tagged(measured(o, [&] { return bench_b(o, plugins, arch, k); })));
-        }
-      if (wants("C"))
-        for (const int n : o.ns)
-          for (const bool f : {false, true})
-            emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
-      if (wants("D"))
-        for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
-      if (wants("P"))
-        for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_p(o, plugins, k); })));
-      if (wants("S"))
-        for (const int k : o.ks) {
-          emit(tagged(bench_s(o, plugins, "", false, k)));
-          emit(tagged(bench_s(o, plugins, "", true, k)));
-          for (const std::string& ckpt : o.checkpoints)
-            emit(tagged(bench_s(o, plugins, ckpt, false, k)));
-        }
-    }
+    run_benches(o);
     return 0;
   });
 }

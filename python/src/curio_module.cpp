@@ -145,10 +145,10 @@ class Env {
     total_reward_ = 0.0;
     worker_ = std::thread([this, s] {
       try {
-        const curio::Agent agent{policy_, vision_instance_.get(), oracle_instance_.get(), "curio.Env",
-                                 vision_->name(), oracle_->name()};
+        const curio::Agent agent{policy_, vision_instance_.get(), "curio.Env", vision_->name()};
+        const curio::Environment env{&data_, oracle_instance_.get(), oracle_->name()};
         log_ = std::make_unique<curio::EpisodeLog>(
-            curio::run_episode(data_, split_.fold, agent, options_, s, split_.heldout));
+            curio::run_episode(env, split_.fold, agent, options_, s, split_.heldout));
       } catch (const std::exception& ex) {
         std::lock_guard<std::mutex> lock(bridge_->mutex);
         if (!bridge_->abort) error_ = ex.what();

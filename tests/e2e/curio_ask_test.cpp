@@ -138,8 +138,9 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
   auto v1 = vision.make_vision(seed, *d.schema);
   auto o1 = oracle.make_oracle(seed);
   v1->prepare(d.view);
-  const curio::Agent agent{p1.get(), v1.get(), o1.get(), "entropy", "clevr_features", "clevr"};
-  const curio::EpisodeLog log = curio::run_episode(d, all, agent, ro, seed);
+  const curio::Agent agent{p1.get(), v1.get(), "entropy", "clevr_features"};
+  const curio::Environment env{&d, o1.get(), "clevr"};
+  const curio::EpisodeLog log = curio::run_episode(env, all, agent, ro, seed);
 
   auto p2 = policy.make_policy(seed);
   auto v2 = vision.make_vision(seed, *d.schema);

@@ -99,8 +99,9 @@ TEST(RolloutTest, ScriptedDialogGivesHandComputedRecalls) {
   options.rounds = 6;
   options.training.min_labels_per_state = 0;
   options.recognition_every = 0;
-  Agent agent{&policy, &vision, &oracle, "scripted", "scripted_vision", "program"};
-  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+  const Agent agent{&policy, &vision, "scripted", "scripted_vision"};
+  const Environment env{&data, &oracle, "program"};
+  const EpisodeLog log = run_episode(env, {0}, agent, options, 1);
 
   ASSERT_EQ(log.rounds.size(), 7u);
   const double expected[] = {1, 2, 2, 2, 3, 3, 4};
@@ -141,8 +142,9 @@ TEST(RolloutTest, DialogEndsWhenEverythingIsKnownAndRecallStays) {
   RolloutOptions options;
   options.rounds = 4;
   options.recognition_every = 0;
-  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
-  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  const Environment env{&data, &oracle, "o"};
+  const EpisodeLog log = run_episode(env, {0}, agent, options, 1);
   ASSERT_EQ(log.rounds.size(), 5u);
   for (const auto& r : log.rounds) {
     EXPECT_DOUBLE_EQ(r.recall, 1.0);
@@ -173,8 +175,9 @@ TEST(RolloutTest, AllConfirmedKeepsAskingAndAnAnswerCorrectsAWrongVisionBelief) 
   options.rounds = 2;
   options.recognition_every = 0;
   options.dialog_end = DialogEnd::all_confirmed;
-  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
-  const EpisodeLog log = run_episode(data, {0}, agent, options, 1);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  const Environment env{&data, &oracle, "o"};
+  const EpisodeLog log = run_episode(env, {0}, agent, options, 1);
   ASSERT_EQ(log.rounds.size(), 3u);
   EXPECT_DOUBLE_EQ(log.rounds[0].recall, 15.0 / 16);  // everything known, one wrong
   ASSERT_TRUE(log.rounds[1].played) << "all_known would have ended the dialog at round 0";
@@ -186,8 +189,8 @@ TEST(RolloutTest, AllConfirmedKeepsAskingAndAnAnswerCorrectsAWrongVisionBelief) 
   ScriptedPolicy silent({});
   RolloutOptions known = options;
   known.dialog_end = DialogEnd::all_known;
-  Agent agent2{&silent, &vision, &oracle, "scripted", "v", "o"};
-  EXPECT_EQ(run_episode(data, {0}, agent2, known, 1).images[0].dialog_length, 0);
+  const Agent agent2{&silent, &vision, "scripted", "v"};
+  EXPECT_EQ(run_episode(env, {0}, agent2, known, 1).images[0].dialog_length, 0);
 }
 
 TEST(GraphMemoryTest, AllConfirmedNeedsEveryEntryFromAnAnswer) {
@@ -217,15 +220,16 @@ TEST(RolloutTest, ConceptsWaitForEnoughLabels) {
   options.rounds = 1;
   options.recognition_every = 0;
   options.training.min_labels_per_state = 0;
-  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
-  run_episode(data, {0}, agent, options, 1);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  const Environment env{&data, &oracle, "o"};
+  run_episode(env, {0}, agent, options, 1);
   EXPECT_EQ(vision.last_active, (std::vector<bool>{true, true, true, true}));
 
   ScriptedPolicy policy2({{2, 1, -1}});
   options.training.min_labels_per_state = 1;  // material needs 2 labels, color needs 6
-  Agent agent2{&policy2, &vision, &oracle, "scripted", "v", "o"};
+  const Agent agent2{&policy2, &vision, "scripted", "v"};
   const int trains_before = vision.trains;
-  run_episode(data, {0}, agent2, options, 1);
+  run_episode(env, {0}, agent2, options, 1);
   EXPECT_EQ(vision.trains, trains_before) << "no concept has 1 x n_a labels yet";
 }
 
@@ -237,9 +241,10 @@ TEST(RolloutTest, IllegalChoiceNamesThePolicy) {
   ProgramOracle oracle;
   RolloutOptions options;
   options.rounds = 1;
-  Agent agent{&policy, &vision, &oracle, "scripted", "v", "o"};
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  const Environment env{&data, &oracle, "o"};
   try {
-    run_episode(data, {0}, agent, options, 1);
+    run_episode(env, {0}, agent, options, 1);
     FAIL();
   } catch (const PluginError& e) {
     EXPECT_STREQ(e.what(), "plug-in 'scripted': choose() returned an illegal choice (target 9, "

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// The guarded plug-in calls of an episode (curio/engine/agent.hpp).
+// The guarded plug-in calls of an episode's agent (curio/engine/agent.hpp).
 #include <curio/engine/agent.hpp>
 
 namespace curio {
@@ -20,9 +20,10 @@ void check_policy_choice(const QuestionChoice& c, int objects, int concepts, boo
     throw PluginError(policy, "choose() picked a reference but its traits say asks_one_hop=false");
 }
 
-void Agent::predict(const ImageRef& image, int num_concepts, VisualGraph& out) const {
+void predict_checked(VisualSystem& vision, const std::string& vision_name, const ImageRef& image,
+                     int num_concepts, VisualGraph& out) {
   const int k_objects = static_cast<int>(image.boxes.size());
-  call_plugin(vision_name, "predict", [&] { vision->predict(image, out); });
+  call_plugin(vision_name, "predict", [&] { vision.predict(image, out); });
   if (out.num_objects() != k_objects || out.num_concepts() != num_concepts)
     throw PluginError(vision_name, "predict() returned " + std::to_string(out.num_objects()) +
                                        " objects x " + std::to_string(out.num_concepts()) +

@@ -323,13 +323,13 @@ struct FoldRunner {
     auto ora = bound.oracle->make_oracle(u.seed);
     call_plugin(bound.vision->name(), "prepare", [&] { vis->prepare(d.view); });
     const FoldImages split = fold_images(e.protocol.folds, n, u.fold);
-    Agent agent{pol.get(), vis.get(), ora.get(), policy.name(), bound.vision->name(),
-                bound.oracle->name()};
+    const Agent agent{pol.get(), vis.get(), policy.name(), bound.vision->name()};
+    const Environment env{&d, ora.get(), bound.oracle->name()};
     RolloutOptions fold_options = ro;
     fold_options.initial_vision_state =
         &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
     fold_options.question_bound = true;
-    const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
+    const EpisodeLog log = run_episode(env, split.fold, agent, fold_options, u.seed, split.heldout);
     write_unit(u, log, *d.schema);
     return recall_at(curves_of(log, ro.rounds), ro.rounds);
   }

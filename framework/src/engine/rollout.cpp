@@ -28,132 +28,7 @@ void count_known(const GraphMemory& m, const Scene& truth, RoundRecord& r) {
     }
 }
 
-// One image's dialog, steps 2.1 to 2.3 of Algorithm 1: the memory, the visual beliefs it
-// started from, the composer bound to both, and the last question and answer.
-class ImageDialog {
- public:
-  ImageDialog(const Dataset& data, const RolloutOptions& options) : data_(data), options_(options) {}
-
-  /// G^v and f_v for image `position` of `num_images` (dataset index `index`), then the
-  /// policy told a new image has begun.
-  ImageRecord begin(int position, int index, int num_images, const Agent& agent) {
-    position_ = position;
-    index_ = index;
-    truth_ = &data_.scenes[static_cast<size_t>(index)];
-    image_ = &data_.view.images[static_cast<size_t>(index)];
-    const double tau = begin_image_memory(*data_.schema, *image_, position, num_images,
-                                          options_.threshold_floor, *agent.vision,
-                                          agent.vision_name, visual_, memory_);
-    composer_.bind(*data_.schema, memory_, image_->boxes, image_->width, image_->height);
-    agent.begin_image(truth_->num_objects(), data_.schema->num_concepts());
-    over_ = false;
-    last_question_ = nullptr;
-    last_answer_ = nullptr;
-    return {position, index, truth_->num_objects(), 0, tau};
-  }
-
-  /// The CSV row of round t as the memory stands (round 0: right after f_v).
-  RoundRecord record(int t) const {
-    RoundRecord r;
-    r.image = position_;
-    r.dataset_index = index_;
-    r.num_objects = truth_->num_objects();
-    r.round = t;
-    r.recall = memory_.recall(*truth_);
-    count_known(memory_, *truth_, r);
-    return r;
-  }
-
-  /// Round t: the policy chooses, the engine composes, the Oracle answers, f_o digests,
-  /// the policy observes its reward. Once the dialog is over, the unchanged state.
-  RoundRecord round(int t, const Agent& agent, Rng& rng, ImageRecord& image) {
-    over_ = over_ || dialog_done(memory_, options_.dialog_end);
-    if (over_) return record(t);
-    const double before = memory_.recall(*truth_);
-    const QuestionChoice choice = agent.choose(state(t), rng);
-    question_ = composer_.compose(choice);
-    answer_ = agent.answer(question_, *truth_);
-    apply_reply(memory_, choice, answer_);  // f_o
-    RoundRecord r = record(t);
-    r.played = true;
-    r.choice = choice;
-    r.kind = answer_.kind;
-    r.question = question_.text;
-    r.answer = answer_.text();
-    r.reward = r.recall - before;
-    ++image.dialog_length;
-    RoundOutcome outcome;
-    outcome.question = &question_;
-    outcome.answer = &answer_;
-    outcome.reward = r.reward;
-    outcome.recall = r.recall;
-    outcome.dialog_over = t == options_.rounds || dialog_done(memory_, options_.dialog_end);
-    agent.observe(outcome);
-    last_question_ = &question_;
-    last_answer_ = &answer_;
-    return r;
-  }
-
-  const ImageRef& image() const { return *image_; }
-  const GraphMemory& memory() const { return memory_; }
-
-  /// The question bound from the memory as it stands (call it at round 0) and from a
-  /// blind one. The bound asks the agent's Oracle; no policy sees it.
-  ImageBound bound(const Agent& agent) const {
-    const OracleReply oracle = [&](const Question& q) { return agent.answer(q, *truth_); };
-    auto of = [&](const GraphMemory& start) {
-      return question_bound(*data_.schema, start, *truth_, image_->boxes, image_->width,
-                            image_->height, options_.dialog_end, oracle);
-    };
-    const QuestionBound seen = of(memory_);
-    const QuestionBound blind = of(GraphMemory(*data_.schema, memory_.num_objects()));
-    return {seen.entries, seen.right_at_start, seen.reachable, blind.reachable};
-  }
-
- private:
-  RoundState state(int t) {
-    RoundState s;
-    s.memory = &memory_;
-    s.boxes = &image_->boxes;
-    s.image_width = image_->width;
-    s.image_height = image_->height;
-    s.round = t;
-    s.budget = options_.rounds;
-    s.last_question = last_question_;
-    s.last_answer = last_answer_;
-    s.composer = &composer_;
-    s.visual = &visual_;
-    return s;
-  }
-
-  const Dataset& data_;
-  const RolloutOptions& options_;
-  int position_ = 0, index_ = 0;
-  const Scene* truth_ = nullptr;
-  const ImageRef* image_ = nullptr;
-  GraphMemory memory_;
-  VisualGraph visual_;
-  BeliefComposer composer_;
-  Question question_;
-  Answer answer_;
-  const Question* last_question_ = nullptr;
-  const Answer* last_answer_ = nullptr;
-  bool over_ = false;
-};
-
 }  // namespace
-
-double begin_image_memory(const AttributeSchema& schema, const ImageRef& image, int position,
-                          int num_images, double threshold_floor, VisualSystem& vision,
-                          const std::string& vision_name, VisualGraph& visual,
-                          GraphMemory& memory) {
-  const Agent seeing{nullptr, &vision, nullptr, "", vision_name, ""};
-  seeing.predict(image, schema.num_concepts(), visual);
-  memory.reset(schema, static_cast<int>(image.boxes.size()));
-  const double tau = annealed_threshold(position + 1, num_images, threshold_floor);
-  memory.apply_visual(visual, tau);
-  return tau;
-}
 
 bool apply_reply(GraphMemory& memory, const QuestionChoice& choice, const Answer& answer) {
   // Only an answer to the asked concept can be digested.
@@ -200,15 +75,136 @@ bool VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
   return any_active;
 }
 
-EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, const Agent& agent,
+EpisodeDialog::EpisodeDialog(const AttributeSchema& schema, const Agent& agent,
+                             const RolloutOptions& options, int num_images, uint64_t seed)
+    : schema_(schema),
+      agent_(agent),
+      options_(options),
+      num_images_(num_images),
+      updater_(schema, options.training) {
+  Rng master(seed);
+  policy_rng_ = master.derive(1);
+  const uint64_t vision_seed = master.derive(2).next_u64();
+  const EpisodeInfo episode{num_images, options.training_policy, master.derive(3).next_u64(),
+                            options.training_policy && options.defer_update};
+  agent.begin_episode(vision_seed, options.initial_vision_state, episode);
+}
+
+ImageRecord EpisodeDialog::begin_image(const ImageRef& image, const Scene* truth,
+                                       int dataset_index) {
+  ++position_;
+  dataset_index_ = dataset_index;
+  truth_ = truth;
+  image_ = &image;
+  round_ = 0;
+  pending_ = false;
+  last_question_ = nullptr;
+  last_answer_ = nullptr;
+  agent_.predict(image, schema_.num_concepts(), visual_);  // G^v
+  memory_.reset(schema_, static_cast<int>(image.boxes.size()));
+  const double tau = annealed_threshold(position_ + 1, num_images_, options_.threshold_floor);
+  memory_.apply_visual(visual_, tau);  // f_v
+  composer_.bind(schema_, memory_, image.boxes, image.width, image.height);
+  agent_.begin_image(num_objects(), schema_.num_concepts());
+  return {position_, dataset_index, num_objects(), 0, tau};
+}
+
+bool EpisodeDialog::done() const {
+  return round_ >= options_.rounds || dialog_done(memory_, options_.dialog_end);
+}
+
+RoundState EpisodeDialog::state() {
+  RoundState s;
+  s.memory = &memory_;
+  s.boxes = &image_->boxes;
+  s.image_width = image_->width;
+  s.image_height = image_->height;
+  s.round = round_ + 1;
+  s.budget = options_.rounds;
+  s.last_question = last_question_;
+  s.last_answer = last_answer_;
+  s.composer = &composer_;
+  s.visual = &visual_;
+  return s;
+}
+
+const Question& EpisodeDialog::ask() { return compose(agent_.choose(state(), policy_rng_)); }
+
+const Question& EpisodeDialog::ask(const QuestionChoice& choice) {
+  agent_.check_choice(choice, state());
+  return compose(choice);
+}
+
+const Question& EpisodeDialog::compose(const QuestionChoice& choice) {
+  question_ = composer_.compose(choice);
+  pending_ = true;
+  return question_;
+}
+
+RoundRecord EpisodeDialog::answer(const Answer& reply) {
+  if (!pending_) throw Error("EpisodeDialog::answer: no question is waiting");
+  const double before = truth_ ? memory_.recall(*truth_) : 0.0;
+  std::swap(answered_, question_);  // the question answered stays readable (last_question)
+  answer_ = reply;
+  pending_ = false;
+  apply_reply(memory_, answered_.choice, answer_);  // f_o
+  ++round_;
+  last_question_ = &answered_;
+  last_answer_ = &answer_;
+  RoundRecord r = record(round_);
+  r.played = true;
+  r.choice = answered_.choice;
+  r.kind = answer_.kind;
+  r.question = answered_.text;
+  r.answer = answer_.text();
+  r.reward = truth_ ? r.recall - before : 0.0;
+  RoundOutcome outcome;
+  outcome.question = &answered_;
+  outcome.answer = &answer_;
+  outcome.reward = r.reward;
+  outcome.recall = r.recall;
+  outcome.dialog_over = done();
+  agent_.observe(outcome);
+  return r;
+}
+
+RoundRecord EpisodeDialog::step(const Environment& env) {
+  const Question& q = ask();
+  return answer(env.answer(q, *truth_));
+}
+
+RoundRecord EpisodeDialog::record(int row) const {
+  RoundRecord r;
+  r.image = position_;
+  r.dataset_index = dataset_index_;
+  r.num_objects = num_objects();
+  r.round = row;
+  if (!truth_) return r;  // no one knows the truth: recall 0
+  r.recall = memory_.recall(*truth_);
+  count_known(memory_, *truth_, r);
+  return r;
+}
+
+ImageBound EpisodeDialog::bound(const Environment& env) const {
+  const OracleReply oracle = [&](const Question& q) { return env.answer(q, *truth_); };
+  auto of = [&](const GraphMemory& start) {
+    return question_bound(schema_, start, *truth_, image_->boxes, image_->width, image_->height,
+                          options_.dialog_end, oracle);
+  };
+  const QuestionBound seen = of(memory_);
+  const QuestionBound blind = of(GraphMemory(schema_, memory_.num_objects()));
+  return {seen.entries, seen.right_at_start, seen.reachable, blind.reachable};
+}
+
+bool EpisodeDialog::end_image() {
+  return updater_.after_image(*image_, memory_, position_, *agent_.vision, agent_.vision_name);
+}
+
+EpisodeLog run_episode(const Environment& env, const std::vector<int>& images, const Agent& agent,
                        const RolloutOptions& options, uint64_t seed,
                        const std::vector<int>& heldout) {
+  const Dataset& data = *env.data;
   const int n = static_cast<int>(images.size());
-  Rng master(seed);
-  Rng policy_rng = master.derive(1);
-  const uint64_t vision_seed = master.derive(2).next_u64();
-  const EpisodeInfo episode{n, options.training_policy, master.derive(3).next_u64(),
-                            options.training_policy && options.defer_update};
   EpisodeLog log;
   log.rounds.reserve(static_cast<size_t>(n) * (options.rounds + 1));
   auto measure = [&](int seen) {  // recognition on the held-out images, every k images
@@ -216,20 +212,20 @@ EpisodeLog run_episode(const Dataset& data, const std::vector<int>& images, cons
       log.recognition.push_back({seen, recognition_accuracy(data, heldout, agent)});
   };
 
-  agent.begin_episode(vision_seed, options.initial_vision_state, episode);  // 1: V, pi
+  EpisodeDialog dialog(*data.schema, agent, options, n, seed);  // 1: V, pi
   measure(0);
-  VisionUpdater updater(*data.schema, options.training);
-  ImageDialog dialog(data, options);
-  for (int i = 0; i < n; ++i) {                                        // 2: each image
-    log.images.push_back(dialog.begin(i, images[static_cast<size_t>(i)], n, agent));  // G^v, f_v
+  for (int i = 0; i < n; ++i) {                                  // 2: each image
+    const int index = images[static_cast<size_t>(i)];
+    log.images.push_back(dialog.begin_image(env.image(index), &env.truth(index), index));
     log.rounds.push_back(dialog.record(0));
-    if (options.question_bound) log.bounds.push_back(dialog.bound(agent));
-    for (int t = 1; t <= options.rounds; ++t)                          // the dialog
-      log.rounds.push_back(dialog.round(t, agent, policy_rng, log.images.back()));
-    updater.after_image(dialog.image(), dialog.memory(), i, agent);    // train V
+    if (options.question_bound) log.bounds.push_back(dialog.bound(env));
+    for (int t = 1; t <= options.rounds; ++t)                    // the dialog
+      log.rounds.push_back(dialog.done() ? dialog.record(t) : dialog.step(env));
+    log.images.back().dialog_length = dialog.round();
+    dialog.end_image();                                          // train V
     if ((i + 1) % std::max(1, options.recognition_every) == 0 || i + 1 == n) measure(i + 1);
   }
-  agent.end_episode();
+  dialog.end_episode();
   return log;
 }
 

@@ -303,9 +303,9 @@ EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int 
   RolloutOptions ro = run.rollout;
   ro.training_policy = true;
   ro.defer_update = defer;
-  const Agent agent{&policy, vis.get(), ora.get(), run.policy_slot.name(), run.vision.name(),
-                    run.oracle.name()};
-  const EpisodeLog episode = run_episode(run.train, images, agent, ro, ep_rng.derive(3).next_u64());
+  const Agent agent{&policy, vis.get(), run.policy_slot.name(), run.vision.name()};
+  const Environment env{&run.train, ora.get(), run.oracle.name()};
+  const EpisodeLog episode = run_episode(env, images, agent, ro, ep_rng.derive(3).next_u64());
   EpisodeOutcome out;
   for (const auto& r : episode.rounds) out.reward += r.reward;
   out.reward /= spec.images_per_episode;
@@ -328,9 +328,9 @@ std::pair<double, double> validate_policy(const TrainingRun& run, const std::str
     const uint64_t fold_seed = validation_fold_seed(run.e.seed, f);
     auto v = run.vision.make_vision(fold_seed, *run.val.schema);
     call_plugin(run.vision.name(), "prepare", [&] { v->prepare(run.val.view); });
-    const Agent va{policy.get(), v.get(), ora.get(), run.policy_slot.name(), run.vision.name(),
-                   run.oracle.name()};
-    const FoldCurves c = curves_of(run_episode(run.val, fold_images, va, run.rollout, fold_seed),
+    const Agent va{policy.get(), v.get(), run.policy_slot.name(), run.vision.name()};
+    const Environment env{&run.val, ora.get(), run.oracle.name()};
+    const FoldCurves c = curves_of(run_episode(env, fold_images, va, run.rollout, fold_seed),
                                    run.rollout.rounds);
     r_t.push_back(recall_at(c, run.rollout.rounds));
     auc.push_back(recall_auc(c));

@@ -3,21 +3,22 @@
 //
 // The engine half of curio-ask, free of any HTTP or terminal code: one AskSession walks the
 // images of a dataset in order, asks the policy's questions one at a time, and waits for a
-// reply from outside. It is run_episode (curio/engine/rollout.hpp) cut at the Oracle call,
-// built from the same steps, so a person who answers as the `clevr` Oracle would gets the
-// same memories as curio-run (tests/e2e/curio_ask_test.cpp checks this).
+// reply from outside. It is run_episode's EpisodeDialog (curio/engine/rollout.hpp) with the
+// Oracle's reply given from outside, so a person who answers as the `clevr` Oracle would
+// gets the same memories as curio-run (tests/e2e/curio_ask_test.cpp checks this), and the
+// dialog on an image ends by the same rule (`dialog_end`).
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <optional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include <curio/core/composer.hpp>
+#include <curio/engine/agent.hpp>
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/rollout.hpp>
@@ -99,19 +100,19 @@ class AskSession {
 
   int num_images() const { return data_->size(); }
   int position() const { return position_; }  ///< the current image; num_images() when done
-  int round() const { return round_; }        ///< replies given on the current image
+  int round() const { return done() ? 0 : dialog_->round(); }  ///< replies on the current image
   bool done() const { return position_ >= num_images(); }
   /// The question waiting for a reply; null when the dialog on this image is over (budget
   /// spent or every entry known) or every image is done.
-  const Question* question() const { return pending_ ? &*pending_ : nullptr; }
+  const Question* question() const { return done() ? nullptr : dialog_->pending(); }
   /// The pending question's id: how many questions the policy asked before it in this
   /// session (answered, or left behind by next_image); -1 when none waits. Counted, not
   /// stored, so a resumed session numbers its questions as the first run did.
-  int question_id() const { return pending_ ? asked_ - 1 : -1; }
+  int question_id() const { return question() ? asked_ - 1 : -1; }
   /// The replies the pending question accepts: the asked concept's states, in schema order,
   /// then ambiguous_question and invalid_question.
   std::vector<std::string> choices() const;
-  const GraphMemory& memory() const { return memory_; }
+  const GraphMemory& memory() const { return dialog_->memory(); }
   const std::vector<AskAnswer>& answers() const { return answers_; }
   const AskConfig& config() const { return config_; }
   /// The last "next image": what the visual system trained on, and what changed.
@@ -163,23 +164,14 @@ class AskSession {
   nlohmann::ordered_json answer_json(const AskAnswer& a) const;
 
   const Dataset* data_;
-  Policy* policy_;
-  VisualSystem* vision_;
-  std::string policy_name_, vision_name_;
+  Agent agent_;
   AskConfig config_;
+  RolloutOptions options_;  ///< config_'s rounds, dialog_end, threshold_floor and training
   Saver saver_;
-  Rng policy_rng_;
-  PolicyTraits traits_;
-  VisionUpdater updater_;
+  std::unique_ptr<EpisodeDialog> dialog_;
 
-  int position_ = 0, round_ = 0;
+  int position_ = 0;
   int asked_ = 0;  ///< questions the policy asked in this session, the pending one included
-  GraphMemory memory_;
-  VisualGraph visual_;
-  BeliefComposer composer_;
-  std::optional<Question> pending_;
-  std::optional<Question> last_question_;  ///< answered on this image, for the policy
-  Answer last_answer_;
   std::vector<AskAnswer> answers_;
   AskTraining training_note_;
 };

@@ -53,6 +53,15 @@ struct Reader {
   }
 };
 
+RolloutOptions dialog_options(const AskConfig& config) {
+  RolloutOptions o;
+  o.rounds = config.rounds;
+  o.dialog_end = config.dialog_end;
+  o.threshold_floor = config.threshold_floor;
+  o.training = config.training;
+  return o;
+}
+
 }  // namespace
 
 std::string quoted_excerpt(const std::string& text, size_t max) {
@@ -70,78 +79,43 @@ std::string quoted_excerpt(const std::string& text, size_t max) {
 AskSession::AskSession(const Dataset& data, Policy& policy, std::string policy_name,
                        VisualSystem& vision, std::string vision_name, AskConfig config)
     : data_(&data),
-      policy_(&policy),
-      vision_(&vision),
-      policy_name_(std::move(policy_name)),
-      vision_name_(std::move(vision_name)),
+      agent_{&policy, &vision, std::move(policy_name), std::move(vision_name)},
       config_(std::move(config)),
-      updater_(*data.schema, config_.training) {
+      options_(dialog_options(config_)) {
   if (data.size() == 0) throw Error("the dataset '" + data.directory + "' has no images");
   if (config_.rounds < 1) throw Error("--rounds must be at least 1");
-  // The streams of run_episode, in its order, so the same seed gives the same episode.
-  Rng master(config_.seed);
-  policy_rng_ = master.derive(1);
-  const uint64_t vision_seed = master.derive(2).next_u64();
-  call_plugin(vision_name_, "reset", [&] { vision_->reset(vision_seed); });
-  EpisodeInfo episode{data.size(), false, master.derive(3).next_u64()};
-  call_plugin(policy_name_, "begin_episode", [&] { policy_->begin_episode(episode); });
-  traits_ = policy_->traits();
+  // run_episode's episode: the same seed gives the same streams, so the same dialogs.
+  dialog_ = std::make_unique<EpisodeDialog>(*data.schema, agent_, options_, data.size(), config_.seed);
   begin_image();
 }
 
 void AskSession::begin_image() {
-  pending_.reset();
-  last_question_.reset();
-  last_answer_ = Answer{};
-  round_ = 0;
   if (done()) {
-    call_plugin(policy_name_, "end_episode", [&] { policy_->end_episode(); });
+    dialog_->end_episode();
     return;
   }
-  const ImageRef& image = data_->view.images[position_];
-  begin_image_memory(*data_->schema, image, position_, num_images(), config_.threshold_floor,
-                     *vision_, vision_name_, visual_, memory_);
-  composer_.bind(*data_->schema, memory_, image.boxes, image.width, image.height);
-  call_plugin(policy_name_, "begin_image", [&] {
-    policy_->begin_image(memory_.num_objects(), memory_.num_concepts());
-  });
+  // No truth: the person is the Oracle, so the reward and recall a policy sees are 0. The
+  // shipped policies use them only to learn (curio-train), never to choose.
+  dialog_->begin_image(data_->view.images[position_], nullptr, position_);
   ask_next();
 }
 
 void AskSession::ask_next() {
-  pending_.reset();
-  // run_episode's end of a dialog: the budget is spent, or the experiment's rule says so.
-  if (round_ >= config_.rounds || dialog_done(memory_, config_.dialog_end)) return;
-  const ImageRef& image = data_->view.images[position_];
-  RoundState state;
-  state.memory = &memory_;
-  state.boxes = &image.boxes;
-  state.image_width = image.width;
-  state.image_height = image.height;
-  state.round = round_ + 1;
-  state.budget = config_.rounds;
-  state.last_question = last_question_ ? &*last_question_ : nullptr;
-  state.last_answer = last_question_ ? &last_answer_ : nullptr;
-  state.composer = &composer_;
-  state.visual = &visual_;
-  const QuestionChoice choice = call_plugin(
-      policy_name_, "choose", [&] { return policy_->choose(state, policy_rng_); });
-  check_policy_choice(choice, memory_.num_objects(), memory_.num_concepts(), traits_.asks_one_hop,
-                      policy_name_);
-  pending_ = composer_.compose(choice);
+  if (dialog_->done()) return;  // the budget is spent, or the experiment's dialog_end says so
+  dialog_->ask();
   ++asked_;
 }
 
 std::vector<std::string> AskSession::choices() const {
-  if (!pending_) return {};
-  std::vector<std::string> out = data_->schema->concepts[pending_->choice.concept_index].states;
+  if (!question()) return {};
+  std::vector<std::string> out = data_->schema->concepts[question()->choice.concept_index].states;
   out.push_back(kAmbiguousReply);
   out.push_back(kInvalidReply);
   return out;
 }
 
 void AskSession::check_waiting() const {
-  if (!pending_)
+  if (!question())
     throw AskRequestError(AskRequestError::wrong_time,
                           done() ? "every image is done; there is no question to answer"
                                  : "no question is waiting on this image (the dialog is over); "
@@ -150,7 +124,7 @@ void AskSession::check_waiting() const {
 
 Answer AskSession::parse_reply(const std::string& reply) const {
   check_waiting();
-  const int a = pending_->choice.concept_index;
+  const int a = question()->choice.concept_index;
   const Concept& c = data_->schema->concepts[a];
   Answer out;
   if (reply == kAmbiguousReply) {
@@ -174,7 +148,7 @@ Answer AskSession::parse_reply(const std::string& reply) const {
 
 void AskSession::answer(const std::string& reply) {
   const Answer answer = parse_reply(reply);
-  AskAnswer record{position_, round_ + 1, pending_->choice, pending_->text, reply, question_id()};
+  AskAnswer record{position_, round() + 1, question()->choice, question()->text, reply, question_id()};
   if (saver_) {
     // The file first: a reply is either saved and applied, or neither.
     ojson file = session_json();
@@ -183,19 +157,7 @@ void AskSession::answer(const std::string& reply) {
     saver_(file);
   }
   answers_.push_back(record);
-  const Question asked = *pending_;
-  pending_.reset();
-  apply_reply(memory_, asked.choice, answer);  // f_o
-  ++round_;
-  last_question_ = asked;
-  last_answer_ = answer;
-  // There is no ground truth here: the reward and recall a policy sees are 0. The shipped
-  // policies use them only to learn (curio-train), never to choose.
-  RoundOutcome outcome;
-  outcome.question = &*last_question_;
-  outcome.answer = &last_answer_;
-  outcome.dialog_over = round_ == config_.rounds || dialog_done(memory_, config_.dialog_end);
-  call_plugin(policy_name_, "observe", [&] { policy_->observe(outcome); });
+  dialog_->answer(answer);  // f_o; the policy observes
   ask_next();
 }
 
@@ -214,24 +176,24 @@ void AskSession::answer(int question_id, const std::string& reply) {
 
 void AskSession::note_training() {
   const ImageRef& image = data_->view.images[position_];
+  const GraphMemory& memory = dialog_->memory();
   AskTraining note;
   note.image = position_;
-  for (int k = 0; k < memory_.num_objects(); ++k) {
+  for (int k = 0; k < memory.num_objects(); ++k) {
     int known = 0;
-    for (int a = 0; a < memory_.num_concepts(); ++a) known += memory_.known_state(k, a) >= 0;
+    for (int a = 0; a < memory.num_concepts(); ++a) known += memory.known_state(k, a) >= 0;
     note.labels += known;
     note.objects += known > 0;
   }
-  note.trained = updater_.after_image(image, memory_, position_, *vision_, vision_name_);
+  note.trained = dialog_->end_image();
   // The guesses on the image left, before and after: predicting is pure (run_episode
   // measures recognition between images the same way), so this changes no later step.
   VisualGraph after;
-  const Agent seeing{nullptr, vision_, nullptr, "", vision_name_, ""};
-  if (note.trained) seeing.predict(image, memory_.num_concepts(), after);
-  for (int k = 0; k < memory_.num_objects(); ++k)
-    for (int a = 0; a < memory_.num_concepts(); ++a) {
+  if (note.trained) agent_.predict(image, memory.num_concepts(), after);
+  for (int k = 0; k < memory.num_objects(); ++k)
+    for (int a = 0; a < memory.num_concepts(); ++a) {
       ++note.guesses;
-      note.changed += note.trained && after.argmax(k, a) != visual_.argmax(k, a);
+      note.changed += note.trained && after.argmax(k, a) != dialog_->visual().argmax(k, a);
     }
   training_note_ = note;
 }
@@ -278,7 +240,7 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
   if (!list.is_array()) r.fail("answers", "expected a list");
   const auto& pos = r.at(session, "position", "session");
   const int image = r.integer(pos, "image", "position");
-  const int round = r.integer(pos, "round", "position");
+  const int at_round = r.integer(pos, "round", "position");
   if (image < 0 || image > num_images())
     r.fail("position.image", "image " + std::to_string(image) + " is not in this dataset of " +
                                  std::to_string(num_images()) + " images");
@@ -300,11 +262,11 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
     const std::string text = r.text(a, "question", where);
     // The policy must ask the same question again; otherwise the file belongs to another
     // configuration, and going on would attach its replies to the wrong questions.
-    if (!pending_ || !(pending_->choice == recorded) || pending_->text != text)
+    if (!question() || !(question()->choice == recorded) || question()->text != text)
       throw Error(file + ": " + where + " (image " + std::to_string(at_image) + ", round " +
-                  std::to_string(round_ + 1) + ") does not replay: the session recorded \"" + text +
+                  std::to_string(round() + 1) + ") does not replay: the session recorded \"" + text +
                   "\" but now " +
-                  (pending_ ? "the policy asks \"" + pending_->text + "\"" : std::string("no question is asked")) +
+                  (question() ? "the policy asks \"" + question()->text + "\"" : std::string("no question is asked")) +
                   "; was it made with another --policy, --vision, --seed, --rounds or dataset?");
     try {
       answer(r.text(a, "answer", where));
@@ -314,10 +276,10 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
   }
   while (position_ < image) next_image();
   saver_ = saver;
-  if (position_ != image || round_ != round)
+  if (position_ != image || round() != at_round)
     throw Error(file + ": the replies replay to image " + std::to_string(position_) + " round " +
-                std::to_string(round_) + ", but the file says image " + std::to_string(image) +
-                " round " + std::to_string(round) + " (was it edited?)");
+                std::to_string(round()) + ", but the file says image " + std::to_string(image) +
+                " round " + std::to_string(at_round) + " (was it edited?)");
 }
 
 ojson AskSession::answer_json(const AskAnswer& a) const {
@@ -357,7 +319,7 @@ ojson AskSession::session_json() const {
                    {"learning_rate", config_.training.learning_rate},
                    {"lr_decay", config_.training.lr_decay},
                    {"min_labels_per_state", config_.training.min_labels_per_state}}}};
-  j["position"] = {{"image", position_}, {"round", round_}, {"done", done()}};
+  j["position"] = {{"image", position_}, {"round", round()}, {"done", done()}};
   j["answers"] = ojson::array();
   for (const AskAnswer& a : answers_) j["answers"].push_back(answer_json(a));
   return j;
@@ -373,7 +335,7 @@ ojson AskSession::state_json() const {
   j["image_index"] = position_;
   j["done"] = done();
   j["rounds"] = config_.rounds;
-  j["round"] = round_;
+  j["round"] = round();
   j["answers"] = answers_.size();
   // The question whose reply POST /api/undo takes back: the last one answered, which may be
   // on an image already left (last is only the current image's).
@@ -393,24 +355,24 @@ ojson AskSession::state_json() const {
   j["image"] = data_->scenes[position_].image_filename;
   j["width"] = image.width;
   j["height"] = image.height;
-  j["dialog_over"] = !pending_;
-  if (pending_) {
-    const QuestionChoice& c = pending_->choice;
+  j["dialog_over"] = !question();
+  if (question()) {
+    const QuestionChoice& c = question()->choice;
     j["question"] = {{"id", question_id()},
-                     {"text", pending_->text},
+                     {"text", question()->text},
                      {"choices", choices()},
                      {"target", c.target},
                      {"reference", reference_json(c.reference)},
                      {"concept", schema.concepts[c.concept_index].name},
-                     {"program", program_json(pending_->program)}};
+                     {"program", program_json(question()->program)}};
   } else {
     j["question"] = nullptr;
   }
-  if (last_question_) {
-    const QuestionChoice& c = last_question_->choice;
+  if (const Question* last = dialog_->last_question()) {
+    const QuestionChoice& c = last->choice;
     j["last"] = {{"id", answers_.back().question_id},
-                 {"round", round_},
-                 {"text", last_question_->text},
+                 {"round", round()},
+                 {"text", last->text},
                  {"answer", answers_.back().reply},
                  {"target", c.target},
                  {"reference", reference_json(c.reference)},
@@ -418,17 +380,18 @@ ojson AskSession::state_json() const {
   } else {
     j["last"] = nullptr;
   }
+  const GraphMemory& memory = dialog_->memory();
   ojson beliefs = ojson::array();
-  for (int k = 0; k < memory_.num_objects(); ++k) {
+  for (int k = 0; k < memory.num_objects(); ++k) {
     const Box& b = image.boxes[k];
     ojson per = ojson::array();
-    for (int a = 0; a < memory_.num_concepts(); ++a) {
-      const int known = memory_.known_state(k, a);
+    for (int a = 0; a < memory.num_concepts(); ++a) {
+      const int known = memory.known_state(k, a);
       double p = 0.0;
-      const int guess = visual_.argmax(k, a, &p);
+      const int guess = dialog_->visual().argmax(k, a, &p);
       per.push_back({{"concept", schema.concepts[a].name},
                      {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
-                     {"source", source_name(memory_.source(k, a))},
+                     {"source", source_name(memory.source(k, a))},
                      {"guess", schema.concepts[a].states[guess]},
                      {"p", p}});
     }
