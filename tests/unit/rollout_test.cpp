@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: run_episode (Algorithm 1) with scripted plug-ins on a hand-made scene.
+// Unit under test: run_episode and EpisodeDialog (Algorithm 1, whole and stepped) with scripted
+// plug-ins on a hand-made scene.
 #include <curio/engine/rollout.hpp>
 
 #include <gtest/gtest.h>
 
 #include <curio/core/executor.hpp>
+#include <curio/engine/ask.hpp>
 #include <curio/engine/metrics.hpp>
 
 #include "support/fixtures.hpp"
@@ -249,6 +251,175 @@ TEST(RolloutTest, IllegalChoiceNamesThePolicy) {
   } catch (const PluginError& e) {
     EXPECT_STREQ(e.what(), "plug-in 'scripted': choose() returned an illegal choice (target 9, "
                            "concept 0, reference -1) for 4 objects and 4 concepts");
+  }
+}
+
+// ---- EpisodeDialog: the same Algorithm 1, stepped by hand --------------------------------
+
+// Every entry of the scene at its true state: f_v makes the whole memory one-hot.
+std::vector<ScriptedVision::Belief> every_true_belief(const Scene& truth) {
+  std::vector<ScriptedVision::Belief> all;
+  for (int k = 0; k < truth.num_objects(); ++k)
+    for (int a = 0; a < 4; ++a) all.push_back({k, a, truth.objects[k].states[a]});
+  return all;
+}
+
+// The Oracle's reply as a person who knows the scene would give it, for choices from outside.
+Answer true_answer(const Scene& truth, const QuestionChoice& c) {
+  Answer a;
+  a.kind = ReplyKind::answer;
+  a.concept_index = c.concept_index;
+  a.state = truth.objects[c.target].states[c.concept_index];
+  a.value = truth.schema->concepts[c.concept_index].states[a.state];
+  return a;
+}
+
+const std::vector<QuestionChoice> kTwoImageScript = {
+    {0, 3, -1}, {1, 0, -1}, {2, 1, -1}, {3, 3, 2}, {0, 1, -1}, {2, 0, -1}, {1, 1, -1}, {3, 0, -1}};
+
+TEST(EpisodeDialogTest, SteppingByHandIsRunEpisode) {
+  const Dataset data = one_image_dataset();
+  RolloutOptions options;
+  options.rounds = 4;
+  options.training.min_labels_per_state = 0;
+  options.recognition_every = 0;
+  ProgramOracle oracle;
+  const Environment env{&data, &oracle, "program"};
+
+  ScriptedPolicy p1(kTwoImageScript);
+  ScriptedVision v1({{0, 2, 1}, {1, 1, 1}});
+  v1.configure(PluginConfig{}, *data.schema);
+  const EpisodeLog log = run_episode(env, {0, 0}, Agent{&p1, &v1, "scripted", "v"}, options, 7);
+
+  ScriptedPolicy p2(kTwoImageScript);
+  ScriptedVision v2({{0, 2, 1}, {1, 1, 1}});
+  v2.configure(PluginConfig{}, *data.schema);
+  const Agent agent{&p2, &v2, "scripted", "v"};
+  EpisodeDialog dialog(*data.schema, agent, options, 2, 7);
+  std::vector<RoundRecord> rows;
+  for (int i = 0; i < 2; ++i) {
+    const ImageRecord image = dialog.begin_image(env.image(0), &env.truth(0), 0);
+    EXPECT_EQ(image.image, i);
+    EXPECT_DOUBLE_EQ(image.threshold, log.images[i].threshold);
+    rows.push_back(dialog.record(0));
+    while (!dialog.done()) {
+      const Question& q = dialog.ask();
+      ASSERT_EQ(dialog.pending(), &q);
+      rows.push_back(dialog.answer(env.answer(q, env.truth(0))));
+      EXPECT_EQ(dialog.pending(), nullptr);
+      EXPECT_EQ(dialog.last_question()->choice, rows.back().choice);
+    }
+    EXPECT_EQ(dialog.round(), log.images[i].dialog_length);
+    dialog.end_image();
+  }
+  dialog.end_episode();
+
+  ASSERT_EQ(rows.size(), log.rounds.size());  // every round played: nothing ends early
+  for (size_t r = 0; r < rows.size(); ++r) {
+    EXPECT_EQ(rows[r].image, log.rounds[r].image) << r;
+    EXPECT_EQ(rows[r].round, log.rounds[r].round) << r;
+    EXPECT_EQ(rows[r].played, log.rounds[r].played) << r;
+    EXPECT_EQ(rows[r].question, log.rounds[r].question) << r;
+    EXPECT_EQ(rows[r].answer, log.rounds[r].answer) << r;
+    EXPECT_DOUBLE_EQ(rows[r].recall, log.rounds[r].recall) << r;
+    EXPECT_DOUBLE_EQ(rows[r].reward, log.rounds[r].reward) << r;
+    EXPECT_EQ(rows[r].known_top_down, log.rounds[r].known_top_down) << r;
+  }
+  EXPECT_EQ(p2.rounds_seen, p1.rounds_seen);
+  EXPECT_EQ(p2.rewards, p1.rewards);
+  EXPECT_EQ(v2.trains, v1.trains);
+  EXPECT_EQ(v2.last_examples, v1.last_examples);
+  EXPECT_DOUBLE_EQ(v2.last_lr, v1.last_lr);  // image 2's rate: 1e-4 * 0.99
+}
+
+// done() is the budget or protocol.dialog_end, for each of its values; the choices come from
+// outside (no policy), the replies too.
+TEST(EpisodeDialogTest, DoneHonoursEachDialogEnd) {
+  const Dataset data = one_image_dataset();
+  const Scene& truth = data.scenes[0];
+  ScriptedVision vision(every_true_belief(truth));
+  vision.configure(PluginConfig{}, *data.schema);
+  const Agent outside{nullptr, &vision, "", "v"};
+  // (rule, rounds answered when done() first holds): all_known is over before any question,
+  // all_confirmed once each of the 16 entries is confirmed, budget only at T = 20.
+  for (const auto& [end, rounds] : std::vector<std::pair<DialogEnd, int>>{
+           {DialogEnd::all_known, 0}, {DialogEnd::all_confirmed, 16}, {DialogEnd::budget, 20}}) {
+    RolloutOptions options;
+    options.rounds = 20;
+    options.dialog_end = end;
+    EpisodeDialog dialog(*data.schema, outside, options, 1, 1);
+    dialog.begin_image(data.view.images[0], &truth, 0);
+    for (int entry = 0; !dialog.done(); ++entry) {
+      const QuestionChoice c{entry / 4 % 4, entry % 4, -1};
+      dialog.answer(true_answer(truth, dialog.ask(c).choice));
+    }
+    EXPECT_EQ(dialog.round(), rounds) << dialog_end_name(end);
+    EXPECT_DOUBLE_EQ(dialog.record(dialog.round()).recall, 1.0);
+  }
+}
+
+// curio-ask's case: nobody knows the truth, so recall and reward are 0, and the policy
+// observes 0; the memory still takes the reply.
+TEST(EpisodeDialogTest, WithoutATruthRecallAndRewardAreZero) {
+  const Dataset data = one_image_dataset();
+  ScriptedPolicy policy({{2, 1, -1}});
+  ScriptedVision vision({});
+  vision.configure(PluginConfig{}, *data.schema);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  RolloutOptions options;
+  options.rounds = 1;
+  EpisodeDialog dialog(*data.schema, agent, options, 1, 1);
+  dialog.begin_image(data.view.images[0], nullptr, 0);
+  const QuestionChoice c = dialog.ask().choice;
+  const RoundRecord r = dialog.answer(true_answer(data.scenes[0], c));
+  EXPECT_TRUE(r.played);
+  EXPECT_EQ(r.answer, "red");
+  EXPECT_EQ(r.recall, 0.0);
+  EXPECT_EQ(policy.rewards, (std::vector<double>{0.0}));
+  EXPECT_EQ(dialog.memory().known_state(2, 1), data.scenes[0].objects[2].states[1]);
+  EXPECT_TRUE(dialog.done());
+}
+
+TEST(EpisodeDialogTest, RefusesAnAnswerWithoutAQuestionAndAnIllegalChoice) {
+  const Dataset data = one_image_dataset();
+  ScriptedPolicy policy({});
+  ScriptedVision vision({});
+  vision.configure(PluginConfig{}, *data.schema);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  RolloutOptions options;
+  EpisodeDialog dialog(*data.schema, agent, options, 1, 1);
+  dialog.begin_image(data.view.images[0], &data.scenes[0], 0);
+  EXPECT_THROW(dialog.answer(Answer{}), Error);
+  try {
+    dialog.ask(QuestionChoice{0, 1, 0});  // the target as its own reference
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_NE(std::string(e.what()).find("plug-in 'scripted': choose() returned an illegal choice"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(dialog.pending(), nullptr);
+}
+
+// curio-ask has no end-of-dialog rule of its own: the same memory ends the dialog under
+// all_known and does not under budget or all_confirmed.
+TEST(EpisodeDialogTest, AskSessionEndsADialogByDialogEnd) {
+  Dataset data = one_image_dataset();
+  data.directory = "toy";
+  ScriptedVision vision(every_true_belief(data.scenes[0]));
+  vision.configure(PluginConfig{}, *data.schema);
+  for (const DialogEnd end : {DialogEnd::all_known, DialogEnd::all_confirmed, DialogEnd::budget}) {
+    ScriptedPolicy policy({{0, 0, -1}, {1, 0, -1}});
+    AskConfig config;
+    config.rounds = 2;
+    config.dialog_end = end;
+    AskSession session(data, policy, "scripted", vision, "v", config);
+    EXPECT_EQ(session.question() == nullptr, end == DialogEnd::all_known) << dialog_end_name(end);
+    if (end == DialogEnd::all_known) continue;
+    session.answer(data.schema->concepts[0].states[data.scenes[0].objects[0].states[0]]);
+    session.answer(kInvalidReply);
+    EXPECT_EQ(session.question(), nullptr) << "the budget of 2 is spent";
+    EXPECT_EQ(session.round(), 2);
   }
 }
 
