@@ -3,19 +3,16 @@
 // (python/curio/__init__.py) reads results directories in Python; this file loads and runs
 // experiments and provides curio.Env.
 //
-// Env plays one fold's episode with the engine's own run_episode, on a worker thread whose
-// policy hands each round's choice over to the caller: reset() and step() wait for the
-// engine to ask, so Algorithm 1 is not re-implemented here and an episode driven through
-// Env is exactly the one curio-run plays for the same seed and choices.
+// Env steps one fold's episode with the engine's own dialog (EpisodeDialog, the one
+// run_episode drives), the caller's action as each round's choice, so Algorithm 1 is not
+// re-implemented here and an episode driven through Env is exactly the one curio-run plays
+// for the same seed and choices.
 #include <dlfcn.h>
 
-#include <condition_variable>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -43,56 +40,9 @@ namespace {
 
 // ---- Env -----------------------------------------------------------------------------------
 
-struct Aborted : std::exception {
-  const char* what() const noexcept override { return "the episode was abandoned (reset or close)"; }
-};
-
-// The policy of an Env episode: it runs on the engine's thread and waits in choose() for
-// the caller's action. Every field is guarded by `mutex`; the two threads alternate, one
-// always waiting while the other works.
-class BridgePolicy final : public curio::Policy {
- public:
-  enum class Phase { running, choosing, acted, done };
-
-  std::mutex mutex;
-  std::condition_variable changed;
-  Phase phase = Phase::running;
-  bool abort = false;
-  const curio::RoundState* state = nullptr;  // valid while phase == choosing
-  curio::QuestionChoice action;
-  double reward = 0.0, recall = 0.0;
-  std::string question, answer;
-  bool valid = false;
-  int image = -1;
-  curio::python::RoundArrays* arrays = nullptr;
-
-  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng&) override {
-    std::unique_lock<std::mutex> lock(mutex);
-    state = &s;
-    phase = Phase::choosing;
-    changed.notify_all();
-    changed.wait(lock, [&] { return phase == Phase::acted || abort; });
-    state = nullptr;
-    if (abort) throw Aborted();
-    phase = Phase::running;
-    return action;
-  }
-  void begin_image(int, int) override {
-    std::lock_guard<std::mutex> lock(mutex);
-    ++image;
-    arrays->begin_image();
-  }
-  void observe(const curio::RoundOutcome& o) override {
-    std::lock_guard<std::mutex> lock(mutex);
-    arrays->observe(o);
-    reward = o.reward;
-    recall = o.recall;
-    question = o.question ? o.question->text : "";
-    answer = o.answer ? o.answer->text() : "";
-    valid = o.answer && o.answer->valid();
-  }
-};
-
+// One fold's episode, stepped by the caller: the engine's EpisodeDialog with the choices
+// given from outside (no policy), the environment's Oracle answering, so f_v, f_o, the
+// dialog's end and the visual system's training after each image are run_episode's own.
 class Env {
  public:
   Env(const std::string& file, const std::vector<std::string>& overrides, std::string dataset,
@@ -128,71 +78,56 @@ class Env {
     options_ = curio::rollout_options(e);
     options_.question_bound = false;  // the bound asks the Oracle only; no memory changes
   }
-  ~Env() { stop(); }
 
   py::tuple reset(std::optional<uint64_t> seed) {
-    stop();
-    arrays_ = std::make_unique<curio::python::RoundArrays>();
-    bridge_ = std::make_unique<BridgePolicy>();
-    bridge_->arrays = arrays_.get();
-    policy_ = bridge_.get();
+    close();
     const uint64_t s = seed.value_or(seed_);
+    arrays_ = std::make_unique<curio::python::RoundArrays>();
     vision_instance_ = vision_->make_vision(s, *data_.schema);
     oracle_instance_ = oracle_->make_oracle(s);
     curio::call_plugin(vision_->name(), "prepare", [&] { vision_instance_->prepare(data_.view); });
-    error_.clear();
-    log_.reset();
-    total_reward_ = 0.0;
-    worker_ = std::thread([this, s] {
-      try {
-        const curio::Agent agent{policy_, vision_instance_.get(), "curio.Env", vision_->name()};
-        const curio::Environment env{&data_, oracle_instance_.get(), oracle_->name()};
-        log_ = std::make_unique<curio::EpisodeLog>(
-            curio::run_episode(env, split_.fold, agent, options_, s, split_.heldout));
-      } catch (const std::exception& ex) {
-        std::lock_guard<std::mutex> lock(bridge_->mutex);
-        if (!bridge_->abort) error_ = ex.what();
-      }
-      std::lock_guard<std::mutex> lock(bridge_->mutex);
-      bridge_->phase = BridgePolicy::Phase::done;
-      bridge_->changed.notify_all();
-    });
-    wait();
-    py::dict info = round_info();
-    return py::make_tuple(observation(), info);
+    agent_ = {nullptr, vision_instance_.get(), "curio.Env", vision_->name()};
+    env_ = {&data_, oracle_instance_.get(), oracle_->name()};
+    image_ = -1;
+    recall_ = total_reward_ = 0.0;
+    finals_.clear();
+    {
+      py::gil_scoped_release release;
+      dialog_ = std::make_unique<curio::EpisodeDialog>(*data_.schema, agent_, options_, num_images(), s);
+      advance();
+    }
+    return py::make_tuple(observation(), round_info());
   }
 
   py::tuple step(const py::object& action) {
-    if (!bridge_) throw std::runtime_error("curio.Env.step() before reset()");
-    curio::QuestionChoice c = parse_action(action);
+    if (!arrays_) throw std::runtime_error("curio.Env.step() before reset()");
+    const curio::QuestionChoice c = parse_action(action);
+    if (!dialog_) throw std::runtime_error("curio.Env.step(): the episode is over; call reset()");
+    check_legal(c);
+    curio::RoundRecord r;
     {
-      std::lock_guard<std::mutex> lock(bridge_->mutex);
-      if (bridge_->phase != BridgePolicy::Phase::choosing)
-        throw std::runtime_error("curio.Env.step(): the episode is over; call reset()");
-      const curio::RoundState& s = *bridge_->state;
-      const int objects = s.memory->num_objects(), concepts = s.memory->num_concepts();
-      if (c.target < 0 || c.target >= objects || c.concept_index < 0 || c.concept_index >= concepts ||
-          c.reference < -1 || c.reference >= objects || c.reference == c.target)
-        throw py::value_error("curio.Env.step(): illegal action (" + std::to_string(c.target) + ", " +
-                              std::to_string(c.concept_index) + ", " + std::to_string(c.reference) +
-                              ") for " + std::to_string(objects) + " objects and " +
-                              std::to_string(concepts) + " concepts");
-      bridge_->action = c;
-      bridge_->phase = BridgePolicy::Phase::acted;
-      bridge_->changed.notify_all();
+      py::gil_scoped_release release;
+      const curio::Question& q = dialog_->ask(c);
+      r = dialog_->answer(env_.answer(q, env_.truth(index())));
+      curio::RoundOutcome outcome;
+      outcome.question = dialog_->last_question();
+      outcome.answer = dialog_->last_answer();
+      arrays_->observe(outcome);
+      recall_ = r.recall;
+      advance();
     }
-    wait();
-    const double reward = bridge_->reward;
-    total_reward_ += reward;
+    total_reward_ += r.reward;
     py::dict info = round_info();
-    info["question"] = bridge_->question;
-    info["answer"] = bridge_->answer;
-    info["valid"] = bridge_->valid;
-    const bool terminated = bridge_->phase == BridgePolicy::Phase::done;
-    return py::make_tuple(observation(), reward, terminated, false, info);
+    info["question"] = r.question;
+    info["answer"] = r.answer;
+    info["valid"] = r.kind == curio::ReplyKind::answer;
+    return py::make_tuple(observation(), r.reward, !dialog_, false, info);
   }
 
-  void close() { stop(); }
+  void close() {
+    dialog_.reset();
+    arrays_.reset();
+  }
 
   int num_images() const { return static_cast<int>(split_.fold.size()); }
   int rounds() const { return options_.rounds; }
@@ -205,41 +140,40 @@ class Env {
   }
 
  private:
-  void wait() {
-    {
-      py::gil_scoped_release release;
-      std::unique_lock<std::mutex> lock(bridge_->mutex);
-      bridge_->changed.wait(lock, [&] {
-        return bridge_->phase == BridgePolicy::Phase::choosing ||
-               bridge_->phase == BridgePolicy::Phase::done;
-      });
-    }
-    if (bridge_->phase == BridgePolicy::Phase::done) {
-      if (worker_.joinable()) {
-        py::gil_scoped_release release;
-        worker_.join();
+  int index() const { return split_.fold[static_cast<size_t>(image_)]; }
+
+  // On to the next choice: images whose dialog is over are ended (the visual system trains)
+  // and the next begun, until one waits for a question or the episode is over (dialog_ null).
+  void advance() {
+    while (image_ < 0 || dialog_->done()) {
+      if (image_ >= 0) {
+        finals_.push_back(dialog_->record(options_.rounds).recall);
+        dialog_->end_image();
       }
-      if (!error_.empty()) throw curio::Error(error_);
+      if (++image_ == num_images()) {
+        dialog_->end_episode();
+        dialog_.reset();
+        return;
+      }
+      dialog_->begin_image(env_.image(index()), &env_.truth(index()), index());
+      arrays_->begin_image();
     }
   }
 
-  void stop() {
-    if (!bridge_) return;
-    {
-      std::lock_guard<std::mutex> lock(bridge_->mutex);
-      bridge_->abort = true;
-      bridge_->changed.notify_all();
-    }
-    if (worker_.joinable()) {
-      py::gil_scoped_release release;
-      worker_.join();
-    }
-    bridge_.reset();
+  void check_legal(const curio::QuestionChoice& c) {
+    const curio::GraphMemory& m = dialog_->memory();
+    const int objects = m.num_objects(), concepts = m.num_concepts();
+    if (c.target < 0 || c.target >= objects || c.concept_index < 0 || c.concept_index >= concepts ||
+        c.reference < -1 || c.reference >= objects || c.reference == c.target)
+      throw py::value_error("curio.Env.step(): illegal action (" + std::to_string(c.target) + ", " +
+                            std::to_string(c.concept_index) + ", " + std::to_string(c.reference) +
+                            ") for " + std::to_string(objects) + " objects and " +
+                            std::to_string(concepts) + " concepts");
   }
 
   py::object observation() {
-    if (bridge_->phase != BridgePolicy::Phase::choosing) return py::none();
-    const curio::RoundState& s = *bridge_->state;
+    if (!dialog_) return py::none();
+    const curio::RoundState s = dialog_->state();
     arrays_->fill(s);
     // Copies: an RL library may keep observations (replay buffers), and the arrays are
     // refilled in place every round.
@@ -262,16 +196,11 @@ class Env {
 
   py::dict round_info() {
     py::dict info;
-    info["image"] = bridge_->image;
-    info["recall"] = bridge_->recall;
+    info["image"] = std::min(image_, num_images() - 1);
+    info["recall"] = recall_;
     info["total_reward"] = total_reward_;
-    if (bridge_->phase == BridgePolicy::Phase::done && log_) {
-      // What curio-run's fold CSV holds: S_T of every image, and the fold's curve.
-      std::vector<double> finals;
-      for (const auto& r : log_->rounds)
-        if (r.round == options_.rounds) finals.push_back(r.recall);
-      info["final_recalls"] = finals;
-    }
+    // What curio-run's fold CSV holds: S_T of every image.
+    if (!dialog_) info["final_recalls"] = finals_;
     return info;
   }
 
@@ -296,14 +225,14 @@ class Env {
   uint64_t seed_ = 0;
   curio::RolloutOptions options_;
   std::unique_ptr<curio::python::RoundArrays> arrays_;
-  std::unique_ptr<BridgePolicy> bridge_;
-  curio::Policy* policy_ = nullptr;
   curio::PluginPtr<curio::VisualSystem> vision_instance_;
   curio::PluginPtr<curio::Oracle> oracle_instance_;
-  std::thread worker_;
-  std::string error_;
-  std::unique_ptr<curio::EpisodeLog> log_;
-  double total_reward_ = 0.0;
+  curio::Agent agent_;
+  curio::Environment env_;
+  std::unique_ptr<curio::EpisodeDialog> dialog_;  ///< null before reset and once the episode is over
+  int image_ = -1;  ///< the image of the episode being played
+  double recall_ = 0.0, total_reward_ = 0.0;
+  std::vector<double> finals_;  ///< S_T of each image ended
 };
 
 // ---- experiments ---------------------------------------------------------------------------
