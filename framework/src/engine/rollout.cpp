@@ -169,6 +169,7 @@ RoundRecord EpisodeDialog::answer(const Answer& reply) {
 }
 
 RoundRecord EpisodeDialog::step(const Environment& env) {
+  if (!truth_) throw Error("EpisodeDialog::step: the image has no true scene for the Oracle");
   const Question& q = ask();
   return answer(env.answer(q, *truth_));
 }

@@ -162,6 +162,9 @@ class AskSession {
   void check_waiting() const;  ///< AskRequestError(wrong_time) unless a question waits
   Answer parse_reply(const std::string& reply) const;
   nlohmann::ordered_json answer_json(const AskAnswer& a) const;
+  /// Per object of the current image: its box and, per concept, the memory's state and
+  /// source and the visual system's guess (state_json's "beliefs").
+  nlohmann::ordered_json beliefs_json() const;
 
   const Dataset* data_;
   Agent agent_;

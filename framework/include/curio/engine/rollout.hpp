@@ -130,7 +130,8 @@ class EpisodeDialog {
   bool done() const;
   /// The RoundState the policy chooses round round() + 1 from.
   RoundState state();
-  /// Round round() + 1, up to the Oracle: the policy chooses and the composer words it.
+  /// Round round() + 1, up to the Oracle: the policy chooses and the composer words it. It
+  /// does not look at done() (the host does), and a question left pending is dropped.
   const Question& ask();
   /// The same with a choice made outside, checked as a policy's is.
   const Question& ask(const QuestionChoice& choice);
@@ -139,7 +140,8 @@ class EpisodeDialog {
   /// The reply to the pending question: f_o, then the policy observes the outcome. Returns
   /// the round's CSV row.
   RoundRecord answer(const Answer& reply);
-  /// One whole round with the environment's Oracle answering on the truth (ask, answer).
+  /// One whole round with the environment's Oracle answering on the truth (ask, answer);
+  /// the image must have been begun with its truth.
   RoundRecord step(const Environment& env);
   /// The CSV row of row `row` as the memory stands (row 0: right after f_v), not played.
   RoundRecord record(int row) const;

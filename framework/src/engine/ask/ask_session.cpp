@@ -380,6 +380,13 @@ ojson AskSession::state_json() const {
   } else {
     j["last"] = nullptr;
   }
+  j["beliefs"] = beliefs_json();
+  return j;
+}
+
+ojson AskSession::beliefs_json() const {
+  const AttributeSchema& schema = *data_->schema;
+  const ImageRef& image = data_->view.images[position_];
   const GraphMemory& memory = dialog_->memory();
   ojson beliefs = ojson::array();
   for (int k = 0; k < memory.num_objects(); ++k) {
@@ -397,8 +404,7 @@ ojson AskSession::state_json() const {
     }
     beliefs.push_back({{"object", k}, {"box", {b.x1, b.y1, b.x2, b.y2}}, {"concepts", per}});
   }
-  j["beliefs"] = beliefs;
-  return j;
+  return beliefs;
 }
 
 ojson AskSession::labels_json(bool incomplete) const {
