@@ -32,21 +32,11 @@
 #include <curio/engine/tool.hpp>
 #include <curio/version.hpp>
 
+#include "engine/run_reporters.hpp"
+
 namespace curio {
 namespace fs = std::filesystem;
 namespace {
-
-std::shared_ptr<spdlog::logger> engine_log() {
-  auto l = spdlog::get("curio.engine");
-  return l ? l : spdlog::default_logger();
-}
-
-std::string hms(double seconds) {
-  const long s = static_cast<long>(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
 
 /// Every plug-in slot of an experiment, bound and checked.
 struct BoundExperiment {
@@ -101,16 +91,7 @@ EvaluationData materialize_datasets(const Experiment& e) {
   return out;
 }
 
-/// One (policy, dataset, fold) of the protocol and where its files go.
-struct Unit {
-  int policy = 0, dataset = 0, fold = 0;
-  int replicate = 0;  ///< index into Experiment::seeds
-  uint64_t seed = 0;
-  fs::path dir;  ///< <out>/<policy>/<dataset>[/seed_<s>]
-  fs::path csv() const { return dir / fold_file_name(fold); }
-  fs::path recognition() const { return dir / recognition_file_name(fold); }
-  fs::path error() const { return dir / (fold_file_name(fold).substr(0, 7) + ".error"); }
-};
+using Unit = RunUnit;
 
 std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data, const fs::path& out) {
   std::vector<Unit> units;
@@ -127,6 +108,8 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
           // The same seed for every policy on a (dataset, fold): paired comparisons start
           // from the same visual-system initialisation.
           u.seed = evaluation_fold_seed(e.seeds[r], data.datasets[d].name, f);
+          u.policy_label = e.policies[p].label;
+          u.dataset_name = data.datasets[d].name;
           u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name / subdirs[r];
           units.push_back(std::move(u));
         }
@@ -191,16 +174,6 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
 
 std::string shard_text(const RunOptions& o) {
   return std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
-}
-
-void write_unit(const Unit& u, const EpisodeLog& log, const AttributeSchema& schema) {
-  std::error_code ec;
-  fs::remove(u.error(), ec);
-  // The recognition file first: the fold CSV's presence marks a finished unit.
-  write_file_atomic(u.recognition().string(), recognition_csv(log, u.fold));
-  if (!log.bounds.empty())
-    write_file_atomic((u.dir / bound_file_name(u.fold)).string(), bound_csv(log, u.fold));
-  write_file_atomic(u.csv().string(), fold_csv(log, u.fold, schema));
 }
 
 /// Refuses, before any binding or rendering, a results directory that cannot be used: a
@@ -312,8 +285,10 @@ struct FoldRunner {
   const EvaluationData& data;
   const std::vector<std::vector<std::string>>& pretrained;
   const RolloutOptions& ro;
+  const RunReporters& reporters;
 
-  /// Plays one unit and writes its files; returns its R@T, throws what failed it.
+  /// Plays one unit and has the reporters write its files; returns its R@T, throws what
+  /// failed it.
   double run(const Unit& u) const {
     const Dataset& d = data.datasets[static_cast<size_t>(u.dataset)];
     const int n = data.images_per_fold[static_cast<size_t>(u.dataset)];
@@ -330,66 +305,74 @@ struct FoldRunner {
         &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
     fold_options.question_bound = true;
     const EpisodeLog log = run_episode(d, split.fold, agent, fold_options, u.seed, split.heldout);
-    write_unit(u, log, *d.schema);
+    reporters.unit_played(u, log, *d.schema);
     return recall_at(curves_of(log, ro.rounds), ro.rounds);
   }
 };
 
-/// Runs `todo` on `threads` threads, one progress line per finished unit. A unit that fails
-/// leaves its message in `failures` (indexed like `units`) and, where it can, an .error file.
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Plays one unit. A failure leaves its message in `failure` and, where it can, an .error
+/// file. Returns what the reporters are told of it, less the run's counts.
+UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure) {
+  const auto t0 = std::chrono::steady_clock::now();
+  UnitDone done{u};
+  done.rounds = runner.ro.rounds;
+  try {
+    done.recall = runner.run(u);
+  } catch (const std::exception& ex) {
+    failure = failure_text(ex, runner.e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
+    done.error = failure;
+    try {
+      write_file_atomic(u.error().string(), failure + "\n");
+    } catch (const std::exception& wex) {
+      done.error += " (and its .error file could not be written: " + std::string(wex.what()) + ")";
+    }
+  }
+  done.seconds = seconds_since(t0);
+  for (const fs::path& file : {u.csv(), u.recognition(), u.bound(), u.error()})
+    if (fs::exists(file)) done.files.push_back(file);
+  return done;
+}
+
+/// Runs `todo` on `threads` threads and tells the reporters of each unit as it ends, one
+/// unit at a time. A unit that fails leaves its message in `failures` (indexed like
+/// `units`). What a reporter throws is rethrown once every unit has run.
 void run_units(const FoldRunner& runner, const std::vector<Unit>& units,
-               const std::vector<size_t>& todo, int threads, bool progress,
+               const std::vector<size_t>& todo, int threads,
                std::chrono::steady_clock::time_point t_start, std::vector<std::string>& failures) {
-  const Experiment& e = runner.e;
   std::atomic<size_t> next{0};
-  std::atomic<int> done{0};
-  std::mutex progress_mutex;
+  int finished = 0;
+  std::mutex report_mutex;
+  std::exception_ptr reporter_failure;
   auto worker = [&] {
     for (size_t k = next++; k < todo.size(); k = next++) {
-      const Unit& u = units[todo[k]];
-      const auto t0 = std::chrono::steady_clock::now();
-      std::string error;
-      double recall = 0.0;
+      UnitDone done = play_unit(runner, units[todo[k]], failures[todo[k]]);
+      std::lock_guard<std::mutex> guard(report_mutex);
+      done.finished = ++finished;
+      done.total = static_cast<int>(todo.size());
+      done.elapsed_seconds = seconds_since(t_start);
       try {
-        recall = runner.run(u);
-      } catch (const std::exception& ex) {
-        error = failure_text(ex, e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
-        failures[todo[k]] = error;
-        try {
-          write_file_atomic(u.error().string(), error + "\n");
-        } catch (const std::exception& wex) {
-          error += " (and its .error file could not be written: " + std::string(wex.what()) + ")";
-        }
+        runner.reporters.unit_done(done);
+      } catch (...) {
+        if (!reporter_failure) reporter_failure = std::current_exception();
       }
-      const double seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const int finished = ++done;
-      if (!progress) continue;
-      std::lock_guard<std::mutex> guard(progress_mutex);
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      const double eta = elapsed / finished * (static_cast<double>(todo.size()) - finished);
-      const std::string& dataset = runner.data.datasets[static_cast<size_t>(u.dataset)].name;
-      if (error.empty())
-        engine_log()->info("[{}/{}] {} on {} fold {}: R@{} {:.1f} ({:.1f} s), ETA {}", finished,
-                           todo.size(), e.policies[u.policy].label, dataset, u.fold,
-                           runner.ro.rounds, 100 * recall, seconds, hms(eta));
-      else
-        engine_log()->error("[{}/{}] {} on {} fold {} FAILED: {}", finished, todo.size(),
-                            e.policies[u.policy].label, dataset, u.fold, error);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  if (reporter_failure) std::rethrow_exception(reporter_failure);
 }
 
-/// manifest.json: the run record plus where, when and with what it ran.
+/// manifest.json as far as it is known before the units run: the run record plus where,
+/// when and with what it runs. The ManifestReporter completes it at the end.
 nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& bound,
                                    const EvaluationData& data, const nlohmann::ordered_json& run_record,
-                                   const RunOptions& options, int threads, int processes,
-                                   const std::string& started,
-                                   std::chrono::steady_clock::time_point t_start) {
+                                   const RunOptions& options, int processes,
+                                   const std::string& started) {
   nlohmann::ordered_json m;
   m["schema_version"] = kResultsSchemaVersion;
   m["experiment"] = e.name;
@@ -398,13 +381,12 @@ nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& b
   m["plugin_abi"] = CURIO_PLUGIN_ABI_VERSION;
   m["seed"] = e.seed;
   if (e.seeds.size() > 1) m["seeds"] = e.seeds;
-  m["threads"] = threads;
+  m["threads"] = nullptr;  // this key and the two times hold their place until the end
   m["host"] = host_name();
   m["cpu"] = cpu_model();
   m["started_utc"] = started;
-  m["finished_utc"] = utc_now();
-  m["wall_seconds"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  m["finished_utc"] = nullptr;
+  m["wall_seconds"] = nullptr;
   m["processes"] = processes;
   if (options.shard_count > 1) m["shard"] = shard_text(options);
   m["computation_hash"] = run_record["computation_hash"];
@@ -421,6 +403,20 @@ nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& b
   return m;
 }
 
+/// The reporters of a run, in a fixed order: the built-in ones, then the caller's.
+RunReporters reporters_of(const Experiment& e, const RunOptions& options,
+                          nlohmann::ordered_json manifest) {
+  RunReporters reporters;
+  reporters.add(std::make_shared<FoldFilesReporter>());
+  reporters.add(std::make_shared<RunRecordReporter>());
+  reporters.add(std::make_shared<SummaryReporter>());
+  reporters.add(std::make_shared<ManifestReporter>(std::move(manifest)));
+  reporters.add(std::make_shared<ReportReporter>(ReportOptions{e.write_tables, e.write_plots}));
+  reporters.add(std::make_shared<ProgressReporter>(options.progress));
+  for (const auto& extra : options.extra_reporters) reporters.add(extra);
+  return reporters;
+}
+
 /// The message of a run whose every fold failed: the first failure of this process, in
 /// unit order, else the first the directory's .error files hold.
 std::string first_failure(const Experiment& e, const EvaluationData& data,
@@ -433,46 +429,34 @@ std::string first_failure(const Experiment& e, const EvaluationData& data,
   return on_disk;
 }
 
-/// Rank 0, after every unit ran: the manifest, and (unless a shard) the summary and the
-/// report, all from the files on disk, in a fixed order whatever the thread count or resume.
-/// Returns the number of failed folds.
-int finish_run(const Experiment& e, const BoundExperiment& bound, const EvaluationData& data,
-               const nlohmann::ordered_json& run_record, const RunOptions& options,
-               const fs::path& out, const std::vector<FoldShape>& shapes,
+/// Rank 0, after every unit ran: the failed folds and (unless a shard) the summary, all
+/// from the files on disk, for the reporters' on_run_end. Returns the number of failed folds.
+int finish_run(const Experiment& e, const EvaluationData& data, const RunReporters& reporters,
+               const RunOptions& options, const std::vector<FoldShape>& shapes,
                const std::vector<Unit>& units, const Assignment& assigned,
-               const std::vector<std::string>& failures, int threads, int processes,
-               const std::string& started, std::chrono::steady_clock::time_point t_start) {
-  nlohmann::ordered_json m =
-      manifest_of(e, bound, data, run_record, options, threads, processes, started, t_start);
+               const std::vector<std::string>& failures, RunEnd& end) {
+  end.units = static_cast<int>(assigned.mine.size());
   if (options.shard_count > 1) {
     // A shard holds some units only: no summary until curio-report --merge joins them.
-    int shard_failed = 0;
+    end.shard = shard_text(options);
     for (size_t k : assigned.mine)
-      if (!fs::exists(units[k].csv())) ++shard_failed;
-    m["failed_folds"] = shard_failed;
-    write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
-    engine_log()->info("shard {} in {} ({} folds, {} failed); join the shards with "
-                       "curio-report --merge", shard_text(options), out.string(),
-                       assigned.mine.size(), shard_failed);
-    return shard_failed;
+      if (!fs::exists(units[k].csv())) ++end.failed;
+    reporters.run_end(end);
+    return end.failed;
   }
   std::vector<std::string> labels, names;
   for (const auto& p : e.policies) labels.push_back(p.label);
   for (const auto& d : data.datasets) names.push_back(d.name);
   const DirectorySummary summary =
-      summarize_directory(out.string(), labels, names, shapes, e.protocol.folds, e.protocol.recall_at,
-                          replicate_directories(e.seeds));
+      summarize_directory(end.results_dir.string(), labels, names, shapes, e.protocol.folds,
+                          e.protocol.recall_at, replicate_directories(e.seeds));
   if (summary.failed == summary.units && summary.units > 0)
     throw RunFailed("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
                     "The first: " +
                     first_failure(e, data, units, assigned.todo, failures, summary.first_failure));
-  write_file_atomic((out / "summary.json").string(),
-                    summary_json(e.name, summary.entries, summary.comparisons));
-  m["failed_folds"] = summary.failed;
-  write_file_atomic((out / "manifest.json").string(), m.dump(2) + "\n");
-  write_report(out.string(), ReportOptions{e.write_tables, e.write_plots});
-  engine_log()->info("results in {} ({} folds, {} failed, {})", out.string(), units.size(),
-                     summary.failed, hms(m["wall_seconds"].get<double>()));
+  end.summary = &summary;
+  end.failed = summary.failed;
+  reporters.run_end(end);
   return summary.failed;
 }
 
@@ -503,6 +487,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   if (e.pretrain.present) pretrain_source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
   record_inputs(e, bound, data, pretrain_source, out, root, run_record);
   const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
+  const RunReporters reporters = reporters_of(
+      e, options, manifest_of(e, bound, data, run_record, options, group.size(), started));
 
   // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
   // whether units on disk are kept from the directory itself.
@@ -515,7 +501,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
         engine_log()->info("resuming: removed {} temporary file(s) of an interrupted run", n);
     }
     mark_output_directory(out.string(), "results");
-    write_file_atomic((out / "run.json").string(), run_record.dump(2) + "\n");
+    reporters.run_start(RunStart{e, out, run_record});
   });
 
   const std::vector<Unit> units = protocol_units(e, data, out);
@@ -534,17 +520,22 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   threads = std::max(1, std::min<int>(threads, static_cast<int>(assigned.todo.size())));
   // Each failure's message as it happened: on a full disk its .error file cannot be written.
   std::vector<std::string> failures(units.size());
-  run_units(FoldRunner{e, bound, data, pretrained, ro}, units, assigned.todo, threads,
-            options.progress, t_start, failures);
-  group.barrier();
+  collective(group, true, "running the units", [&] {
+    run_units(FoldRunner{e, bound, data, pretrained, ro, reporters}, units, assigned.todo, threads,
+              t_start, failures);
+  });
   if (!root) {
     int failed = 0;
     for (size_t k : assigned.todo) failed += fs::exists(units[k].csv()) ? 0 : 1;
     return failed;
   }
-
-  return finish_run(e, bound, data, run_record, options, out, shapes, units, assigned, failures,
-                    threads, group.size(), started, t_start);
+  RunEnd end{e, out};
+  end.started_utc = started;
+  end.finished_utc = utc_now();
+  end.wall_seconds = seconds_since(t_start);
+  end.threads = threads;
+  end.processes = group.size();
+  return finish_run(e, data, reporters, options, shapes, units, assigned, failures, end);
 }
 
 }  // namespace curio

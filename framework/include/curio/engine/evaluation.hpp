@@ -3,11 +3,14 @@
 // policy x dataset x fold of an experiment, and its results files.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <curio/engine/dataset.hpp>
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/process_group.hpp>
+#include <curio/engine/reporter.hpp>
 
 namespace curio {
 
@@ -27,13 +30,15 @@ struct RunOptions {
   /// The processes sharing this run (mpirun): each runs every size()-th unit, rank 0 owns
   /// the directory and writes the summary; the bytes equal a one-process run's. Null: one.
   ProcessGroup* group = nullptr;
+  /// Called after the built-in reporters, in this order (curio/engine/reporter.hpp).
+  std::vector<std::shared_ptr<RunReporter>> extra_reporters;
 };
 
-/// Runs every (policy, dataset, fold) unit, in parallel, and writes
+/// Runs every (policy, dataset, fold) unit, in parallel, and has its reporters write
 /// <output_dir>/<experiment>/: run.json (the configuration and its hash, first),
-/// <policy>/<dataset>/fold_NN.csv (+ recognition) as each unit finishes, then summary.json,
-/// manifest.json, tables and plots computed from the fold files on disk (so a resumed run
-/// writes the bytes of an uninterrupted one). A failed fold is recorded in fold_NN.error
+/// <policy>/<dataset>/fold_NN.csv (+ recognition, bound) as each unit finishes, then
+/// summary.json, manifest.json, tables and plots computed from the fold files on disk (so a
+/// resumed run writes the bytes of an uninterrupted one). A failed fold is recorded in fold_NN.error
 /// and the run goes on. The directory is locked for the run (curio/engine/output_dir.hpp).
 /// Returns the number of failed folds; throws curio::Error, writing no summary, when every
 /// fold failed.
