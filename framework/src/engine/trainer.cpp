@@ -466,57 +466,6 @@ void load_training_data(const Experiment& e, bool validate, Dataset& train, Data
                       std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
 }
 
-/// Validation reads a snapshot of the policy, so with a spare thread it runs beside the
-/// next episodes; only one is in flight, so the best checkpoint is picked in episode order.
-class Validator {
- public:
-  Validator(const TrainingRun& run, TrainState& st, bool background, bool progress)
-      : run_(run), st_(st), background_(background), progress_(progress) {}
-
-  void launch(int episode, std::string snapshot) {
-    pending_.episode = episode;
-    pending_.state = std::move(snapshot);
-    const std::string* state = &pending_.state;
-    const TrainingRun* run = &run_;
-    pending_.result = std::async(background_ ? std::launch::async : std::launch::deferred,
-                                 [run, state] { return validate_policy(*run, *state); });
-  }
-  /// Waits for the validation in flight, if any, and records it in the state.
-  void finish() {
-    if (pending_.episode < 0) return;
-    const auto [vr, va] = pending_.result.get();
-    fill_validation_cells(st_.curves, pending_.episode, "," + fixed(vr) + "," + fixed(va));
-    const bool best = vr > st_.best_validation;
-    if (best) {
-      st_.best_validation = vr;
-      st_.best_episode = pending_.episode;
-      st_.best_policy_state = std::move(pending_.state);
-    }
-    if (progress_)
-      train_log()->info("validation after episode {}: R@{} {:.3f}{}", pending_.episode,
-                        run_.rollout.rounds, vr, best ? " (best so far)" : "");
-    pending_ = Pending{};
-  }
-  bool in_flight() const { return pending_.episode >= 0; }
-  /// The state to write: a validation in flight is run again by a resumed training.
-  void record_in_flight() {
-    st_.pending_episode = pending_.episode;
-    st_.pending_state = pending_.episode >= 0 ? pending_.state : std::string();
-  }
-  bool background() const { return background_; }
-
- private:
-  struct Pending {
-    int episode = -1;
-    std::string state;
-    std::future<std::pair<double, double>> result;
-  };
-  const TrainingRun& run_;
-  TrainState& st_;
-  bool background_, progress_;
-  Pending pending_;
-};
-
 /// One update's episodes (Algorithm 2): run by the policy itself, or, in batches, by the
 /// workers of every rank from the state the batch starts with, then applied in order.
 std::vector<EpisodeOutcome> run_update(const TrainingRun& run, Policy& policy,
@@ -551,48 +500,43 @@ std::vector<EpisodeOutcome> run_update(const TrainingRun& run, Policy& policy,
   return outcomes;
 }
 
+
 /// training_curves.csv: one row per episode; the header comes with the first, from the
 /// policy's statistics, and the validation cells are filled in later.
-void append_curve_rows(TrainState& st, std::vector<std::string>& stat_names,
-                       const std::vector<EpisodeOutcome>& outcomes, int first_episode) {
-  for (size_t i = 0; i < outcomes.size(); ++i) {
-    const EpisodeOutcome& o = outcomes[i];
-    if (st.curves.empty()) {
-      st.curves = "episode,reward,recall";
-      for (const auto& [name, v] : o.stats) st.curves += "," + name, stat_names.push_back(name);
-      st.curves += ",val_recall,val_auc\n";
+void append_curve_rows(std::string& curves, std::vector<std::string>& stat_names,
+                       const std::vector<TrainingEpisode>& played) {
+  for (const TrainingEpisode& o : played) {
+    if (curves.empty()) {
+      curves = "episode,reward,recall";
+      for (const auto& [name, v] : o.stats) curves += "," + name, stat_names.push_back(name);
+      curves += ",val_recall,val_auc\n";
     }
-    std::string row = std::to_string(first_episode + static_cast<int>(i) + 1) + "," +
-                      fixed(o.reward) + "," + fixed(o.recall);
+    std::string row = std::to_string(o.episode) + "," + fixed(o.reward) + "," + fixed(o.recall);
     for (const auto& name : stat_names) {
       double v = 0.0;
       for (const auto& [n2, x] : o.stats)
         if (n2 == name) v = x;
       row += "," + fixed(v);
     }
-    st.curves += row + ",,\n";
+    curves += row + ",,\n";
   }
 }
 
-void log_episodes(const std::vector<EpisodeOutcome>& outcomes, int ep, int episodes,
+void log_episodes(const std::vector<TrainingEpisode>& played, int episodes_done, int episodes,
                   int run_this_call, std::chrono::steady_clock::time_point t0) {
-  const int n = static_cast<int>(outcomes.size());
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double eta = el / run_this_call * (episodes - ep);
-  for (int i = 0; i < n; ++i) {
-    const EpisodeOutcome& o = outcomes[static_cast<size_t>(i)];
+  const double eta = el / run_this_call * (episodes - episodes_done);
+  for (const TrainingEpisode& o : played) {
     std::string extra;
     for (const auto& [name, v] : o.stats) extra += fmt::format(", {} {:.3f}", name, v);
     train_log()->info("episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)",
-                      ep - n + i + 1, episodes, o.reward, o.recall, extra, el / run_this_call, eta);
+                      o.episode, episodes, o.reward, o.recall, extra, el / run_this_call, eta);
   }
 }
 
-/// The best policy as the checkpoint, its sidecar (command, config, code, data, curves)
-/// and the curve plots.
+/// The best policy as the checkpoint, and its sidecar (command, config, code, data, curves).
 void write_checkpoint(const Experiment& e, const TrainOptions& options, const TrainState& st,
-                      const TrainingRun& run, const SourceState& source, int processes,
-                      const fs::path& out) {
+                      const TrainingRun& run, const SourceState& source, int processes) {
   const TrainingSpec& spec = e.train;
   const bool validate = !spec.validation_dataset.empty();
   write_file_atomic(spec.checkpoint, st.best_policy_state);
@@ -621,52 +565,240 @@ void write_checkpoint(const Experiment& e, const TrainOptions& options, const Tr
                       {"validation", validate ? fs::path(run.val.directory).filename().string() : ""}};
   side["training_curves"] = st.curves;
   write_file_atomic(spec.checkpoint + ".json", side.dump(2) + "\n");
-  plot_curves(out, st.curves);
-  train_log()->info("best checkpoint (episode {}, validation R@{} {:.3f}) written to {}",
-                    st.best_episode, run.rollout.rounds, st.best_validation, spec.checkpoint);
 }
 
-}  // namespace
+/// Calls every callback of a training, in order.
+class TrainingCallbacks {
+ public:
+  void add(std::shared_ptr<TrainingCallback> callback) {
+    if (callback) list_.push_back(std::move(callback));
+  }
+  template <class Event>
+  void emit(void (TrainingCallback::*hook)(const Event&), const Event& event) const {
+    for (const auto& c : list_) ((*c).*hook)(event);
+  }
 
-TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
-  if (!e.train.present)
-    throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
-  auto log = train_log();
-  SingleProcess single;
-  ProcessGroup& group = options.group ? *options.group : single;
-  const bool root = group.rank() == 0;
-  const TrainingSpec& spec = e.train;
-  const fs::path out = training_directory(e);
-  const fs::path state_path = out / "train_state.bin";
-  // Rank 0 owns the files; the others learn its verdict.
-  Preflight pf;
-  collective(group, root, "checking the training directory",
-             [&] { pf = preflight(e, options, out, state_path); });
+ private:
+  std::vector<std::shared_ptr<TrainingCallback>> list_;
+};
+
+/// training_curves.csv: a row per episode, with its validation cells once they come, written
+/// beside every saved state; its plots beside the checkpoint.
+class TrainingCurves final : public TrainingCallback {
+ public:
+  TrainingCurves(TrainState& st, fs::path dir) : st_(st), dir_(std::move(dir)) {}
+  void on_training_start(const TrainingStart&) override {
+    if (!st_.curves.empty()) stat_names_ = stat_columns(st_.curves);
+  }
+  void on_update_done(const UpdateDone& u) override {
+    append_curve_rows(st_.curves, stat_names_, u.played);
+  }
+  void on_validation(const ValidationDone& v) override {
+    fill_validation_cells(st_.curves, v.episode, "," + fixed(v.recall) + "," + fixed(v.auc));
+  }
+  void on_state_saved(const StateSaved&) override {
+    write_file_atomic((dir_ / "training_curves.csv").string(), st_.curves);
+  }
+  void on_checkpoint(const CheckpointWritten&) override { plot_curves(dir_, st_.curves); }
+
+ private:
+  TrainState& st_;
+  fs::path dir_;
+  std::vector<std::string> stat_names_;
+};
+
+/// Judges the best policy. Validation reads a snapshot of the policy, so with a spare
+/// thread it runs beside the next episodes; only one is in flight, so the best is picked in
+/// episode order. Without a validation set the last policy is the best. A validation in
+/// flight stays in the state (pending_*), for a resumed training to run again.
+class Validation final : public TrainingCallback {
+ public:
+  Validation(const TrainingRun& run, TrainState& st, const TrainingCallbacks& all, bool background)
+      : run_(run), st_(st), all_(all), background_(background) {}
+
+  void on_training_start(const TrainingStart&) override {
+    // A resumed state may hold the validation that was running when it was written.
+    if (st_.pending_episode >= 0) launch(st_.pending_episode, st_.pending_state);
+  }
+  void on_update_done(const UpdateDone& u) override {
+    const TrainingSpec& spec = run_.e.train;
+    const bool last = u.episodes_done == u.episodes;
+    if (spec.validation_dataset.empty()) {
+      if (last) st_.best_episode = u.episodes_done, st_.best_policy_state = u.policy_state;
+      return;
+    }
+    if (u.episodes_done % spec.validate_every != 0 && !last) return;
+    finish();
+    launch(u.episodes_done, u.policy_state);
+    if (!background_) finish();
+  }
+  /// After the last episode its validation decides the checkpoint. A training stopped
+  /// early (--stop-after, as if killed) leaves it in the state, for --resume to run again.
+  void on_training_end(const TrainingEnd& end) override {
+    if (end.finished) finish();
+  }
+
+ private:
+  void launch(int episode, std::string snapshot) {
+    st_.pending_episode = episode;
+    st_.pending_state = snapshot;
+    pending_.episode = episode;
+    pending_.state = std::move(snapshot);
+    const std::string* state = &pending_.state;
+    const TrainingRun* run = &run_;
+    pending_.result = std::async(background_ ? std::launch::async : std::launch::deferred,
+                                 [run, state] { return validate_policy(*run, *state); });
+  }
+  /// Waits for the validation in flight, if any, and tells every callback its result.
+  void finish() {
+    if (pending_.episode < 0) return;
+    const auto [recall, auc] = pending_.result.get();
+    const bool best = recall > st_.best_validation;
+    if (best) {
+      st_.best_validation = recall;
+      st_.best_episode = pending_.episode;
+      st_.best_policy_state = std::move(pending_.state);
+    }
+    st_.pending_episode = -1;
+    st_.pending_state.clear();
+    const std::string& validated = best ? st_.best_policy_state : pending_.state;
+    all_.emit(&TrainingCallback::on_validation,
+              ValidationDone{validated, pending_.episode, recall, auc, best});
+    pending_ = Pending{};
+  }
+
+  struct Pending {
+    int episode = -1;
+    std::string state;
+    std::future<std::pair<double, double>> result;
+  };
+  const TrainingRun& run_;
+  TrainState& st_;
+  const TrainingCallbacks& all_;
+  bool background_;
+  Pending pending_;
+};
+
+/// train_state.bin after every update, and again when the last validation comes after it:
+/// everything the remaining episodes depend on, so a killed training resumes exactly.
+class ResumeState final : public TrainingCallback {
+ public:
+  ResumeState(const TrainState& st, fs::path path, const TrainingCallbacks& all)
+      : st_(st), path_(std::move(path)), all_(all) {}
+  void on_update_done(const UpdateDone&) override { save(); }
+  void on_validation(const ValidationDone&) override { unsaved_ = true; }
+  void on_training_end(const TrainingEnd&) override {
+    if (unsaved_) save();
+  }
+
+ private:
+  void save() {
+    write_file_atomic(path_.string(), encode(st_));
+    unsaved_ = false;
+    all_.emit(&TrainingCallback::on_state_saved,
+              StateSaved{path_, static_cast<int>(st_.episodes_done)});
+  }
+  const TrainState& st_;
+  fs::path path_;
+  const TrainingCallbacks& all_;
+  bool unsaved_ = false;
+};
+
+/// The best policy as train.checkpoint with its sidecar, once every episode is done.
+class BestCheckpoint final : public TrainingCallback {
+ public:
+  BestCheckpoint(const TrainOptions& options, const TrainState& st, const TrainingRun& run,
+                 SourceState source, int processes, const TrainingCallbacks& all)
+      : options_(options), st_(st), run_(run), source_(std::move(source)), processes_(processes),
+        all_(all) {}
+  void on_training_end(const TrainingEnd& end) override {
+    if (!end.finished || st_.best_policy_state.empty()) return;
+    write_checkpoint(run_.e, options_, st_, run_, source_, processes_);
+    all_.emit(&TrainingCallback::on_checkpoint,
+              CheckpointWritten{run_.e.train.checkpoint, st_.best_episode, st_.best_validation});
+  }
+
+ private:
+  const TrainOptions& options_;
+  const TrainState& st_;
+  const TrainingRun& run_;
+  SourceState source_;
+  int processes_;
+  const TrainingCallbacks& all_;
+};
+
+/// The log lines: each episode and validation (with `progress`), and the checkpoint.
+class TrainingLog final : public TrainingCallback {
+ public:
+  TrainingLog(bool progress, int rounds) : progress_(progress), rounds_(rounds) {}
+  void on_training_start(const TrainingStart&) override { t0_ = std::chrono::steady_clock::now(); }
+  void on_update_done(const UpdateDone& u) override {
+    run_this_call_ += static_cast<int>(u.played.size());
+    if (progress_) log_episodes(u.played, u.episodes_done, u.episodes, run_this_call_, t0_);
+  }
+  void on_validation(const ValidationDone& v) override {
+    if (progress_)
+      train_log()->info("validation after episode {}: R@{} {:.3f}{}", v.episode, rounds_, v.recall,
+                        v.best ? " (best so far)" : "");
+  }
+  void on_checkpoint(const CheckpointWritten& c) override {
+    train_log()->info("best checkpoint (episode {}, validation R@{} {:.3f}) written to {}",
+                      c.episode, rounds_, c.validation_recall, c.path);
+  }
+
+ private:
+  bool progress_;
+  int rounds_;
+  int run_this_call_ = 0;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+/// The built-in callbacks in their fixed order, then the caller's.
+void install_callbacks(TrainingCallbacks& all, const TrainingRun& run, TrainState& st,
+                       const TrainOptions& options, const Preflight& pf, int threads,
+                       int processes, const fs::path& out) {
+  all.add(std::make_shared<TrainingCurves>(st, out));
+  all.add(std::make_shared<Validation>(run, st, all, threads >= 2));
+  all.add(std::make_shared<ResumeState>(st, out / "train_state.bin", all));
+  all.add(std::make_shared<BestCheckpoint>(options, st, run, pf.source, processes, all));
+  all.add(std::make_shared<TrainingLog>(options.progress, run.rollout.rounds));
+  for (const auto& extra : options.extra_callbacks) all.add(extra);
+}
+
+/// The slots a training binds: the policy train.policy names, the visual system, the Oracle.
+struct TrainingPlugins {
+  size_t slot_index;
+  BoundPlugin policy_slot, vision, oracle;
+  std::string slot_name() const { return "policies[" + std::to_string(slot_index) + "]"; }
+};
+
+TrainingPlugins bind_training_plugins(const Experiment& e) {
   const std::string cache = (fs::path(cache_directory()) / "features").string();
   const PluginRegistry registry(PluginRegistry::default_directories());
-
-  size_t slot_index = 0;
+  size_t slot = 0;
   for (size_t i = 0; i < e.policies.size(); ++i)
-    if (e.policies[i].label == spec.policy) slot_index = i;
-  const BoundPlugin policy_slot(registry, PluginKind::policy, e.policies[slot_index],
-                                "policies[" + std::to_string(slot_index) + "]", e.base_dir, cache);
-  const BoundPlugin vision(registry, PluginKind::visual_system, e.vision, "vision", e.base_dir, cache);
-  const BoundPlugin oracle(registry, PluginKind::oracle, e.oracle, "oracle", e.base_dir, cache);
+    if (e.policies[i].label == e.train.policy) slot = i;
+  return TrainingPlugins{
+      slot,
+      BoundPlugin(registry, PluginKind::policy, e.policies[slot],
+                  "policies[" + std::to_string(slot) + "]", e.base_dir, cache),
+      BoundPlugin(registry, PluginKind::visual_system, e.vision, "vision", e.base_dir, cache),
+      BoundPlugin(registry, PluginKind::oracle, e.oracle, "oracle", e.base_dir, cache)};
+}
 
-  // Rank 0 renders and caches the data sets first; the others then read the cache.
-  Dataset train, val;
-  const bool validate = !spec.validation_dataset.empty();
-  collective(group, root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
-  collective(group, !root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
-
-  // The checkpoint, its sidecar and the training directory must not be anything the
-  // training reads (train.checkpoint naming the experiment file would overwrite it), and
-  // a resumed training must read what the interrupted one read.
-  std::vector<const Dataset*> read{&train};
-  if (validate) read.push_back(&val);
+/// The checkpoint, its sidecar and the training directory must not be anything the
+/// training reads (train.checkpoint naming the experiment file would overwrite it), and a
+/// resumed training must read what the interrupted one read. Then rank 0 locks the
+/// directory (into `lock`, held for the training) and records the inputs.
+void claim_training_directory(const Experiment& e, const TrainOptions& options, ProcessGroup& group,
+                              const TrainingPlugins& plugins, const std::vector<const Dataset*>& read,
+                              bool have_state, const fs::path& out,
+                              std::optional<DirectoryLock>& lock) {
+  const bool root = group.rank() == 0;
+  const TrainingSpec& spec = e.train;
   const std::vector<NamedPath> inputs =
-      run_inputs(e, {{"policies[" + std::to_string(slot_index) + "]", &policy_slot},
-                     {"vision", &vision}, {"oracle", &oracle}}, read);
+      run_inputs(e, {{plugins.slot_name(), &plugins.policy_slot}, {"vision", &plugins.vision},
+                     {"oracle", &plugins.oracle}}, read);
   refuse_outputs_on_inputs({{"train.checkpoint", spec.checkpoint, false},
                             {"its sidecar", spec.checkpoint + ".json", false},
                             {"the training directory", out.string(), true}},
@@ -684,36 +816,45 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
       throw Error("--resume: the training in '" + out.string() + "' read other inputs (" +
                   changed + "); pass --force to start afresh");
   });
-  std::optional<DirectoryLock> lock;
   collective(group, root, "claiming the training directory", [&] {
     lock.emplace(out.string(), "curio-train");
-    if (!options.resume && pf.have_state) clear_owned_directory(out.string(), "training");
+    if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
     mark_output_directory(out.string(), "training");
   });
   collective(group, root, "recording the training's inputs", [&] {
     write_file_atomic(inputs_path.string(), input_record.dump(2) + "\n");
   });
+}
 
-  auto policy = policy_slot.make_policy(e.seed);
+/// The policy to train, refused unless it can train the way this training asks.
+PluginPtr<Policy> trainable_policy(const Experiment& e, const BoundPlugin& slot,
+                                   const ProcessGroup& group) {
+  const TrainingSpec& spec = e.train;
+  auto policy = slot.make_policy(e.seed);
   if (!policy->traits().trainable)
-    throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + policy_slot.name() +
+    throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + slot.name() +
                       ") is not trainable");
   // One process and one episode per update is Algorithm 2 as written: the policy runs its
   // episode and updates itself. Otherwise episodes defer their updates to a batch step.
   const int batch = spec.batch_episodes;
-  const bool batched = batch > 1 || group.size() > 1;
-  if (batched && !policy->traits().batch_trainable)
-    throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + policy_slot.name() +
+  if ((batch > 1 || group.size() > 1) && !policy->traits().batch_trainable)
+    throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + slot.name() +
                       ") cannot train in batches (PolicyTraits::batch_trainable); set "
                       "train.batch_episodes to 1 and run one process");
-  if (group.size() > batch && root)
-    log->warn("{} processes but train.batch_episodes is {}: {} of them will idle", group.size(),
-              batch, group.size() - batch);
-  int threads = options.threads >= 0 ? options.threads : e.threads;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (group.size() > batch && group.rank() == 0)
+    train_log()->warn("{} processes but train.batch_episodes is {}: {} of them will idle",
+                      group.size(), batch, group.size() - batch);
+  return policy;
+}
+
+/// The state the training starts from: a fresh one, or with --resume rank 0's
+/// train_state.bin on every rank, its policy loaded into `policy`.
+TrainState starting_state(const Experiment& e, const TrainOptions& options, ProcessGroup& group,
+                          const fs::path& state_path, bool have_state, const BoundPlugin& slot,
+                          Policy& policy) {
+  const bool root = group.rank() == 0;
   // What changes the computation only: a corrected output path still resumes.
   const std::string config_hash = computation_hash(e);
-
   TrainState st;
   st.config_hash = config_hash;
   std::string state_bytes;
@@ -728,74 +869,93 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (options.resume) {
     state_bytes = group.all_gather(root ? state_bytes : std::string())[0];
     st = decode(state_bytes, state_path.string());
-    call_plugin(policy_slot.name(), "load_state", [&] { policy->load_state(st.policy_state); });
-    if (root) log->info("resuming after episode {} of {}", st.episodes_done, spec.episodes);
-  } else if (pf.have_state && root) {
-    log->info("starting afresh (--force: replacing {})", state_path.string());
+    call_plugin(slot.name(), "load_state", [&] { policy.load_state(st.policy_state); });
+    if (root) train_log()->info("resuming after episode {} of {}", st.episodes_done, e.train.episodes);
+  } else if (have_state && root) {
+    train_log()->info("starting afresh (--force: replacing {})", state_path.string());
   }
+  return st;
+}
 
-  RolloutOptions ro = rollout_options(e);
-  ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
-  const TrainingRun run{e, policy_slot, vision, oracle, train, val, ro};
-  Validator validator(run, st, root && threads >= 2, options.progress);
-  auto save = [&] {
-    validator.record_in_flight();
-    write_file_atomic(state_path.string(), encode(st));
-    write_file_atomic((out / "training_curves.csv").string(), st.curves);
-  };
-  // A resumed state may hold the validation that was running when it was written.
-  if (root && st.pending_episode >= 0) validator.launch(st.pending_episode, st.pending_state);
-
+/// Algorithm 2's loop: updates of train.batch_episodes episodes until train.episodes (or
+/// --stop-after), each followed on rank 0 by the callbacks' on_update_done. Returns the
+/// episodes done.
+int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
+                  const TrainOptions& options, int threads, const fs::path& out, TrainState& st,
+                  const TrainingCallbacks& callbacks) {
+  const TrainingSpec& spec = run.e.train;
+  const int batch = spec.batch_episodes;
+  const bool batched = batch > 1 || group.size() > 1;
   // Per-thread policy instances for the episodes of a batch (rank-local).
   std::vector<PluginPtr<Policy>> workers;
   const int local_episodes = (batch + group.size() - 1) / group.size();
   // The validation thread comes on top: it runs only now and then.
   const int episode_threads = std::max(1, std::min(threads, local_episodes));
   if (batched)
-    for (int t = 0; t < episode_threads; ++t) workers.push_back(policy_slot.make_policy(e.seed));
+    for (int t = 0; t < episode_threads; ++t) workers.push_back(run.policy_slot.make_policy(run.e.seed));
 
-  std::vector<std::string> stat_names = st.curves.empty() ? std::vector<std::string>()
-                                                          : stat_columns(st.curves);
-  const auto t0 = std::chrono::steady_clock::now();
-  int run_this_call = 0;
   int ep = static_cast<int>(st.episodes_done);
-  while (ep < spec.episodes) {
+  callbacks.emit(&TrainingCallback::on_training_start, TrainingStart{run.e, out, ep, spec.episodes});
+  for (int run_this_call = 0; ep < spec.episodes;) {
     if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
     const int n = std::min(batch, spec.episodes - ep);
-    const std::vector<EpisodeOutcome> outcomes =
-        run_update(run, *policy, workers, group, batched, ep, n, episode_threads);
-    append_curve_rows(st, stat_names, outcomes, ep);
+    std::vector<TrainingEpisode> played;
+    for (EpisodeOutcome& o : run_update(run, policy, workers, group, batched, ep, n, episode_threads))
+      played.push_back({ep + static_cast<int>(played.size()) + 1, o.reward, o.recall, std::move(o.stats)});
     ep += n;
     run_this_call += n;
-    const bool last = ep == spec.episodes;
-    if (root) {
-      st.episodes_done = static_cast<uint32_t>(ep);
-      st.policy_state = policy->save_state();
-      if (validate && (ep % spec.validate_every == 0 || last)) {
-        validator.finish();
-        validator.launch(ep, st.policy_state);
-        if (!validator.background()) validator.finish();
-      } else if (!validate && last) {
-        st.best_episode = ep;
-        st.best_policy_state = st.policy_state;
-      }
-      save();
-    }
-    if (options.progress && root) log_episodes(outcomes, ep, spec.episodes, run_this_call, t0);
+    if (group.rank() != 0) continue;
+    st.episodes_done = static_cast<uint32_t>(ep);
+    st.policy_state = policy.save_state();
+    callbacks.emit(&TrainingCallback::on_update_done,
+                   UpdateDone{played, st.policy_state, ep, spec.episodes});
   }
-  // After the last episode its validation decides the checkpoint. A run stopped early
-  // (--stop-after, as if killed) leaves a running validation in the state it wrote, for
-  // --resume to run again.
-  if (root && ep == spec.episodes && validator.in_flight()) {
-    validator.finish();
-    save();
-  }
+  return ep;
+}
 
-  TrainSummary summary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
-  if (root && st.episodes_done == static_cast<uint32_t>(spec.episodes) && !st.best_policy_state.empty())
-    write_checkpoint(e, options, st, run, pf.source, group.size(), out);
+}  // namespace
+
+TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
+  if (!e.train.present)
+    throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
+  SingleProcess single;
+  ProcessGroup& group = options.group ? *options.group : single;
+  const bool root = group.rank() == 0;
+  const fs::path out = training_directory(e);
+  const fs::path state_path = out / "train_state.bin";
+  // Rank 0 owns the files; the others learn its verdict.
+  Preflight pf;
+  collective(group, root, "checking the training directory",
+             [&] { pf = preflight(e, options, out, state_path); });
+  const TrainingPlugins plugins = bind_training_plugins(e);
+
+  // Rank 0 renders and caches the data sets first; the others then read the cache.
+  Dataset train, val;
+  const bool validate = !e.train.validation_dataset.empty();
+  collective(group, root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
+  collective(group, !root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
+  std::vector<const Dataset*> read{&train};
+  if (validate) read.push_back(&val);
+  std::optional<DirectoryLock> lock;
+  claim_training_directory(e, options, group, plugins, read, pf.have_state, out, lock);
+
+  auto policy = trainable_policy(e, plugins.policy_slot, group);
+  int threads = options.threads >= 0 ? options.threads : e.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  TrainState st =
+      starting_state(e, options, group, state_path, pf.have_state, plugins.policy_slot, *policy);
+
+  RolloutOptions ro = rollout_options(e);
+  ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
+  const TrainingRun run{e, plugins.policy_slot, plugins.vision, plugins.oracle, train, val, ro};
+  // Rank 0 writes every file: the others have no callbacks.
+  TrainingCallbacks callbacks;
+  if (root) install_callbacks(callbacks, run, st, options, pf, threads, group.size(), out);
+  const int ep = train_updates(run, *policy, group, options, threads, out, st, callbacks);
+  callbacks.emit(&TrainingCallback::on_training_end,
+                 TrainingEnd{static_cast<int>(st.episodes_done), e.train.episodes, ep == e.train.episodes});
   group.barrier();
-  return summary;
+  return TrainSummary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
 }
 
 }  // namespace curio

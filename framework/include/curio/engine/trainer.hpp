@@ -3,10 +3,13 @@
 // episodes, with validation, the best checkpoint kept, and exact resumption.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <curio/engine/experiment.hpp>
 #include <curio/engine/process_group.hpp>
+#include <curio/engine/training_callback.hpp>
 
 namespace curio {
 
@@ -24,6 +27,9 @@ struct TrainOptions {
   int threads = -1;
   /// The processes sharing the training (mpirun); null: this process alone.
   ProcessGroup* group = nullptr;
+  /// Called on rank 0 after the built-in callbacks, in this order
+  /// (curio/engine/training_callback.hpp).
+  std::vector<std::shared_ptr<TrainingCallback>> extra_callbacks;
 };
 
 struct TrainSummary {
@@ -47,7 +53,9 @@ struct TrainSummary {
 /// The state carries a SHA-256 of its bytes; its resume hash covers what changes the
 /// computation, not where files go. The directory is locked for the run
 /// (curio/engine/output_dir.hpp), and it and the checkpoint's folder are checked for
-/// writability before the first episode. Rank 0 writes every file.
+/// writability before the first episode. Rank 0 writes every file. The loop runs the
+/// updates; validation, the state, the checkpoint, the curves and the log lines are its
+/// callbacks (curio/engine/training_callback.hpp).
 TrainSummary train_policy(const Experiment& experiment, const TrainOptions& options);
 
 /// <output_dir>/<experiment>_training: the training state and curves (curio-run's results
