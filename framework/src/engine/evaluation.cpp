@@ -325,6 +325,10 @@ UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure
   } catch (const std::exception& ex) {
     failure = failure_text(ex, runner.e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
     done.error = failure;
+    // A reporter after the fold files may fail the unit: a failed unit has no fold CSV, so
+    // the summary counts it failed and a resume runs it again.
+    std::error_code ec;
+    fs::remove(u.csv(), ec);
     try {
       write_file_atomic(u.error().string(), failure + "\n");
     } catch (const std::exception& wex) {
