@@ -314,6 +314,14 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// The threads that play this process's `units`: RunOptions' or the experiment's count (0:
+/// one per core), never more than there are units.
+int worker_threads(const Experiment& e, const RunOptions& options, size_t units) {
+  int threads = options.threads >= 0 ? options.threads : e.threads;
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::max(1, std::min<int>(threads, static_cast<int>(units)));
+}
+
 /// Plays one unit. A failure leaves its message in `failure` and, where it can, an .error
 /// file. Returns what the reporters are told of it, less the run's counts.
 UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure) {
@@ -519,9 +527,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
                        assigned.mine.size());
 
   const RolloutOptions ro = rollout_options(e);
-  int threads = options.threads >= 0 ? options.threads : e.threads;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(assigned.todo.size())));
+  const int threads = worker_threads(e, options, assigned.todo.size());
   // Each failure's message as it happened: on a full disk its .error file cannot be written.
   std::vector<std::string> failures(units.size());
   collective(group, true, "running the units", [&] {
