@@ -624,7 +624,9 @@ class Validation final : public TrainingCallback {
     const TrainingSpec& spec = run_.e.train;
     const bool last = u.episodes_done == u.episodes;
     if (spec.validation_dataset.empty()) {
-      if (last) st_.best_episode = u.episodes_done, st_.best_policy_state = u.policy_state;
+      if (!last) return;
+      st_.best_episode = u.episodes_done;
+      st_.best_policy_state = u.policy_state;
       return;
     }
     if (u.episodes_done % spec.validate_every != 0 && !last) return;
