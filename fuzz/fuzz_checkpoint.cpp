@@ -17,8 +17,8 @@
 #include <memory>
 #include <string>
 
-#include <curio/engine/file_util.hpp>
-#include <curio/engine/trainer.hpp>
+#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/training/trainer.hpp>
 #include <curio/nn/serialize.hpp>
 
 #include "fuzz_util.hpp"

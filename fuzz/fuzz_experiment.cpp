@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Fuzzes curio::load_experiment (curio/engine/experiment.hpp): YAML parsing, `extends:`,
+// Fuzzes curio::load_experiment (curio/engine/config/experiment.hpp): YAML parsing, `extends:`,
 // `--set` overrides and validation.
 //
 // Input: the experiment file, optionally followed by a line "---set---" and then one
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/experiment.hpp>
+#include <curio/engine/config/experiment.hpp>
 
 #include "fuzz_util.hpp"
 

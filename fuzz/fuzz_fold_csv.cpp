@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Fuzzes the results readers curio-report uses (curio/engine/results.hpp):
+// Fuzzes the results readers curio-report uses (curio/engine/results/results.hpp):
 // read_fold_curves (a fold CSV and its recognition CSV), read_complete_fold (the same,
 // checked whole against a protocol's shape) and read_summary_json.
 //
@@ -7,7 +7,7 @@
 // "#--summary--#" and summary.json. Missing parts are empty files.
 #include <string>
 
-#include <curio/engine/results.hpp>
+#include <curio/engine/results/results.hpp>
 
 #include "fuzz_util.hpp"
 

@@ -10,8 +10,8 @@
 #include <memory>
 #include <string>
 
-#include <curio/engine/boxes_import.hpp>
-#include <curio/engine/clevr_import.hpp>
+#include <curio/engine/data/boxes_import.hpp>
+#include <curio/engine/data/clevr_import.hpp>
 #include <curio/core/schema_io.hpp>
 
 #include "fuzz_util.hpp"

@@ -3,7 +3,7 @@
 //   fuzz_make_checkpoint_seeds fuzz/corpus/fuzz_checkpoint
 // A valid learned-policy checkpoint (current and version-1 payload) of the network
 // fuzz_checkpoint configures, curio::nn "parameters" blobs with and without Adam state,
-// a train_state.bin in the trainer's layout (framework/src/engine/trainer.cpp, encode()),
+// a train_state.bin in the trainer's layout (framework/src/engine/training/trainer.cpp, encode()),
 // and truncated copies.
 #include <cstdio>
 #include <cstring>
@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include <curio/engine/file_util.hpp>
+#include <curio/engine/results/file_util.hpp>
 #include <curio/nn/serialize.hpp>
 
 #include "learned_fixture.hpp"

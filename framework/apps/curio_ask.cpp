@@ -31,12 +31,12 @@
 
 #include <curio/core/schema_io.hpp>
 #include <curio/io/bounded_read.hpp>
-#include <curio/engine/ask.hpp>
-#include <curio/engine/dataset.hpp>
-#include <curio/engine/file_util.hpp>
-#include <curio/engine/plugin_host.hpp>
-#include <curio/engine/plugin_loader.hpp>
-#include <curio/engine/tool.hpp>
+#include <curio/engine/ask/ask_session.hpp>
+#include <curio/engine/data/dataset.hpp>
+#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/host/plugin_host.hpp>
+#include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/image_file.hpp>
 

@@ -3,17 +3,17 @@
 // `import-clevr` and `import-boxes` turn real data into curio datasets.
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/tool.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
-#include <curio/engine/boxes_import.hpp>
-#include <curio/engine/clevr_import.hpp>
-#include <curio/engine/file_util.hpp>
-#include <curio/engine/generate.hpp>
-#include <curio/engine/output_dir.hpp>
+#include <curio/engine/data/boxes_import.hpp>
+#include <curio/engine/data/clevr_import.hpp>
+#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/data/generate.hpp>
+#include <curio/engine/results/output_dir.hpp>
 #include <curio/render/render.hpp>
 #include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>

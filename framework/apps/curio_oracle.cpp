@@ -12,7 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/tool.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <nlohmann/json.hpp>
 
 #include <curio/clevr/executor.hpp>

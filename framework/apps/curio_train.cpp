@@ -4,10 +4,10 @@
 
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/experiment.hpp>
-#include <curio/engine/tool.hpp>
-#include <curio/engine/sweep.hpp>
-#include <curio/engine/trainer.hpp>
+#include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/tool.hpp>
+#include <curio/engine/run/sweep.hpp>
+#include <curio/engine/training/trainer.hpp>
 
 #include "mpi/mpi_group.hpp"
 

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/generate.hpp>
+#include <curio/engine/data/generate.hpp>
 
 namespace {
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Names that become paths: every configuration name is one folder below the output
-// directory (curio/engine/path_names.hpp), two names on one folder are refused before any
+// directory (curio/engine/config/path_names.hpp), two names on one folder are refused before any
 // work, and a slot's `path:` is resolved once, against the experiment file's folder, from
 // any working directory. A key given twice is refused (the run and its record would
 // disagree).

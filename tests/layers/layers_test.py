@@ -54,9 +54,9 @@ class Layers(unittest.TestCase):
 
     def test_a_plugin_may_not_include_the_engine(self):
         self.plant("plugins/policies/random/random_policy.cpp",
-                   "\n#include <curio/engine/rollout.hpp>\n")
+                   "\n#include <curio/engine/run/rollout.hpp>\n")
         self.assert_refused("plugins/policies/random/random_policy.cpp:",
-                            "'plugin' may not include 'curio/engine/rollout.hpp'")
+                            "'plugin' may not include 'curio/engine/run/rollout.hpp'")
 
     def test_a_tool_may_not_reach_into_a_plugin(self):
         self.plant("framework/apps/curio_run.cpp",
@@ -75,8 +75,8 @@ class Layers(unittest.TestCase):
 
     def test_an_exported_library_may_not_include_the_engine(self):
         self.plant("framework/src/vision/box_crops.cpp",
-                   "\n#include <curio/engine/dataset.hpp>\n")
-        self.assert_refused("'vision' may not include 'curio/engine/dataset.hpp'")
+                   "\n#include <curio/engine/data/dataset.hpp>\n")
+        self.assert_refused("'vision' may not include 'curio/engine/data/dataset.hpp'")
 
     def test_no_include_path_into_plugins(self):
         self.plant("fuzz/CMakeLists.txt",

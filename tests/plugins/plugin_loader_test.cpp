@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: the plug-in loader (open_plugin, PluginRegistry, instantiate, call_plugin).
-#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/host/plugin_loader.hpp>
 
 #include <filesystem>
 #include <fstream>

@@ -19,9 +19,9 @@
 
 #include <curio/core/composer.hpp>
 #include <curio/policy_util.hpp>
-#include <curio/engine/experiment.hpp>
-#include <curio/engine/plugin_host.hpp>
-#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/config/experiment.hpp>
+#include <curio/engine/host/plugin_host.hpp>
+#include <curio/engine/host/plugin_loader.hpp>
 
 #include "support/fixtures.hpp"
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: import_boxes (ARID-format boxes and labels as a curio dataset).
-#include <curio/engine/boxes_import.hpp>
+#include <curio/engine/data/boxes_import.hpp>
 
 #include <unistd.h>
 
@@ -11,7 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <curio/engine/dataset.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: the real-CLEVR importer (per-image camera fit and boxes) on the real
 // CLEVR v1.0 renders.
-#include <curio/engine/clevr_import.hpp>
+#include <curio/engine/data/clevr_import.hpp>
 
 #include <unistd.h>
 
@@ -14,8 +14,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <curio/engine/dataset.hpp>
-#include <curio/engine/file_util.hpp>
+#include <curio/engine/data/dataset.hpp>
+#include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

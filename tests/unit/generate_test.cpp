@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: rendering a split's subset (curio/engine/generate.hpp): the same
+// Unit under test: rendering a split's subset (curio/engine/data/generate.hpp): the same
 // arguments give the same files, and the splits of one seed are independent samples.
-#include <curio/engine/generate.hpp>
+#include <curio/engine/data/generate.hpp>
 
 #include <filesystem>
 #include <fstream>

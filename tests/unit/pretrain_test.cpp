@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: the true-label request behind "Ours-Partial" (curio/engine/pretrain.hpp)
+// Unit under test: the true-label request behind "Ours-Partial" (curio/engine/run/pretrain.hpp)
 // and the experiment file's pretrain: section.
-#include <curio/engine/pretrain.hpp>
+#include <curio/engine/run/pretrain.hpp>
 
 #include <unistd.h>
 

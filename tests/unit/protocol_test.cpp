@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: the protocol rules shared by curio-run and curio-train
-// (curio/engine/protocol.hpp): fold splits, seeds and the rollout options of a file.
-#include <curio/engine/protocol.hpp>
+// (curio/engine/run/protocol.hpp): fold splits, seeds and the rollout options of a file.
+#include <curio/engine/run/protocol.hpp>
 
 #include <algorithm>
 #include <set>

@@ -9,7 +9,7 @@
 
 #include <curio/core/composer.hpp>
 #include <curio/clevr/executor.hpp>
-#include <curio/engine/question_bound.hpp>
+#include <curio/engine/run/question_bound.hpp>
 
 #include "support/fixtures.hpp"
 

@@ -14,11 +14,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/evaluation.hpp>
-#include <curio/engine/experiment.hpp>
-#include <curio/engine/reporter.hpp>
-#include <curio/engine/trainer.hpp>
-#include <curio/engine/training_callback.hpp>
+#include <curio/engine/run/evaluation.hpp>
+#include <curio/engine/config/experiment.hpp>
+#include <curio/engine/run/reporter.hpp>
+#include <curio/engine/training/trainer.hpp>
+#include <curio/engine/training/training_callback.hpp>
 #include <curio/errors.hpp>
 
 #include "support/tool_runner.hpp"

@@ -17,8 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/dataset.hpp>
-#include <curio/engine/generate.hpp>
+#include <curio/engine/data/dataset.hpp>
+#include <curio/engine/data/generate.hpp>
 #include <curio/render/render.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/feature_visual_system.hpp>

@@ -5,7 +5,7 @@
 
 #include <memory>
 
-#include <curio/engine/process_group.hpp>
+#include <curio/engine/run/process_group.hpp>
 
 namespace curio {
 

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// Algorithm 1 with a person as the Oracle (curio/engine/ask.hpp).
-#include <curio/engine/ask.hpp>
+// Algorithm 1 with a person as the Oracle (curio/engine/ask/ask_session.hpp).
+#include <curio/engine/ask/ask_session.hpp>
 
 #include <algorithm>
 #include <map>
 
-#include <curio/engine/plugin_loader.hpp>
+#include <curio/engine/host/plugin_loader.hpp>
 
 namespace curio {
 namespace {

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: MIT
+// curio/engine/results/results.hpp: the results files of an experiment (docs/results-format.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <curio/engine/run/metrics.hpp>
+#include <curio/engine/run/rollout.hpp>
+#include <curio/schema.hpp>
+
+namespace curio {
+
+inline constexpr int kResultsSchemaVersion = 1;
+
+/// The CSV of one fold: a header line, then one row per image and round 0..T.
+std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema);
+/// The recognition curve of one fold: images_seen,accuracy.
+std::string recognition_csv(const EpisodeLog& log, int fold);
+/// Reads a fold back (for curio-report); located errors on malformed files.
+FoldCurves read_fold_curves(const std::string& fold_csv_path,
+                            const std::string& recognition_csv_path);
+
+/// What a finished fold holds: `images` images, each with the rows of rounds 0..`rounds`.
+struct FoldShape {
+  int images = 0;
+  int rounds = 0;
+};
+/// A finished unit's files, read and checked complete: the fold CSV holds every row of
+/// `shape` in order, the recognition CSV is there and ends at the fold's last image, and a
+/// bound file, when there is one, holds every image. A short, cut or missing file is a
+/// located ConfigError that says how to recover: damaged results are refused, never
+/// summarised.
+FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldShape& shape);
+
+/// One played round of a fold CSV, as the report's dialog viewer shows it.
+struct DialogRound {
+  int image = 0, dataset_index = 0, round = 0;
+  int target = -1, reference = -1;
+  std::string concept, kind, question, answer;
+  double recall = 0.0;
+};
+/// Every row of a fold CSV (round 0 included: its recall is the one after f_v).
+std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
+
+/// "fold_03.csv" and "fold_03_recognition.csv".
+std::string fold_file_name(int fold);
+std::string recognition_file_name(int fold);
+/// "fold_03_bound.csv": the question bound of each image of a fold (curio/engine/run/question_bound.hpp).
+std::string bound_file_name(int fold);
+/// That file's text: fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable.
+std::string bound_csv(const EpisodeLog& log, int fold);
+/// Reads it back; a malformed file is a ConfigError naming the line.
+std::vector<ImageBound> read_bound_csv(const std::string& path);
+/// The bound as a recall curve over rounds 0..T per image (blind: from uniform memories),
+/// so that it is summarised like a policy's fold.
+FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool blind);
+/// Summary metrics of the bound carry these prefixes ("bound R@50", "blind bound AUC") and
+/// the policy's share of it "share R@50" (R@K over bound R@K per fold); comparisons skip them.
+bool is_bound_metric(const std::string& metric);
+
+/// A label as a directory name: "Entropy+Context" -> "entropy_context".
+std::string label_directory(const std::string& label);
+
+/// One cell of summary.json.
+struct SummaryEntry {
+  std::string policy;
+  std::string dataset;
+  std::string metric;  ///< R@K, AUC, VR@final
+  Statistic stat;
+  int n_failed = 0;
+  std::vector<int> folds;      ///< the folds that have a value, ascending
+  std::vector<double> values;  ///< the metric of each of those folds
+};
+
+/// Whether a summary holds bound metrics (a run of this version; older ones do not).
+bool has_bound(const std::vector<SummaryEntry>& entries);
+/// The table's bound cell for (dataset, metric R@K or AUC): the highest of the policies'
+/// own bounds, or with `blind` the blind bound (the same for every policy). Null when none.
+const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
+                                     const std::vector<std::string>& policies,
+                                     const std::string& dataset, const std::string& metric,
+                                     bool blind);
+
+/// A paired comparison of two policies on one split and metric over the folds both have
+/// (the folds share seeds, so fold f of each starts from the same visual system).
+struct Comparison {
+  std::string policy, baseline, split, metric;
+  double mean_diff = 0.0;  ///< mean over paired folds of policy - baseline
+  int wins = 0;            ///< folds where policy > baseline
+  int n = 0;               ///< paired folds
+  double p_value = 1.0;    ///< two-sided, Wilcoxon signed-rank, exact
+};
+/// "†" on the leader of a column (dataset, metric) whose lead over the runner-up is not
+/// significant (paired Wilcoxon signed-rank over folds, p >= 0.05); "" for every other
+/// cell, and without comparisons. Every table (Markdown, LaTeX, HTML) marks through this.
+std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vector<Comparison>& cmp,
+                      const std::vector<std::string>& policies, const std::string& policy,
+                      const std::string& dataset, const std::string& metric);
+
+/// Every pair of policies (the later-listed one as `policy`), per split and metric.
+std::vector<Comparison> compare_policies(const std::vector<SummaryEntry>& entries,
+                                         const std::vector<std::string>& policies);
+
+/// R@K for each K, AUC and VR@final of one (policy, dataset) from its folds.
+/// `fold_ids[i]` names the fold of `folds[i]` (default 0, 1, ...).
+std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
+                                    const std::vector<FoldCurves>& folds,
+                                    const std::vector<int>& recall_at, int n_failed,
+                                    const std::vector<int>& fold_ids = {});
+
+/// summary.json: "results" (each with its per-fold values) and "comparisons".
+std::string summary_json(const std::string& experiment, const std::vector<SummaryEntry>& entries,
+                         const std::vector<Comparison>& comparisons = {});
+
+/// The summary of a results directory from its fold files alone, in the fixed order of
+/// `policies` (labels) x `datasets` x folds. A fold without its CSV counts as failed; the
+/// text of the first such fold's .error file is kept for the message of a run that failed
+/// whole. curio-run, a resumed run and a merge of shards all summarise through this, so
+/// they write the same bytes.
+struct DirectorySummary {
+  std::vector<SummaryEntry> entries;
+  std::vector<Comparison> comparisons;
+  int units = 0;
+  int failed = 0;
+  std::string first_failure;  ///< "<policy> on <dataset> fold N: <error>"
+};
+/// With several seeds every (policy, dataset) has one sub-directory per seed
+/// (`replicates`, from replicate_directories()); the summary then spans seeds x folds, and
+/// comparisons pair unit (seed, fold) with the same unit.
+/// `shapes[d]` is what each fold of `datasets[d]` must hold (read_complete_fold).
+DirectorySummary summarize_directory(const std::string& results_dir,
+                                     const std::vector<std::string>& policies,
+                                     const std::vector<std::string>& datasets,
+                                     const std::vector<FoldShape>& shapes, int folds,
+                                     const std::vector<int>& recall_at,
+                                     const std::vector<std::string>& replicates = {""});
+
+/// "" for one seed (the layout of a one-seed run), else "seed_<s>" for each seed.
+std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seeds);
+std::vector<SummaryEntry> read_summary_json(const std::string& path);
+/// The "comparisons" of a summary.json (empty for files written before they existed).
+std::vector<Comparison> read_summary_comparisons(const std::string& path);
+
+/// Table 1's layout: one row per policy; per dataset the columns R@K... and AUC. Recalls in
+/// percent with one decimal, AUC with two, as the paper prints them.
+/// With `comparisons`, a column's best value carries a dagger when its lead over the
+/// runner-up is not significant (Wilcoxon p >= 0.05), with a footnote saying so.
+std::string table_markdown(const std::vector<SummaryEntry>& entries,
+                           const std::vector<std::string>& policies,
+                           const std::vector<std::string>& datasets,
+                           const std::vector<int>& recall_at,
+                           const std::vector<Comparison>& comparisons = {});
+std::string table_latex(const std::vector<SummaryEntry>& entries,
+                        const std::vector<std::string>& policies,
+                        const std::vector<std::string>& datasets,
+                        const std::vector<int>& recall_at,
+                        const std::vector<Comparison>& comparisons = {});
+
+}  // namespace curio

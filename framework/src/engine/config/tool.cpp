@@ -1,0 +1,110 @@
+// SPDX-License-Identifier: MIT
+// Shared tool plumbing (curio/engine/config/tool.hpp).
+#include <curio/engine/config/tool.hpp>
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <curio/version.hpp>
+
+namespace curio {
+
+void setup_logging(const std::string& level) {
+  auto sink = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  const spdlog::level::level_enum lv = spdlog::level::from_str(level);
+  for (const char* name : {"curio.engine", "curio.loader", "curio.plugin", "curio.data"}) {
+    if (spdlog::get(name)) continue;
+    auto logger = std::make_shared<spdlog::logger>(name, sink);
+    logger->set_pattern("[%H:%M:%S] %n: %v");
+    logger->set_level(lv);
+    spdlog::register_logger(logger);
+  }
+  auto def = std::make_shared<spdlog::logger>("curio", sink);
+  def->set_pattern("[%H:%M:%S] %v");
+  def->set_level(lv);
+  spdlog::set_default_logger(def);
+}
+
+int parse_command_line(CLI::App& app, const char* tool, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+    return -1;
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
+    return kExitUsage;
+  }
+}
+
+namespace {
+
+// Filled before the handlers are installed; the handler only reads it (write(2) and
+// _exit(2) are async-signal-safe, printf is not).
+char interrupt_message[256];
+
+void on_interrupt(int sig) {
+  const ssize_t ignored = ::write(2, interrupt_message, std::strlen(interrupt_message));
+  (void)ignored;
+  ::_exit(128 + sig);
+}
+
+}  // namespace
+
+void exit_on_interrupt(const char* tool) {
+  std::snprintf(interrupt_message, sizeof interrupt_message,
+                "\n%s: interrupted; what is written is whole: run the same command with "
+                "--resume to continue\n", tool);
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+}
+
+int run_tool(const char* tool, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const CLI::Error& e) {
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
+    return kExitUsage;
+  } catch (const RunFailed& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return kExitRunFailed;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return 1;
+  } catch (...) {
+    std::fprintf(stderr, "%s: unknown error\n", tool);
+    return 1;
+  }
+}
+
+std::string unsigned_problem(const std::string& text) {
+  const std::string expected = "expected an integer >= 0, got '" + text + "'";
+  if (text.empty() || text.size() > 20) return expected;
+  for (char c : text)
+    if (c < '0' || c > '9') return expected;
+  if (text.size() == 20 && text > "18446744073709551615") return expected + " (above 2^64 - 1)";
+  return "";
+}
+
+std::string version_line(const char* tool) {
+  return std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
+         std::to_string(CURIO_PLUGIN_ABI_VERSION) + ")";
+}
+
+}  // namespace curio
