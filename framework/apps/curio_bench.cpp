@@ -6,12 +6,14 @@
 //      stub environment's step;
 //   B  one advantage actor-critic update over a T-round dialog, per round;
 //   C  50 full-batch Adam steps of the visual system's four attribute heads;
-//   D  the Entropy baseline's round (its choose(), the composed question, the stub Oracle's
-//      reply, f_o and observe()), rounds/s;
+//   D  the Entropy baseline's bookkeeping, the reference's workload: its choose() on a round
+//      state and f_o's update of the memory, nothing else, rounds/s;
+//   R  (only when named) the engine's whole round with the Entropy baseline: choose(), the
+//      composed question, the stub Oracle's reply, f_o and observe(), rounds/s;
 //   P  (only when named) a Python policy's cost per round beside the C++ Entropy plug-in,
 //      and a constant Python policy's: the cost of crossing into Python (docs/python.md).
-// A, B and D run the real plug-ins, loaded with dlopen as curio-run loads them, in the
-// engine's own dialog (EpisodeDialog), so what is timed is what an experiment runs.
+// A, B, D and R run the real plug-ins, loaded with dlopen as curio-run loads them; A, B and R
+// in the engine's own dialog (EpisodeDialog), so what is timed is what an experiment runs.
 // One diagnostic is not a timing: S measures how alike the paper network's graph
 // convolutions make the objects (over-smoothing), untrained or for a --checkpoint.
 #include <sys/resource.h>
@@ -181,6 +183,17 @@ class StubWorld {
     return ro;
   }
   void begin_image(curio::EpisodeDialog& dialog) const { dialog.begin_image(image_, &truth_, 0); }
+  /// The round state of D, which times a policy's bookkeeping on `memory` outside any dialog:
+  /// the stub's boxes, no question asked yet, no composer (the Entropy baseline uses none).
+  curio::RoundState bookkeeping_state(const curio::GraphMemory& memory, int budget) const {
+    curio::RoundState s;
+    s.memory = &memory;
+    s.boxes = &image_.boxes;
+    s.image_width = image_.width;
+    s.image_height = image_.height;
+    s.budget = budget;
+    return s;
+  }
   /// The stub Oracle's reply to `c`.
   curio::Answer reply(const curio::QuestionChoice& c, curio::Rng& rng) const {
     const bool target_ok = rng.uniform() < 0.9;
@@ -387,11 +400,42 @@ double us_per_round(curio::Policy& policy, const Options& o, int k) {
   return 1e6 / median(rates);
 }
 
-json bench_d(const Options& o, const Plugins& plugins, int k) {
+json bench_r(const Options& o, const Plugins& plugins, int k) {
   auto policy = plugins.policy("entropy", "{}", 3);
   const double us = us_per_round(*policy, o, k);
-  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", 1e6 / us},
+  return {{"bench", "R"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", 1e6 / us},
           {"us_per_round", us}, {"n_reps", o.reps_d}};
+}
+
+// The reference's D times the entropies, the argmax and the one-hot update alone, so D times
+// the entropy plug-in's choose() and GraphMemory::apply_answer on the stub's image and no
+// more: no question is worded and no Oracle asked (R has the whole round). The memory is
+// reset every T rounds inside the timer, as the reference's is.
+json bench_d(const Options& o, const Plugins& plugins, int k) {
+  const curio::AttributeSchema schema = bench_schema();
+  curio::Rng env_rng(1), policy_rng(2);
+  StubWorld world(schema, k, env_rng);
+  auto policy = plugins.policy("entropy", "{}", 3);
+  curio::GraphMemory memory;
+  curio::RoundState state = world.bookkeeping_state(memory, o.rounds);
+  std::vector<double> rates;
+  for (int rep = 0; rep <= o.reps_d; ++rep) {
+    const auto t0 = Clock::now();
+    for (int r = 0; r < o.rounds_d; ++r) {
+      if (r % o.rounds == 0) {
+        memory.reset(schema, k);
+        policy->begin_image(k, schema.num_concepts());
+      }
+      state.round = r % o.rounds + 1;
+      const curio::QuestionChoice c = policy->choose(state, policy_rng);
+      const curio::Answer a = world.reply(c, env_rng);
+      if (a.kind == curio::ReplyKind::answer) memory.apply_answer(c.target, a.concept_index, a.state);
+    }
+    if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
+  }
+  const double r = median(rates);
+  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", r},
+          {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
 }
 
 // ---- P: a Python policy beside the C++ Entropy plug-in ---------------------------------------
@@ -595,9 +639,10 @@ json env_line(const Options& o) {
 /// The command line's options, into `o`.
 void add_options(CLI::App& app, Options& o) {
   app.add_option("--bench", o.benches,
-                 "workloads to run (A B C D; S, the over-smoothing diagnostic, and P, a "
-                 "Python policy beside the C++ Entropy plug-in, only when named)")
-      ->check(CLI::IsMember({"A", "B", "C", "D", "S", "P"}));
+                 "workloads to run (A B C D; R, the engine's whole round, S, the "
+                 "over-smoothing diagnostic, and P, a Python policy beside the C++ Entropy "
+                 "plug-in, only when named)")
+      ->check(CLI::IsMember({"A", "B", "C", "D", "R", "S", "P"}));
   app.add_option("--python-policy", o.python_policy,
                  "P: the Python policy, FILE:CLASS (the python plug-in's file and class)")
       ->capture_default_str();
@@ -617,7 +662,7 @@ void add_options(CLI::App& app, Options& o) {
                  "thread counts to report; curio's kernels run on one thread each (curio-run "
                  "and curio-train parallelise across folds and episodes), so only 1 is timed")
       ->check(CLI::PositiveNumber);
-  app.add_option("--K", o.ks, "objects per image (A, B, D)")->check(CLI::Range(1, 64));
+  app.add_option("--K", o.ks, "objects per image (A, B, D, R, P, S)")->check(CLI::Range(1, 64));
   app.add_option("--arch", o.architectures, "policy networks for A and B (paper curio)")
       ->check(CLI::IsMember({"paper", "curio"}));
   app.add_option("--T", o.rounds, "dialog rounds")->check(CLI::Range(1, 10000));
@@ -668,6 +713,8 @@ void run_benches(const Options& o) {
           emit(tagged(measured(o, [&] { return bench_c(o, n, f); })));
     if (wants("D"))
       for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_d(o, plugins, k); })));
+    if (wants("R"))
+      for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_r(o, plugins, k); })));
     if (wants("P"))
       for (const int k : o.ks) emit(tagged(measured(o, [&] { return bench_p(o, plugins, k); })));
     if (wants("S"))

@@ -58,6 +58,27 @@ TEST(CurioBenchTest, QuickRunPrintsEveryWorkloadInTheReferencesFields) {
   EXPECT_EQ(seen.count("C"), 2u);  // double and float products
 }
 
+TEST(CurioBenchTest, TheEnginesWholeRoundRunsOnlyWhenNamed) {
+  // D is the reference's bookkeeping alone; R, only when named, is the engine's whole round
+  // (EpisodeDialog: choose, the composed question, the stub Oracle, f_o, observe).
+  curio::testing::ScratchDir dir("curio_bench");
+  const auto r = curio::testing::run_command(
+      kTool + " --bench D R --quick --K 5 --max-other 100 --rounds-D 200", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  std::multiset<std::string> seen;
+  for (const nlohmann::json& j : json_lines(r.out)) {
+    seen.insert(j["bench"].get<std::string>());
+    if (j["bench"] == "R" || j["bench"] == "D") {
+      EXPECT_EQ(j["K"], 5) << j.dump();
+      EXPECT_GT(j["rounds_per_s"].get<double>(), 0.0) << j.dump();
+    }
+  }
+  EXPECT_EQ(seen.count("D"), 1u);
+  EXPECT_EQ(seen.count("R"), 1u);
+  const auto bad = curio::testing::run_command(kTool + " --bench Q", dir.path());
+  EXPECT_EQ(bad.exit_code, 2) << bad.all();
+}
+
 TEST(CurioBenchTest, TheOverSmoothingDiagnosticPlaysRealDialogs) {
   // S on a rendered dataset: greedy dialogs of the paper network through run_episode, with
   // the dataset's own visual system; similarities are cosines, the entropy is normalised.
