@@ -119,7 +119,7 @@ TEST_F(HostileInputs, NoOutputMayLandOnAnInput) {
                          " --set output_dir=" + q(root_ / "train_out") +
                          " --set train.checkpoint=" + q(copy) + " --set train.episodes=2",
       root_);
-  expect_refused(train, "the output train.checkpoint (" + copy.string() + ") is the experiment file (" +
+  expect_refused(train, "the output policy_training.checkpoint (" + copy.string() + ") is the experiment file (" +
                             copy.string() + "), an input of the run");
   EXPECT_EQ(read_text(copy), before);
   EXPECT_FALSE(fs::exists(root_ / "train_out"));

@@ -81,6 +81,27 @@ TEST_F(HostileTrain, AnUnwritableCheckpointFolderFailsBeforeTheFirstEpisode) {
   EXPECT_FALSE(fs::exists(state("unwritable")));
 }
 
+TEST_F(HostileTrain, MessagesNameTheCheckpointKeyAsTheFileSpellsIt) {
+  fs::create_directories(root_ / "a_folder");
+  const auto r = train(args("key_new", 4, root_ / "a_folder"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("policy_training.checkpoint '" + (root_ / "a_folder").string() +
+                       "' is a directory, not a file path"), std::string::npos) << r.out;
+  // The same file with the section's old name: the message says train.checkpoint.
+  std::string text = read_text(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/learned_tiny.yaml");
+  text.replace(text.find("\npolicy_training:"), 17, "\ntrain:");
+  fs::create_directories(root_ / "old");
+  std::ofstream(root_ / "old" / "learned_tiny.yaml") << text;
+  std::string a = args("key_old", 4, root_ / "a_folder");
+  a.replace(0, a.find(" --quiet"), q(root_ / "old" / "learned_tiny.yaml"));
+  const auto old = train(a);
+  EXPECT_EQ(old.code, 1) << old.out;
+  EXPECT_NE(old.out.find("'train:' is the old name of 'policy_training:'"), std::string::npos) << old.out;
+  EXPECT_NE(old.out.find("train.checkpoint '" + (root_ / "a_folder").string() +
+                         "' is a directory"), std::string::npos) << old.out;
+  EXPECT_EQ(old.out.find("policy_training.checkpoint"), std::string::npos) << old.out;
+}
+
 TEST_F(HostileTrain, ACorrectedCheckpointPathStillResumes) {
   ASSERT_EQ(train(args("moved", 4, root_ / "first.ckpt") + " --stop-after 2").code, 0);
   // Only train.checkpoint changes (a later --set wins): where a file goes, not what is computed.

@@ -305,6 +305,11 @@ TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
   EXPECT_EQ(new_e.train.checkpoint, old_e.train.checkpoint);
   EXPECT_EQ(computation_hash(new_e), computation_hash(old_e));
   EXPECT_EQ(config_json(new_e).dump(), config_json(old_e).dump());
+  // Later messages (curio-train's) name a section's keys as each file spells them.
+  EXPECT_EQ(old_e.section_key("policy_training"), "train");
+  EXPECT_EQ(old_e.section_key("vision_training"), "training");
+  EXPECT_EQ(new_e.section_key("policy_training"), "policy_training");
+  EXPECT_EQ(new_e.section_key("vision_pretraining"), "vision_pretraining");
 }
 
 TEST_F(ExperimentTest, BothNamesOfOneSectionAreALocatedError) {

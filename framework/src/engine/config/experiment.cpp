@@ -298,6 +298,11 @@ const DatasetSpec& Experiment::dataset(const std::string& dataset_name) const {
   throw ConfigError(file + ": no dataset named '" + dataset_name + "'");
 }
 
+std::string Experiment::section_key(const std::string& current) const {
+  const auto it = old_section_names.find(current);
+  return it == old_section_names.end() ? current : it->second;
+}
+
 Experiment load_experiment(const std::string& path, const std::vector<std::string>& overrides) {
   YAML::Node root = load_yaml_file(path);
   Experiment e;
@@ -308,6 +313,8 @@ Experiment load_experiment(const std::string& path, const std::vector<std::strin
   check_section_names(path, root);
   if (root["extends"].IsDefined()) root = apply_extends(e, root);
   for (const auto& o : overrides) apply_override(root, o);
+  for (const auto& r : renamed_sections())
+    if (section_spelling(root, r.name) == r.old_name) e.old_section_names[r.name] = r.old_name;
   e.resolved = with_current_names(root);
   const YamlMap doc(path, root, "", document_keys(root));
   experiment_document().read(doc, e, e);

@@ -173,7 +173,8 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     throw ConfigError(file + ": a training sweep compares the validation " + metric +
                       " that picks the checkpoint; set sweep.metric to " + metric);
   if (base.train.validation_dataset.empty())
-    throw ConfigError(file + ": a training sweep needs train.validation_dataset");
+    throw ConfigError(file + ": a training sweep needs " + base.section_key("policy_training") +
+                      ".validation_dataset");
   const fs::path dir = fs::absolute(fs::path(base.output_dir) / base.name);
   const std::vector<std::string> names = run_names(file, sweep);
   const bool root = !options.group || options.group->rank() == 0;
@@ -183,7 +184,8 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     sets.push_back(sweep.key + "=" + sweep.values[i]);
     sets.push_back("output_dir=" + dir.string());
     sets.push_back("experiment=" + names[i]);
-    sets.push_back("train.checkpoint=" + (dir / (names[i] + ".ckpt")).string());
+    sets.push_back(base.section_key("policy_training") + ".checkpoint=" +
+                   (dir / (names[i] + ".ckpt")).string());
     const Experiment run = load_experiment(file, sets);
     if (root) spdlog::info("training sweep {}: {} = {} ({} of {})", base.name, sweep.key,
                            sweep.values[i], i + 1, sweep.values.size());

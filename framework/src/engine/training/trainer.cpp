@@ -427,19 +427,20 @@ Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::
   if (!options.resume && pf.have_state && !options.force)
     throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
                 "continue it or --force to start afresh");
-  if (spec.checkpoint.empty()) throw ConfigError(e.file + ": train.checkpoint is empty");
+  const std::string key = e.section_key("policy_training") + ".checkpoint";
+  if (spec.checkpoint.empty()) throw ConfigError(e.file + ": " + key + " is empty");
   const fs::path ck = fs::absolute(spec.checkpoint);
   std::error_code ec;
   fs::create_directories(ck.parent_path(), ec);
   if (fs::is_directory(ck))
-    throw Error("train.checkpoint '" + spec.checkpoint + "' is a directory, not a file path");
+    throw Error(key + " '" + spec.checkpoint + "' is a directory, not a file path");
   const fs::path probe = ck.parent_path() / (".curio-probe." + std::to_string(::getpid()));
   std::ofstream test(probe);
   const bool ok = static_cast<bool>(test << "x");
   test.close();
   fs::remove(probe, ec);
   if (!ok)
-    throw Error("train.checkpoint '" + spec.checkpoint + "': its folder '" +
+    throw Error(key + " '" + spec.checkpoint + "': its folder '" +
                 ck.parent_path().string() + "' is not writable");
   pf.source = source_state();
   if (pf.source.known && !pf.source.clean && !options.allow_dirty)
@@ -457,8 +458,10 @@ void load_training_data(const Experiment& e, bool validate, Dataset& train, Data
   const TrainingSpec& spec = e.train;
   train = materialize_dataset(e.dataset(spec.dataset), false);
   if (train.size() < spec.images_per_episode)
-    throw ConfigError(e.file + ": train.dataset '" + spec.dataset + "' has " +
-                      std::to_string(train.size()) + " images, fewer than train.images_per_episode");
+    throw ConfigError(e.file + ": " + e.section_key("policy_training") + ".dataset '" +
+                      spec.dataset + "' has " + std::to_string(train.size()) +
+                      " images, fewer than " + e.section_key("policy_training") +
+                      ".images_per_episode");
   if (!validate) return;
   val = materialize_dataset(e.dataset(spec.validation_dataset), false);
   if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
@@ -801,7 +804,8 @@ void claim_training_directory(const Experiment& e, const TrainOptions& options, 
   const std::vector<NamedPath> inputs =
       run_inputs(e, {{plugins.slot_name(), &plugins.policy_slot}, {"vision", &plugins.vision},
                      {"oracle", &plugins.oracle}}, read);
-  refuse_outputs_on_inputs({{"train.checkpoint", spec.checkpoint, false},
+  const std::string checkpoint_key = e.section_key("policy_training") + ".checkpoint";
+  refuse_outputs_on_inputs({{checkpoint_key, spec.checkpoint, false},
                             {"its sidecar", spec.checkpoint + ".json", false},
                             {"the training directory", out.string(), true}},
                            inputs);
@@ -841,11 +845,11 @@ PluginPtr<Policy> trainable_policy(const Experiment& e, const BoundPlugin& slot,
   const int batch = spec.batch_episodes;
   if ((batch > 1 || group.size() > 1) && !policy->traits().batch_trainable)
     throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + slot.name() +
-                      ") cannot train in batches (PolicyTraits::batch_trainable); set "
-                      "train.batch_episodes to 1 and run one process");
+                      ") cannot train in batches (PolicyTraits::batch_trainable); set " +
+                      e.section_key("policy_training") + ".batch_episodes to 1 and run one process");
   if (group.size() > batch && group.rank() == 0)
-    train_log()->warn("{} processes but train.batch_episodes is {}: {} of them will idle",
-                      group.size(), batch, group.size() - batch);
+    train_log()->warn("{} processes but {}.batch_episodes is {}: {} of them will idle",
+                      group.size(), e.section_key("policy_training"), batch, group.size() - batch);
   return policy;
 }
 
@@ -919,7 +923,8 @@ int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
 
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.train.present)
-    throw ConfigError(e.file + ": no 'train:' section; curio-train needs one (see experiments/KEYS.md)");
+    throw ConfigError(e.file + ": no 'policy_training:' section; curio-train needs one (see "
+                      "experiments/KEYS.md)");
   SingleProcess single;
   ProcessGroup& group = options.group ? *options.group : single;
   const bool root = group.rank() == 0;

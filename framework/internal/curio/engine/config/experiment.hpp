@@ -124,6 +124,12 @@ struct Experiment {
   /// manifest (the computation hash spells them as before: hashed_section_name).
   YAML::Node resolved;
 
+  /// How this file spells the section named `current` ("policy_training" or, in a file
+  /// that still uses it, "train"), so that messages name the keys as the user wrote them.
+  std::string section_key(const std::string& current) const;
+  /// The spelling of each renamed section this file uses under its old name.
+  std::map<std::string, std::string> old_section_names;
+
   const DatasetSpec& dataset(const std::string& name) const;
 };
 
