@@ -36,6 +36,7 @@
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/config/config_fields.hpp>
 #include <curio/engine/config/tool.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/image_file.hpp>
@@ -159,13 +160,14 @@ std::vector<curio::ParamSpec> param_specs(const curio::PluginRegistry& registry,
 }
 
 /// Sets one param; a relative path is taken from `base_dir` (the experiment file's folder
-/// for its params, the current one for --param), as curio-run would read it.
+/// for its params, the current one for --param) by the experiment's own rule, made absolute
+/// so that the session file resumes from any folder.
 void set_param(PluginChoice& choice, const std::vector<curio::ParamSpec>& specs, const std::string& key,
                const std::string& text, const fs::path& base_dir) {
   std::string value = text;
   for (const curio::ParamSpec& spec : specs)
-    if (spec.name == key && spec.type == curio::ParamType::path && !text.empty() && fs::path(text).is_relative())
-      value = (fs::absolute(base_dir) / text).lexically_normal().string();
+    if (spec.name == key && spec.type == curio::ParamType::path)
+      value = curio::resolve_experiment_path(fs::absolute(base_dir).string(), text);
   choice.params[key] = value;  // an unknown key is refused when the plug-in is bound
 }
 
