@@ -10,9 +10,9 @@
 #include <memory>
 #include <string>
 
+#include <curio/core/schema_io.hpp>
 #include <curio/engine/data/boxes_import.hpp>
 #include <curio/engine/data/clevr_import.hpp>
-#include <curio/core/schema_io.hpp>
 
 #include "fuzz_util.hpp"
 

@@ -30,15 +30,15 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/core/schema_io.hpp>
-#include <curio/io/bounded_read.hpp>
 #include <curio/engine/ask/ask_session.hpp>
-#include <curio/engine/data/dataset.hpp>
-#include <curio/engine/results/file_util.hpp>
-#include <curio/engine/host/plugin_host.hpp>
-#include <curio/engine/host/plugin_loader.hpp>
 #include <curio/engine/config/config_fields.hpp>
 #include <curio/engine/config/tool.hpp>
+#include <curio/engine/data/dataset.hpp>
+#include <curio/engine/host/plugin_host.hpp>
+#include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/bounded_read.hpp>
 #include <curio/vision/image_file.hpp>
 
 #include "ask_page.hpp"

@@ -38,12 +38,12 @@
 #include <yaml-cpp/yaml.h>
 
 #include <curio/beliefs.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/results/manifest.hpp>
-#include <curio/engine/run/rollout.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/config/tool.hpp>
+#include <curio/engine/results/manifest.hpp>
+#include <curio/engine/run/rollout.hpp>
 #include <curio/nn/attribute_heads.hpp>
 #include <curio/policy.hpp>
 #include <curio/question.hpp>

@@ -9,14 +9,14 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <curio/core/schema_io.hpp>
 #include <curio/engine/data/boxes_import.hpp>
 #include <curio/engine/data/clevr_import.hpp>
-#include <curio/engine/results/file_util.hpp>
 #include <curio/engine/data/generate.hpp>
+#include <curio/engine/results/file_util.hpp>
 #include <curio/engine/results/output_dir.hpp>
-#include <curio/render/render.hpp>
-#include <curio/core/schema_io.hpp>
 #include <curio/errors.hpp>
+#include <curio/render/render.hpp>
 #include <curio/rng.hpp>
 #include <exception>
 #include <filesystem>

@@ -5,8 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/results/report.hpp>
 #include <curio/engine/config/tool.hpp>
+#include <curio/engine/results/report.hpp>
 
 int main(int argc, char** argv) {
   CLI::App app{"curio-report: redraws table.md, table.tex, the recall and recognition plots "

@@ -5,12 +5,12 @@
 
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/sweep.hpp>
-#include <curio/engine/config/tool.hpp>
 #include <curio/version.hpp>
 
 #include "mpi/mpi_group.hpp"

@@ -15,14 +15,14 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
-#include <curio/engine/data/dataset.hpp>
-#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/tool.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/config/tool.hpp>
-#include <curio/errors.hpp>
 #include <curio/engine/results/file_util.hpp>
+#include <curio/engine/run/evaluation.hpp>
+#include <curio/errors.hpp>
 #include <curio/vision/box_crops.hpp>
 #include <curio/vision/features.hpp>
 

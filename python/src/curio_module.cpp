@@ -18,16 +18,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <curio/engine/run/agent.hpp>
-#include <curio/engine/data/dataset.hpp>
-#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/tool.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/run/agent.hpp>
+#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/run/rollout.hpp>
 #include <curio/engine/run/sweep.hpp>
-#include <curio/engine/config/tool.hpp>
 #include <curio/errors.hpp>
 #include <curio/version.hpp>
 

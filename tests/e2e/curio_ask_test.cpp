@@ -13,14 +13,14 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <curio/clevr/executor.hpp>
+#include <curio/core/scene_io.hpp>
+#include <curio/core/schema_io.hpp>
 #include <curio/engine/ask/ask_session.hpp>
 #include <curio/engine/data/dataset.hpp>
-#include <curio/clevr/executor.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
 #include <curio/engine/run/rollout.hpp>
-#include <curio/core/scene_io.hpp>
-#include <curio/core/schema_io.hpp>
 
 #include "support/ask_client.hpp"
 #include "support/tool_runner.hpp"

@@ -18,10 +18,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <curio/core/composer.hpp>
-#include <curio/policy_util.hpp>
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/policy_util.hpp>
 
 #include "support/fixtures.hpp"
 

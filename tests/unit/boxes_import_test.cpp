@@ -11,8 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <curio/engine/data/dataset.hpp>
 #include <curio/core/schema_io.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

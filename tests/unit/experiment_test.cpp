@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: experiment files (load_experiment, --set overrides, validate_params).
-#include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/config_fields.hpp>
-#include <curio/engine/results/manifest.hpp>
+#include <curio/engine/config/experiment.hpp>
 #include <curio/engine/host/plugin_params.hpp>
+#include <curio/engine/results/manifest.hpp>
 
 #include <filesystem>
 #include <fstream>

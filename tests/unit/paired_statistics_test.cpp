@@ -3,8 +3,8 @@
 // comparisons) and the dagger they put on a table's non-significant leads.
 #include <gtest/gtest.h>
 
-#include <curio/engine/run/metrics.hpp>
 #include <curio/engine/results/results.hpp>
+#include <curio/engine/run/metrics.hpp>
 
 namespace curio {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include <curio/core/composer.hpp>
 #include <curio/clevr/executor.hpp>
+#include <curio/core/composer.hpp>
 #include <curio/engine/run/question_bound.hpp>
 
 #include "support/fixtures.hpp"

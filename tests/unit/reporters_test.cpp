@@ -14,8 +14,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/reporter.hpp>
 #include <curio/engine/training/trainer.hpp>
 #include <curio/engine/training/training_callback.hpp>

@@ -19,8 +19,8 @@
 
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/data/generate.hpp>
-#include <curio/render/render.hpp>
 #include <curio/errors.hpp>
+#include <curio/render/render.hpp>
 #include <curio/vision/feature_visual_system.hpp>
 #include <curio/vision/features.hpp>
 

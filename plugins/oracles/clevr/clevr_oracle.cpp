@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // The program-executing Oracle: runs a question's functional program on the true scene
 // graph with CLEVR 1.0 semantics (curio/clevr/executor.hpp).
-#include <curio/plugin.hpp>
 #include <curio/clevr/executor.hpp>
+#include <curio/plugin.hpp>
 
 namespace {
 

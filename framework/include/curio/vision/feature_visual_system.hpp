@@ -11,8 +11,8 @@
 #include <Eigen/Core>
 
 #include <curio/nn/attribute_heads.hpp>
-#include <curio/visual_system.hpp>
 #include <curio/vision/features.hpp>
+#include <curio/visual_system.hpp>
 
 namespace curio::vision {
 

@@ -10,12 +10,12 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/results/file_util.hpp>
-#include <curio/render/render.hpp>
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>
-#include <curio/vision/image_file.hpp>
+#include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/render/render.hpp>
+#include <curio/vision/image_file.hpp>
 
 #include "core/json_util.hpp"
 

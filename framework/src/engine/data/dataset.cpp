@@ -12,13 +12,13 @@
 
 #include <spdlog/spdlog.h>
 
-#include <curio/engine/config/experiment.hpp>
-#include <curio/engine/data/generate.hpp>
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>
+#include <curio/engine/config/experiment.hpp>
+#include <curio/engine/data/generate.hpp>
 #include <curio/errors.hpp>
-#include <curio/vision/image_file.hpp>
 #include <curio/io/bounded_read.hpp>
+#include <curio/vision/image_file.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -15,8 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <curio/engine/results/file_util.hpp>
-#include <curio/render/render.hpp>
 #include <curio/errors.hpp>
+#include <curio/render/render.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -19,16 +19,16 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
+#include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/results/manifest.hpp>
 #include <curio/engine/results/output_dir.hpp>
-#include <curio/engine/run/metrics.hpp>
 #include <curio/engine/results/plot.hpp>
-#include <curio/engine/host/plugin_host.hpp>
+#include <curio/engine/results/run_inputs.hpp>
+#include <curio/engine/run/metrics.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/run/rollout.hpp>
-#include <curio/engine/results/run_inputs.hpp>
 #include <curio/version.hpp>
 
 namespace curio {

@@ -18,9 +18,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/run/agent.hpp>
-#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/data/dataset.hpp>
+#include <curio/engine/run/agent.hpp>
 #include <curio/engine/run/rollout.hpp>
 #include <curio/errors.hpp>
 

@@ -8,8 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 
 namespace curio {

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/reporter.hpp>
 

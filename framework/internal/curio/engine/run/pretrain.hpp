@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 
 namespace curio {

@@ -7,8 +7,8 @@
 #include <vector>
 
 #include <curio/core/composer.hpp>
-#include <curio/engine/run/agent.hpp>
 #include <curio/engine/data/dataset.hpp>
+#include <curio/engine/run/agent.hpp>
 #include <curio/engine/run/rollout_options.hpp>
 #include <curio/plugin.hpp>
 
