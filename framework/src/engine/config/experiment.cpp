@@ -254,9 +254,7 @@ YAML::Node with_current_names(const YAML::Node& root) {
 // The document's known keys, a renamed section spelled as this document spells it.
 std::vector<std::string> document_keys(const YAML::Node& root) {
   std::vector<std::string> keys = experiment_document().keys();
-  for (std::string& k : keys)
-    for (const auto& r : renamed_sections())
-      if (k == r.name && !root[r.name].IsDefined() && root[r.old_name].IsDefined()) k = r.old_name;
+  for (std::string& k : keys) k = section_spelling(root, k);
   return keys;
 }
 

@@ -184,8 +184,8 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     sets.push_back(sweep.key + "=" + sweep.values[i]);
     sets.push_back("output_dir=" + dir.string());
     sets.push_back("experiment=" + names[i]);
-    sets.push_back(base.section_key("policy_training") + ".checkpoint=" +
-                   (dir / (names[i] + ".ckpt")).string());
+    // --set follows the file's spelling of the section, old or new.
+    sets.push_back("policy_training.checkpoint=" + (dir / (names[i] + ".ckpt")).string());
     const Experiment run = load_experiment(file, sets);
     if (root) spdlog::info("training sweep {}: {} = {} ({} of {})", base.name, sweep.key,
                            sweep.values[i], i + 1, sweep.values.size());
