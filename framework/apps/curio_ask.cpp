@@ -1121,6 +1121,9 @@ int main(int argc, char** argv) {
                          "(every request must then carry it)");
     if (opt.port < 0 || opt.port > 65535) throw curio::Error("--port must be 0..65535");
     if (!opt.tty) handle_stop_signals();
+    // The real file, not the name it was given: the same session through a symlink is the
+    // same session (one lock), and its atomic rewrites replace the file, not the link.
+    opt.session = resolved(opt.session).string();
     if (opt.schema.empty()) opt.schema = experiment_schema(opt);
     refuse_outputs_that_are_inputs(opt);
     // Before the lock file is made: a wrong --session writes nothing.

@@ -27,6 +27,7 @@
 #include <fstream>
 #include <functional>
 #include <memory>
+#include <locale>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -278,6 +279,7 @@ class Plugins {
 
 std::string learned_params(const std::string& arch, double epsilon) {
   std::ostringstream p;
+  p.imbue(std::locale::classic());
   // The reference's network: 8 channels, every slot choosable, Adam at 1e-4, gamma 0.99.
   p << "{random_init: true, architecture: " << arch << ", spatial_inputs: false, mask: none, "
     << "learning_rate: 1.0e-4, gamma: 0.99, reward: recall, grad_clip: 0, epsilon: " << epsilon

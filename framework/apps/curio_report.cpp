@@ -2,10 +2,13 @@
 // curio-report: redraws the tables, plots and HTML page of a results directory from its
 // files alone.
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 
 #include <CLI/CLI.hpp>
 
 #include <curio/engine/config/tool.hpp>
+#include <curio/engine/results/output_dir.hpp>
 #include <curio/engine/results/report.hpp>
 
 int main(int argc, char** argv) {
@@ -30,6 +33,16 @@ int main(int argc, char** argv) {
   return curio::run_tool("curio-report", [&] {
     curio::setup_logging("warn");
     const curio::ReportOptions options{true, !no_plots, recompute};
+    if (merge.empty()) {
+      std::error_code ec;
+      if (!std::filesystem::exists(dir, ec))
+        throw curio::Error("'" + dir + "' does not exist (name a results directory written by "
+                           "curio-run, e.g. results/quick)");
+      // Its files are half-written while a run holds it.
+      if (const std::string writer = curio::directory_writer(dir); !writer.empty())
+        throw curio::Error("'" + dir + "' is being written by " + writer +
+                           "; run curio-report once it has finished");
+    }
     const auto files = merge.empty() ? curio::write_report(dir, options)
                                      : curio::merge_shards(dir, merge, options);
     for (const auto& f : files) std::printf("%s\n", f.c_str());

@@ -10,7 +10,9 @@ foreach(test_source ${hostile_tests})
   target_compile_definitions(curio_${unit}_test PRIVATE
     FIXTURE_THROWS_IN_CHOOSE="$<TARGET_FILE:fixture_throws_in_choose>"
     FIXTURE_GOOD_POLICY="$<TARGET_FILE:fixture_good_policy>"
-    FIXTURE_STRAY_EXITS="$<TARGET_FILE:fixture_stray_exits>")
+    FIXTURE_STRAY_EXITS="$<TARGET_FILE:fixture_stray_exits>"
+    FIXTURE_CHANGES_PROCESS_STATE="$<TARGET_FILE:fixture_changes_process_state>")
   target_include_directories(curio_${unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  add_dependencies(curio_${unit}_test fixture_throws_in_choose fixture_good_policy fixture_stray_exits)
+  add_dependencies(curio_${unit}_test fixture_throws_in_choose fixture_good_policy fixture_stray_exits
+                   fixture_changes_process_state)
 endforeach()

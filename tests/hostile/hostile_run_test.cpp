@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Hostile runs of curio-run, curio-report and curio-train: shared and stale output
 // directories, re-runs, failing folds, corrupt results and state, bad keys and values.
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -42,17 +44,22 @@ TEST_F(HostileRun, ASecondWriterIsRefusedAndAStaleLockTakenOver) {
   const fs::path lock = root_ / "lock" / "tiny" / ".curio.lock";
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
-  // A live holder: this test process.
+  // A live holder: this test process, holding the lock file's flock as a writer does.
   write(lock, "pid " + std::to_string(::getpid()) + "\nhost " + host + "\ntool curio-run\nsince X\n");
+  const int held = ::open(lock.c_str(), O_RDWR);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
   const auto busy = run(out("lock") + " --force");
   EXPECT_EQ(busy.code, 1) << busy.out;
   EXPECT_NE(busy.out.find("is being written by curio-run (pid " + std::to_string(::getpid())),
             std::string::npos) << busy.out;
-  // A dead holder: a pid that exited.
-  const pid_t child = ::fork();
-  if (child == 0) ::_exit(0);
-  ::waitpid(child, nullptr, 0);
-  write(lock, "pid " + std::to_string(child) + "\nhost " + host + "\ntool curio-run\nsince X\n");
+  // curio-report names the writer instead of calling the folder "not a results directory".
+  const auto report = curio::testing::run_tool("curio-report", q(root_ / "lock" / "tiny"), root_);
+  EXPECT_EQ(report.code, 1) << report.out;
+  EXPECT_NE(report.out.find("is being written by curio-run (pid " + std::to_string(::getpid())),
+            std::string::npos) << report.out;
+  // A holder that is gone: its text stays, its flock went with it (here: closed).
+  ::close(held);
   const auto stale = run(out("lock") + " --force");
   EXPECT_EQ(stale.code, 0) << stale.out;
   EXPECT_NE(stale.out.find("taking over a stale lock"), std::string::npos) << stale.out;
@@ -194,3 +201,50 @@ TEST_F(HostileRun, ReportValidatesWhatItReads) {
 }
 
 }  // namespace
+
+// A plug-in that sets a decimal-comma locale and moves the working directory in the middle
+// of a run changes no byte of the results, and the results land where they were asked for.
+TEST_F(HostileRun, APluginThatSetsTheLocaleOrMovesTheWorkingDirectoryChangesNothing) {
+  // A German locale of its own (glibc's localedef from Debian's locales package), found
+  // through LOCPATH, so that the test needs no locale installed system-wide.
+  const fs::path locales = root_ / "locales";
+  fs::create_directories(locales);
+  const auto made = curio::testing::run_command(
+      "localedef -i de_DE -f UTF-8 " + q(locales / "de_DE.UTF-8"), root_ / ".localedef");
+  ASSERT_TRUE(fs::exists(locales / "de_DE.UTF-8"))
+      << "localedef could not build de_DE.UTF-8 (Debian package locales): " << made.all();
+  const fs::path cwd = root_ / "state_cwd", elsewhere = root_ / "state_elsewhere";
+  fs::create_directories(cwd);
+  fs::create_directories(elsewhere);
+  auto run_in = [&](const std::string& env, const std::string& name) {
+    return curio::testing::run_command(
+        "cd " + q(cwd) + " && " + env + " " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " +
+            tiny() + " --set output_dir=" + name + " --set 'policies=[{label: P, path: " +
+            std::string(FIXTURE_CHANGES_PROCESS_STATE) + "}]'",
+        root_ / ".io");
+  };
+  const auto plain = run_in("LOCPATH=" + q(locales), "plain");
+  ASSERT_EQ(plain.exit_code, 0) << plain.all();
+  const auto changed =
+      run_in("LOCPATH=" + q(locales) + " CURIO_FIXTURE_LOCALE=de_DE.UTF-8 CURIO_FIXTURE_CHDIR=" +
+                 q(elsewhere),
+             "changed");
+  ASSERT_EQ(changed.exit_code, 0) << changed.all();
+  EXPECT_NE(changed.all().find("a plug-in changed the C++ global locale"), std::string::npos)
+      << changed.all();
+  EXPECT_NE(changed.all().find("the working directory"), std::string::npos) << changed.all();
+  EXPECT_TRUE(fs::is_empty(elsewhere)) << "results followed the plug-in's chdir";
+  const fs::path a = cwd / "plain" / "tiny", b = cwd / "changed" / "tiny";
+  ASSERT_TRUE(fs::exists(b / "summary.json")) << changed.all();
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".csv" && e.path().filename() != "summary.json" &&
+                                 e.path().filename() != "table.md"))
+      continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    EXPECT_EQ(read_text(e.path()), read_text(b / rel)) << rel;
+    ++compared;
+  }
+  EXPECT_GE(compared, 4);
+}

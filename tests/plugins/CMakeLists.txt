@@ -28,3 +28,12 @@ add_library(fixture_stray_exits MODULE EXCLUDE_FROM_ALL stray_exits.cpp)
 set_target_properties(fixture_stray_exits PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-plugins-stray PREFIX "lib"
   OUTPUT_NAME curio_stray_exits)
+
+# A policy that sets the locale and moves the working directory (the host's guard of
+# process-wide state, hostile_run_test.cpp).
+add_library(fixture_changes_process_state MODULE EXCLUDE_FROM_ALL changes_process_state.cpp)
+target_link_libraries(fixture_changes_process_state PRIVATE curio::sdk)
+set_target_properties(fixture_changes_process_state PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${fixture_dir} PREFIX "lib"
+  OUTPUT_NAME curio_fixture_changes_process_state
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

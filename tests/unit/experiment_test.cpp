@@ -85,7 +85,7 @@ TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
   const std::string f = write("e.yaml", text);
   EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; did you mean 'folds'? (known keys: folds, "
                              "images_per_fold, rounds, recall_at, dialog_end, stop_when_all_known, "
-                             "threshold_floor, recognition_every, fit_to_data)");
+                             "threshold_floor, describe_asked_concept, recognition_every, fit_to_data)");
 }
 
 TEST_F(ExperimentTest, UnknownTopLevelKey) {

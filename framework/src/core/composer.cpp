@@ -27,7 +27,9 @@ const char* relation_words(Relation r) {
 }
 
 void BeliefComposer::bind(const AttributeSchema& schema, const GraphMemory& memory,
-                          const std::vector<Box>& boxes, int image_width, int image_height) {
+                          const std::vector<Box>& boxes, int image_width, int image_height,
+                          ComposerOptions options) {
+  options_ = options;
   schema_ = &schema;
   memory_ = &memory;
   boxes_ = &boxes;
@@ -81,17 +83,19 @@ const Question& BeliefComposer::compose(const QuestionChoice& choice) {
   question_.relation = Relation::left;
   question_.closest = false;
   const std::string& concept_name = schema_->concepts[a].name;
+  // The concept the target's words and filters leave out (-1: none).
+  const int unsaid = options_.describe_asked_concept ? -1 : a;
   const int scene = push("scene", {});
   if (j < 0) {
     question_.position = absolute_position(*boxes_, k);
     int input = scene;
     if (question_.position != Position::none) input = push(position_name(question_.position), {scene});
-    add_filters(k, a, input);
+    add_filters(k, unsaid, input);
     const int unique = push("unique", {static_cast<int>(question_.program.size()) - 1});
     push(("query_" + concept_name).c_str(), {unique});
     std::string p = position_word(question_.position);
     question_.text = "What " + spoken(concept_name) + " is the " + (p.empty() ? "" : p + " ") +
-                     describe(k, a) + "?";
+                     describe(k, unsaid) + "?";
     return question_;
   }
   const Box& tb = (*boxes_)[k];
@@ -102,11 +106,11 @@ const Question& BeliefComposer::compose(const QuestionChoice& choice) {
   const int ref = push("unique", {static_cast<int>(question_.program.size()) - 1});
   int input = push("relate", {ref}, {relation_name(question_.relation)});
   if (question_.closest) input = push("closest_to", {input, ref});
-  add_filters(k, a, input);
+  add_filters(k, unsaid, input);
   const int unique = push("unique", {static_cast<int>(question_.program.size()) - 1});
   push(("query_" + concept_name).c_str(), {unique});
   question_.text = "What " + spoken(concept_name) + " is the " +
-                   (question_.closest ? "closest " : "") + describe(k, a) + " that is " +
+                   (question_.closest ? "closest " : "") + describe(k, unsaid) + " that is " +
                    relation_words(question_.relation) + " the " + describe(j, -1) + "?";
   return question_;
 }

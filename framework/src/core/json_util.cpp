@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <locale>
 #include <sstream>
 #include <curio/io/bounded_read.hpp>
 
@@ -172,6 +173,7 @@ std::int64_t Field::get_int64() const {
     if (std::floor(d) == d && d >= -9223372036854775808.0 && d < 9223372036854775808.0)
       return static_cast<std::int64_t>(d);
     std::ostringstream s;
+    s.imbue(std::locale::classic());
     s << "expected an integer, got number " << d;
     throw error(s.str());
   }

@@ -2,6 +2,8 @@
 // YAML access with located errors (curio/core/yaml_reader.hpp).
 #include <curio/core/yaml_reader.hpp>
 
+#include <curio/io/number_text.hpp>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -37,11 +39,10 @@ bool parse_integer(const std::string& s, long long& out) {
 // Finite numbers only: no curio setting means anything at infinity, and ".inf" or "1e999"
 // as a learning rate would silently stop learning.
 bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  errno = 0;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return errno == 0 && end && *end == '\0' && std::isfinite(out);
+  const std::optional<double> v = parse_number_text(s);
+  if (!v || !std::isfinite(*v)) return false;
+  out = *v;
+  return true;
 }
 
 // Everything a configuration may not hold that yaml-cpp accepts, refused with its place:

@@ -22,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/vision/features.hpp>
 
 namespace curio::vision {
@@ -154,8 +155,8 @@ std::string dataset_key(const FeatureExtractor& extractor, const DatasetRef& dat
     h = fnv1a(h, fs::path(ref.image_path).filename().string());
     h = fnv1a(h, ec ? std::string("?") : std::to_string(size));
     for (const Box& b : ref.boxes) {
-      std::snprintf(buf, sizeof buf, "%.4f,%.4f,%.4f,%.4f", b.x1, b.y1, b.x2, b.y2);
-      h = fnv1a(h, buf);
+      h = fnv1a(h, format_fixed(b.x1, 4) + "," + format_fixed(b.y1, 4) + "," +
+                       format_fixed(b.x2, 4) + "," + format_fixed(b.y2, 4));
     }
   }
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));

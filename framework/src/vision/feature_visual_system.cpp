@@ -2,6 +2,7 @@
 // vision/feature_visual_system.cpp: frozen features + attribute heads as a VisualSystem.
 #include <curio/vision/feature_visual_system.hpp>
 
+#include <locale>
 #include <sstream>
 
 #include <curio/errors.hpp>
@@ -158,6 +159,7 @@ void FeatureVisualSystem::train(const TrainingRequest& request) {
 
 std::string FeatureVisualSystem::save_state() const {
   std::ostringstream header;
+  header.imbue(std::locale::classic());  // a plug-in's locale would group "1.024"
   header << kStateMagic << extractor_->name() << "\n"
          << extractor_->version() << "\n"
          << extractor_->dimension() << "\n";

@@ -3,4 +3,4 @@
 if(NOT CURIO_PYTHON)
   return()
 endif()
-curio_add_plugin(NAME python KIND policy SOURCES python_policy.cpp LINK pybind11::embed curio_pybind)
+curio_add_plugin(NAME python KIND policy SOURCES python_policy.cpp LINK pybind11::embed curio_pybind curio::io)

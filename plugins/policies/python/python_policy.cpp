@@ -23,12 +23,14 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include <pybind11/embed.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <curio/io/number_text.hpp>
 #include <curio/plugin.hpp>
 
 #include <curio/pybind/round_arrays.hpp>
@@ -472,8 +474,7 @@ class PythonPolicy final : public curio::Policy {
     char* end = nullptr;
     const long long i = std::strtoll(text.c_str(), &end, 10);
     if (!text.empty() && *end == '\0') return py::int_(i);
-    const double d = std::strtod(text.c_str(), &end);
-    if (!text.empty() && *end == '\0') return py::float_(d);
+    if (const std::optional<double> d = curio::parse_number_text(text)) return py::float_(*d);
     if (!yaml_load.is_none() && !text.empty() && (text.front() == '[' || text.front() == '{'))
       return yaml_load(text);
     return py::str(text);

@@ -80,6 +80,9 @@ class LearnedPolicy final : public Policy {
          "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
         {"grad_clip", ParamType::number, "5", false,
          "clip the episode gradient's global norm to this (0: no clipping)"},
+        {"value_init", ParamType::string, "random", false,
+         "random (every layer of the value heads drawn at random) | zero (their last layer "
+         "starts at zero, so V = 0 before any update; docs/learned_policy.md, seeds that stall)"},
         {"skip_refused", ParamType::boolean, "false", false,
          "greedy play (evaluation) passes over questions the Oracle refused before on this "
          "image, in the network's order of preference (training samples and is unchanged)"},
@@ -137,6 +140,12 @@ class LearnedPolicy final : public Policy {
     net_ = make_network(net);
     Rng init(config.seed ^ 0x6c6561726e6564ull);  // "learned"
     net_->init(init);
+    const std::string value_init = config.get_string("value_init");
+    if (value_init == "zero") {
+      net_->zero_value_outputs();
+    } else if (value_init != "random") {
+      throw config.error("value_init", "expected random or zero, got '" + value_init + "'");
+    }
     adam_ = nn::Adam();
     updates_ = 0;
     const std::string& path = config.get_string("checkpoint");

@@ -59,6 +59,10 @@ class PolicyNetwork {
   const nn::ParameterSet& parameters() const { return params_; }
 
   virtual void init(Rng& rng) = 0;
+  /// Sets the last layer of every value head to zero (weights and bias), so that V = 0 at
+  /// the start: a random value head's first errors are large, and the first updates then
+  /// move the shared layers by the value loss alone (docs/learned_policy.md).
+  virtual void zero_value_outputs() = 0;
 
   /// Starts an image: K boxes as normalised (x1/W, y1/H, x2/W, y2/H) rows, their centres (any
   /// unit) and C concepts. `record` keeps every round for finish_image(); `max_rounds`

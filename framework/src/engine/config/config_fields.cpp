@@ -7,17 +7,14 @@
 #include <filesystem>
 
 #include <curio/engine/config/experiment.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
 
 std::string default_text(long long v) { return std::to_string(v); }
 
-std::string default_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
+std::string default_text(double v) { return format_general(v); }
 
 std::string default_text(bool v) { return v ? "true" : "false"; }
 

@@ -221,6 +221,10 @@ const Section<Protocol>& protocol_section() {
                              read_stop_when_all_known),
       number_field("threshold_floor", &Protocol::threshold_floor,
                    "f_v threshold tau_i = max(floor, exp(-i/n))", must_be_probability),
+      bool_field("describe_asked_concept", &Protocol::describe_asked_concept,
+                 "the target's description also names the asked concept's state where the "
+                 "memory holds it (the appendix's template fills all four slots); false leaves "
+                 "the asked concept out"),
       int_field("recognition_every", &Protocol::recognition_every,
                 "measure the visual system on the other folds every k images", must_be_positive),
       bool_field("fit_to_data", &Protocol::fit_to_data,

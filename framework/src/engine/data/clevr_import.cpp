@@ -14,6 +14,7 @@
 #include <curio/core/schema_io.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/render/render.hpp>
 #include <curio/vision/image_file.hpp>
 
@@ -30,11 +31,7 @@ constexpr double kDepthWeight = 100.0;  // pz is unrounded, px/py are rounded to
 constexpr double kMaxCoordinate = 100.0;
 constexpr double kMaxFitResidualPx = 5.0;
 
-std::string fixed2(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return b;
-}
+std::string fixed2(double v) { return format_fixed(v, 2); }
 
 Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects,
                           const Eigen::Vector3d& c, int width, int height) {

@@ -3,7 +3,8 @@
 #include <curio/engine/results/output_dir.hpp>
 
 #include <fcntl.h>
-#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,6 +12,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <locale>
 #include <sstream>
 
 #include <spdlog/spdlog.h>
@@ -46,9 +48,14 @@ struct LockHolder {
   std::string host, tool, since;
 };
 
-LockHolder read_holder(const std::string& path) {
+// A lock file names its holder in a few short lines; anything longer is not curio's, and is
+// read only this far.
+constexpr size_t kMaxLockBytes = 4096;
+
+LockHolder parse_holder(const std::string& text) {
   LockHolder h;
-  std::ifstream in(path);
+  std::istringstream in(text);
+  in.imbue(std::locale::classic());
   std::string key;
   while (in >> key) {
     if (key == "pid") in >> h.pid;
@@ -59,7 +66,19 @@ LockHolder read_holder(const std::string& path) {
   return h;
 }
 
-bool process_is_gone(long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH; }
+// The holder named in the open lock file `fd`, read from its start, at most kMaxLockBytes.
+LockHolder read_holder(int fd) {
+  std::string text(kMaxLockBytes, '\0');
+  const ssize_t n = ::pread(fd, text.data(), text.size(), 0);
+  text.resize(n > 0 ? static_cast<size_t>(n) : 0);
+  return parse_holder(text);
+}
+
+std::string holder_text(const LockHolder& h) {
+  return (h.tool.empty() ? std::string("another curio tool") : h.tool) + " (pid " +
+         (h.pid > 0 ? std::to_string(h.pid) : std::string("?")) + " on " +
+         (h.host.empty() ? "?" : h.host) + " since " + (h.since.empty() ? "?" : h.since) + ")";
+}
 
 }  // namespace
 
@@ -122,50 +141,78 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
   fs::create_directories(dir_, ec);
   if (ec && !fs::is_directory(dir_))
     throw Error("cannot create output directory '" + dir_ + "': " + ec.message());
-  char since[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(since, sizeof since, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  std::ostringstream text;
-  text << "pid " << ::getpid() << "\nhost " << this_host() << "\ntool " << tool << "\nsince "
-       << since << "\n";
-  // Written under a private name, then hard-linked into place: link() fails when the lock
-  // exists, and a reader never sees a lock without its holder's name.
-  const std::string tmp = path_ + "." + std::to_string(::getpid());
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    {
-      std::ofstream out(tmp, std::ios::trunc);
-      out << text.str();
-      out.flush();
-      if (!out) {
-        fs::remove(tmp, ec);
-        throw Error("cannot write into output directory '" + dir_ + "' (" + std::strerror(errno) +
-                    ")");
-      }
+  // The claim is an flock on the lock file, which the kernel gives to one process at a time
+  // and drops when that process ends however it ends: a lock file left by a killed run is
+  // simply taken, and two runs starting together cannot both win it. The file's text only
+  // says who holds it. The holder unlinks the file before it lets go, so a starter that
+  // opened the old file may lock an unlinked one: it checks that the path still names the
+  // file it locked, and starts again otherwise.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd < 0)
+      throw Error("cannot lock output directory '" + dir_ + "': " + std::strerror(errno) +
+                  " (creating " + path_ + ")");
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      const LockHolder h = read_holder(fd);
+      ::close(fd);
+      if (err != EWOULDBLOCK)
+        throw Error("cannot lock output directory '" + dir_ + "': " + std::strerror(err));
+      throw Error("output directory '" + dir_ + "' is being written by " + holder_text(h) +
+                  "; wait for it to finish");
     }
-    const int rc = ::link(tmp.c_str(), path_.c_str());
-    const int err = errno;
-    fs::remove(tmp, ec);
-    if (rc == 0) return;
-    if (err != EEXIST)
-      throw Error("cannot lock output directory '" + dir_ + "': " + std::strerror(err));
-    const LockHolder h = read_holder(path_);
-    if (attempt == 0 && h.host == this_host() && process_is_gone(h.pid)) {
-      spdlog::warn("{}: taking over a stale lock of {} (pid {} on {} since {}, no longer running)",
-                   dir_, h.tool.empty() ? "?" : h.tool, h.pid, h.host, h.since);
-      fs::remove(path_, ec);
+    struct stat locked {}, named {};
+    if (::fstat(fd, &locked) != 0 || ::stat(path_.c_str(), &named) != 0 ||
+        locked.st_ino != named.st_ino || locked.st_dev != named.st_dev) {
+      ::close(fd);  // the holder before us removed it after we opened it
       continue;
     }
-    throw Error("output directory '" + dir_ + "' is being written by " +
-                (h.tool.empty() ? std::string("another curio tool") : h.tool) + " (pid " +
-                std::to_string(h.pid) + " on " + (h.host.empty() ? "?" : h.host) + " since " +
-                (h.since.empty() ? "?" : h.since) + "); wait for it to finish, or remove '" +
-                path_ + "' if that process is gone");
+    if (!S_ISREG(locked.st_mode)) {
+      ::close(fd);
+      throw Error("cannot lock output directory '" + dir_ + "': '" + path_ +
+                  "' is not a regular file");
+    }
+    const LockHolder stale = read_holder(fd);
+    if (stale.pid > 0)
+      spdlog::warn("{}: taking over a stale lock of {} (it no longer holds it)", dir_,
+                   holder_text(stale));
+    char since[32];
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    ::gmtime_r(&now, &utc);
+    std::strftime(since, sizeof since, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    const std::string text = "pid " + std::to_string(::getpid()) + "\nhost " + this_host() +
+                             "\ntool " + tool + "\nsince " + since + "\n";
+    if (::ftruncate(fd, 0) != 0 ||
+        ::pwrite(fd, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
+      const int err = errno;
+      ::unlink(path_.c_str());
+      ::close(fd);
+      throw Error("cannot write into output directory '" + dir_ + "' (" + std::strerror(err) + ")");
+    }
+    fd_ = fd;
+    return;
   }
+  throw Error("cannot lock output directory '" + dir_ + "': its lock file keeps being replaced");
 }
 
 DirectoryLock::~DirectoryLock() {
-  std::error_code ec;
-  fs::remove(path_, ec);
+  // Unlinked while still held, so that no one takes a file that is about to vanish.
+  ::unlink(path_.c_str());
+  ::close(fd_);
+}
+
+std::string directory_writer(const std::string& dir) {
+  const std::string path = (fs::path(dir) / kLockFile).string();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
+  if (fd < 0) return "";
+  struct stat st {};
+  std::string writer;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd, LOCK_SH | LOCK_NB) != 0 &&
+      errno == EWOULDBLOCK)
+    writer = holder_text(read_holder(fd));
+  ::close(fd);
+  return writer;
 }
 
 }  // namespace curio

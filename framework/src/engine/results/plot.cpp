@@ -3,6 +3,8 @@
 // that the PNG is a faithful raster of the SVG.
 #include <curio/engine/results/plot.hpp>
 
+#include <curio/io/number_text.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -53,17 +55,10 @@ Layout layout_of(const Chart& c) {
   return l;
 }
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.2f", v);
-  return b;
-}
+std::string fmt(double v) { return format_fixed(v, 2); }
 
 std::string tick_label(double v) {
-  char b[32];
-  if (std::fabs(v - std::round(v)) < 1e-9) std::snprintf(b, sizeof b, "%.0f", v);
-  else std::snprintf(b, sizeof b, "%.1f", v);
-  return b;
+  return format_fixed(v, std::fabs(v - std::round(v)) < 1e-9 ? 0 : 1);
 }
 
 std::vector<double> ticks(double lo, double hi, int target, bool integral = false) {

@@ -9,14 +9,12 @@
 
 #include <curio/errors.hpp>
 
+#include <curio/io/number_text.hpp>
+
 namespace curio::report_html {
 namespace {
 
-std::string fixed(double v, int digits) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
+std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
 const Statistic* find(const std::vector<SummaryEntry>& entries, const std::string& policy,
                       const std::string& dataset, const std::string& metric) {

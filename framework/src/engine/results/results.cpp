@@ -17,15 +17,12 @@
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/run/question_bound.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace {
 
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
 std::string quoted(const std::string& s) {
   std::string q = "\"";
@@ -77,10 +74,9 @@ struct Cells {
   }
   double number(size_t k, const std::string& name, double lo, double hi) const {
     const std::string& t = cells[k];
-    char* end = nullptr;
-    const double v = t.empty() ? 0.0 : std::strtod(t.c_str(), &end);
-    if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v))
-      throw bad(k, name, "expected a number");
+    const std::optional<double> parsed = parse_number_text(t);
+    if (!parsed || !std::isfinite(*parsed)) throw bad(k, name, "expected a number");
+    const double v = *parsed;
     if (v < lo || v > hi) throw bad(k, name, "expected a value in [" + fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
     return v;
   }

@@ -20,6 +20,7 @@
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/generate.hpp>
 #include <curio/engine/host/plugin_host.hpp>
+#include <curio/engine/host/process_state.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/results/manifest.hpp>
 #include <curio/engine/results/output_dir.hpp>
@@ -286,6 +287,7 @@ struct FoldRunner {
   const std::vector<std::vector<std::string>>& pretrained;
   const RolloutOptions& ro;
   const RunReporters& reporters;
+  const ProcessState& process;  ///< as the run began, before any plug-in was loaded
 
   /// Plays one unit and has the reporters write its files; returns its R@T, throws what
   /// failed it.
@@ -305,6 +307,13 @@ struct FoldRunner {
         &pretrained[static_cast<size_t>(u.replicate)][static_cast<size_t>(u.dataset)];
     fold_options.question_bound = true;
     const EpisodeLog log = run_episode(env, split.fold, agent, fold_options, u.seed, split.heldout);
+    const std::string changed = process.restore();
+    if (!changed.empty())
+      engine_log()->warn("{} on {} fold {}: a plug-in changed {}; curio put it back (plug-ins of "
+                         "this fold: policy '{}', vision '{}', oracle '{}'; other folds running "
+                         "beside it saw the change)",
+                         e.policies[static_cast<size_t>(u.policy)].label, d.name, u.fold, changed,
+                         policy.name(), bound.vision->name(), bound.oracle->name());
     reporters.unit_played(u, log, *d.schema);
     return recall_at(curves_of(log, ro.rounds), ro.rounds);
   }
@@ -477,7 +486,9 @@ int finish_run(const Experiment& e, const EvaluationData& data, const RunReporte
 int run_experiment(const Experiment& e, const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   const std::string started = utc_now();
-  const fs::path out = fs::path(e.output_dir) / e.name;
+  const ProcessState process = ProcessState::capture();
+  // Absolute before any plug-in runs: a plug-in's chdir must not move the results.
+  const fs::path out = fs::absolute(fs::path(e.output_dir) / e.name).lexically_normal();
   check_results_writable(out, options);
 
   const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
@@ -531,7 +542,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   // Each failure's message as it happened: on a full disk its .error file cannot be written.
   std::vector<std::string> failures(units.size());
   collective(group, true, "running the units", [&] {
-    run_units(FoldRunner{e, bound, data, pretrained, ro, reporters}, units, assigned.todo, threads,
+    run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo, threads,
               t_start, failures);
   });
   if (!root) {

@@ -20,6 +20,7 @@ RolloutOptions rollout_options(const Experiment& e) {
   ro.rounds = e.protocol.rounds;
   ro.dialog_end = e.protocol.dialog_end;
   ro.threshold_floor = e.protocol.threshold_floor;
+  ro.composer.describe_asked_concept = e.protocol.describe_asked_concept;
   ro.training = e.training;
   ro.recognition_every = e.protocol.recognition_every;
   return ro;

@@ -8,7 +8,8 @@ namespace curio {
 
 QuestionBound question_bound(const AttributeSchema& schema, const GraphMemory& start,
                              const Scene& truth, const std::vector<Box>& boxes, int image_width,
-                             int image_height, DialogEnd dialog_end, const OracleReply& oracle) {
+                             int image_height, DialogEnd dialog_end, const OracleReply& oracle,
+                             ComposerOptions wording) {
   const int objects = start.num_objects(), concepts = start.num_concepts();
   QuestionBound b;
   b.entries = objects * concepts;
@@ -21,7 +22,7 @@ QuestionBound question_bound(const AttributeSchema& schema, const GraphMemory& s
 
   GraphMemory memory = start;
   BeliefComposer composer;
-  composer.bind(schema, memory, boxes, image_width, image_height);
+  composer.bind(schema, memory, boxes, image_width, image_height, wording);
   std::vector<std::pair<int, int>> layer;
   for (;;) {
     layer.clear();

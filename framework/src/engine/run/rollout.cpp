@@ -104,7 +104,7 @@ ImageRecord EpisodeDialog::begin_image(const ImageRef& image, const Scene* truth
   memory_.reset(schema_, static_cast<int>(image.boxes.size()));
   const double tau = annealed_threshold(position_ + 1, num_images_, options_.threshold_floor);
   memory_.apply_visual(visual_, tau);  // f_v
-  composer_.bind(schema_, memory_, image.boxes, image.width, image.height);
+  composer_.bind(schema_, memory_, image.boxes, image.width, image.height, options_.composer);
   agent_.begin_image(num_objects(), schema_.num_concepts());
   return {position_, dataset_index, num_objects(), 0, tau};
 }
@@ -190,7 +190,7 @@ ImageBound EpisodeDialog::bound(const Environment& env) const {
   const OracleReply oracle = [&](const Question& q) { return env.answer(q, *truth_); };
   auto of = [&](const GraphMemory& start) {
     return question_bound(schema_, start, *truth_, image_->boxes, image_->width, image_->height,
-                          options_.dialog_end, oracle);
+                          options_.dialog_end, oracle, options_.composer);
   };
   const QuestionBound seen = of(memory_);
   const QuestionBound blind = of(GraphMemory(schema_, memory_.num_objects()));

@@ -12,6 +12,7 @@
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -91,11 +92,11 @@ std::string sweep_markdown_head(const std::string& experiment, const SweepSpec& 
 
 // One cell of sweep.md: "mean ± ci" (AUC as a fraction, R@K in percent), bold when best.
 std::string sweep_markdown_cell(const std::string& metric, const SweepCell& c, bool best) {
-  char b[64];
   const double scale = metric == "AUC" ? 1.0 : 100.0;
-  std::snprintf(b, sizeof b, metric == "AUC" ? "%.3f ± %.3f" : "%.1f ± %.1f", scale * c.mean,
-                scale * c.ci95);
-  return c.n == 0 ? " — |" : (best ? " **" + std::string(b) + "** |" : " " + std::string(b) + " |");
+  const int digits = metric == "AUC" ? 3 : 1;
+  const std::string b =
+      format_fixed(scale * c.mean, digits) + " ± " + format_fixed(scale * c.ci95, digits);
+  return c.n == 0 ? " — |" : (best ? " **" + b + "** |" : " " + b + " |");
 }
 
 // sweep.json and sweep.md: the metric per (policy, dataset) for every value, from each
@@ -215,8 +216,7 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     for (size_t i = 0; i < results.size(); ++i) {
       out["best_validation"].push_back(results[i].best_validation);
       out["best_episode"].push_back(results[i].best_episode);
-      char b[32];
-      std::snprintf(b, sizeof b, "%.1f", 100.0 * results[i].best_validation);
+      const std::string b = format_fixed(100.0 * results[i].best_validation, 1);
       md += "| " + sweep.values[i] + " | " + (i == best ? "**" + std::string(b) + "**" : std::string(b)) +
             " | " + std::to_string(results[i].best_episode) + " | " + names[i] + ".ckpt |\n";
     }

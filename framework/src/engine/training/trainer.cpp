@@ -29,6 +29,7 @@
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/run/rollout.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/version.hpp>
 
 namespace curio {
@@ -157,11 +158,7 @@ std::string yaml_text(const YAML::Node& n) {
   return out.c_str();
 }
 
-std::string fixed(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6f", v);
-  return b;
-}
+std::string fixed(double v) { return format_fixed(v, 6); }
 
 void plot_curves(const fs::path& dir, const std::string& csv) {
   // Columns: episode, reward, recall, <stats...>, val_recall, val_auc.
@@ -195,8 +192,8 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
       if (header[c] != name) continue;
       for (const auto& r : rows)
         if (c < r.size() && !r[c].empty()) {
-          s.x.push_back(std::stod(r[0]));
-          s.y.push_back(std::stod(r[c]));
+          s.x.push_back(parse_number_text(r[0]).value_or(0.0));
+          s.y.push_back(parse_number_text(r[c]).value_or(0.0));
         }
     }
     return s;

@@ -53,6 +53,8 @@ struct Protocol {
   std::vector<int> recall_at{10, 20, 50};
   DialogEnd dialog_end = DialogEnd::all_known;
   double threshold_floor = 0.9;          ///< tau_i = max(floor, exp(-i/n))
+  /// The target's description names the asked concept too (ComposerOptions).
+  bool describe_asked_concept = false;
   int recognition_every = 5;             ///< visual-recognition accuracy every k images
   /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per
   /// fold instead of an error (real data of any size, e.g. the 30 shared CLEVR renders).

@@ -4,8 +4,9 @@
 // - A tool writes only into a directory that is new, empty, or one it wrote before (it
 //   carries curio's owner marker). It never deletes a directory it did not create.
 // - Replacing an earlier output needs --force, and then only if curio wrote it.
-// - One writer per directory: a lock file names the writer (pid, host, tool); a second
-//   writer is refused, a lock left by a dead process is taken over with a warning.
+// - One writer per directory: the writer holds an flock on a lock file that names it (pid,
+//   host, tool); a second writer is refused, and a lock file whose writer died (the kernel
+//   dropped its flock) is taken over with a warning. Two starters cannot both win.
 // - Writability is proven before any work: taking the lock writes a file there.
 #pragma once
 
@@ -39,9 +40,9 @@ void mark_output_directory(const std::string& dir, const std::string& kind);
 void clear_owned_directory(const std::string& dir, const std::string& kind);
 
 /// An exclusive claim on a directory for one process. The constructor creates the
-/// directory (and parents) when absent, then the lock file with O_EXCL; it throws
-/// curio::Error naming the holder when another live process has it, or when the
-/// directory cannot be written. The destructor removes the lock.
+/// directory (and parents) when absent, then takes an flock on its lock file; it throws
+/// curio::Error naming the holder when another process has it, or when the directory
+/// cannot be written. The destructor removes the lock file, then lets go.
 class DirectoryLock {
  public:
   DirectoryLock(std::string dir, const std::string& tool);
@@ -53,6 +54,11 @@ class DirectoryLock {
 
  private:
   std::string dir_, path_;
+  int fd_ = -1;
 };
+
+/// Who is writing `dir` now ("curio-run (pid 12 on host since ...)"), or "" when no one
+/// holds its lock.
+std::string directory_writer(const std::string& dir);
 
 }  // namespace curio

@@ -9,6 +9,7 @@
 
 #include <curio/beliefs.hpp>
 #include <curio/box.hpp>
+#include <curio/core/composer.hpp>
 #include <curio/engine/run/rollout_options.hpp>
 #include <curio/question.hpp>
 #include <curio/scene.hpp>
@@ -48,6 +49,7 @@ using OracleReply = std::function<Answer(const Question&)>;
 /// memory with no uncertain entry ends the dialog before it begins: nothing is reachable.
 QuestionBound question_bound(const AttributeSchema& schema, const GraphMemory& start,
                              const Scene& truth, const std::vector<Box>& boxes, int image_width,
-                             int image_height, DialogEnd dialog_end, const OracleReply& oracle);
+                             int image_height, DialogEnd dialog_end, const OracleReply& oracle,
+                             ComposerOptions wording = {});
 
 }  // namespace curio

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <curio/beliefs.hpp>
+#include <curio/core/composer.hpp>
 
 namespace curio {
 
@@ -42,6 +43,7 @@ struct RolloutOptions {
   int rounds = 50;                   ///< T
   DialogEnd dialog_end = DialogEnd::all_known;
   double threshold_floor = 0.9;
+  ComposerOptions composer;          ///< how questions are worded (the bound's too)
   VisionTraining training;
   int recognition_every = 5;         ///< 0: never measure recognition
   bool training_policy = false;      ///< EpisodeInfo::training for the policy
