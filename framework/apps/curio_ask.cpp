@@ -39,6 +39,7 @@
 #include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/bounded_read.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/vision/image_file.hpp>
 
 #include "ask_page.hpp"
@@ -364,7 +365,7 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   opt.dialog_end = *saved_end;
   const double floor = c.value("threshold_floor", 0.9);
   if (from_experiment && floor != opt.threshold_floor)
-    fail("was made with protocol.threshold_floor " + std::to_string(floor));
+    fail("was made with protocol.threshold_floor " + curio::format_general(floor));
   opt.threshold_floor = floor;
   const auto& t = c.value("training", nlohmann::json::object());
   curio::VisionTraining saved;

@@ -35,6 +35,29 @@ TEST_F(ComposerTest, ZeroHopUsesPositionAndKnownConceptsExceptTheAskedOne) {
   EXPECT_EQ(q.program[1].inputs, std::vector<int>{0});
 }
 
+// The appendix's template fills all four slots: with describe_asked_concept the asked
+// concept's known state is a word and a filter too, as a target and never as a reference.
+TEST_F(ComposerTest, DescribeAskedConceptSpeaksEveryKnownSlotOfTheTarget) {
+  composer_.bind(*scene_.schema, memory_, boxes_, 480, 320, ComposerOptions{true});
+  memory_.apply_answer(0, 1, 1);  // red
+  memory_.apply_answer(0, 2, 1);  // metal
+  memory_.apply_answer(0, 3, 0);  // cube: the asked concept, spoken all the same
+  const Question& zero = composer_.compose({0, 3, -1});
+  EXPECT_EQ(zero.text, "What shape is the left-most red metal cube?");
+  EXPECT_EQ(program_to_string(zero.program),
+            "query_shape(unique(filter_shape[cube](filter_material[metal](filter_color[red]("
+            "leftmost(scene()))))))");
+  memory_.apply_answer(2, 3, 2);  // a reference: cylinder
+  const Question& one = composer_.compose({0, 1, 2});
+  EXPECT_EQ(one.text.find("What color is the "), 0u) << one.text;
+  EXPECT_NE(one.text.find("red metal cube that is"), std::string::npos) << one.text;
+  // An unknown asked concept has nothing to say: the same text either way.
+  composer_.bind(*scene_.schema, memory_, boxes_, 480, 320, ComposerOptions{true});
+  const std::string with = composer_.compose({3, 0, -1}).text;
+  composer_.bind(*scene_.schema, memory_, boxes_, 480, 320);
+  EXPECT_EQ(with, composer_.compose({3, 0, -1}).text);
+}
+
 TEST_F(ComposerTest, ZeroHopWithoutPositionOrBeliefs) {
   const Question& q = composer_.compose({3, 0, -1});
   EXPECT_EQ(q.text, "What size is the thing?");

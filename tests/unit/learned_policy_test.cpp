@@ -724,3 +724,49 @@ TEST(LearnedPolicyConfig, NoCheckpointWithoutRandomInitIsAnError) {
 
 }  // namespace
 }  // namespace curio::learned
+
+namespace curio::learned {
+namespace {
+
+// value_init: zero starts both value heads of either network at V = 0 (their last layer is
+// zero) and leaves every other weight as the seed drew it.
+TEST(PolicyNetwork, ZeroValueOutputsZeroesOnlyTheValueHeadsLastLayers) {
+  for (const Architecture arch : {Architecture::kCurio, Architecture::kPaper}) {
+    NetConfig cfg;
+    cfg.architecture = arch;
+    const std::unique_ptr<PolicyNetwork> a = make_network(cfg), b = make_network(cfg);
+    Rng ra(3), rb(3);
+    a->init(ra);
+    b->init(rb);
+    b->zero_value_outputs();
+    int zeroed = 0;
+    for (const nn::Parameter* q : a->parameters()) {
+      const nn::Parameter* z = b->parameters().find(q->name);
+      ASSERT_NE(z, nullptr) << q->name;
+      const bool last_value_layer =
+          (q->name.rfind("target.value.", 0) == 0 || q->name.rfind("reference.value.", 0) == 0) &&
+          q->name.find(".1.") != std::string::npos;  // sizes {w, w, 1}: layers 0 and 1
+      if (z->value.isZero(0.0) && !q->value.isZero(0.0)) {
+        ++zeroed;
+        EXPECT_TRUE(last_value_layer) << q->name << " was zeroed";
+      } else {
+        EXPECT_TRUE(z->value == q->value) << q->name << " changed";
+      }
+    }
+    EXPECT_GE(zeroed, 2) << "both value heads' last weights";
+  }
+}
+
+TEST(LearnedPolicy, ValueInitTakesRandomOrZeroOnly) {
+  LearnedPolicy p;
+  EXPECT_NO_THROW(p.configure(config_for(p, 3, {{"value_init", "zero"}})));
+  try {
+    p.configure(config_for(p, 3, {{"value_init", "small"}}));
+    ADD_FAILURE() << "value_init: small was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected random or zero"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace curio::learned

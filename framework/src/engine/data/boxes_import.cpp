@@ -8,6 +8,7 @@
 
 #include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
 #include <curio/vision/image_file.hpp>
 
@@ -43,8 +44,8 @@ Box object_box(const nlohmann::json& o, const std::string& at, const ImageFileSi
   }
   if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= size.width && b.y2 <= size.height &&
         b.x1 < b.x2 && b.y1 < b.y2))
-    throw ConfigError(at + ".bbox: [" + std::to_string(b.x1) + ", " + std::to_string(b.y1) +
-                      ", " + std::to_string(b.x2) + ", " + std::to_string(b.y2) +
+    throw ConfigError(at + ".bbox: [" + format_general(b.x1) + ", " + format_general(b.y1) +
+                      ", " + format_general(b.x2) + ", " + format_general(b.y2) +
                       "] is not a non-empty box inside the " + std::to_string(size.width) +
                       "x" + std::to_string(size.height) + " image");
   return b;

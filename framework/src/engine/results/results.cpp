@@ -526,7 +526,7 @@ void check_summary_entry(const SummaryEntry& e, bool has_values, const std::stri
                          e.dataset + ", " + e.metric + ")";
   auto in = [&](double v, double lo, double hi, const char* field) {
     if (!std::isfinite(v) || v < lo || v > hi)
-      throw ConfigError(at + ": " + field + " " + std::to_string(v) + " is outside [" +
+      throw ConfigError(at + ": " + field + " " + format_general(v) + " is outside [" +
                         fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
   };
   in(e.stat.mean, 0.0, top, "mean");
@@ -540,9 +540,9 @@ void check_summary_entry(const SummaryEntry& e, bool has_values, const std::stri
     const double tol = 1e-9 * std::max(1.0, std::fabs(st.mean));
     if (e.stat.n != static_cast<int>(e.values.size()) || std::fabs(st.mean - e.stat.mean) > tol ||
         std::fabs(st.std - e.stat.std) > tol)
-      throw ConfigError(at + ": mean " + std::to_string(e.stat.mean) + " (n " +
+      throw ConfigError(at + ": mean " + format_general(e.stat.mean) + " (n " +
                         std::to_string(e.stat.n) + ") disagrees with its per-fold values (mean " +
-                        std::to_string(st.mean) + ", n " + std::to_string(e.values.size()) +
+                        format_general(st.mean) + ", n " + std::to_string(e.values.size()) +
                         "); the file was edited or damaged: redraw it from the fold files "
                         "(curio-report --recompute)");
   }
