@@ -449,3 +449,24 @@ TEST_F(HostileAsk, IdleConnectionsDoNotStallTheServer) {
 }
 
 }  // namespace
+
+namespace {
+// One session reached by two names is one session: the lock is the real file's, so a second
+// curio-ask through a symlink is refused while the first runs (before, each name had its own
+// lock and one person's answers overwrote the other's).
+TEST_F(HostileAsk, ASessionThroughASymlinkIsTheSameSession) {
+  const fs::path session = dir() / "real.json", link = dir() / "link.json";
+  fs::create_symlink(session, link);
+  auto server = std::make_unique<AskProcess>(args(session), dir(), "first");
+  ASSERT_TRUE(server->ready()) << server->output();
+  std::vector<std::string> second = args(link);
+  second.push_back("--tty");
+  std::string command = curio::testing::ask_binary();
+  for (const auto& a : second) command += " " + q(a);
+  const auto r = curio::testing::run_command(command + " </dev/null", dir() / ".second");
+  EXPECT_EQ(r.exit_code, 1) << r.all();
+  EXPECT_NE(r.all().find("is in use by another curio-ask"), std::string::npos) << r.all();
+  server.reset();
+  EXPECT_TRUE(fs::is_symlink(link)) << "the link stays a link";
+}
+}  // namespace

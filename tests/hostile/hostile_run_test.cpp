@@ -196,7 +196,7 @@ TEST_F(HostileRun, ReportValidatesWhatItReads) {
   write(big / "summary.json", summary.dump());
   r = report(big);
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.out.find("mean 1000000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mean 1e+308 is outside"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("is outside [0, 1]"), std::string::npos) << r.out;
 }
 

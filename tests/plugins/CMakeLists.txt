@@ -30,10 +30,11 @@ set_target_properties(fixture_stray_exits PROPERTIES
   OUTPUT_NAME curio_stray_exits)
 
 # A policy that sets the locale and moves the working directory (the host's guard of
-# process-wide state, hostile_run_test.cpp).
+# process-wide state, hostile_run_test.cpp), in a folder of its own so that the registry
+# listings of plugin_loader_test.cpp do not see it.
 add_library(fixture_changes_process_state MODULE EXCLUDE_FROM_ALL changes_process_state.cpp)
 target_link_libraries(fixture_changes_process_state PRIVATE curio::sdk)
 set_target_properties(fixture_changes_process_state PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${fixture_dir} PREFIX "lib"
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-plugins-state PREFIX "lib"
   OUTPUT_NAME curio_fixture_changes_process_state
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

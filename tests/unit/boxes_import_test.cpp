@@ -98,8 +98,7 @@ TEST_F(BoxesImportTest, MissingImage) {
 TEST_F(BoxesImportTest, BoxOutsideTheImage) {
   std::string text = good();
   text.replace(text.find("[90, 35, 141, 86]"), 17, "[90, 35, 170, 86]");
-  EXPECT_EQ(error_of(text), "labels.json: images[0].objects[1].bbox: [90.000000, 35.000000, "
-                            "170.000000, 86.000000] is not a non-empty box inside the 160x120 image");
+  EXPECT_EQ(error_of(text), "labels.json: images[0].objects[1].bbox: [90, 35, 170, 86] is not a non-empty box inside the 160x120 image");
 }
 
 TEST_F(BoxesImportTest, UnknownState) {
