@@ -5,8 +5,9 @@
 #     random initialization"): zero_output_layer: false;
 #   - the target's description fills every attribute slot the memory holds, the asked
 #     concept's too ("What shape is the <P> <Z> <C> <M> <S>?"): describe_asked_concept: true.
-# The value heads start at zero (value_init: zero), chosen on validation by
-# sweeps/train_paper_value_init_written_val.yaml against seeds that stall (docs/learned_policy.md).
+# The heads' last layers start at zero (output_init: zero: a uniform policy, one-hop with
+# p = 1/2, V = 0), chosen on validation by sweeps/train_paper_output_init_written_val.yaml
+# against seeds that stall (docs/learned_policy.md, "Seeds that stall").
 # Learning rate and gamma as train_paper_paper_regime.yaml chose them. Three seeds:
 #   curio-train experiments/train_paper_written.yaml
 #   curio-train experiments/train_paper_written.yaml --set seed=2019 \
@@ -28,7 +29,7 @@ policies:
   - label: Ours
     type: learned
     params: {random_init: true, architecture: paper, spatial_inputs: false,
-             learning_rate: 1.0e-2, gamma: 0.5, value_init: zero}
+             learning_rate: 1.0e-2, gamma: 0.5, output_init: zero}
 policy_training:
   policy: Ours
   dataset: standard_train

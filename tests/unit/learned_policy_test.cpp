@@ -728,45 +728,51 @@ TEST(LearnedPolicyConfig, NoCheckpointWithoutRandomInitIsAnError) {
 namespace curio::learned {
 namespace {
 
-// value_init: zero starts both value heads of either network at V = 0 (their last layer is
-// zero) and leaves every other weight as the seed drew it.
-TEST(PolicyNetwork, ZeroValueOutputsZeroesOnlyTheValueHeadsLastLayers) {
+// output_init: zero_value starts both value heads of either network at V = 0 (their last
+// layer is zero), zero the policy's heads too; every other weight stays as the seed drew it.
+TEST(PolicyNetwork, ZeroOutputsZeroOnlyTheHeadsLastLayers) {
   for (const Architecture arch : {Architecture::kCurio, Architecture::kPaper}) {
-    NetConfig cfg;
-    cfg.architecture = arch;
-    const std::unique_ptr<PolicyNetwork> a = make_network(cfg), b = make_network(cfg);
-    Rng ra(3), rb(3);
-    a->init(ra);
-    b->init(rb);
-    b->zero_value_outputs();
-    int zeroed = 0;
-    for (const nn::Parameter* q : a->parameters()) {
-      const nn::Parameter* z = b->parameters().find(q->name);
-      ASSERT_NE(z, nullptr) << q->name;
-      const bool last_value_layer =
-          (q->name.rfind("target.value.", 0) == 0 || q->name.rfind("reference.value.", 0) == 0) &&
-          q->name.find(".1.") != std::string::npos;  // sizes {w, w, 1}: layers 0 and 1
-      if (z->value.isZero(0.0) && !q->value.isZero(0.0)) {
-        ++zeroed;
-        EXPECT_TRUE(last_value_layer) << q->name << " was zeroed";
-      } else {
-        EXPECT_TRUE(z->value == q->value) << q->name << " changed";
+    for (const bool policy_too : {false, true}) {
+      NetConfig cfg;
+      cfg.architecture = arch;
+      const std::unique_ptr<PolicyNetwork> a = make_network(cfg), b = make_network(cfg);
+      Rng ra(3), rb(3);
+      a->init(ra);
+      b->init(rb);
+      b->zero_value_outputs();
+      if (policy_too) b->zero_policy_outputs();
+      int zeroed = 0;
+      for (const nn::Parameter* q : a->parameters()) {
+        const nn::Parameter* z = b->parameters().find(q->name);
+        ASSERT_NE(z, nullptr) << q->name;
+        bool head = false;
+        for (const char* h : {"target.value.1.", "reference.value.1."})
+          head = head || q->name.rfind(h, 0) == 0;  // sizes {w, w, 1}: layers 0 and 1
+        for (const char* h : {"target.head.1.", "reference.head.1.", "use.head.1."})
+          head = head || (policy_too && q->name.rfind(h, 0) == 0);
+        if (head) {
+          EXPECT_TRUE(z->value.isZero(0.0)) << q->name << " was not zeroed";
+          zeroed += q->value.isZero(0.0) ? 0 : 1;
+        } else {
+          EXPECT_TRUE(z->value == q->value) << q->name << " changed";
+        }
       }
+      EXPECT_GE(zeroed, policy_too ? 5 : 2) << "every zeroed head's last weights";
     }
-    EXPECT_GE(zeroed, 2) << "both value heads' last weights";
   }
 }
 
-TEST(LearnedPolicy, ValueInitTakesRandomOrZeroOnly) {
+TEST(LearnedPolicy, OutputInitTakesItsThreeValuesOnly) {
   LearnedPolicy p;
-  EXPECT_NO_THROW(p.configure(config_for(p, 3, {{"value_init", "zero"}})));
+  for (const char* v : {"random", "zero_value", "zero"})
+    EXPECT_NO_THROW(p.configure(config_for(p, 3, {{"output_init", v}}))) << v;
   try {
-    p.configure(config_for(p, 3, {{"value_init", "small"}}));
-    ADD_FAILURE() << "value_init: small was accepted";
+    p.configure(config_for(p, 3, {{"output_init", "small"}}));
+    ADD_FAILURE() << "output_init: small was accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("expected random or zero"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("expected random, zero_value or zero"), std::string::npos)
+        << e.what();
   }
 }
-
 }  // namespace
 }  // namespace curio::learned

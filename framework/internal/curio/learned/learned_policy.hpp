@@ -80,9 +80,10 @@ class LearnedPolicy final : public Policy {
          "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
         {"grad_clip", ParamType::number, "5", false,
          "clip the episode gradient's global norm to this (0: no clipping)"},
-        {"value_init", ParamType::string, "random", false,
-         "random (every layer of the value heads drawn at random) | zero (their last layer "
-         "starts at zero, so V = 0 before any update; docs/learned_policy.md, seeds that stall)"},
+        {"output_init", ParamType::string, "random", false,
+         "the heads' last layers at the start of training: random (drawn like every layer) | "
+         "zero_value (the value heads' at zero: V = 0) | zero (every head's at zero: V = 0, "
+         "a uniform policy, one-hop with p = 1/2; docs/learned_policy.md, seeds that stall)"},
         {"skip_refused", ParamType::boolean, "false", false,
          "greedy play (evaluation) passes over questions the Oracle refused before on this "
          "image, in the network's order of preference (training samples and is unchanged)"},
@@ -140,12 +141,12 @@ class LearnedPolicy final : public Policy {
     net_ = make_network(net);
     Rng init(config.seed ^ 0x6c6561726e6564ull);  // "learned"
     net_->init(init);
-    const std::string value_init = config.get_string("value_init");
-    if (value_init == "zero") {
-      net_->zero_value_outputs();
-    } else if (value_init != "random") {
-      throw config.error("value_init", "expected random or zero, got '" + value_init + "'");
-    }
+    const std::string output_init = config.get_string("output_init");
+    if (output_init == "zero_value" || output_init == "zero") net_->zero_value_outputs();
+    if (output_init == "zero") net_->zero_policy_outputs();
+    if (output_init != "random" && output_init != "zero_value" && output_init != "zero")
+      throw config.error("output_init",
+                         "expected random, zero_value or zero, got '" + output_init + "'");
     adam_ = nn::Adam();
     updates_ = 0;
     const std::string& path = config.get_string("checkpoint");

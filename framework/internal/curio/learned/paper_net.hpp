@@ -155,13 +155,8 @@ class PaperNet final : public PolicyNetwork {
     lstm_.init(rng);
     for (auto* g : {&t1_, &t2_, &r1_, &r2_, &s1_, &s2_}) g->init(rng);
     for (auto* m : {&t_head_, &t_value_, &r_head_, &r_value_, &s_head_}) m->init(rng);
-  }  void zero_value_outputs() override {
-    for (nn::Mlp* m : {&t_value_, &r_value_}) {
-      nn::Linear& last = m->layer(m->num_layers() - 1);
-      last.weight().value.setZero();
-      last.bias().value.setZero();
-    }
-  }
+  }  void zero_value_outputs() override { zero_last_layers({&t_value_, &r_value_}); }
+  void zero_policy_outputs() override { zero_last_layers({&t_head_, &r_head_, &s_head_}); }
 
 
   void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres, int num_concepts,

@@ -7,12 +7,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
 
 #include <curio/errors.hpp>
 #include <curio/nn/activations.hpp>
+#include <curio/nn/mlp.hpp>
 #include <curio/nn/param.hpp>
 #include <curio/rng.hpp>
 
@@ -59,10 +61,26 @@ class PolicyNetwork {
   const nn::ParameterSet& parameters() const { return params_; }
 
   virtual void init(Rng& rng) = 0;
-  /// Sets the last layer of every value head to zero (weights and bias), so that V = 0 at
-  /// the start: a random value head's first errors are large, and the first updates then
-  /// move the shared layers by the value loss alone (docs/learned_policy.md).
+  /// Sets the last layer (weights and bias) of the value heads to zero, so that V = 0 at the
+  /// start: a random value head's first errors are large, and the first updates then move
+  /// the shared layers by the value loss alone.
   virtual void zero_value_outputs() = 0;
+  /// The same for the policy's heads (target scores, reference scores, use logit): the
+  /// untrained policy is uniform over the choosable slots and asks one-hop with p = 1/2,
+  /// where random heads prefer one kind of question by the seed's luck
+  /// (docs/learned_policy.md, "Seeds that stall").
+  virtual void zero_policy_outputs() = 0;
+
+ protected:
+  static void zero_last_layers(std::initializer_list<nn::Mlp*> heads) {
+    for (nn::Mlp* m : heads) {
+      nn::Linear& last = m->layer(m->num_layers() - 1);
+      last.weight().value.setZero();
+      last.bias().value.setZero();
+    }
+  }
+
+ public:
 
   /// Starts an image: K boxes as normalised (x1/W, y1/H, x2/W, y2/H) rows, their centres (any
   /// unit) and C concepts. `record` keeps every round for finish_image(); `max_rounds`
