@@ -25,4 +25,4 @@ policy_training:
   validation_folds: 4
   validation_images_per_fold: 50
   checkpoint: ../checkpoints/paper_written/sweep_output_init.ckpt
-sweep: {key: policies.0.params.output_init, values: [random, zero_value, zero]}
+sweep: {key: policies.0.params.output_init, values: [zero, zero_value, random]}
