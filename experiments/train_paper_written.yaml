@@ -8,7 +8,12 @@
 # The heads' last layers start at zero (output_init: zero: a uniform policy, one-hop with
 # p = 1/2, V = 0), chosen on validation by sweeps/train_paper_output_init_written_val.yaml
 # against seeds that stall (docs/learned_policy.md, "Seeds that stall").
-# Learning rate and gamma as train_paper_paper_regime.yaml chose them. Three seeds:
+# 200 episodes of 100 images, as the appendix trains the question generator ("over 200
+# episodes"; the paper regime's file runs 400). The policy's own learning rate and gamma
+# are not stated (the appendix's "starts from 1e-4 and decreases by a factor 0.99 after each
+# image" is the visual system's schedule: read for the policy, updated once per episode, it
+# would be 1e-4 x 0.99^100 after the first episode); they are train_paper_paper_regime.yaml's,
+# chosen on validation there. Three seeds:
 #   curio-train experiments/train_paper_written.yaml
 #   curio-train experiments/train_paper_written.yaml --set seed=2019 \
 #     --set policy_training.checkpoint=checkpoints/paper_written/paper_seed2019.ckpt
@@ -33,7 +38,7 @@ policies:
 policy_training:
   policy: Ours
   dataset: standard_train
-  episodes: 400
+  episodes: 200
   images_per_episode: 100
   validation_dataset: standard_val
   validate_every: 10
