@@ -110,6 +110,20 @@ TEST_F(ExperimentTest, WrongType) {
   EXPECT_EQ(error_of(f), f + ":8:50: protocol.rounds: expected an integer, got 'five'");
 }
 
+// A value beyond an int is refused in its own type, never narrowed: 4294967301 is 2^32 + 5.
+TEST_F(ExperimentTest, IntegersBeyondTheirTypeAreRefusedNotNarrowed) {
+  std::string text = kValid;
+  text.replace(text.find("recall_at: [1, 5]"), 17, "recall_at: [1, 4294967301]");
+  const std::string f = write("e.yaml", text);
+  EXPECT_NE(error_of(f).find("each K must lie in 0..rounds (5), got 4294967301"), std::string::npos)
+      << error_of(f);
+  text = kValid;
+  text.replace(text.find("folds: 2"), 8, "folds: 4294967298");
+  const std::string g = write("g.yaml", text);
+  EXPECT_NE(error_of(g).find("protocol.folds"), std::string::npos) << error_of(g);
+  EXPECT_NE(error_of(g).find("4294967298"), std::string::npos) << error_of(g);
+}
+
 TEST_F(ExperimentTest, SlotNeedsExactlyOneOfTypeAndPath) {
   std::string text = kValid;
   text.replace(text.find("{type: blind}"), 13, "{type: blind, path: x.so}");

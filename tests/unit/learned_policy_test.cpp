@@ -762,6 +762,19 @@ TEST(PolicyNetwork, ZeroOutputsZeroOnlyTheHeadsLastLayers) {
   }
 }
 
+// 2^32 + 64 is refused, not narrowed to 64 (the width would run small while the record
+// says otherwise).
+TEST(LearnedPolicy, AHiddenWidthBeyondAnIntIsRefused) {
+  LearnedPolicy p;
+  try {
+    p.configure(config_for(p, 3, {{"hidden", "4294967360"}}));
+    ADD_FAILURE() << "hidden: 2^32 + 64 was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("must be a multiple of 4 in 4..4096"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(LearnedPolicy, OutputInitTakesItsThreeValuesOnly) {
   LearnedPolicy p;
   for (const char* v : {"random", "zero_value", "zero"})

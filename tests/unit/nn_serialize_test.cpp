@@ -39,13 +39,14 @@ class NnSerializeTest : public ::testing::Test {
     Rng rng(1);
     mlp_.init(rng);
     mlp_.collect(params_);
-    // Values that a text format would lose: -0, a denormal, extremes, infinities, NaN.
+    // Values that a text format would lose: -0, a denormal, the largest magnitudes a blob
+    // may hold, a decimal fraction. (NaN and infinities are refused: NonFiniteValuesAre...)
     Matrix& w = mlp_.layer(0).weight().value;
     w(0, 0) = -0.0;
     w(1, 0) = std::numeric_limits<double>::denorm_min();
-    w(2, 0) = std::numeric_limits<double>::max();
-    w(3, 0) = -std::numeric_limits<double>::infinity();
-    w(0, 1) = std::numeric_limits<double>::quiet_NaN();
+    w(2, 0) = 1e15;
+    w(3, 0) = -1e15;
+    w(0, 1) = std::nextafter(1e15, 0.0);
     w(1, 1) = 0.1;
     for (Parameter* p : params_) p->grad = random_matrix(rng, p->value.rows(), p->value.cols());
     for (int i = 0; i < 3; ++i) adam_.step(params_, 0.01);
@@ -162,4 +163,23 @@ TEST(NnByteReaderTest, RngStateRoundTrips) {
 }
 
 }  // namespace
+// A blob whose checksum is right but whose values are not numbers a network can hold (NaN,
+// an infinity, 1e300) is refused, naming the matrix, and the network keeps its weights.
+TEST_F(NnSerializeTest, NonFiniteOrHugeValuesAreRefusedAndLeaveTheNetwork) {
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity(), -1e300, 2e30}) {
+    Mlp other("net", {3, 4, 2});
+    Rng rng(2);
+    other.init(rng);
+    ParameterSet other_params;
+    other.collect(other_params);
+    other.layer(1).weight().value(0, 0) = bad;
+    const std::string blob = save_parameters(other_params);
+    const Matrix before = params_[0].value;
+    EXPECT_TRUE(throws_with([&] { load_parameters(blob, params_); }, "every stored value must be finite"))
+        << bad;
+    EXPECT_TRUE(params_[0].value == before) << "a refused blob changed the network";
+  }
+}
+
 }  // namespace curio::nn

@@ -21,11 +21,12 @@
 #include <curio/core/scene_io.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
-#include <curio/vision/image_file.hpp>
-
+#include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
+#include <curio/vision/image_file.hpp>
 
 #include "core/json_util.hpp"
 
@@ -138,8 +139,26 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
                         std::to_string(kMaxObjectsPerImage) + " per image (the memory and every "
                         "question's program grow with the square of the count)");
   scene.objects.reserve(objects.size());
-  for (std::size_t k = 0; k < objects.size(); ++k)
+  for (std::size_t k = 0; k < objects.size(); ++k) {
     scene.objects.push_back(parse_object(objects[k], *schema, labels));
+    const SceneObject& o = scene.objects.back();
+    // A box is a region of this image with an area: one outside it, of zero area or at
+    // 1e300 would give spatial words and crops that mean nothing.
+    if (o.has_box) {
+      const Box& b = o.box;
+      const Field bbox = objects[k].at("bbox");
+      if (!(std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)))
+        throw bbox.error("expected finite numbers");
+      if (!(b.x1 < b.x2) || !(b.y1 < b.y2))
+        throw bbox.error("expected a box of positive area (x1 < x2 and y1 < y2)");
+      if (scene.width > 0 && scene.height > 0 &&
+          (b.x1 < 0 || b.y1 < 0 || b.x2 > scene.width || b.y2 > scene.height))
+        throw bbox.error("expected a box inside the " + std::to_string(scene.width) + "x" +
+                         std::to_string(scene.height) + " image, got [" + format_general(b.x1) +
+                         ", " + format_general(b.y1) + ", " + format_general(b.x2) + ", " +
+                         format_general(b.y2) + "]");
+    }
+  }
 
   if (auto rel = f.find("relationships")) {
     parse_relationships(*rel, scene);

@@ -2,14 +2,18 @@
 // Versioned little-endian blobs: magic, version, kind, payload, FNV-1a checksum.
 #include <curio/nn/serialize.hpp>
 
+#include <cmath>
 #include <cstring>
 
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio::nn {
 namespace {
 
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4;  // magic + version
+// No weight or optimiser moment of a network that trained is anywhere near this.
+constexpr double kMaxStoredMagnitude = 1e30;  // Adam's second moments are squared gradients
 constexpr size_t kChecksumBytes = 8;
 
 uint64_t fnv1a(const char* data, size_t n) {
@@ -137,7 +141,16 @@ Matrix ByteReader::matrix() {
     fail("matrix of " + std::to_string(rows) + " x " + std::to_string(cols) +
          " runs past the end of the data");
   Matrix m(rows, cols);
-  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = f64();
+  for (Eigen::Index i = 0; i < m.size(); ++i) {
+    const double x = f64();
+    // A weight that is NaN, infinite or astronomically large passes the checksum when it
+    // was written that way, and would make every later output the same nonsense.
+    if (!std::isfinite(x) || std::fabs(x) > kMaxStoredMagnitude)
+      fail("matrix of " + std::to_string(rows) + " x " + std::to_string(cols) + " holds " +
+           format_general(x) + " at entry " + std::to_string(i) +
+           " (every stored value must be finite and at most 1e30 in magnitude)");
+    m.data()[i] = x;
+  }
   return m;
 }
 

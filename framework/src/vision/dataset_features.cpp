@@ -96,6 +96,10 @@ DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
       try {
         const PixelImage image = read_image(ref.image_path);
         per_image[static_cast<size_t>(i)] = extractor.extract(image, ref.boxes);
+        // An extractor (a plug-in's, an ONNX network) that gives NaN would spread it
+        // through every head that trains on the row.
+        if (!per_image[static_cast<size_t>(i)].allFinite())
+          throw Error(extractor.name() + " gave a feature that is not finite (NaN or infinite)");
         progress();
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
@@ -292,6 +296,8 @@ DatasetFeatures deserialize_features(const std::string& bytes, const std::string
     throw Error("feature file: row offsets do not cover the rows");
   f.rows.resize(rows, dim);
   if (values > 0) std::memcpy(f.rows.data(), p + offsets, values);
+  if (!f.rows.allFinite())
+    throw Error("feature file: holds a feature that is not finite (NaN or infinite)");
   return f;
 }
 

@@ -104,9 +104,11 @@ class LearnedPolicy final : public Policy {
     if (concepts < 1 || concepts > 64) throw config.error("concepts", "must lie in 1..64");
     net.concepts = static_cast<int>(concepts);
     net.self_weight = config.get_bool("self_weight");
-    net.hidden = static_cast<int>(config.get_int("hidden"));
-    if (net.hidden < 4 || net.hidden % 4 != 0)
-      throw config.error("hidden", "must be a positive multiple of 4");
+    // Checked in 64 bits before it becomes an int: 2^32 + 64 must not run as 64.
+    const int64_t hidden = config.get_int("hidden");
+    if (hidden < 4 || hidden > 4096 || hidden % 4 != 0)
+      throw config.error("hidden", "must be a multiple of 4 in 4..4096");
+    net.hidden = static_cast<int>(hidden);
     const std::string mask = config.get_string("mask");
     if (mask == "all") {
       net.mask = Mask::kAll;

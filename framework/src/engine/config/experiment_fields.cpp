@@ -153,9 +153,15 @@ void read_recall_at(const YamlMap& p, Protocol& pr, const Experiment&) {
     if (!n.IsSequence())
       throw p.error("recall_at", "expected a list of integers, got " + yaml_describe(n));
     pr.recall_at.clear();
-    for (size_t i = 0; i < n.size(); ++i)
-      pr.recall_at.push_back(static_cast<int>(yaml_as_int(
-          p.file(), n[i], p.key_path("recall_at") + "[" + std::to_string(i) + "]")));
+    for (size_t i = 0; i < n.size(); ++i) {
+      const std::string at = p.key_path("recall_at") + "[" + std::to_string(i) + "]";
+      const long long k = yaml_as_int(p.file(), n[i], at);
+      // Checked before it becomes an int: 4294967301 would otherwise run as 5.
+      if (k < 0 || k > pr.rounds)
+        throw p.error("recall_at", "each K must lie in 0..rounds (" + std::to_string(pr.rounds) +
+                                       "), got " + std::to_string(k));
+      pr.recall_at.push_back(static_cast<int>(k));
+    }
   }
   for (size_t i = 0; i < pr.recall_at.size(); ++i) {
     const int k = pr.recall_at[i];

@@ -74,7 +74,8 @@ EvaluationData materialize_datasets(const Experiment& e) {
   for (const auto& name : e.evaluate) {
     out.datasets.push_back(materialize_dataset(e.dataset(name), false));
     const Dataset& d = out.datasets.back();
-    const int needed = e.protocol.folds * e.protocol.images_per_fold;
+    // In 64 bits: 100000 folds x 50000 images overflows an int and would pass as negative.
+    const long long needed = static_cast<long long>(e.protocol.folds) * e.protocol.images_per_fold;
     out.images_per_fold.push_back(e.protocol.images_per_fold);
     if (d.size() < needed && e.protocol.fit_to_data && d.size() >= e.protocol.folds) {
       out.images_per_fold.back() = d.size() / e.protocol.folds;

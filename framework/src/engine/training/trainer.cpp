@@ -461,7 +461,8 @@ void load_training_data(const Experiment& e, bool validate, Dataset& train, Data
                       ".images_per_episode");
   if (!validate) return;
   val = materialize_dataset(e.dataset(spec.validation_dataset), false);
-  if (val.size() < spec.validation_folds * spec.validation_images_per_fold)
+  if (val.size() <
+      static_cast<long long>(spec.validation_folds) * spec.validation_images_per_fold)
     throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
                       std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
 }
