@@ -248,3 +248,30 @@ TEST_F(HostileRun, APluginThatSetsTheLocaleOrMovesTheWorkingDirectoryChangesNoth
   }
   EXPECT_GE(compared, 4);
 }
+
+// A label full of markup stays text in every file: one row of table.md, no command of
+// table.tex, no formula in a CSV, no tag in report.html.
+TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
+  const std::string label = "=cmd|x <b>\\\\input{y}</b> 50%_";
+  const auto r = run(out("markup") + " --set 'policies=[{label: \"" + label + "\", type: random}]'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const fs::path dir = root_ / "markup" / "tiny";
+  const std::string md = read_text(dir / "table.md");
+  const std::string row = md.substr(md.find("\n| =cmd") + 1, md.find('\n', md.find("\n| =cmd") + 1) - md.find("\n| =cmd") - 1);
+  const std::string header = md.substr(0, md.find('\n'));
+  auto cells = [](const std::string& line) {
+    int n = 0;
+    for (size_t i = 0; i < line.size(); ++i) n += line[i] == '|' && (i == 0 || line[i - 1] != '\\');
+    return n;
+  };
+  EXPECT_EQ(cells(row), cells(header)) << md;
+  EXPECT_EQ(md.find("<b>"), std::string::npos) << md;
+  const std::string tex = read_text(dir / "table.tex");
+  EXPECT_EQ(tex.find("\\input{"), std::string::npos) << tex;
+  EXPECT_NE(tex.find("\\textbackslash{}input\\{y\\}"), std::string::npos) << tex;
+  EXPECT_EQ(read_text(dir / "report.html").find("<b>\\input"), std::string::npos);
+  // A label with a line break is refused where it enters.
+  const auto broken = run(out("broken") + " --set 'policies=[{label: \"two\\nlines\", type: random}]'");
+  EXPECT_EQ(broken.code, 1) << broken.out;
+  EXPECT_NE(broken.out.find("holds a control character"), std::string::npos) << broken.out;
+}

@@ -11,6 +11,20 @@
 namespace curio {
 namespace fs = std::filesystem;
 
+namespace {
+
+// A schema's names become words of questions, CSV cells and table headers: each must be one
+// printable line (a newline in a state would split every row that names it).
+void require_printable(const YamlMap& m, const std::string& key, const std::string& text) {
+  if (text.empty()) throw m.error(key, "must not be empty");
+  for (const char c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      throw m.error(key, "holds a control character (a line break, tab or the like); names "
+                         "must be one printable line");
+}
+
+}  // namespace
+
 std::shared_ptr<const AttributeSchema> read_schema_file(const std::string& path) {
   const YAML::Node root = load_yaml_file(path);
   const YamlMap doc(path, root, "", {"schema_version", "name", "noun", "concepts"});
@@ -18,6 +32,7 @@ std::shared_ptr<const AttributeSchema> read_schema_file(const std::string& path)
     throw doc.error("schema_version", "this curio reads schema_version 1");
   auto schema = std::make_shared<AttributeSchema>();
   schema->name = doc.get_string("name");
+  require_printable(doc, "name", schema->name);
   const YAML::Node concepts = doc.required("concepts");
   if (!concepts.IsSequence() || concepts.size() == 0)
     throw doc.error("concepts", "expected a non-empty list of {name, states}");
@@ -26,14 +41,17 @@ std::shared_ptr<const AttributeSchema> read_schema_file(const std::string& path)
     const YamlMap c(path, concepts[i], "concepts[" + std::to_string(i) + "]", {"name", "states"});
     Concept concept_entry;
     concept_entry.name = c.get_string("name");
+    require_printable(c, "name", concept_entry.name);
     if (!concept_names.insert(concept_entry.name).second)
       throw c.error("name", "duplicate concept '" + concept_entry.name + "'");
     concept_entry.states = c.get_string_list("states");
     if (concept_entry.states.size() < 2)
       throw c.error("states", "a concept needs at least 2 states");
     std::set<std::string> seen;
-    for (const auto& s : concept_entry.states)
+    for (const auto& s : concept_entry.states) {
+      require_printable(c, "states", s);
       if (!seen.insert(s).second) throw c.error("states", "duplicate state '" + s + "'");
+    }
     schema->concepts.push_back(std::move(concept_entry));
   }
   if (doc.has("noun")) {

@@ -2,8 +2,6 @@
 // YAML access with located errors (curio/core/yaml_reader.hpp).
 #include <curio/core/yaml_reader.hpp>
 
-#include <curio/io/number_text.hpp>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -16,6 +14,8 @@
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
+
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace {

@@ -302,6 +302,12 @@ PluginSlot read_slot(const std::string& file, const YAML::Node& node, const std:
   s.label = with_label ? m.get_string("label", s.type.empty() ? fs::path(s.path).stem().string()
                                                               : s.type)
                        : s.type;
+  // A label is a row of every table and a folder name: one printable line.
+  for (const char c : s.label)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      throw m.error(with_label ? "label" : "type",
+                    "holds a control character (a line break, tab or the like); a label must be "
+                    "one printable line");
   s.params = m.optional("params");
   if (s.params.IsDefined() && !s.params.IsMap())
     throw m.error("params", "expected a mapping, got " + yaml_describe(s.params));

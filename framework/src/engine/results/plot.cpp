@@ -3,14 +3,14 @@
 // that the PNG is a faithful raster of the SVG.
 #include <curio/engine/results/plot.hpp>
 
-#include <curio/io/number_text.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <curio/engine/results/text_escape.hpp>
 #include <curio/errors.hpp>
-
 #include <curio/io/number_text.hpp>
 
 namespace curio::report_html {
@@ -147,17 +147,7 @@ std::string table_note(bool bounded, bool marked, const Reference* reference) {
 }  // namespace
 
 std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
+  return html_text(s);
 }
 
 Reference read_reference(const std::string& path) {
@@ -319,9 +309,9 @@ constexpr const char* kViewerDrawScript = R"HTML(  function draw() {
 )HTML";
 
 std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limit_note) {
-  // The data goes in a JSON script element; "</" is escaped so no string can end it.
-  std::string data = dialogs.dump();
-  for (size_t at = 0; (at = data.find("</", at)) != std::string::npos; at += 3) data.replace(at, 2, "<\\/");
+  // The data goes in a JSON script element, with every '<', '>' and '&' as a \u escape:
+  // no string can end the element or open an HTML comment in it.
+  const std::string data = script_json(dialogs.dump());
   return kViewerIntro + escape(limit_note) + kViewerContainers + data + kViewerControlsScript +
          kViewerPanelScript + kViewerDrawScript;
 }

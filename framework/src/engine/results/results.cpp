@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/results/file_util.hpp>
+#include <curio/engine/results/text_escape.hpp>
 #include <curio/engine/run/question_bound.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
@@ -24,11 +25,7 @@ namespace {
 
 std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
-std::string quoted(const std::string& s) {
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
+std::string quoted(const std::string& s) { return csv_text_cell(s); }
 
 // Splits one CSV line, honouring double quotes.
 std::vector<std::string> split_csv(const std::string& line) {
@@ -578,12 +575,13 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
                            const std::vector<Comparison>& comparisons) {
   std::string head = "| Model |", rule = "| --- |";
   for (const auto& d : datasets) {
-    for (int k : recall_at) head += " " + d + " R@" + std::to_string(k) + " |", rule += " ---: |";
-    head += " " + d + " AUC |", rule += " ---: |";
+    for (int k : recall_at)
+      head += " " + markdown_cell(d) + " R@" + std::to_string(k) + " |", rule += " ---: |";
+    head += " " + markdown_cell(d) + " AUC |", rule += " ---: |";
   }
   std::string s = head + "\n" + rule + "\n";
   for (const auto& p : policies) {
-    s += "| " + p + " |";
+    s += "| " + markdown_cell(p) + " |";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
         const std::string m = "R@" + std::to_string(k);
@@ -635,7 +633,7 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
   const size_t per = recall_at.size() + 1;
   std::string s = "\\begin{tabular}{l" + std::string(per * datasets.size(), 'c') + "}\n\\toprule\n";
   for (const auto& d : datasets)
-    s += " & \\multicolumn{" + std::to_string(per) + "}{c}{\\textit{" + d + "}}";
+    s += " & \\multicolumn{" + std::to_string(per) + "}{c}{\\textit{" + latex_text(d) + "}}";
   s += " \\\\\nModel";
   for (size_t i = 0; i < datasets.size(); ++i) {
     for (int k : recall_at) s += " & R@" + std::to_string(k);
@@ -643,10 +641,7 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
   }
   s += " \\\\\n\\midrule\n";
   for (const auto& p : policies) {
-    std::string name = p;
-    std::string escaped;
-    for (char c : name) escaped += (c == '&' || c == '%' || c == '_' || c == '#') ? std::string("\\") + c : std::string(1, c);
-    s += "\\textbf{" + escaped + "}";
+    s += "\\textbf{" + latex_text(p) + "}";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
         const std::string m = "R@" + std::to_string(k);
@@ -697,8 +692,8 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
     r.concept = cells[7];
     r.kind = cells[10];
     r.recall = c.number(11, "recall", 0.0, 1.0);
-    r.question = cells[17];
-    r.answer = cells[18];
+    r.question = csv_text_value(cells[17]);
+    r.answer = csv_text_value(cells[18]);
     out.push_back(std::move(r));
   });
   return out;
