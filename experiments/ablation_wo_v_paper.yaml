@@ -7,7 +7,7 @@ extends: table1.yaml
 experiment: ablation_wo_v_paper
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 vision_training: {enabled: false}
 policies:
   - label: Ours w/o V

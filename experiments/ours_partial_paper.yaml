@@ -12,7 +12,7 @@ evaluate: [mixed]
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
 vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 policies:
   - label: Ours-Partial
     type: learned

@@ -8,7 +8,7 @@ extends: table1.yaml
 experiment: paper_net_seeds_written
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 policies:
   - {label: Entropy+Context, type: entropy_context}
   - label: Ours (seed 2018)

@@ -6,7 +6,7 @@ extends: real_clevr.yaml
 experiment: real_clevr_paper
 protocol: {folds: 4, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50], fit_to_data: true,
            describe_asked_concept: true}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 policies:
   - {label: Random, type: random}
   - {label: Entropy, type: entropy}

@@ -1,6 +1,8 @@
 # experiments/table1_paper.yaml: Table 1 as the paper wrote it. The paper regime's generic
 # visual system (cnn_features: frozen features of a small CNN learned without labels, one
-# MLP per concept; docs/vision.md), with every setting the paper states read literally
+# MLP per concept; docs/vision.md), its width calibrated again with this file's settings
+# (128: sweeps/cnn_width_written_val.yaml, Random alone on validation), with every setting
+# the paper states read literally
 # (docs/decisions.md lists each, with the paper's sentence):
 #   - the heads start every fold from a random initialisation (zero_output_layer: false);
 #   - the target's description fills every attribute slot the memory holds, the asked
@@ -17,7 +19,7 @@ extends: table1.yaml
 experiment: table1_paper
 protocol: {folds: 12, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 policies:
   - {label: Random, type: random}
   - {label: Entropy, type: entropy}

@@ -8,7 +8,7 @@ extends: train_learned.yaml
 experiment: train_learned_written
 protocol: {folds: 2, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 policy_training:
   policy: Ours
   dataset: standard_train

@@ -5,7 +5,8 @@
 #     random initialization"): zero_output_layer: false;
 #   - the target's description fills every attribute slot the memory holds, the asked
 #     concept's too ("What shape is the <P> <Z> <C> <M> <S>?"): describe_asked_concept: true.
-# The heads' last layers start at zero (output_init: zero: a uniform policy, one-hop with
+# The features are 128 wide, the width sweeps/cnn_width_written_val.yaml calibrates for these
+# settings. The heads' last layers start at zero (output_init: zero: a uniform policy, one-hop with
 # p = 1/2, V = 0), chosen on validation by sweeps/train_paper_output_init_written_val.yaml
 # against seeds that stall (docs/learned_policy.md, "Seeds that stall").
 # 200 episodes of 100 images, as the appendix trains the question generator ("over 200
@@ -28,7 +29,7 @@ evaluate: [standard_val]
 protocol: {folds: 2, images_per_fold: 50, rounds: 50, recall_at: [10, 20, 50],
            describe_asked_concept: true}
 vision_training: {steps: 50, learning_rate: 1.0e-4, lr_decay: 0.99, min_labels_per_state: 5}
-vision: {type: cnn_features, params: {model: models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: models/cnn_w128.onnx, zero_output_layer: false}}
 oracle: {type: clevr}
 policies:
   - label: Ours

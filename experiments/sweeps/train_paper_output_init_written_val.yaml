@@ -14,7 +14,7 @@
 schema_version: 1
 extends: ../train_paper_written.yaml
 experiment: train_paper_output_init_written_val
-vision: {type: cnn_features, params: {model: ../models/cnn_w96.onnx, zero_output_layer: false}}
+vision: {type: cnn_features, params: {model: ../models/cnn_w128.onnx, zero_output_layer: false}}
 policy_training:
   policy: Ours
   dataset: standard_train
