@@ -128,4 +128,46 @@ TEST_F(HostileReads, ACacheThatCannotBeCreatedSaysWhy) {
             std::string::npos) << bad.out;
 }
 
+// Without HOME (and without CURIO_CACHE_DIR or XDG_CACHE_HOME) the cache is the account's
+// own home from the password database, never a shared folder of /tmp; a cached dataset that
+// others may write is refused, naming CURIO_CACHE_DIR.
+TEST_F(HostileReads, TheCacheIsNeverASharedFolder) {
+  const std::string tiny = q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml");
+  const auto first = curio::testing::run_tool(
+      "curio-run", tiny + " --quiet --set output_dir=" + q(root_ / "shared1"), root_);
+  ASSERT_EQ(first.code, 0) << first.out;
+  // The dataset this suite rendered into its own cache, made writable by anyone.
+  fs::path rendered;
+  for (const auto& e : fs::directory_iterator(root_ / "cache" / "datasets"))
+    if (fs::exists(e.path() / "scenes.json")) rendered = e.path();
+  ASSERT_FALSE(rendered.empty());
+  fs::permissions(rendered / "scenes.json", fs::perms::others_write, fs::perm_options::add);
+  const auto poisoned = curio::testing::run_tool(
+      "curio-run", tiny + " --quiet --set output_dir=" + q(root_ / "shared2"), root_);
+  fs::permissions(rendered / "scenes.json", fs::perms::others_write, fs::perm_options::remove);
+  EXPECT_EQ(poisoned.code, 1) << poisoned.out;
+  EXPECT_NE(poisoned.out.find("may be written by others; curio does not trust it"),
+            std::string::npos) << poisoned.out;
+  EXPECT_NE(poisoned.out.find("CURIO_CACHE_DIR"), std::string::npos) << poisoned.out;
+  // No HOME at all: not /tmp/curio-cache.
+  const auto homeless = curio::testing::run_command(
+      "env -u HOME -u CURIO_CACHE_DIR -u XDG_CACHE_HOME " + std::string(CURIO_TEST_BIN_DIR) +
+          "/curio-run --list",
+      root_ / ".homeless");
+  EXPECT_EQ(homeless.all().find("/tmp/curio-cache"), std::string::npos) << homeless.all();
+}
+
+// A reader that closes the pipe early does not kill a run that prints: it ends with 0 and
+// its results are whole.
+TEST_F(HostileReads, AClosedStdoutDoesNotKillARun) {
+  const std::string tiny = q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml");
+  const fs::path status = root_ / "piped.status";
+  const auto r = curio::testing::run_command(
+      "( " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny + " --set output_dir=" +
+          q(root_ / "piped") + " 2>&1; echo $? > " + q(status) + " ) | head -c 1 >/dev/null",
+      root_ / ".piped");
+  EXPECT_EQ(read_text(status), "0\n") << "curio-run's exit status, " << r.all();
+  EXPECT_TRUE(fs::exists(root_ / "piped" / "tiny" / "summary.json")) << r.all();
+}
+
 }  // namespace

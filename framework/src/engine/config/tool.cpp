@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -76,8 +77,16 @@ void exit_on_interrupt(const char* tool) {
 }
 
 int run_tool(const char* tool, const std::function<int()>& body) {
+  // A reader that goes away (curio-run ... | head) must not kill a run that is writing its
+  // results: a write to the closed pipe then fails with EPIPE instead, and the run ends
+  // normally and says so.
+  std::signal(SIGPIPE, SIG_IGN);
   try {
-    return body();
+    const int code = body();
+    if (std::ferror(stdout) || std::fflush(stdout) != 0)
+      std::fprintf(stderr, "%s: standard output could not be written (closed early?); the "
+                           "files the run wrote are complete\n", tool);
+    return code;
   } catch (const CLI::Error& e) {
     std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
     return kExitUsage;

@@ -2,11 +2,16 @@
 // Dataset directories (curio/engine/data/dataset.hpp).
 #include <curio/engine/data/dataset.hpp>
 
+#include <pwd.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -133,7 +138,16 @@ std::string cache_directory() {
   if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;
   if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return (fs::path(d) / "curio").string();
   if (const char* d = std::getenv("HOME"); d && *d) return (fs::path(d) / ".cache" / "curio").string();
-  return (fs::temp_directory_path() / "curio-cache").string();
+  // No shared fallback: a folder in the world-writable temporary directory could be made by
+  // another user first, with datasets of their choosing. The account's own home, else stop.
+  std::vector<char> buf(16384);
+  passwd entry{};
+  passwd* found = nullptr;
+  if (::getpwuid_r(::getuid(), &entry, buf.data(), buf.size(), &found) == 0 && found &&
+      found->pw_dir && *found->pw_dir && std::string(found->pw_dir) != "/")
+    return (fs::path(found->pw_dir) / ".cache" / "curio").string();
+  throw Error("no folder for curio's cache: HOME is not set and the account has no home; set "
+              "CURIO_CACHE_DIR to a folder of your own");
 }
 
 Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
@@ -145,6 +159,18 @@ Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
             std::to_string(g.seed) + "-" + std::to_string(g.width) + "x" +
             std::to_string(g.height) + "-" + kRendererRevision))
               .string();
+  }
+  // A rendered dataset in the cache is trusted only when this account made it: one that
+  // another user owns, or may write, could hold any images and labels.
+  if (spec.path.empty() && fs::exists(fs::path(dir) / "scenes.json")) {
+    for (const fs::path& p : {fs::path(dir), fs::path(dir) / "scenes.json"}) {
+      struct stat st {};
+      if (::stat(p.c_str(), &st) != 0) continue;
+      if (st.st_uid != ::getuid() || (st.st_mode & S_IWOTH) != 0)
+        throw Error("dataset '" + spec.name + "': the cached copy '" + p.string() +
+                    "' belongs to another user or may be written by others; curio does not "
+                    "trust it. Remove it, or set CURIO_CACHE_DIR to a folder of your own");
+    }
   }
   if (!fs::exists(fs::path(dir) / "scenes.json")) {
     if (!spec.has_generate)
