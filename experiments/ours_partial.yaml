@@ -11,7 +11,7 @@ datasets:
   mixed: {generate: {split: mixed, subset: test}}
 evaluate: [mixed]
 # 300 steps at 3e-4, the best cell of experiments/sweeps/pretrain_steps_val.yaml and
-# pretrain_lr_val.yaml on Mixed *validation* (docs/results.md): pre-training that fits
+# pretrain_lr_val.yaml on Mixed *validation* (docs/history.md): pre-training that fits
 # Standard's vocabulary harder leaves the visual system slower to learn Mixed's.
 vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 policies:

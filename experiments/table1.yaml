@@ -19,7 +19,7 @@ policies:
   - {label: Entropy, type: entropy}
   - {label: Entropy+Context, type: entropy_context}
   # The two baselines with a memory of the Oracle's refusals (not in the paper; chosen on
-  # validation: sweeps/skip_refused_val.yaml, docs/results.md).
+  # validation: sweeps/skip_refused_val.yaml, docs/history.md).
   - {label: Entropy (skip_refused), type: entropy, params: {skip_refused: true}}
   - {label: Entropy+Context (skip_refused), type: entropy_context, params: {skip_refused: true}}
   - {label: Belief greedy, type: belief_greedy}

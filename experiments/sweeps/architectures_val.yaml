@@ -1,7 +1,7 @@
 # experiments/sweeps/architectures_val.yaml: the learned policy's networks against
 # Entropy+Context on the Standard *validation* split (the split curio-train validates on: the
 # same 4 folds of 50 images, T = 50), never on a test split. Its table is in
-# docs/results.md ("Networks, on validation").
+# docs/history.md ("Networks, on validation").
 #   curio-run experiments/sweeps/architectures_val.yaml
 schema_version: 1
 experiment: architectures_val

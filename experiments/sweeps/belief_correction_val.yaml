@@ -5,7 +5,7 @@
 # every entry). Each policy is there with and without belief correction: Entropy and
 # Entropy+Context with question_vision (an entry from f_v is weighed by the entropy of the
 # visual belief it came from), and the learned policy trained for it
-# (train_correcting.yaml: mask answered, source_input). Its table is in docs/results.md.
+# (train_correcting.yaml: mask answered, source_input). Its table is in docs/history.md.
 #   curio-run experiments/sweeps/belief_correction_val.yaml
 schema_version: 1
 experiment: belief_correction_val

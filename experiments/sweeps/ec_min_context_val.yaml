@@ -1,7 +1,7 @@
 # experiments/sweeps/ec_min_context_val.yaml: the sweep that chose Entropy+Context's
 # min_context (0.7) on the Standard *validation* split, never on a test split: one slot per
 # value, 4 folds of 50 images, T = 50, seed 2018 (the seed of curio-train's validation). Its
-# table is in docs/results.md ("Entropy+Context threshold"), with the same sweep at seed 1.
+# table is in docs/history.md ("Entropy+Context threshold"), with the same sweep at seed 1.
 #   curio-run experiments/sweeps/ec_min_context_val.yaml
 #   curio-run experiments/sweeps/ec_min_context_val.yaml --set seed=1 --set experiment=ec_min_context_val_s1
 schema_version: 1

@@ -4,7 +4,7 @@
 # passes over such questions (the learned policy's greedy play: the next question in its
 # order of preference; Entropy and Entropy+Context: draw again). Belief greedy always
 # does. On the whole Standard *validation* split (6 folds of 50 images, T = 50) at two
-# seeds: 12 folds per policy. Its table is in docs/results.md.
+# seeds: 12 folds per policy. Its table is in docs/history.md.
 #   curio-run experiments/sweeps/skip_refused_val.yaml
 schema_version: 1
 experiment: skip_refused_val

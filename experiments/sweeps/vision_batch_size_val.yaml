@@ -1,7 +1,7 @@
 # experiments/sweeps/vision_batch_size_val.yaml: the sweep that chooses the visual system's
 # batch_size (rows per Adam step; 0 = every labelled row) on the Standard *validation*
 # split, never on a test split: 4 folds of 50 images, T = 50, seed 2018. curio-run runs it
-# once per value and writes results/vision_batch_size_val/sweep.md (docs/results.md).
+# once per value and writes results/vision_batch_size_val/sweep.md (docs/history.md).
 #   curio-run experiments/sweeps/vision_batch_size_val.yaml
 schema_version: 1
 experiment: vision_batch_size_val

@@ -1,7 +1,7 @@
 # experiments/sweeps/vision_zero_init_wide_val.yaml: vision_zero_init_val.yaml on the
 # whole Standard *validation* split (6 folds of 50 images) at 4 seeds: 24 folds per value,
 # so that a rare fold where the visual system goes wrong early shows up (its mean hides
-# it; the worst fold and the spread do not). docs/results.md has its table.
+# it; the worst fold and the spread do not). docs/history.md has its table.
 #   curio-run experiments/sweeps/vision_zero_init_wide_val.yaml
 schema_version: 1
 extends: vision_batch_size_val.yaml  # (one level only: vision_zero_init_val.yaml extends it)

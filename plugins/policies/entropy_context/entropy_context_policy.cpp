@@ -12,7 +12,7 @@
 //
 // The default min_context is chosen on the Standard *val* split by
 // experiments/sweeps/ec_min_context_val.yaml (its numbers, with their command, are in
-// docs/results.md). A low bar grounds questions on objects with one known attribute ("the
+// docs/history.md). A low bar grounds questions on objects with one known attribute ("the
 // sphere"), whose descriptions are rarely unique, so most of those one-hop questions come
 // back ambiguous or invalid: only a mostly-known neighbour is a reliable reference.
 //
