@@ -275,3 +275,34 @@ TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
   EXPECT_EQ(broken.code, 1) << broken.out;
   EXPECT_NE(broken.out.find("holds a control character"), std::string::npos) << broken.out;
 }
+
+// A policy that ends the process mid-fold (exit(0), abort(), a segfault) no longer leaves a
+// run that exits 0 with no summary: exit 3, a line naming the policy and the fold, its .error
+// file written, the lock removed, and --resume finishes the run.
+TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
+  for (const std::string how : {"exit", "abort", "segv"}) {
+    const std::string name = "ends_" + how;
+    const std::string policies = " --set 'policies=[{label: Random, type: random}, {label: Ender, path: " +
+                                 std::string(FIXTURE_ENDS_PROCESS) + "}]' --threads 1";
+    const auto ended = curio::testing::run_command(
+        "CURIO_FIXTURE_END=" + how + " " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny() +
+            out(name) + policies,
+        root_ / ".io");
+    const fs::path dir = root_ / name / "tiny";
+#if defined(__SANITIZE_ADDRESS__)
+    if (how != "exit") continue;  // the sanitizer's own handlers report a crash
+#endif
+    EXPECT_EQ(ended.exit_code, 3) << how << ": " << ended.all();
+    EXPECT_NE(ended.all().find("Ender on tiny fold"), std::string::npos) << ended.all();
+    EXPECT_NE(ended.all().find(how == "exit" ? "called exit()" : how == "abort" ? "SIGABRT" : "SIGSEGV"),
+              std::string::npos) << ended.all();
+    EXPECT_FALSE(fs::exists(dir / ".curio.lock")) << how;
+    bool error_file = false;
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      error_file = error_file || e.path().extension() == ".error";
+    EXPECT_TRUE(error_file) << how << ": no .error file";
+    const auto resumed = run(out(name) + policies + " --resume");
+    EXPECT_EQ(resumed.code, 0) << how << ": " << resumed.out;
+    EXPECT_TRUE(fs::exists(dir / "summary.json")) << how;
+  }
+}

@@ -32,9 +32,12 @@ set_target_properties(fixture_stray_exits PROPERTIES
 # A policy that sets the locale and moves the working directory (the host's guard of
 # process-wide state, hostile_run_test.cpp), in a folder of its own so that the registry
 # listings of plugin_loader_test.cpp do not see it.
-add_library(fixture_changes_process_state MODULE EXCLUDE_FROM_ALL changes_process_state.cpp)
-target_link_libraries(fixture_changes_process_state PRIVATE curio::sdk)
-set_target_properties(fixture_changes_process_state PROPERTIES
-  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-plugins-state PREFIX "lib"
-  OUTPUT_NAME curio_fixture_changes_process_state
-  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# With it, a policy that ends the process (exit, abort, a segfault): the host's unit guard.
+foreach(fixture changes_process_state ends_process)
+  add_library(fixture_${fixture} MODULE EXCLUDE_FROM_ALL ${fixture}.cpp)
+  target_link_libraries(fixture_${fixture} PRIVATE curio::sdk)
+  set_target_properties(fixture_${fixture} PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/test-plugins-state PREFIX "lib"
+    OUTPUT_NAME curio_fixture_${fixture}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+endforeach()

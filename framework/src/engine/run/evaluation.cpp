@@ -21,6 +21,7 @@
 #include <curio/engine/data/generate.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/process_state.hpp>
+#include <curio/engine/host/unit_guard.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/engine/results/manifest.hpp>
 #include <curio/engine/results/output_dir.hpp>
@@ -332,10 +333,21 @@ int worker_threads(const Experiment& e, const RunOptions& options, size_t units)
   return std::max(1, std::min<int>(threads, static_cast<int>(units)));
 }
 
+/// "Random on standard fold 3 (policy plug-in 'random', vision 'blind', oracle 'clevr')":
+/// what the unit guard names when a plug-in ends the process.
+std::string unit_identity(const FoldRunner& runner, const Unit& u) {
+  const BoundPlugin& policy = runner.bound.policies[static_cast<size_t>(u.policy)];
+  return runner.e.policies[static_cast<size_t>(u.policy)].label + " on " +
+         runner.data.datasets[static_cast<size_t>(u.dataset)].name + " fold " +
+         std::to_string(u.fold) + " (policy plug-in '" + policy.name() + "', vision '" +
+         runner.bound.vision->name() + "', oracle '" + runner.bound.oracle->name() + "')";
+}
+
 /// Plays one unit. A failure leaves its message in `failure` and, where it can, an .error
 /// file. Returns what the reporters are told of it, less the run's counts.
 UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure) {
   const auto t0 = std::chrono::steady_clock::now();
+  const UnitInFlight in_flight(unit_identity(runner, u), u.error().string());
   UnitDone done{u};
   done.rounds = runner.ro.rounds;
   try {
@@ -542,6 +554,11 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   const int threads = worker_threads(e, options, assigned.todo.size());
   // Each failure's message as it happened: on a full disk its .error file cannot be written.
   std::vector<std::string> failures(units.size());
+  // From here a plug-in that ends the process leaves .error files and no lock behind.
+  arm_unit_guard("curio-run", root ? (out / kLockFile).string() : "");
+  struct Disarm {
+    ~Disarm() { disarm_unit_guard(); }
+  } disarm_at_end;
   collective(group, true, "running the units", [&] {
     run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo, threads,
               t_start, failures);
