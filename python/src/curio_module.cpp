@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include <pybind11/numpy.h>
@@ -80,7 +81,8 @@ class Env {
   }
 
   py::tuple reset(std::optional<uint64_t> seed) {
-    close();
+    const auto busy = claim("reset");
+    close_episode();
     const uint64_t s = seed.value_or(seed_);
     arrays_ = std::make_unique<curio::python::RoundArrays>();
     vision_instance_ = vision_->make_vision(s, *data_.schema);
@@ -100,6 +102,7 @@ class Env {
   }
 
   py::tuple step(const py::object& action) {
+    const auto busy = claim("step");
     if (!arrays_) throw std::runtime_error("curio.Env.step() before reset()");
     const curio::QuestionChoice c = parse_action(action);
     if (!dialog_) throw std::runtime_error("curio.Env.step(): the episode is over; call reset()");
@@ -125,8 +128,8 @@ class Env {
   }
 
   void close() {
-    dialog_.reset();
-    arrays_.reset();
+    const auto busy = claim("close");
+    close_episode();
   }
 
   int num_images() const { return static_cast<int>(split_.fold.size()); }
@@ -140,6 +143,22 @@ class Env {
   }
 
  private:
+  // step() and reset() let go of the GIL while the engine works, so a second Python thread
+  // could enter this Env in the middle of a round (and corrupt its memory). It is refused.
+  std::unique_lock<std::mutex> claim(const char* what) {
+    std::unique_lock<std::mutex> lock(busy_, std::try_to_lock);
+    if (!lock.owns_lock())
+      throw std::runtime_error(std::string("curio.Env.") + what +
+                               "(): another thread is inside this Env; an Env is one episode, "
+                               "stepped by one thread at a time (make one Env per thread)");
+    return lock;
+  }
+
+  void close_episode() {
+    dialog_.reset();
+    arrays_.reset();
+  }
+
   int index() const { return split_.fold[static_cast<size_t>(image_)]; }
 
   // On to the next choice: images whose dialog is over are ended (the visual system trains)
@@ -233,6 +252,7 @@ class Env {
   int image_ = -1;  ///< the image of the episode being played
   double recall_ = 0.0, total_reward_ = 0.0;
   std::vector<double> finals_;  ///< S_T of each image ended
+  std::mutex busy_;  ///< held by the thread inside step(), reset() or close()
 };
 
 // ---- experiments ---------------------------------------------------------------------------

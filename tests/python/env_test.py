@@ -112,6 +112,38 @@ policies:
             env.step((obs["num_objects"], 0))
         env.close()
 
+    def test_a_second_thread_is_refused_not_a_crash(self):
+        # step() lets go of the GIL; a second thread stepping, resetting or closing the same
+        # Env used to corrupt its memory. Now exactly one is inside at a time, and the others
+        # get a RuntimeError that says so.
+        import threading
+
+        env = curio.Env(self.file, fold=0)
+        obs, _ = env.reset()
+        refused, errors = [], []
+
+        def stepper():
+            nonlocal obs
+            try:
+                for _ in range(300):
+                    obs, _, terminated, _, _ = env.step((0, 0, -1))
+                    if terminated:
+                        obs, _ = env.reset()
+            except RuntimeError as e:
+                refused.append(str(e))
+            except Exception as e:  # anything else is a failure of the test
+                errors.append(repr(e))
+
+        threads = [threading.Thread(target=stepper) for _ in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=120)
+        self.assertEqual(errors, [])
+        self.assertTrue(refused, "no second thread was ever refused")
+        self.assertIn("another thread is inside this Env", refused[0])
+        env.close()
+
 
 if __name__ == "__main__":
     unittest.main()
