@@ -30,6 +30,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/plugin.hpp>
 
@@ -302,14 +303,19 @@ class PythonPolicy final : public curio::Policy {
       namespace_type_ = *it.namespace_type;
       const std::string checkpoint = config.get_string("checkpoint");
       if (!checkpoint.empty()) {
-        std::ifstream in(checkpoint, std::ios::binary);
-        if (!in) throw config.error("checkpoint", "cannot read '" + checkpoint + "'");
-        std::ostringstream bytes;
-        bytes << in.rdbuf();
+        // Through the bounded reads (docs/reliability.md): a FIFO would block for ever,
+        // /dev/zero grow without limit, a directory read as 0 bytes.
+        std::string bytes;
+        try {
+          bytes = curio::read_regular_file(checkpoint, curio::kMaxCheckpointBytes, "checkpoint",
+                                           "a checkpoint");
+        } catch (const curio::Error& e) {
+          throw config.error("checkpoint", e.what());
+        }
         if (!load_state_)
           throw config.error("checkpoint", cls_where + ": class '" + cls_name +
                                                "' has no load_state(self, data) method");
-        load_state_(py::bytes(bytes.str()));
+        load_state_(py::bytes(bytes));
       }
     } catch (py::error_already_set& e) {
       throw config.error("class", "loading class '" + cls_name + "' from '" + file +
