@@ -12,8 +12,10 @@ foreach(test_source ${hostile_tests})
     FIXTURE_GOOD_POLICY="$<TARGET_FILE:fixture_good_policy>"
     FIXTURE_STRAY_EXITS="$<TARGET_FILE:fixture_stray_exits>"
     FIXTURE_CHANGES_PROCESS_STATE="$<TARGET_FILE:fixture_changes_process_state>"
-    FIXTURE_ENDS_PROCESS="$<TARGET_FILE:fixture_ends_process>")
+    FIXTURE_ENDS_PROCESS="$<TARGET_FILE:fixture_ends_process>"
+    FIXTURE_BAD_DEFAULT="$<TARGET_FILE:fixture_bad_default>")
   target_include_directories(curio_${unit}_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(curio_${unit}_test fixture_throws_in_choose fixture_good_policy fixture_stray_exits
-                   fixture_changes_process_state fixture_ends_process)
+                   fixture_changes_process_state fixture_ends_process
+                   fixture_bad_default)
 endforeach()

@@ -306,3 +306,15 @@ TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
     EXPECT_TRUE(fs::exists(dir / "summary.json")) << how;
   }
 }
+
+// A plug-in's own bad default is the plug-in's fault: the message names it, not a line of
+// the experiment file that never set the key.
+TEST_F(HostileRun, APluginsBadDefaultNamesThePlugin) {
+  const auto r = run(out("bad_default") + " --set 'policies=[{label: B, path: " +
+                     std::string(FIXTURE_BAD_DEFAULT) + "}]'");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("fixture_bad_default"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("declares the default 'many' for its integer param 'level'"),
+            std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("tiny.yaml:"), std::string::npos) << r.out;
+}

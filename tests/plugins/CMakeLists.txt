@@ -33,7 +33,7 @@ set_target_properties(fixture_stray_exits PROPERTIES
 # process-wide state, hostile_run_test.cpp), in a folder of its own so that the registry
 # listings of plugin_loader_test.cpp do not see it.
 # With it, a policy that ends the process (exit, abort, a segfault): the host's unit guard.
-foreach(fixture changes_process_state ends_process)
+foreach(fixture changes_process_state ends_process bad_default)
   add_library(fixture_${fixture} MODULE EXCLUDE_FROM_ALL ${fixture}.cpp)
   target_link_libraries(fixture_${fixture} PRIVATE curio::sdk)
   set_target_properties(fixture_${fixture} PROPERTIES

@@ -4,8 +4,12 @@
 
 #include <deque>
 #include <mutex>
+#include <set>
 
 #include <spdlog/spdlog.h>
+
+#include <curio/core/yaml_reader.hpp>
+#include <curio/errors.hpp>
 
 namespace curio {
 namespace {
@@ -60,7 +64,35 @@ BoundPlugin::BoundPlugin(const PluginRegistry& registry, PluginKind kind, const 
                           [&] { return instantiate<VisualSystem>(plugin_)->param_specs(); });
       break;
   }
+  check_own_specs(specs);
   values_ = validate_params(specs, slot.params, slot.file, slot_path + ".params", base_dir);
+}
+
+// What the plug-in declares is its own: a default that is not of its type, or a name given
+// twice, is the plug-in's fault and is reported as such, not at a line of the experiment.
+void BoundPlugin::check_own_specs(const std::vector<ParamSpec>& specs) const {
+  std::set<std::string> names;
+  for (const ParamSpec& s : specs) {
+    if (!names.insert(s.name).second)
+      throw PluginError(plugin_.name, "declares its param '" + s.name + "' twice");
+    if (s.required || s.name == kAnyOtherParam) continue;
+    const YAML::Node d(s.default_value);
+    const std::string what = "its own default for '" + s.name + "'";
+    try {
+      switch (s.type) {
+        case ParamType::boolean: yaml_as_bool(plugin_.name, d, what); break;
+        case ParamType::integer: yaml_as_int(plugin_.name, d, what); break;
+        case ParamType::number: yaml_as_double(plugin_.name, d, what); break;
+        case ParamType::string:
+        case ParamType::path: break;
+      }
+    } catch (const ConfigError&) {
+      throw PluginError(plugin_.name, "declares the default '" + s.default_value + "' for its " +
+                                          param_type_name(s.type) + " param '" + s.name +
+                                          "', which is not a " + param_type_name(s.type) +
+                                          " (a fault of the plug-in, not of the experiment file)");
+    }
+  }
 }
 
 PluginConfig BoundPlugin::config(uint64_t seed) const {

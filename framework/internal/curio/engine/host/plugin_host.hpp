@@ -34,6 +34,10 @@ class BoundPlugin {
   PluginPtr<VisualSystem> make_vision(uint64_t seed, const AttributeSchema& schema) const;
 
  private:
+  /// Refuses the plug-in's own declarations (a duplicate param name, a default not of its
+  /// type) with a PluginError naming it.
+  void check_own_specs(const std::vector<ParamSpec>& specs) const;
+
   LoadedPlugin plugin_;
   PluginSlot slot_;
   std::string slot_path_;
