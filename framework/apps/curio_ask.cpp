@@ -74,6 +74,7 @@ struct Options {
   std::string experiment_dataset;  ///< the first dataset the experiment evaluates
   curio::DialogEnd dialog_end = curio::DialogEnd::all_known;
   double threshold_floor = 0.9;
+  bool describe_asked_concept = false;
   curio::VisionTraining training;
 };
 
@@ -265,6 +266,7 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
     if (!app.count("--rounds")) opt.rounds = exp.protocol.rounds;
     opt.dialog_end = exp.protocol.dialog_end;
     opt.threshold_floor = exp.protocol.threshold_floor;
+    opt.describe_asked_concept = exp.protocol.describe_asked_concept;
     opt.training = exp.training;
   }
   if (opt.params.empty()) return;
@@ -367,6 +369,10 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   if (from_experiment && floor != opt.threshold_floor)
     fail("was made with protocol.threshold_floor " + curio::format_general(floor));
   opt.threshold_floor = floor;
+  const bool asked = c.value("describe_asked_concept", false);
+  if (from_experiment && asked != opt.describe_asked_concept)
+    fail(std::string("was made with protocol.describe_asked_concept ") + (asked ? "true" : "false"));
+  opt.describe_asked_concept = asked;
   const auto& t = c.value("training", nlohmann::json::object());
   curio::VisionTraining saved;
   saved.enabled = t.value("enabled", saved.enabled);
@@ -551,6 +557,7 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   config.seed = opt.seed;
   config.dialog_end = opt.dialog_end;
   config.threshold_floor = opt.threshold_floor;
+  config.describe_asked_concept = opt.describe_asked_concept;
   config.training = opt.training;
   d.live = d.make_live(resume ? &saved : nullptr, opt.session);
   // Written now, not at the first reply: an unwritable place fails before any work.

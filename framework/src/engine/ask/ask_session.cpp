@@ -58,6 +58,7 @@ RolloutOptions dialog_options(const AskConfig& config) {
   o.rounds = config.rounds;
   o.dialog_end = config.dialog_end;
   o.threshold_floor = config.threshold_floor;
+  o.composer.describe_asked_concept = config.describe_asked_concept;
   o.training = config.training;
   return o;
 }
@@ -319,6 +320,8 @@ ojson AskSession::session_json() const {
                    {"learning_rate", config_.training.learning_rate},
                    {"lr_decay", config_.training.lr_decay},
                    {"min_labels_per_state", config_.training.min_labels_per_state}}}};
+  // Only when set: a session of the default wording keeps its earlier bytes.
+  if (config_.describe_asked_concept) j["config"]["describe_asked_concept"] = true;
   j["position"] = {{"image", position_}, {"round", round()}, {"done", done()}};
   j["answers"] = ojson::array();
   for (const AskAnswer& a : answers_) j["answers"].push_back(answer_json(a));

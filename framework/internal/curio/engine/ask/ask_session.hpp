@@ -51,6 +51,7 @@ struct AskConfig {
   uint64_t seed = 0;               ///< the episode seed (as run_episode's)
   double threshold_floor = 0.9;    ///< tau_i = max(floor, exp(-i/n))
   DialogEnd dialog_end = DialogEnd::all_known;  ///< an experiment's protocol.dialog_end
+  bool describe_asked_concept = false;  ///< an experiment's protocol.describe_asked_concept
   VisionTraining training;         ///< the paper's schedule (experiment.hpp defaults)
 };
 
