@@ -19,6 +19,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin
   libcpp-httplib-dev
+  locales  # localedef and de_DE's source, for the test of a plug-in that sets the locale
   python3 python3-yaml
   python3-dev python3-numpy pybind11-dev
   universal-ctags  # scripts/analysis/function_lengths.py, for the tests/layers checks
