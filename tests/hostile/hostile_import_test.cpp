@@ -141,6 +141,10 @@ TEST_F(HostileImport, ImagesThatAreNotWhatTheyClaim) {
   }
   write(images() / name, huge);
   expect_refused(scenes_, "header claims 1000000 x 1000000 pixels");
+  // Within the side limit but a gigabyte decoded: 16384 x 16384 from a 33-byte header.
+  for (int k : {16, 20}) huge[k] = 0, huge[k + 1] = 0, huge[k + 2] = 0x40, huge[k + 3] = 0x00;
+  write(images() / name, huge);
+  expect_refused(scenes_, "is 16384 x 16384 pixels by its header, more than curio decodes");
   // A decodable image of the wrong size for a CLEVR render.
   cv::imwrite((images() / name).string(), cv::Mat(10, 12, CV_8UC3, cv::Scalar(1, 2, 3)));
   expect_refused(scenes_, "is 12 x 10 pixels; CLEVR v1.0 renders are 480 x 320");

@@ -24,6 +24,7 @@
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/vision/features.hpp>
+#include <curio/vision/image_file.hpp>
 
 namespace curio::vision {
 namespace fs = std::filesystem;
@@ -42,6 +43,9 @@ PixelImage PixelImage::filled(int width, int height, uint8_t red, uint8_t green,
 }
 
 PixelImage read_image(const std::string& path) {
+  if (!fs::exists(path)) throw Error("image '" + path + "' does not exist");
+  // The header first: a file that claims too many pixels is refused before any is decoded.
+  probe_image_file(path);
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) {
     if (!fs::exists(path)) throw Error("image '" + path + "' does not exist");

@@ -102,6 +102,10 @@ ImageFileSize size_of(const std::vector<unsigned char>& b, const std::string& pa
   if (s.width < 1 || s.height < 1)
     throw Error("image '" + path + "': header claims an empty image (" + std::to_string(s.width) +
                 " x " + std::to_string(s.height) + ")");
+  if (static_cast<long long>(s.width) * s.height > kMaxImagePixels)
+    throw Error("image '" + path + "' is " + std::to_string(s.width) + " x " +
+                std::to_string(s.height) + " pixels by its header, more than curio decodes (" +
+                std::to_string(kMaxImagePixels) + " pixels, 8192 x 8192)");
   return s;
 }
 
