@@ -6,4 +6,7 @@ extends: table1.yaml
 experiment: ablation_wo_v
 vision_training: {enabled: false}
 policies:
-  - {label: Ours w/o V, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  - label: Ours w/o V
+    type: learned
+    params: {checkpoint: checkpoints/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net w/o V, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}

@@ -7,4 +7,7 @@ vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 experiment: ablation_wo_v_paper_regime
 vision_training: {enabled: false}
 policies:
-  - {label: Ours w/o V, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
+  - label: Ours w/o V
+    type: learned
+    params: {checkpoint: checkpoints/paper_regime/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net w/o V, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}

@@ -19,4 +19,7 @@ policies:
   - {label: Entropy, type: entropy}
   - {label: Entropy+Context, type: entropy_context}
   - {label: Belief greedy, type: belief_greedy}
-  - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  - label: Ours
+    type: learned
+    params: {checkpoint: checkpoints/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}

@@ -15,7 +15,10 @@ evaluate: [mixed]
 # Standard's vocabulary harder leaves the visual system slower to learn Mixed's.
 vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 policies:
-  - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  - label: Ours-Partial
+    type: learned
+    params: {checkpoint: checkpoints/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net (partial), type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
   - {label: Entropy+Context (partial), type: entropy_context}
   - {label: "Entropy+Context (partial, skip_refused)", type: entropy_context,
      params: {skip_refused: true}}

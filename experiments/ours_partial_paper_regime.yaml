@@ -13,7 +13,10 @@ evaluate: [mixed]
 vision_pretraining: {dataset: standard_train, steps: 300, learning_rate: 3.0e-4}
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 policies:
-  - {label: Ours-Partial, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
+  - label: Ours-Partial
+    type: learned
+    params: {checkpoint: checkpoints/paper_regime/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net (partial), type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
   - {label: Entropy+Context (partial), type: entropy_context}
   - {label: "Entropy+Context (partial, skip_refused)", type: entropy_context,
      params: {skip_refused: true}}

@@ -10,15 +10,15 @@ experiment: paper_net_seeds_paper_regime
 vision: {type: cnn_features, params: {model: models/cnn_w96.onnx}}
 policies:
   - {label: Entropy+Context, type: entropy_context}
-  - label: Ours (paper net, seed 2018)
+  - label: Ours (seed 2018)
     type: learned
     params: {checkpoint: checkpoints/paper_regime/paper.ckpt, architecture: paper,
              spatial_inputs: false}
-  - label: Ours (paper net, seed 2019)
+  - label: Ours (seed 2019)
     type: learned
     params: {checkpoint: checkpoints/paper_regime/paper_seed2019.ckpt, architecture: paper,
              spatial_inputs: false}
-  - label: Ours (paper net, seed 2020)
+  - label: Ours (seed 2020)
     type: learned
     params: {checkpoint: checkpoints/paper_regime/paper_seed2020.ckpt, architecture: paper,
              spatial_inputs: false}

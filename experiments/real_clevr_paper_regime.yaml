@@ -13,4 +13,7 @@ policies:
   - {label: Entropy (skip_refused), type: entropy, params: {skip_refused: true}}
   - {label: Entropy+Context (skip_refused), type: entropy_context, params: {skip_refused: true}}
   - {label: Belief greedy, type: belief_greedy}
-  - {label: Ours, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
+  - label: Ours
+    type: learned
+    params: {checkpoint: checkpoints/paper_regime/paper.ckpt, architecture: paper, spatial_inputs: false}
+  - {label: curio net, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}

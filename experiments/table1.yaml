@@ -23,13 +23,14 @@ policies:
   - {label: Entropy (skip_refused), type: entropy, params: {skip_refused: true}}
   - {label: Entropy+Context (skip_refused), type: entropy_context, params: {skip_refused: true}}
   - {label: Belief greedy, type: belief_greedy}
-  - {label: Ours, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
-  # The paper's appendix network exactly, and with a self term in its graph convolutions
-  # (docs/learned_policy.md: the exact one over-smooths).
-  - label: Ours (paper net)
+  - {label: curio net, type: learned, params: {checkpoint: checkpoints/learned.ckpt}}
+  # "Ours" is the paper's agent: its appendix network exactly; "Ours + self" adds a self
+  # term to its graph convolutions (docs/learned_policy.md: the exact one over-smooths);
+  # "curio net" (above) is curio's own network, a row of its own, never standing in for Ours.
+  - label: Ours
     type: learned
     params: {checkpoint: checkpoints/paper.ckpt, architecture: paper, spatial_inputs: false}
-  - label: Ours (paper net + self)
+  - label: Ours + self
     type: learned
     params: {checkpoint: checkpoints/paper_self.ckpt, architecture: paper,
              spatial_inputs: false, self_weight: true}

@@ -16,12 +16,12 @@ policies:
   - {label: Entropy (skip_refused), type: entropy, params: {skip_refused: true}}
   - {label: Entropy+Context (skip_refused), type: entropy_context, params: {skip_refused: true}}
   - {label: Belief greedy, type: belief_greedy}
-  - {label: Ours, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
-  - label: Ours (paper net)
+  - {label: curio net, type: learned, params: {checkpoint: checkpoints/paper_regime/learned.ckpt}}
+  - label: Ours
     type: learned
     params: {checkpoint: checkpoints/paper_regime/paper.ckpt, architecture: paper,
              spatial_inputs: false}
-  - label: Ours (paper net + self)
+  - label: Ours + self
     type: learned
     params: {checkpoint: checkpoints/paper_regime/paper_self.ckpt, architecture: paper,
              spatial_inputs: false, self_weight: true}
