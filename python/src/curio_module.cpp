@@ -32,6 +32,7 @@
 #include <curio/errors.hpp>
 #include <curio/version.hpp>
 
+#include <curio/pybind/choice_index.hpp>
 #include <curio/pybind/round_arrays.hpp>
 
 namespace py = pybind11;
@@ -229,10 +230,13 @@ class Env {
     const py::sequence seq = py::reinterpret_borrow<py::sequence>(a);
     if (seq.size() != 2 && seq.size() != 3)
       throw py::type_error("curio.Env.step(action): action is (target, concept[, reference])");
+    const std::string where = "curio.Env.step(action)";
     curio::QuestionChoice c;
-    c.target = py::cast<int>(seq[0]);
-    c.concept_index = py::cast<int>(seq[1]);
-    c.reference = seq.size() == 3 && !seq[2].is_none() ? py::cast<int>(seq[2]) : -1;
+    c.target = curio::python::choice_index(seq[0], where, "target");
+    c.concept_index = curio::python::choice_index(seq[1], where, "concept");
+    c.reference = seq.size() == 3 && !seq[2].is_none()
+                      ? curio::python::choice_index(seq[2], where, "reference")
+                      : -1;
     return c;
   }
 

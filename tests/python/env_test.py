@@ -112,6 +112,20 @@ policies:
             env.step((obs["num_objects"], 0))
         env.close()
 
+    def test_loose_actions_are_refused_naming_the_field(self):
+        env = curio.Env(self.file, fold=0)
+        env.reset()
+        for action, error, text in [((np.bool_(True), 0), TypeError, "target must be an int"),
+                                    ((0, "no"), TypeError, "concept must be an int"),
+                                    ((0, 0, b"1"), TypeError, "reference must be an int"),
+                                    ((0, 1.0), TypeError, "concept must be an int"),
+                                    ((2 ** 40, 0), ValueError, "target 1099511627776 is out of range")]:
+            with self.assertRaises(error) as caught:
+                env.step(action)
+            self.assertIn(text, str(caught.exception))
+        obs, *_ = env.step((np.int64(0), np.int32(0)))  # NumPy integers are integers
+        env.close()
+
     def test_a_second_thread_is_refused_not_a_crash(self):
         # step() lets go of the GIL; a second thread stepping, resetting or closing the same
         # Env used to corrupt its memory. Now exactly one is inside at a time, and the others

@@ -20,6 +20,7 @@
 
 #include <cctype>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -34,6 +35,7 @@
 #include <curio/io/number_text.hpp>
 #include <curio/plugin.hpp>
 
+#include <curio/pybind/choice_index.hpp>
 #include <curio/pybind/round_arrays.hpp>
 
 namespace {
@@ -497,11 +499,15 @@ class PythonPolicy final : public curio::Policy {
     const py::sequence seq = py::reinterpret_borrow<py::sequence>(out);
     if (seq.size() != 2 && seq.size() != 3)
       throw fail(std::to_string(seq.size()) + " values");
+    const std::string where = where_of(choose_) + ": " + class_name_ + ".choose()";
     const auto as_int = [&](py::handle h, const char* what) {
-      if (PyFloat_Check(h.ptr()) || PyBool_Check(h.ptr()) || !PyIndex_Check(h.ptr()))
-        throw fail(std::string("a ") + py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>() +
-                   " as " + what);
-      return py::cast<int>(h);
+      try {
+        return curio::python::choice_index(h, where, what);
+      } catch (const py::builtin_exception& e) {
+        // "<where>: target must be an int, got ..." read as "returned a target that ..."
+        throw fail(std::string("a ") + what + " that " +
+                   std::string(e.what()).substr(where.size() + 2 + std::strlen(what) + 1));
+      }
     };
     curio::QuestionChoice c;
     c.target = as_int(seq[0], "target");
