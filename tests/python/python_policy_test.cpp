@@ -4,6 +4,7 @@
 // under mpirun);
 // NumPy imports inside the embedded interpreter; a Python exception fails its fold with the
 // traceback while the other fold goes on; bad params are located errors.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -111,6 +112,26 @@ TEST_F(PythonPolicyTest, NumPyImportsAndAPythonExceptionFailsOnlyItsFold) {
   EXPECT_NE(error.find("failing.py\", line 8, in explode"), std::string::npos) << error;
   EXPECT_NE(error.find("RuntimeError: deliberate failure in round 3"), std::string::npos) << error;
   EXPECT_NE(error.find("FailsOnce.choose() raised"), std::string::npos) << error;
+}
+
+// The python policy's checkpoint goes through the bounded reads like every other file: a
+// directory or a named pipe is refused at once (a pipe was waited on for ever, a directory
+// read as 0 bytes).
+TEST_F(PythonPolicyTest, ACheckpointThatIsNotAFileIsRefusedAtOnce) {
+  const fs::path folder = root_ / "ckpt_folder", pipe = root_ / "ckpt_pipe";
+  fs::create_directories(folder);
+  ASSERT_EQ(::mkfifo(pipe.c_str(), 0644), 0);
+  for (const auto& [path, what] : {std::pair<fs::path, std::string>{folder, "is a directory"},
+                                   {pipe, "is a named pipe (FIFO)"}}) {
+    const auto r = run(shell_quote(experiment("ckpt_" + path.filename().string(),
+                                              policy("P", "np_random.py", "NpRandom",
+                                                     "seed: 1, checkpoint: " + path.string()))
+                                       .string()) +
+                       " --quiet");
+    EXPECT_EQ(r.exit_code, 1) << r.all();
+    EXPECT_NE(r.all().find("checkpoint '" + path.string() + "' " + what + ", not a checkpoint"),
+              std::string::npos) << r.all();
+  }
 }
 
 TEST_F(PythonPolicyTest, BadParamsAreLocatedErrors) {
