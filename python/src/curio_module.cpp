@@ -67,11 +67,12 @@ class Env {
     oracle_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::oracle, e.oracle,
                                                    "oracle", e.base_dir, cache);
     data_ = curio::materialize_dataset(e.dataset(dataset), false);
-    int n = e.protocol.images_per_fold;
-    if (data_.size() < e.protocol.folds * n && e.protocol.fit_to_data) n = data_.size() / e.protocol.folds;
-    if (n <= 0 || data_.size() < e.protocol.folds * n)
+    // The rule curio-run applies (fit_to_data included).
+    const int n = curio::fold_size(e.protocol, data_.size());
+    if (n == 0)
       throw curio::ConfigError(file + ": dataset '" + dataset + "' has too few images for " +
-                               std::to_string(e.protocol.folds) + " folds of " + std::to_string(n));
+                               std::to_string(e.protocol.folds) + " folds of " +
+                               std::to_string(e.protocol.images_per_fold));
     if (fold < 0 || fold >= e.protocol.folds)
       throw curio::ConfigError("fold " + std::to_string(fold) + ": the protocol has " +
                                std::to_string(e.protocol.folds) + " folds");

@@ -75,15 +75,13 @@ EvaluationData materialize_datasets(const Experiment& e) {
   for (const auto& name : e.evaluate) {
     out.datasets.push_back(materialize_dataset(e.dataset(name), false));
     const Dataset& d = out.datasets.back();
-    // In 64 bits: 100000 folds x 50000 images overflows an int and would pass as negative.
-    const long long needed = static_cast<long long>(e.protocol.folds) * e.protocol.images_per_fold;
-    out.images_per_fold.push_back(e.protocol.images_per_fold);
-    if (d.size() < needed && e.protocol.fit_to_data && d.size() >= e.protocol.folds) {
-      out.images_per_fold.back() = d.size() / e.protocol.folds;
+    const int n = fold_size(e.protocol, d.size());
+    out.images_per_fold.push_back(n);
+    if (n > 0 && n != e.protocol.images_per_fold) {
       engine_log()->warn("dataset '{}' has {} images, fewer than {} folds x {}: {} images per fold",
                          name, d.size(), e.protocol.folds, e.protocol.images_per_fold,
                          out.images_per_fold.back());
-    } else if (d.size() < needed) {
+    } else if (n == 0) {
       throw ConfigError(e.file + ": dataset '" + name + "' has " + std::to_string(d.size()) +
                         " images, but protocol needs " + std::to_string(e.protocol.folds) +
                         " folds x " + std::to_string(e.protocol.images_per_fold) +

@@ -26,6 +26,12 @@ RolloutOptions rollout_options(const Experiment& e) {
   return ro;
 }
 
+int fold_size(const Protocol& p, long long size) {
+  if (size >= static_cast<long long>(p.folds) * p.images_per_fold) return p.images_per_fold;
+  if (p.fit_to_data && size >= p.folds) return static_cast<int>(size / p.folds);
+  return 0;
+}
+
 FoldImages fold_images(int folds, int images_per_fold, int fold) {
   FoldImages f;
   for (int j = 0; j < folds * images_per_fold; ++j)

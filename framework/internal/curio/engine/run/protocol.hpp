@@ -17,6 +17,11 @@ namespace curio {
 /// The rollout options of the experiment's protocol and visual-system schedule.
 RolloutOptions rollout_options(const Experiment& experiment);
 
+/// Images per fold of a dataset of `size` images: the protocol's when the dataset holds
+/// folds x images_per_fold, else with fit_to_data floor(size / folds); 0 when it is too small
+/// either way. The product is taken in 64 bits (100000 folds x 50000 images overflows an int).
+int fold_size(const Protocol& protocol, long long size);
+
 /// Fold f of a dataset cut into `folds` folds of n images: images [f n, (f + 1) n) are the
 /// fold's; those of the other folds are held out (where recognition is measured).
 struct FoldImages {
