@@ -218,6 +218,21 @@ TEST_F(ExperimentTest, ExtendsIsOneLevelOnly) {
   EXPECT_EQ(error_of(c), b + ":1:10: extends: a base file cannot extend another (one level only)");
 }
 
+TEST_F(ExperimentTest, APathTooLongForTheFileSystemIsAnErrorAtItsKey) {
+  // Found by fuzz_experiment: std::filesystem's throwing checks escaped as filesystem_error.
+  const std::string name(300, 'x');
+  const std::string child = write("child.yaml", "extends: " + name + ".yaml\n");
+  const std::string extends_error = error_of(child);
+  EXPECT_NE(extends_error.find(child + ":1:10: extends: cannot read '"), std::string::npos)
+      << extends_error;
+  EXPECT_NE(extends_error.find("File name too long"), std::string::npos) << extends_error;
+  const std::string ref = write("ref.yaml", std::string(kValid) + "outputs:\n  reference: " +
+                                                name + ".yaml\n");
+  const std::string reference_error = error_of(ref);
+  EXPECT_NE(reference_error.find("cannot read '"), std::string::npos) << reference_error;
+  EXPECT_NE(reference_error.find("File name too long"), std::string::npos) << reference_error;
+}
+
 TEST_F(ExperimentTest, DatasetNeedsPathOrGenerate) {
   std::string text = kValid;
   text.replace(text.find("{path: data/toy}"), 16, "{schema: standard}");

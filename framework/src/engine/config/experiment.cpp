@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <system_error>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -228,7 +229,12 @@ YAML::Node apply_extends(Experiment& e, const YAML::Node& root) {
   const std::string& path = e.file;
   const std::string base_rel = yaml_as_string(path, root["extends"], "extends");
   const std::string base_path = (fs::path(e.base_dir) / base_rel).lexically_normal().string();
-  if (!fs::exists(base_path))
+  std::error_code ec;  // a name too long or a loop of links is the user's error, not a crash
+  const bool there = fs::exists(base_path, ec);
+  if (ec)
+    throw yaml_error(path, root["extends"],
+                     "extends: cannot read '" + base_path + "': " + ec.message());
+  if (!there)
     throw yaml_error(path, root["extends"], "extends: no such file '" + base_path + "'");
   YAML::Node base = load_yaml_file(base_path);
   e.extends_file = base_path;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <system_error>
 #include <set>
 
 #include <curio/engine/config/path_names.hpp>
@@ -483,8 +484,11 @@ const Section<SweepSpec>& sweep_section() {
 void read_reference(const YamlMap& o, Experiment& e, const Experiment&) {
   if (!o.has("reference")) return;
   e.reference = resolve_experiment_path(e.base_dir, o.get_string("reference"));
-  if (!fs::is_regular_file(e.reference))
-    throw o.error("reference", "no such file '" + e.reference + "'");
+  std::error_code ec;
+  const bool there = fs::is_regular_file(e.reference, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw o.error("reference", "cannot read '" + e.reference + "': " + ec.message());
+  if (!there) throw o.error("reference", "no such file '" + e.reference + "'");
 }
 
 const Section<Experiment>& outputs_section() {
