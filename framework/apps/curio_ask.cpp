@@ -279,22 +279,31 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
   }
 }
 
-/// --schema left out: the experiment's, from its dataset at --data, else from the first it
-/// evaluates, so `--experiment F --policy L --data D` is the agent curio-run runs on D.
-std::string experiment_schema(const Options& opt) {
-  if (opt.experiment.empty()) throw curio::Error("--schema is required (or --experiment FILE, whose dataset names one)");
-  const curio::Experiment exp = curio::load_experiment(opt.experiment, {});
+/// --schema left out: the schema the experiment gives its dataset at --data, else the one
+/// --data's scenes.json names, else the first evaluated dataset's (its schema, or the split
+/// it generates), so `--experiment F --policy L --data D` is the agent curio-run runs on D.
+std::string default_schema(const Options& opt) {
+  std::optional<curio::Experiment> exp;
+  if (!opt.experiment.empty()) exp = curio::load_experiment(opt.experiment, {});
   std::error_code ec;
   const fs::path data = fs::weakly_canonical(fs::absolute(opt.data), ec);
-  const curio::DatasetSpec* chosen = nullptr;
-  for (const curio::DatasetSpec& d : exp.datasets)
-    if (!chosen && fs::weakly_canonical(fs::absolute(d.path), ec) == data) chosen = &d;
-  if (!chosen)
-    for (const curio::DatasetSpec& d : exp.datasets)
-      if (!exp.evaluate.empty() && d.name == exp.evaluate.front()) chosen = &d;
-  if (!chosen || chosen->schema.empty())
-    throw curio::Error(opt.experiment + ": no dataset of it names a schema for --data " + opt.data + "; pass --schema");
-  return chosen->schema;
+  if (exp)
+    for (const curio::DatasetSpec& d : exp->datasets) {
+      if (d.path.empty() || d.schema.empty()) continue;  // generated in the cache: not --data
+      const fs::path p = fs::weakly_canonical(fs::absolute(d.path), ec);
+      if (!ec && p == data) return d.schema;
+    }
+  const std::string own = curio::scenes_file_schema(opt.data);
+  if (!own.empty()) return own;
+  if (exp && !exp->evaluate.empty())
+    for (const curio::DatasetSpec& d : exp->datasets)
+      if (d.name == exp->evaluate.front()) {
+        if (!d.schema.empty()) return d.schema;
+        if (d.has_generate) return d.generate.split;
+      }
+  throw curio::Error("--data " + opt.data + ": its scenes.json names no schema" +
+                     (exp ? " and " + opt.experiment + " gives none for it" : std::string()) +
+                     "; pass --schema NAME or FILE.yaml (e.g. --schema clevr)");
 }
 
 std::optional<curio::DialogEnd> dialog_end_named(const std::string& name) {
@@ -1082,8 +1091,9 @@ int main(int argc, char** argv) {
                                      "need a bbox, attribute labels are optional")
       ->required();
   app.add_option("--schema", opt.schema,
-                 "attribute schema name or .yaml file (e.g. clevr); with --experiment, default: "
-                 "the schema of its dataset at --data, else of the first it evaluates");
+                 "attribute schema name or .yaml file (e.g. clevr); default: the one --experiment "
+                 "gives its dataset at --data, else the one --data's scenes.json names, else "
+                 "that of the first dataset --experiment evaluates");
   app.add_option("--policy", opt.policy,
                  "question policy: a type (entropy, random, ...) or a .so path; with --experiment, "
                  "the label of one of its policies (e.g. Ours). Default: learned with the shipped "
@@ -1132,7 +1142,7 @@ int main(int argc, char** argv) {
     // The real file, not the name it was given: the same session through a symlink is the
     // same session (one lock), and its atomic rewrites replace the file, not the link.
     opt.session = resolved(opt.session).string();
-    if (opt.schema.empty()) opt.schema = experiment_schema(opt);
+    if (opt.schema.empty()) opt.schema = default_schema(opt);
     refuse_outputs_that_are_inputs(opt);
     // Before the lock file is made: a wrong --session writes nothing.
     require_if_present(opt.session, kMaxSessionBytes, "session", "a session file");

@@ -682,6 +682,28 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
                "schemaless");
   EXPECT_EQ(r.exit_code, 0) << r.all();
   EXPECT_EQ(json::parse(read_text(dir() / "schemaless.json"))["dataset"]["schema"], "clevr");
+  // Issue 29: an experiment whose first evaluated dataset is generated (no path) crashed
+  // with "cannot make absolute path". --data's scenes.json names the schema instead.
+  const fs::path generated = exp_dir / "generated.yaml";
+  std::ofstream(generated) << "schema_version: 1\nexperiment: gen\n"
+                              "datasets:\n  g: {generate: {split: standard, subset: val}}\n"
+                              "evaluate: [g]\nvision: {type: blind}\noracle: {type: clevr}\n"
+                              "policies:\n  - {label: Random, type: random}\n";
+  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --experiment " +
+                          shell_quote(generated.string()) + " --policy Random --session " +
+                          shell_quote((dir() / "generated.json").string()),
+               "generated");
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+  EXPECT_EQ(json::parse(read_text(dir() / "generated.json"))["dataset"]["schema"], "clevr");
+  // A --data that is not a dataset is one line saying so, nothing written.
+  r = ask_once(dir(), "--data " + shell_quote((dir() / "nowhere").string()) + " --experiment " +
+                          shell_quote(generated.string()) + " --policy Random --session " +
+                          shell_quote((dir() / "nowhere.json").string()),
+               "nowhere");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is '" + (dir() / "nowhere").string() + "' a curio dataset directory?"),
+            std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir() / "nowhere.json"));
   // --param over the slot's params, and a relative checkpoint from the experiment's folder.
   const fs::path mine = dir() / "mine.json";
   r = ask_once(dir(), common + shell_quote(mine.string()) + " --policy Mine --param epsilon=0.2 --rounds 3", "mine");

@@ -53,15 +53,20 @@ std::string read_scenes_file(const fs::path& scenes_path, const std::string& dir
   }
 }
 
+// The scene file's top-level "schema" field, or "". Only that field is needed here;
+// scene_io reports malformed JSON precisely.
+std::string schema_field(const std::string& bytes) {
+  const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
+  if (j.is_object() && j.contains("schema") && j["schema"].is_string())
+    return j["schema"].get<std::string>();
+  return "";
+}
+
 // The schema the experiment names, else the one the scene file names.
 std::string schema_name_of(const std::string& schema_name_or_path, const std::string& bytes,
                            const fs::path& scenes_path) {
   if (!schema_name_or_path.empty()) return schema_name_or_path;
-  std::string schema_name;
-  // Only the top-level field is needed here; scene_io reports malformed JSON precisely.
-  const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
-  if (j.is_object() && j.contains("schema") && j["schema"].is_string())
-    schema_name = j["schema"].get<std::string>();
+  const std::string schema_name = schema_field(bytes);
   if (schema_name.empty())
     throw ConfigError(scenes_path.string() +
                       ": no top-level \"schema\" field; name the schema in the experiment "
@@ -110,6 +115,11 @@ ImageRef image_ref(const Dataset& d, size_t i, const fs::path& scenes_path, bool
 }
 
 }  // namespace
+
+std::string scenes_file_schema(const std::string& directory) {
+  const fs::path scenes_path = fs::path(directory) / "scenes.json";
+  return schema_field(read_scenes_file(scenes_path, directory));
+}
 
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
                      const std::string& name, bool require_images, LabelPolicy labels) {

@@ -35,6 +35,10 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
                      const std::string& name, bool require_images,
                      LabelPolicy labels = LabelPolicy::required);
 
+/// The schema DIR/scenes.json names in its top-level "schema" field; empty when it names
+/// none. Throws the ConfigError load_dataset would when the file is missing or unreadable.
+std::string scenes_file_schema(const std::string& directory);
+
 struct DatasetSpec;  // curio/engine/config/experiment.hpp
 
 /// Where generated datasets and feature caches live: $CURIO_CACHE_DIR, else
