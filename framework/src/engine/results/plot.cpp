@@ -18,6 +18,25 @@ namespace {
 // Colour-blind-safe palette (Okabe-Ito), as RGB.
 const int kColors[][3] = {{0, 114, 178}, {213, 94, 0},  {0, 158, 115}, {204, 121, 167},
                           {230, 159, 0}, {86, 180, 233}, {240, 228, 66}, {0, 0, 0}};
+constexpr size_t kNumColors = sizeof kColors / sizeof kColors[0];
+
+// Line styles, in SVG units (dash, gap, ...). Series 0-7 are solid in the eight colours;
+// 8-15 take the colours again dashed, 16-23 dotted: Table 1's nine policies and more stay
+// apart even in grey print, and a chart of at most eight series is drawn as before.
+struct Dash {
+  const char* svg;              // stroke-dasharray; empty: solid
+  std::vector<double> pattern;  // the same for the PNG
+};
+const Dash& dash_of(size_t i) {
+  static const Dash kDashes[] = {{"", {}}, {"7,4", {7, 4}}, {"1.5,3", {1.5, 3}}};
+  return kDashes[(i / kNumColors) % 3];
+}
+
+// ` stroke-dasharray="..."` for series i, nothing when it is solid.
+std::string svg_dash(size_t i) {
+  const Dash& d = dash_of(i);
+  return d.svg[0] ? std::string(" stroke-dasharray=\"") + d.svg + "\"" : std::string();
+}
 
 struct Layout {
   double width = 640, height = 420;
@@ -88,7 +107,7 @@ std::string escape(const std::string& s) {
 }
 
 std::string rgb(int i) {
-  const int* c = kColors[i % 8];
+  const int* c = kColors[static_cast<size_t>(i) % kNumColors];
   char b[32];
   std::snprintf(b, sizeof b, "rgb(%d,%d,%d)", c[0], c[1], c[2]);
   return b;
@@ -133,11 +152,11 @@ std::string chart_svg(const Chart& c) {
     std::string pts;
     for (size_t j = 0; j < se.x.size(); ++j) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.y[j])) + " ";
     s += "<polyline points=\"" + pts + "\" fill=\"none\" stroke=\"" + rgb(static_cast<int>(i)) +
-         "\" stroke-width=\"2\"/>\n";
+         "\" stroke-width=\"2\"" + svg_dash(i) + "/>\n";
     const double ly = l.top + 14 + 20.0 * i;
     s += "<line x1=\"" + fmt(l.width - l.right + 12) + "\" x2=\"" + fmt(l.width - l.right + 32) +
          "\" y1=\"" + fmt(ly - 4) + "\" y2=\"" + fmt(ly - 4) + "\" stroke=\"" +
-         rgb(static_cast<int>(i)) + "\" stroke-width=\"3\"/>\n";
+         rgb(static_cast<int>(i)) + "\" stroke-width=\"3\"" + svg_dash(i) + "/>\n";
     s += "<text x=\"" + fmt(l.width - l.right + 38) + "\" y=\"" + fmt(ly) +
          "\" font-size=\"11\">" + escape(se.label) + "</text>\n";
   }
@@ -177,7 +196,7 @@ constexpr int kPngFont = cv::FONT_HERSHEY_SIMPLEX;
 
 // Series i's colour, in OpenCV's BGR order.
 cv::Scalar png_color(size_t i) {
-  const int* c3 = kColors[i % 8];
+  const int* c3 = kColors[i % kNumColors];
   return cv::Scalar(c3[2], c3[1], c3[0]);
 }
 
@@ -232,17 +251,46 @@ void draw_png_bands(PngCanvas& canvas, const Chart& c) {
   }
 }
 
+// A polyline through `points` (SVG units) in series i's colour and dash, `thickness` PNG
+// pixels wide. OpenCV draws no dashes: the pattern is walked along the whole line, so it
+// runs on across the corners as the SVG's does.
+void draw_png_polyline(PngCanvas& canvas, const std::vector<cv::Point2d>& points, size_t i,
+                       int thickness, int line_type) {
+  const cv::Scalar color = png_color(i);
+  const std::vector<double>& pattern = dash_of(i).pattern;
+  auto px = [&](const cv::Point2d& p) { return canvas.at(p.x, p.y); };
+  if (pattern.empty()) {
+    for (size_t j = 1; j < points.size(); ++j)
+      cv::line(canvas.img, px(points[j - 1]), px(points[j]), color, thickness, line_type);
+    return;
+  }
+  size_t part = 0;           // index into the pattern; even: dash, odd: gap
+  double left = pattern[0];  // SVG units left of the current part
+  for (size_t j = 1; j < points.size(); ++j) {
+    cv::Point2d a = points[j - 1];
+    const cv::Point2d b = points[j];
+    double len = std::hypot(b.x - a.x, b.y - a.y);
+    while (len > 1e-9) {
+      const double step = std::min(left, len);
+      const cv::Point2d e = a + (b - a) * (step / len);
+      if (part % 2 == 0) cv::line(canvas.img, px(a), px(e), color, thickness, line_type);
+      a = e, len -= step, left -= step;
+      if (left <= 1e-9) part = (part + 1) % pattern.size(), left = pattern[part];
+    }
+  }
+}
+
 // Each series' mean line over the bands, and its legend entry right of the plot.
 void draw_png_lines(PngCanvas& canvas, const Chart& c) {
   const Layout& l = canvas.l;
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& se = c.series[i];
-    for (size_t j = 1; j < se.x.size(); ++j)
-      cv::line(canvas.img, canvas.at(l.px(se.x[j - 1]), l.py(se.y[j - 1])),
-               canvas.at(l.px(se.x[j]), l.py(se.y[j])), png_color(i), 3, cv::LINE_AA);
+    std::vector<cv::Point2d> line;
+    for (size_t j = 0; j < se.x.size(); ++j) line.emplace_back(l.px(se.x[j]), l.py(se.y[j]));
+    draw_png_polyline(canvas, line, i, 3, cv::LINE_AA);
     const double ly = l.top + 14 + 20.0 * i;
-    cv::line(canvas.img, canvas.at(l.width - l.right + 12, ly - 4), canvas.at(l.width - l.right + 32, ly - 4),
-             png_color(i), 5);
+    draw_png_polyline(canvas, {{l.width - l.right + 12, ly - 4}, {l.width - l.right + 32, ly - 4}},
+                      i, 5, cv::LINE_8);
     cv::putText(canvas.img, se.label, canvas.at(l.width - l.right + 38, ly), kPngFont, 0.55,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
