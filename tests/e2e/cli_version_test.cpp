@@ -32,3 +32,40 @@ TEST(CliVersion, EveryToolPrintsItsNameAndVersion) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 29: an unknown flag is named, with the nearest of the tool's own flags, for
+// subcommands too, instead of CLI11's blame of the arguments after it or of a required
+// option it hid.
+TEST(CliUsage, AnUnknownFlagIsNamedWithTheNearestKnownOne) {
+  curio::testing::ScratchDir dir("curio_cli_usage");
+  auto run = [&](const std::string& args) {
+    return curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) + "/" + args, dir.path());
+  };
+  auto r = run("curio-run --treads 2 experiments/quick.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.all();
+  EXPECT_NE(r.err.find("curio-run: unknown option '--treads'; did you mean '--threads'? "
+                       "(see curio-run --help)"),
+            std::string::npos)
+      << r.err;
+  r = run("curio-data generate --bogus");
+  EXPECT_EQ(r.exit_code, 2) << r.all();
+  EXPECT_NE(r.err.find("unknown option '--bogus'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("is required"), std::string::npos) << r.err;
+  r = run("curio-data generate --splt standard --out x");
+  EXPECT_NE(r.err.find("unknown option '--splt'; did you mean '--split'?"), std::string::npos)
+      << r.err;
+  r = run("curio-train --resum experiments/quick.yaml");
+  EXPECT_NE(r.err.find("did you mean '--resume'?"), std::string::npos) << r.err;
+  // A flag far from every known one is named without a guess.
+  r = run("curio-report --zzzzzzzz results");
+  EXPECT_EQ(r.exit_code, 2) << r.all();
+  EXPECT_NE(r.err.find("unknown option '--zzzzzzzz' (see curio-report --help)"), std::string::npos)
+      << r.err;
+  // Negative numbers are values, not flags: the message stays CLI11's own.
+  r = run("curio-run --threads -3 experiments/quick.yaml");
+  EXPECT_EQ(r.err.find("unknown option"), std::string::npos) << r.err;
+}
+
+}  // namespace

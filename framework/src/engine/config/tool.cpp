@@ -5,11 +5,14 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <exception>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -35,6 +38,67 @@ void setup_logging(const std::string& level) {
   spdlog::set_default_logger(def);
 }
 
+namespace {
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+void add_option_names(const CLI::App& app, std::vector<std::string>& names) {
+  for (const CLI::Option* o : app.get_options()) {
+    for (const std::string& l : o->get_lnames()) names.push_back("--" + l);
+    for (const std::string& s : o->get_snames()) names.push_back("-" + s);
+  }
+}
+
+// A token that reads as an option name: "--word..." or "-x" (not "-1", not "-").
+bool looks_like_option(const std::string& t) {
+  if (t.size() > 2 && t[0] == '-' && t[1] == '-') return std::isalpha(static_cast<unsigned char>(t[2]));
+  return t.size() == 2 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[1]));
+}
+
+}  // namespace
+
+std::string unknown_option_problem(CLI::App& app, int argc, const char* const* argv) {
+  std::vector<std::string> names;
+  add_option_names(app, names);
+  for (int i = 1; i < argc; ++i) {  // the subcommand named on the line, if any
+    bool found = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      if (sub->get_name() == argv[i]) {
+        add_option_names(*sub, names);
+        found = true;
+      }
+    if (found) break;
+  }
+  for (int i = 1; i < argc; ++i) {
+    const std::string token = argv[i];
+    if (token == "--") break;
+    if (!looks_like_option(token)) continue;
+    const std::string name = token.substr(0, token.find('='));
+    if (std::find(names.begin(), names.end(), name) != names.end()) continue;
+    std::string best;
+    size_t best_distance = std::max<size_t>(2, name.size() / 3) + 1;
+    for (const std::string& n : names) {
+      const size_t d = edit_distance(name, n);
+      if (d < best_distance) best = n, best_distance = d;
+    }
+    return "unknown option '" + name + "'" + (best.empty() ? "" : "; did you mean '" + best + "'?");
+  }
+  return "";
+}
+
 int parse_command_line(CLI::App& app, const char* tool, int argc, char** argv) {
   try {
     app.parse(argc, argv);
@@ -46,7 +110,11 @@ int parse_command_line(CLI::App& app, const char* tool, int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);
+    // CLI11 blames the arguments after an unknown flag, or a required option the flag
+    // hid ("--split is required"); the flag itself is the mistake to name.
+    const std::string unknown = unknown_option_problem(app, argc, argv);
+    std::fprintf(stderr, "%s: %s (see %s --help)\n", tool,
+                 unknown.empty() ? e.what() : unknown.c_str(), tool);
     return kExitUsage;
   }
 }

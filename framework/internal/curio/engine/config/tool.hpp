@@ -34,6 +34,11 @@ class RunFailed : public Error {
 /// "<tool>: <what> (see <tool> --help)".
 int parse_command_line(CLI::App& app, const char* tool, int argc, char** argv);
 
+/// "unknown option '--treads'; did you mean '--threads'?" for the first token of the command
+/// line that reads as an option and is none of `app`'s (or of the subcommand it names); ""
+/// when every one is known. parse_command_line prints it in place of CLI11's message.
+std::string unknown_option_problem(CLI::App& app, int argc, const char* const* argv);
+
 /// SIGINT and SIGTERM end the tool at once with 128 + the signal and one line saying how to
 /// go on ("--resume continues"). Every output is written whole (a temporary, then a rename),
 /// so stopping anywhere loses only the unit in progress.
