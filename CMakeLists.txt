@@ -15,6 +15,10 @@ option(CURIO_NATIVE "Compile everything for this machine's CPU (-march=native)" 
 # scripts/test.sh --sanitize (build-asan/) and scripts/fuzz.sh (build-fuzz/).
 option(CURIO_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
 option(CURIO_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+# CI sets it (scripts/test.sh with CI=true): a new warning in curio's own code fails the
+# build. Third-party headers are included as system headers and give none (curio/eigen.hpp
+# silences the one GCC 12 reports from its own AVX-512 header anyway).
+option(CURIO_WERROR "Treat compiler warnings as errors" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -41,6 +45,9 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(CURIO_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(CURIO_NATIVE)
   add_compile_options(-march=native)
 endif()

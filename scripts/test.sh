@@ -52,6 +52,8 @@ if [ "${1:-}" = "--sanitize" ]; then
 fi
 # PyTorch for the Python policy example's training test (tests/python).
 "$root/scripts/setup.sh" --torch
+# In CI a warning in curio's own code fails the build (and so the run).
+if [ "${CI:-}" = "true" ]; then export CURIO_CMAKE_ARGS="-DCURIO_WERROR=ON ${CURIO_CMAKE_ARGS:-}"; fi
 "$root/scripts/build.sh"
 cd "${CURIO_BUILD_DIR:-$root/build}"
 ctest --output-on-failure -j "${CURIO_JOBS:-$(nproc)}" "$@"

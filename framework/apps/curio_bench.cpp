@@ -34,7 +34,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 

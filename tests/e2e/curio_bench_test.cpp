@@ -50,8 +50,12 @@ TEST(CurioBenchTest, QuickRunPrintsEveryWorkloadInTheReferencesFields) {
                                     : "rounds_per_s";
     ASSERT_TRUE(j.contains(figure)) << j.dump();
     EXPECT_GT(j[figure].get<double>(), 0.0) << j.dump();
-    if (b == "A" || b == "B" || b == "D") EXPECT_EQ(j["K"], 5);
-    if (b == "C") EXPECT_EQ(j["N"], 40);
+    if (b == "A" || b == "B" || b == "D") {
+      EXPECT_EQ(j["K"], 5);
+    }
+    if (b == "C") {
+      EXPECT_EQ(j["N"], 40);
+    }
   }
   for (const char* want : {"A:paper", "A:curio", "B:paper", "B:curio", "D"})
     EXPECT_EQ(seen.count(want), 1u) << want;

@@ -120,8 +120,10 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   // every round-0 memory is uniform and the bound is exact).
   for (const auto& e : summary["results"]) {
     const std::string m = e["metric"];
-    if (m.rfind("share ", 0) == 0)
-      for (double v : e["values"]) EXPECT_LE(v, 1.0) << e["policy"] << " " << m;
+    if (m.rfind("share ", 0) != 0) continue;
+    for (double v : e["values"]) {
+      EXPECT_LE(v, 1.0) << e["policy"] << " " << m;
+    }
   }
   EXPECT_NE(slurp(out / "table.md").find("| Question bound (blind) |"), std::string::npos);
   for (const auto& c : summary["comparisons"])

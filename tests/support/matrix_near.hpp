@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 #include <gtest/gtest.h>
 
 namespace curio::testing {

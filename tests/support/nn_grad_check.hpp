@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 #include <gtest/gtest.h>
 
 #include <curio/rng.hpp>

@@ -38,9 +38,7 @@ TEST(WilcoxonSignedRank, ZerosDroppedTiesAveragedAndExtremes) {
 
 SummaryEntry entry(const std::string& policy, const std::vector<int>& folds,
                    const std::vector<double>& values) {
-  SummaryEntry e{policy, "standard", "R@10", statistic(values), 0};
-  e.folds = folds;
-  e.values = values;
+  SummaryEntry e{policy, "standard", "R@10", statistic(values), 0, folds, values};
   return e;
 }
 

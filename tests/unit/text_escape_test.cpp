@@ -54,7 +54,9 @@ TEST(TextEscape, MarkdownCellStaysOneCell) {
   for (const std::string& s : kHostile) {
     const std::string t = markdown_cell(s);
     for (size_t i = 0; i < t.size(); ++i)
-      if (t[i] == '|') EXPECT_TRUE(i > 0 && t[i - 1] == '\\') << s << " -> " << t;
+      if (t[i] == '|') {
+        EXPECT_TRUE(i > 0 && t[i - 1] == '\\') << s << " -> " << t;
+      }
     EXPECT_EQ(t.find('\n'), std::string::npos) << s;
     EXPECT_EQ(t.find('<'), std::string::npos) << s;
   }

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 
 #include <curio/scene.hpp>
 #include <curio/schema.hpp>

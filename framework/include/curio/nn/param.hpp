@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 
 #include <curio/errors.hpp>  // curio::Error, which every nn function throws
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 
 #include <curio/nn/attribute_heads.hpp>
 #include <curio/vision/features.hpp>

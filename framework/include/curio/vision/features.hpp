@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
+#include <curio/eigen.hpp>
 
 #include <curio/box.hpp>
 #include <curio/image.hpp>

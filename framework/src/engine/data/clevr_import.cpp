@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <curio/eigen.hpp>  // first: the GCC 12 AVX-512 workaround
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
