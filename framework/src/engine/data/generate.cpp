@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <curio/engine/results/file_util.hpp>
@@ -99,10 +100,23 @@ GenerateTiming render_image(const SubsetJob& job, int k, nlohmann::json& scene) 
 // all) and the summed timings.
 struct WorkQueue {
   std::atomic<int> next{0};
+  std::atomic<int> done{0};
   std::mutex mu;
   std::exception_ptr failure;
   GenerateTiming total;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
+
+// A line at every tenth of a subset of 20 images or more (60 images are 8 s on 2 cores),
+// with the time left at the rate so far: a long render is never silent.
+void report_progress(WorkQueue& q, int count) {
+  const int d = q.done.fetch_add(1) + 1;
+  if (count < 20 || d * 10 / count == (d - 1) * 10 / count || d == count) return;
+  const double spent =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - q.started).count();
+  spdlog::info("rendered {} of {} images, about {:.0f} s left", d, count,
+               spent / d * (count - d));
+}
 
 // Takes images from the queue until none is left or one has failed anywhere.
 void render_worker(const SubsetJob& job, int count, WorkQueue& q, std::vector<nlohmann::json>& scenes) {
@@ -119,6 +133,7 @@ void render_worker(const SubsetJob& job, int count, WorkQueue& q, std::vector<nl
       local.sample_s += t.sample_s;
       local.render_s += t.render_s;
       local.write_s += t.write_s;
+      report_progress(q, count);
     } catch (...) {
       std::lock_guard<std::mutex> lock(q.mu);
       if (!q.failure) q.failure = std::current_exception();
