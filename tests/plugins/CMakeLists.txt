@@ -5,7 +5,7 @@ set(fixture_dir ${CMAKE_BINARY_DIR}/test-plugins)
 set(fixture_defs)
 set(fixture_targets)
 foreach(fixture good_policy bad_abi_version bad_info_size no_entry_symbol wrong_kind
-                empty_name throws_in_configure throws_in_choose throws_in_constructor
+                empty_name markup_name throws_in_configure throws_in_choose throws_in_constructor
                 undefined_symbol)
   add_library(fixture_${fixture} MODULE EXCLUDE_FROM_ALL ${fixture}.cpp)
   target_link_libraries(fixture_${fixture} PRIVATE curio::sdk)

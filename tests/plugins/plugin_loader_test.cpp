@@ -78,6 +78,15 @@ TEST(PluginLoaderTest, EmptyName) {
   EXPECT_EQ(load_error(path), "cannot load '" + path + "': the plug-in has an empty name");
 }
 
+// Issue 30: a plug-in's name is written into results folders, manifests and report.html;
+// a separator or markup in it is refused where it is loaded.
+TEST(PluginLoaderTest, NameWithASeparatorOrMarkup) {
+  const std::string path = FIXTURE_MARKUP_NAME;
+  EXPECT_EQ(load_error(path), "cannot load '" + path + "': the plug-in's name '../<b>x</b>' has "
+                              "'/', which a name cannot have (letters, digits, '_', '-' and '.' "
+                              "only, at most 64)");
+}
+
 TEST(PluginLoaderTest, WrongKind) {
   const LoadedPlugin p = open_plugin(FIXTURE_WRONG_KIND);
   try {
@@ -155,7 +164,8 @@ TEST(PluginRegistryTest, ScansOnlyCurioFilesAndRecordsRejections) {
   std::sort(rejected.begin(), rejected.end());
   EXPECT_EQ(rejected, (std::vector<std::string>{
                           "libcurio_fixture_bad_abi_version.so", "libcurio_fixture_bad_info_size.so",
-                          "libcurio_fixture_empty_name.so", "libcurio_fixture_no_entry_symbol.so",
+                          "libcurio_fixture_empty_name.so", "libcurio_fixture_markup_name.so",
+                          "libcurio_fixture_no_entry_symbol.so",
                           "libcurio_fixture_undefined_symbol.so"}));
 }
 

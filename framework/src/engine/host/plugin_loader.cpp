@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <mutex>
 #include <cstdlib>
@@ -70,6 +71,25 @@ void report_exit_while_loading() {
 
 }  // namespace
 
+namespace {
+
+// The name becomes folder names, manifest fields and report text: a plain word only. ""
+// when it is one, else what is wrong, after "the plug-in's name".
+std::string plugin_name_problem(const std::string& name) {
+  const std::string rule = ", which a name cannot have (letters, digits, '_', '-' and '.' only, at most 64)";
+  if (name.size() > 64) return "'" + name.substr(0, 64) + "...' has more than 64 characters" + rule;
+  if (name == "." || name == "..") return "'" + name + "' is a folder name" + rule;
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (std::isalnum(u) || ch == '_' || ch == '-' || ch == '.') continue;
+    return "'" + (std::isprint(u) ? name : std::string("(not printable)")) + "' has " +
+           (std::isprint(u) ? "'" + std::string(1, ch) + "'" : std::string("a control or non-ASCII byte")) + rule;
+  }
+  return "";
+}
+
+}  // namespace
+
 LoadedPlugin open_plugin(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec))
@@ -122,6 +142,8 @@ LoadedPlugin open_plugin(const std::string& path) {
                                     std::to_string(static_cast<uint32_t>(info->kind)));
   if (!info->name || !*info->name)
     throw PluginLoadError(path, "cannot load '" + path + "': the plug-in has an empty name");
+  if (const std::string problem = plugin_name_problem(info->name); !problem.empty())
+    throw PluginLoadError(path, "cannot load '" + path + "': the plug-in's name " + problem);
   if (!info->create || !info->destroy)
     throw PluginLoadError(path, "cannot load '" + path + "': create or destroy is null");
   LoadedPlugin p;
