@@ -114,6 +114,18 @@ TEST_F(PythonPolicyTest, NumPyImportsAndAPythonExceptionFailsOnlyItsFold) {
   EXPECT_NE(error.find("FailsOnce.choose() raised"), std::string::npos) << error;
 }
 
+// Issue 30: the round's arrays are read-only for good: a policy cannot make them writeable
+// and change the engine's memory.
+TEST_F(PythonPolicyTest, TheStateArraysCannotBeMadeWriteable) {
+  const fs::path e = experiment("tamper", policy("Tamper", "tamper.py", "Tamper"));
+  const auto r = run(shell_quote(e.string()) + " --quiet --threads 1");
+  EXPECT_EQ(r.exit_code, 0) << r.all();
+  const fs::path out = root_ / "out" / "tamper" / "tamper" / "tiny";
+  EXPECT_TRUE(fs::exists(out / "fold_00.csv")) << r.all();
+  EXPECT_FALSE(fs::exists(out / "fold_00.error"))
+      << read_text(out / "fold_00.error");
+}
+
 // The python policy's checkpoint goes through the bounded reads like every other file: a
 // directory or a named pipe is refused at once (a pipe was waited on for ever, a directory
 // read as 0 bytes).

@@ -116,10 +116,12 @@ class RoundArrays {
     // data() skips the writeable check: the arrays are read-only to Python only.
     return const_cast<T*>(a.data());
   }
+  // A read-only view of a read-only array: NumPy lets an array that owns its memory be
+  // made writeable again (`a.flags.writeable = True`), never a view of a read-only base.
   template <class A>
   static A read_only(A a) {
     a.attr("flags").attr("writeable") = false;
-    return a;
+    return a.attr("view")().template cast<A>();
   }
   void allocate(int objects, int concepts, int states) {
     objects_ = objects, concepts_ = concepts, states_ = states;
