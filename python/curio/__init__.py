@@ -34,12 +34,23 @@ def run(file, overrides=(), *, threads=-1, progress=True, force=False, resume=Fa
     """Runs an experiment as curio-run does (overrides: "key=value" strings, as --set) and
     returns its Results. Progress lines go to stderr, one per finished fold."""
     overrides = list(overrides)
-    experiment = load_experiment(file, overrides)
-    failed = run_experiment(file, overrides, threads=threads, progress=progress, force=force,
-                            resume=resume)
+    try:
+        experiment = load_experiment(file, overrides)
+        failed = run_experiment(file, overrides, threads=threads, progress=progress,
+                                force=force, resume=resume)
+    except Error as e:
+        raise Error(_in_python_words(str(e))) from None
     results = read_results(experiment["results_dir"])
     results.failed = failed
     return results
+
+
+def _in_python_words(message):
+    """The engine's messages name curio-run's flags; a Python caller passes keywords."""
+    for flag, keyword in (("--resume", "resume=True"), ("--force", "force=True"),
+                          ("--threads", "threads="), ("--set", "overrides")):
+        message = re.sub(re.escape(flag) + r"(?![\w-])", keyword, message)
+    return message.replace("curio-run", "curio.run")
 
 
 def label_directory(label):
@@ -53,7 +64,6 @@ class Results:
 
     def __init__(self, directory):
         self.directory = os.fspath(directory)
-        self.failed = None
         with open(os.path.join(self.directory, "summary.json"), encoding="utf-8") as f:
             self.summary = json.load(f)
         manifest = os.path.join(self.directory, "manifest.json")
@@ -61,6 +71,11 @@ class Results:
         if os.path.exists(manifest):
             with open(manifest, encoding="utf-8") as f:
                 self.manifest = json.load(f)
+        # Failed folds: the manifest's count, else the fold_NN.error files on disk.
+        self.failed = (self.manifest or {}).get("failed_folds")
+        if not isinstance(self.failed, int):
+            self.failed = sum(1 for _, _, names in os.walk(self.directory)
+                              for name in names if re.fullmatch(r"fold_\d+\.error", name))
 
     @property
     def comparisons(self):
@@ -72,10 +87,19 @@ class Results:
 
     def metric(self, policy, split, metric):
         """The summary entry of (policy, split, metric), e.g. ("Random", "standard", "R@10")."""
-        for r in self.summary.get("results", []):
+        rows = self.summary.get("results", [])
+        for r in rows:
             if r["policy"] == policy and r["split"] == split and r["metric"] == metric:
                 return r
-        raise KeyError((policy, split, metric))
+        # Name the first of the three that matches nothing, with what there is.
+        for name, value, field in (("policy", policy, "policy"), ("split", split, "split"),
+                                   ("metric", metric, "metric")):
+            known = list(dict.fromkeys(r[field] for r in rows))
+            if value not in known:
+                raise KeyError(f"no {name} {value!r} in {self.directory}/summary.json; "
+                               f"its {name}s: " + ", ".join(repr(k) for k in known))
+        raise KeyError(f"no entry for ({policy!r}, {split!r}, {metric!r}) in "
+                       f"{self.directory}/summary.json")
 
     def fold_rows(self, policy, dataset, fold, seed_dir=""):
         path = os.path.join(self.directory, label_directory(policy), dataset, seed_dir,

@@ -102,6 +102,20 @@ policies:
         self.assertTrue(np.all(np.diff(curves, axis=1) >= -1e-12))  # recall never drops
         self.assertEqual(results.metric("Random", "tiny", "R@8")["n"], 2)
         self.assertIsInstance(results.comparisons, list)
+        # Issue 29: read back from disk, .failed is a number too, and a lookup that misses
+        # names what is there.
+        self.assertEqual(curio.read_results(results.directory).failed, 0)
+        with self.assertRaisesRegex(KeyError, r"no policy 'Randon'.*'NpRandom', 'Random'"):
+            results.metric("Randon", "tiny", "R@8")
+        with self.assertRaisesRegex(KeyError, r"no split 'tiny_test'.*its splits: 'tiny'"):
+            results.metric("Random", "tiny_test", "R@8")
+        with self.assertRaisesRegex(KeyError, r"no metric 'R@50'.*'R@1', 'R@8'"):
+            results.metric("Random", "tiny", "R@50")
+        # A rerun into the same folder tells a Python caller the keyword, not the flag.
+        with self.assertRaises(curio.Error) as e:
+            curio.run(self.file, [f"output_dir={self.root}/module"], progress=False)
+        self.assertIn("force=True", str(e.exception))
+        self.assertNotIn("--force", str(e.exception))
 
     def test_errors_are_curio_errors(self):
         with self.assertRaises(curio.Error):

@@ -197,7 +197,7 @@ std::string python_error(py::error_already_set& e) {
     while (!out.empty() && out.back() == '\n') out.pop_back();
     return "\n" + out;
   } catch (...) {
-    return e.what();
+    return std::string(" ") + e.what();  // after "failed:", as the traceback's newline is
   }
 }
 
