@@ -14,6 +14,9 @@ Per policy and split, over every fold (fold_NN.csv with its fold_NN_bound.csv):
                their question bound (nothing any question sequence could add) and how many
                below it
   bound_gap    mean over images of (bound at T - recall at T), in points
+  --sources    a second table: the wrong entries split by where the belief came from (f_v's
+               one-hot belief, or an answer that landed on another object), and the rounds
+               per image left unplayed when the dialog ended
 Only the files are read (docs/results-format.md); nothing is recomputed. Exit 1 when a
 named policy or split has no fold.
 """
@@ -46,12 +49,14 @@ def fold_stats(csv_path, bound_path):
     for r in rows:
         images.setdefault(int(r["image"]), []).append(r)
     s = {"questions": 0, "refused": 0, "repeats": 0, "entries": 0, "unknown": 0, "wrong": 0,
+         "wrong_vision": 0, "wrong_answer": 0, "unused_rounds": 0,
          "images": 0, "images_short": 0, "short_at_bound": 0, "short_below_bound": 0,
          "bound_gap": 0.0, "bounded_images": 0}
     for image, rs in images.items():
         refused_texts = set()
         for r in rs:
             if r["played"] != "1":
+                s["unused_rounds"] += 1 if int(r["round"]) > 0 else 0
                 continue
             s["questions"] += 1
             if r["answer_kind"] in ("ambiguous_question", "invalid_question"):
@@ -71,6 +76,8 @@ def fold_stats(csv_path, bound_path):
             s["entries"] += entries
             s["unknown"] += entries - known
             s["wrong"] += known - right
+            s["wrong_vision"] += int(last["known_bottom_up"]) - int(last["correct_bottom_up"])
+            s["wrong_answer"] += int(last["known_top_down"]) - int(last["correct_top_down"])
             bound = (int(b["right_at_start"]) + min(T, int(b["reachable"]))) / entries
             s["bound_gap"] += bound - recall
             s["bounded_images"] += 1
@@ -91,6 +98,8 @@ def main():
     ap.add_argument("--policy", action="append", help="policy label (default: every one)")
     ap.add_argument("--split", action="append", help="dataset name (default: every one)")
     ap.add_argument("--json", action="store_true", help="one JSON object per line")
+    ap.add_argument("--sources", action="store_true",
+                    help="also: wrong entries by source and unused rounds per image")
     args = ap.parse_args()
     manifest = json.load(open(os.path.join(args.results_dir, "manifest.json")))
     policies = args.policy or [p["label"] for p in manifest["plugins"]["policies"]]
@@ -126,6 +135,15 @@ def main():
               f"{100 * t['unknown'] / e:.1f} | {100 * t['wrong'] / e:.1f} | "
               f"{t['images_short']} of {t['images']} ({t['short_at_bound']} / "
               f"{t['short_below_bound']}) | {gap:.1f} |")
+    if args.sources:
+        print()
+        print("| policy | split | wrong from f_v % | wrong from answers % | unused rounds per image |")
+        print("| --- | --- | ---: | ---: | ---: |")
+        for t in out:
+            e = max(t["entries"], 1)
+            print(f"| {t['policy']} | {t['split']} | {100 * t['wrong_vision'] / e:.2f} | "
+                  f"{100 * t['wrong_answer'] / e:.2f} | "
+                  f"{t['unused_rounds'] / max(t['images'], 1):.1f} |")
 
 
 if __name__ == "__main__":

@@ -26,7 +26,13 @@ assert t["folds"] == 2 and t["images"] == 6, t
 assert 0 <= t["unknown"] + t["wrong"] <= t["entries"], t
 assert t["images_short"] == t["short_at_bound"] + t["short_below_bound"], t
 assert t["bound_gap"] >= -1e-9, t  # blind vision: the bound is exact, no policy beats it
+assert t["wrong_vision"] + t["wrong_answer"] == t["wrong"], t
+assert t["wrong_vision"] == 0, t  # blind vision sets no belief
+assert 0 <= t["unused_rounds"] <= t["images"] * 5, t  # T = 5
 PY
+sources="$("$py" "$src/scripts/analysis/dialogs.py" "$run" --sources)"
+echo "$sources" | grep -q "^| Random | tiny | 0.00 | " ||
+  fail "dialogs.py --sources: Random's wrong entries from f_v must be 0.00 under blind vision"
 "$py" "$src/scripts/analysis/dialogs.py" "$run" --policy Nobody >/dev/null 2>&1 &&
   fail "an unknown policy must fail"
 

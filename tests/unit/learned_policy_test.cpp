@@ -554,6 +554,57 @@ TEST(LearnedPolicy, SkipRefusedNeverRepeatsARefusedQuestionUntilAllAre) {
   EXPECT_NE(std::unique(p16.begin(), p16.end()), p16.end());
 }
 
+// verify_below: with one entry unknown and rounds to spare, greedy play asks about the visual
+// system's one-hot beliefs below the confidence, least confident first and each once, and
+// the unknown entry when only its round is left; answered entries are never asked.
+TEST(LearnedPolicy, VerifyBelowAsksTheLeastConfidentVisionBeliefsFirst) {
+  const AttributeSchema schema = schema_with(4);
+  const int k = 3;
+  Rng env(5);
+  const std::vector<Box> boxes = random_boxes(env, k);
+  GraphMemory m(schema, k);
+  VisualGraph visual(schema, k);
+  // Slot 0 unknown; odd slots answered; even slots from f_v, confidence falling with q.
+  for (int q = 1; q < k * 4; ++q) {
+    const int o = q / 4, a = q % 4;
+    m.set_one_hot(o, a, 0, q % 2 ? BeliefSource::top_down : BeliefSource::bottom_up);
+    Eigen::MatrixXd& p = visual.concept_matrix(a);
+    p.row(o).setConstant(0.0);
+    const double confidence = 1.0 - 0.005 * q;  // slot 10 is the least confident
+    p(o, 0) = confidence;
+    p(o, 1) = 1.0 - confidence;
+  }
+  auto dialog = [&](const std::string& below, int budget) {
+    LearnedPolicy p;
+    p.configure(config_for(p, 5, {{"verify_below", below}}));
+    NumberComposer composer;
+    Rng rng(1);
+    p.begin_episode({1, false, 1});
+    p.begin_image(k, 4);
+    std::vector<int> slots;
+    Answer refusal;
+    refusal.kind = ReplyKind::ambiguous_question;
+    for (int t = 1; t <= budget; ++t) {
+      RoundState s = testing::round_state(m, boxes, t, budget);
+      s.composer = &composer;
+      s.visual = &visual;
+      const QuestionChoice c = p.choose(s, rng);
+      slots.push_back(c.target * 4 + c.concept_index);
+      const Question& q = composer.compose(c);
+      p.observe({&q, &refusal, 0.0, 0.0, t == budget});
+    }
+    p.end_episode();
+    return slots;
+  };
+  // Every f_v belief (slots 10, 8, 6, 4, 2 by confidence), then the unknown one.
+  EXPECT_EQ(dialog("1", 7), (std::vector<int>{10, 8, 6, 4, 2, 0, 0}));
+  // Only those below 0.965 (slots 10 and 8), and the last round is the unknown entry's.
+  EXPECT_EQ(dialog("0.965", 3), (std::vector<int>{10, 8, 0}));
+  EXPECT_EQ(dialog("1", 2), (std::vector<int>{10, 0}));
+  // Off: the network's own choice, the only entry its mask leaves.
+  EXPECT_EQ(dialog("0", 2), (std::vector<int>{0, 0}));
+}
+
 TEST(LearnedPolicy, SaveLoadRoundTrip) {
   LearnedPolicy a;
   a.configure(config_for(a, 31));
@@ -687,6 +738,7 @@ TEST(LearnedPolicy, RejectsBadParameters) {
   EXPECT_THROW(p.configure(config_for(p, 1, {{"hidden", "30"}})), ConfigError);
   EXPECT_THROW(p.configure(config_for(p, 1, {{"epsilon", "1.5"}})), ConfigError);
   EXPECT_THROW(p.configure(config_for(p, 1, {{"reward", "points"}})), ConfigError);
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"verify_below", "1.5"}})), ConfigError);
   EXPECT_THROW(p.configure(config_for(p, 1, {{"checkpoint", "/nonexistent/x.ckpt"}})),
                ConfigError);
   EXPECT_TRUE(p.traits().trainable);

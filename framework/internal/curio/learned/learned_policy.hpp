@@ -20,6 +20,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -87,6 +88,12 @@ class LearnedPolicy final : public Policy {
         {"skip_refused", ParamType::boolean, "false", false,
          "greedy play (evaluation) passes over questions the Oracle refused before on this "
          "image, in the network's order of preference (training samples and is unchanged)"},
+        {"verify_below", ParamType::number, "0", false,
+         "greedy play (evaluation): before the question about the last unknown entry (which "
+         "ends an all_known dialog), and after it under all_confirmed, ask about the visual "
+         "system's unconfirmed one-hot beliefs whose confidence is below this, least "
+         "confident first, while rounds are left (0: never; training is unchanged; "
+         "docs/learned_policy.md)"},
     };
   }
 
@@ -128,6 +135,9 @@ class LearnedPolicy final : public Policy {
     learning_rate_ = config.get_double("learning_rate");
     grad_clip_ = config.get_double("grad_clip");
     skip_refused_ = config.get_bool("skip_refused");
+    verify_below_ = config.get_double("verify_below");
+    if (!(verify_below_ >= 0 && verify_below_ <= 1))
+      throw config.error("verify_below", "must lie in [0, 1]");
     const std::string reward = config.get_string("reward");
     if (reward != "entries" && reward != "recall")
       throw config.error("reward", "expected entries or recall, got '" + reward + "'");
@@ -178,6 +188,7 @@ class LearnedPolicy final : public Policy {
   void begin_image(int num_objects, int num_concepts) override {
     finish_image();
     refused_.clear();
+    verified_.clear();
     objects_ = num_objects;
     concepts_ = num_concepts;
     image_open_ = false;  // the network starts at the first choose(), which has the boxes
@@ -195,6 +206,10 @@ class LearnedPolicy final : public Policy {
     RoundOutputs& r = net_->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
+    if (!training_ && verify_below_ > 0 && vision_to_verify(s, r, act)) {
+      r.action = act;
+      return {act.slot / concepts_, act.slot % concepts_, act.reference};
+    }
     if (!training_ && skip_refused_ && refused_.size() > 0 && unrefused_greedy(s, r, act)) {
       r.action = act;
       return {act.slot / concepts_, act.slot % concepts_, act.reference};
@@ -460,24 +475,62 @@ class LearnedPolicy final : public Policy {
       if (r.choosable[q]) slot_order_.push_back(q);
     std::stable_sort(slot_order_.begin(), slot_order_.end(),
                      [&](int x, int y) { return r.pi(x) > r.pi(y); });
-    for (const int q : slot_order_) {
-      const int target = q / concepts_, a = q % concepts_;
-      const auto take = [&](int reference) {
-        if (refused_.refused(s, QuestionChoice{target, a, reference})) return false;
-        act = {q, reference >= 0, reference};
-        return true;
-      };
-      const bool prefer_reference = objects_ > 1 && net_->forward_reference(q).p_use >= 0.5;
-      if (!prefer_reference && take(-1)) return true;
-      ref_order_.clear();
-      for (int i = 0; objects_ > 1 && i < objects_ - 1; ++i) ref_order_.push_back(i);
-      std::stable_sort(ref_order_.begin(), ref_order_.end(),
-                       [&](int x, int y) { return r.rho(x) > r.rho(y); });
-      for (const int i : ref_order_)
-        if (take(PolicyNetwork::candidate_object(i, target))) return true;
-      if (prefer_reference && take(-1)) return true;
-    }
+    for (const int q : slot_order_)
+      if (unrefused_wording(s, r, q, act)) return true;
     return false;
+  }
+
+  // Slot q worded first as the network prefers (a reference or none; references by
+  // decreasing rho), then the other ways, skipping what the Oracle refused on this image.
+  // False when every way is refused.
+  bool unrefused_wording(const RoundState& s, RoundOutputs& r, int q, RoundAction& act) {
+    const int target = q / concepts_, a = q % concepts_;
+    const auto take = [&](int reference) {
+      if (refused_.refused(s, QuestionChoice{target, a, reference})) return false;
+      act = {q, reference >= 0, reference};
+      return true;
+    };
+    const bool prefer_reference = objects_ > 1 && net_->forward_reference(q).p_use >= 0.5;
+    if (!prefer_reference && take(-1)) return true;
+    ref_order_.clear();
+    for (int i = 0; objects_ > 1 && i < objects_ - 1; ++i) ref_order_.push_back(i);
+    std::stable_sort(ref_order_.begin(), ref_order_.end(),
+                     [&](int x, int y) { return r.rho(x) > r.rho(y); });
+    for (const int i : ref_order_)
+      if (take(PolicyNetwork::candidate_object(i, target))) return true;
+    return prefer_reference && take(-1);
+  }
+
+  // verify_below: f_v's one-hot beliefs are "known" and never asked, yet some are wrong,
+  // and an all_known dialog ends at the last unknown entry with rounds to spare. While one
+  // unknown entry (or none) is left and a round can be spared for it, the least confident
+  // unconfirmed belief of f_v under verify_below is asked instead, in a wording not refused
+  // on this image.
+  bool vision_to_verify(const RoundState& s, RoundOutputs& r, RoundAction& act) {
+    if (s.visual == nullptr || s.visual->num_objects() != objects_ ||
+        s.visual->num_concepts() != concepts_)
+      return false;
+    int unknown = 0;
+    for (int k = 0; k < objects_; ++k)
+      for (int a = 0; a < concepts_; ++a) unknown += entropy_(k, a) > 0.0 ? 1 : 0;
+    const int rounds_left = s.budget - s.round + 1;  // this one included
+    if (unknown > 1 || rounds_left <= unknown) return false;
+    const GraphMemory& m = *s.memory;
+    for (;;) {
+      int best = -1;
+      double best_confidence = 2.0;
+      for (int k = 0; k < objects_; ++k)
+        for (int a = 0; a < concepts_; ++a) {
+          const int q = k * concepts_ + a;
+          if (m.source(k, a) != BeliefSource::bottom_up || verified_.count(q)) continue;
+          const double confidence = s.visual->concept_matrix(a).row(k).maxCoeff();
+          if (confidence < verify_below_ && confidence < best_confidence)
+            best = q, best_confidence = confidence;
+        }
+      if (best < 0) return false;
+      verified_.insert(best);  // asked once: an answer about another object does not repeat it
+      if (unrefused_wording(s, r, best, act)) return true;
+    }
   }
 
   // Back-propagates the open image's dialog (training) and closes it.
@@ -504,9 +557,11 @@ class LearnedPolicy final : public Policy {
   LossOptions loss_;
   double learning_rate_ = 1e-3, grad_clip_ = 5.0, grad_norm_ = 0.0;
   bool reward_per_entry_ = true, skip_refused_ = false;
+  double verify_below_ = 0.0;
   int64_t updates_ = 0;
   RefusedQuestions refused_;
   std::vector<int> slot_order_, ref_order_;
+  std::set<int> verified_;  ///< slots verify_below asked about on this image
 
   bool training_ = false, defer_ = false, image_open_ = false;
   std::string update_;  ///< the deferred episode's gradient, until take_update()
