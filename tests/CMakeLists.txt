@@ -22,6 +22,9 @@ function(curio_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LINK" ${ARGN})
   set(target curio_${name}_test)
   add_executable(${target} ${ARG_SOURCES})
+  # Apart from the tools in bin/, one level below the build root as bin/ is, so that a
+  # test's own plug-in search (its folder/../plugins) finds the build's plug-ins as a tool's.
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${target} PRIVATE curio_engine curio_learned GTest::gtest GTest::gtest_main
                                           ${ARG_LINK})
   target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/framework/src
