@@ -71,6 +71,7 @@ struct Options {
 
   // Resolved by choose_plugins (from --experiment, --policy, --vision, --param):
   PluginChoice policy_choice, vision_choice;
+  std::string policy_label, rounds_from;  ///< for the page: the slot's label, the budget's source
   std::string experiment_dataset;  ///< the first dataset the experiment evaluates
   curio::DialogEnd dialog_end = curio::DialogEnd::all_known;
   double threshold_floor = 0.9;
@@ -245,6 +246,9 @@ bool all_images_exist(const curio::Dataset& d) {
 void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, Options& opt) {
   opt.policy_choice = {opt.policy, {}};
   opt.vision_choice = {opt.vision, {}};
+  opt.rounds_from = app.count("--rounds")    ? "--rounds"
+                    : opt.experiment.empty() ? "the default of --rounds"
+                                             : "protocol.rounds of " + opt.experiment;
   if (!opt.experiment.empty()) {
     const curio::Experiment exp = curio::load_experiment(opt.experiment, {});
     std::string labels;
@@ -264,6 +268,7 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
           exp.base_dir);
     if (!exp.evaluate.empty()) opt.experiment_dataset = exp.evaluate.front();
     if (!app.count("--rounds")) opt.rounds = exp.protocol.rounds;
+    opt.policy_label = opt.policy;
     opt.dialog_end = exp.protocol.dialog_end;
     opt.threshold_floor = exp.protocol.threshold_floor;
     opt.describe_asked_concept = exp.protocol.describe_asked_concept;
@@ -367,6 +372,10 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   adopt_text(vision_given, "--vision", "vision", opt.vision_choice.name);
   adopt_params(vision_given, "vision_params", opt.vision_choice.params);
   adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.rounds);
+  // A budget other than the default came from the session's first start; the default
+  // still reads as the default, so a restart shows the page it showed before.
+  if (!app.count("--rounds") && !from_experiment && opt.rounds != Options{}.rounds)
+    opt.rounds_from = "the session file";
   adopt_number(app.count("--seed") > 0, "--seed", "seed", opt.seed);
   // The protocol an experiment brings; a session without one ran with the defaults.
   const std::string end = c.value("dialog_end", std::string("all_known"));
@@ -568,6 +577,8 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   config.threshold_floor = opt.threshold_floor;
   config.describe_asked_concept = opt.describe_asked_concept;
   config.training = opt.training;
+  config.label = opt.policy_label;
+  config.rounds_from = opt.rounds_from;
   d.live = d.make_live(resume ? &saved : nullptr, opt.session);
   // Written now, not at the first reply: an unwritable place fails before any work.
   curio::write_file_atomic(d.session_file, d.session().session_json().dump(1) + "\n");

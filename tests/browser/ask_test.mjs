@@ -103,6 +103,8 @@ try {
   page.on("pageerror", e => { failed++; console.log(`not ok - the page threw: ${e.message}`); });
   const external = [];
   page.on("request", r => { if (!r.url().startsWith("http://127.0.0.1:") && !r.url().startsWith("data:")) external.push(r.url()); });
+  const failedLoads = [];  // issue 29: no 404s (the browser's /favicon.ico was one)
+  page.on("response", r => { if (r.status() >= 400) failedLoads.push(`${r.status()} ${r.url()}`); });
 
   server = await startServer();
   await page.goto(server.url, { waitUntil: "networkidle0" });
@@ -112,6 +114,9 @@ try {
   const buttons = await page.$$eval("#choices button", bs => bs.map(b => b.dataset.choice));
   check(JSON.stringify(buttons) === JSON.stringify(first.question.choices), "one button per choice, refusals last");
   check((await page.$$(".box")).length === truth[0].objects.length, "one numbered box per object");
+  check(await page.$eval("#agent", e => e.textContent) ===
+          "asking: entropy · at most 40 questions per image, from --rounds",
+        "the page names the policy asking and where its budget comes from");
   check(await page.$eval("button[data-choice=ambiguous_question] .label", b => b.textContent) === "I can't tell which one",
         "the refusal buttons speak plainly");
 
@@ -161,6 +166,8 @@ try {
   await page.click("#undo");
   await bodyIs(page, "answers", 0);
   check(JSON.stringify(await getState(server)) === JSON.stringify(first), "Undo restores the state before the reply");
+  check((await page.$eval("#notice", e => e.textContent)).startsWith("Took back your reply to “" + first.question.text + "”"),
+        "Undo says on the page what it took back");
   check(JSON.parse(readFileSync(session, "utf8")).answers.length === 0, "Undo removes the reply from the session file");
   check(await page.$eval("#question", e => e.textContent) === first.question.text, "the page asks the question again");
 
@@ -177,8 +184,11 @@ try {
         "a finished image says so");
   await next(page, server);
 
-  check(/After image 1 the visual system (trained on|kept) \d+ labels? of \d+ objects?/.test(
-          await page.$eval("#trained", e => e.textContent)), "after Next image a line says what the visual system trained on");
+  const trainedLine = await page.$eval("#trained", e => e.textContent);
+  check(/After image 1 the visual system (trained on|kept) \d+ labels? of \d+ objects?/.test(trainedLine),
+        "after Next image a line says what the visual system trained on");
+  check(trainedLine.includes("trained on") || /so far size has \d+ of 10, color has \d+ of 40/.test(trainedLine),
+        "a visual system that did not train yet says how many labels each concept has and needs: " + trainedLine);
 
   // Image 2: three answers, then the server restarts and the page picks up where it was.
   for (let i = 0; i < 3; i++) { await answer(page, server); clicks++; }
@@ -218,6 +228,7 @@ try {
     "--schema", "clevr", "--out", path.join(scratch, "relabelled")], { stdio: "inherit" });
   check(existsSync(path.join(scratch, "relabelled", "scenes.json")), "curio-data import-boxes accepts the labels");
   check(external.length === 0, "the page loads nothing from elsewhere" + (external.length ? `: ${external}` : ""));
+  check(failedLoads.length === 0, "no request of the page failed" + (failedLoads.length ? `: ${failedLoads}` : ""));
 } catch (e) {
   failed++;
   console.log(`not ok - ${e.stack || e}`);

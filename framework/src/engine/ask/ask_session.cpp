@@ -339,6 +339,21 @@ ojson AskSession::state_json() const {
   j["done"] = done();
   j["rounds"] = config_.rounds;
   j["round"] = round();
+  {
+    ojson params = ojson::object();
+    for (const auto& [key, text] : config_.params) params[key] = text;
+    j["agent"] = {{"label", config_.label}, {"policy", config_.policy}, {"params", params},
+                  {"rounds_from", config_.rounds_from}};
+  }
+  // Labels kept per concept and how many it needs before the visual system trains it.
+  j["labels"] = ojson::array();
+  if (dialog_) {
+    const VisionUpdater& u = dialog_->vision_updater();
+    for (int a = 0; a < schema.num_concepts(); ++a)
+      j["labels"].push_back({{"concept", schema.concepts[a].name},
+                             {"have", u.labels_per_concept()[a]},
+                             {"need", u.labels_needed(a)}});
+  }
   j["answers"] = answers_.size();
   // The question whose reply POST /api/undo takes back: the last one answered, which may be
   // on an image already left (last is only the current image's).

@@ -66,13 +66,17 @@ bool VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
   request_.concept_active.assign(concepts, false);
   bool any_active = false;
   for (int a = 0; a < concepts; ++a) {
-    request_.concept_active[a] =
-        labels_per_concept_[a] >= training_.min_labels_per_state * schema_->concepts[a].size();
+    request_.concept_active[a] = labels_per_concept_[a] >= labels_needed(a);
     any_active = any_active || request_.concept_active[a];
   }
   request_.learning_rate = training_.learning_rate * std::pow(training_.lr_decay, position);
   if (any_active) call_plugin(vision_name, "train", [&] { vision.train(request_); });
   return any_active;
+}
+
+int VisionUpdater::labels_needed(int concept_index) const {
+  return training_.min_labels_per_state *
+         static_cast<int>(schema_->concepts[concept_index].size());
 }
 
 EpisodeDialog::EpisodeDialog(const AttributeSchema& schema, const Agent& agent,

@@ -53,6 +53,9 @@ struct AskConfig {
   DialogEnd dialog_end = DialogEnd::all_known;  ///< an experiment's protocol.dialog_end
   bool describe_asked_concept = false;  ///< an experiment's protocol.describe_asked_concept
   VisionTraining training;         ///< the paper's schedule (experiment.hpp defaults)
+  // Shown on the page only, never written to the session file (its bytes stay as they were).
+  std::string label;        ///< the experiment's label of the policy slot; "" without one
+  std::string rounds_from;  ///< where `rounds` came from: "--rounds", an experiment, ...
 };
 
 /// One reply the person gave.

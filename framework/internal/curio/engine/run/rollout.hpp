@@ -88,6 +88,10 @@ class VisionUpdater {
   /// rate of image `position` (0-based). Returns whether it trained (curio-ask says so).
   bool after_image(const ImageRef& image, const GraphMemory& memory, int position,
                    VisualSystem& vision, const std::string& vision_name);
+  /// Labels kept so far per concept, and how many a concept needs before it trains
+  /// (min_labels_per_state x its states): what curio-ask shows before the first training.
+  const std::vector<int>& labels_per_concept() const { return labels_per_concept_; }
+  int labels_needed(int concept_index) const;
 
  private:
   const AttributeSchema* schema_;
@@ -162,6 +166,7 @@ class EpisodeDialog {
   const Question* last_question() const { return last_question_; }
   const Answer* last_answer() const { return last_answer_; }
   const Agent& agent() const { return agent_; }
+  const VisionUpdater& vision_updater() const { return updater_; }
 
  private:
   const Question& compose(const QuestionChoice& choice);
