@@ -83,23 +83,44 @@ bool is_loopback(const std::string& host) {
   return host == "127.0.0.1" || host == "localhost" || host == "::1" || host == "[::1]";
 }
 
+/// The lock file of the running session, for the signal thread to remove when it ends the
+/// process before the lock's destructor runs (still loading). Set once, read there only.
+std::string g_lock_file;              // written once, before g_lock_ready is set
+std::atomic<bool> g_lock_ready{false};
+
 /// One process per session file: a second curio-ask on it would overwrite the first's
-/// replies. flock() is released by the kernel when the process dies, even by kill -9.
+/// replies. flock() is released by the kernel when the process dies, even by kill -9; the
+/// file itself is removed when curio-ask ends (Ctrl-C included), so none is left behind.
 class SessionLock {
  public:
   explicit SessionLock(const std::string& session) : path_(session + ".lock") {
     const fs::path parent = fs::path(path_).parent_path();
     if (!parent.empty()) fs::create_directories(parent);
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw curio::Error("cannot create '" + path_ + "': " + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    // A holder removes the file before it lets go: a starter that locked the file just
+    // removed holds a lock nobody sees, so it checks that the name is still its file.
+    for (int attempt = 0;; ++attempt) {
+      fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd_ < 0)
+        throw curio::Error("cannot create '" + path_ + "': " + std::strerror(errno));
+      if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+        ::close(fd_);
+        throw curio::Error("session '" + session + "' is in use by another curio-ask (" + path_ +
+                           " is locked); stop it first, or pass another --session");
+      }
+      struct stat held {}, named {};
+      if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
+          held.st_dev == named.st_dev && held.st_ino == named.st_ino)
+        break;
       ::close(fd_);
-      throw curio::Error("session '" + session + "' is in use by another curio-ask (" + path_ +
-                         " is locked); stop it first, or pass another --session");
+      if (attempt == 20) throw curio::Error("cannot lock '" + path_ + "': it keeps being replaced");
     }
+    g_lock_file = path_;
+    g_lock_ready = true;
   }
-  ~SessionLock() { ::close(fd_); }
+  ~SessionLock() {
+    ::unlink(path_.c_str());  // while still holding it: see the constructor
+    ::close(fd_);
+  }
   SessionLock(const SessionLock&) = delete;
   SessionLock& operator=(const SessionLock&) = delete;
 
@@ -1066,7 +1087,8 @@ class WebFront {
 
 int run_web(Dialog& d, const Options& opt) { return WebFront(d, opt).run(); }
 
-/// SIGINT and SIGTERM stop the server between requests. They are taken by a thread with
+/// SIGINT and SIGTERM stop the server between requests (in the terminal, or still loading,
+/// they end the process at once: every save is atomic). They are taken by a thread with
 /// sigwait (blocked everywhere else), because stopping the server is not async-signal-safe.
 void handle_stop_signals() {
   // A browser that goes away mid-response must not end the process.
@@ -1082,7 +1104,10 @@ void handle_stop_signals() {
     if (httplib::Server* s = g_server.load()) {
       s->stop();
     } else {
-      std::_Exit(128 + sig);  // still loading: every save is atomic, nothing to finish
+      // Still loading: every save is atomic, nothing to finish. (A plain thread, not a
+      // signal handler: unlink is safe here.)
+      if (g_lock_ready) ::unlink(g_lock_file.c_str());
+      std::_Exit(128 + sig);
     }
   }).detach();
 }
@@ -1149,7 +1174,7 @@ int main(int argc, char** argv) {
       throw curio::Error("--host " + opt.host + " lets other machines in: pass --token T as well "
                          "(every request must then carry it)");
     if (opt.port < 0 || opt.port > 65535) throw curio::Error("--port must be 0..65535");
-    if (!opt.tty) handle_stop_signals();
+    handle_stop_signals();
     // The real file, not the name it was given: the same session through a symlink is the
     // same session (one lock), and its atomic rewrites replace the file, not the link.
     opt.session = resolved(opt.session).string();

@@ -459,7 +459,10 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
     EXPECT_NE(second.output().find("is in use by another curio-ask"), std::string::npos) << second.output();
     const json state = http(server.port(), "GET", "/api/state").parsed();
     answer_truthfully(server.port(), state);
+    EXPECT_TRUE(fs::exists(dir() / "session.json.lock"));
   }
+  // Issue 29: stopped (SIGTERM, as Ctrl-C), it leaves no lock file behind.
+  EXPECT_FALSE(fs::exists(dir() / "session.json.lock"));
   std::vector<std::string> other = base_args(session);
   other.insert(other.end(), {"--policy", "random"});
   AskProcess refused(other, dir(), "refused");
