@@ -71,6 +71,28 @@ try {
   check(table && table.reference[0] === "paper" && table.reference[1] === "12.5",
         "the reference row sits under Random with its numbers");
   check(!(await page.$("pre")), "no Markdown in a <pre> block");
+  // Issue 29: the table scrolls in its own box with the policy column fixed, so the page
+  // never grows sideways (Table 1's nine policies over three splits are 1398 px wide).
+  await page.setViewport({ width: 420, height: 1000 });
+  const scroll = await page.evaluate(() => {
+    const wrap = document.querySelector(".tablewrap");
+    const first = () => document.querySelector("table.results tbody th").getBoundingClientRect().left;
+    const before = first();
+    wrap.scrollLeft = wrap.scrollWidth;
+    return { page: wrap.getBoundingClientRect().right <= window.innerWidth,
+             scrolls: wrap.scrollWidth > wrap.clientWidth && wrap.scrollLeft > 0,
+             fixed: Math.abs(first() - before) < 1 };
+  });
+  check(scroll.page, "at 420 px the table's box is no wider than the window");
+  check(scroll.scrolls && scroll.fixed, "the table scrolls inside its box and its policy column stays");
+  await page.setViewport({ width: 1280, height: 1000 });
+  check(await page.evaluate(() => document.documentElement.scrollWidth <= window.innerWidth),
+        "at 1280 px the page is no wider than the window");
+  const viewerNote = await page.$eval("#dialogs + p.note", p => p.textContent);
+  check(viewerNote.includes("orange") && viewerNote.includes("dark red") && viewerNote.includes("yellow"),
+        "the viewer's note explains every colour it uses");
+  check((await page.$eval("#travels", p => p.textContent)).includes("copy the folder whole"),
+        "the page says its folder travels with it");
   const figures = await page.evaluate(() => Array.from(document.querySelectorAll("figure")).map(f => ({
     caption: f.querySelector("figcaption")?.textContent ?? "", loaded: f.querySelector("img").naturalWidth > 0 })));
   check(figures.length === 8, `8 figures (got ${figures.length})`);
@@ -119,6 +141,14 @@ try {
   await page.goto("file://" + path.join(moved, "report.html"), { waitUntil: "load" });
   const href = await page.$eval(".dialog svg image", i => i.getAttribute("href"));
   check(await loads(href) > 0, "a moved report still shows its images");
+  // report.html alone: its figures say what is missing and why.
+  const alone = path.join(scratch, "alone");
+  mkdirSync(alone);
+  cpSync(path.join(moved, "report.html"), path.join(alone, "report.html"));
+  await page.goto("file://" + path.join(alone, "report.html"), { waitUntil: "load" });
+  const alts = await page.$$eval("figure img", is => is.map(i => i.alt));
+  check(alts.length > 0 && alts.every(a => a.startsWith("missing: ") && a.includes("copy the folder whole")),
+        "report.html copied alone says its plots are missing and why");
 } finally {
   await browser.close();
 }

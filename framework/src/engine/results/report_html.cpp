@@ -39,7 +39,9 @@ std::vector<std::string> metric_names(const std::vector<int>& recall_at) {
 
 // The two header rows: the splits, then their metrics.
 std::string table_head(const std::vector<std::string>& datasets, const std::vector<std::string>& metrics) {
-  std::string h = "<table class=\"results\">\n<thead><tr><th rowspan=\"2\">policy</th>";
+  // In a box of its own that scrolls sideways, its policy column fixed: nine policies over
+  // three splits are wider than a 1280 px window.
+  std::string h = "<div class=\"tablewrap\"><table class=\"results\">\n<thead><tr><th rowspan=\"2\">policy</th>";
   for (const auto& d : datasets)
     h += "<th colspan=\"" + std::to_string(metrics.size()) + "\">" + escape(d) + "</th>";
   h += "</tr>\n<tr>";
@@ -131,7 +133,7 @@ std::string bound_rows(const std::vector<SummaryEntry>& entries,
 // The note under the table: what the numbers are, and only the marks the table uses.
 std::string table_note(bool bounded, bool marked, const Reference* reference) {
   std::string h =
-      "</tbody></table>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
+      "</tbody></table></div>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
       "area under recall over rounds 0..T, in [0, 1]; mean &plusmn; 95% CI over folds. Bold: the "
       "best of each column.";
   if (bounded)
@@ -190,15 +192,21 @@ std::string results_table(const std::vector<SummaryEntry>& entries,
 
 std::string figure(const std::string& svg_file, const std::string& caption) {
   // No width: a chart with long labels is wider than 640 (its plot area is not narrower).
+  // A report copied without its folder shows why its plots are missing, not a blank box.
   return "<figure><img src=\"" + escape(svg_file) + "\" alt=\"" + escape(caption) +
-         "\"><figcaption>" + escape(caption) + "</figcaption></figure>\n";
+         "\" onerror=\"this.alt='missing: '+this.getAttribute('src')+' (report.html reads the "
+         "files of its folder: copy the folder whole)'\"><figcaption>" + escape(caption) +
+         "</figcaption></figure>\n";
 }
 
 // The dialog viewer's page text, in the order it appears; dialog_viewer puts the limit
 // note and the data between the pieces. Raw literals, so that the script reads as script.
 constexpr const char* kViewerIntro = R"HTML(<h2 id="dialogs">Dialogs</h2>
 <p class="note">Pick a policy (and a second one to compare), a split, a fold and an image.
-Click a round to see its question on the image: red is the target, blue the reference.
+Click a round to see its question on the image: red is the target, blue the reference,
+yellow every other object. In the list of rounds the one shown is highlighted in yellow, a
+question the Oracle refused as ambiguous is orange and one it refused as invalid (no such
+object) is dark red.
 A valid answer sets the entry shown (one-hop answers may also confirm the reference's
 attributes, not listed here). Recall is the share of (object, attribute) entries the agent
 holds correctly after the round.</p>
@@ -320,7 +328,11 @@ std::string page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>curio: " +
          escape(title) + "</title>\n<style>\n"
          "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}\n"
-         "table.results{border-collapse:collapse;margin:1em 0}\n"
+         ".tablewrap{overflow-x:auto;max-width:100%;margin:1em 0}\n"
+         "table.results{border-collapse:collapse}\n"
+         "table.results tbody th,table.results tr.reference td:first-child,"
+         "table.results thead tr:first-child th:first-child{position:sticky;left:0;z-index:1}\n"
+         "table.results tr.reference td:first-child{background:#fff}\n"
          "table.results th,table.results td{border:1px solid #ccc;padding:4px 8px;text-align:right;white-space:nowrap}\n"
          "table.results th{background:#f4f4f4}\ntable.results tbody th{text-align:left}\n"
          "tr.reference td{color:#777;font-size:90%}\n.ci{color:#888;font-size:80%}\n"
@@ -336,7 +348,10 @@ std::string page(const std::string& title, const std::string& body) {
          "ol.rounds{font-size:90%;max-height:24em;overflow:auto}ol.rounds li{cursor:pointer}\n"
          "ol.rounds li.ambiguous_question{color:#a60}ol.rounds li.invalid_question{color:#b00}\n"
          "ol.rounds li.current{background:#fff3b0}\n"
-         "</style></head><body>\n<h1>" + escape(title) + "</h1>\n" + body + "</body></html>\n";
+         "</style></head><body>\n<h1>" + escape(title) + "</h1>\n"
+         "<p class=\"note\" id=\"travels\">This page shows the plots and images of its folder: "
+         "to move or share it, copy the folder whole, not report.html alone.</p>\n" +
+         body + "</body></html>\n";
 }
 
 }  // namespace curio::report_html
