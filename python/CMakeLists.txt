@@ -17,3 +17,13 @@ foreach(source ${curio_python_sources})
   get_filename_component(name ${source} NAME)
   configure_file(${source} ${CMAKE_BINARY_DIR}/python/curio/${name} COPYONLY)
 endforeach()
+
+# Installed where that python3 looks under the prefix (Debian's python3 reads
+# <prefix>/lib/python3.X/dist-packages for /usr/local and /usr); for another prefix,
+# PYTHONPATH=<prefix>/<CURIO_INSTALL_PYTHON_DIR> (docs/python.md). The installed module finds
+# the installed plug-ins from where it lies.
+set(CURIO_INSTALL_PYTHON_DIR
+    "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "where cmake --install puts the curio Python package, under the prefix")
+install(TARGETS curio_python LIBRARY DESTINATION ${CURIO_INSTALL_PYTHON_DIR}/curio)
+install(FILES ${curio_python_sources} DESTINATION ${CURIO_INSTALL_PYTHON_DIR}/curio)

@@ -301,8 +301,10 @@ void default_plugin_path() {
   if (const char* p = std::getenv("CURIO_PLUGIN_PATH"); p && *p) return;
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&default_plugin_path), &info) == 0 || info.dli_fname == nullptr) return;
-  const fs::path here = fs::path(info.dli_fname).parent_path();  // <build>/python/curio
-  for (const fs::path& d : {here / ".." / ".." / "plugins", here / "plugins"})
+  // <build>/python/curio, or <prefix>/lib/python3.X/dist-packages/curio when installed.
+  const fs::path here = fs::path(info.dli_fname).parent_path();
+  for (const fs::path& d : {here / ".." / ".." / "plugins", here / "plugins",
+                            here / ".." / ".." / ".." / "curio" / "plugins"})
     if (fs::is_directory(d)) {
       ::setenv("CURIO_PLUGIN_PATH", fs::weakly_canonical(d).c_str(), 0);
       return;

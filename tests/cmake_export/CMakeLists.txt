@@ -8,5 +8,7 @@ add_test(NAME cmake_export.out_of_tree_plugins
            -DPROJECT_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
            -DEXAMPLE_DIR=${PROJECT_SOURCE_DIR}/examples/first_baseline
            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
+           "-DPYTHON=$<$<BOOL:${CURIO_PYTHON}>:${Python3_EXECUTABLE}>"
+           -DPYTHON_DIR=${CURIO_INSTALL_PYTHON_DIR}
            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_export_test.cmake)
 set_tests_properties(cmake_export.out_of_tree_plugins PROPERTIES TIMEOUT 600)

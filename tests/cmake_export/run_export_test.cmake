@@ -23,6 +23,38 @@ foreach(f bin/curio-run include/curio/plugin.hpp lib/cmake/curio/curioConfig.cma
     message(FATAL_ERROR "install is missing ${f}")
   endif()
 endforeach()
+# The Python package, imported from the install (not the build) by a python3 started
+# elsewhere, runs an experiment with the installed plug-ins.
+if(PYTHON)
+  if(NOT EXISTS ${prefix}/${PYTHON_DIR}/curio/__init__.py)
+    message(FATAL_ERROR "install is missing the curio Python package (${PYTHON_DIR}/curio)")
+  endif()
+  file(MAKE_DIRECTORY ${WORK_DIR}/python)
+  file(WRITE ${WORK_DIR}/python/check.py "import os, sys
+import curio
+here = os.path.realpath(curio.__file__)
+assert here.startswith(os.path.realpath(sys.argv[1])), here
+exp = os.path.join(sys.argv[1], 'share/curio/experiments/quick.yaml')
+r = curio.run(exp, ['output_dir=' + sys.argv[2], 'protocol.folds=1', 'protocol.images_per_fold=2',
+                    'protocol.rounds=3', 'protocol.recall_at=[1, 3]',
+                    'datasets.standard_test.generate.count=2',
+                    'datasets.standard_test.generate.width=96',
+                    'datasets.standard_test.generate.height=64',
+                    'policies=[{label: Random, type: random}]'], progress=False)
+assert r.failed == 0, r.failed
+print('imported from', here)
+")
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_DIR}
+                          CURIO_CACHE_DIR=${WORK_DIR}/cache
+                          ${PYTHON} ${WORK_DIR}/python/check.py ${prefix} ${WORK_DIR}/python/out
+                  WORKING_DIRECTORY ${WORK_DIR}/python RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                  ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "the installed curio Python package does not run:\n${out}\n${err}")
+  endif()
+  message(STATUS "${out}")
+endif()
+
 foreach(private engine core render learned)
   if(EXISTS ${prefix}/include/curio/${private})
     message(FATAL_ERROR "${private} headers must not be installed: their library is not exported")
