@@ -20,12 +20,19 @@ observation is a dict of NumPy arrays (the round state a Python policy sees), th
 """
 import csv
 import json
+import math
 import os
 import re
 
 import numpy as np
 
-from ._curio import Env, Error, __version__, load_experiment, run_experiment
+from ._curio import Env as _EngineEnv
+from ._curio import Error, __version__, load_experiment, run_experiment
+
+try:  # Gymnasium is optional (not a Debian package): with it, Env is a gymnasium.Env.
+    import gymnasium as _gym
+except ImportError:
+    _gym = None
 
 __all__ = ["Env", "Error", "Results", "load_experiment", "read_results", "run", "run_experiment"]
 
@@ -51,6 +58,111 @@ def _in_python_words(message):
                           ("--threads", "threads="), ("--set", "overrides")):
         message = re.sub(re.escape(flag) + r"(?![\w-])", keyword, message)
     return message.replace("curio-run", "curio.run")
+
+
+def _space_description(obs):
+    """The observation and action spaces of the image `obs` belongs to, as plain data: for
+    each array its shape, dtype and bounds (K objects, C concepts, S the most states)."""
+    k, c = obs["num_objects"], obs["num_concepts"]
+    s = int(obs["beliefs"].shape[2]) if obs["beliefs"].ndim == 3 else 0
+    observation = {
+        "beliefs": {"shape": (k, c, s), "dtype": "float64", "low": 0.0, "high": 1.0},
+        "visual": {"shape": (k, c, s), "dtype": "float64", "low": 0.0, "high": 1.0},
+        # nats: at most log S, a uniform belief over the most states (plus rounding)
+        "entropy": {"shape": (k, c), "dtype": "float64", "low": 0.0,
+                    "high": math.log(max(s, 1)) + 1e-9},
+        "source": {"shape": (k, c), "dtype": "int8", "low": 0, "high": 2},
+        "known": {"shape": (k, c), "dtype": "int32", "low": -1, "high": max(s - 1, 0)},
+        "boxes": {"shape": (k, 4), "dtype": "float64", "low": 0.0, "high": float("inf")},
+        "num_states": {"shape": (c,), "dtype": "int32", "low": 1, "high": max(s, 1)},
+        "refused": {"shape": (None, 3), "dtype": "int32", "low": -1, "high": max(k - 1, 0)},
+        "round": {"shape": (), "dtype": "int64", "low": 1, "high": obs["budget"]},
+        "budget": {"shape": (), "dtype": "int64", "low": 1, "high": obs["budget"]},
+        "num_objects": {"shape": (), "dtype": "int64", "low": k, "high": k},
+        "num_concepts": {"shape": (), "dtype": "int64", "low": c, "high": c},
+    }
+    # (target, concept, reference): reference K stands for "none" (a zero-hop question).
+    action = {"nvec": (k, c, k + 1), "reference_none": k}
+    return observation, action
+
+
+def _gym_spaces(observation, action):
+    spaces = _gym.spaces
+    out = {}
+    for name, d in observation.items():
+        if name == "refused":
+            out[name] = spaces.Sequence(spaces.Box(d["low"], d["high"], (3,), np.int32))
+        else:
+            out[name] = spaces.Box(d["low"], d["high"], d["shape"], np.dtype(d["dtype"]))
+    return spaces.Dict(out), spaces.MultiDiscrete(action["nvec"])
+
+
+class Env(_gym.Env if _gym else object):
+    """One fold's episode of an experiment, driven round by round (docs/python.md).
+
+    reset() / step() follow Gymnasium's protocol; with Gymnasium installed this is a
+    gymnasium.Env. The object count K changes from image to image, so `observation_space`
+    and `action_space` describe the current image (info["space_changed"] is True on the
+    step that begins a new image), and info["action_mask"] is the legal (target, concept,
+    reference) choices as a K x C x (K + 1) boolean array, reference K meaning none.
+    Without Gymnasium the spaces are plain dicts of shapes, dtypes and bounds."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, file, overrides=(), dataset="", fold=0, replicate=0):
+        self._engine = _EngineEnv(os.fspath(file), list(overrides), dataset, fold, replicate)
+        self.observation_space = None
+        self.action_space = None
+        self._objects = None
+
+    def __getattr__(self, name):  # num_images, rounds, seed, dataset, concepts
+        if name == "_engine":
+            raise AttributeError(name)
+        return getattr(self._engine, name)
+
+    def _describe(self, obs, info):
+        if obs is None:
+            return
+        changed = obs["num_objects"] != self._objects
+        if changed:
+            observation, action = _space_description(obs)
+            if _gym:
+                self.observation_space, self.action_space = _gym_spaces(observation, action)
+            else:
+                self.observation_space, self.action_space = observation, action
+            self._objects = obs["num_objects"]
+        info["space_changed"] = changed
+        info["action_mask"] = self.action_mask(obs)
+
+    @staticmethod
+    def action_mask(obs):
+        """The legal choices of `obs`'s round: mask[target, concept, reference] with
+        reference K for none; a question about an object relative to itself is illegal."""
+        k, c = obs["num_objects"], obs["num_concepts"]
+        mask = np.ones((k, c, k + 1), dtype=bool)
+        for t in range(k):
+            mask[t, :, t] = False
+        return mask
+
+    def reset(self, *, seed=None, options=None):
+        obs, info = self._engine.reset(seed=seed, options=options)
+        self._objects = None
+        self._describe(obs, info)
+        return obs, info
+
+    def step(self, action):
+        # A MultiDiscrete action names "no reference" as K; the engine takes None for it.
+        if (not isinstance(action, (str, bytes)) and hasattr(action, "__len__")
+                and len(action) == 3 and self._objects is not None):
+            ref = action[2]
+            if ref is not None and isinstance(ref, (int, np.integer)) and int(ref) == self._objects:
+                action = (action[0], action[1], None)
+        obs, reward, terminated, truncated, info = self._engine.step(action)
+        self._describe(obs, info)
+        return obs, reward, terminated, truncated, info
+
+    def close(self):
+        self._engine.close()
 
 
 def label_directory(label):

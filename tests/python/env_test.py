@@ -117,6 +117,50 @@ policies:
         self.assertIn("force=True", str(e.exception))
         self.assertNotIn("--force", str(e.exception))
 
+    def test_spaces_and_action_mask_describe_each_image(self):
+        # Issue 29: the spaces of the current image (K changes per image), and the mask of
+        # legal (target, concept, reference) choices with reference K for none.
+        env = curio.Env(self.file, fold=0)
+        obs, info = env.reset()
+        k, c = obs["num_objects"], obs["num_concepts"]
+        self.assertTrue(info["space_changed"])
+        self.assertEqual(tuple(env.action_space["nvec"]), (k, c, k + 1))
+        self.assertEqual(env.observation_space["beliefs"]["shape"], obs["beliefs"].shape)
+        self.assertEqual(env.observation_space["known"]["shape"], obs["known"].shape)
+        mask = info["action_mask"]
+        self.assertEqual(mask.shape, (k, c, k + 1))
+        self.assertFalse(mask[0, 0, 0])       # about object 0 relative to itself
+        self.assertTrue(mask[0, 0, k])        # zero-hop
+        self.assertEqual(int(mask.sum()), k * c * k)
+        # reference K (MultiDiscrete's "none") is the zero-hop question (target, concept, None).
+        _, _, _, _, a = env.step(np.array([0, 0, k]))
+        env.close()
+        other = curio.Env(self.file, fold=0)
+        other.reset()
+        _, _, _, _, b = other.step((0, 0, None))
+        other.close()
+        self.assertEqual(a["question"], b["question"])
+
+    def test_with_gymnasium_it_is_a_gymnasium_env(self):
+        # Gymnasium is not packaged: a stand-in with its API (tests/python/fake_gymnasium).
+        fake = os.path.join(SOURCE, "tests", "python", "fake_gymnasium")
+        code = f"""
+import curio, gymnasium
+env = curio.Env({self.file!r}, fold=1)
+assert isinstance(env, gymnasium.Env)
+obs, info = env.reset()
+k, c = obs["num_objects"], obs["num_concepts"]
+assert isinstance(env.action_space, gymnasium.spaces.MultiDiscrete)
+assert list(env.action_space.nvec) == [k, c, k + 1], env.action_space.nvec
+assert isinstance(env.observation_space, gymnasium.spaces.Dict)
+for name in ("beliefs", "entropy", "known", "source", "visual", "boxes", "num_states"):
+    assert env.observation_space.spaces[name].contains(obs[name]), name
+print("ok")
+"""
+        r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env={**os.environ, "PYTHONPATH": fake + os.pathsep + os.environ["PYTHONPATH"]})
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+
     def test_errors_are_curio_errors(self):
         with self.assertRaises(curio.Error):
             curio.load_experiment(os.path.join(self.root, "missing.yaml"))
