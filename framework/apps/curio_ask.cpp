@@ -393,10 +393,6 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   adopt_text(vision_given, "--vision", "vision", opt.vision_choice.name);
   adopt_params(vision_given, "vision_params", opt.vision_choice.params);
   adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.rounds);
-  // A budget other than the default came from the session's first start; the default
-  // still reads as the default, so a restart shows the page it showed before.
-  if (!app.count("--rounds") && !from_experiment && opt.rounds != Options{}.rounds)
-    opt.rounds_from = "the session file";
   adopt_number(app.count("--seed") > 0, "--seed", "seed", opt.seed);
   // The protocol an experiment brings; a session without one ran with the defaults.
   const std::string end = c.value("dialog_end", std::string("all_known"));
@@ -576,6 +572,10 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
       throw curio::Error(opt.session + ": not valid JSON (" + e.what() + ")");
     }
     adopt_session_config(saved, opt.session, d.data, app, opt);
+    // A budget other than the default came from the session's first start; the default
+    // still reads as the default, so a restart shows the page it showed before.
+    if (!app.count("--rounds") && opt.experiment.empty() && opt.rounds != Options{}.rounds)
+      opt.rounds_from = "the session file";
   }
   if (opt.vision_choice.name.empty())
     opt.vision_choice.name = all_images_exist(d.data) ? "clevr_features" : "blind";

@@ -233,6 +233,16 @@ TEST_F(ExperimentTest, APathTooLongForTheFileSystemIsAnErrorAtItsKey) {
   EXPECT_NE(reference_error.find("File name too long"), std::string::npos) << reference_error;
 }
 
+// Issue 29: a flow value given with --set has marks that are columns of the option, not
+// lines of the file: an error about it names the option ("exp.yaml:1:56" misled).
+TEST_F(ExperimentTest, AnErrorInASetValueNamesTheSetNotTheFile) {
+  const std::string f = write("e.yaml", kValid);
+  const std::string option = "protocol={folds: two, images_per_fold: 3}";
+  const std::string e = error_of(f, {option});
+  EXPECT_EQ(e.rfind("--set " + option + ": ", 0), 0u) << e;
+  EXPECT_EQ(e.find(f), std::string::npos) << e;
+}
+
 TEST_F(ExperimentTest, DatasetNeedsPathOrGenerate) {
   std::string text = kValid;
   text.replace(text.find("{path: data/toy}"), 16, "{schema: standard}");

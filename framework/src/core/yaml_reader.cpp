@@ -6,8 +6,10 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -165,7 +167,57 @@ YAML::Node load_yaml_file(const std::string& path) {
   return load_yaml_string(buffer.str(), path);
 }
 
+namespace {
+
+// Nodes of --set values: (node, option). Bounded, so that a long-lived process (curio.Env,
+// the fuzzers) does not grow it without end; an error names its option while it is kept.
+struct CommandLineNodes {
+  std::mutex mu;
+  std::deque<std::pair<YAML::Node, std::string>> nodes;
+};
+CommandLineNodes& command_line_nodes() {
+  static CommandLineNodes n;
+  return n;
+}
+constexpr size_t kMaxCommandLineNodes = 4096;
+
+void collect_nodes(const YAML::Node& node, std::vector<YAML::Node>& out) {
+  out.push_back(node);
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      out.push_back(kv.first);
+      collect_nodes(kv.second, out);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) collect_nodes(item, out);
+  }
+}
+
+// The option a node came from, or "".
+std::string command_line_option(const YAML::Node& node) {
+  if (!node.IsDefined()) return "";
+  CommandLineNodes& n = command_line_nodes();
+  std::lock_guard<std::mutex> lock(n.mu);
+  for (auto it = n.nodes.rbegin(); it != n.nodes.rend(); ++it)
+    if (it->first.is(node)) return it->second;
+  return "";
+}
+
+}  // namespace
+
+void note_command_line_nodes(const YAML::Node& value, const std::string& option) {
+  std::vector<YAML::Node> all;
+  collect_nodes(value, all);
+  CommandLineNodes& n = command_line_nodes();
+  std::lock_guard<std::mutex> lock(n.mu);
+  for (const YAML::Node& node : all) {
+    n.nodes.emplace_back(node, option);
+    if (n.nodes.size() > kMaxCommandLineNodes) n.nodes.pop_front();
+  }
+}
+
 std::string yaml_where(const std::string& file, const YAML::Node& node) {
+  if (const std::string option = command_line_option(node); !option.empty()) return option;
   if (!node.IsDefined() || node.Mark().is_null()) return file;
   return file + ":" + std::to_string(node.Mark().line + 1) + ":" +
          std::to_string(node.Mark().column + 1);
@@ -173,6 +225,8 @@ std::string yaml_where(const std::string& file, const YAML::Node& node) {
 
 ConfigError yaml_error(const std::string& file, const YAML::Node& node,
                        const std::string& message) {
+  if (const std::string option = command_line_option(node); !option.empty())
+    return ConfigError(option, 0, 0, message);
   if (!node.IsDefined() || node.Mark().is_null()) return ConfigError(file, 0, 0, message);
   return ConfigError(file, node.Mark().line + 1, node.Mark().column + 1, message);
 }

@@ -16,10 +16,17 @@ YAML::Node load_yaml_file(const std::string& path);
 /// Parses YAML text; `source_name` stands in for the file name in messages.
 YAML::Node load_yaml_string(const std::string& text, const std::string& source_name);
 
-/// "file:line:column" (1-based) of a node, or just the file when the node has no mark.
+/// "file:line:column" (1-based) of a node, or just the file when the node has no mark. A
+/// node given on the command line (note_command_line_nodes) is "--set OPTION" instead: its
+/// marks are columns of the option's text, not of the file.
 std::string yaml_where(const std::string& file, const YAML::Node& node);
 ConfigError yaml_error(const std::string& file, const YAML::Node& node,
                        const std::string& message);
+
+/// Records `value` and every node under it as given by the command-line option `option`
+/// (e.g. "--set policies=[...]"), so that errors about them name the option. The most
+/// recent 4096 nodes are kept.
+void note_command_line_nodes(const YAML::Node& value, const std::string& option);
 
 /// The YAML type of a node in words ("a mapping", "a list", "'abc'", "nothing").
 std::string yaml_describe(const YAML::Node& node);

@@ -142,10 +142,13 @@ void apply_override(YAML::Node& root, const std::string& option) {
   YAML::Node value;
   // Lists and mappings are written in YAML flow style; a plain scalar stays a string node
   // without a file mark, so errors about it name the option instead of a line.
-  if (!text.empty() && (text.front() == '[' || text.front() == '{'))
+  if (!text.empty() && (text.front() == '[' || text.front() == '{')) {
     value = load_yaml_string(text, "--set " + option);
-  else
+    // Its marks are columns of the option, not lines of the file: errors name the option.
+    note_command_line_nodes(value, "--set " + option);
+  } else {
     value = YAML::Node(text);
+  }
   check_override_type(option, parts, value);
   // yaml-cpp's operator[] on a non-const node creates missing maps, which we want: the
   // validator then reports unknown keys against the known ones.
