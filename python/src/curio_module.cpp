@@ -8,7 +8,9 @@
 // re-implemented here and an episode driven through Env is exactly the one curio-run plays
 // for the same seed and choices.
 #include <dlfcn.h>
+#include <signal.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -281,6 +283,12 @@ py::dict describe(const curio::Experiment& e) {
   return d;
 }
 
+// Ctrl-C during curio.run: Python's own handler only sets a flag that nothing reads while
+// the engine works, so the run would go on to its end. For the call's length SIGINT sets
+// this instead: no fold starts after it, and the call raises KeyboardInterrupt.
+std::atomic<bool> g_stop_run{false};
+extern "C" void stop_run_on_sigint(int) { g_stop_run = true; }
+
 int run(const std::string& file, const std::vector<std::string>& overrides, int threads,
         bool progress, bool force, bool resume) {
   const curio::Experiment e = curio::load_experiment(file, overrides);
@@ -290,9 +298,29 @@ int run(const std::string& file, const std::vector<std::string>& overrides, int 
   options.progress = progress;
   options.force = force;
   options.resume = resume;
-  // The folds run on the engine's threads; Python policies take the GIL per call.
-  py::gil_scoped_release release;
-  return e.sweep.present ? curio::run_sweep(file, overrides, options) : curio::run_experiment(e, options);
+  options.stop = &g_stop_run;
+  g_stop_run = false;
+  struct sigaction mine {}, previous {};
+  mine.sa_handler = stop_run_on_sigint;
+  sigemptyset(&mine.sa_mask);
+  ::sigaction(SIGINT, &mine, &previous);
+  struct Restore {
+    struct sigaction* previous;
+    ~Restore() { ::sigaction(SIGINT, previous, nullptr); }
+  } restore{&previous};
+  try {
+    // The folds run on the engine's threads; Python policies take the GIL per call.
+    py::gil_scoped_release release;
+    return e.sweep.present ? curio::run_sweep(file, overrides, options)
+                           : curio::run_experiment(e, options);
+  } catch (const curio::RunInterrupted& stopped) {
+    std::string message = stopped.what();
+    const std::string flag = "--resume";
+    if (const size_t at = message.find(flag); at != std::string::npos)
+      message.replace(at, flag.size(), "curio.run(..., resume=True)");
+    PyErr_SetString(PyExc_KeyboardInterrupt, message.c_str());
+    throw py::error_already_set();
+  }
 }
 
 // Where this module's build or install keeps the plug-ins: the tools find them beside

@@ -161,6 +161,38 @@ print("ok")
                            env={**os.environ, "PYTHONPATH": fake + os.pathsep + os.environ["PYTHONPATH"]})
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
 
+    def test_ctrl_c_stops_curio_run_and_resume_finishes_it(self):
+        # Issue 30: SIGINT during curio.run stops it after the running fold (it used to run
+        # on to the end); what is written is whole, and resume=True writes the rest.
+        import signal
+        import threading
+        slow = ["policies=[{label: Slow, type: python, params: {file: " +
+                os.path.join(POLICIES, "slow.py") + ", class: Slow}}]",
+                "protocol.folds=4", "protocol.images_per_fold=2"]
+        out = os.path.join(self.root, "interrupted")
+        timer = threading.Timer(0.8, lambda: os.kill(os.getpid(), signal.SIGINT))
+        timer.start()
+        try:
+            with self.assertRaisesRegex(KeyboardInterrupt, r"resume=True"):
+                curio.run(self.file, slow + [f"output_dir={out}"], threads=1, progress=False)
+        finally:
+            timer.cancel()
+        folder = os.path.join(out, "env", "slow", "tiny")
+        written = [f for f in os.listdir(folder) if f.endswith(".csv") and "_" not in f[5:]]
+        self.assertLess(len(written), 4, written)
+        # Python's own Ctrl-C handling is back after the call.
+        self.assertIs(signal.getsignal(signal.SIGINT), signal.default_int_handler)
+        resumed = curio.run(self.file, slow + [f"output_dir={out}"], threads=1, progress=False,
+                            resume=True)
+        self.assertEqual(resumed.failed, 0)
+        whole = curio.run(self.file, slow + [f"output_dir={self.root}/uninterrupted"], threads=1,
+                          progress=False)
+        for fold in range(4):
+            name = os.path.join("slow", "tiny", f"fold_{fold:02d}.csv")
+            with open(os.path.join(resumed.directory, name), "rb") as a, \
+                    open(os.path.join(whole.directory, name), "rb") as b:
+                self.assertEqual(a.read(), b.read(), name)
+
     def test_errors_are_curio_errors(self):
         with self.assertRaises(curio.Error):
             curio.load_experiment(os.path.join(self.root, "missing.yaml"))

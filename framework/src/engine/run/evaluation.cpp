@@ -374,13 +374,14 @@ UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure
 /// `units`). What a reporter throws is rethrown once every unit has run.
 void run_units(const FoldRunner& runner, const std::vector<Unit>& units,
                const std::vector<size_t>& todo, int threads,
-               std::chrono::steady_clock::time_point t_start, std::vector<std::string>& failures) {
+               std::chrono::steady_clock::time_point t_start, std::vector<std::string>& failures,
+               const std::atomic<bool>* stop) {
   std::atomic<size_t> next{0};
   int finished = 0;
   std::mutex report_mutex;
   std::exception_ptr reporter_failure;
   auto worker = [&] {
-    for (size_t k = next++; k < todo.size(); k = next++) {
+    for (size_t k = next++; k < todo.size() && !(stop && *stop); k = next++) {
       UnitDone done = play_unit(runner, units[todo[k]], failures[todo[k]]);
       std::lock_guard<std::mutex> guard(report_mutex);
       done.finished = ++finished;
@@ -559,8 +560,15 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   } disarm_at_end;
   collective(group, true, "running the units", [&] {
     run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo, threads,
-              t_start, failures);
+              t_start, failures, options.stop);
   });
+  if (options.stop && *options.stop) {
+    int written = 0;
+    for (size_t k : assigned.todo) written += fs::exists(units[k].csv()) ? 1 : 0;
+    throw RunInterrupted("interrupted: " + std::to_string(written) + " of " +
+                         std::to_string(assigned.todo.size()) + " folds to run are written "
+                         "(whole); run it again with --resume to continue");
+  }
   if (!root) {
     int failed = 0;
     for (size_t k : assigned.todo) failed += fs::exists(units[k].csv()) ? 0 : 1;

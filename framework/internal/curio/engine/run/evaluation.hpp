@@ -3,6 +3,7 @@
 // policy x dataset x fold of an experiment, and its results files.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,15 @@ struct RunOptions {
   ProcessGroup* group = nullptr;
   /// Called after the built-in reporters, in this order (curio/engine/run/reporter.hpp).
   std::vector<std::shared_ptr<RunReporter>> extra_reporters;
+  /// When it becomes true, no further unit starts: the running ones finish and are written,
+  /// then run_experiment throws RunInterrupted (curio.run's Ctrl-C; `resume` continues).
+  const std::atomic<bool>* stop = nullptr;
+};
+
+/// A run stopped through RunOptions::stop. Every fold written is whole.
+class RunInterrupted : public Error {
+ public:
+  using Error::Error;
 };
 
 /// Runs every (policy, dataset, fold) unit, in parallel, and has its reporters write
