@@ -65,6 +65,22 @@ class BoxesImportTest : public ::testing::Test {
   std::shared_ptr<const AttributeSchema> schema_;
 };
 
+// Issue 30: a schema given as a file travels with the dataset, so the dataset reads back
+// from anywhere (the path as typed resolved only from the folder the import ran in).
+TEST_F(BoxesImportTest, AFileSchemaTravelsWithTheDataset) {
+  fs::create_directories(dir_ / "schemas");
+  const fs::path mine = dir_ / "schemas" / "my_arid.yaml";
+  fs::copy_file(fs::path(data_directory()) / "schemas" / "arid.yaml", mine);
+  import_boxes(labels(good()), (dir_ / "photos").string(), *schema_, mine.string(),
+               (dir_ / "out").string());
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "schema.yaml"));
+  fs::remove_all(dir_ / "schemas");  // the original is gone: the copy is what is read
+  fs::rename(dir_ / "out", dir_ / "moved");
+  const Dataset d = load_dataset((dir_ / "moved").string(), "", "photos", true);
+  EXPECT_EQ(d.size(), 2);
+  EXPECT_EQ(d.schema->name, "arid");
+}
+
 TEST_F(BoxesImportTest, ImportsImagesBoxesAndLabels) {
   const auto s = import_boxes(labels(good()), (dir_ / "photos").string(), *schema_, "arid",
                               (dir_ / "out").string());

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <curio/engine/data/dataset.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
@@ -143,7 +144,13 @@ BoxesImportSummary import_boxes(const std::string& labels_json, const std::strin
   }
   nlohmann::ordered_json file;
   file["info"] = {{"split", "import"}, {"version", "1.0"}, {"source", name}};
-  file["schema"] = schema_ref.empty() ? schema.name : schema_ref;
+  file["schema"] = schema.name;
+  // A schema given as a file travels with the dataset ("schema_file", relative to it): the
+  // path as typed would resolve only from the folder the import ran in.
+  if (is_schema_file_name(schema_ref)) {
+    fs::copy_file(schema_ref, tmp / kDatasetSchemaFile, fs::copy_options::overwrite_existing);
+    file["schema_file"] = kDatasetSchemaFile;
+  }
   file["scenes"] = scenes;
   write_file_atomic((tmp / "scenes.json").string(), file.dump(1) + "\n");
   staging.commit();

@@ -116,6 +116,11 @@ ImageRef image_ref(const Dataset& d, size_t i, const fs::path& scenes_path, bool
 
 }  // namespace
 
+bool is_schema_file_name(const std::string& s) {
+  const std::string ext = fs::path(s).extension().string();
+  return ext == ".yaml" || ext == ".yml";
+}
+
 std::string scenes_file_schema(const std::string& directory) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
   return schema_field(read_scenes_file(scenes_path, directory));
@@ -125,7 +130,18 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
                      const std::string& name, bool require_images, LabelPolicy labels) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
   const std::string bytes = read_scenes_file(scenes_path, directory);
-  const std::string schema_name = schema_name_of(schema_name_or_path, bytes, scenes_path);
+  std::string schema_name = schema_name_of(schema_name_or_path, bytes, scenes_path);
+  // A schema file the dataset carries (an import from --schema FILE), wherever it is read from.
+  if (schema_name_or_path.empty()) {
+    const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
+    if (j.is_object() && j.contains("schema_file") && j["schema_file"].is_string()) {
+      const fs::path file = j["schema_file"].get<std::string>();
+      if (file.is_absolute() || file.filename() != file)
+        throw ConfigError(scenes_path.string() + ": schema_file must be a file name in the "
+                          "dataset's folder, not '" + file.string() + "'");
+      schema_name = (fs::path(directory) / file).string();
+    }
+  }
   Dataset d;
   d.name = name;
   d.directory = directory;

@@ -35,6 +35,12 @@ Dataset load_dataset(const std::string& directory, const std::string& schema_nam
                      const std::string& name, bool require_images,
                      LabelPolicy labels = LabelPolicy::required);
 
+/// A schema named by a file rather than by name (".yaml" or ".yml").
+bool is_schema_file_name(const std::string& schema_name_or_path);
+/// The copy of a file schema that an imported dataset carries: scenes.json's "schema_file"
+/// names it relative to the dataset, and load_dataset reads it from there.
+inline constexpr const char* kDatasetSchemaFile = "schema.yaml";
+
 /// The schema DIR/scenes.json names in its top-level "schema" field; empty when it names
 /// none. Throws the ConfigError load_dataset would when the file is missing or unreadable.
 std::string scenes_file_schema(const std::string& directory);
