@@ -606,8 +606,12 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   d.labels_file = labels_path(opt);
   d.export_always = !opt.export_labels.empty();
   d.export_labels();
+  // The experiment's label first, as the page names it: "policy 'curio net' (learned)".
+  const std::string policy_text = opt.policy_label.empty()
+                                      ? d.policy->name()
+                                      : "'" + opt.policy_label + "' (" + d.policy->name() + ")";
   std::fprintf(stderr, "curio-ask: %d images (schema %s), policy %s, vision %s; session %s%s\n",
-               d.data.size(), d.data.schema->name.c_str(), d.policy->name().c_str(),
+               d.data.size(), d.data.schema->name.c_str(), policy_text.c_str(),
                d.vision->name().c_str(), opt.session.c_str(),
                resume ? (" resumed at image " + std::to_string(d.session().position() + 1) +
                          ", round " + std::to_string(d.session().round()))

@@ -400,6 +400,17 @@ void run_units(const FoldRunner& runner, const std::vector<Unit>& units,
   if (reporter_failure) std::rethrow_exception(reporter_failure);
 }
 
+/// RunOptions::stop was set: the folds that ran are written whole; say how far it got.
+void throw_if_stopped(const RunOptions& options, const std::vector<Unit>& units,
+                      const std::vector<size_t>& todo) {
+  if (!options.stop || !*options.stop) return;
+  int written = 0;
+  for (size_t k : todo) written += fs::exists(units[k].csv()) ? 1 : 0;
+  throw RunInterrupted("interrupted: " + std::to_string(written) + " of " +
+                       std::to_string(todo.size()) + " folds to run are written (whole); run "
+                       "it again with --resume to continue");
+}
+
 /// manifest.json as far as it is known before the units run: the run record plus where,
 /// when and with what it runs. The ManifestReporter completes it at the end.
 nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& bound,
@@ -502,7 +513,6 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   // Absolute before any plug-in runs: a plug-in's chdir must not move the results.
   const fs::path out = fs::absolute(fs::path(e.output_dir) / e.name).lexically_normal();
   check_results_writable(out, options);
-
   const std::string feature_cache = (fs::path(cache_directory()) / "features").string();
   SingleProcess single;
   ProcessGroup& group = options.group ? *options.group : single;
@@ -524,7 +534,6 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
   const RunReporters reporters = reporters_of(
       e, options, manifest_of(e, bound, data, run_record, options, group.size(), started));
-
   // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
   // whether units on disk are kept from the directory itself.
   std::optional<DirectoryLock> lock;
@@ -562,13 +571,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo, threads,
               t_start, failures, options.stop);
   });
-  if (options.stop && *options.stop) {
-    int written = 0;
-    for (size_t k : assigned.todo) written += fs::exists(units[k].csv()) ? 1 : 0;
-    throw RunInterrupted("interrupted: " + std::to_string(written) + " of " +
-                         std::to_string(assigned.todo.size()) + " folds to run are written "
-                         "(whole); run it again with --resume to continue");
-  }
+  throw_if_stopped(options, units, assigned.todo);
   if (!root) {
     int failed = 0;
     for (size_t k : assigned.todo) failed += fs::exists(units[k].csv()) ? 0 : 1;
