@@ -209,6 +209,7 @@ int main(int argc, char** argv) {
   add_import_commands(app, &import, &clevr_cmd, &boxes_cmd);
   app.set_version_flag("--version", curio::version_line("curio-data"));
   if (const int code = curio::parse_command_line(app, "curio-data", argc, argv); code >= 0) return code;
+  curio::setup_logging("info");  // progress on stderr; stdout keeps each command's result
   try {
     if (generate_cmd->parsed()) return run_generate(generate);
     if (clevr_cmd->parsed()) return run_import_clevr(import);

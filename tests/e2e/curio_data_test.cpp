@@ -56,6 +56,18 @@ class CurioDataTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// Issue 30: a generation of 20 images or more estimates the whole from the first image
+// (time and disk) and reports its progress.
+TEST_F(CurioDataTest, ABigGenerationEstimatesItsSizeAndShowsProgress) {
+  const fs::path out = dir_ / "big";
+  const Result r = run("generate --split standard --count 20 --seed 3 --width 96 --height 64 "
+                       "--out " + shell_quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("rendering 20 images: the first took "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" MB in all"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rendered 2 of 20 images, about "), std::string::npos) << r.err;
+}
+
 TEST_F(CurioDataTest, GenerateWritesImagesAndScenes) {
   const fs::path out = generate("a");
   const nlohmann::json j = nlohmann::json::parse(read_all(out / "scenes.json"));

@@ -93,6 +93,7 @@ GenerateTiming render_image(const SubsetJob& job, int k, nlohmann::json& scene) 
   t.sample_s = std::chrono::duration<double>(t1 - t0).count();
   t.render_s = std::chrono::duration<double>(t2 - t1).count();
   t.write_s = std::chrono::duration<double>(t3 - t2).count();
+  t.bytes = png.size();
   return t;
 }
 
@@ -108,18 +109,26 @@ struct WorkQueue {
 };
 
 // A line at every tenth of a subset of 20 images or more (60 images are 8 s on 2 cores),
-// with the time left at the rate so far: a long render is never silent.
-void report_progress(WorkQueue& q, int count) {
+// with the time left at the rate so far, and after the first image an estimate of the whole
+// (time and disk) from what it took: a big generation is never silent, nor a surprise.
+void report_progress(WorkQueue& q, int count, int threads, std::uintmax_t bytes) {
   const int d = q.done.fetch_add(1) + 1;
-  if (count < 20 || d * 10 / count == (d - 1) * 10 / count || d == count) return;
+  if (count < 20 || d == count) return;
   const double spent =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - q.started).count();
+  if (d == 1)
+    spdlog::info("rendering {} images: the first took {:.2f} s and {:.0f} KB, so about "
+                 "{:.0f} s on {} thread{} and {:.1f} MB in all",
+                 count, spent, bytes / 1024.0, spent * count / threads, threads,
+                 threads == 1 ? "" : "s", bytes * static_cast<double>(count) / (1 << 20));
+  if (d * 10 / count == (d - 1) * 10 / count) return;
   spdlog::info("rendered {} of {} images, about {:.0f} s left", d, count,
                spent / d * (count - d));
 }
 
 // Takes images from the queue until none is left or one has failed anywhere.
-void render_worker(const SubsetJob& job, int count, WorkQueue& q, std::vector<nlohmann::json>& scenes) {
+void render_worker(const SubsetJob& job, int count, int threads, WorkQueue& q,
+                   std::vector<nlohmann::json>& scenes) {
   GenerateTiming local;
   for (;;) {
     const int k = q.next.fetch_add(1);
@@ -133,7 +142,8 @@ void render_worker(const SubsetJob& job, int count, WorkQueue& q, std::vector<nl
       local.sample_s += t.sample_s;
       local.render_s += t.render_s;
       local.write_s += t.write_s;
-      report_progress(q, count);
+      local.bytes += t.bytes;
+      report_progress(q, count, threads, t.bytes);
     } catch (...) {
       std::lock_guard<std::mutex> lock(q.mu);
       if (!q.failure) q.failure = std::current_exception();
@@ -144,6 +154,7 @@ void render_worker(const SubsetJob& job, int count, WorkQueue& q, std::vector<nl
   q.total.sample_s += local.sample_s;
   q.total.render_s += local.render_s;
   q.total.write_s += local.write_s;
+  q.total.bytes += local.bytes;
 }
 
 // settings.threads, or one per core when 0; never more than there are images.
@@ -170,7 +181,7 @@ GenerateTiming render_subset(const std::string& split_name, const std::string& s
   const int threads = worker_count(settings, count);
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] { render_worker(job, count, queue, scenes); });
+    pool.emplace_back([&] { render_worker(job, count, threads, queue, scenes); });
   for (auto& th : pool) th.join();
   if (queue.failure) std::rethrow_exception(queue.failure);
 

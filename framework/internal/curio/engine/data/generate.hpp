@@ -22,6 +22,7 @@ struct RenderSettings {
 /// Thread-seconds spent per stage (for --stats).
 struct GenerateTiming {
   double sample_s = 0, render_s = 0, write_s = 0;
+  std::uintmax_t bytes = 0;  ///< of the PNG files written
 };
 
 /// The random stream of a subset: train, val and test are streams 1, 2 and 3 (any other
