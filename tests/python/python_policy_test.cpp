@@ -114,6 +114,25 @@ TEST_F(PythonPolicyTest, NumPyImportsAndAPythonExceptionFailsOnlyItsFold) {
   EXPECT_NE(error.find("FailsOnce.choose() raised"), std::string::npos) << error;
 }
 
+// Issue 30: params keep YAML's types: a null is None (it was the text "~"), and an integer
+// beyond 64 bits is that integer (it was clamped to 2^63 - 1).
+TEST_F(PythonPolicyTest, ParamsKeepNullsAndBigIntegers) {
+  const fs::path echo = root_ / "params_echo.json";
+  const fs::path e = experiment(
+      "params_echo", policy("Echo", "params_echo.py", "ParamsEcho",
+                            "out: " + echo.string() + ", big: 123456789012345678901, "
+                            "negative: -42, nothing: null, tilde: ~, ratio: 0.25, word: abc"));
+  const auto r = run(shell_quote(e.string()) + " --quiet --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.all();
+  const nlohmann::json got = nlohmann::json::parse(read_text(echo));
+  EXPECT_EQ(got["big"], (nlohmann::json{"int", "123456789012345678901"}));
+  EXPECT_EQ(got["negative"], (nlohmann::json{"int", "-42"}));
+  EXPECT_EQ(got["nothing"], (nlohmann::json{"NoneType", "None"}));
+  EXPECT_EQ(got["tilde"], (nlohmann::json{"NoneType", "None"}));
+  EXPECT_EQ(got["ratio"], (nlohmann::json{"float", "0.25"}));
+  EXPECT_EQ(got["word"], (nlohmann::json{"str", "'abc'"}));
+}
+
 // Issue 30: the round's arrays are read-only for good: a policy cannot make them writeable
 // and change the engine's memory.
 TEST_F(PythonPolicyTest, TheStateArraysCannotBeMadeWriteable) {

@@ -479,9 +479,13 @@ class PythonPolicy final : public curio::Policy {
   static py::object typed(const std::string& text, const py::object& yaml_load) {
     if (text == "true" || text == "True") return py::bool_(true);
     if (text == "false" || text == "False") return py::bool_(false);
-    char* end = nullptr;
-    const long long i = std::strtoll(text.c_str(), &end, 10);
-    if (!text.empty() && *end == '\0') return py::int_(i);
+    // YAML's null (the host hands it over as "~"): None, not the text "~".
+    if (text == "~" || text == "null" || text == "Null" || text == "NULL") return py::none();
+    // Every decimal integer exactly, beyond 64 bits too (strtoll clamped 20 digits).
+    const size_t digits_from = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+    if (text.size() > digits_from &&
+        text.find_first_not_of("0123456789", digits_from) == std::string::npos)
+      return py::reinterpret_steal<py::object>(PyLong_FromString(text.c_str(), nullptr, 10));
     if (const std::optional<double> d = curio::parse_number_text(text)) return py::float_(*d);
     if (!yaml_load.is_none() && !text.empty() && (text.front() == '[' || text.front() == '{'))
       return yaml_load(text);
