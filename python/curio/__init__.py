@@ -47,6 +47,10 @@ def run(file, overrides=(), *, threads=-1, progress=True, force=False, resume=Fa
                                 force=force, resume=resume)
     except Error as e:
         raise Error(_in_python_words(str(e))) from None
+    except KeyboardInterrupt as e:
+        if not e.args:  # Python's own, outside the engine's run
+            raise
+        raise KeyboardInterrupt(_in_python_words(str(e))) from None
     results = read_results(experiment["results_dir"])
     results.failed = failed
     return results

@@ -314,11 +314,8 @@ int run(const std::string& file, const std::vector<std::string>& overrides, int 
     return e.sweep.present ? curio::run_sweep(file, overrides, options)
                            : curio::run_experiment(e, options);
   } catch (const curio::RunInterrupted& stopped) {
-    std::string message = stopped.what();
-    const std::string flag = "--resume";
-    if (const size_t at = message.find(flag); at != std::string::npos)
-      message.replace(at, flag.size(), "curio.run(..., resume=True)");
-    PyErr_SetString(PyExc_KeyboardInterrupt, message.c_str());
+    // curio.run (curio/__init__.py) words it for a Python caller, as every other message.
+    PyErr_SetString(PyExc_KeyboardInterrupt, stopped.what());
     throw py::error_already_set();
   }
 }

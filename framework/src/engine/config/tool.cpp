@@ -18,6 +18,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <curio/core/yaml_reader.hpp>  // did_you_mean
 #include <curio/version.hpp>
 
 namespace curio {
@@ -39,21 +40,6 @@ void setup_logging(const std::string& level) {
 }
 
 namespace {
-
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
 
 void add_option_names(const CLI::App& app, std::vector<std::string>& names) {
   for (const CLI::Option* o : app.get_options()) {
@@ -88,13 +74,7 @@ std::string unknown_option_problem(CLI::App& app, int argc, const char* const* a
     if (!looks_like_option(token)) continue;
     const std::string name = token.substr(0, token.find('='));
     if (std::find(names.begin(), names.end(), name) != names.end()) continue;
-    std::string best;
-    size_t best_distance = std::max<size_t>(2, name.size() / 3) + 1;
-    for (const std::string& n : names) {
-      const size_t d = edit_distance(name, n);
-      if (d < best_distance) best = n, best_distance = d;
-    }
-    return "unknown option '" + name + "'" + (best.empty() ? "" : "; did you mean '" + best + "'?");
+    return "unknown option '" + name + "'" + did_you_mean(name, names);
   }
   return "";
 }

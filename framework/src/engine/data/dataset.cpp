@@ -53,25 +53,40 @@ std::string read_scenes_file(const fs::path& scenes_path, const std::string& dir
   }
 }
 
-// The scene file's top-level "schema" field, or "". Only that field is needed here;
-// scene_io reports malformed JSON precisely.
-std::string schema_field(const std::string& bytes) {
+// The scene file's top-level "schema" and "schema_file" fields ("" when absent), from one
+// parse. Only these fields are needed here; scene_io reports malformed JSON precisely.
+struct SchemaFields {
+  std::string schema, schema_file;
+};
+SchemaFields schema_fields(const std::string& bytes) {
   const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
-  if (j.is_object() && j.contains("schema") && j["schema"].is_string())
-    return j["schema"].get<std::string>();
-  return "";
+  SchemaFields f;
+  if (!j.is_object()) return f;
+  if (j.contains("schema") && j["schema"].is_string()) f.schema = j["schema"].get<std::string>();
+  if (j.contains("schema_file") && j["schema_file"].is_string())
+    f.schema_file = j["schema_file"].get<std::string>();
+  return f;
 }
 
-// The schema the experiment names, else the one the scene file names.
+// The schema the experiment names, else the one the scene file carries (an import from
+// --schema FILE: a file in the dataset's folder, wherever it is read from), else the one it
+// names.
 std::string schema_name_of(const std::string& schema_name_or_path, const std::string& bytes,
                            const fs::path& scenes_path) {
   if (!schema_name_or_path.empty()) return schema_name_or_path;
-  const std::string schema_name = schema_field(bytes);
-  if (schema_name.empty())
+  const SchemaFields f = schema_fields(bytes);
+  if (!f.schema_file.empty()) {
+    const fs::path file = f.schema_file;
+    if (file.is_absolute() || file.filename() != file)
+      throw ConfigError(scenes_path.string() + ": schema_file must be a file name in the "
+                        "dataset's folder, not '" + file.string() + "'");
+    return (scenes_path.parent_path() / file).string();
+  }
+  if (f.schema.empty())
     throw ConfigError(scenes_path.string() +
                       ": no top-level \"schema\" field; name the schema in the experiment "
                       "(datasets.<name>.schema)");
-  return schema_name;
+  return f.schema;
 }
 
 // The header only (cheap): an image whose size differs from the scene's would have its
@@ -123,25 +138,14 @@ bool is_schema_file_name(const std::string& s) {
 
 std::string scenes_file_schema(const std::string& directory) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
-  return schema_field(read_scenes_file(scenes_path, directory));
+  return schema_fields(read_scenes_file(scenes_path, directory)).schema;
 }
 
 Dataset load_dataset(const std::string& directory, const std::string& schema_name_or_path,
                      const std::string& name, bool require_images, LabelPolicy labels) {
   const fs::path scenes_path = fs::path(directory) / "scenes.json";
   const std::string bytes = read_scenes_file(scenes_path, directory);
-  std::string schema_name = schema_name_of(schema_name_or_path, bytes, scenes_path);
-  // A schema file the dataset carries (an import from --schema FILE), wherever it is read from.
-  if (schema_name_or_path.empty()) {
-    const nlohmann::json j = nlohmann::json::parse(bytes, nullptr, false);
-    if (j.is_object() && j.contains("schema_file") && j["schema_file"].is_string()) {
-      const fs::path file = j["schema_file"].get<std::string>();
-      if (file.is_absolute() || file.filename() != file)
-        throw ConfigError(scenes_path.string() + ": schema_file must be a file name in the "
-                          "dataset's folder, not '" + file.string() + "'");
-      schema_name = (fs::path(directory) / file).string();
-    }
-  }
+  const std::string schema_name = schema_name_of(schema_name_or_path, bytes, scenes_path);
   Dataset d;
   d.name = name;
   d.directory = directory;
