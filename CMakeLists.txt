@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.20)
-project(curio VERSION 2.0.0 DESCRIPTION "Learning to ask questions to learn visual recognition"
+project(curio VERSION 3.0.0 DESCRIPTION "Learning to ask questions to learn visual recognition"
         LANGUAGES CXX)
 
 option(CURIO_BUILD_TESTS "Build the test suite" ON)

@@ -4,6 +4,6 @@
 #   cmake --build build
 cmake_minimum_required(VERSION 3.20)
 project(most_uncertain_policy LANGUAGES CXX)
-find_package(curio 2 REQUIRED)
+find_package(curio 3 REQUIRED)
 # One line per plug-in: the library is build/libcurio_policy_most_uncertain.so.
 curio_add_plugin(NAME most_uncertain KIND policy SOURCES most_uncertain_policy.cpp)

@@ -62,8 +62,10 @@ TEST(PluginLoaderTest, NoEntrySymbol) {
 TEST(PluginLoaderTest, AbiMismatch) {
   const std::string path = FIXTURE_BAD_ABI_VERSION;
   EXPECT_EQ(load_error(path), "cannot load '" + path +
-                                  "': built for plug-in ABI 999, this curio speaks ABI 2; "
-                                  "rebuild it with find_package(curio 2)");
+                                  "': built for plug-in ABI 999, this curio speaks ABI " +
+                                  std::to_string(CURIO_PLUGIN_ABI_VERSION) +
+                                  "; rebuild it with find_package(curio " +
+                                  std::to_string(CURIO_VERSION_MAJOR) + ")");
 }
 
 TEST(PluginLoaderTest, InfoSizeMismatch) {

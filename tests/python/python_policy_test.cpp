@@ -114,14 +114,17 @@ TEST_F(PythonPolicyTest, NumPyImportsAndAPythonExceptionFailsOnlyItsFold) {
   EXPECT_NE(error.find("FailsOnce.choose() raised"), std::string::npos) << error;
 }
 
-// Issue 30: params keep YAML's types: a null is None (it was the text "~"), and an integer
-// beyond 64 bits is that integer (it was clamped to 2^63 - 1).
+// Issue 30: params keep YAML's types: a null is None (it was the text "~"), an integer
+// beyond 64 bits is that integer (it was clamped to 2^63 - 1), and a quoted scalar is a str
+// whatever it looks like, on its own and inside a list (it was retyped from its text).
 TEST_F(PythonPolicyTest, ParamsKeepNullsAndBigIntegers) {
   const fs::path echo = root_ / "params_echo.json";
   const fs::path e = experiment(
       "params_echo", policy("Echo", "params_echo.py", "ParamsEcho",
                             "out: " + echo.string() + ", big: 123456789012345678901, "
-                            "negative: -42, nothing: null, tilde: ~, ratio: 0.25, word: abc"));
+                            "negative: -42, nothing: null, tilde: ~, ratio: 0.25, word: abc, "
+                            "quoted_int: \"12\", quoted_bool: 'true', quoted_null: '~', "
+                            "quoted_list: \"[1, 2]\", mixed: [\"12\", 12, 'no', ~]"));
   const auto r = run(shell_quote(e.string()) + " --quiet --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   const nlohmann::json got = nlohmann::json::parse(read_text(echo));
@@ -131,6 +134,11 @@ TEST_F(PythonPolicyTest, ParamsKeepNullsAndBigIntegers) {
   EXPECT_EQ(got["tilde"], (nlohmann::json{"NoneType", "None"}));
   EXPECT_EQ(got["ratio"], (nlohmann::json{"float", "0.25"}));
   EXPECT_EQ(got["word"], (nlohmann::json{"str", "'abc'"}));
+  EXPECT_EQ(got["quoted_int"], (nlohmann::json{"str", "'12'"}));
+  EXPECT_EQ(got["quoted_bool"], (nlohmann::json{"str", "'true'"}));
+  EXPECT_EQ(got["quoted_null"], (nlohmann::json{"str", "'~'"}));
+  EXPECT_EQ(got["quoted_list"], (nlohmann::json{"str", "'[1, 2]'"}));
+  EXPECT_EQ(got["mixed"], (nlohmann::json{"list", "['12', 12, 'no', None]"}));
 }
 
 // Issue 30: the round's arrays are read-only for good: a policy cannot make them writeable

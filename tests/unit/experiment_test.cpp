@@ -450,6 +450,30 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
   }
 }
 
+// Issue 30: a quoted scalar is marked as such (ParamValue::quoted), and quoted scalars inside a
+// list or mapping stay quoted in its flow text, so a plug-in that types values itself (the
+// python policy) keeps "12" a string.
+TEST(ValidateParamsTest, QuotedScalarsStayStringsInTheTextAnOpenSpecPasses) {
+  const std::vector<ParamSpec> specs = {
+      {"name", ParamType::string, "x", false, ""},
+      {kAnyOtherParam, ParamType::string, "", false, "any other key"},
+  };
+  const auto v = validate_params(
+      specs,
+      YAML::Load("{name: \"7\", n: \"12\", b: 'true', plain: 12, "
+                 "items: [\"12\", 12, 'a b', ~], m: {k: \"no\", j: no}}"),
+      "e.yaml", "policies[0].params", "/base");
+  EXPECT_TRUE(v.at("name").quoted);
+  EXPECT_EQ(v.at("name").text, "7");
+  EXPECT_TRUE(v.at("n").quoted);
+  EXPECT_EQ(v.at("n").text, "12");
+  EXPECT_TRUE(v.at("b").quoted);
+  EXPECT_FALSE(v.at("plain").quoted);
+  EXPECT_EQ(v.at("items").text, "[\"12\", 12, \"a b\", ~]");
+  EXPECT_EQ(v.at("m").text, "{k: \"no\", j: no}");
+  EXPECT_FALSE(validate_params(specs, YAML::Load("{}"), "e.yaml", "p", "/").at("name").quoted);
+}
+
 // kAnyOtherParam: the declared keys are checked as ever, every other key passes as text.
 TEST(ValidateParamsTest, AnOpenSpecPassesOtherKeysAsText) {
   const std::vector<ParamSpec> specs = {
@@ -465,6 +489,8 @@ TEST(ValidateParamsTest, AnOpenSpecPassesOtherKeysAsText) {
   EXPECT_EQ(v.at("rate").where, "e.yaml:1:20");
   EXPECT_EQ(v.at("items").text, "[1, 2]");
   EXPECT_EQ(v.at("m").text, "{a: 1}");
+  EXPECT_FALSE(v.at("rate").quoted);
+  EXPECT_FALSE(v.at("items").quoted);
   try {
     validate_params(specs, YAML::Load("{rate: 1}"), "e.yaml", "p", "/");
     FAIL();

@@ -22,8 +22,10 @@ inline const char* param_type_name(ParamType t) {
 /// these before configure() (unknown, missing and mistyped keys are located errors).
 /// A spec named kAnyOtherParam lets a plug-in take keys it cannot list in advance (the
 /// python policy passes them on to its class): every key no other spec names is accepted,
-/// with ParamValue::text its scalar as written (or, for a list or mapping, YAML flow text)
-/// and ParamValue::type string. Its own default and required flag are ignored.
+/// with ParamValue::text its scalar as written (or, for a list or mapping, YAML flow text in
+/// which quoted scalars stay quoted), ParamValue::quoted telling a quoted scalar ("12") from
+/// a plain one (12), and ParamValue::type string. Its own default and required flag are
+/// ignored.
 inline constexpr const char* kAnyOtherParam = "*";
 
 struct ParamSpec {
@@ -43,6 +45,9 @@ struct ParamValue {
   double number = 0.0;
   std::string text;  ///< the value as written (always set); resolved path for ParamType::path
   std::string where;
+  /// The value was a quoted scalar in the file (`"12"`, `'true'`): by YAML's rules a string,
+  /// whatever its text looks like. False for plain scalars, lists, mappings and defaults.
+  bool quoted = false;
 };
 
 /// How a plug-in reports progress: a C-style callback so that no logging library's

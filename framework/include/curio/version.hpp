@@ -3,13 +3,15 @@
 #pragma once
 
 /// Package version (semver). The major version moves with CURIO_PLUGIN_ABI_VERSION.
-#define CURIO_VERSION_MAJOR 2
+#define CURIO_VERSION_MAJOR 3
 #define CURIO_VERSION_MINOR 0
 #define CURIO_VERSION_PATCH 0
-#define CURIO_VERSION_STRING "2.0.0"
+#define CURIO_VERSION_STRING "3.0.0"
 
 /// Bumped on any change to an SDK header that a plug-in compiles against (types crossing
 /// the plug-in boundary, virtual tables, PluginInfo). Hosts refuse plug-ins built for another.
 /// 2: Policy::take_update / apply_updates, PolicyTraits::batch_trainable and
 /// EpisodeInfo::defer_update (synchronous batch training).
-#define CURIO_PLUGIN_ABI_VERSION 2u
+/// 3: ParamValue::quoted (a quoted YAML scalar stays a string for the plug-ins that type
+/// values themselves, such as the python policy).
+#define CURIO_PLUGIN_ABI_VERSION 3u

@@ -256,6 +256,41 @@ std::string did_you_mean(const std::string& key, const std::vector<std::string>&
   return best ? "; did you mean '" + *best + "'?" : "";
 }
 
+bool yaml_is_quoted(const YAML::Node& node) { return node.IsScalar() && node.Tag() == "!"; }
+
+namespace {
+// yaml-cpp's own Emitter writes a node's scalars plain where it can, so a quoted "12" comes
+// back as the number 12; each scalar is written here in the style it was read in.
+void emit_keeping_quotes(YAML::Emitter& out, const YAML::Node& node) {
+  if (node.IsMap()) {
+    out << YAML::BeginMap;
+    for (const auto& kv : node) {
+      out << YAML::Key;
+      emit_keeping_quotes(out, kv.first);
+      out << YAML::Value;
+      emit_keeping_quotes(out, kv.second);
+    }
+    out << YAML::EndMap;
+  } else if (node.IsSequence()) {
+    out << YAML::BeginSeq;
+    for (const auto& item : node) emit_keeping_quotes(out, item);
+    out << YAML::EndSeq;
+  } else if (yaml_is_quoted(node)) {
+    out << YAML::DoubleQuoted << node.Scalar();
+  } else {
+    out << node;
+  }
+}
+}  // namespace
+
+std::string yaml_flow_text(const YAML::Node& node) {
+  YAML::Emitter out;
+  out.SetMapFormat(YAML::Flow);
+  out.SetSeqFormat(YAML::Flow);
+  emit_keeping_quotes(out, node);
+  return out.c_str();
+}
+
 std::string yaml_describe(const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return "nothing";
   if (node.IsMap()) return "a mapping";

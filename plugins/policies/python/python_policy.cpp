@@ -279,7 +279,7 @@ class PythonPolicy final : public curio::Policy {
       const py::object yaml_load = yaml_loader();
       for (const auto& [name, value] : config.values)
         if (name != "file" && name != "class" && name != "checkpoint")
-          params[py::str(name)] = typed(value.text, yaml_load);
+          params[py::str(name)] = value.quoted ? py::str(value.text) : typed(value.text, yaml_load);
       object_ = cls(params);
       const auto method = [&](const char* name) {
         return py::hasattr(object_, name) ? object_.attr(name) : py::object();
@@ -474,8 +474,9 @@ class PythonPolicy final : public curio::Policy {
     }
   }
 
-  // A YAML scalar as YAML types it (true -> True, 3 -> 3, 0.5 -> 0.5), a list or mapping
-  // as its value; plain text where PyYAML is missing.
+  // A plain YAML scalar as YAML types it (true -> True, 3 -> 3, 0.5 -> 0.5), a list or
+  // mapping as its value (the host keeps quoted scalars inside it quoted, so "12" in a list
+  // stays a str); plain text where PyYAML is missing. Quoted scalars never come here.
   static py::object typed(const std::string& text, const py::object& yaml_load) {
     if (text == "true" || text == "True") return py::bool_(true);
     if (text == "false" || text == "False") return py::bool_(false);

@@ -28,6 +28,13 @@ ConfigError yaml_error(const std::string& file, const YAML::Node& node,
 /// recent 4096 nodes are kept.
 void note_command_line_nodes(const YAML::Node& value, const std::string& option);
 
+/// Whether a scalar was written in quotes ("12", 'true'): YAML's string, whatever it looks like.
+bool yaml_is_quoted(const YAML::Node& node);
+
+/// A node written back as one line of YAML flow text ("[1, \"12\", {a: b}]"): scalars quoted
+/// in the file stay quoted, so that reading the text again gives every value its type.
+std::string yaml_flow_text(const YAML::Node& node);
+
 /// The YAML type of a node in words ("a mapping", "a list", "'abc'", "nothing").
 std::string yaml_describe(const YAML::Node& node);
 

@@ -30,15 +30,8 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
       ParamValue v;
       v.type = ParamType::string;
       v.where = yaml_where(file, kv.second);
-      if (kv.second.IsScalar()) {
-        v.text = kv.second.Scalar();
-      } else {
-        YAML::Emitter flow;
-        flow.SetMapFormat(YAML::Flow);
-        flow.SetSeqFormat(YAML::Flow);
-        flow << kv.second;
-        v.text = flow.c_str();
-      }
+      v.quoted = yaml_is_quoted(kv.second);
+      v.text = kv.second.IsScalar() ? kv.second.Scalar() : yaml_flow_text(kv.second);
       out[key] = v;
       continue;
     }
@@ -67,6 +60,7 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
       v.where = "default";
     } else {
       v.where = yaml_where(file, value);
+      v.quoted = yaml_is_quoted(value);
     }
     const std::string what = where_path + "." + spec.name;
     switch (spec.type) {
