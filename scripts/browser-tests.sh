@@ -5,7 +5,7 @@
 # browser download: the test drives Debian's /usr/bin/chromium), then configures and builds
 # (so that CMake registers the test) and runs it with CTest.
 #   --update-docs  also copy curio-ask's screenshots to docs/img/ (mid-dialog, at 800 and
-#                  1920 px); the README's report.html shots come from scripts/readme-shots.sh
+#                  1920 px, the object panel at 1280 px); the README's report.html shots come from scripts/readme-shots.sh
 # Further arguments go to ctest.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -30,7 +30,7 @@ build="${CURIO_BUILD_DIR:-$root/build}"
 (cd "$build" && ctest --no-tests=error -R "Curio(Ask|Report)Browser" --output-on-failure "$@")
 if [ "$update_docs" = 1 ]; then
   mkdir -p "$root/docs/img"
-  for shot in curio-ask curio-ask-800 curio-ask-1920; do
+  for shot in curio-ask curio-ask-800 curio-ask-1920 curio-ask-label-1280; do
     cp "$build/tests/browser/screenshots/$shot.png" "$root/docs/img/$shot.png"
   done
   echo "browser-tests: docs/img/curio-ask*.png updated"

@@ -22,6 +22,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -548,11 +549,11 @@ struct Dialog {
     return a;
   }
 
-  /// Takes back the reply to `question_id`, which must be the last one: the session without
-  /// it is replayed into fresh plug-ins, so memory, policy and visual system are exactly as
-  /// before that reply; it is saved, and only then replaces the current one.
-  void undo(int question_id) {
-    const nlohmann::json before = nlohmann::json::parse(session().session_before_last(question_id).dump());
+  /// Takes back the reply `last` (an answer or a label), which must be the last one: the
+  /// session without it is replayed into fresh plug-ins, so memory, policy and visual system
+  /// are exactly as before that reply; it is saved, and only then replaces the current one.
+  void undo(curio::ReplyId last) {
+    const nlohmann::json before = nlohmann::json::parse(session().session_before_last(last).dump());
     std::unique_ptr<LiveSession> fresh = make_live(&before, session_file + " (undo)");
     curio::write_file_atomic(session_file, fresh->session->session_json().dump(1) + "\n");
     live = std::move(fresh);
@@ -688,6 +689,25 @@ void print_beliefs(const ojson& state) {
   std::printf("  (* your answer, ~ visual system, ? unknown: the visual guess)\n");
 }
 
+/// "l OBJECT CONCEPT STATE" ("l 2 color red"): the person's own label; a bare "l" says how.
+void label_from_tty(Dialog& d, const std::string& line) {
+  std::istringstream words(line.substr(1));
+  std::string object_text, concept_name, state, extra;
+  if (!(words >> object_text >> concept_name >> state) || (words >> extra)) {
+    std::printf("  to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 %s %s); b shows the objects\n",
+                d.data.schema->concepts[0].name.c_str(), d.data.schema->concepts[0].states[0].c_str());
+    return;
+  }
+  char* end = nullptr;
+  const long object = std::strtol(object_text.c_str(), &end, 10);
+  if (object_text.empty() || *end != '\0' || object < 0 || object > std::numeric_limits<int>::max())
+    throw curio::AskRequestError(curio::AskRequestError::bad_reply,
+                                 curio::quoted_excerpt(object_text) + " is not an object number (b shows them)");
+  d.session().label(d.session().position(), static_cast<int>(object), concept_name, state);
+  std::printf("  -> labelled: the %s of object %ld is %s\n", concept_name.c_str(), object,
+              reply_words(state).c_str());
+}
+
 int run_tty(Dialog& d, const Options& opt) {
   int shown_image = -1;
   std::string line;
@@ -705,11 +725,11 @@ int run_tty(Dialog& d, const Options& opt) {
       std::printf("Q%d: %s\n", d.session().round() + 1, q->text.c_str());
       for (size_t i = 0; i < choices.size(); ++i)
         std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
-      std::printf("  n) next image   u) undo   b) beliefs   q) quit\n");
-      std::printf("  (type 1-%zu or a reply's name, or n, u, b, q; then Enter)\n> ", choices.size());
+      std::printf("  n) next image   u) undo   b) beliefs   l) label an object   q) quit\n");
+      std::printf("  (type 1-%zu or a reply's name, or n, u, b, l, q; then Enter)\n> ", choices.size());
     } else {
-      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   q) quit\n");
-      std::printf("  (type n, u, b or q; then Enter)\n> ");
+      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   l) label   q) quit\n");
+      std::printf("  (type n, u, b, l or q; then Enter)\n> ");
     }
     std::fflush(stdout);
     if (!std::getline(std::cin, line)) break;  // end of input: everything is saved already
@@ -724,9 +744,10 @@ int run_tty(Dialog& d, const Options& opt) {
       if (line == "n") {
         d.session().next_image();
       } else if (line == "u") {
-        const auto& answers = d.session().answers();
-        d.undo(answers.empty() ? -1 : answers.back().question_id);
+        d.undo(d.session().last_reply());
         std::printf("  the last reply is taken back\n");
+      } else if (line == "l" || line.rfind("l ", 0) == 0) {
+        label_from_tty(d, line);
       } else {
         std::string reply = line;
         char* end = nullptr;
@@ -1047,16 +1068,35 @@ class WebFront {
                                      "the image to leave");
       change(res, [&] { d_.session().next_image(*image); });
     });
-    // Undo names the question whose reply it takes back, the last one answered (last.id of
-    // GET /api/state): a resent undo is refused instead of taking back the reply before it.
+    // A label names its image, like "next image": one resent after the person moved on is
+    // refused instead of landing on the next image's object of that number.
+    server_.Post("/api/label", [this](const httplib::Request& req, httplib::Response& res) {
+      nlohmann::json body;
+      if (!json_body(req, res, body)) return;
+      const std::optional<int> image = id_field(body, "image");
+      const std::optional<int> object = id_field(body, "object");
+      if (!image || !object || !body.contains("concept") || !body["concept"].is_string() ||
+          !body.contains("state") || !body["state"].is_string())
+        return reply_error(res, 400, "expected {\"image\": N, \"object\": K, \"concept\": C, \"state\": S}: "
+                                     "N the image_index of GET /api/state, K an object of its beliefs, "
+                                     "C and S strings of its schema");
+      const std::string concept_name = body["concept"], state = body["state"];
+      change(res, [&] { d_.session().label(*image, *object, concept_name, state); });
+    });
+    // Undo names the reply it takes back, the last one of all (undo_id, the question of an
+    // answer, or undo_label, a label, of GET /api/state): a resent undo is refused instead of
+    // taking back the reply before it.
     server_.Post("/api/undo", [this](const httplib::Request& req, httplib::Response& res) {
       nlohmann::json body;
       if (!json_body(req, res, body)) return;
-      const std::optional<int> id = id_field(body, "question_id");
-      if (!id)
-        return reply_error(res, 400, "expected {\"question_id\": ID}: ID the last.id of GET /api/state, "
-                                     "the question whose reply to take back");
-      change(res, [&] { d_.undo(*id); });
+      const std::optional<int> question = id_field(body, "question_id");
+      const std::optional<int> label = id_field(body, "label_id");
+      if (question.has_value() == label.has_value())
+        return reply_error(res, 400, "expected {\"question_id\": ID} (ID the undo_id of GET /api/state, "
+                                     "the question whose answer to take back) or {\"label_id\": ID} "
+                                     "(its undo_label, the label to take back)");
+      const curio::ReplyId last{label.has_value(), label ? *label : *question};
+      change(res, [&] { d_.undo(last); });
     });
   }
 

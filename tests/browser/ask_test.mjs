@@ -192,6 +192,63 @@ try {
 
   // Image 2: three answers, then the server restarts and the page picks up where it was.
   for (let i = 0; i < 3; i++) { await answer(page, server); clicks++; }
+
+  // Issue 29: the labeller corrects the agent. Clicking a box opens the object's beliefs;
+  // setting an attribute there is the person's label: kept, shown, recorded, undoable.
+  {
+    const state = await getState(server);
+    const truthNow = truth[state.image_index].objects;
+    // An object and concept the memory does not hold at the truth (a wrong f_v belief, or
+    // an unknown one): what a labeller corrects.
+    let object = -1, concept = null;
+    for (const o of state.beliefs)
+      for (const c of o.concepts)
+        if (object < 0 && c.state !== truthNow[o.object][c.concept]) { object = o.object; concept = c.concept; }
+    check(object >= 0, `image 2 has a belief to correct (object ${object}, ${concept})`);
+    check(await page.$eval("#object", e => e.hidden), "the object panel is closed until a box is clicked");
+    await page.click(`.box[data-object="${object}"]`);
+    await page.waitForSelector("#object:not([hidden])");
+    check(await page.$eval("#object-title", e => e.textContent) === `Object ${object}`, "clicking a box opens that object's beliefs");
+    check(await page.$(`.box.selected[data-object="${object}"]`) !== null &&
+          await page.$(`#beliefs tr.selected[data-object="${object}"]`) !== null,
+          "the chosen object is marked on the image and in the table");
+    const rows = await page.$$eval("#object-table select", ss => ss.map(s => s.dataset.concept));
+    check(JSON.stringify(rows) === JSON.stringify(state.schema.concepts.map(c => c.name)), "one list per concept");
+    await page.setViewport({ width: 1280, height: 900 });
+    await page.screenshot({ path: path.join(shots, "curio-ask-label-1280.png") });
+    const fits = await page.evaluate(() => document.documentElement.scrollWidth <= window.innerWidth);
+    check(fits, "the page with the object panel fits 1280 px");
+    await page.setViewport({ width: 1360, height: 860 });
+    const right = truthNow[object][concept];
+    const label = async () => {
+      await page.select(`#object-table select[data-concept="${concept}"]`, right);
+      await page.waitForFunction(o => document.querySelector("#notice").textContent.startsWith("Labelled:"), { timeout: 60000 }, object);
+    };
+    await label();
+    const labelled = await getState(server);
+    const cell = labelled.beliefs[object].concepts.find(c => c.concept === concept);
+    check(cell.state === right && cell.source === "label", `the memory holds the label (${concept} ${right}) as the person's`);
+    check(labelled.answers === state.answers && labelled.round === state.round &&
+          JSON.stringify(labelled.question) === JSON.stringify(state.question), "a label uses no question");
+    check(await page.$(`#beliefs tr[data-object="${object}"] td.label`) !== null, "the belief table shows it as a label");
+    check((await page.$eval("#notice", e => e.textContent)) === `Labelled: the ${concept} of object ${object} is ${right.replace(/_/g, " ")}. ` +
+          "The agent keeps it as your label; its visual system trains on it after this image.", "the page confirms the label");
+    const savedLabel = JSON.parse(readFileSync(session, "utf8")).answers.at(-1);
+    check(savedLabel.label === right && savedLabel.object === object && savedLabel.concept === concept, "the session file records the label");
+    // Keys typed into a list are the list's; Escape closes the panel.
+    await page.focus(`#object-table select[data-concept="${concept}"]`);
+    await page.keyboard.press("n");
+    check((await getState(server)).image_index === state.image_index, "n typed into a list does not go to the next image");
+    await page.click("#undo");
+    await page.waitForFunction(() => document.querySelector("#notice").textContent.startsWith("Took back"), { timeout: 60000 });
+    check((await page.$eval("#notice", e => e.textContent)) ===
+          `Took back your label: the ${concept} of object ${object} is ${right.replace(/_/g, " ")}.`, "Undo takes the label back and says so");
+    check(JSON.stringify(await getState(server)) === JSON.stringify(state), "after the undo the state is as before the label");
+    await label();  // kept this time: the restart below must replay it
+    clicks++;
+    await page.keyboard.press("Escape");
+    check(await page.$eval("#object", e => e.hidden), "Escape closes the object panel");
+  }
   const before = await getState(server);
   const lastText = await page.$eval("#last", e => e.textContent);
   check(await stopServer(server) === 0, "curio-ask stops cleanly on SIGTERM");

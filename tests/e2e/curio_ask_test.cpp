@@ -482,7 +482,7 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
 TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "tty.json";
-  const std::string cmd = "printf '1\\n99\\nb\\n2\\nn\\n' | " + shell_quote(kAsk) + " --tty --data " +
+  const std::string cmd = "printf '1\\n99\\nb\\nl\\nl 0 color red\\nl 0 colour red\\n2\\nn\\n' | " + shell_quote(kAsk) + " --tty --data " +
                           shell_quote(data().string()) + " --schema clevr --session " +
                           shell_quote(session.string());
   const auto r = run_command(cmd, dir() / "tty");
@@ -491,14 +491,19 @@ TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
   // The image's path, and what may be typed.
   EXPECT_NE(r.out.find("  file: " + (data() / "images" / truth_[0].image_filename).string()), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("(type 1-"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(" or a reply's name, or n, u, b, q; then Enter)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" or a reply's name, or n, u, b, l, q; then Enter)"), std::string::npos) << r.out;
+  // l) a label of the person's own (issue 29): how to type one, one taken, one refused.
+  EXPECT_NE(r.out.find("to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 size small)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  -> labelled: the color of object 0 is red"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("'colour' is not a concept of schema 'clevr'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q1: What"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q2: What"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("'99' is not a reply"), std::string::npos) << r.out;  // numbers out of range are words
   EXPECT_NE(r.out.find("  object 0:"), std::string::npos) << r.out;         // b) beliefs
   EXPECT_NE(r.out.find("image 2 of 30: " + truth_[1].image_filename), std::string::npos) << r.out;
   const json saved = json::parse(read_text(session));
-  ASSERT_EQ(saved["answers"].size(), 2u);
+  ASSERT_EQ(saved["answers"].size(), 3u);
+  EXPECT_EQ(saved["answers"][1]["label"], "red");
   EXPECT_EQ(saved["position"]["image"], 1);
   EXPECT_EQ(saved["position"]["round"], 0);
 
@@ -507,6 +512,7 @@ TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
   const json state = http(server.port(), "GET", "/api/state").parsed();
   EXPECT_EQ(state["image_index"], 1);
   EXPECT_EQ(state["answers"], 2);
+  EXPECT_EQ(state["labels_given"], 1);
 }
 
 // A policy given as a .so path, as an experiment's `path:` would.
@@ -786,6 +792,100 @@ TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
     EXPECT_EQ(again.parsed(), before_next);
     break;
   }
+}
+
+// Issue 29: a labeller corrects the agent. POST /api/label sets any attribute of an object
+// (a belief f_v got wrong, or one not known yet): the memory holds it as the person's label
+// (source "label"), it uses no question, the session file and the labels file record it,
+// an undo takes it back exactly, a restart replays it, and the visual system trains on it.
+TEST_F(CurioAskTest, ALabellerCorrectsABeliefAndTheAgentKeepsAndLearnsIt) {
+  REQUIRE_CURIO_ASK();
+  const fs::path session = dir() / "labels.json";
+  std::vector<std::string> args = base_args(session);
+  args.insert(args.end(), {"--policy", "entropy", "--export-labels", (dir() / "labels-out.json").string()});
+  auto label = [&](int port, const json& body) { return http(port, "POST", "/api/label", body.dump(), kJson); };
+  json start, labelled;
+  {
+    AskProcess server(args, dir(), "server");
+    ASSERT_TRUE(server.ready()) << server.output();
+    const int port = server.port();
+    start = http(port, "GET", "/api/state").parsed();
+    ASSERT_TRUE(start["question"].is_object());
+    const curio::Scene& truth = truth_[0];
+    // The object the pending question is not about, and a state of color the agent does not
+    // hold for it: a correction, whatever f_v said.
+    const int object = start["question"]["target"] == 0 ? 1 : 0;
+    const json& believed = start["beliefs"][object]["concepts"][1];
+    ASSERT_EQ(believed["concept"], "color");
+    const std::string right = truth.schema->concepts[1].states[truth.objects[object].states[1]];
+    std::string other = right == "red" ? "blue" : "red";
+    if (believed["state"] == other) other = right;
+
+    // Refused, changing nothing: another image, an object, concept or state it does not have.
+    EXPECT_EQ(label(port, {{"image", 1}, {"object", object}, {"concept", "color"}, {"state", "red"}}).status, 409);
+    EXPECT_EQ(label(port, {{"image", 0}, {"object", 99}, {"concept", "color"}, {"state", "red"}}).status, 400);
+    const Http bad_concept = label(port, {{"image", 0}, {"object", object}, {"concept", "colour"}, {"state", "red"}});
+    EXPECT_EQ(bad_concept.status, 400);
+    EXPECT_NE(bad_concept.body.find("expected one of: size, color, material, shape"), std::string::npos) << bad_concept.body;
+    EXPECT_EQ(label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", "pink"}}).status, 400);
+    EXPECT_EQ(label(port, {{"image", 0}, {"object", object}, {"concept", "color"}}).status, 400);
+    EXPECT_EQ(http(port, "GET", "/api/state").parsed(), start);
+
+    Http r = label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", other}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    labelled = r.parsed();
+    const json& now = labelled["beliefs"][object]["concepts"][1];
+    EXPECT_EQ(now["state"], other);
+    EXPECT_EQ(now["source"], "label");
+    EXPECT_EQ(labelled["question"], start["question"]);  // the question waits on, no round used
+    EXPECT_EQ(labelled["round"], start["round"]);
+    EXPECT_EQ(labelled["answers"], 0);
+    EXPECT_EQ(labelled["labels_given"], 1);
+    EXPECT_TRUE(labelled["undo_id"].is_null());
+    EXPECT_EQ(labelled["undo_label"], 0);
+    EXPECT_EQ(labelled["last_label"]["state"], other);
+    // Sent twice (a double click, a retry): taken once.
+    r = label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", other}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(r.parsed(), labelled);
+    const json recorded = json::parse(read_text(session))["answers"];
+    ASSERT_EQ(recorded.size(), 1u);
+    EXPECT_EQ(recorded[0], (json{{"image", 0}, {"round", 0}, {"object", object}, {"concept", "color"}, {"label", other}}));
+    const json so_far = http(port, "GET", "/api/labels").parsed();
+    EXPECT_EQ(so_far["incomplete"][0]["objects"][0]["labels"], (json{{"color", other}})) << so_far.dump();
+
+    // Undo: the question's id is not the last reply; the label's is, once.
+    EXPECT_EQ(http(port, "POST", "/api/undo", json{{"question_id", 0}}.dump(), kJson).status, 409);
+    EXPECT_EQ(http(port, "POST", "/api/undo", json{{"question_id", 0}, {"label_id", 0}}.dump(), kJson).status, 400);
+    r = http(port, "POST", "/api/undo", json{{"label_id", 0}}.dump(), kJson);
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(r.parsed(), start);
+    EXPECT_EQ(http(port, "POST", "/api/undo", json{{"label_id", 0}}.dump(), kJson).status, 409);
+    // Corrected to the truth this time, then every concept of the object: a whole label.
+    for (size_t a = 0; a < truth.schema->concepts.size(); ++a) {
+      const auto& c = truth.schema->concepts[a];
+      r = label(port, {{"image", 0}, {"object", object}, {"concept", c.name}, {"state", c.states[truth.objects[object].states[a]]}});
+      ASSERT_EQ(r.status, 200) << r.body;
+    }
+    labelled = answer_truthfully(port, r.parsed());  // answers and labels mix
+    EXPECT_EQ(labelled["undo_id"], start["question"]["id"]);
+    EXPECT_TRUE(labelled["undo_label"].is_null());
+    EXPECT_EQ(labelled["labels_given"], 4);
+    r = http(port, "POST", "/api/next", json{{"image", 0}}.dump(), kJson);
+    ASSERT_EQ(r.status, 200) << r.body;
+    const json after = r.parsed();
+    EXPECT_GE(after["trained"]["labels"].get<int>(), 4);
+    // The visual system counted the labels as labels of their concepts.
+    for (const auto& l : after["labels"]) EXPECT_GE(l["have"].get<int>(), 1) << l.dump();
+    labelled = after;
+  }
+  // A restart replays the labels to the same state; the labels file has the whole object.
+  AskProcess again(args, dir(), "again");
+  ASSERT_TRUE(again.ready()) << again.output();
+  EXPECT_EQ(http(again.port(), "GET", "/api/state").parsed(), labelled);
+  const json exported = http(again.port(), "GET", "/api/labels").parsed();
+  ASSERT_FALSE(exported["images"].empty()) << exported.dump();
+  EXPECT_EQ(exported["images"][0]["objects"][0]["labels"].size(), 4u);
 }
 
 // GET /api/labels shows every answer given, the current image's too: objects not answered

@@ -401,6 +401,36 @@ TEST(EpisodeDialogTest, RefusesAnAnswerWithoutAQuestionAndAnIllegalChoice) {
   EXPECT_EQ(dialog.pending(), nullptr);
 }
 
+// Issue 29: a person's label sets the entry one-hot top-down, as an answer would, without a
+// round, without the policy being told, and with the pending question left waiting; an
+// entry the image does not have is refused.
+TEST(EpisodeDialogTest, ALabelSetsItsEntryAndUsesNoRound) {
+  const Dataset data = one_image_dataset();
+  ScriptedPolicy policy({{2, 1, -1}, {0, 0, -1}});
+  ScriptedVision vision({});
+  vision.configure(PluginConfig{}, *data.schema);
+  const Agent agent{&policy, &vision, "scripted", "v"};
+  RolloutOptions options;
+  options.rounds = 2;
+  EpisodeDialog dialog(*data.schema, agent, options, 1, 1);
+  EXPECT_THROW(dialog.label(0, 0, 0), Error);  // no image yet
+  dialog.begin_image(data.view.images[0], nullptr, 0);
+  const Question& asked = dialog.ask();
+  const std::string text = asked.text;
+  dialog.label(1, 3, 2);
+  EXPECT_EQ(dialog.memory().known_state(1, 3), 2);
+  EXPECT_EQ(dialog.memory().source(1, 3), BeliefSource::top_down);
+  EXPECT_EQ(dialog.round(), 0);
+  ASSERT_NE(dialog.pending(), nullptr);
+  EXPECT_EQ(dialog.pending()->text, text);
+  EXPECT_TRUE(policy.rewards.empty());  // observe() was not called
+  const int objects = dialog.memory().num_objects();
+  EXPECT_THROW(dialog.label(objects, 0, 0), Error);
+  EXPECT_THROW(dialog.label(0, 4, 0), Error);
+  EXPECT_THROW(dialog.label(0, 0, 2), Error);  // size has two states
+  EXPECT_THROW(dialog.label(-1, 0, 0), Error);
+}
+
 // curio-ask has no end-of-dialog rule of its own: the same memory ends the dialog under
 // all_known and does not under budget or all_confirmed.
 TEST(EpisodeDialogTest, AskSessionEndsADialogByDialogEnd) {

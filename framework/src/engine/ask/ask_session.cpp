@@ -175,6 +175,60 @@ void AskSession::answer(int question_id, const std::string& reply) {
   answer(reply);
 }
 
+void AskSession::label(int image, int object, const std::string& concept_name, const std::string& state) {
+  if (done()) throw AskRequestError(AskRequestError::wrong_time, "every image is done");
+  check_current_image(image);
+  const AttributeSchema& schema = *data_->schema;
+  const int objects = dialog_->memory().num_objects();
+  if (object < 0 || object >= objects)
+    throw AskRequestError(AskRequestError::bad_reply,
+                          "object " + std::to_string(object) + " is not on this image (it has objects 0 to " +
+                              std::to_string(objects - 1) + ")");
+  const int a = schema.index_of(concept_name);
+  if (a < 0) {
+    std::string known;
+    for (const Concept& c : schema.concepts) known += (known.empty() ? "" : ", ") + c.name;
+    throw AskRequestError(AskRequestError::bad_reply, quoted_excerpt(concept_name) +
+                                                          " is not a concept of schema '" + schema.name +
+                                                          "'; expected one of: " + known);
+  }
+  const int l = schema.concepts[a].index_of(state);
+  if (l < 0) {
+    std::string known;
+    for (const auto& st : schema.concepts[a].states) known += (known.empty() ? "" : ", ") + st;
+    throw AskRequestError(AskRequestError::bad_reply, quoted_excerpt(state) + " is not a state of " +
+                                                          schema.concepts[a].name + "; expected one of: " + known);
+  }
+  // The same label again (a double click, a resent request) is the label already given.
+  if (const AskAnswer* last = last_writer(object, a); last && last->label && last->reply == state) return;
+  AskAnswer record{position_, round(), {object, a, -1}, "", state, labels_given(), true};
+  if (saver_) {
+    ojson file = session_json();
+    file["answers"].push_back(answer_json(record));
+    saver_(file);
+  }
+  answers_.push_back(record);
+  dialog_->label(object, a, l);
+}
+
+int AskSession::labels_given() const {
+  return static_cast<int>(std::count_if(answers_.begin(), answers_.end(),
+                                        [](const AskAnswer& a) { return a.label; }));
+}
+
+ReplyId AskSession::last_reply() const {
+  if (answers_.empty()) return {};
+  return {answers_.back().label, answers_.back().question_id};
+}
+
+const AskAnswer* AskSession::last_writer(int object, int concept_index) const {
+  for (auto it = answers_.rbegin(); it != answers_.rend() && it->image == position_; ++it)
+    if (it->choice.target == object && it->choice.concept_index == concept_index &&
+        data_->schema->concepts[concept_index].index_of(it->reply) >= 0)
+      return &*it;
+  return nullptr;
+}
+
 void AskSession::note_training() {
   const ImageRef& image = data_->view.images[position_];
   const GraphMemory& memory = dialog_->memory();
@@ -199,13 +253,17 @@ void AskSession::note_training() {
   training_note_ = note;
 }
 
-void AskSession::next_image(int from_image) {
-  if (!done() && from_image != position_)
+void AskSession::check_current_image(int image) const {
+  if (image != position_)
     throw AskRequestError(AskRequestError::wrong_time,
-                          "image " + std::to_string(from_image) +
-                              (from_image < position_ ? " is already done" : " is not reached yet") +
+                          "image " + std::to_string(image) +
+                              (image < position_ ? " is already done" : " is not reached yet") +
                               "; the current image is " + std::to_string(position_) +
                               " (GET /api/state)");
+}
+
+void AskSession::next_image(int from_image) {
+  if (!done()) check_current_image(from_image);
   next_image();
 }
 
@@ -221,17 +279,22 @@ void AskSession::next_image() {
   begin_image();
 }
 
-ojson AskSession::session_before_last(int question_id) const {
+ojson AskSession::session_before_last(ReplyId wanted) const {
   if (answers_.empty())
     throw AskRequestError(AskRequestError::wrong_time, "there is no reply to undo");
   const AskAnswer& last = answers_.back();
-  if (question_id != last.question_id)
+  if (wanted.label != last.label || wanted.id != last.question_id) {
+    const auto name = [](bool label, int id) {
+      return (label ? "label " : "question ") + std::to_string(id);
+    };
     throw AskRequestError(AskRequestError::wrong_time,
-                          "question " + std::to_string(question_id) + " is not the last one answered; only " +
-                              std::to_string(last.question_id) + " can be undone (GET /api/state)");
+                          name(wanted.label, wanted.id) + " is not the last reply; only " +
+                              name(last.label, last.question_id) + " can be undone (GET /api/state)");
+  }
   ojson file = session_json();
   file["answers"].erase(file["answers"].end() - 1);
-  file["position"] = {{"image", last.image}, {"round", last.round - 1}, {"done", false}};
+  // A label used no round: the image stands where it stood when it was given.
+  file["position"] = {{"image", last.image}, {"round", last.label ? last.round : last.round - 1}, {"done", false}};
   return file;
 }
 
@@ -254,6 +317,18 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
     if (at_image < position_ || at_image >= num_images())
       r.fail(where + ".image", "image " + std::to_string(at_image) + " is out of order or range");
     while (position_ < at_image) next_image();
+    if (a.contains("label")) {
+      // A label stands where it was given: after as many answers on its image.
+      if (r.integer(a, "round", where) != round())
+        r.fail(where + ".round", "a label given after " + std::to_string(r.integer(a, "round", where)) +
+                                     " answers replays after " + std::to_string(round()) + " (was it edited?)");
+      try {
+        label(at_image, r.integer(a, "object", where), r.text(a, "concept", where), r.text(a, "label", where));
+      } catch (const AskRequestError& e) {
+        r.fail(where, e.what());
+      }
+      continue;
+    }
     const int target = r.integer(a, "target", where);
     const std::string concept_name = r.text(a, "concept", where);
     const auto& ref = r.at(a, "reference", where);
@@ -284,6 +359,12 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
 }
 
 ojson AskSession::answer_json(const AskAnswer& a) const {
+  if (a.label)
+    return {{"image", a.image},
+            {"round", a.round},
+            {"object", a.choice.target},
+            {"concept", data_->schema->concepts[a.choice.concept_index].name},
+            {"label", a.reply}};
   return {{"image", a.image},
           {"round", a.round},
           {"target", a.choice.target},
@@ -354,10 +435,7 @@ ojson AskSession::state_json() const {
                              {"have", u.labels_per_concept()[a]},
                              {"need", u.labels_needed(a)}});
   }
-  j["answers"] = answers_.size();
-  // The question whose reply POST /api/undo takes back: the last one answered, which may be
-  // on an image already left (last is only the current image's).
-  j["undo_id"] = answers_.empty() ? ojson(nullptr) : ojson(answers_.back().question_id);
+  add_replies(j);
   const AskTraining& t = training_note_;
   j["trained"] = t.image < 0 ? ojson(nullptr)
                              : ojson{{"image", t.image}, {"labels", t.labels}, {"objects", t.objects},
@@ -386,20 +464,44 @@ ojson AskSession::state_json() const {
   } else {
     j["question"] = nullptr;
   }
-  if (const Question* last = dialog_->last_question()) {
-    const QuestionChoice& c = last->choice;
-    j["last"] = {{"id", answers_.back().question_id},
-                 {"round", round()},
-                 {"text", last->text},
-                 {"answer", answers_.back().reply},
-                 {"target", c.target},
-                 {"reference", reference_json(c.reference)},
-                 {"concept", schema.concepts[c.concept_index].name}};
-  } else {
-    j["last"] = nullptr;
-  }
+  j["last"] = last_json();
   j["beliefs"] = beliefs_json();
   return j;
+}
+
+void AskSession::add_replies(ojson& j) const {
+  const int labels = labels_given();
+  j["answers"] = static_cast<int>(answers_.size()) - labels;
+  // The reply POST /api/undo takes back: the last one of all, which may be on an image
+  // already left (last is only the current image's). An answer is named by its question's
+  // id (undo_id), a label by its own (undo_label, with what it said in last_label).
+  const ReplyId undo = last_reply();
+  j["undo_id"] = undo.id >= 0 && !undo.label ? ojson(undo.id) : ojson(nullptr);
+  if (labels > 0) {
+    j["labels_given"] = labels;
+    j["undo_label"] = undo.id >= 0 && undo.label ? ojson(undo.id) : ojson(nullptr);
+    if (undo.label) {
+      const AskAnswer& l = answers_.back();
+      j["last_label"] = {{"id", l.question_id}, {"image", l.image}, {"object", l.choice.target},
+                         {"concept", data_->schema->concepts[l.choice.concept_index].name}, {"state", l.reply}};
+    }
+  }
+}
+
+ojson AskSession::last_json() const {
+  const Question* last = dialog_->last_question();
+  if (!last) return nullptr;
+  const QuestionChoice& c = last->choice;
+  // Labels given since do not count: this is the last *answer*.
+  const AskAnswer& reply = *std::find_if(answers_.rbegin(), answers_.rend(),
+                                         [](const AskAnswer& a) { return !a.label; });
+  return {{"id", reply.question_id},
+          {"round", round()},
+          {"text", last->text},
+          {"answer", reply.reply},
+          {"target", c.target},
+          {"reference", reference_json(c.reference)},
+          {"concept", data_->schema->concepts[c.concept_index].name}};
 }
 
 ojson AskSession::beliefs_json() const {
@@ -416,7 +518,8 @@ ojson AskSession::beliefs_json() const {
       const int guess = dialog_->visual().argmax(k, a, &p);
       per.push_back({{"concept", schema.concepts[a].name},
                      {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
-                     {"source", source_name(memory.source(k, a))},
+                     {"source", known >= 0 && last_writer(k, a) && last_writer(k, a)->label
+                                    ? "label" : source_name(memory.source(k, a))},
                      {"guess", schema.concepts[a].states[guess]},
                      {"p", p}});
     }

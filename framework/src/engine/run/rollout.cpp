@@ -172,6 +172,17 @@ RoundRecord EpisodeDialog::answer(const Answer& reply) {
   return r;
 }
 
+void EpisodeDialog::label(int object, int concept_index, int state) {
+  if (position_ < 0) throw Error("EpisodeDialog::label: no image is begun");
+  if (object < 0 || object >= memory_.num_objects() || concept_index < 0 ||
+      concept_index >= memory_.num_concepts() || state < 0 ||
+      state >= schema_.concepts[concept_index].size())
+    throw Error("EpisodeDialog::label: object " + std::to_string(object) + ", concept " +
+                std::to_string(concept_index) + ", state " + std::to_string(state) +
+                " is not an entry of this image");
+  memory_.apply_answer(object, concept_index, state);
+}
+
 RoundRecord EpisodeDialog::step(const Environment& env) {
   if (!truth_) throw Error("EpisodeDialog::step: the image has no true scene for the Oracle");
   const Question& q = ask();

@@ -58,14 +58,23 @@ struct AskConfig {
   std::string rounds_from;  ///< where `rounds` came from: "--rounds", an experiment, ...
 };
 
-/// One reply the person gave.
+/// One reply the person gave: an answer to the policy's question, or a label they gave on
+/// their own by clicking an object (AskSession::label).
 struct AskAnswer {
   int image = 0;           ///< dataset position of the image
-  int round = 0;           ///< 1-based within the image
-  QuestionChoice choice;   ///< what the policy had chosen
-  std::string question;    ///< the text the person read
+  int round = 0;           ///< 1-based within the image; for a label, the answers before it there
+  QuestionChoice choice;   ///< what the policy had chosen; for a label, {object, concept, -1}
+  std::string question;    ///< the text the person read; empty for a label
   std::string reply;       ///< a state of the asked concept, ambiguous_question or invalid_question
-  int question_id = 0;     ///< AskSession::question_id() of the question answered
+  int question_id = 0;     ///< AskSession::question_id() of the question answered; a label's id
+  bool label = false;      ///< a label, not an answer
+};
+
+/// The reply an undo names: the answer to question `id`, or label `id` (labels are numbered
+/// from 0 in the order given, so a replayed session numbers them as the first run did).
+struct ReplyId {
+  bool label = false;
+  int id = -1;
 };
 
 /// What the visual system trained on after an image, and how that changed its guesses
@@ -129,6 +138,15 @@ class AskSession {
   /// question not yet asked) is refused with AskRequestError(wrong_time), changing
   /// nothing, instead of being taken as the reply to the question after it.
   void answer(int question_id, const std::string& reply);
+  /// The person labels object `object` of image `image` (the current one): its `concept` is
+  /// `state`. The memory takes it as it takes an answer (one-hot, top-down), the session file
+  /// and the labels record it as the person's, an undo takes it back, and the visual system
+  /// trains on it after the image. It uses no question of the budget, and a question waiting
+  /// stays waiting. Allowed while a question waits and after the dialog on the image is over.
+  /// The label the entry already holds from the person (sent twice) changes nothing.
+  /// Throws AskRequestError: bad_reply for an object, concept or state the image does not
+  /// have, wrong_time for another image than the current one.
+  void label(int image, int object, const std::string& concept_name, const std::string& state);
   /// Ends the dialog on the current image (whether or not questions remain): the visual
   /// system trains on every final memory so far, and the next image starts.
   void next_image();
@@ -141,7 +159,12 @@ class AskSession {
   /// rolled back, so an undo replays this file into a fresh session instead of reversing
   /// this one. Throws AskRequestError(wrong_time) unless `question_id` is the last reply's:
   /// a resent undo must not take back the reply before it.
-  nlohmann::ordered_json session_before_last(int question_id) const;
+  nlohmann::ordered_json session_before_last(ReplyId last) const;
+  nlohmann::ordered_json session_before_last(int question_id) const {
+    return session_before_last(ReplyId{false, question_id});
+  }
+  /// The reply an undo would take back (ReplyId::id -1 when there is none).
+  ReplyId last_reply() const;
 
   /// Feeds the replies of a session file (session_json's layout) through this fresh session.
   /// Each recorded question must be the one the policy asks again, so a file made with
@@ -164,11 +187,23 @@ class AskSession {
   void ask_next();
   void note_training();  ///< step 2.4 for the current image, noted in training_note_
   void check_waiting() const;  ///< AskRequestError(wrong_time) unless a question waits
+  /// AskRequestError(wrong_time) unless `image` is position(): a request resent after the
+  /// person moved on.
+  void check_current_image(int image) const;
   Answer parse_reply(const std::string& reply) const;
   nlohmann::ordered_json answer_json(const AskAnswer& a) const;
+  /// state_json's counts of answers and labels and what an undo would take back.
+  void add_replies(nlohmann::ordered_json& j) const;
+  /// state_json's "last": the last question answered on the current image; null if none.
+  nlohmann::ordered_json last_json() const;
   /// Per object of the current image: its box and, per concept, the memory's state and
   /// source and the visual system's guess (state_json's "beliefs").
   nlohmann::ordered_json beliefs_json() const;
+
+  /// The answer or label that set entry (object, concept) of the current image last; null
+  /// when none did (f_v or nothing).
+  const AskAnswer* last_writer(int object, int concept_index) const;
+  int labels_given() const;
 
   const Dataset* data_;
   Agent agent_;

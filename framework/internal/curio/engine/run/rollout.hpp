@@ -144,6 +144,11 @@ class EpisodeDialog {
   /// The reply to the pending question: f_o, then the policy observes the outcome. Returns
   /// the round's CSV row.
   RoundRecord answer(const Answer& reply);
+  /// A label given outside the dialog (curio-ask: a person corrects what the agent sees):
+  /// entry (object, concept) becomes one-hot at `state`, as a valid answer's f_o makes it.
+  /// It uses no round, leaves a pending question pending, and is not shown to the policy as
+  /// an outcome: the policy sees the entry in the memory at its next choice.
+  void label(int object, int concept_index, int state);
   /// One whole round with the environment's Oracle answering on the truth (ask, answer);
   /// the image must have been begun with its truth.
   RoundRecord step(const Environment& env);
