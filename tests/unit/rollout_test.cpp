@@ -431,6 +431,50 @@ TEST(EpisodeDialogTest, ALabelSetsItsEntryAndUsesNoRound) {
   EXPECT_THROW(dialog.label(-1, 0, 0), Error);
 }
 
+// Issue 29: a session file's labels replay where they were given, and an edited label (a
+// state the concept lacks, a round it was not given after) is refused naming the entry.
+TEST(EpisodeDialogTest, ASessionsLabelsReplayAndEditedOnesAreRefused) {
+  Dataset data = one_image_dataset();
+  data.directory = "toy";
+  ScriptedVision vision({});
+  vision.configure(PluginConfig{}, *data.schema);
+  const std::vector<QuestionChoice> script = {{2, 1, -1}, {0, 0, -1}, {1, 0, -1}};
+  AskConfig config;
+  config.rounds = 3;
+  ScriptedPolicy first_policy(script);
+  AskSession first(data, first_policy, "scripted", vision, "v", config);
+  first.label(0, 1, "color", "blue");
+  first.answer(kInvalidReply);
+  first.label(0, 3, "shape", "cube");
+  const nlohmann::json file = nlohmann::json::parse(first.session_json().dump());
+  ASSERT_EQ(file["answers"].size(), 3u);
+  EXPECT_EQ(file["answers"][2]["round"], 1);
+  const auto replayed = [&](const nlohmann::json& f) {
+    ScriptedPolicy policy(script);
+    AskSession again(data, policy, "scripted", vision, "v", config);
+    again.replay(f, "s.json");
+    return again.state_json();
+  };
+  EXPECT_EQ(replayed(file), first.state_json());
+  EXPECT_EQ(first.state_json()["beliefs"][1]["concepts"][1]["source"], "label");
+  const auto refusal = [&](const char* key, const nlohmann::json& value) {
+    nlohmann::json edited = file;
+    edited["answers"][2][key] = value;
+    try {
+      replayed(edited);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("replayed");
+  };
+  EXPECT_NE(refusal("label", "pink").find("s.json: answers[2]: 'pink' is not a state of shape"), std::string::npos)
+      << refusal("label", "pink");
+  EXPECT_NE(refusal("round", 0).find("s.json: answers[2].round: a label given after 0 answers replays after 1"),
+            std::string::npos)
+      << refusal("round", 0);
+  EXPECT_NE(refusal("object", "x").find("answers[2].object: expected an integer"), std::string::npos);
+}
+
 // curio-ask has no end-of-dialog rule of its own: the same memory ends the dialog under
 // all_known and does not under budget or all_confirmed.
 TEST(EpisodeDialogTest, AskSessionEndsADialogByDialogEnd) {
