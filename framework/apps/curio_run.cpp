@@ -9,6 +9,7 @@
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/host/unit_guard.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/sweep.hpp>
 #include <curio/version.hpp>
@@ -87,6 +88,9 @@ int main(int argc, char** argv) {
   app.add_flag("--version", version, "print the version and exit");
   if (const int code = curio::parse_command_line(app, "curio-run", argc, argv); code >= 0) return code;
 
+  // A run's plug-ins play in a child process watched by this one, which reports a plug-in
+  // that ends the process where no hook can see it (_exit, SIGKILL): still before any thread.
+  if (!version && !list && !print_keys) curio::supervise_units();
   curio::exit_on_interrupt("curio-run");
   return curio::run_tool("curio-run", [&]() -> int {
     curio::setup_logging(quiet ? "warn" : log_level);

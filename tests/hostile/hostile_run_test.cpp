@@ -276,11 +276,12 @@ TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
   EXPECT_NE(broken.out.find("holds a control character"), std::string::npos) << broken.out;
 }
 
-// A policy that ends the process mid-fold (exit(0), abort(), a segfault) no longer leaves a
-// run that exits 0 with no summary: exit 3, a line naming the policy and the fold, its .error
-// file written, the lock removed, and --resume finishes the run.
+// A policy that ends the process mid-fold (exit(0), abort(), a segfault; and, seen by the
+// supervisor from outside, _exit(0) and SIGKILL) no longer leaves a run that exits 0 with no
+// summary: exit 3, a line naming the policy and the fold, its .error file written, the lock
+// removed, and --resume finishes the run.
 TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
-  for (const std::string how : {"exit", "abort", "segv"}) {
+  for (const std::string how : {"exit", "abort", "segv", "_exit", "sigkill"}) {
     const std::string name = "ends_" + how;
     const std::string policies = " --set 'policies=[{label: Random, type: random}, {label: Ender, path: " +
                                  std::string(FIXTURE_ENDS_PROCESS) + "}]' --threads 1";
@@ -290,12 +291,15 @@ TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
         root_ / ".io");
     const fs::path dir = root_ / name / "tiny";
 #if defined(__SANITIZE_ADDRESS__)
-    if (how != "exit") continue;  // the sanitizer's own handlers report a crash
+    if (how == "abort" || how == "segv") continue;  // the sanitizer's own handlers report a crash
 #endif
     EXPECT_EQ(ended.exit_code, 3) << how << ": " << ended.all();
     EXPECT_NE(ended.all().find("Ender on tiny fold"), std::string::npos) << ended.all();
-    EXPECT_NE(ended.all().find(how == "exit" ? "called exit()" : how == "abort" ? "SIGABRT" : "SIGSEGV"),
-              std::string::npos) << ended.all();
+    const std::map<std::string, std::string> cause = {
+        {"exit", "called exit()"}, {"abort", "SIGABRT"}, {"segv", "SIGSEGV"},
+        {"_exit", "it ended the process with _exit(0)"},
+        {"sigkill", "the process was killed (SIGKILL: by another process, or by the kernel when memory ran out)"}};
+    EXPECT_NE(ended.all().find(cause.at(how)), std::string::npos) << ended.all();
     EXPECT_FALSE(fs::exists(dir / ".curio.lock")) << how;
     bool error_file = false;
     for (const auto& e : fs::recursive_directory_iterator(dir))

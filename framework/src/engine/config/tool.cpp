@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <csignal>
 #include <cstdio>
@@ -104,14 +105,18 @@ namespace {
 // Filled before the handlers are installed; the handler only reads it (write(2) and
 // _exit(2) are async-signal-safe, printf is not).
 char interrupt_message[256];
+std::atomic<void (*)()> interrupt_hook{nullptr};
 
 void on_interrupt(int sig) {
+  if (void (*hook)() = interrupt_hook.load()) hook();
   const ssize_t ignored = ::write(2, interrupt_message, std::strlen(interrupt_message));
   (void)ignored;
   ::_exit(128 + sig);
 }
 
 }  // namespace
+
+void set_interrupt_hook(void (*hook)()) { interrupt_hook = hook; }
 
 void exit_on_interrupt(const char* tool) {
   std::snprintf(interrupt_message, sizeof interrupt_message,

@@ -3,20 +3,24 @@
 #include <curio/engine/results/output_dir.hpp>
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <locale>
 #include <sstream>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
+#include <curio/engine/host/unit_guard.hpp>
 #include <curio/engine/results/file_util.hpp>
 #include <curio/errors.hpp>
 
@@ -45,6 +49,7 @@ std::string owner_kind(const fs::path& dir) {
 
 struct LockHolder {
   long pid = -1;
+  long supervisor = -1;  ///< the holder's supervisor (supervise_units), -1 without one
   std::string host, tool, since;
 };
 
@@ -60,6 +65,7 @@ LockHolder parse_holder(const std::string& text) {
   while (in >> key) {
     if (key == "pid") in >> h.pid;
     else if (key == "host") in >> h.host;
+    else if (key == "supervisor") in >> h.supervisor;
     else if (key == "tool") in >> h.tool;
     else if (key == "since") in >> h.since;
   }
@@ -72,6 +78,22 @@ LockHolder read_holder(int fd) {
   const ssize_t n = ::pread(fd, text.data(), text.size(), 0);
   text.resize(n > 0 ? static_cast<size_t>(n) : 0);
   return parse_holder(text);
+}
+
+// A holder whose supervisor is gone is being killed with it (PR_SET_PDEATHSIG): the kernel
+// frees its lock within moments, and a starter right after `kill -9` of the run's pid (a
+// resume) waits for that instead of being refused. Returns whether the lock was taken.
+bool wait_for_an_ending_holder(int fd) {
+  const LockHolder h = read_holder(fd);
+  if (h.supervisor <= 0 || h.host != this_host() ||
+      !(::kill(static_cast<pid_t>(h.supervisor), 0) != 0 && errno == ESRCH))
+    return false;
+  for (int i = 0; i < 400; ++i) {  // 2 s
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  errno = EWOULDBLOCK;
+  return false;
 }
 
 std::string holder_text(const LockHolder& h) {
@@ -152,7 +174,7 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
     if (fd < 0)
       throw Error("cannot lock output directory '" + dir_ + "': " + std::strerror(errno) +
                   " (creating " + path_ + ")");
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0 && !wait_for_an_ending_holder(fd)) {
       const int err = errno;
       const LockHolder h = read_holder(fd);
       ::close(fd);
@@ -181,8 +203,9 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
     std::tm utc{};
     ::gmtime_r(&now, &utc);
     std::strftime(since, sizeof since, "%Y-%m-%dT%H:%M:%SZ", &utc);
-    const std::string text = "pid " + std::to_string(::getpid()) + "\nhost " + this_host() +
-                             "\ntool " + tool + "\nsince " + since + "\n";
+    std::string text = "pid " + std::to_string(::getpid()) + "\nhost " + this_host() +
+                       "\ntool " + tool + "\nsince " + since + "\n";
+    if (const pid_t supervisor = unit_supervisor()) text += "supervisor " + std::to_string(supervisor) + "\n";
     if (::ftruncate(fd, 0) != 0 ||
         ::pwrite(fd, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
       const int err = errno;

@@ -43,6 +43,9 @@ std::string unknown_option_problem(CLI::App& app, int argc, const char* const* a
 /// go on ("--resume continues"). Every output is written whole (a temporary, then a rename),
 /// so stopping anywhere loses only the unit in progress.
 void exit_on_interrupt(const char* tool);
+/// Called by the interrupt handler before it exits (async-signal-safe code only): how a
+/// layer above says that what follows is the tool's own end. One hook; a second replaces it.
+void set_interrupt_hook(void (*hook)());
 
 /// Sets up the named spdlog loggers (curio.engine, curio.loader, curio.plugin, curio.data)
 /// on stderr at `level` ("debug", "info", "warn", "error").

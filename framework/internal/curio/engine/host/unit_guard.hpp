@@ -3,10 +3,13 @@
 // segfault) must not leave a run that looks finished. While a run's units play, an exit hook
 // and handlers of the fatal signals name the plug-ins and folds that were running, write each
 // one's .error file, remove the results directory's lock file and end the process with exit
-// status 3 (some units failed), so that --resume plays those units again. Only _exit() and
-// SIGKILL escape it (nothing in the process runs after them). Sanitizer builds keep their own
-// signal handlers, which report more.
+// status 3 (some units failed), so that --resume plays those units again. _exit() and
+// SIGKILL leave nothing in the process to run, so a tool that can runs under a supervisor
+// (supervise_units) that sees them from outside. Sanitizer builds keep their own signal
+// handlers, which report more.
 #pragma once
+
+#include <sys/types.h>
 
 #include <string>
 
@@ -18,6 +21,17 @@ void arm_unit_guard(const std::string& tool, const std::string& lock_file);
 
 /// The run's units are over: an exit from now on is the tool's own.
 void disarm_unit_guard();
+
+/// Runs the rest of the tool in a child process, watched by this one: an end no hook inside
+/// the child sees (_exit(), SIGKILL, the out-of-memory killer) while units play is reported
+/// as arm_unit_guard says, from outside. Returns in the child. This process only passes on
+/// SIGINT, SIGTERM, SIGHUP and SIGQUIT, waits, and ends with the child's exit status or
+/// signal (3 when it reported cut-off units). The child is killed when its supervisor is.
+/// Call in main() before any thread starts; CURIO_NO_SUPERVISOR=1 runs without one.
+void supervise_units();
+
+/// The supervising process's pid, 0 without one (the lock file records it).
+pid_t unit_supervisor();
 
 /// One unit in flight, for as long as the object lives: `what` names it (policy label,
 /// dataset, fold and the plug-ins that serve it), `error_file` is its .error file.
