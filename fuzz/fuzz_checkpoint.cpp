@@ -17,7 +17,7 @@
 #include <memory>
 #include <string>
 
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
 #include <curio/nn/serialize.hpp>
 

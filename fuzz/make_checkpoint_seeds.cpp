@@ -11,7 +11,7 @@
 #include <fstream>
 #include <string>
 
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/nn/serialize.hpp>
 
 #include "learned_fixture.hpp"

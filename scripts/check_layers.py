@@ -12,7 +12,10 @@ Every C++ file of the repository belongs to one component, by where it lives:
   plug-ins:                                     plugins/<kind>/<name>/, examples/
   hosts:                                        framework/apps (tools), tests, fuzz, bench, python
 
-and may include only the components listed for it in ALLOWED. So a public header never
+and may include only the components listed for it in ALLOWED. Inside the engine, each job
+folder (framework/{internal/curio,src}/engine/<folder>/) may include only the folders
+before it in ENGINE_ORDER, so the engine's folders form a chain of layers with no arrow
+running back up (docs/architecture.md, "The engine's folders"). So a public header never
 includes an internal one, nothing internal sits in the public tree, a plug-in sees only
 what is installed (the learned policy also its own network library), and no tool, test,
 benchmark or fuzz target reaches into plugins/. Exit 0 when the graph holds, 1 with one
@@ -51,6 +54,10 @@ ALLOWED = {
     "python": ANY_LIBRARY,
 }
 
+# The engine's job folders, lowest first; a folder may include those before it (and itself).
+ENGINE_ORDER = ["config", "host", "files", "data", "rollout", "results", "run", "training",
+                "sweep", "ask"]
+
 SOURCE_SUFFIXES = {".cpp", ".hpp", ".h", ".cc"}
 SOURCE_FOLDERS = ("framework", "plugins", "examples", "tests", "fuzz", "bench", "python")
 # Headers made at build time (curio-ask's embedded page, framework/apps/ask_web/ask.cmake).
@@ -80,6 +87,30 @@ def component_of(rel: pathlib.PurePosixPath):
     return None
 
 
+def engine_folder_of(rel: pathlib.PurePosixPath):
+    """The engine job folder of a file of the engine library, or None."""
+    parts = rel.parts
+    if parts[:4] == ("framework", "internal", "curio", "engine") and len(parts) > 5:
+        return parts[4]
+    if parts[:3] == ("framework", "src", "engine") and len(parts) > 4:
+        return parts[3]
+    return None
+
+
+def engine_problem(rel, found_rel):
+    """Why an include inside the engine runs back up its layers, or None."""
+    here, there = engine_folder_of(rel), engine_folder_of(found_rel)
+    if here is None or there is None or here == there:
+        return None
+    for folder in (here, there):
+        if folder not in ENGINE_ORDER:
+            return f"the engine folder '{folder}' has no place in ENGINE_ORDER"
+    if ENGINE_ORDER.index(there) > ENGINE_ORDER.index(here):
+        return (f"the engine's '{here}' may not include '{there}' (it comes later in "
+                f"{' -> '.join(ENGINE_ORDER)})")
+    return None
+
+
 def resolve(root, including, quote, target):
     """The repository file an include names, or None for a system or third-party header."""
     candidates = []
@@ -96,7 +127,7 @@ def resolve(root, including, quote, target):
 
 
 def check(root):
-    problems, graph = [], set()
+    problems, graph, engine_graph = [], set(), set()
     files = [p for folder in SOURCE_FOLDERS for p in (root / folder).rglob("*")
              if p.suffix in SOURCE_SUFFIXES and p.is_file()
              and not any(part.startswith("build") for part in p.relative_to(root).parts)]
@@ -129,13 +160,19 @@ def check(root):
                     problems.append(f"{rel}:{number}: '{target}' is not beside the file "
                                     "nor under framework/include, internal or src")
                 continue
-            dep = component_of(pathlib.PurePosixPath(found.relative_to(root.resolve()).as_posix()))
+            found_rel = pathlib.PurePosixPath(found.relative_to(root.resolve()).as_posix())
+            if (why := engine_problem(rel, found_rel)) is not None:
+                problems.append(f"{rel}:{number}: {why}: '{target}'")
+            if engine_folder_of(rel) and engine_folder_of(found_rel):
+                engine_graph.add((engine_folder_of(rel), engine_folder_of(found_rel)))
+            dep = component_of(found_rel)
             if dep is None or dep == where:
                 continue
             graph.add((where, dep))
             if dep not in ALLOWED.get(where, set()):
                 problems.append(f"{rel}:{number}: '{where}' may not include '{target}' "
                                 f"(component '{dep}')")
+    graph |= {("engine/" + a, "engine/" + b) for a, b in engine_graph if a != b}
     return problems, graph
 
 

@@ -37,7 +37,7 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>

@@ -44,7 +44,7 @@
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
 #include <curio/engine/results/manifest.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/nn/attribute_heads.hpp>
 #include <curio/policy.hpp>
 #include <curio/question.hpp>

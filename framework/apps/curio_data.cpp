@@ -13,8 +13,8 @@
 #include <curio/engine/data/boxes_import.hpp>
 #include <curio/engine/data/clevr_import.hpp>
 #include <curio/engine/data/generate.hpp>
-#include <curio/engine/results/file_util.hpp>
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/file_util.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/errors.hpp>
 #include <curio/render/render.hpp>
 #include <curio/rng.hpp>

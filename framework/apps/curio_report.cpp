@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <curio/engine/config/tool.hpp>
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/report.hpp>
 
 int main(int argc, char** argv) {

@@ -11,7 +11,7 @@
 #include <curio/engine/host/plugin_loader.hpp>
 #include <curio/engine/host/unit_guard.hpp>
 #include <curio/engine/run/evaluation.hpp>
-#include <curio/engine/run/sweep.hpp>
+#include <curio/engine/sweep/sweep.hpp>
 #include <curio/version.hpp>
 
 #include "mpi/mpi_group.hpp"

@@ -6,7 +6,7 @@
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/tool.hpp>
-#include <curio/engine/run/sweep.hpp>
+#include <curio/engine/sweep/sweep.hpp>
 #include <curio/engine/training/trainer.hpp>
 
 #include "mpi/mpi_group.hpp"

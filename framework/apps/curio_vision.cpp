@@ -20,7 +20,7 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/errors.hpp>
 #include <curio/vision/box_crops.hpp>

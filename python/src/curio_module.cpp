@@ -26,11 +26,11 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/run/agent.hpp>
+#include <curio/engine/rollout/agent.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/protocol.hpp>
-#include <curio/engine/run/rollout.hpp>
-#include <curio/engine/run/sweep.hpp>
+#include <curio/engine/rollout/rollout.hpp>
+#include <curio/engine/sweep/sweep.hpp>
 #include <curio/errors.hpp>
 #include <curio/version.hpp>
 

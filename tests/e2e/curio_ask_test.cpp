@@ -20,7 +20,7 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 
 #include "support/ask_client.hpp"
 #include "support/tool_runner.hpp"

@@ -54,9 +54,9 @@ class Layers(unittest.TestCase):
 
     def test_a_plugin_may_not_include_the_engine(self):
         self.plant("plugins/policies/random/random_policy.cpp",
-                   "\n#include <curio/engine/run/rollout.hpp>\n")
+                   "\n#include <curio/engine/rollout/rollout.hpp>\n")
         self.assert_refused("plugins/policies/random/random_policy.cpp:",
-                            "'plugin' may not include 'curio/engine/run/rollout.hpp'")
+                            "'plugin' may not include 'curio/engine/rollout/rollout.hpp'")
 
     def test_a_tool_may_not_reach_into_a_plugin(self):
         self.plant("framework/apps/curio_run.cpp",
@@ -77,6 +77,20 @@ class Layers(unittest.TestCase):
         self.plant("framework/src/vision/box_crops.cpp",
                    "\n#include <curio/engine/data/dataset.hpp>\n")
         self.assert_refused("'vision' may not include 'curio/engine/data/dataset.hpp'")
+
+    def test_an_engine_folder_may_not_include_a_later_one(self):
+        # Issue 28: the engine's folders are layers; results/ sits below run/.
+        self.plant("framework/src/engine/results/results.cpp",
+                   "\n#include <curio/engine/run/evaluation.hpp>\n")
+        self.assert_refused("framework/src/engine/results/results.cpp:",
+                            "the engine's 'results' may not include 'run' (it comes later in "
+                            "config -> host -> files -> data -> rollout -> results -> run")
+
+    def test_a_new_engine_folder_needs_a_place(self):
+        self.plant("framework/src/engine/stray/stray.cpp",
+                   "#include <curio/engine/config/experiment.hpp>\n", append=False)
+        self.assert_refused("framework/src/engine/stray/stray.cpp:",
+                            "the engine folder 'stray' has no place in ENGINE_ORDER")
 
     def test_no_include_path_into_plugins(self):
         self.plant("fuzz/CMakeLists.txt",

@@ -15,7 +15,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

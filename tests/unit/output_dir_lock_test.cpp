@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// One writer per directory (curio/engine/results/output_dir.hpp): starters racing for a
+// One writer per directory (curio/engine/files/output_dir.hpp): starters racing for a
 // directory, with and without a stale lock file, never hold it together.
 #include <fcntl.h>
 #include <sys/wait.h>
@@ -12,7 +12,7 @@
 
 #include <gtest/gtest.h>
 
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/errors.hpp>
 
 namespace {

@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <curio/engine/results/results.hpp>
-#include <curio/engine/run/metrics.hpp>
+#include <curio/engine/rollout/metrics.hpp>
 
 namespace curio {
 namespace {

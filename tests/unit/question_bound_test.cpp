@@ -9,7 +9,7 @@
 
 #include <curio/clevr/executor.hpp>
 #include <curio/core/composer.hpp>
-#include <curio/engine/run/question_bound.hpp>
+#include <curio/engine/rollout/question_bound.hpp>
 
 #include "support/fixtures.hpp"
 

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: MIT
 // Unit under test: run_episode and EpisodeDialog (Algorithm 1, whole and stepped) with scripted
 // plug-ins on a hand-made scene.
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 
 #include <gtest/gtest.h>
 
 #include <curio/clevr/executor.hpp>
 #include <curio/engine/ask/ask_session.hpp>
-#include <curio/engine/run/metrics.hpp>
+#include <curio/engine/rollout/metrics.hpp>
 
 #include "support/fixtures.hpp"
 

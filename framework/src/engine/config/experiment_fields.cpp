@@ -9,7 +9,6 @@
 #include <set>
 
 #include <curio/engine/config/path_names.hpp>
-#include <curio/engine/results/results.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

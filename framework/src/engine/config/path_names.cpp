@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <curio/engine/config/path_names.hpp>
 
+#include <cctype>
 #include <map>
 
 namespace curio {
@@ -34,6 +35,16 @@ std::string component_collision(const std::vector<NamedComponent>& names,
            "'; give them names that differ in letters or digits";
   }
   return "";
+}
+
+std::string label_directory(const std::string& label) {
+  std::string d;
+  for (char c : label) {
+    if (std::isalnum(static_cast<unsigned char>(c))) d += static_cast<char>(std::tolower(c));
+    else if (!d.empty() && d.back() != '_') d += '_';
+  }
+  while (!d.empty() && d.back() == '_') d.pop_back();
+  return d.empty() ? "policy" : d;
 }
 
 }  // namespace curio

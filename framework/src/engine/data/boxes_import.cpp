@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>

@@ -13,7 +13,7 @@
 
 #include <curio/core/scene_io.hpp>
 #include <curio/core/schema_io.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/render/render.hpp>

@@ -104,7 +104,8 @@ LoadedPlugin open_plugin(const std::string& path) {
   loading = path;
   dlerror();
   // RTLD_NOW: fail here on unresolved symbols rather than at the first call. RTLD_LOCAL:
-  // plug-ins do not see each other's symbols (each may carry its own copy of curio_core).
+  // plug-ins do not see each other's symbols (each links its own copy of the exported
+  // libraries it uses, such as curio::nn).
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   loading.clear();
   if (!handle) {

@@ -11,7 +11,7 @@
 #include <fstream>
 
 #include <curio/engine/config/config_fields.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/version.hpp>
 
 namespace curio {

@@ -18,12 +18,12 @@
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/results/file_util.hpp>
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/file_util.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/plot.hpp>
 #include <curio/engine/results/results.hpp>
 #include <curio/engine/results/run_inputs.hpp>
-#include <curio/engine/run/metrics.hpp>
+#include <curio/engine/rollout/metrics.hpp>
 #include <curio/errors.hpp>
 
 #include "engine/results/report_html.hpp"

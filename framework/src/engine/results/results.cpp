@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/text_escape.hpp>
-#include <curio/engine/run/question_bound.hpp>
+#include <curio/engine/rollout/question_bound.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
 
@@ -149,16 +149,6 @@ std::string recognition_file_name(int fold) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "fold_%02d_recognition.csv", fold);
   return buf;
-}
-
-std::string label_directory(const std::string& label) {
-  std::string d;
-  for (char c : label) {
-    if (std::isalnum(static_cast<unsigned char>(c))) d += static_cast<char>(std::tolower(c));
-    else if (!d.empty() && d.back() != '_') d += '_';
-  }
-  while (!d.empty() && d.back() == '_') d.pop_back();
-  return d.empty() ? "policy" : d;
 }
 
 std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema) {

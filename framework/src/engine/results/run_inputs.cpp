@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <set>
 
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

@@ -22,16 +22,16 @@
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/process_state.hpp>
 #include <curio/engine/host/unit_guard.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/manifest.hpp>
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/report.hpp>
 #include <curio/engine/results/results.hpp>
 #include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/run/pretrain.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/version.hpp>
 
 #include "engine/run/run_reporters.hpp"

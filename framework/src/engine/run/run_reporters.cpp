@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <system_error>
 
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/results.hpp>
 
 namespace curio {

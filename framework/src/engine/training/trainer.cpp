@@ -20,15 +20,15 @@
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/host/plugin_host.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/manifest.hpp>
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/plot.hpp>
 #include <curio/engine/results/run_inputs.hpp>
-#include <curio/engine/run/metrics.hpp>
+#include <curio/engine/rollout/metrics.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/version.hpp>
 

@@ -3,7 +3,7 @@
 //
 // The engine half of curio-ask, free of any HTTP or terminal code: one AskSession walks the
 // images of a dataset in order, asks the policy's questions one at a time, and waits for a
-// reply from outside. It is run_episode's EpisodeDialog (curio/engine/run/rollout.hpp) with the
+// reply from outside. It is run_episode's EpisodeDialog (curio/engine/rollout/rollout.hpp) with the
 // Oracle's reply given from outside, so a person who answers as the `clevr` Oracle would
 // gets the same memories as curio-run (tests/e2e/curio_ask_test.cpp checks this), and the
 // dialog on an image ends by the same rule (`dialog_end`).
@@ -20,8 +20,8 @@
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/run/agent.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/agent.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

@@ -10,7 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <curio/engine/run/rollout_options.hpp>
+#include <curio/engine/config/rollout_options.hpp>
 #include <curio/params.hpp>
 
 namespace curio {
@@ -91,7 +91,7 @@ struct TrainingSpec {
 };
 
 /// `sweep:` (curio-run): the experiment once per value of one key, to choose a default on
-/// validation data (curio/engine/run/sweep.hpp).
+/// validation data (curio/engine/sweep/sweep.hpp).
 struct SweepSpec {
   bool present = false;
   std::string key;                  ///< dotted, as --set takes it

@@ -18,6 +18,10 @@ namespace curio {
 /// NUL or other control character, no leading '-' or whitespace, no trailing whitespace.
 std::string path_component_problem(const std::string& name);
 
+/// A policy label as its directory name: lower case letters and digits, every other run
+/// of characters one '_' ("Entropy+Context" -> "entropy_context"); "policy" when nothing is left.
+std::string label_directory(const std::string& label);
+
 /// One name of a configuration and the component it becomes.
 struct NamedComponent {
   std::string name;       ///< as written ("Entropy+Context")

@@ -25,7 +25,7 @@ struct BoxesImportSummary {
 /// name or `schema_ref`). Located ConfigErrors: malformed JSON (line:column), a file path
 /// that leaves `images_dir`, a missing, truncated or undecodable image, a box outside its
 /// image, an unknown or missing label. Nothing is left on failure. `out_dir` follows
-/// curio/engine/results/output_dir.hpp: new or empty, or with `force` an earlier curio dataset.
+/// curio/engine/files/output_dir.hpp: new or empty, or with `force` an earlier curio dataset.
 BoxesImportSummary import_boxes(const std::string& labels_json, const std::string& images_dir,
                                 const AttributeSchema& schema, const std::string& schema_ref,
                                 const std::string& out_dir, bool force = false);

@@ -48,7 +48,7 @@ struct ClevrImportSummary {
 /// "image_size" and "camera_center", and "schema": "clevr"). Every scene, render and
 /// number is checked before the dataset appears (the scene reader's rules, 480 x 320
 /// decodable renders, believable coordinates, a camera fit within 5 px); located errors
-/// otherwise, and nothing is left behind. `out_dir` follows curio/engine/results/output_dir.hpp:
+/// otherwise, and nothing is left behind. `out_dir` follows curio/engine/files/output_dir.hpp:
 /// new or empty, or with `force` an earlier curio dataset.
 ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
                                 const std::string& out_dir, bool force = false);

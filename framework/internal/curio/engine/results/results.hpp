@@ -5,8 +5,9 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/run/metrics.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/config/path_names.hpp>
+#include <curio/engine/rollout/metrics.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/schema.hpp>
 
 namespace curio {
@@ -46,7 +47,7 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
 /// "fold_03.csv" and "fold_03_recognition.csv".
 std::string fold_file_name(int fold);
 std::string recognition_file_name(int fold);
-/// "fold_03_bound.csv": the question bound of each image of a fold (curio/engine/run/question_bound.hpp).
+/// "fold_03_bound.csv": the question bound of each image of a fold (curio/engine/rollout/question_bound.hpp).
 std::string bound_file_name(int fold);
 /// That file's text: fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable.
 std::string bound_csv(const EpisodeLog& log, int fold);
@@ -58,9 +59,6 @@ FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool 
 /// Summary metrics of the bound carry these prefixes ("bound R@50", "blind bound AUC") and
 /// the policy's share of it "share R@50" (R@K over bound R@K per fold); comparisons skip them.
 bool is_bound_metric(const std::string& metric);
-
-/// A label as a directory name: "Entropy+Context" -> "entropy_context".
-std::string label_directory(const std::string& label);
 
 /// One cell of summary.json.
 struct SummaryEntry {

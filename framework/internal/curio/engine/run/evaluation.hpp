@@ -49,7 +49,7 @@ class RunInterrupted : public Error {
 /// <policy>/<dataset>/fold_NN.csv (+ recognition, bound) as each unit finishes, then
 /// summary.json, manifest.json, tables and plots computed from the fold files on disk (so a
 /// resumed run writes the bytes of an uninterrupted one). A failed fold is recorded in fold_NN.error
-/// and the run goes on. The directory is locked for the run (curio/engine/results/output_dir.hpp).
+/// and the run goes on. The directory is locked for the run (curio/engine/files/output_dir.hpp).
 /// Returns the number of failed folds; throws curio::Error, writing no summary, when every
 /// fold failed.
 int run_experiment(const Experiment& experiment, const RunOptions& options);

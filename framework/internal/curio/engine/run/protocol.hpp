@@ -9,7 +9,7 @@
 #include <vector>
 
 #include <curio/engine/config/experiment.hpp>
-#include <curio/engine/run/rollout_options.hpp>
+#include <curio/engine/config/rollout_options.hpp>
 #include <curio/rng.hpp>
 
 namespace curio {

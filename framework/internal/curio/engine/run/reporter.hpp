@@ -15,7 +15,7 @@
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/results/results.hpp>
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/schema.hpp>
 
 namespace curio {

@@ -52,7 +52,7 @@ struct TrainSummary {
 /// never stopped. Curves: training_curves.csv and .png/.svg, all in training_directory().
 /// The state carries a SHA-256 of its bytes; its resume hash covers what changes the
 /// computation, not where files go. The directory is locked for the run
-/// (curio/engine/results/output_dir.hpp), and it and the checkpoint's folder are checked for
+/// (curio/engine/files/output_dir.hpp), and it and the checkpoint's folder are checked for
 /// writability before the first episode. Rank 0 writes every file. The loop runs the
 /// updates; validation, the state, the checkpoint, the curves and the log lines are its
 /// callbacks (curio/engine/training/training_callback.hpp).

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: MIT
-// Algorithm 1 (curio/engine/run/rollout.hpp).
-#include <curio/engine/run/rollout.hpp>
+// Algorithm 1 (curio/engine/rollout/rollout.hpp).
+#include <curio/engine/rollout/rollout.hpp>
 
 #include <algorithm>
 #include <cmath>
 
 #include <curio/core/composer.hpp>
-#include <curio/engine/run/metrics.hpp>
-#include <curio/engine/run/question_bound.hpp>
+#include <curio/engine/rollout/metrics.hpp>
+#include <curio/engine/rollout/question_bound.hpp>
 
 namespace curio {
 namespace {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/results/output_dir.hpp: the rules every tool follows for the directories it writes.
+// curio/engine/files/output_dir.hpp: the rules every tool follows for the directories it writes.
 //
 // - A tool writes only into a directory that is new, empty, or one it wrote before (it
 //   carries curio's owner marker). It never deletes a directory it did not create.

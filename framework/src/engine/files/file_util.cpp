@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Whole-file I/O and SHA-256 (curio/engine/results/file_util.hpp).
-#include <curio/engine/results/file_util.hpp>
+// Whole-file I/O and SHA-256 (curio/engine/files/file_util.hpp).
+#include <curio/engine/files/file_util.hpp>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -16,7 +16,7 @@
 #include <fstream>
 #include <sstream>
 
-#include <curio/engine/results/output_dir.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/bounded_read.hpp>
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The question bound (curio/engine/run/question_bound.hpp).
-#include <curio/engine/run/question_bound.hpp>
+// The question bound (curio/engine/rollout/question_bound.hpp).
+#include <curio/engine/rollout/question_bound.hpp>
 
 #include <curio/core/composer.hpp>
 

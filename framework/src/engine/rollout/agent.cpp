@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// The guarded plug-in calls of an episode's agent (curio/engine/run/agent.hpp).
-#include <curio/engine/run/agent.hpp>
+// The guarded plug-in calls of an episode's agent (curio/engine/rollout/agent.hpp).
+#include <curio/engine/rollout/agent.hpp>
 
 namespace curio {
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/agent.hpp: the two sides of Algorithm 1 behind the calls it makes. The agent
+// curio/engine/rollout/agent.hpp: the two sides of Algorithm 1 behind the calls it makes. The agent
 // is the policy and the visual system; the environment is the images, their true scenes and
 // the Oracle that answers on them (the paper's environment: no policy sees the truth). Each
 // call wraps the plug-in's own (call_plugin: an exception inside becomes a PluginError naming

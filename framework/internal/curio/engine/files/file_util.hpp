@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/results/file_util.hpp: whole-file writes (temporary name, then rename) and reads.
+// curio/engine/files/file_util.hpp: whole-file writes (temporary name, then rename) and reads.
 #pragma once
 
 #include <string>
@@ -21,7 +21,7 @@ std::string read_file(const std::string& path);
 
 /// A directory written under a temporary sibling name and renamed into place by commit(),
 /// so that readers never see half a dataset; without commit() the staging copy is removed.
-/// The target follows curio/engine/results/output_dir.hpp: it must be absent or empty, or (with
+/// The target follows curio/engine/files/output_dir.hpp: it must be absent or empty, or (with
 /// `force`) an earlier output of the same kind; the constructor checks this before any
 /// work and commit() checks it again.
 class StagingDirectory {

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Recall metrics and fold statistics (curio/engine/run/metrics.hpp).
-#include <curio/engine/run/metrics.hpp>
+// Recall metrics and fold statistics (curio/engine/rollout/metrics.hpp).
+#include <curio/engine/rollout/metrics.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/rollout_options.hpp: what a rollout does besides the dialog, and when a
+// curio/engine/config/rollout_options.hpp: what a rollout does besides the dialog, and when a
 // dialog ends; plain values, so that the rollout needs nothing of the experiment files.
 #pragma once
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/rollout.hpp: the paper's Algorithm 1 on one episode of images.
+// curio/engine/rollout/rollout.hpp: the paper's Algorithm 1 on one episode of images.
 #pragma once
 
 #include <cstdint>
@@ -8,8 +8,8 @@
 
 #include <curio/core/composer.hpp>
 #include <curio/engine/data/dataset.hpp>
-#include <curio/engine/run/agent.hpp>
-#include <curio/engine/run/rollout_options.hpp>
+#include <curio/engine/rollout/agent.hpp>
+#include <curio/engine/config/rollout_options.hpp>
 #include <curio/plugin.hpp>
 
 namespace curio {
@@ -48,7 +48,7 @@ struct RecognitionPoint {
   double accuracy = 0.0;
 };
 
-/// The question bound of one image (curio/engine/run/question_bound.hpp), from the memory the
+/// The question bound of one image (curio/engine/rollout/question_bound.hpp), from the memory the
 /// dialog started with and from a blind (uniform) memory.
 struct ImageBound {
   int entries = 0;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/sweep.hpp: an experiment with a `sweep:` section, run once per value of its
+// curio/engine/sweep/sweep.hpp: an experiment with a `sweep:` section, run once per value of its
 // key, and the table that compares the runs (how curio's measured defaults are chosen, on
 // validation data only).
 #pragma once

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/metrics.hpp: graph-recall metrics of the paper's protocol (section 5.2).
+// curio/engine/rollout/metrics.hpp: graph-recall metrics of the paper's protocol (section 5.2).
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include <curio/engine/run/rollout.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 
 namespace curio {
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Output directory rules (curio/engine/results/output_dir.hpp).
-#include <curio/engine/results/output_dir.hpp>
+// Output directory rules (curio/engine/files/output_dir.hpp).
+#include <curio/engine/files/output_dir.hpp>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -21,7 +21,7 @@
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/host/unit_guard.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {

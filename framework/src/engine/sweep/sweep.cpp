@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Sweeps (curio/engine/run/sweep.hpp).
-#include <curio/engine/run/sweep.hpp>
+// Sweeps (curio/engine/sweep/sweep.hpp).
+#include <curio/engine/sweep/sweep.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -10,7 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/config/experiment.hpp>
-#include <curio/engine/results/file_util.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
 #include <curio/io/number_text.hpp>
 

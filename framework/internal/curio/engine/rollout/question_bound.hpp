@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/run/question_bound.hpp: the highest graph recall any sequence of questions can
+// curio/engine/rollout/question_bound.hpp: the highest graph recall any sequence of questions can
 // reach on one image, with curio's composer and the experiment's Oracle, from the memory
 // the dialog starts with (docs/semantics.md, The question bound).
 #pragma once
@@ -10,7 +10,7 @@
 #include <curio/beliefs.hpp>
 #include <curio/box.hpp>
 #include <curio/core/composer.hpp>
-#include <curio/engine/run/rollout_options.hpp>
+#include <curio/engine/config/rollout_options.hpp>
 #include <curio/question.hpp>
 #include <curio/scene.hpp>
 #include <curio/schema.hpp>
