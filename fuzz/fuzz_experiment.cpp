@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <curio/engine/config/experiment.hpp>
+#include <curio/core/yaml_reader.hpp>
+#include <curio/engine/host/plugin_params.hpp>
 
 #include "fuzz_util.hpp"
 
@@ -46,7 +48,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   curio::fuzz::write_file(path, yaml);
   curio::fuzz::expect_curio_errors("load_experiment", [&] {
     curio::Experiment e = curio::load_experiment(path.string(), overrides);
-    (void)e;
+    // Every slot's params as an open plug-in takes them (the python policy): each value
+    // typed, quoted-ness kept, lists and mappings written back as flow text.
+    const std::vector<curio::ParamSpec> open = {
+        {curio::kAnyOtherParam, curio::ParamType::string, "", false, ""}};
+    std::vector<const curio::PluginSlot*> slots = {&e.vision, &e.oracle};
+    for (const auto& p : e.policies) slots.push_back(&p);
+    for (const curio::PluginSlot* slot : slots)
+      for (const auto& [key, value] :
+           curio::validate_params(open, slot->params, slot->file, "params", "/")) {
+        const bool flow = !value.text.empty() && (value.text[0] == '[' || value.text[0] == '{');
+        if (value.quoted || !flow) continue;
+        // The flow text must read back (a YAML exception escapes as a finding), and writing
+        // it again must give the same text: quoted scalars stay quoted, plain ones plain.
+        const std::string again = curio::yaml_flow_text(YAML::Load(value.text));
+        if (curio::yaml_flow_text(YAML::Load(again)) != again) __builtin_trap();
+      }
   });
   return 0;
 }

@@ -208,7 +208,8 @@ TEST_F(CurioRunTest, PretrainedVisionStartsEveryFoldWithBeliefs) {
   // A visual system with no state cannot start pre-trained: one line, nothing written.
   const Result blind = run(tiny() + common("p2") + " --set 'pretrain={dataset: tiny}'");
   EXPECT_EQ(blind.code, 1);
-  EXPECT_NE(blind.output.find("pretrain: vision plug-in 'blind' saves no state"), std::string::npos)
+  EXPECT_NE(blind.output.find("vision_pretraining: vision plug-in 'blind' saves no state"),
+            std::string::npos)
       << blind.output;
   EXPECT_FALSE(fs::exists(root_ / "p2"));
 }

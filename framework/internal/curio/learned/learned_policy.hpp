@@ -49,7 +49,7 @@ class LearnedPolicy final : public Policy {
   std::vector<ParamSpec> param_specs() const override {
     return {
         {"checkpoint", ParamType::path, "", false,
-         "policy checkpoint to start from (curio-train's train.checkpoint); empty needs "
+         "policy checkpoint to start from (curio-train's policy_training.checkpoint); empty needs "
          "random_init: true"},
         {"random_init", ParamType::boolean, "false", false,
          "start from random weights when no checkpoint is given (what curio-train does); "

@@ -62,7 +62,7 @@ std::string pretrain_vision(const BoundPlugin& vision, const Dataset& source,
   call_plugin(vision.name(), "train", [&] { vis->train(request); });
   std::string state = call_plugin(vision.name(), "save_state", [&] { return vis->save_state(); });
   if (state.empty())
-    throw ConfigError("pretrain: vision plug-in '" + vision.name() +
+    throw ConfigError("vision_pretraining: vision plug-in '" + vision.name() +
                       "' saves no state (save_state() is empty), so it cannot start pre-trained");
   return state;
 }

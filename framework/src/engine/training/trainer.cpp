@@ -707,7 +707,7 @@ class ResumeState final : public TrainingCallback {
   bool unsaved_ = false;
 };
 
-/// The best policy as train.checkpoint with its sidecar, once every episode is done.
+/// The best policy as policy_training.checkpoint with its sidecar, once every episode is done.
 class BestCheckpoint final : public TrainingCallback {
  public:
   BestCheckpoint(const TrainOptions& options, const TrainState& st, const TrainingRun& run,
@@ -768,7 +768,8 @@ void install_callbacks(TrainingCallbacks& all, const TrainingRun& run, TrainStat
   for (const auto& extra : options.extra_callbacks) all.add(extra);
 }
 
-/// The slots a training binds: the policy train.policy names, the visual system, the Oracle.
+/// The slots a training binds: the policy policy_training.policy names, the visual system,
+/// the Oracle.
 struct TrainingPlugins {
   size_t slot_index;
   BoundPlugin policy_slot, vision, oracle;
@@ -790,7 +791,7 @@ TrainingPlugins bind_training_plugins(const Experiment& e) {
 }
 
 /// The checkpoint, its sidecar and the training directory must not be anything the
-/// training reads (train.checkpoint naming the experiment file would overwrite it), and a
+/// training reads (policy_training.checkpoint naming the experiment file would overwrite it), and a
 /// resumed training must read what the interrupted one read. Then rank 0 locks the
 /// directory (into `lock`, held for the training) and records the inputs.
 void claim_training_directory(const Experiment& e, const TrainOptions& options, ProcessGroup& group,
@@ -881,9 +882,9 @@ TrainState starting_state(const Experiment& e, const TrainOptions& options, Proc
   return st;
 }
 
-/// Algorithm 2's loop: updates of train.batch_episodes episodes until train.episodes (or
-/// --stop-after), each followed on rank 0 by the callbacks' on_update_done. Returns the
-/// episodes done.
+/// Algorithm 2's loop: updates of policy_training.batch_episodes episodes until
+/// policy_training.episodes (or --stop-after), each followed on rank 0 by the callbacks'
+/// on_update_done. Returns the episodes done.
 int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
                   const TrainOptions& options, int threads, const fs::path& out, TrainState& st,
                   const TrainingCallbacks& callbacks) {

@@ -16,7 +16,7 @@ namespace curio {
 
 /// Hash of what changes the computation: the resolved configuration without the keys that
 /// only say where files go or how fast they are made (experiment name, output_dir,
-/// threads, outputs, train.checkpoint). Two runs with equal hashes and equal code write
+/// threads, outputs, policy_training.checkpoint). Two runs with equal hashes and equal code write
 /// equal results; resume and merge compare it.
 std::string computation_hash(const Experiment& e);
 

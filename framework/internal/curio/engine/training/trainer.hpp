@@ -40,13 +40,13 @@ struct TrainSummary {
 
 /// For each episode e: n images sampled from train.dataset (a stream derived from the seed
 /// and e), a fresh visual system, a rollout with the policy in training mode, then the
-/// policy's end_episode() update. With train.batch_episodes B > 1 (or under mpirun) the
+/// policy's end_episode() update. With policy_training.batch_episodes B > 1 (or under mpirun) the
 /// episodes of a batch run in parallel from one policy state, on this process's threads
 /// and on every rank, and their deferred updates are applied together in episode order,
 /// so the checkpoint depends on B, never on the thread or process count. Every
 /// train.validate_every episodes the greedy policy is evaluated on
 /// train.validation_dataset (beside the next episodes when a thread is spare); the best
-/// policy state is written to train.checkpoint (with a .json sidecar: command, seed,
+/// policy state is written to policy_training.checkpoint (with a .json sidecar: command, seed,
 /// config, result). After every batch the whole training state goes to train_state.bin
 /// (atomic), so a killed run resumed with `resume` ends with the same bytes as one that
 /// never stopped. Curves: training_curves.csv and .png/.svg, all in training_directory().

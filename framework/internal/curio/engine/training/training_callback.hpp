@@ -28,7 +28,7 @@ struct TrainingStart {
   const Experiment& experiment;
   std::filesystem::path training_dir;
   int episodes_done = 0;
-  int episodes = 0;  ///< train.episodes
+  int episodes = 0;  ///< policy_training.episodes
 };
 
 /// An update is applied: its episodes are played and the policy has learned from them.
@@ -36,7 +36,7 @@ struct UpdateDone {
   const std::vector<TrainingEpisode>& played;  ///< this update's episodes, in order
   const std::string& policy_state;            ///< the policy after the update
   int episodes_done = 0;
-  int episodes = 0;  ///< train.episodes
+  int episodes = 0;  ///< policy_training.episodes
 };
 
 /// The greedy policy of an episode has been evaluated on the validation folds.
@@ -54,7 +54,7 @@ struct StateSaved {
   int episodes_done = 0;
 };
 
-/// The best policy is written to train.checkpoint, with its .json sidecar.
+/// The best policy is written to policy_training.checkpoint, with its .json sidecar.
 struct CheckpointWritten {
   std::string path;
   int episode = 0;                 ///< the episode it comes from
