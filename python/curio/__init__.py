@@ -28,6 +28,7 @@ import numpy as np
 
 from ._curio import Env as _EngineEnv
 from ._curio import Error, __version__, load_experiment, run_experiment
+from ._curio import _fold_error_name, _fold_file_name, _label_directory, _unit_directory
 
 try:  # Gymnasium is optional (not a Debian package): with it, Env is a gymnasium.Env.
     import gymnasium as _gym
@@ -171,8 +172,8 @@ class Env(_gym.Env if _gym else object):
 
 def label_directory(label):
     """The folder of a policy's label (docs/results-format.md): lower case, every run of
-    other characters one underscore."""
-    return re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
+    other characters one underscore; curio-run's own rule (curio/engine/results/layout.hpp)."""
+    return _label_directory(label)
 
 
 class Results:
@@ -191,7 +192,8 @@ class Results:
         self.failed = (self.manifest or {}).get("failed_folds")
         if not isinstance(self.failed, int):
             self.failed = sum(1 for _, _, names in os.walk(self.directory)
-                              for name in names if re.fullmatch(r"fold_\d+\.error", name))
+                              for name in names if (m := re.fullmatch(r"fold_(\d+)\.error", name))
+                              and name == _fold_error_name(int(m.group(1))))
 
     @property
     def comparisons(self):
@@ -218,8 +220,8 @@ class Results:
                        f"{self.directory}/summary.json")
 
     def fold_rows(self, policy, dataset, fold, seed_dir=""):
-        path = os.path.join(self.directory, label_directory(policy), dataset, seed_dir,
-                            f"fold_{fold:02d}.csv")
+        path = os.path.join(_unit_directory(self.directory, policy, dataset, seed_dir),
+                            _fold_file_name(fold))
         with open(path, newline="", encoding="utf-8") as f:
             return list(csv.DictReader(f))
 
@@ -243,9 +245,10 @@ class Results:
 
     def curves(self, policy, dataset):
         """Every fold's curve on disk, as a folds x (T + 1) array."""
-        folder = os.path.join(self.directory, label_directory(policy), dataset)
+        folder = _unit_directory(self.directory, policy, dataset)
         folds = sorted(int(m.group(1)) for name in os.listdir(folder)
-                       if (m := re.fullmatch(r"fold_(\d+)\.csv", name)))
+                       if (m := re.fullmatch(r"fold_(\d+)\.csv", name))
+                       and name == _fold_file_name(int(m.group(1))))
         return np.stack([self.curve(policy, dataset, f) for f in folds])
 
 

@@ -26,10 +26,11 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
+#include <curio/engine/results/layout.hpp>
 #include <curio/engine/rollout/agent.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/engine/run/protocol.hpp>
-#include <curio/engine/rollout/rollout.hpp>
 #include <curio/engine/sweep/sweep.hpp>
 #include <curio/errors.hpp>
 #include <curio/version.hpp>
@@ -357,6 +358,16 @@ PYBIND11_MODULE(_curio, m) {
   m.def("run_experiment", &run, py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
         py::arg("threads") = -1, py::arg("progress") = true, py::arg("force") = false,
         py::arg("resume") = false, "what curio-run does; returns the number of failed folds");
+
+  // The results layout, from the one module every C++ writer and reader uses, so that the
+  // Python reader cannot drift from it (curio/engine/results/layout.hpp).
+  m.def("_unit_directory", [](const std::string& results, const std::string& label,
+                              const std::string& dataset, const std::string& replicate) {
+    return curio::unit_directory(results, label, dataset, replicate).string();
+  }, py::arg("results"), py::arg("label"), py::arg("dataset"), py::arg("replicate") = "");
+  m.def("_label_directory", &curio::label_directory, py::arg("label"));
+  m.def("_fold_file_name", &curio::fold_file_name, py::arg("fold"));
+  m.def("_fold_error_name", &curio::fold_error_name, py::arg("fold"));
 
   py::class_<Env>(m, "Env", "one fold's episode of an experiment, driven round by round")
       .def(py::init<const std::string&, const std::vector<std::string>&, std::string, int, int>(),

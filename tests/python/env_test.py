@@ -85,6 +85,17 @@ policies:
                                    info["final_recalls"], atol=1e-6)
         self.assertGreater(sum(rewards), 0.0)
 
+    def test_the_results_layout_is_curio_runs(self):
+        # Issue 28: the package asks the engine's layout module instead of keeping its own
+        # copy of the rules (its label rule gave "" where curio-run writes "policy").
+        self.assertEqual(curio.label_directory("Entropy+Context (skip_refused)"),
+                         "entropy_context_skip_refused")
+        self.assertEqual(curio.label_directory("+++"), "policy")
+        self.assertEqual(curio._unit_directory("/r", "Ours + self", "standard", "seed_2"),
+                         "/r/ours_self/standard/seed_2")
+        self.assertEqual(curio._fold_file_name(3), "fold_03.csv")
+        self.assertEqual(curio._fold_error_name(12), "fold_12.error")
+
     def test_run_reads_and_matches_curio_run(self):
         cli = self.curio_run(os.path.join(self.root, "cli2"))
         experiment = curio.load_experiment(self.file, [f"output_dir={self.root}/module"])

@@ -79,7 +79,7 @@ RunInfo read_manifest(const fs::path& dir) {
 // Every fold of one (policy, dataset) that has a CSV (failed folds have none), each whole.
 std::vector<FoldCurves> read_folds(const fs::path& results_dir, const std::string& policy,
                                    const RunInfo& info, const std::string& dataset) {
-  const fs::path unit_dir = results_dir / label_directory(policy) / dataset;
+  const fs::path unit_dir = unit_directory(results_dir, policy, dataset);
   const size_t d = static_cast<size_t>(
       std::find(info.datasets.begin(), info.datasets.end(), dataset) - info.datasets.begin());
   std::vector<FoldCurves> out;
@@ -88,7 +88,7 @@ std::vector<FoldCurves> read_folds(const fs::path& results_dir, const std::strin
     const fs::path dir = unit_dir / replicate;
     const fs::path csv = dir / fold_file_name(f);
     if (!fs::exists(csv)) {
-      const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
+      const fs::path error = dir / fold_error_name(f);
       if (fs::exists(error)) continue;  // a failed fold, recorded as such
       throw ConfigError(csv.string() + ": missing (and no " + error.filename().string() +
                         " says the fold failed); the results directory is incomplete");
@@ -252,7 +252,7 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
     nlohmann::json runs = nlohmann::json::object();
     for (const auto& split : info.datasets)
       for (int f = 0; f < std::min(kViewerFolds, info.folds); ++f) {
-        const fs::path csv = dir / label_directory(p) / split / info.replicates.front() / fold_file_name(f);
+        const fs::path csv = unit_directory(dir, p, split, info.replicates.front()) / fold_file_name(f);
         if (!fs::exists(csv)) continue;
         nlohmann::json images = nlohmann::json::object();
         for (const DialogRound& r : read_dialog(csv.string())) {

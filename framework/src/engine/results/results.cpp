@@ -140,16 +140,6 @@ std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vecto
 namespace {
 }  // namespace
 
-std::string fold_file_name(int fold) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fold_%02d.csv", fold);
-  return buf;
-}
-std::string recognition_file_name(int fold) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "fold_%02d_recognition.csv", fold);
-  return buf;
-}
 
 std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema) {
   std::string s = kFoldHeader;
@@ -290,12 +280,6 @@ const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
     if (blind && best) break;
   }
   return best;
-}
-
-std::string bound_file_name(int fold) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "fold_%02d_bound.csv", fold);
-  return buf;
 }
 
 namespace {
@@ -689,13 +673,6 @@ std::vector<DialogRound> read_dialog(const std::string& fold_csv_path) {
   return out;
 }
 
-std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seeds) {
-  if (seeds.size() <= 1) return {""};
-  std::vector<std::string> out;
-  for (uint64_t s : seeds) out.push_back("seed_" + std::to_string(s));
-  return out;
-}
-
 namespace {
 
 /// "bound R@K", "bound AUC", the same with "blind bound ", and "share R@K" of one
@@ -759,13 +736,13 @@ DirectorySummary summarize_directory(const std::string& results_dir,
       int failed = 0;
       for (size_t r = 0; r < replicates.size(); ++r)
       for (int f = 0; f < folds; ++f) {
-        const fs::path dir = fs::path(results_dir) / label_directory(policy) / dataset / replicates[r];
+        const fs::path dir = unit_directory(results_dir, policy, dataset, replicates[r]);
         ++out.units;
         const fs::path csv = dir / fold_file_name(f);
         if (!fs::exists(csv)) {
           ++failed;
           if (out.first_failure.empty()) {
-            const fs::path error = dir / (fold_file_name(f).substr(0, 7) + ".error");
+            const fs::path error = dir / fold_error_name(f);
             std::string why = fs::exists(error) ? read_file(error.string()) : "no output";
             while (!why.empty() && why.back() == '\n') why.pop_back();
             out.first_failure = policy + " on " + dataset + (replicates[r].empty() ? "" : " " + replicates[r]) +

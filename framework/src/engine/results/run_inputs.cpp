@@ -6,6 +6,7 @@
 #include <set>
 
 #include <curio/engine/files/file_util.hpp>
+#include <curio/engine/results/layout.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {
@@ -57,8 +58,8 @@ std::vector<NamedPath> run_inputs(const Experiment& e,
         continue;
       const std::string role = slot + ".params." + key;
       in.push_back({role, value.text, false});
-      if (fs::is_regular_file(value.text + ".json", ec))
-        in.push_back({role + " sidecar", value.text + ".json", false});
+      if (fs::is_regular_file(checkpoint_sidecar(value.text), ec))
+        in.push_back({role + " sidecar", checkpoint_sidecar(value.text), false});
     }
   }
   return in;

@@ -111,7 +111,7 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
           u.seed = evaluation_fold_seed(e.seeds[r], data.datasets[d].name, f);
           u.policy_label = e.policies[p].label;
           u.dataset_name = data.datasets[d].name;
-          u.dir = out / label_directory(e.policies[p].label) / data.datasets[d].name / subdirs[r];
+          u.dir = unit_directory(out, e.policies[p].label, data.datasets[d].name, subdirs[r]);
           units.push_back(std::move(u));
         }
   return units;

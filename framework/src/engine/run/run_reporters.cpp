@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 fs::path RunUnit::csv() const { return dir / fold_file_name(fold); }
 fs::path RunUnit::recognition() const { return dir / recognition_file_name(fold); }
 fs::path RunUnit::bound() const { return dir / bound_file_name(fold); }
-fs::path RunUnit::error() const { return dir / (fold_file_name(fold).substr(0, 7) + ".error"); }
+fs::path RunUnit::error() const { return dir / fold_error_name(fold); }
 
 void RunReporters::add(std::shared_ptr<RunReporter> reporter) {
   if (reporter) reporters_.push_back(std::move(reporter));

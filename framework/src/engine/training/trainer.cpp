@@ -21,6 +21,7 @@
 
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/files/file_util.hpp>
+#include <curio/engine/results/layout.hpp>
 #include <curio/engine/results/manifest.hpp>
 #include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/plot.hpp>
@@ -565,7 +566,7 @@ void write_checkpoint(const Experiment& e, const TrainOptions& options, const Tr
   side["datasets"] = {{"train", fs::path(run.train.directory).filename().string()},
                       {"validation", validate ? fs::path(run.val.directory).filename().string() : ""}};
   side["training_curves"] = st.curves;
-  write_file_atomic(spec.checkpoint + ".json", side.dump(2) + "\n");
+  write_file_atomic(checkpoint_sidecar(spec.checkpoint), side.dump(2) + "\n");
 }
 
 /// Calls every callback of a training, in order.
@@ -805,7 +806,7 @@ void claim_training_directory(const Experiment& e, const TrainOptions& options, 
                      {"oracle", &plugins.oracle}}, read);
   const std::string checkpoint_key = e.section_key("policy_training") + ".checkpoint";
   refuse_outputs_on_inputs({{checkpoint_key, spec.checkpoint, false},
-                            {"its sidecar", spec.checkpoint + ".json", false},
+                            {"its sidecar", checkpoint_sidecar(spec.checkpoint), false},
                             {"the training directory", out.string(), true}},
                            inputs);
   // Only rank 0 reads and writes the record (hashing every image takes a second or two).

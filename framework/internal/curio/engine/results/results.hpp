@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <curio/engine/config/path_names.hpp>
+#include <curio/engine/results/layout.hpp>
 #include <curio/engine/rollout/metrics.hpp>
 #include <curio/engine/rollout/rollout.hpp>
 #include <curio/schema.hpp>
@@ -44,11 +45,6 @@ struct DialogRound {
 /// Every row of a fold CSV (round 0 included: its recall is the one after f_v).
 std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
 
-/// "fold_03.csv" and "fold_03_recognition.csv".
-std::string fold_file_name(int fold);
-std::string recognition_file_name(int fold);
-/// "fold_03_bound.csv": the question bound of each image of a fold (curio/engine/rollout/question_bound.hpp).
-std::string bound_file_name(int fold);
 /// That file's text: fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable.
 std::string bound_csv(const EpisodeLog& log, int fold);
 /// Reads it back; a malformed file is a ConfigError naming the line.
@@ -134,8 +130,6 @@ DirectorySummary summarize_directory(const std::string& results_dir,
                                      const std::vector<int>& recall_at,
                                      const std::vector<std::string>& replicates = {""});
 
-/// "" for one seed (the layout of a one-seed run), else "seed_<s>" for each seed.
-std::vector<std::string> replicate_directories(const std::vector<uint64_t>& seeds);
 std::vector<SummaryEntry> read_summary_json(const std::string& path);
 /// The "comparisons" of a summary.json (empty for files written before they existed).
 std::vector<Comparison> read_summary_comparisons(const std::string& path);
