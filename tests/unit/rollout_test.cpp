@@ -106,6 +106,8 @@ TEST(RolloutTest, ScriptedDialogGivesHandComputedRecalls) {
   const EpisodeLog log = run_episode(env, {0}, agent, options, 1);
 
   ASSERT_EQ(log.rounds.size(), 7u);
+  EXPECT_EQ(log.budget, 6);  // T travels with the log (curves_of reads it there)
+  EXPECT_EQ(curves_of(log).rounds(), 6);
   const double expected[] = {1, 2, 2, 2, 3, 3, 4};
   for (int t = 0; t <= 6; ++t) EXPECT_DOUBLE_EQ(log.rounds[t].recall, expected[t] / 16) << t;
   EXPECT_EQ(log.rounds[1].question, "What shape is the left-most metal thing?");

@@ -23,9 +23,9 @@ double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
   return total ? static_cast<double>(hit) / static_cast<double>(total) : 0.0;
 }
 
-FoldCurves curves_of(const EpisodeLog& log, int rounds) {
+FoldCurves curves_of(const EpisodeLog& log) {
   FoldCurves f;
-  const size_t per_image = static_cast<size_t>(rounds) + 1;
+  const size_t per_image = static_cast<size_t>(log.budget) + 1;
   for (size_t i = 0; i + per_image <= log.rounds.size(); i += per_image) {
     std::vector<double> r(per_image);
     for (size_t t = 0; t < per_image; ++t) r[t] = log.rounds[i + t].recall;

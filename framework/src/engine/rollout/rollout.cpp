@@ -222,6 +222,7 @@ EpisodeLog run_episode(const Environment& env, const std::vector<int>& images, c
   const Dataset& data = *env.data;
   const int n = static_cast<int>(images.size());
   EpisodeLog log;
+  log.budget = options.rounds;
   log.rounds.reserve(static_cast<size_t>(n) * (options.rounds + 1));
   auto measure = [&](int seen) {  // recognition on the held-out images, every k images
     if (options.recognition_every > 0 && !heldout.empty())

@@ -315,7 +315,7 @@ struct FoldRunner {
                          e.policies[static_cast<size_t>(u.policy)].label, d.name, u.fold, changed,
                          policy.name(), bound.vision->name(), bound.oracle->name());
     reporters.unit_played(u, log, *d.schema);
-    return recall_at(curves_of(log, ro.rounds), ro.rounds);
+    return recall_at(curves_of(log), log.budget);
   }
 };
 

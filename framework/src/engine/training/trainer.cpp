@@ -307,7 +307,7 @@ EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int 
   EpisodeOutcome out;
   for (const auto& r : episode.rounds) out.reward += r.reward;
   out.reward /= spec.images_per_episode;
-  out.recall = recall_at(curves_of(episode, run.rollout.rounds), run.rollout.rounds);
+  out.recall = recall_at(curves_of(episode), episode.budget);
   out.stats = policy.training_stats();
   if (defer) out.update = call_plugin(run.policy_slot.name(), "take_update", [&] { return policy.take_update(); });
   return out;
@@ -328,9 +328,8 @@ std::pair<double, double> validate_policy(const TrainingRun& run, const std::str
     call_plugin(run.vision.name(), "prepare", [&] { v->prepare(run.val.view); });
     const Agent va{policy.get(), v.get(), run.policy_slot.name(), run.vision.name()};
     const Environment env{&run.val, ora.get(), run.oracle.name()};
-    const FoldCurves c = curves_of(run_episode(env, fold_images, va, run.rollout, fold_seed),
-                                   run.rollout.rounds);
-    r_t.push_back(recall_at(c, run.rollout.rounds));
+    const FoldCurves c = curves_of(run_episode(env, fold_images, va, run.rollout, fold_seed));
+    r_t.push_back(recall_at(c, c.rounds()));
     auc.push_back(recall_auc(c));
   }
   return {statistic(r_t).mean, statistic(auc).mean};

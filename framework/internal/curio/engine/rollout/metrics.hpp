@@ -26,7 +26,8 @@ struct FoldCurves {
   int rounds() const { return recall.empty() ? 0 : static_cast<int>(recall[0].size()) - 1; }
 };
 
-FoldCurves curves_of(const EpisodeLog& log, int rounds);
+/// The log's curves: T + 1 points per image, T the log's own budget.
+FoldCurves curves_of(const EpisodeLog& log);
 
 /// Visual recognition (the paper's Figure 4): the share of (object, concept) entries of
 /// `images` whose visual argmax is the true state, through the agent's guarded predict.

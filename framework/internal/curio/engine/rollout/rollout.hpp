@@ -58,6 +58,7 @@ struct ImageBound {
 };
 
 struct EpisodeLog {
+  int budget = 0;                    ///< T, the episode's question budget per image
   std::vector<RoundRecord> rounds;   ///< (T + 1) rows per image, image-major
   std::vector<ImageRecord> images;
   std::vector<RecognitionPoint> recognition;
