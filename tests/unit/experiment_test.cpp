@@ -450,6 +450,31 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
   }
 }
 
+// Issue 28: the getters check the type the spec declared: a boolean read with get_int()
+// was 0, silently; now it is an error naming the plug-in, the param and both types.
+TEST(ValidateParamsTest, GettersCheckTheDeclaredType) {
+  const std::vector<ParamSpec> specs = {{"flag", ParamType::boolean, "true", false, ""},
+                                        {"count", ParamType::integer, "7", false, ""},
+                                        {"rate", ParamType::number, "0.5", false, ""}};
+  PluginConfig c;
+  c.plugin_name = "p";
+  c.values = validate_params(specs, YAML::Load("{}"), "e.yaml", "params", "/");
+  EXPECT_TRUE(c.get_bool("flag"));
+  EXPECT_EQ(c.get_int("count"), 7);
+  EXPECT_DOUBLE_EQ(c.get_double("count"), 7.0);  // an integer reads as a number too
+  EXPECT_DOUBLE_EQ(c.get_double("rate"), 0.5);
+  EXPECT_EQ(c.get_string("rate"), "0.5");  // any value as written
+  try {
+    c.get_int("flag");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "plug-in 'p' read its boolean param 'flag' with get_int(), which reads "
+                           "an integer; declare the param as an integer or read it with get_bool()");
+  }
+  EXPECT_THROW(c.get_bool("rate"), ConfigError);
+  EXPECT_THROW(c.get_double("flag"), ConfigError);
+}
+
 // Issue 30: a quoted scalar is marked as such (ParamValue::quoted), and quoted scalars inside a
 // list or mapping stay quoted in its flow text, so a plug-in that types values itself (the
 // python policy) keeps "12" a string.

@@ -83,9 +83,15 @@ class PluginConfig {
       throw ConfigError("plug-in '" + plugin_name + "' read undeclared parameter '" + key + "'");
     return it->second;
   }
-  bool get_bool(const std::string& key) const { return at(key).boolean; }
-  int64_t get_int(const std::string& key) const { return at(key).integer; }
-  double get_double(const std::string& key) const { return at(key).number; }
+  /// The getters check the type the spec declared, so that a boolean read as a number (0)
+  /// is an error naming the param, not a silent default. get_double also reads an
+  /// integer; get_string reads any value as written.
+  bool get_bool(const std::string& key) const { return typed(key, ParamType::boolean, "get_bool").boolean; }
+  int64_t get_int(const std::string& key) const { return typed(key, ParamType::integer, "get_int").integer; }
+  double get_double(const std::string& key) const {
+    const ParamValue& v = at(key);
+    return v.type == ParamType::integer ? v.number : typed(key, ParamType::number, "get_double").number;
+  }
   const std::string& get_string(const std::string& key) const { return at(key).text; }
 
   /// A ConfigError located at the value of `key`, for semantic checks in configure():
@@ -94,6 +100,22 @@ class PluginConfig {
     const std::string where = has(key) ? at(key).where : std::string();
     const std::string text = "params." + key + ": " + message;
     return ConfigError(where.empty() || where == "default" ? text : where + ": " + text);
+  }
+
+ private:
+  const ParamValue& typed(const std::string& key, ParamType want, const char* getter) const {
+    const ParamValue& v = at(key);
+    if (v.type == want) return v;
+    const auto a = [](ParamType t) {
+      return std::string(t == ParamType::integer ? "an " : "a ") + param_type_name(t);
+    };
+    const char* own = v.type == ParamType::boolean   ? "get_bool"
+                      : v.type == ParamType::integer ? "get_int"
+                      : v.type == ParamType::number  ? "get_double"
+                                                     : "get_string";
+    throw ConfigError("plug-in '" + plugin_name + "' read its " + param_type_name(v.type) +
+                      " param '" + key + "' with " + getter + "(), which reads " + a(want) +
+                      "; declare the param as " + a(want) + " or read it with " + own + "()");
   }
 };
 

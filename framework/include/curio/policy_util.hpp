@@ -11,6 +11,7 @@
 
 #include <curio/beliefs.hpp>
 #include <curio/box.hpp>
+#include <curio/params.hpp>
 #include <curio/policy.hpp>
 #include <curio/spatial.hpp>
 
@@ -78,6 +79,28 @@ class RefusedQuestions {
 
  private:
   std::unordered_set<std::string> texts_;
+};
+
+/// The two switches the entropy baselines share (entropy, entropy_context): their params,
+/// declared and read in one place.
+struct EntropySwitches {
+  bool question_vision = false;  ///< also ask about entries f_v set (target_uncertainty)
+  bool skip_refused = false;     ///< draw again when the drawn question was refused before
+
+  /// Appends the two params to a plug-in's own specs.
+  static std::vector<ParamSpec> with_specs(std::vector<ParamSpec> specs) {
+    specs.push_back({"question_vision", ParamType::boolean, "false", false,
+                     "also ask about entries the visual system set, weighted by its belief's "
+                     "entropy"});
+    specs.push_back({"skip_refused", ParamType::boolean, "false", false,
+                     "draw again (up to 16 times) when the drawn question was refused before "
+                     "on this image (curio::RefusedQuestions)"});
+    return specs;
+  }
+  void configure(const PluginConfig& config) {
+    question_vision = config.get_bool("question_vision");
+    skip_refused = config.get_bool("skip_refused");
+  }
 };
 
 }  // namespace curio

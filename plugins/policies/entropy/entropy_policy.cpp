@@ -23,18 +23,13 @@ namespace {
 class EntropyPolicy final : public curio::Policy {
  public:
   std::vector<curio::ParamSpec> param_specs() const override {
-    return {{"reference_rate", curio::ParamType::number, "0.5", false,
-             "probability of asking a one-hop question"},
-            {"question_vision", curio::ParamType::boolean, "false", false,
-             "also ask about entries the visual system set, weighted by its belief's entropy"},
-            {"skip_refused", curio::ParamType::boolean, "false", false,
-             "draw again (up to 16 times) when the drawn question was refused before on "
-             "this image (curio::RefusedQuestions)"}};
+    return curio::EntropySwitches::with_specs(
+        {{"reference_rate", curio::ParamType::number, "0.5", false,
+          "probability of asking a one-hop question"}});
   }
   void configure(const curio::PluginConfig& config) override {
     reference_rate_ = config.get_double("reference_rate");
-    question_vision_ = config.get_bool("question_vision");
-    skip_refused_ = config.get_bool("skip_refused");
+    switches_.configure(config);
     if (reference_rate_ < 0 || reference_rate_ > 1)
       throw config.error("reference_rate", "must lie in [0, 1]");
   }
@@ -45,7 +40,7 @@ class EntropyPolicy final : public curio::Policy {
     for (int k = 0; k < objects; ++k)
       for (int a = 0; a < concepts; ++a)
         weights_[k * concepts + a] =
-            question_vision_ ? curio::target_uncertainty(s, k, a, true) *
+            switches_.question_vision ? curio::target_uncertainty(s, k, a, true) *
                                    std::log(static_cast<double>(m.beliefs().num_states(a)))
                              : m.entropy(k, a);
     const auto draw = [&] {
@@ -60,7 +55,8 @@ class EntropyPolicy final : public curio::Policy {
       return c;
     };
     curio::QuestionChoice c = draw();
-    for (int n = 0; skip_refused_ && n < kRedraws && refused_.refused(s, c); ++n) c = draw();
+    for (int n = 0; switches_.skip_refused && n < kRedraws && refused_.refused(s, c); ++n)
+      c = draw();
     return c;
   }
   void begin_image(int, int) override { refused_.clear(); }
@@ -69,7 +65,7 @@ class EntropyPolicy final : public curio::Policy {
  private:
   static constexpr int kRedraws = 16;
   double reference_rate_ = 0.5;
-  bool question_vision_ = false, skip_refused_ = false;
+  curio::EntropySwitches switches_;
   curio::RefusedQuestions refused_;
   std::vector<double> weights_, ref_weights_;
 };

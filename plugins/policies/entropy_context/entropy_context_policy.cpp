@@ -32,21 +32,16 @@ namespace {
 class EntropyContextPolicy final : public curio::Policy {
  public:
   std::vector<curio::ParamSpec> param_specs() const override {
-    return {{"context_floor", curio::ParamType::number, "0.05", false,
-             "target weight kept by objects without reliable neighbours"},
-            {"min_context", curio::ParamType::number, "0.7", false,
-             "smallest reliability x affinity that makes a neighbour a reference"},
-            {"question_vision", curio::ParamType::boolean, "false", false,
-             "also ask about entries the visual system set, weighted by its belief's entropy"},
-            {"skip_refused", curio::ParamType::boolean, "false", false,
-             "draw again (up to 16 times) when the drawn question was refused before on "
-             "this image (curio::RefusedQuestions)"}};
+    return curio::EntropySwitches::with_specs(
+        {{"context_floor", curio::ParamType::number, "0.05", false,
+          "target weight kept by objects without reliable neighbours"},
+         {"min_context", curio::ParamType::number, "0.7", false,
+          "smallest reliability x affinity that makes a neighbour a reference"}});
   }
   void configure(const curio::PluginConfig& config) override {
     floor_ = config.get_double("context_floor");
     min_context_ = config.get_double("min_context");
-    question_vision_ = config.get_bool("question_vision");
-    skip_refused_ = config.get_bool("skip_refused");
+    switches_.configure(config);
     if (floor_ < 0) throw config.error("context_floor", "must be >= 0");
     if (min_context_ < 0 || min_context_ > 1) throw config.error("min_context", "must lie in [0, 1]");
   }
@@ -69,7 +64,7 @@ class EntropyContextPolicy final : public curio::Policy {
     for (int k = 0; k < objects; ++k)
       for (int a = 0; a < concepts; ++a)
         weights_[k * concepts + a] =
-            curio::target_uncertainty(s, k, a, question_vision_) * (floor_ + context_[k]);
+            curio::target_uncertainty(s, k, a, switches_.question_vision) * (floor_ + context_[k]);
     const auto draw = [&] {
       const int slot = rng.categorical(weights_);
       curio::QuestionChoice c{slot / concepts, slot % concepts, -1};
@@ -78,7 +73,8 @@ class EntropyContextPolicy final : public curio::Policy {
       return c;
     };
     curio::QuestionChoice c = draw();
-    for (int n = 0; skip_refused_ && n < kRedraws && refused_.refused(s, c); ++n) c = draw();
+    for (int n = 0; switches_.skip_refused && n < kRedraws && refused_.refused(s, c); ++n)
+      c = draw();
     return c;
   }
   void begin_image(int, int) override { refused_.clear(); }
@@ -87,7 +83,7 @@ class EntropyContextPolicy final : public curio::Policy {
  private:
   static constexpr int kRedraws = 16;
   double floor_ = 0.05, min_context_ = 0.7;
-  bool question_vision_ = false, skip_refused_ = false;
+  curio::EntropySwitches switches_;
   curio::RefusedQuestions refused_;
   std::vector<double> reliability_, context_, weights_;
   std::vector<int> best_ref_;
