@@ -2,6 +2,7 @@
 // Unit under test: experiment files (load_experiment, --set overrides, validate_params).
 #include <curio/engine/config/config_fields.hpp>
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/metric.hpp>
 #include <curio/engine/host/plugin_params.hpp>
 #include <curio/engine/results/manifest.hpp>
 
@@ -448,6 +449,28 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(), "e.yaml:1:10: p.hidden: expected an integer, got '2.5'");
   }
+}
+
+// Issue 28: one Metric type names every metric a run reports, and reads the names back.
+TEST(MetricTest, NamesRoundTripAndOtherTextIsNoMetric) {
+  const std::vector<std::pair<Metric, std::string>> named = {
+      {Metric::recall_at(50), "R@50"},
+      {Metric::auc(), "AUC"},
+      {Metric::recognition(), "VR@final"},
+      {Metric::recall_at(10).of_bound(false), "bound R@10"},
+      {Metric::auc().of_bound(true), "blind bound AUC"},
+      {Metric::recall_at(0).share(), "share R@0"}};
+  for (const auto& [m, name] : named) {
+    EXPECT_EQ(m.name(), name);
+    ASSERT_TRUE(Metric::parse(name).has_value()) << name;
+    EXPECT_TRUE(*Metric::parse(name) == m) << name;
+  }
+  EXPECT_TRUE(Metric::parse("AUC")->is_auc());
+  EXPECT_FALSE(Metric::parse("R@5")->about_bound());
+  EXPECT_TRUE(Metric::parse("share R@5")->about_bound());
+  for (const char* other : {"", "R@", "R@x", "R@05", "R@99999999999", "r@5", "auc", "share AUC",
+                            "bound VR@final", "bound  R@5", "R@5 "})
+    EXPECT_FALSE(Metric::parse(other).has_value()) << other;
 }
 
 // Issue 28: the getters check the type the spec declared: a boolean read with get_int()

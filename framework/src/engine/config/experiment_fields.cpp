@@ -9,6 +9,7 @@
 #include <set>
 
 #include <curio/engine/config/path_names.hpp>
+#include <curio/engine/config/metric.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -434,10 +435,11 @@ void read_sweep_values(const YamlMap& sw, SweepSpec& sp, const Experiment&) {
 }
 
 void read_sweep_metric(const YamlMap& sw, SweepSpec& sp, const Experiment& e) {
-  const std::string at_budget = "R@" + std::to_string(e.protocol.rounds);
-  sp.metric = sw.get_string("metric", at_budget);
-  bool known_metric = sp.metric == "AUC" || sp.metric == at_budget;
-  for (int k : e.protocol.recall_at) known_metric = known_metric || sp.metric == "R@" + std::to_string(k);
+  sp.metric = sw.get_string("metric", Metric::recall_at(e.protocol.rounds).name());
+  const std::optional<Metric> m = Metric::parse(sp.metric);
+  bool known_metric = m && !m->about_bound() &&
+                      (m->is_auc() || (m->kind == Metric::Kind::recall && m->k == e.protocol.rounds));
+  for (int k : e.protocol.recall_at) known_metric = known_metric || (m && *m == Metric::recall_at(k));
   if (!known_metric)
     throw sw.error("metric", "expected AUC or R@K for a K of protocol.recall_at, got '" + sp.metric + "'");
 }

@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <curio/engine/config/metric.hpp>
 #include <curio/engine/results/text_escape.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
@@ -25,15 +26,17 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
 
 
 // A cell as the table prints it: AUC as a fraction, R@K in percent.
+bool is_auc(const std::string& metric) { return Metric::parse(metric).value_or(Metric{}).is_auc(); }
+
 std::string cell_text(const std::string& metric, double v) {
-  return metric == "AUC" ? fixed(v, 2) : fixed(100 * v, 1);
+  return is_auc(metric) ? fixed(v, 2) : fixed(100 * v, 1);
 }
 
 // The columns under each split: R@K for every K, then AUC.
 std::vector<std::string> metric_names(const std::vector<int>& recall_at) {
   std::vector<std::string> metrics;
-  for (int k : recall_at) metrics.push_back("R@" + std::to_string(k));
-  metrics.push_back("AUC");
+  for (int k : recall_at) metrics.push_back(Metric::recall_at(k).name());
+  metrics.push_back(Metric::auc().name());
   return metrics;
 }
 
@@ -84,7 +87,7 @@ std::string policy_row(const std::vector<SummaryEntry>& entries,
         continue;
       }
       const std::string v = cell_text(m, s->mean);
-      const std::string ci = m == "AUC" ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
+      const std::string ci = is_auc(m) ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
       const bool top = best[d + "/" + m] == v;
       const std::string mark = lead_mark(entries, comparisons, policies, p, d, m);
       marked = marked || !mark.empty();
@@ -105,7 +108,7 @@ std::string reference_row(const Reference* reference, const std::string& p,
     for (const auto& m : metrics) {
       const auto split = row.find(d);
       const bool has = split != row.end() && split->second.count(m);
-      h += "<td>" + (has ? (m == "AUC" ? fixed(split->second.at(m), 2) : fixed(split->second.at(m), 1))
+      h += "<td>" + (has ? (is_auc(m) ? fixed(split->second.at(m), 2) : fixed(split->second.at(m), 1))
                          : std::string("&ndash;")) + "</td>";
     }
   return h + "</tr>\n";

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <curio/engine/config/metric.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/text_escape.hpp>
 #include <curio/engine/rollout/question_bound.hpp>
@@ -22,6 +23,8 @@
 
 namespace curio {
 namespace {
+
+const std::string kAuc = Metric::auc().name();
 
 std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
@@ -265,7 +268,7 @@ FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldS
 
 bool has_bound(const std::vector<SummaryEntry>& entries) {
   for (const auto& e : entries)
-    if (e.metric.rfind("bound ", 0) == 0) return true;
+    if (Metric::parse(e.metric).value_or(Metric{}).of == Metric::Of::bound) return true;
   return false;
 }
 
@@ -275,7 +278,8 @@ const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
                                      bool blind) {
   const Statistic* best = nullptr;
   for (const auto& p : policies) {
-    const Statistic* st = find(entries, p, dataset, (blind ? "blind bound " : "bound ") + metric);
+    const Statistic* st =
+        find(entries, p, dataset, Metric::parse(metric).value_or(Metric{}).of_bound(blind).name());
     if (st && st->n > 0 && (!best || st->mean > best->mean)) best = st;
     if (blind && best) break;
   }
@@ -330,8 +334,8 @@ FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool 
 }
 
 bool is_bound_metric(const std::string& metric) {
-  return metric.rfind("bound ", 0) == 0 || metric.rfind("blind bound ", 0) == 0 ||
-         metric.rfind("share ", 0) == 0;
+  const std::optional<Metric> m = Metric::parse(metric);
+  return m && m->about_bound();
 }
 
 std::vector<SummaryEntry> summarize(const std::string& policy, const std::string& dataset,
@@ -356,7 +360,7 @@ std::vector<SummaryEntry> summarize(const std::string& policy, const std::string
   for (int k : recall_at) {
     std::vector<double> v;
     for (const auto& f : folds) v.push_back(curio::recall_at(f, k));
-    add("R@" + std::to_string(k), all, v);
+    add(Metric::recall_at(k).name(), all, v);
   }
   std::vector<double> auc, vr;
   std::vector<int> vr_ids;
@@ -367,8 +371,8 @@ std::vector<SummaryEntry> summarize(const std::string& policy, const std::string
       vr_ids.push_back(id(i));
     }
   }
-  add("AUC", all, auc);
-  add("VR@final", vr_ids, vr);
+  add(Metric::auc().name(), all, auc);
+  add(Metric::recognition().name(), vr_ids, vr);
   return out;
 }
 
@@ -487,7 +491,7 @@ SummaryEntry summary_entry(const nlohmann::json& r, const std::string& path, siz
 void check_summary_entry(const SummaryEntry& e, bool has_values, const std::string& path, size_t index) {
   // Every metric is a recall or an accuracy, a fraction; a share of the bound is a
   // ratio of two, above 1 only where a policy beat a bound that is not exact.
-  const double top = e.metric.rfind("share ", 0) == 0 ? 1e6 : 1.0;
+  const double top = Metric::parse(e.metric).value_or(Metric{}).of == Metric::Of::share ? 1e6 : 1.0;
   for (double v : e.values)
     if (!std::isfinite(v) || v < 0 || v > top)
       throw ConfigError(path + ": results[" + std::to_string(index) +
@@ -550,7 +554,7 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
   std::string head = "| Model |", rule = "| --- |";
   for (const auto& d : datasets) {
     for (int k : recall_at)
-      head += " " + markdown_cell(d) + " R@" + std::to_string(k) + " |", rule += " ---: |";
+      head += " " + markdown_cell(d) + " " + Metric::recall_at(k).name() + " |", rule += " ---: |";
     head += " " + markdown_cell(d) + " AUC |", rule += " ---: |";
   }
   std::string s = head + "\n" + rule + "\n";
@@ -558,14 +562,14 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
     s += "| " + markdown_cell(p) + " |";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
-        const std::string m = "R@" + std::to_string(k);
+        const std::string m = Metric::recall_at(k).name();
         const Statistic* st = find(entries, p, d, m);
         s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) +
                       lead_mark(entries, comparisons, policies, p, d, m) + " |"
                 : " – |";
       }
-      const Statistic* st = find(entries, p, d, "AUC");
-      s += st ? " " + fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, "AUC") + " |"
+      const Statistic* st = find(entries, p, d, kAuc);
+      s += st ? " " + fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, kAuc) + " |"
               : " – |";
     }
     s += "\n";
@@ -576,10 +580,10 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
       s += std::string("| ") + (blind ? "Question bound (blind)" : "Question bound") + " |";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = question_bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
           s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
         }
-        const Statistic* st = question_bound_cell(entries, policies, d, "AUC", blind);
+        const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
         s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
       }
       s += "\n";
@@ -610,7 +614,7 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
     s += " & \\multicolumn{" + std::to_string(per) + "}{c}{\\textit{" + latex_text(d) + "}}";
   s += " \\\\\nModel";
   for (size_t i = 0; i < datasets.size(); ++i) {
-    for (int k : recall_at) s += " & R@" + std::to_string(k);
+    for (int k : recall_at) s += " & " + Metric::recall_at(k).name();
     s += " & AUC";
   }
   s += " \\\\\n\\midrule\n";
@@ -618,15 +622,15 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
     s += "\\textbf{" + latex_text(p) + "}";
     for (const auto& d : datasets) {
       for (int k : recall_at) {
-        const std::string m = "R@" + std::to_string(k);
+        const std::string m = Metric::recall_at(k).name();
         const Statistic* st = find(entries, p, d, m);
         s += st ? " & " + fixed(100 * st->mean, 1) +
                       (lead_mark(entries, comparisons, policies, p, d, m).empty() ? "" : "$^\\dagger$")
                 : " & --";
       }
-      const Statistic* st = find(entries, p, d, "AUC");
+      const Statistic* st = find(entries, p, d, kAuc);
       s += st ? " & " + fixed(st->mean, 2) +
-                    (lead_mark(entries, comparisons, policies, p, d, "AUC").empty() ? "" : "$^\\dagger$")
+                    (lead_mark(entries, comparisons, policies, p, d, kAuc).empty() ? "" : "$^\\dagger$")
               : " & --";
     }
     s += " \\\\\n";
@@ -637,10 +641,10 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
       s += blind ? "\\textit{Question bound (blind)}" : "\\textit{Question bound}";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = question_bound_cell(entries, policies, d, "R@" + std::to_string(k), blind);
+          const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
           s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
         }
-        const Statistic* st = question_bound_cell(entries, policies, d, "AUC", blind);
+        const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
         s += st ? " & " + fixed(st->mean, 2) : " & --";
       }
       s += " \\\\\n";
@@ -688,8 +692,9 @@ std::vector<SummaryEntry> bound_entries(const std::string& policy, const std::st
     for (size_t i = 0; i < bounds.size(); ++i)
       b.push_back(bound_curves(bounds[i], curves[i].rounds(), blind));
     for (SummaryEntry e : summarize(policy, dataset, b, recall_at, failed, ids)) {
-      if (e.metric == "VR@final") continue;
-      e.metric = (blind ? "blind bound " : "bound ") + e.metric;
+      const Metric m = Metric::parse(e.metric).value_or(Metric{});
+      if (m.kind == Metric::Kind::recognition) continue;
+      e.metric = m.of_bound(blind).name();
       out.push_back(std::move(e));
     }
     if (blind) continue;
@@ -702,7 +707,7 @@ std::vector<SummaryEntry> bound_entries(const std::string& policy, const std::st
       SummaryEntry e;
       e.policy = policy;
       e.dataset = dataset;
-      e.metric = "share R@" + std::to_string(k);
+      e.metric = Metric::recall_at(k).share().name();
       e.stat = statistic(share);
       e.n_failed = failed;
       e.folds = ids;

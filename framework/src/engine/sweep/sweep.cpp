@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/metric.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
 #include <curio/io/number_text.hpp>
@@ -92,8 +93,9 @@ std::string sweep_markdown_head(const std::string& experiment, const SweepSpec& 
 
 // One cell of sweep.md: "mean ± ci" (AUC as a fraction, R@K in percent), bold when best.
 std::string sweep_markdown_cell(const std::string& metric, const SweepCell& c, bool best) {
-  const double scale = metric == "AUC" ? 1.0 : 100.0;
-  const int digits = metric == "AUC" ? 3 : 1;
+  const bool auc = Metric::parse(metric).value_or(Metric{}).is_auc();
+  const double scale = auc ? 1.0 : 100.0;
+  const int digits = auc ? 3 : 1;
   const std::string b =
       format_fixed(scale * c.mean, digits) + " ± " + format_fixed(scale * c.ci95, digits);
   return c.n == 0 ? " — |" : (best ? " **" + b + "** |" : " " + b + " |");
@@ -169,7 +171,7 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
   const Experiment base = load_experiment(file, overrides);
   if (!base.sweep.present) throw ConfigError(file + ": no 'sweep:' section");
   const SweepSpec& sweep = base.sweep;
-  const std::string metric = "R@" + std::to_string(base.protocol.rounds);
+  const std::string metric = Metric::recall_at(base.protocol.rounds).name();
   if (sweep.metric != metric)
     throw ConfigError(file + ": a training sweep compares the validation " + metric +
                       " that picks the checkpoint; set sweep.metric to " + metric);
