@@ -516,10 +516,10 @@ ojson AskSession::beliefs_json() const {
       const int known = memory.known_state(k, a);
       double p = 0.0;
       const int guess = dialog_->visual().argmax(k, a, &p);
+      const AskAnswer* writer = known >= 0 ? last_writer(k, a) : nullptr;
       per.push_back({{"concept", schema.concepts[a].name},
                      {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
-                     {"source", known >= 0 && last_writer(k, a) && last_writer(k, a)->label
-                                    ? "label" : source_name(memory.source(k, a))},
+                     {"source", writer && writer->label ? "label" : source_name(memory.source(k, a))},
                      {"guess", schema.concepts[a].states[guess]},
                      {"p", p}});
     }
