@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
+
+#include <curio/parallel.hpp>
 
 #include "render/lighting.hpp"
 #include "render/raycaster.hpp"
@@ -15,24 +16,11 @@ namespace {
 
 constexpr int kMaxSupersample = 8;
 
-/// Runs row(y) for every y in [0, height) on `threads` threads. Rows are dealt out
-/// round-robin; each row writes only its own pixels, so the result is the same for every
-/// thread count.
+/// Runs row(y) for every y in [0, height) on `threads` threads (0: one per core); each row
+/// writes only its own pixels, so the image is the same for every thread count.
 template <class RowFn>
 void for_rows(int height, int threads, RowFn row) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, height);
-  if (threads <= 1) {
-    for (int y = 0; y < height; ++y) row(y);
-    return;
-  }
-  std::vector<std::thread> pool;
-  pool.reserve(threads);
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int y = t; y < height; y += threads) row(y);
-    });
-  for (auto& th : pool) th.join();
+  parallel_for(height, threads, [&](int y, int) { row(y); });
 }
 
 Vec3 primary_dir(const Camera& cam, double u, double v) {

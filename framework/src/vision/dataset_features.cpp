@@ -22,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/errors.hpp>
+#include <curio/parallel.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/vision/features.hpp>
 #include <curio/vision/image_file.hpp>
@@ -75,15 +76,14 @@ DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
   const int n = static_cast<int>(dataset.images.size());
   const int dim = extractor.dimension();
   std::vector<FeatureMatrix> per_image(static_cast<size_t>(n));
-  std::atomic<int> next{0}, finished{0};
-  std::mutex error_mutex;
-  std::string error;
+  std::atomic<int> finished{0};
+  std::mutex progress_mutex;
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
   auto progress = [&] {
     const int done = ++finished;
     if (!log) return;
-    std::lock_guard<std::mutex> lock(error_mutex);
+    std::lock_guard<std::mutex> lock(progress_mutex);
     const auto now = std::chrono::steady_clock::now();
     if (now - last_report < std::chrono::seconds(10) || done == n) return;
     last_report = now;
@@ -94,35 +94,20 @@ DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
                   elapsed / done * (n - done));
     log(2, msg);
   };
-  auto worker = [&] {
-    for (int i = next++; i < n; i = next++) {
-      const ImageRef& ref = dataset.images[static_cast<size_t>(i)];
-      try {
-        const PixelImage image = read_image(ref.image_path);
-        per_image[static_cast<size_t>(i)] = extractor.extract(image, ref.boxes);
-        // An extractor (a plug-in's, an ONNX network) that gives NaN would spread it
-        // through every head that trains on the row.
-        if (!per_image[static_cast<size_t>(i)].allFinite())
-          throw Error(extractor.name() + " gave a feature that is not finite (NaN or infinite)");
-        progress();
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty())
-          error = "dataset '" + dataset.id + "' image " + std::to_string(i) + ": " + e.what();
-        next = n;
-      }
+  parallel_for(n, threads, [&](int i, int) {
+    const ImageRef& ref = dataset.images[static_cast<size_t>(i)];
+    try {
+      const PixelImage image = read_image(ref.image_path);
+      per_image[static_cast<size_t>(i)] = extractor.extract(image, ref.boxes);
+      // An extractor (a plug-in's, an ONNX network) that gives NaN would spread it
+      // through every head that trains on the row.
+      if (!per_image[static_cast<size_t>(i)].allFinite())
+        throw Error(extractor.name() + " gave a feature that is not finite (NaN or infinite)");
+      progress();
+    } catch (const std::exception& e) {
+      throw Error("dataset '" + dataset.id + "' image " + std::to_string(i) + ": " + e.what());
     }
-  };
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
-  if (!error.empty()) throw Error(error);
+  });
 
   DatasetFeatures f;
   f.dataset_id = dataset.id;

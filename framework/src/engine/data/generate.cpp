@@ -7,8 +7,6 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <mutex>
-#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +15,7 @@
 
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/parallel.hpp>
 #include <curio/render/render.hpp>
 
 namespace curio {
@@ -97,21 +96,16 @@ GenerateTiming render_image(const SubsetJob& job, int k, nlohmann::json& scene) 
   return t;
 }
 
-// What the workers share: the next image to take, the first failure (which stops them
-// all) and the summed timings.
-struct WorkQueue {
-  std::atomic<int> next{0};
+// What the workers share: the progress count and the time the subset started.
+struct Progress {
   std::atomic<int> done{0};
-  std::mutex mu;
-  std::exception_ptr failure;
-  GenerateTiming total;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
 };
 
 // A line at every tenth of a subset of 20 images or more (60 images are 8 s on 2 cores),
 // with the time left at the rate so far, and after the first image an estimate of the whole
 // (time and disk) from what it took: a big generation is never silent, nor a surprise.
-void report_progress(WorkQueue& q, int count, int threads, std::uintmax_t bytes) {
+void report_progress(Progress& q, int count, int threads, std::uintmax_t bytes) {
   const int d = q.done.fetch_add(1) + 1;
   if (count < 20 || d == count) return;
   const double spent =
@@ -126,45 +120,6 @@ void report_progress(WorkQueue& q, int count, int threads, std::uintmax_t bytes)
                spent / d * (count - d));
 }
 
-// Takes images from the queue until none is left or one has failed anywhere.
-void render_worker(const SubsetJob& job, int count, int threads, WorkQueue& q,
-                   std::vector<nlohmann::json>& scenes) {
-  GenerateTiming local;
-  for (;;) {
-    const int k = q.next.fetch_add(1);
-    if (k >= count) break;
-    {
-      std::lock_guard<std::mutex> lock(q.mu);
-      if (q.failure) break;
-    }
-    try {
-      const GenerateTiming t = render_image(job, k, scenes[k]);
-      local.sample_s += t.sample_s;
-      local.render_s += t.render_s;
-      local.write_s += t.write_s;
-      local.bytes += t.bytes;
-      report_progress(q, count, threads, t.bytes);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(q.mu);
-      if (!q.failure) q.failure = std::current_exception();
-      break;
-    }
-  }
-  std::lock_guard<std::mutex> lock(q.mu);
-  q.total.sample_s += local.sample_s;
-  q.total.render_s += local.render_s;
-  q.total.write_s += local.write_s;
-  q.total.bytes += local.bytes;
-}
-
-// settings.threads, or one per core when 0; never more than there are images.
-int worker_count(const RenderSettings& settings, int count) {
-  const int threads = settings.threads > 0
-                          ? settings.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::max(1, std::min(threads, count));
-}
-
 }  // namespace
 
 GenerateTiming render_subset(const std::string& split_name, const std::string& subset,
@@ -177,18 +132,21 @@ GenerateTiming render_subset(const std::string& split_name, const std::string& s
                       Rng(seed).derive(split_stream(split.name)).derive(subset_stream(subset)),
                       image_options(width, height, settings), dir, settings.first_index};
   std::vector<nlohmann::json> scenes(count);
-  WorkQueue queue;
-  const int threads = worker_count(settings, count);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] { render_worker(job, count, threads, queue, scenes); });
-  for (auto& th : pool) th.join();
-  if (queue.failure) std::rethrow_exception(queue.failure);
+  Progress progress;
+  const int threads = thread_count(settings.threads, count);
+  std::vector<GenerateTiming> per_thread(static_cast<size_t>(threads));
+  parallel_for(count, threads, [&](int k, int slot) {
+    const GenerateTiming t = render_image(job, k, scenes[static_cast<size_t>(k)]);
+    per_thread[static_cast<size_t>(slot)] += t;
+    report_progress(progress, count, threads, t.bytes);
+  });
+  GenerateTiming total;
+  for (const GenerateTiming& t : per_thread) total += t;
 
   const nlohmann::json file =
       render::scene_file_json(std::move(scenes), subset, split.name, width, height);
   write_file_atomic((dir / "scenes.json").string(), file.dump() + "\n");
-  return queue.total;
+  return total;
 }
 
 void generate_dataset(const GenerateSpec& spec, const std::string& directory) {

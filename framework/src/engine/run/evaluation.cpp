@@ -32,6 +32,7 @@
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/rollout/rollout.hpp>
+#include <curio/parallel.hpp>
 #include <curio/version.hpp>
 
 #include "engine/run/run_reporters.hpp"
@@ -326,9 +327,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 /// The threads that play this process's `units`: RunOptions' or the experiment's count (0:
 /// one per core), never more than there are units.
 int worker_threads(const Experiment& e, const RunOptions& options, size_t units) {
-  int threads = options.threads >= 0 ? options.threads : e.threads;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::max(1, std::min<int>(threads, static_cast<int>(units)));
+  return thread_count(options.threads >= 0 ? options.threads : e.threads,
+                      static_cast<long long>(units));
 }
 
 /// "Random on standard fold 3 (policy plug-in 'random', vision 'blind', oracle 'clevr')":
@@ -376,27 +376,24 @@ void run_units(const FoldRunner& runner, const std::vector<Unit>& units,
                const std::vector<size_t>& todo, int threads,
                std::chrono::steady_clock::time_point t_start, std::vector<std::string>& failures,
                const std::atomic<bool>* stop) {
-  std::atomic<size_t> next{0};
   int finished = 0;
   std::mutex report_mutex;
   std::exception_ptr reporter_failure;
-  auto worker = [&] {
-    for (size_t k = next++; k < todo.size() && !(stop && *stop); k = next++) {
-      UnitDone done = play_unit(runner, units[todo[k]], failures[todo[k]]);
-      std::lock_guard<std::mutex> guard(report_mutex);
-      done.finished = ++finished;
-      done.total = static_cast<int>(todo.size());
-      done.elapsed_seconds = seconds_since(t_start);
-      try {
-        runner.reporters.unit_done(done);
-      } catch (...) {
-        if (!reporter_failure) reporter_failure = std::current_exception();
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  parallel_for(
+      static_cast<int>(todo.size()), threads,
+      [&](int k, int) {
+        UnitDone done = play_unit(runner, units[todo[k]], failures[todo[k]]);
+        std::lock_guard<std::mutex> guard(report_mutex);
+        done.finished = ++finished;
+        done.total = static_cast<int>(todo.size());
+        done.elapsed_seconds = seconds_since(t_start);
+        try {
+          runner.reporters.unit_done(done);
+        } catch (...) {
+          if (!reporter_failure) reporter_failure = std::current_exception();
+        }
+      },
+      stop);
   if (reporter_failure) std::rethrow_exception(reporter_failure);
 }
 

@@ -31,6 +31,7 @@
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/rollout/rollout.hpp>
 #include <curio/io/number_text.hpp>
+#include <curio/parallel.hpp>
 #include <curio/version.hpp>
 
 namespace curio {
@@ -361,34 +362,6 @@ std::vector<std::string> stat_columns(const std::string& csv) {
     a = b + 1;
   }
   return names;
-}
-
-// Runs `work(i, slot)` for i in [0, n) on up to `threads` threads (slot: the thread's
-// index, for per-thread instances); the first exception is rethrown after all finish.
-template <class Work>
-void parallel_for(int n, int threads, Work work) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) work(i, 0);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::mutex failure_mutex;
-  std::exception_ptr failure;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int i = next++; i < n; i = next++) {
-        try {
-          work(i, t);
-        } catch (...) {
-          std::lock_guard<std::mutex> guard(failure_mutex);
-          if (!failure) failure = std::current_exception();
-        }
-      }
-    });
-  for (auto& th : pool) th.join();
-  if (failure) std::rethrow_exception(failure);
 }
 
 }  // namespace
@@ -946,8 +919,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   claim_training_directory(e, options, group, plugins, read, pf.have_state, out, lock);
 
   auto policy = trainable_policy(e, plugins.policy_slot, group);
-  int threads = options.threads >= 0 ? options.threads : e.threads;
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = thread_count(options.threads >= 0 ? options.threads : e.threads);
   TrainState st =
       starting_state(e, options, group, state_path, pf.have_state, plugins.policy_slot, *policy);
 

@@ -23,6 +23,14 @@ struct RenderSettings {
 struct GenerateTiming {
   double sample_s = 0, render_s = 0, write_s = 0;
   std::uintmax_t bytes = 0;  ///< of the PNG files written
+
+  GenerateTiming& operator+=(const GenerateTiming& o) {
+    sample_s += o.sample_s;
+    render_s += o.render_s;
+    write_s += o.write_s;
+    bytes += o.bytes;
+    return *this;
+  }
 };
 
 /// The random stream of a subset: train, val and test are streams 1, 2 and 3 (any other
