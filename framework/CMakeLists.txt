@@ -34,7 +34,7 @@ endfunction()
 #   curio::vision - the feature visual systems: frozen features + one MLP per concept
 #   curio::clevr  - the program executor with CLEVR's semantics (the Oracle's engine)
 curio_add_library(io io PUBLIC curio_sdk)
-curio_add_library(nn nn PUBLIC curio_sdk)
+curio_add_library(nn nn PUBLIC curio_sdk PRIVATE curio_io)
 curio_add_library(vision vision PUBLIC curio_sdk curio_nn
                                 PRIVATE curio_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 # The feature extractor spreads images over threads with curio's one pool, the header-only

@@ -23,6 +23,7 @@
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 #include <curio/vision/box_crops.hpp>
 #include <curio/vision/features.hpp>
 
@@ -164,13 +165,13 @@ void print_probe_lines(const curio::AttributeSchema& schema, const Accuracy& on_
                        const Accuracy& on_train) {
   for (int a = 0; a < schema.num_concepts(); ++a) {
     const int n = on_test.total[a], m = on_train.total[a];
-    char line[256];
-    std::snprintf(line, sizeof line,
-                  "{\"concept\": %s, \"accuracy\": %.4f, \"n\": %d, \"train_accuracy\": %.4f, "
-                  "\"train_n\": %d}",
-                  nlohmann::json(schema.concepts[a].name).dump().c_str(),
-                  n > 0 ? static_cast<double>(on_test.correct[a]) / n : 0.0, n,
-                  m > 0 ? static_cast<double>(on_train.correct[a]) / m : 0.0, m);
+    const double accuracy = n > 0 ? static_cast<double>(on_test.correct[a]) / n : 0.0;
+    const double train_accuracy = m > 0 ? static_cast<double>(on_train.correct[a]) / m : 0.0;
+    const std::string line = "{\"concept\": " + nlohmann::json(schema.concepts[a].name).dump() +
+                             ", \"accuracy\": " + curio::format_fixed(accuracy, 4) +
+                             ", \"n\": " + std::to_string(n) + ", \"train_accuracy\": " +
+                             curio::format_fixed(train_accuracy, 4) +
+                             ", \"train_n\": " + std::to_string(m) + "}";
     std::cout << line << "\n";
   }
   std::cout << std::flush;

@@ -2,11 +2,11 @@
 // Versioned little-endian blobs: magic, version, kind, payload, FNV-1a checksum.
 #include <curio/nn/serialize.hpp>
 
-#include <charconv>
 #include <cmath>
 #include <cstring>
 
 #include <curio/errors.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio::nn {
 namespace {
@@ -15,13 +15,6 @@ constexpr size_t kHeaderBytes = sizeof(kMagic) + 4;  // magic + version
 // No weight or optimiser moment of a network that trained is anywhere near this.
 constexpr double kMaxStoredMagnitude = 1e30;  // Adam's second moments are squared gradients
 constexpr size_t kChecksumBytes = 8;
-
-// The value in a message, without the locale (nn sits below curio/io/number_text.hpp).
-std::string shortest_text(double x) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
 
 uint64_t fnv1a(const char* data, size_t n) {
   uint64_t h = 0xcbf29ce484222325ull;
@@ -154,7 +147,7 @@ Matrix ByteReader::matrix() {
     // was written that way, and would make every later output the same nonsense.
     if (!std::isfinite(x) || std::fabs(x) > kMaxStoredMagnitude)
       fail("matrix of " + std::to_string(rows) + " x " + std::to_string(cols) + " holds " +
-           shortest_text(x) + " at entry " + std::to_string(i) +
+           format_shortest(x) + " at entry " + std::to_string(i) +
            " (every stored value must be finite and at most 1e30 in magnitude)");
     m.data()[i] = x;
   }

@@ -32,7 +32,6 @@ constexpr double kDepthWeight = 100.0;  // pz is unrounded, px/py are rounded to
 constexpr double kMaxCoordinate = 100.0;
 constexpr double kMaxFitResidualPx = 5.0;
 
-std::string fixed2(double v) { return format_fixed(v, 2); }
 
 Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects,
                           const Eigen::Vector3d& c, int width, int height) {
@@ -174,7 +173,7 @@ CameraFit fitted_camera(const std::vector<ClevrObjectGeometry>& geometry, const 
   const CameraFit fit = fit_clevr_camera(geometry, kClevrWidth, kClevrHeight);
   if (!(fit.max_px <= kMaxFitResidualPx))
     throw ConfigError(where + ": the camera fitted to its pixel_coords misses an object by " +
-                      fixed2(fit.max_px) + " px (at most " + fixed2(kMaxFitResidualPx) +
+                      format_fixed(fit.max_px, 2) + " px (at most " + format_fixed(kMaxFitResidualPx, 2) +
                       " is accepted): its 3d_coords and pixel_coords disagree");
   return fit;
 }

@@ -74,7 +74,6 @@ Layout layout_of(const Chart& c) {
   return l;
 }
 
-std::string fmt(double v) { return format_fixed(v, 2); }
 
 std::string tick_label(double v) {
   return format_fixed(v, std::fabs(v - std::round(v)) < 1e-9 ? 0 : 1);
@@ -117,51 +116,51 @@ std::string rgb(int i) {
 
 std::string chart_svg(const Chart& c) {
   const Layout l = layout_of(c);
-  const std::string w = fmt(l.width);
+  const std::string w = format_fixed(l.width, 2);
   std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"420\" "
                   "viewBox=\"0 0 " + w + " 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
                   "<rect width=\"" + w + "\" height=\"420\" fill=\"white\"/>\n";
-  s += "<text x=\"" + fmt(l.left) + "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" +
+  s += "<text x=\"" + format_fixed(l.left, 2) + "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" +
        escape(c.title) + "</text>\n";
   for (double t : ticks(l.y0, l.y1, 5)) {
-    s += "<line x1=\"" + fmt(l.left) + "\" x2=\"" + fmt(l.width - l.right) + "\" y1=\"" +
-         fmt(l.py(t)) + "\" y2=\"" + fmt(l.py(t)) + "\" stroke=\"#ddd\"/>\n";
-    s += "<text x=\"" + fmt(l.left - 6) + "\" y=\"" + fmt(l.py(t) + 4) +
+    s += "<line x1=\"" + format_fixed(l.left, 2) + "\" x2=\"" + format_fixed(l.width - l.right, 2) + "\" y1=\"" +
+         format_fixed(l.py(t), 2) + "\" y2=\"" + format_fixed(l.py(t), 2) + "\" stroke=\"#ddd\"/>\n";
+    s += "<text x=\"" + format_fixed(l.left - 6, 2) + "\" y=\"" + format_fixed(l.py(t) + 4, 2) +
          "\" font-size=\"11\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
   }
   for (double t : ticks(l.x0, l.x1, 8, l.integral_x))
-    s += "<text x=\"" + fmt(l.px(t)) + "\" y=\"" + fmt(l.height - l.bottom + 16) +
+    s += "<text x=\"" + format_fixed(l.px(t), 2) + "\" y=\"" + format_fixed(l.height - l.bottom + 16, 2) +
          "\" font-size=\"11\" text-anchor=\"middle\">" + tick_label(t) + "</text>\n";
-  s += "<rect x=\"" + fmt(l.left) + "\" y=\"" + fmt(l.top) + "\" width=\"" +
-       fmt(l.width - l.left - l.right) + "\" height=\"" + fmt(l.height - l.top - l.bottom) +
+  s += "<rect x=\"" + format_fixed(l.left, 2) + "\" y=\"" + format_fixed(l.top, 2) + "\" width=\"" +
+       format_fixed(l.width - l.left - l.right, 2) + "\" height=\"" + format_fixed(l.height - l.top - l.bottom, 2) +
        "\" fill=\"none\" stroke=\"#333\"/>\n";
-  s += "<text x=\"" + fmt((l.left + l.width - l.right) / 2) + "\" y=\"" + fmt(l.height - 20) +
+  s += "<text x=\"" + format_fixed((l.left + l.width - l.right) / 2, 2) + "\" y=\"" + format_fixed(l.height - 20, 2) +
        "\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.x_label) + "</text>\n";
-  s += "<text transform=\"translate(16," + fmt((l.top + l.height - l.bottom) / 2) +
+  s += "<text transform=\"translate(16," + format_fixed((l.top + l.height - l.bottom) / 2, 2) +
        ") rotate(-90)\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.y_label) +
        "</text>\n";
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& se = c.series[i];
     if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
       std::string pts;
-      for (size_t j = 0; j < se.x.size(); ++j) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.hi[j])) + " ";
-      for (size_t j = se.x.size(); j-- > 0;) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.lo[j])) + " ";
+      for (size_t j = 0; j < se.x.size(); ++j) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.hi[j]), 2) + " ";
+      for (size_t j = se.x.size(); j-- > 0;) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.lo[j]), 2) + " ";
       s += "<polygon points=\"" + pts + "\" fill=\"" + rgb(static_cast<int>(i)) +
            "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
     }
     std::string pts;
-    for (size_t j = 0; j < se.x.size(); ++j) pts += fmt(l.px(se.x[j])) + "," + fmt(l.py(se.y[j])) + " ";
+    for (size_t j = 0; j < se.x.size(); ++j) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.y[j]), 2) + " ";
     s += "<polyline points=\"" + pts + "\" fill=\"none\" stroke=\"" + rgb(static_cast<int>(i)) +
          "\" stroke-width=\"2\"" + svg_dash(i) + "/>\n";
     const double ly = l.top + 14 + 20.0 * i;
-    s += "<line x1=\"" + fmt(l.width - l.right + 12) + "\" x2=\"" + fmt(l.width - l.right + 32) +
-         "\" y1=\"" + fmt(ly - 4) + "\" y2=\"" + fmt(ly - 4) + "\" stroke=\"" +
+    s += "<line x1=\"" + format_fixed(l.width - l.right + 12, 2) + "\" x2=\"" + format_fixed(l.width - l.right + 32, 2) +
+         "\" y1=\"" + format_fixed(ly - 4, 2) + "\" y2=\"" + format_fixed(ly - 4, 2) + "\" stroke=\"" +
          rgb(static_cast<int>(i)) + "\" stroke-width=\"3\"" + svg_dash(i) + "/>\n";
-    s += "<text x=\"" + fmt(l.width - l.right + 38) + "\" y=\"" + fmt(ly) +
+    s += "<text x=\"" + format_fixed(l.width - l.right + 38, 2) + "\" y=\"" + format_fixed(ly, 2) +
          "\" font-size=\"11\">" + escape(se.label) + "</text>\n";
   }
   if (!c.footnote.empty())
-    s += "<text x=\"" + fmt(l.left) + "\" y=\"" + fmt(l.height - 4) + "\" font-size=\"10\" "
+    s += "<text x=\"" + format_fixed(l.left, 2) + "\" y=\"" + format_fixed(l.height - 4, 2) + "\" font-size=\"10\" "
          "fill=\"#555\">" + escape(c.footnote) + "</text>\n";
   return s + "</svg>\n";
 }

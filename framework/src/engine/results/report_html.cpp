@@ -15,7 +15,6 @@
 namespace curio::report_html {
 namespace {
 
-std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
 const Statistic* find(const std::vector<SummaryEntry>& entries, const std::string& policy,
                       const std::string& dataset, const std::string& metric) {
@@ -29,7 +28,7 @@ const Statistic* find(const std::vector<SummaryEntry>& entries, const std::strin
 bool is_auc(const std::string& metric) { return Metric::parse(metric).value_or(Metric{}).is_auc(); }
 
 std::string cell_text(const std::string& metric, double v) {
-  return is_auc(metric) ? fixed(v, 2) : fixed(100 * v, 1);
+  return is_auc(metric) ? format_fixed(v, 2) : format_fixed(100 * v, 1);
 }
 
 // The columns under each split: R@K for every K, then AUC.
@@ -87,7 +86,7 @@ std::string policy_row(const std::vector<SummaryEntry>& entries,
         continue;
       }
       const std::string v = cell_text(m, s->mean);
-      const std::string ci = is_auc(m) ? fixed(s->ci95, 2) : fixed(100 * s->ci95, 1);
+      const std::string ci = is_auc(m) ? format_fixed(s->ci95, 2) : format_fixed(100 * s->ci95, 1);
       const bool top = best[d + "/" + m] == v;
       const std::string mark = lead_mark(entries, comparisons, policies, p, d, m);
       marked = marked || !mark.empty();
@@ -108,7 +107,7 @@ std::string reference_row(const Reference* reference, const std::string& p,
     for (const auto& m : metrics) {
       const auto split = row.find(d);
       const bool has = split != row.end() && split->second.count(m);
-      h += "<td>" + (has ? (is_auc(m) ? fixed(split->second.at(m), 2) : fixed(split->second.at(m), 1))
+      h += "<td>" + (has ? (is_auc(m) ? format_fixed(split->second.at(m), 2) : format_fixed(split->second.at(m), 1))
                          : std::string("&ndash;")) + "</td>";
     }
   return h + "</tr>\n";

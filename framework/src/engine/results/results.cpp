@@ -26,7 +26,6 @@ namespace {
 
 const std::string kAuc = Metric::auc().name();
 
-std::string fixed(double v, int digits) { return format_fixed(v, digits); }
 
 std::string quoted(const std::string& s) { return csv_text_cell(s); }
 
@@ -77,7 +76,7 @@ struct Cells {
     const std::optional<double> parsed = parse_number_text(t);
     if (!parsed || !std::isfinite(*parsed)) throw bad(k, name, "expected a number");
     const double v = *parsed;
-    if (v < lo || v > hi) throw bad(k, name, "expected a value in [" + fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
+    if (v < lo || v > hi) throw bad(k, name, "expected a value in [" + format_fixed(lo, 0) + ", " + format_fixed(hi, 0) + "]");
     return v;
   }
   bool flag(size_t k, const std::string& name) const {
@@ -159,7 +158,7 @@ std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& sch
     } else {
       s += ",,,,,";
     }
-    s += fixed(r.recall, 6) + "," + fixed(r.reward, 6) + "," + std::to_string(r.known_bottom_up) +
+    s += format_fixed(r.recall, 6) + "," + format_fixed(r.reward, 6) + "," + std::to_string(r.known_bottom_up) +
          "," + std::to_string(r.known_top_down) + "," + std::to_string(r.correct_bottom_up) + "," +
          std::to_string(r.correct_top_down) + "," + (r.played ? quoted(r.question) : "") + "," +
          (r.played ? quoted(r.answer) : "") + "\n";
@@ -170,7 +169,7 @@ std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& sch
 std::string recognition_csv(const EpisodeLog& log, int fold) {
   std::string s = "fold,images_seen,accuracy\n";
   for (const auto& p : log.recognition)
-    s += std::to_string(fold) + "," + std::to_string(p.images_seen) + "," + fixed(p.accuracy, 6) +
+    s += std::to_string(fold) + "," + std::to_string(p.images_seen) + "," + format_fixed(p.accuracy, 6) +
          "\n";
   return s;
 }
@@ -495,14 +494,14 @@ void check_summary_entry(const SummaryEntry& e, bool has_values, const std::stri
   for (double v : e.values)
     if (!std::isfinite(v) || v < 0 || v > top)
       throw ConfigError(path + ": results[" + std::to_string(index) +
-                        "]: a per-fold value outside [0, " + fixed(top, 0) + "]");
+                        "]: a per-fold value outside [0, " + format_fixed(top, 0) + "]");
   // Every metric is a recall or an accuracy: a fraction, its spread at most 1.
   const std::string at = path + ": results[" + std::to_string(index) + "] (" + e.policy + ", " +
                          e.dataset + ", " + e.metric + ")";
   auto in = [&](double v, double lo, double hi, const char* field) {
     if (!std::isfinite(v) || v < lo || v > hi)
       throw ConfigError(at + ": " + field + " " + format_general(v) + " is outside [" +
-                        fixed(lo, 0) + ", " + fixed(hi, 0) + "]");
+                        format_fixed(lo, 0) + ", " + format_fixed(hi, 0) + "]");
   };
   in(e.stat.mean, 0.0, top, "mean");
   in(e.stat.std, 0.0, top, "std");
@@ -564,12 +563,12 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
       for (int k : recall_at) {
         const std::string m = Metric::recall_at(k).name();
         const Statistic* st = find(entries, p, d, m);
-        s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) +
+        s += st ? " " + format_fixed(100 * st->mean, 1) + " ± " + format_fixed(100 * st->ci95, 1) +
                       lead_mark(entries, comparisons, policies, p, d, m) + " |"
                 : " – |";
       }
       const Statistic* st = find(entries, p, d, kAuc);
-      s += st ? " " + fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, kAuc) + " |"
+      s += st ? " " + format_fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, kAuc) + " |"
               : " – |";
     }
     s += "\n";
@@ -581,10 +580,10 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
       for (const auto& d : datasets) {
         for (int k : recall_at) {
           const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
-          s += st ? " " + fixed(100 * st->mean, 1) + " ± " + fixed(100 * st->ci95, 1) + " |" : " – |";
+          s += st ? " " + format_fixed(100 * st->mean, 1) + " ± " + format_fixed(100 * st->ci95, 1) + " |" : " – |";
         }
         const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
-        s += st ? " " + fixed(st->mean, 2) + " |" : " – |";
+        s += st ? " " + format_fixed(st->mean, 2) + " |" : " – |";
       }
       s += "\n";
     }
@@ -624,12 +623,12 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
       for (int k : recall_at) {
         const std::string m = Metric::recall_at(k).name();
         const Statistic* st = find(entries, p, d, m);
-        s += st ? " & " + fixed(100 * st->mean, 1) +
+        s += st ? " & " + format_fixed(100 * st->mean, 1) +
                       (lead_mark(entries, comparisons, policies, p, d, m).empty() ? "" : "$^\\dagger$")
                 : " & --";
       }
       const Statistic* st = find(entries, p, d, kAuc);
-      s += st ? " & " + fixed(st->mean, 2) +
+      s += st ? " & " + format_fixed(st->mean, 2) +
                     (lead_mark(entries, comparisons, policies, p, d, kAuc).empty() ? "" : "$^\\dagger$")
               : " & --";
     }
@@ -642,10 +641,10 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
       for (const auto& d : datasets) {
         for (int k : recall_at) {
           const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
-          s += st ? " & " + fixed(100 * st->mean, 1) : " & --";
+          s += st ? " & " + format_fixed(100 * st->mean, 1) : " & --";
         }
         const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
-        s += st ? " & " + fixed(st->mean, 2) : " & --";
+        s += st ? " & " + format_fixed(st->mean, 2) : " & --";
       }
       s += " \\\\\n";
     }

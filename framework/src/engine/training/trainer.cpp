@@ -160,7 +160,6 @@ std::string yaml_text(const YAML::Node& n) {
   return out.c_str();
 }
 
-std::string fixed(double v) { return format_fixed(v, 6); }
 
 void plot_curves(const fs::path& dir, const std::string& csv) {
   // Columns: episode, reward, recall, <stats...>, val_recall, val_auc.
@@ -485,12 +484,12 @@ void append_curve_rows(std::string& curves, std::vector<std::string>& stat_names
       for (const auto& [name, v] : o.stats) curves += "," + name, stat_names.push_back(name);
       curves += ",val_recall,val_auc\n";
     }
-    std::string row = std::to_string(o.episode) + "," + fixed(o.reward) + "," + fixed(o.recall);
+    std::string row = std::to_string(o.episode) + "," + format_fixed(o.reward, 6) + "," + format_fixed(o.recall, 6);
     for (const auto& name : stat_names) {
       double v = 0.0;
       for (const auto& [n2, x] : o.stats)
         if (n2 == name) v = x;
-      row += "," + fixed(v);
+      row += "," + format_fixed(v, 6);
     }
     curves += row + ",,\n";
   }
@@ -568,7 +567,7 @@ class TrainingCurves final : public TrainingCallback {
     append_curve_rows(st_.curves, stat_names_, u.played);
   }
   void on_validation(const ValidationDone& v) override {
-    fill_validation_cells(st_.curves, v.episode, "," + fixed(v.recall) + "," + fixed(v.auc));
+    fill_validation_cells(st_.curves, v.episode, "," + format_fixed(v.recall, 6) + "," + format_fixed(v.auc, 6));
   }
   void on_state_saved(const StateSaved&) override {
     write_file_atomic((dir_ / "training_curves.csv").string(), st_.curves);
