@@ -38,7 +38,7 @@ curio_add_library(nn nn PUBLIC curio_sdk PRIVATE curio_io)
 curio_add_library(vision vision PUBLIC curio_sdk curio_nn
                                 PRIVATE curio_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 # The feature extractor spreads images over threads with curio's one pool, the header-only
-# <curio/parallel.hpp> (internal, so not part of what vision exports).
+# <curio/util/parallel.hpp> (internal, so not part of what vision exports).
 target_include_directories(curio_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 curio_add_library(clevr clevr PUBLIC curio_sdk)
 foreach(lib io nn vision clevr)

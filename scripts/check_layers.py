@@ -7,7 +7,7 @@
 Every C++ file of the repository belongs to one component, by where it lives:
 
   public (installed, framework/include/curio/): sdk (top level), io, nn, vision, clevr
-  internal (framework/internal/curio/):         core, render, learned, pybind, engine
+  internal (framework/internal/curio/):         util, core, render, learned, pybind, engine
   a library's private headers and sources:      framework/src/<library>/
   plug-ins:                                     plugins/<kind>/<name>/, examples/
   hosts:                                        framework/apps (tools), tests, fuzz, bench, python
@@ -27,22 +27,23 @@ import re
 import sys
 
 PUBLIC = {"sdk", "io", "nn", "vision", "clevr"}
-INTERNAL = {"core", "render", "learned", "pybind", "engine"}
+INTERNAL = {"util", "core", "render", "learned", "pybind", "engine"}
 HOSTS = {"tools", "tests", "fuzz", "bench", "python"}
 ANY_LIBRARY = PUBLIC | INTERNAL | {"mpi"}
 
 # component -> the components its files may include (its own always allowed).
 ALLOWED = {
     "sdk": set(),
+    "util": set(),
     "io": {"sdk"},
-    "nn": {"sdk"},
+    "nn": {"sdk", "io"},
     "clevr": {"sdk"},
-    "vision": {"sdk", "nn", "io"},
-    "render": {"sdk"},
+    "vision": {"sdk", "nn", "io", "util"},
+    "render": {"sdk", "util"},
     "learned": {"sdk", "nn", "io"},
     "pybind": {"sdk"},
-    "core": {"sdk", "io", "vision", "clevr"},
-    "engine": PUBLIC | {"core", "render"},
+    "core": {"sdk", "io", "vision", "clevr", "util"},
+    "engine": PUBLIC | {"util", "core", "render"},
     "mpi": {"sdk", "engine"},
     "plugin": PUBLIC,
     "plugin:learned": PUBLIC | {"learned"},

@@ -17,6 +17,7 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace {

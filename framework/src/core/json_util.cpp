@@ -16,18 +16,6 @@
 
 namespace curio::json_util {
 
-std::string read_file(const std::string& path) {
-  // ifstream happily "opens" a directory and then reads nothing; say what is wrong instead.
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0)
-    throw ConfigError(path, 0, 0, std::string("cannot read file: ") + std::strerror(errno));
-  try {
-    return read_regular_file(path, kMaxDataFileBytes, "file", "a JSON file");
-  } catch (const Error& e) {
-    throw ConfigError(e.what());
-  }
-}
-
 std::pair<int, int> line_column(const std::string& text, std::size_t offset) {
   if (offset > text.size()) offset = text.size();
   int line = 1;

@@ -18,10 +18,6 @@ namespace curio::json_util {
 
 using Json = nlohmann::json;
 
-/// The whole file as bytes. ConfigError "<path>: cannot read file: <reason>" when it is
-/// missing or unreadable (a directory counts as unreadable).
-std::string read_file(const std::string& path);
-
 /// Parses JSON text. A syntax error becomes ConfigError "<source>:<line>:<column>: <what>",
 /// the position being the byte where nlohmann's lexer stopped.
 Json parse(const std::string& bytes, const std::string& source_name);

@@ -11,6 +11,7 @@
 // - "question_index" defaults to the question's position in the list; "image_index" is
 //   required; "image_filename" and "question" are optional strings.
 #include <curio/core/question_io.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -105,7 +106,7 @@ std::vector<ClevrQuestion> parse_question_json(const std::string& bytes,
 }
 
 std::vector<ClevrQuestion> read_question_file(const std::string& path) {
-  return parse_question_json(json_util::read_file(path), path);
+  return parse_question_json(read_file(path), path);
 }
 
 }  // namespace curio

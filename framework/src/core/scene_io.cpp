@@ -27,6 +27,7 @@
 #include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
 #include <curio/vision/image_file.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -215,7 +216,7 @@ SceneFile parse_scene_json(const std::string& bytes, const std::string& source_n
 
 SceneFile read_scene_file(const std::string& path, std::shared_ptr<const AttributeSchema> schema,
                           LabelPolicy labels) {
-  return parse_scene_json(json_util::read_file(path), path, std::move(schema), labels);
+  return parse_scene_json(read_file(path), path, std::move(schema), labels);
 }
 
 }  // namespace curio

@@ -93,4 +93,18 @@ std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes,
   return bytes;
 }
 
+std::string read_file(const std::string& path) {
+  // The missing file is the common case: say it in the located form of the other input errors.
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    throw ConfigError(path, 0, 0, std::string("cannot read file: ") + std::strerror(errno));
+  try {
+    return read_regular_file(path, kMaxDataFileBytes, "file", "a file curio reads");
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    throw ConfigError(e.what());
+  }
+}
+
 }  // namespace curio

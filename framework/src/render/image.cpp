@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <curio/parallel.hpp>
+#include <curio/util/parallel.hpp>
 
 #include "render/lighting.hpp"
 #include "render/raycaster.hpp"

@@ -22,7 +22,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/errors.hpp>
-#include <curio/parallel.hpp>
+#include <curio/util/parallel.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/vision/features.hpp>
 #include <curio/vision/image_file.hpp>

@@ -29,4 +29,10 @@ std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes,
                               const std::string& what, const std::string& noun,
                               std::size_t prefix = 0);
 
+/// A data file whole (a scenes.json, a CSV, a manifest, a training state): read_regular_file
+/// with kMaxDataFileBytes. Every failure is a ConfigError located at the file, as "<path>:
+/// cannot read file: No such file or directory" or "<path>: file '<path>' is a directory,
+/// not a file curio reads". curio's one reader of whole files.
+std::string read_file(const std::string& path);
+
 }  // namespace curio

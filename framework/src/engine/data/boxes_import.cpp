@@ -12,6 +12,7 @@
 #include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
 #include <curio/vision/image_file.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -128,7 +129,7 @@ nlohmann::ordered_json import_image(const nlohmann::json& im, size_t i, const st
 BoxesImportSummary import_boxes(const std::string& labels_json, const std::string& images_dir,
                                 const AttributeSchema& schema, const std::string& schema_ref,
                                 const std::string& out_dir, bool force) {
-  const nlohmann::json in = json_util::parse(json_util::read_file(labels_json), labels_json);
+  const nlohmann::json in = json_util::parse(read_file(labels_json), labels_json);
   const std::string name = fs::path(labels_json).filename().string();
   if (!in.is_object() || !in.contains("images") || !in["images"].is_array())
     throw ConfigError(name + ": expected an object with an \"images\" list");

@@ -18,6 +18,7 @@
 #include <curio/io/number_text.hpp>
 #include <curio/render/render.hpp>
 #include <curio/vision/image_file.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -208,7 +209,7 @@ CameraFit import_scene(nlohmann::json& scene, const std::string& where,
 
 ClevrImportSummary import_clevr(const std::string& scenes_json, const std::string& images_dir,
                                 const std::string& out_dir, bool force) {
-  const std::string bytes = json_util::read_file(scenes_json);
+  const std::string bytes = read_file(scenes_json);
   nlohmann::json file = json_util::parse(bytes, scenes_json);
   const std::string name = fs::path(scenes_json).filename().string();
   if (!file.is_object() || !file.contains("scenes") || !file["scenes"].is_array())

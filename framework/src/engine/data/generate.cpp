@@ -15,7 +15,7 @@
 
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
-#include <curio/parallel.hpp>
+#include <curio/util/parallel.hpp>
 #include <curio/render/render.hpp>
 
 namespace curio {

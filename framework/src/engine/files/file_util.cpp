@@ -141,10 +141,6 @@ void StagingDirectory::commit() {
   if (!old.empty()) fs::remove_all(old, ec);
 }
 
-std::string read_file(const std::string& path) {
-  return read_regular_file(path, kMaxDataFileBytes, "file", "a file curio reads");
-}
-
 namespace {
 
 // FIPS 180-4 SHA-256, written out from the standard's description.

@@ -25,6 +25,7 @@
 #include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/rollout/metrics.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "engine/results/report_html.hpp"
 

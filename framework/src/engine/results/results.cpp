@@ -20,6 +20,7 @@
 #include <curio/engine/rollout/question_bound.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace {

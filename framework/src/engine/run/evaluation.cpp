@@ -32,8 +32,9 @@
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/rollout/rollout.hpp>
-#include <curio/parallel.hpp>
+#include <curio/util/parallel.hpp>
 #include <curio/version.hpp>
+#include <curio/io/bounded_read.hpp>
 
 #include "engine/run/run_reporters.hpp"
 

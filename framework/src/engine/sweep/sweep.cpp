@@ -14,6 +14,7 @@
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
 #include <curio/io/number_text.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

@@ -31,8 +31,9 @@
 #include <curio/engine/run/protocol.hpp>
 #include <curio/engine/rollout/rollout.hpp>
 #include <curio/io/number_text.hpp>
-#include <curio/parallel.hpp>
+#include <curio/util/parallel.hpp>
 #include <curio/version.hpp>
+#include <curio/io/bounded_read.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

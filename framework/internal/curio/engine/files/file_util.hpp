@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/files/file_util.hpp: whole-file writes (temporary name, then rename) and reads.
+// curio/engine/files/file_util.hpp: whole-file writes (temporary name, then rename); reads are
+// curio/io/bounded_read.hpp's read_file.
 #pragma once
 
 #include <string>
@@ -15,9 +16,6 @@ void write_file_atomic(const std::string& path, const std::string& bytes);
 /// Removes the "<file>.tmp.<pid>" files that writers killed mid-write left below `dir`;
 /// returns how many. A resumed run calls it before it trusts what the directory holds.
 int remove_stale_temporaries(const std::string& dir);
-
-/// The whole file; throws curio::Error naming the path when it cannot be read.
-std::string read_file(const std::string& path);
 
 /// A directory written under a temporary sibling name and renamed into place by commit(),
 /// so that readers never see half a dataset; without commit() the staging copy is removed.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// curio/parallel.hpp: curio's one way to spread work over threads (the renderer's rows, the
+// curio/util/parallel.hpp: curio's one way to spread work over threads (the renderer's rows, the
 // feature extractor's images, the generator's images, the evaluation's units, the trainer's
 // episodes). Header-only, so that the exported vision library can use it without linking
 // an internal one.
