@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include <curio/errors.hpp>
+#include <curio/io/little_endian.hpp>
 #include <curio/io/number_text.hpp>
 
 namespace curio::nn {
@@ -25,16 +26,6 @@ uint64_t fnv1a(const char* data, size_t n) {
   return h;
 }
 
-uint64_t load_le(const char* p, int n) {
-  uint64_t x = 0;
-  for (int i = n - 1; i >= 0; --i) x = (x << 8) | static_cast<uint8_t>(p[i]);
-  return x;
-}
-
-void store_le(std::string& out, uint64_t x, int n) {
-  for (int i = 0; i < n; ++i) out.push_back(static_cast<char>((x >> (8 * i)) & 0xff));
-}
-
 }  // namespace
 
 ByteWriter::ByteWriter(const std::string& kind) {
@@ -43,14 +34,10 @@ ByteWriter::ByteWriter(const std::string& kind) {
   str(kind);
 }
 
-void ByteWriter::u32(uint32_t x) { store_le(bytes_, x, 4); }
-void ByteWriter::u64(uint64_t x) { store_le(bytes_, x, 8); }
+void ByteWriter::u32(uint32_t x) { append_le(bytes_, x, 4); }
+void ByteWriter::u64(uint64_t x) { append_le(bytes_, x, 8); }
 
-void ByteWriter::f64(double x) {
-  uint64_t bits;
-  std::memcpy(&bits, &x, sizeof bits);  // IEEE-754 binary64 bit pattern, then little-endian
-  u64(bits);
-}
+void ByteWriter::f64(double x) { u64(double_bits(x)); }
 
 void ByteWriter::str(const std::string& s) {
   u32(static_cast<uint32_t>(s.size()));
@@ -117,12 +104,7 @@ uint64_t ByteReader::u64() {
   return x;
 }
 
-double ByteReader::f64() {
-  const uint64_t bits = u64();
-  double x;
-  std::memcpy(&x, &bits, sizeof x);
-  return x;
-}
+double ByteReader::f64() { return double_from_bits(u64()); }
 
 std::string ByteReader::str() {
   const uint32_t n = u32();
