@@ -80,8 +80,8 @@ target_link_libraries(curio_engine PUBLIC curio_core curio_render curio_vision c
                                           Threads::Threads ${CMAKE_DL_LIBS})
 
 file(GLOB curio_apps CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/*.cpp)
-# curio-ask needs cpp-httplib and its embedded page: apps/ask_web/ask.cmake builds it.
-list(FILTER curio_apps EXCLUDE REGEX "/curio_ask\\.cpp$")
+# curio-ask (apps/ask/: several files, cpp-httplib and its embedded page) is built by
+# apps/ask/ask.cmake.
 foreach(app_source ${curio_apps})
   get_filename_component(app_stem ${app_source} NAME_WE)
   string(REPLACE "_" "-" app_name ${app_stem})
@@ -100,7 +100,7 @@ string(STRIP "${curio_bench_flags}" curio_bench_flags)
 target_compile_definitions(curio-bench PRIVATE CURIO_BENCH_CXX_FLAGS="${curio_bench_flags}")
 # Its over-smoothing diagnostic (S) reads the learned policy's network internals.
 target_link_libraries(curio-bench PRIVATE curio_learned)
-include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask_web/ask.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/apps/ask/ask.cmake)
 
 # MPI (optional, on when found): curio-run spreads its units over the ranks of mpirun, and
 # curio-train the episodes of each training batch.

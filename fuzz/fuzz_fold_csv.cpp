@@ -7,7 +7,8 @@
 // "#--summary--#" and summary.json. Missing parts are empty files.
 #include <string>
 
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/fold_files.hpp>
+#include <curio/engine/results/summary.hpp>
 
 #include "fuzz_util.hpp"
 

@@ -61,7 +61,7 @@ ENGINE_ORDER = ["config", "host", "files", "data", "rollout", "results", "run", 
 
 SOURCE_SUFFIXES = {".cpp", ".hpp", ".h", ".cc"}
 SOURCE_FOLDERS = ("framework", "plugins", "examples", "tests", "fuzz", "bench", "python")
-# Headers made at build time (curio-ask's embedded page, framework/apps/ask_web/ask.cmake).
+# Headers made at build time (curio-ask's embedded page, framework/apps/ask/ask.cmake).
 GENERATED = {"ask_page.hpp"}
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 

@@ -22,6 +22,7 @@
 #include <pybind11/stl.h>
 
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/path_names.hpp>
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/host/plugin_host.hpp>

@@ -29,7 +29,7 @@ import sys
 
 
 def label_directory(label):
-    """curio's label -> folder rule (results.cpp: label_directory)."""
+    """curio's label -> folder rule (engine/config/path_names: label_directory)."""
     out = ""
     for c in label:
         if c.isascii() and c.isalnum():

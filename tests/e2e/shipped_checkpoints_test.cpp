@@ -14,7 +14,7 @@
 #include <map>
 #include <string>
 
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/summary.hpp>
 
 #include "support/tool_runner.hpp"
 

@@ -329,8 +329,8 @@ TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
     const auto r = curio::testing::run_tool("curio-ask", line.substr(1) + " --tty </dev/null", root_);
     EXPECT_EQ(r.code, 1) << line << "\n" << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
-    EXPECT_NE(r.out.find("curio-ask never writes over a file it reads"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("'" + c.output + "'"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(", an input of curio-ask; writing it would overwrite"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("(" + c.output + ")"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(c.input), std::string::npos) << r.out;
     EXPECT_EQ(tree(work), before) << line << "\n" << r.out;
   }

@@ -80,9 +80,9 @@ class Layers(unittest.TestCase):
 
     def test_an_engine_folder_may_not_include_a_later_one(self):
         # Issue 28: the engine's folders are layers; results/ sits below run/.
-        self.plant("framework/src/engine/results/results.cpp",
+        self.plant("framework/src/engine/results/summary.cpp",
                    "\n#include <curio/engine/run/evaluation.hpp>\n")
-        self.assert_refused("framework/src/engine/results/results.cpp:",
+        self.assert_refused("framework/src/engine/results/summary.cpp:",
                             "the engine's 'results' may not include 'run' (it comes later in "
                             "config -> host -> files -> data -> rollout -> results -> run")
 

@@ -3,7 +3,8 @@
 // comparisons) and the dagger they put on a table's non-significant leads.
 #include <gtest/gtest.h>
 
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/summary.hpp>
+#include <curio/engine/results/tables.hpp>
 #include <curio/engine/rollout/metrics.hpp>
 
 namespace curio {

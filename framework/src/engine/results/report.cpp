@@ -21,7 +21,10 @@
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/plot.hpp>
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/fold_files.hpp>
+#include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/summary.hpp>
+#include <curio/engine/results/tables.hpp>
 #include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/rollout/metrics.hpp>
 #include <curio/errors.hpp>

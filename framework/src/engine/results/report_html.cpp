@@ -15,15 +15,6 @@
 namespace curio::report_html {
 namespace {
 
-
-const Statistic* find(const std::vector<SummaryEntry>& entries, const std::string& policy,
-                      const std::string& dataset, const std::string& metric) {
-  for (const auto& e : entries)
-    if (e.policy == policy && e.dataset == dataset && e.metric == metric) return &e.stat;
-  return nullptr;
-}
-
-
 // A cell as the table prints it: AUC as a fraction, R@K in percent.
 bool is_auc(const std::string& metric) { return Metric::parse(metric).value_or(Metric{}).is_auc(); }
 
@@ -64,7 +55,7 @@ std::map<std::string, std::string> best_cells(const std::vector<SummaryEntry>& e
     for (const auto& m : metrics) {
       double top = -1;
       for (const auto& p : policies)
-        if (const Statistic* s = find(entries, p, d, m)) top = std::max(top, s->mean);
+        if (const Statistic* s = find_statistic(entries, p, d, m)) top = std::max(top, s->mean);
       if (top >= 0) best[d + "/" + m] = cell_text(m, top);
     }
   return best;
@@ -80,7 +71,7 @@ std::string policy_row(const std::vector<SummaryEntry>& entries,
   std::string h = "<tr><th>" + escape(p) + "</th>";
   for (const auto& d : datasets)
     for (const auto& m : metrics) {
-      const Statistic* s = find(entries, p, d, m);
+      const Statistic* s = find_statistic(entries, p, d, m);
       if (!s || s->n == 0) {
         h += "<td>&ndash;</td>";
         continue;

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/summary.hpp>
 
 namespace curio::report_html {
 

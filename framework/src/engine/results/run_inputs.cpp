@@ -1,46 +1,17 @@
 // SPDX-License-Identifier: MIT
-// Inputs of a run, their identity, and the output-on-input guard (curio/engine/results/run_inputs.hpp).
+// Inputs of a run and their identity (curio/engine/results/run_inputs.hpp).
 #include <curio/engine/results/run_inputs.hpp>
 
 #include <filesystem>
 #include <set>
 
 #include <curio/engine/files/file_util.hpp>
+#include <curio/engine/files/output_guard.hpp>
 #include <curio/engine/results/layout.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
-namespace {
-
-// An absolute path with links resolved as far as the path exists: two spellings of one file
-// ("./a/../b", a symlink) compare equal.
-fs::path resolved(const std::string& p) {
-  std::error_code ec;
-  fs::path r = fs::weakly_canonical(fs::absolute(p), ec);
-  return ec ? fs::absolute(p).lexically_normal() : r;
-}
-
-// Whether `inner` is `outer` or lies below it, component by component.
-bool within(const fs::path& inner, const fs::path& outer) {
-  auto i = inner.begin();
-  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
-    if (o->empty()) continue;  // a trailing separator
-    if (i == inner.end() || *i != *o) return false;
-  }
-  return true;
-}
-
-bool same_file(const NamedPath& a, const NamedPath& b) {
-  std::error_code ec;
-  if (fs::exists(a.path, ec) && fs::exists(b.path, ec) && fs::equivalent(a.path, b.path, ec))
-    return true;  // hard links and symlinks
-  return resolved(a.path) == resolved(b.path);
-}
-
-std::string describe(const NamedPath& p) { return p.role + " (" + p.path + ")"; }
-
-}  // namespace
 
 std::vector<NamedPath> run_inputs(const Experiment& e,
                                   const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
@@ -63,23 +34,6 @@ std::vector<NamedPath> run_inputs(const Experiment& e,
     }
   }
   return in;
-}
-
-void refuse_outputs_on_inputs(const std::vector<NamedPath>& outputs,
-                              const std::vector<NamedPath>& inputs) {
-  for (const NamedPath& out : outputs)
-    for (const NamedPath& in : inputs) {
-      const fs::path o = resolved(out.path), i = resolved(in.path);
-      std::string clash;
-      if (!out.directory && !in.directory && same_file(out, in)) clash = "is";
-      else if (!out.directory && in.directory && within(o, i)) clash = "lies inside";
-      else if (out.directory && within(i, o)) clash = in.directory && i == o ? "is" : "holds";
-      else if (out.directory && in.directory && within(o, i)) clash = "lies inside";
-      if (clash.empty()) continue;
-      throw Error("the output " + describe(out) + " " + clash + " " + describe(in) +
-                  ", an input of the run; writing it would overwrite or mix what the run "
-                  "reads: choose another output path");
-    }
 }
 
 nlohmann::ordered_json input_identity(const std::vector<NamedPath>& inputs,
@@ -106,7 +60,7 @@ nlohmann::ordered_json input_identity(const std::vector<NamedPath>& inputs,
   id["files"] = nlohmann::ordered_json::object();
   for (const NamedPath& p : inputs) {
     if (p.directory || p.role.find(".params.") == std::string::npos) continue;
-    id["files"][p.role] = {{"path", resolved(p.path).string()}, {"sha256", sha256_file(p.path)}};
+    id["files"][p.role] = {{"path", resolved_path(p.path).string()}, {"sha256", sha256_file(p.path)}};
   }
   return id;
 }

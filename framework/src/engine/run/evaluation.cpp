@@ -26,7 +26,9 @@
 #include <curio/engine/results/manifest.hpp>
 #include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/report.hpp>
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/fold_files.hpp>
+#include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/summary.hpp>
 #include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/run/pretrain.hpp>
 #include <curio/engine/run/process_group.hpp>

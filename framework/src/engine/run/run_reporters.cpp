@@ -6,7 +6,9 @@
 #include <system_error>
 
 #include <curio/engine/files/file_util.hpp>
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/fold_files.hpp>
+#include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/summary.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;

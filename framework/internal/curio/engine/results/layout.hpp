@@ -16,6 +16,9 @@
 
 namespace curio {
 
+/// The version of the results format (summary.json, run.json, manifest.json's schema_version).
+inline constexpr int kResultsSchemaVersion = 1;
+
 /// The folder of one unit's folds: <results>/<label_directory(label)>/<dataset>, then
 /// <replicate> when the run has several seeds (replicate_directories).
 std::filesystem::path unit_directory(const std::filesystem::path& results, const std::string& label,

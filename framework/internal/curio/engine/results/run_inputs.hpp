@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // curio/engine/results/run_inputs.hpp: what a run reads besides its configuration, so that a
 // result records what it was computed from (and resume and merge can refuse a change),
-// and so that no output of a run can land on one of its inputs.
+// and so that no output of a run can land on one of its inputs (files/output_guard.hpp).
 #pragma once
 
 #include <string>
@@ -11,16 +11,10 @@
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/data/dataset.hpp>
+#include <curio/engine/files/output_guard.hpp>  // NamedPath, and the guard every caller applies
 #include <curio/engine/host/plugin_host.hpp>
 
 namespace curio {
-
-/// A path with the role it plays, for messages ("policies[0].params.checkpoint").
-struct NamedPath {
-  std::string role;
-  std::string path;
-  bool directory = false;  ///< a folder (a dataset, a results directory), else a file
-};
 
 /// The inputs of a run: the experiment file and its `extends:` base, each dataset's folder,
 /// every existing file a plug-in parameter of type path names (checkpoints, models) with its
@@ -29,13 +23,6 @@ struct NamedPath {
 std::vector<NamedPath> run_inputs(const Experiment& e,
                                   const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
                                   const std::vector<const Dataset*>& datasets);
-
-/// Refuses, before any work, an output that would overwrite or sit inside an input:
-/// an output file that is an input file (the same file by path, link or hard link) or lies
-/// in an input folder, and an output folder that is, holds or lies in an input. Throws
-/// curio::Error naming both paths and their roles.
-void refuse_outputs_on_inputs(const std::vector<NamedPath>& outputs,
-                              const std::vector<NamedPath>& inputs);
 
 /// The content identity of the inputs (run.json's "inputs"): for each dataset the SHA-256 of
 /// its scenes.json and of every image, for each plug-in parameter file and sidecar its

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include <curio/engine/config/experiment.hpp>
-#include <curio/engine/results/results.hpp>
+#include <curio/engine/results/summary.hpp>
 #include <curio/engine/rollout/rollout.hpp>
 #include <curio/schema.hpp>
 

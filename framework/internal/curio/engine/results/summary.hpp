@@ -1,57 +1,17 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/results/results.hpp: the results files of an experiment (docs/results-format.md).
+// curio/engine/results/summary.hpp: summary.json (docs/results-format.md): each (policy,
+// dataset, metric) over its folds, the paired comparisons, and the summary of a results
+// directory from its fold files alone.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include <curio/engine/config/path_names.hpp>
-#include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/fold_files.hpp>
 #include <curio/engine/rollout/metrics.hpp>
-#include <curio/engine/rollout/rollout.hpp>
-#include <curio/schema.hpp>
 
 namespace curio {
 
-inline constexpr int kResultsSchemaVersion = 1;
-
-/// The CSV of one fold: a header line, then one row per image and round 0..T.
-std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& schema);
-/// The recognition curve of one fold: images_seen,accuracy.
-std::string recognition_csv(const EpisodeLog& log, int fold);
-/// Reads a fold back (for curio-report); located errors on malformed files.
-FoldCurves read_fold_curves(const std::string& fold_csv_path,
-                            const std::string& recognition_csv_path);
-
-/// What a finished fold holds: `images` images, each with the rows of rounds 0..`rounds`.
-struct FoldShape {
-  int images = 0;
-  int rounds = 0;
-};
-/// A finished unit's files, read and checked complete: the fold CSV holds every row of
-/// `shape` in order, the recognition CSV is there and ends at the fold's last image, and a
-/// bound file, when there is one, holds every image. A short, cut or missing file is a
-/// located ConfigError that says how to recover: damaged results are refused, never
-/// summarised.
-FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldShape& shape);
-
-/// One played round of a fold CSV, as the report's dialog viewer shows it.
-struct DialogRound {
-  int image = 0, dataset_index = 0, round = 0;
-  int target = -1, reference = -1;
-  std::string concept, kind, question, answer;
-  double recall = 0.0;
-};
-/// Every row of a fold CSV (round 0 included: its recall is the one after f_v).
-std::vector<DialogRound> read_dialog(const std::string& fold_csv_path);
-
-/// That file's text: fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable.
-std::string bound_csv(const EpisodeLog& log, int fold);
-/// Reads it back; a malformed file is a ConfigError naming the line.
-std::vector<ImageBound> read_bound_csv(const std::string& path);
-/// The bound as a recall curve over rounds 0..T per image (blind: from uniform memories),
-/// so that it is summarised like a policy's fold.
-FoldCurves bound_curves(const std::vector<ImageBound>& bounds, int rounds, bool blind);
 /// Summary metrics of the bound carry these prefixes ("bound R@50", "blind bound AUC") and
 /// the policy's share of it "share R@50" (R@K over bound R@K per fold); comparisons skip them.
 bool is_bound_metric(const std::string& metric);
@@ -66,6 +26,10 @@ struct SummaryEntry {
   std::vector<int> folds;      ///< the folds that have a value, ascending
   std::vector<double> values;  ///< the metric of each of those folds
 };
+
+/// The statistic of (policy, dataset, metric) in `entries`; null when there is none.
+const Statistic* find_statistic(const std::vector<SummaryEntry>& entries, const std::string& policy,
+                                const std::string& dataset, const std::string& metric);
 
 /// Whether a summary holds bound metrics (a run of this version; older ones do not).
 bool has_bound(const std::vector<SummaryEntry>& entries);
@@ -133,20 +97,5 @@ DirectorySummary summarize_directory(const std::string& results_dir,
 std::vector<SummaryEntry> read_summary_json(const std::string& path);
 /// The "comparisons" of a summary.json (empty for files written before they existed).
 std::vector<Comparison> read_summary_comparisons(const std::string& path);
-
-/// Table 1's layout: one row per policy; per dataset the columns R@K... and AUC. Recalls in
-/// percent with one decimal, AUC with two, as the paper prints them.
-/// With `comparisons`, a column's best value carries a dagger when its lead over the
-/// runner-up is not significant (Wilcoxon p >= 0.05), with a footnote saying so.
-std::string table_markdown(const std::vector<SummaryEntry>& entries,
-                           const std::vector<std::string>& policies,
-                           const std::vector<std::string>& datasets,
-                           const std::vector<int>& recall_at,
-                           const std::vector<Comparison>& comparisons = {});
-std::string table_latex(const std::vector<SummaryEntry>& entries,
-                        const std::vector<std::string>& policies,
-                        const std::vector<std::string>& datasets,
-                        const std::vector<int>& recall_at,
-                        const std::vector<Comparison>& comparisons = {});
 
 }  // namespace curio

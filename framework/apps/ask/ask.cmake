@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# curio-ask (framework/apps/curio_ask.cpp, docs/ask.md): a person answers the agent's
+# curio-ask (framework/apps/ask/: curio_ask.cpp and its parts, docs/ask.md): a person answers the agent's
 # questions in a local web page. Built only when cpp-httplib is found; without it the tool
 # is skipped, and so are its tests (they say why).
 #
@@ -39,10 +39,11 @@ if(NOT curio_ask_clash EQUAL -1)
   message(FATAL_ERROR "${curio_ask_page} contains the raw-string delimiter )curio_ask_page\"")
 endif()
 configure_file(${CMAKE_CURRENT_LIST_DIR}/ask_page.hpp.in
-               ${CMAKE_CURRENT_BINARY_DIR}/ask_web/ask_page.hpp @ONLY)
+               ${CMAKE_CURRENT_BINARY_DIR}/ask/ask_page.hpp @ONLY)
 
-add_executable(curio-ask ${CMAKE_CURRENT_LIST_DIR}/../curio_ask.cpp)
+file(GLOB curio_ask_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/*.cpp)
+add_executable(curio-ask ${curio_ask_sources})
 target_link_libraries(curio-ask PRIVATE curio_engine ${curio_httplib_target})
 target_include_directories(curio-ask PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
-                                             ${CMAKE_CURRENT_BINARY_DIR}/ask_web)
+                                             ${CMAKE_CURRENT_BINARY_DIR}/ask)
 install(TARGETS curio-ask RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
