@@ -177,9 +177,9 @@ class StubWorld {
   /// every round), over `images` images.
   static curio::RolloutOptions options(int rounds, bool training) {
     curio::RolloutOptions ro;
-    ro.rounds = rounds;
-    ro.dialog_end = curio::DialogEnd::budget;
-    ro.training.enabled = false;
+    ro.dialog.rounds = rounds;
+    ro.dialog.dialog_end = curio::DialogEnd::budget;
+    ro.dialog.training.enabled = false;
     ro.training_policy = training;
     return ro;
   }
@@ -539,7 +539,7 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
   std::vector<int> images;
   for (int i = 0; i < std::min(o.s_images, data.size()); ++i) images.push_back(i);
   curio::RolloutOptions ro;
-  ro.rounds = o.rounds;
+  ro.dialog.rounds = o.rounds;
   curio::run_episode(env, images, agent, ro, 2018);
   return {{"bench", "S"}, {"data", o.data}, {"vision", vb.name()},
           {"images", images.size()}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},

@@ -56,7 +56,7 @@ class Env {
       : experiment_(curio::load_experiment(file, overrides)),
         registry_(curio::PluginRegistry::default_directories()) {
     const curio::Experiment& e = experiment_;
-    if (e.pretrain.present)
+    if (e.vision_pretraining.present)
       throw curio::ConfigError(file + ": curio.Env does not support vision_pretraining: (Ours-Partial)");
     if (dataset.empty()) {
       if (e.evaluate.empty()) throw curio::ConfigError(file + ": evaluate: names no dataset");
@@ -139,7 +139,7 @@ class Env {
   }
 
   int num_images() const { return static_cast<int>(split_.fold.size()); }
-  int rounds() const { return options_.rounds; }
+  int rounds() const { return options_.dialog.rounds; }
   uint64_t seed() const { return seed_; }
   std::string dataset() const { return data_.name; }
   std::vector<std::string> concepts() const {
@@ -172,7 +172,7 @@ class Env {
   void advance() {
     while (image_ < 0 || dialog_->done()) {
       if (image_ >= 0) {
-        finals_.push_back(dialog_->record(options_.rounds).recall);
+        finals_.push_back(dialog_->record(options_.dialog.rounds).recall);
         dialog_->end_image();
       }
       if (++image_ == num_images()) {
@@ -281,7 +281,7 @@ py::dict describe(const curio::Experiment& e) {
   d["images_per_fold"] = e.protocol.images_per_fold;
   d["rounds"] = e.protocol.rounds;
   d["sweep"] = e.sweep.present;
-  d["train"] = e.train.present;
+  d["train"] = e.policy_training.present;
   return d;
 }
 

@@ -132,7 +132,7 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
   std::vector<int> all(d.size());
   for (int i = 0; i < d.size(); ++i) all[i] = i;
   curio::RolloutOptions ro;
-  ro.rounds = rounds;
+  ro.dialog.rounds = rounds;
   ro.recognition_every = 0;
   auto p1 = policy.make_policy(seed);
   auto v1 = vision.make_vision(seed, *d.schema);
@@ -147,7 +147,7 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
   v2->prepare(d.view);
   curio::AskConfig config;
   config.vision = "clevr_features";
-  config.rounds = rounds;
+  config.dialog.rounds = rounds;
   config.seed = seed;
   curio::AskSession s(d, *p2, "entropy", *v2, "clevr_features", config);
   size_t row = 0;

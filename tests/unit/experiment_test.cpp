@@ -71,8 +71,8 @@ TEST_F(ExperimentTest, ReadsAValidFileWithDefaults) {
   EXPECT_EQ(e.protocol.folds, 2);
   EXPECT_EQ(e.protocol.recall_at, (std::vector<int>{1, 5}));
   EXPECT_DOUBLE_EQ(e.protocol.threshold_floor, 0.9);
-  EXPECT_EQ(e.training.steps, 50);
-  EXPECT_DOUBLE_EQ(e.training.learning_rate, 1e-4);
+  EXPECT_EQ(e.vision_training.steps, 50);
+  EXPECT_DOUBLE_EQ(e.vision_training.learning_rate, 1e-4);
   EXPECT_EQ(e.oracle.type, "clevr");
   ASSERT_EQ(e.policies.size(), 2u);
   EXPECT_EQ(e.policies[0].label, "Random");
@@ -259,8 +259,8 @@ TEST_F(ExperimentTest, ValidationFallsBetweenTrainingBatches) {
   EXPECT_EQ(error_of(f), f + ":13:78: train.validate_every: must be a multiple of "
                              "train.batch_episodes (4)");
   const Experiment e = load_experiment(f, {"train.validate_every=8"});
-  EXPECT_EQ(e.train.batch_episodes, 4);
-  EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"}).train.batch_episodes, 1);
+  EXPECT_EQ(e.policy_training.batch_episodes, 4);
+  EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"}).policy_training.batch_episodes, 1);
 }
 
 TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
@@ -315,11 +315,11 @@ TEST_F(ExperimentTest, OldSectionNamesAreReadWithOneWarningPerFile) {
   const std::string f = write("old.yaml", std::string(kValid) + kOldSections);
   Experiment e;
   const std::string log = warnings_of([&] { e = load_experiment(f, {}); });
-  EXPECT_EQ(e.training.steps, 7);
-  EXPECT_EQ(e.pretrain.steps, 9);
-  EXPECT_TRUE(e.pretrain.present);
-  EXPECT_EQ(e.train.episodes, 3);
-  EXPECT_EQ(e.train.checkpoint, (dir_ / "p.ckpt").string());
+  EXPECT_EQ(e.vision_training.steps, 7);
+  EXPECT_EQ(e.vision_pretraining.steps, 9);
+  EXPECT_TRUE(e.vision_pretraining.present);
+  EXPECT_EQ(e.policy_training.episodes, 3);
+  EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "p.ckpt").string());
   EXPECT_EQ(log, f + ":13:1: 'training:' is the old name of 'vision_training:'; it is read as that, rename it\n" +
                      f + ":14:1: 'pretrain:' is the old name of 'vision_pretraining:'; it is read as that, rename it\n" +
                      f + ":15:1: 'train:' is the old name of 'policy_training:'; it is read as that, rename it\n");
@@ -340,9 +340,9 @@ TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
   warnings_of([&] { old_e = load_experiment(old_file, {}); });
   const std::string log = warnings_of([&] { new_e = load_experiment(new_file, {}); });
   EXPECT_EQ(log, "");
-  EXPECT_EQ(new_e.training.steps, 7);
-  EXPECT_EQ(new_e.pretrain.dataset, "toy");
-  EXPECT_EQ(new_e.train.checkpoint, old_e.train.checkpoint);
+  EXPECT_EQ(new_e.vision_training.steps, 7);
+  EXPECT_EQ(new_e.vision_pretraining.dataset, "toy");
+  EXPECT_EQ(new_e.policy_training.checkpoint, old_e.policy_training.checkpoint);
   EXPECT_EQ(computation_hash(new_e), computation_hash(old_e));
   EXPECT_EQ(config_json(new_e).dump(), config_json(old_e).dump());
   // Later messages (curio-train's) name a section's keys as each file spells them.
@@ -362,15 +362,15 @@ TEST_F(ExperimentTest, BothNamesOfOneSectionAreALocatedError) {
 TEST_F(ExperimentTest, SetTakesEitherNameOfASection) {
   const std::string new_file = write("new.yaml", std::string(kValid) + kNewSections);
   const Experiment a = load_experiment(new_file, {"train.episodes=5", "training.steps=11"});
-  EXPECT_EQ(a.train.episodes, 5);
-  EXPECT_EQ(a.training.steps, 11);
+  EXPECT_EQ(a.policy_training.episodes, 5);
+  EXPECT_EQ(a.vision_training.steps, 11);
   EXPECT_FALSE(a.resolved["train"].IsDefined());
   const Experiment b = load_experiment(new_file, {"policy_training.episodes=6"});
-  EXPECT_EQ(b.train.episodes, 6);
+  EXPECT_EQ(b.policy_training.episodes, 6);
   // A section the file does not have yet, under either name.
   const std::string plain = write("plain.yaml", kValid);
-  EXPECT_EQ(load_experiment(plain, {"vision_training.steps=4"}).training.steps, 4);
-  EXPECT_EQ(load_experiment(plain, {"training.steps=3"}).training.steps, 3);
+  EXPECT_EQ(load_experiment(plain, {"vision_training.steps=4"}).vision_training.steps, 4);
+  EXPECT_EQ(load_experiment(plain, {"training.steps=3"}).vision_training.steps, 3);
   EXPECT_EQ(error_of(new_file, {"train.episodez=3"}).rfind("--set train.episodez=3: unknown key "
                                                            "'episodez' in 'train'; did you mean "
                                                            "'episodes'?", 0),
@@ -383,9 +383,9 @@ TEST_F(ExperimentTest, ExtendsReplacesASectionUnderEitherName) {
                                             "policy_training: {dataset: toy, checkpoint: c.ckpt}\n");
   Experiment e;
   warnings_of([&] { e = load_experiment(f, {}); });
-  EXPECT_EQ(e.train.checkpoint, (dir_ / "c.ckpt").string());
-  EXPECT_EQ(e.train.episodes, 200);  // the whole section was replaced
-  EXPECT_EQ(e.training.steps, 7);
+  EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "c.ckpt").string());
+  EXPECT_EQ(e.policy_training.episodes, 200);  // the whole section was replaced
+  EXPECT_EQ(e.vision_training.steps, 7);
 }
 
 // The checkpoint curio-train writes and the one a policy slot reads are one path.
@@ -394,8 +394,8 @@ TEST_F(ExperimentTest, TrainedAndReadCheckpointsResolveAlike) {
   text.replace(text.find("{one_hop: false}"), 16, "{checkpoint: ckpt/p.ckpt}");
   const Experiment e = load_experiment(
       write("e.yaml", text + "policy_training: {dataset: toy, checkpoint: ckpt/p.ckpt}\n"), {});
-  EXPECT_EQ(slot_checkpoint(e.policies[0], e.base_dir), e.train.checkpoint);
-  EXPECT_EQ(e.train.checkpoint, (dir_ / "ckpt/p.ckpt").string());
+  EXPECT_EQ(slot_checkpoint(e.policies[0], e.base_dir), e.policy_training.checkpoint);
+  EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "ckpt/p.ckpt").string());
   EXPECT_EQ(slot_checkpoint(e.policies[1], e.base_dir), "");
   EXPECT_EQ(resolve_experiment_path("/base", "/abs/x.ckpt"), "/abs/x.ckpt");
   EXPECT_EQ(resolve_experiment_path("/base/d", "../x.ckpt"), "/base/x.ckpt");

@@ -113,12 +113,12 @@ class PretrainSectionTest : public ::testing::Test {
 
 TEST_F(PretrainSectionTest, DefaultsAndValues) {
   const Experiment none = load_experiment(write(""), {});
-  EXPECT_FALSE(none.pretrain.present);
+  EXPECT_FALSE(none.vision_pretraining.present);
   const Experiment e = load_experiment(write("pretrain: {dataset: src, steps: 20}\n"), {});
-  EXPECT_TRUE(e.pretrain.present);
-  EXPECT_EQ(e.pretrain.dataset, "src");
-  EXPECT_EQ(e.pretrain.steps, 20);
-  EXPECT_DOUBLE_EQ(e.pretrain.learning_rate, 3e-4);
+  EXPECT_TRUE(e.vision_pretraining.present);
+  EXPECT_EQ(e.vision_pretraining.dataset, "src");
+  EXPECT_EQ(e.vision_pretraining.steps, 20);
+  EXPECT_DOUBLE_EQ(e.vision_pretraining.learning_rate, 3e-4);
 }
 
 TEST_F(PretrainSectionTest, BadValuesAreLocated) {

@@ -54,15 +54,15 @@ TEST(Protocol, RolloutOptionsComeFromTheFile) {
   e.protocol.dialog_end = DialogEnd::all_confirmed;
   e.protocol.threshold_floor = 0.8;
   e.protocol.recognition_every = 3;
-  e.training.steps = 9;
-  e.training.enabled = false;
+  e.vision_training.steps = 9;
+  e.vision_training.enabled = false;
   const RolloutOptions ro = rollout_options(e);
-  EXPECT_EQ(ro.rounds, 17);
-  EXPECT_EQ(ro.dialog_end, DialogEnd::all_confirmed);
-  EXPECT_EQ(ro.threshold_floor, 0.8);
+  EXPECT_EQ(ro.dialog.rounds, 17);
+  EXPECT_EQ(ro.dialog.dialog_end, DialogEnd::all_confirmed);
+  EXPECT_EQ(ro.dialog.threshold_floor, 0.8);
   EXPECT_EQ(ro.recognition_every, 3);
-  EXPECT_EQ(ro.training.steps, 9);
-  EXPECT_FALSE(ro.training.enabled);
+  EXPECT_EQ(ro.dialog.training.steps, 9);
+  EXPECT_FALSE(ro.dialog.training.enabled);
   EXPECT_FALSE(ro.training_policy);
   EXPECT_EQ(ro.initial_vision_state, nullptr);
 }

@@ -98,8 +98,8 @@ TEST(RolloutTest, ScriptedDialogGivesHandComputedRecalls) {
   vision.configure(PluginConfig{}, *data.schema);
   ProgramOracle oracle;
   RolloutOptions options;
-  options.rounds = 6;
-  options.training.min_labels_per_state = 0;
+  options.dialog.rounds = 6;
+  options.dialog.training.min_labels_per_state = 0;
   options.recognition_every = 0;
   const Agent agent{&policy, &vision, "scripted", "scripted_vision"};
   const Environment env{&data, &oracle, "program"};
@@ -144,7 +144,7 @@ TEST(RolloutTest, DialogEndsWhenEverythingIsKnownAndRecallStays) {
   ScriptedPolicy policy({});  // would throw if asked
   ProgramOracle oracle;
   RolloutOptions options;
-  options.rounds = 4;
+  options.dialog.rounds = 4;
   options.recognition_every = 0;
   const Agent agent{&policy, &vision, "scripted", "v"};
   const Environment env{&data, &oracle, "o"};
@@ -176,9 +176,9 @@ TEST(RolloutTest, AllConfirmedKeepsAskingAndAnAnswerCorrectsAWrongVisionBelief) 
   ScriptedPolicy policy({{1, kColor, -1}, {0, 0, -1}});
   ProgramOracle oracle;
   RolloutOptions options;
-  options.rounds = 2;
+  options.dialog.rounds = 2;
   options.recognition_every = 0;
-  options.dialog_end = DialogEnd::all_confirmed;
+  options.dialog.dialog_end = DialogEnd::all_confirmed;
   const Agent agent{&policy, &vision, "scripted", "v"};
   const Environment env{&data, &oracle, "o"};
   const EpisodeLog log = run_episode(env, {0}, agent, options, 1);
@@ -192,7 +192,7 @@ TEST(RolloutTest, AllConfirmedKeepsAskingAndAnAnswerCorrectsAWrongVisionBelief) 
   // Under the default rule the same memory ends the dialog before its first round.
   ScriptedPolicy silent({});
   RolloutOptions known = options;
-  known.dialog_end = DialogEnd::all_known;
+  known.dialog.dialog_end = DialogEnd::all_known;
   const Agent agent2{&silent, &vision, "scripted", "v"};
   EXPECT_EQ(run_episode(env, {0}, agent2, known, 1).images[0].dialog_length, 0);
 }
@@ -221,16 +221,16 @@ TEST(RolloutTest, ConceptsWaitForEnoughLabels) {
   ScriptedPolicy policy({{2, 1, -1}});  // one color label from an answer
   ProgramOracle oracle;
   RolloutOptions options;
-  options.rounds = 1;
+  options.dialog.rounds = 1;
   options.recognition_every = 0;
-  options.training.min_labels_per_state = 0;
+  options.dialog.training.min_labels_per_state = 0;
   const Agent agent{&policy, &vision, "scripted", "v"};
   const Environment env{&data, &oracle, "o"};
   run_episode(env, {0}, agent, options, 1);
   EXPECT_EQ(vision.last_active, (std::vector<bool>{true, true, true, true}));
 
   ScriptedPolicy policy2({{2, 1, -1}});
-  options.training.min_labels_per_state = 1;  // material needs 2 labels, color needs 6
+  options.dialog.training.min_labels_per_state = 1;  // material needs 2 labels, color needs 6
   const Agent agent2{&policy2, &vision, "scripted", "v"};
   const int trains_before = vision.trains;
   run_episode(env, {0}, agent2, options, 1);
@@ -244,7 +244,7 @@ TEST(RolloutTest, IllegalChoiceNamesThePolicy) {
   ScriptedPolicy policy({{9, 0, -1}});
   ProgramOracle oracle;
   RolloutOptions options;
-  options.rounds = 1;
+  options.dialog.rounds = 1;
   const Agent agent{&policy, &vision, "scripted", "v"};
   const Environment env{&data, &oracle, "o"};
   try {
@@ -282,8 +282,8 @@ const std::vector<QuestionChoice> kTwoImageScript = {
 TEST(EpisodeDialogTest, SteppingByHandIsRunEpisode) {
   const Dataset data = one_image_dataset();
   RolloutOptions options;
-  options.rounds = 4;
-  options.training.min_labels_per_state = 0;
+  options.dialog.rounds = 4;
+  options.dialog.training.min_labels_per_state = 0;
   options.recognition_every = 0;
   ProgramOracle oracle;
   const Environment env{&data, &oracle, "program"};
@@ -347,8 +347,8 @@ TEST(EpisodeDialogTest, DoneHonoursEachDialogEnd) {
   for (const auto& [end, rounds] : std::vector<std::pair<DialogEnd, int>>{
            {DialogEnd::all_known, 0}, {DialogEnd::all_confirmed, 16}, {DialogEnd::budget, 20}}) {
     RolloutOptions options;
-    options.rounds = 20;
-    options.dialog_end = end;
+    options.dialog.rounds = 20;
+    options.dialog.dialog_end = end;
     EpisodeDialog dialog(*data.schema, outside, options, 1, 1);
     dialog.begin_image(data.view.images[0], &truth, 0);
     for (int entry = 0; !dialog.done(); ++entry) {
@@ -369,7 +369,7 @@ TEST(EpisodeDialogTest, WithoutATruthRecallAndRewardAreZero) {
   vision.configure(PluginConfig{}, *data.schema);
   const Agent agent{&policy, &vision, "scripted", "v"};
   RolloutOptions options;
-  options.rounds = 1;
+  options.dialog.rounds = 1;
   EpisodeDialog dialog(*data.schema, agent, options, 1, 1);
   dialog.begin_image(data.view.images[0], nullptr, 0);
   const QuestionChoice c = dialog.ask().choice;
@@ -413,7 +413,7 @@ TEST(EpisodeDialogTest, ALabelSetsItsEntryAndUsesNoRound) {
   vision.configure(PluginConfig{}, *data.schema);
   const Agent agent{&policy, &vision, "scripted", "v"};
   RolloutOptions options;
-  options.rounds = 2;
+  options.dialog.rounds = 2;
   EpisodeDialog dialog(*data.schema, agent, options, 1, 1);
   EXPECT_THROW(dialog.label(0, 0, 0), Error);  // no image yet
   dialog.begin_image(data.view.images[0], nullptr, 0);
@@ -442,7 +442,7 @@ TEST(EpisodeDialogTest, ASessionsLabelsReplayAndEditedOnesAreRefused) {
   vision.configure(PluginConfig{}, *data.schema);
   const std::vector<QuestionChoice> script = {{2, 1, -1}, {0, 0, -1}, {1, 0, -1}};
   AskConfig config;
-  config.rounds = 3;
+  config.dialog.rounds = 3;
   ScriptedPolicy first_policy(script);
   AskSession first(data, first_policy, "scripted", vision, "v", config);
   first.label(0, 1, "color", "blue");
@@ -487,8 +487,8 @@ TEST(EpisodeDialogTest, AskSessionEndsADialogByDialogEnd) {
   for (const DialogEnd end : {DialogEnd::all_known, DialogEnd::all_confirmed, DialogEnd::budget}) {
     ScriptedPolicy policy({{0, 0, -1}, {1, 0, -1}});
     AskConfig config;
-    config.rounds = 2;
-    config.dialog_end = end;
+    config.dialog.rounds = 2;
+    config.dialog.dialog_end = end;
     AskSession session(data, policy, "scripted", vision, "v", config);
     EXPECT_EQ(session.question() == nullptr, end == DialogEnd::all_known) << dialog_end_name(end);
     if (end == DialogEnd::all_known) continue;

@@ -151,22 +151,22 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   const bool vision_given = app.count("--vision") > 0 || !opt.vision_choice.name.empty();
   adopt_text(vision_given, "--vision", "vision", opt.vision_choice.name);
   adopt_params(vision_given, "vision_params", opt.vision_choice.params);
-  adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.rounds);
+  adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.dialog.rounds);
   adopt_number(app.count("--seed") > 0, "--seed", "seed", opt.seed);
   // The protocol an experiment brings; a session without one ran with the defaults.
   const std::string end = c.value("dialog_end", std::string("all_known"));
   const std::optional<curio::DialogEnd> saved_end = dialog_end_named(end);
   if (!saved_end) fail("has an unknown config.dialog_end " + curio::quoted_excerpt(end));
-  if (from_experiment && *saved_end != opt.dialog_end) fail("was made with protocol.dialog_end " + end);
-  opt.dialog_end = *saved_end;
+  if (from_experiment && *saved_end != opt.dialog.dialog_end) fail("was made with protocol.dialog_end " + end);
+  opt.dialog.dialog_end = *saved_end;
   const double floor = c.value("threshold_floor", 0.9);
-  if (from_experiment && floor != opt.threshold_floor)
+  if (from_experiment && floor != opt.dialog.threshold_floor)
     fail("was made with protocol.threshold_floor " + curio::format_general(floor));
-  opt.threshold_floor = floor;
+  opt.dialog.threshold_floor = floor;
   const bool asked = c.value("describe_asked_concept", false);
-  if (from_experiment && asked != opt.describe_asked_concept)
+  if (from_experiment && asked != opt.dialog.composer.describe_asked_concept)
     fail(std::string("was made with protocol.describe_asked_concept ") + (asked ? "true" : "false"));
-  opt.describe_asked_concept = asked;
+  opt.dialog.composer.describe_asked_concept = asked;
   const auto& t = c.value("training", nlohmann::json::object());
   curio::VisionTraining saved;
   saved.enabled = t.value("enabled", saved.enabled);
@@ -174,11 +174,11 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   saved.learning_rate = t.value("learning_rate", saved.learning_rate);
   saved.lr_decay = t.value("lr_decay", saved.lr_decay);
   saved.min_labels_per_state = t.value("min_labels_per_state", saved.min_labels_per_state);
-  const curio::VisionTraining& w = opt.training;
+  const curio::VisionTraining& w = opt.dialog.training;
   if (from_experiment && (w.enabled != saved.enabled || w.steps != saved.steps || w.learning_rate != saved.learning_rate ||
                           w.lr_decay != saved.lr_decay || w.min_labels_per_state != saved.min_labels_per_state))
     fail("was made with another visual-system training (config.training)");
-  opt.training = saved;
+  opt.dialog.training = saved;
 }
 
 
@@ -280,13 +280,13 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
     adopt_session_config(saved, opt.session, d.data, app, opt);
     // A budget other than the default came from the session's first start; the default
     // still reads as the default, so a restart shows the page it showed before.
-    if (!app.count("--rounds") && opt.experiment.empty() && opt.rounds != Options{}.rounds)
+    if (!app.count("--rounds") && opt.experiment.empty() && opt.dialog.rounds != Options{}.dialog.rounds)
       opt.rounds_from = "the session file";
   }
   if (opt.vision_choice.name.empty())
     opt.vision_choice.name = all_images_exist(d.data) ? "clevr_features" : "blind";
   default_checkpoint(opt.policy_choice);
-  if (opt.rounds < 1) throw curio::Error("--rounds must be at least 1");
+  if (opt.dialog.rounds < 1) throw curio::Error("--rounds must be at least 1");
 
   const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
   d.policy.emplace(bind_plugin(registry, curio::PluginKind::policy, opt.policy_choice, "--policy", cache));
@@ -298,12 +298,8 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   config.params = opt.policy_choice.params;
   config.vision = opt.vision_choice.name;
   config.vision_params = opt.vision_choice.params;
-  config.rounds = opt.rounds;
   config.seed = opt.seed;
-  config.dialog_end = opt.dialog_end;
-  config.threshold_floor = opt.threshold_floor;
-  config.describe_asked_concept = opt.describe_asked_concept;
-  config.training = opt.training;
+  config.dialog = opt.dialog;
   config.label = opt.policy_label;
   config.rounds_from = opt.rounds_from;
   d.live = d.make_live(resume ? &saved : nullptr, opt.session);

@@ -139,12 +139,10 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
           exp.vision, param_specs(registry, curio::PluginKind::visual_system, {name_of(exp.vision), {}}, exp.vision.where),
           exp.base_dir);
     if (!exp.evaluate.empty()) opt.experiment_dataset = exp.evaluate.front();
-    if (!app.count("--rounds")) opt.rounds = exp.protocol.rounds;
+    const int rounds = opt.dialog.rounds;
+    opt.dialog = exp.dialog_settings();
+    if (app.count("--rounds")) opt.dialog.rounds = rounds;
     opt.policy_label = opt.policy;
-    opt.dialog_end = exp.protocol.dialog_end;
-    opt.threshold_floor = exp.protocol.threshold_floor;
-    opt.describe_asked_concept = exp.protocol.describe_asked_concept;
-    opt.training = exp.training;
   }
   if (opt.params.empty()) return;
   const auto specs = param_specs(registry, curio::PluginKind::policy, opt.policy_choice, "--policy");

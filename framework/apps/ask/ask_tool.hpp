@@ -37,7 +37,7 @@ struct Options {
   std::string data, schema, policy = "learned", vision, host = "127.0.0.1", token;
   std::string session = "curio-ask-session.json", export_labels, experiment;
   std::vector<std::string> params;  ///< --param KEY=VALUE, in order
-  int port = 8080, rounds = 20;
+  int port = 8080;
   uint64_t seed = 0;
   bool tty = false;
   std::string log_level = "warn";
@@ -46,10 +46,13 @@ struct Options {
   PluginChoice policy_choice, vision_choice;
   std::string policy_label, rounds_from;  ///< for the page: the slot's label, the budget's source
   std::string experiment_dataset;  ///< the first dataset the experiment evaluates
-  curio::DialogEnd dialog_end = curio::DialogEnd::all_known;
-  double threshold_floor = 0.9;
-  bool describe_asked_concept = false;
-  curio::VisionTraining training;
+  /// --rounds (20 by default), and with --experiment its dialog_end, threshold_floor,
+  /// describe_asked_concept and vision_training (Experiment::dialog_settings).
+  curio::DialogSettings dialog = [] {
+    curio::DialogSettings d;
+    d.rounds = 20;
+    return d;
+  }();
 };
 
 /// The lock file of the running session, for the signal thread to remove when it ends the

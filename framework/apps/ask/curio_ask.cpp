@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--experiment", opt.experiment,
                  "experiment file: --policy LABEL is its policy of that label, with its params; its "
-                 "vision, protocol.rounds, protocol.dialog_end and training are used too");
+                 "vision, protocol.rounds, protocol.dialog_end and vision_training are used too");
   app.add_option("--param", opt.params,
                  "KEY=VALUE: set one param of the policy (repeatable), validated as in an "
                  "experiment file, e.g. --param skip_refused=true")
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   app.add_option("--vision", opt.vision,
                  "visual system type or .so path (default: clevr_features when the dataset has "
                  "its images, else blind)");
-  app.add_option("--rounds", opt.rounds, "at most this many questions per image")->capture_default_str();
+  app.add_option("--rounds", opt.dialog.rounds, "at most this many questions per image")->capture_default_str();
   app.add_option("--seed", opt.seed, "episode seed (the policy's and visual system's streams)")
       ->capture_default_str()
       ->check(CLI::Validator([](std::string& v) { return curio::unsigned_problem(v); }, "UINT"));

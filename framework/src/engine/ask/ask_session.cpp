@@ -55,11 +55,7 @@ struct Reader {
 
 RolloutOptions dialog_options(const AskConfig& config) {
   RolloutOptions o;
-  o.rounds = config.rounds;
-  o.dialog_end = config.dialog_end;
-  o.threshold_floor = config.threshold_floor;
-  o.composer.describe_asked_concept = config.describe_asked_concept;
-  o.training = config.training;
+  o.dialog = config.dialog;
   return o;
 }
 
@@ -84,7 +80,7 @@ AskSession::AskSession(const Dataset& data, Policy& policy, std::string policy_n
       config_(std::move(config)),
       options_(dialog_options(config_)) {
   if (data.size() == 0) throw Error("the dataset '" + data.directory + "' has no images");
-  if (config_.rounds < 1) throw Error("--rounds must be at least 1");
+  if (config_.dialog.rounds < 1) throw Error("--rounds must be at least 1");
   // run_episode's episode: the same seed gives the same streams, so the same dialogs.
   dialog_ = std::make_unique<EpisodeDialog>(*data.schema, agent_, options_, data.size(), config_.seed);
   begin_image();
@@ -389,20 +385,20 @@ ojson AskSession::session_json() const {
   };
   j["config"] = {{"policy", config_.policy},
                  {"params", texts(config_.params)},
-                 {"dialog_end", dialog_end_name(config_.dialog_end)},
+                 {"dialog_end", dialog_end_name(config_.dialog.dialog_end)},
                  {"vision", config_.vision},
                  {"vision_params", texts(config_.vision_params)},
-                 {"rounds", config_.rounds},
+                 {"rounds", config_.dialog.rounds},
                  {"seed", config_.seed},
-                 {"threshold_floor", config_.threshold_floor},
+                 {"threshold_floor", config_.dialog.threshold_floor},
                  {"training",
-                  {{"enabled", config_.training.enabled},
-                   {"steps", config_.training.steps},
-                   {"learning_rate", config_.training.learning_rate},
-                   {"lr_decay", config_.training.lr_decay},
-                   {"min_labels_per_state", config_.training.min_labels_per_state}}}};
+                  {{"enabled", config_.dialog.training.enabled},
+                   {"steps", config_.dialog.training.steps},
+                   {"learning_rate", config_.dialog.training.learning_rate},
+                   {"lr_decay", config_.dialog.training.lr_decay},
+                   {"min_labels_per_state", config_.dialog.training.min_labels_per_state}}}};
   // Only when set: a session of the default wording keeps its earlier bytes.
-  if (config_.describe_asked_concept) j["config"]["describe_asked_concept"] = true;
+  if (config_.dialog.composer.describe_asked_concept) j["config"]["describe_asked_concept"] = true;
   j["position"] = {{"image", position_}, {"round", round()}, {"done", done()}};
   j["answers"] = ojson::array();
   for (const AskAnswer& a : answers_) j["answers"].push_back(answer_json(a));
@@ -418,7 +414,7 @@ ojson AskSession::state_json() const {
   j["images"] = num_images();
   j["image_index"] = position_;
   j["done"] = done();
-  j["rounds"] = config_.rounds;
+  j["rounds"] = config_.dialog.rounds;
   j["round"] = round();
   {
     ojson params = ojson::object();

@@ -305,6 +305,16 @@ const DatasetSpec& Experiment::dataset(const std::string& dataset_name) const {
   throw ConfigError(file + ": no dataset named '" + dataset_name + "'");
 }
 
+DialogSettings Experiment::dialog_settings() const {
+  DialogSettings d;
+  d.rounds = protocol.rounds;
+  d.dialog_end = protocol.dialog_end;
+  d.threshold_floor = protocol.threshold_floor;
+  d.composer.describe_asked_concept = protocol.describe_asked_concept;
+  d.training = vision_training;
+  return d;
+}
+
 std::string Experiment::section_key(const std::string& current) const {
   const auto it = old_section_names.find(current);
   return it == old_section_names.end() ? current : it->second;

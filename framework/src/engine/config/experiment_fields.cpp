@@ -448,8 +448,8 @@ void read_sweep_metric(const YamlMap& sw, SweepSpec& sp, const Experiment& e) {
 // val subsets can be shown to be that.
 void check_sweep_judges_on_validation(const YamlMap& sw, SweepSpec&, const Experiment& e) {
   std::vector<std::string> judged = e.evaluate;
-  if (e.train.present && !e.train.validation_dataset.empty())
-    judged.push_back(e.train.validation_dataset);
+  if (e.policy_training.present && !e.policy_training.validation_dataset.empty())
+    judged.push_back(e.policy_training.validation_dataset);
   for (const std::string& name : judged) {
     const DatasetSpec& d = e.dataset(name);
     if (!d.has_generate || (d.generate.subset != "val" && d.generate.subset != "train"))
@@ -594,10 +594,10 @@ std::vector<Field<Experiment>> document_fields() {
                       "dataset names to evaluate every policy on", read_evaluate),
       section_field("protocol", &E::protocol, protocol_section(),
                     "evaluation protocol (paper section 5.2)"),
-      section_field("vision_training", &E::training, vision_training_section(),
+      section_field("vision_training", &E::vision_training, vision_training_section(),
                     "visual-system updates after each image (paper appendix); formerly "
                     "`training:`"),
-      section_field("vision_pretraining", &E::pretrain, vision_pretraining_section(),
+      section_field("vision_pretraining", &E::vision_pretraining, vision_pretraining_section(),
                     "start every fold with a visual system trained on a dataset's true labels "
                     "(Ours-Partial); formerly `pretrain:`"),
       custom_field<E>("vision", "slot", "(required)",
@@ -605,7 +605,7 @@ std::vector<Field<Experiment>> document_fields() {
       custom_field<E>("oracle", "slot", "{type: clevr}", "Oracle plug-in", read_oracle),
       custom_field<E>("policies", "list of slots", "(required)",
                       "question policies, each {label, type | path, params}", read_policies),
-      section_field("policy_training", &E::train, policy_training_section(),
+      section_field("policy_training", &E::policy_training, policy_training_section(),
                     "curio-train only: Algorithm 2 for one learning policy; formerly `train:`"),
       section_field("sweep", &E::sweep, sweep_section(),
                     "the experiment (curio-run) or the training (curio-train) once per value of "

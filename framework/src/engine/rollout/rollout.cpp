@@ -85,7 +85,7 @@ EpisodeDialog::EpisodeDialog(const AttributeSchema& schema, const Agent& agent,
       agent_(agent),
       options_(options),
       num_images_(num_images),
-      updater_(schema, options.training) {
+      updater_(schema, options.dialog.training) {
   Rng master(seed);
   policy_rng_ = master.derive(1);
   const uint64_t vision_seed = master.derive(2).next_u64();
@@ -106,15 +106,15 @@ ImageRecord EpisodeDialog::begin_image(const ImageRef& image, const Scene* truth
   last_answer_ = nullptr;
   agent_.predict(image, schema_.num_concepts(), visual_);  // G^v
   memory_.reset(schema_, static_cast<int>(image.boxes.size()));
-  const double tau = annealed_threshold(position_ + 1, num_images_, options_.threshold_floor);
+  const double tau = annealed_threshold(position_ + 1, num_images_, options_.dialog.threshold_floor);
   memory_.apply_visual(visual_, tau);  // f_v
-  composer_.bind(schema_, memory_, image.boxes, image.width, image.height, options_.composer);
+  composer_.bind(schema_, memory_, image.boxes, image.width, image.height, options_.dialog.composer);
   agent_.begin_image(num_objects(), schema_.num_concepts());
   return {position_, dataset_index, num_objects(), 0, tau};
 }
 
 bool EpisodeDialog::done() const {
-  return round_ >= options_.rounds || dialog_done(memory_, options_.dialog_end);
+  return round_ >= options_.dialog.rounds || dialog_done(memory_, options_.dialog.dialog_end);
 }
 
 RoundState EpisodeDialog::state() {
@@ -124,7 +124,7 @@ RoundState EpisodeDialog::state() {
   s.image_width = image_->width;
   s.image_height = image_->height;
   s.round = round_ + 1;
-  s.budget = options_.rounds;
+  s.budget = options_.dialog.rounds;
   s.last_question = last_question_;
   s.last_answer = last_answer_;
   s.composer = &composer_;
@@ -205,7 +205,7 @@ ImageBound EpisodeDialog::bound(const Environment& env) const {
   const OracleReply oracle = [&](const Question& q) { return env.answer(q, *truth_); };
   auto of = [&](const GraphMemory& start) {
     return question_bound(schema_, start, *truth_, image_->boxes, image_->width, image_->height,
-                          options_.dialog_end, oracle, options_.composer);
+                          options_.dialog.dialog_end, oracle, options_.dialog.composer);
   };
   const QuestionBound seen = of(memory_);
   const QuestionBound blind = of(GraphMemory(schema_, memory_.num_objects()));
@@ -222,8 +222,8 @@ EpisodeLog run_episode(const Environment& env, const std::vector<int>& images, c
   const Dataset& data = *env.data;
   const int n = static_cast<int>(images.size());
   EpisodeLog log;
-  log.budget = options.rounds;
-  log.rounds.reserve(static_cast<size_t>(n) * (options.rounds + 1));
+  log.budget = options.dialog.rounds;
+  log.rounds.reserve(static_cast<size_t>(n) * (options.dialog.rounds + 1));
   auto measure = [&](int seen) {  // recognition on the held-out images, every k images
     if (options.recognition_every > 0 && !heldout.empty())
       log.recognition.push_back({seen, recognition_accuracy(data, heldout, agent)});
@@ -236,7 +236,7 @@ EpisodeLog run_episode(const Environment& env, const std::vector<int>& images, c
     log.images.push_back(dialog.begin_image(env.image(index), &env.truth(index), index));
     log.rounds.push_back(dialog.record(0));
     if (options.question_bound) log.bounds.push_back(dialog.bound(env));
-    for (int t = 1; t <= options.rounds; ++t)                    // the dialog
+    for (int t = 1; t <= options.dialog.rounds; ++t)                    // the dialog
       log.rounds.push_back(dialog.done() ? dialog.record(t) : dialog.step(env));
     log.images.back().dialog_length = dialog.round();
     dialog.end_image();                                          // train V

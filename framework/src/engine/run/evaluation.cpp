@@ -236,15 +236,15 @@ std::vector<std::vector<std::string>> pretrained_states(const Experiment& e,
                                                         const std::optional<Dataset>& source) {
   std::vector<std::vector<std::string>> pretrained(
       e.seeds.size(), std::vector<std::string>(data.datasets.size()));
-  if (!e.pretrain.present) return pretrained;
+  if (!e.vision_pretraining.present) return pretrained;
   for (size_t r = 0; r < e.seeds.size(); ++r)
     for (size_t d = 0; d < data.datasets.size(); ++d) {
       const auto t0 = std::chrono::steady_clock::now();
       const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
       pretrained[r][d] =
-          pretrain_vision(*bound.vision, *source, *data.datasets[d].schema, e.pretrain, seed);
+          pretrain_vision(*bound.vision, *source, *data.datasets[d].schema, e.vision_pretraining, seed);
       engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-                         source->name, data.datasets[d].name, e.pretrain.steps,
+                         source->name, data.datasets[d].name, e.vision_pretraining.steps,
                          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   return pretrained;
@@ -350,7 +350,7 @@ UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure
   const auto t0 = std::chrono::steady_clock::now();
   const UnitInFlight in_flight(unit_identity(runner, u), u.error().string());
   UnitDone done{u};
-  done.rounds = runner.ro.rounds;
+  done.rounds = runner.ro.dialog.rounds;
   try {
     done.recall = runner.run(u);
   } catch (const std::exception& ex) {
@@ -529,7 +529,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
 
   nlohmann::ordered_json run_record = run_record_of(e, bound, options);
   std::optional<Dataset> pretrain_source;
-  if (e.pretrain.present) pretrain_source = materialize_dataset(e.dataset(e.pretrain.dataset), false);
+  if (e.vision_pretraining.present) pretrain_source = materialize_dataset(e.dataset(e.vision_pretraining.dataset), false);
   record_inputs(e, bound, data, pretrain_source, out, root, run_record);
   const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
   const RunReporters reporters = reporters_of(

@@ -17,11 +17,7 @@ uint64_t name_hash(const std::string& s) {
 
 RolloutOptions rollout_options(const Experiment& e) {
   RolloutOptions ro;
-  ro.rounds = e.protocol.rounds;
-  ro.dialog_end = e.protocol.dialog_end;
-  ro.threshold_floor = e.protocol.threshold_floor;
-  ro.composer.describe_asked_concept = e.protocol.describe_asked_concept;
-  ro.training = e.training;
+  ro.dialog = e.dialog_settings();
   ro.recognition_every = e.protocol.recognition_every;
   return ro;
 }

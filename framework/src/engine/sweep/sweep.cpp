@@ -176,7 +176,7 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
   if (sweep.metric != metric)
     throw ConfigError(file + ": a training sweep compares the validation " + metric +
                       " that picks the checkpoint; set sweep.metric to " + metric);
-  if (base.train.validation_dataset.empty())
+  if (base.policy_training.validation_dataset.empty())
     throw ConfigError(file + ": a training sweep needs " + base.section_key("policy_training") +
                       ".validation_dataset");
   const fs::path dir = fs::absolute(fs::path(base.output_dir) / base.name);
@@ -198,7 +198,7 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     run_options.resume =
         options.resume && fs::exists(fs::path(training_directory(run)) / "train_state.bin");
     results.push_back(train_policy(run, run_options));
-    if (results.back().episodes_done < run.train.episodes) return results.back();  // stopped early
+    if (results.back().episodes_done < run.policy_training.episodes) return results.back();  // stopped early
   }
   size_t best = 0;
   for (size_t i = 1; i < results.size(); ++i)
@@ -213,7 +213,7 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     out["best_validation"] = nlohmann::ordered_json::array();
     out["best_episode"] = nlohmann::ordered_json::array();
     std::string md = "# Training sweep " + base.name + ": " + sweep.key + "\n\nThe validation " +
-                     metric + " (on " + base.train.validation_dataset + ") of each run's best "
+                     metric + " (on " + base.policy_training.validation_dataset + ") of each run's best "
                      "checkpoint, in percent; the best value in bold.\n\n| " + sweep.key +
                      " | validation " + metric + " | at episode | checkpoint |\n| --- | ---: | ---: | --- |\n";
     for (size_t i = 0; i < results.size(); ++i) {

@@ -49,7 +49,7 @@ struct Preflight {
 
 Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::path& out,
                     const fs::path& state_path) {
-  const TrainingSpec& spec = e.train;
+  const TrainingSpec& spec = e.policy_training;
   Preflight pf;
   check_output_directory(out.string(), "training", true, "the training directory");
   pf.have_state = fs::exists(state_path);
@@ -87,7 +87,7 @@ Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::
 
 /// The training and validation sets, each checked to be large enough.
 void load_training_data(const Experiment& e, bool validate, Dataset& train, Dataset& val) {
-  const TrainingSpec& spec = e.train;
+  const TrainingSpec& spec = e.policy_training;
   train = materialize_dataset(e.dataset(spec.dataset), false);
   if (train.size() < spec.images_per_episode)
     throw ConfigError(e.file + ": " + e.section_key("policy_training") + ".dataset '" +
@@ -150,7 +150,7 @@ TrainingPlugins bind_training_plugins(const Experiment& e) {
   const PluginRegistry registry(PluginRegistry::default_directories());
   size_t slot = 0;
   for (size_t i = 0; i < e.policies.size(); ++i)
-    if (e.policies[i].label == e.train.policy) slot = i;
+    if (e.policies[i].label == e.policy_training.policy) slot = i;
   return TrainingPlugins{
       slot,
       BoundPlugin(registry, PluginKind::policy, e.policies[slot],
@@ -168,7 +168,7 @@ void claim_training_directory(const Experiment& e, const TrainOptions& options, 
                               bool have_state, const fs::path& out,
                               std::optional<DirectoryLock>& lock) {
   const bool root = group.rank() == 0;
-  const TrainingSpec& spec = e.train;
+  const TrainingSpec& spec = e.policy_training;
   const std::vector<NamedPath> inputs =
       run_inputs(e, {{plugins.slot_name(), &plugins.policy_slot}, {"vision", &plugins.vision},
                      {"oracle", &plugins.oracle}}, read);
@@ -203,7 +203,7 @@ void claim_training_directory(const Experiment& e, const TrainOptions& options, 
 /// The policy to train, refused unless it can train the way this training asks.
 PluginPtr<Policy> trainable_policy(const Experiment& e, const BoundPlugin& slot,
                                    const ProcessGroup& group) {
-  const TrainingSpec& spec = e.train;
+  const TrainingSpec& spec = e.policy_training;
   auto policy = slot.make_policy(e.seed);
   if (!policy->traits().trainable)
     throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + slot.name() +
@@ -244,7 +244,7 @@ TrainState starting_state(const Experiment& e, const TrainOptions& options, Proc
     state_bytes = group.all_gather(root ? state_bytes : std::string())[0];
     st = decode_train_state(state_bytes, state_path.string());
     call_plugin(slot.name(), "load_state", [&] { policy.load_state(st.policy_state); });
-    if (root) train_log()->info("resuming after episode {} of {}", st.episodes_done, e.train.episodes);
+    if (root) train_log()->info("resuming after episode {} of {}", st.episodes_done, e.policy_training.episodes);
   } else if (have_state && root) {
     train_log()->info("starting afresh (--force: replacing {})", state_path.string());
   }
@@ -257,7 +257,7 @@ TrainState starting_state(const Experiment& e, const TrainOptions& options, Proc
 int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
                   const TrainOptions& options, int threads, const fs::path& out, TrainState& st,
                   const TrainingCallbacks& callbacks) {
-  const TrainingSpec& spec = run.e.train;
+  const TrainingSpec& spec = run.e.policy_training;
   const int batch = spec.batch_episodes;
   const bool batched = batch > 1 || group.size() > 1;
   // Per-thread policy instances for the episodes of a batch (rank-local).
@@ -290,7 +290,7 @@ int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
 }  // namespace
 
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
-  if (!e.train.present)
+  if (!e.policy_training.present)
     throw ConfigError(e.file + ": no 'policy_training:' section; curio-train needs one (see "
                       "experiments/KEYS.md)");
   SingleProcess single;
@@ -306,7 +306,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
 
   // Rank 0 renders and caches the data sets first; the others then read the cache.
   Dataset train, val;
-  const bool validate = !e.train.validation_dataset.empty();
+  const bool validate = !e.policy_training.validation_dataset.empty();
   collective(group, root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
   collective(group, !root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
   std::vector<const Dataset*> read{&train};
@@ -327,7 +327,7 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (root) install_callbacks(callbacks, run, st, options, pf.source, threads, group.size(), out);
   const int ep = train_updates(run, *policy, group, options, threads, out, st, callbacks);
   callbacks.emit(&TrainingCallback::on_training_end,
-                 TrainingEnd{static_cast<int>(st.episodes_done), e.train.episodes, ep == e.train.episodes});
+                 TrainingEnd{static_cast<int>(st.episodes_done), e.policy_training.episodes, ep == e.policy_training.episodes});
   group.barrier();
   return TrainSummary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
 }

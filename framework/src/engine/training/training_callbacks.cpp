@@ -49,7 +49,7 @@ void log_episodes(const std::vector<TrainingEpisode>& played, int episodes_done,
 /// The best policy as the checkpoint, and its sidecar (command, config, code, data, curves).
 void write_checkpoint(const Experiment& e, const TrainOptions& options, const TrainState& st,
                       const TrainingRun& run, const SourceState& source, int processes) {
-  const TrainingSpec& spec = e.train;
+  const TrainingSpec& spec = e.policy_training;
   const bool validate = !spec.validation_dataset.empty();
   write_file_atomic(spec.checkpoint, st.best_policy_state);
   nlohmann::ordered_json side;
@@ -118,7 +118,7 @@ class Validation final : public TrainingCallback {
     if (st_.pending_episode >= 0) launch(st_.pending_episode, st_.pending_state);
   }
   void on_update_done(const UpdateDone& u) override {
-    const TrainingSpec& spec = run_.e.train;
+    const TrainingSpec& spec = run_.e.policy_training;
     const bool last = u.episodes_done == u.episodes;
     if (spec.validation_dataset.empty()) {
       if (!last) return;
@@ -214,7 +214,7 @@ class BestCheckpoint final : public TrainingCallback {
     if (!end.finished || st_.best_policy_state.empty()) return;
     write_checkpoint(run_.e, options_, st_, run_, source_, processes_);
     all_.emit(&TrainingCallback::on_checkpoint,
-              CheckpointWritten{run_.e.train.checkpoint, st_.best_episode, st_.best_validation});
+              CheckpointWritten{run_.e.policy_training.checkpoint, st_.best_episode, st_.best_validation});
   }
 
  private:
@@ -261,7 +261,7 @@ void install_callbacks(TrainingCallbacks& all, const TrainingRun& run, TrainStat
   all.add(std::make_shared<Validation>(run, st, all, threads >= 2));
   all.add(std::make_shared<ResumeState>(st, out / "train_state.bin", all));
   all.add(std::make_shared<BestCheckpoint>(options, st, run, source, processes, all));
-  all.add(std::make_shared<TrainingLog>(options.progress, run.rollout.rounds));
+  all.add(std::make_shared<TrainingLog>(options.progress, run.rollout.dialog.rounds));
   for (const auto& extra : options.extra_callbacks) all.add(extra);
 }
 

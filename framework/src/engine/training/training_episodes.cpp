@@ -19,7 +19,7 @@ void append_sized(std::string& s, const std::string& bytes) {
 }  // namespace
 
 EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int ep, bool defer) {
-  const TrainingSpec& spec = run.e.train;
+  const TrainingSpec& spec = run.e.policy_training;
   const Rng ep_rng = training_episode_stream(run.e.seed, ep);
   const std::vector<int> images =
       sample_images(run.train.size(), spec.images_per_episode, ep_rng.derive(1));
@@ -42,7 +42,7 @@ EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int 
 }
 
 std::pair<double, double> validate_policy(const TrainingRun& run, const std::string& policy_state) {
-  const TrainingSpec& spec = run.e.train;
+  const TrainingSpec& spec = run.e.policy_training;
   auto policy = run.policy_slot.make_policy(run.e.seed);
   call_plugin(run.policy_slot.name(), "load_state", [&] { policy->load_state(policy_state); });
   auto ora = run.oracle.make_oracle(0);

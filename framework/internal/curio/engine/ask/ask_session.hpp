@@ -47,12 +47,15 @@ struct AskConfig {
   std::map<std::string, std::string> params;
   std::string vision;              ///< a visual-system type or path
   std::map<std::string, std::string> vision_params;  ///< as `params`, for the visual system
-  int rounds = 20;                 ///< T, the question budget per image
   uint64_t seed = 0;               ///< the episode seed (as run_episode's)
-  double threshold_floor = 0.9;    ///< tau_i = max(floor, exp(-i/n))
-  DialogEnd dialog_end = DialogEnd::all_known;  ///< an experiment's protocol.dialog_end
-  bool describe_asked_concept = false;  ///< an experiment's protocol.describe_asked_concept
-  VisionTraining training;         ///< the paper's schedule (experiment.hpp defaults)
+  /// The budget (curio-ask's default: 20 questions per image), the dialog's end, the
+  /// threshold floor, the wording and the visual system's training: an experiment's
+  /// (Experiment::dialog_settings) with --experiment.
+  DialogSettings dialog = [] {
+    DialogSettings d;
+    d.rounds = 20;
+    return d;
+  }();
   // Shown on the page only, never written to the session file (its bytes stay as they were).
   std::string label;        ///< the experiment's label of the policy slot; "" without one
   std::string rounds_from;  ///< where `rounds` came from: "--rounds", an experiment, ...

@@ -49,12 +49,14 @@ struct DatasetSpec {
 struct Protocol {
   int folds = 12;
   int images_per_fold = 50;
-  int rounds = 50;                       ///< T
+  // The dialog's keys, each defaulting to DialogSettings' (what Experiment::dialog_settings
+  // hands the rollout, with vision_training:).
+  int rounds = DialogSettings{}.rounds;  ///< T
   std::vector<int> recall_at{10, 20, 50};
-  DialogEnd dialog_end = DialogEnd::all_known;
-  double threshold_floor = 0.9;          ///< tau_i = max(floor, exp(-i/n))
+  DialogEnd dialog_end = DialogSettings{}.dialog_end;
+  double threshold_floor = DialogSettings{}.threshold_floor;  ///< tau_i = max(floor, exp(-i/n))
   /// The target's description names the asked concept too (ComposerOptions).
-  bool describe_asked_concept = false;
+  bool describe_asked_concept = DialogSettings{}.composer.describe_asked_concept;
   int recognition_every = 5;             ///< visual-recognition accuracy every k images
   /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per
   /// fold instead of an error (real data of any size, e.g. the 30 shared CLEVR renders).
@@ -113,11 +115,11 @@ struct Experiment {
   std::vector<DatasetSpec> datasets;
   std::vector<std::string> evaluate;
   Protocol protocol;
-  VisionTraining training;     ///< `vision_training:` (formerly `training:`)
-  VisionPretraining pretrain;  ///< `vision_pretraining:` (formerly `pretrain:`)
+  VisionTraining vision_training;        ///< `vision_training:` (formerly `training:`)
+  VisionPretraining vision_pretraining;  ///< `vision_pretraining:` (formerly `pretrain:`)
   PluginSlot vision, oracle;
   std::vector<PluginSlot> policies;
-  TrainingSpec train;          ///< `policy_training:` (formerly `train:`)
+  TrainingSpec policy_training;  ///< `policy_training:` (formerly `train:`)
   SweepSpec sweep;
   bool write_tables = true;
   bool write_plots = true;
@@ -133,6 +135,9 @@ struct Experiment {
   std::map<std::string, std::string> old_section_names;
 
   const DatasetSpec& dataset(const std::string& name) const;
+  /// How every dialog of this experiment runs: protocol.rounds, dialog_end,
+  /// threshold_floor and describe_asked_concept, and vision_training:.
+  DialogSettings dialog_settings() const;
 };
 
 /// One documented key of the experiment schema, from the field tables.

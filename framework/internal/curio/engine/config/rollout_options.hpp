@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/config/rollout_options.hpp: what a rollout does besides the dialog, and when a
-// dialog ends; plain values, so that the rollout needs nothing of the experiment files.
+// curio/engine/config/rollout_options.hpp: how a dialog runs (DialogSettings) and what a rollout
+// does besides; plain values, so that the rollout needs nothing of the experiment files.
 #pragma once
 
 #include <string>
@@ -38,13 +38,21 @@ struct VisionTraining {
   int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
 };
 
-/// What a rollout does besides the dialog; the defaults are the paper's.
+/// How each image's dialog runs, wherever it runs: an evaluation's folds and a training's
+/// episodes (an experiment's protocol: and vision_training:, Experiment::dialog_settings())
+/// and a person's curio-ask session (AskConfig). One type, so that they cannot drift apart;
+/// the defaults are the paper's.
+struct DialogSettings {
+  int rounds = 50;                              ///< T, the question budget per image
+  DialogEnd dialog_end = DialogEnd::all_known;  ///< when a dialog stops before T
+  double threshold_floor = 0.9;                 ///< tau_i = max(floor, exp(-i/n))
+  ComposerOptions composer;                     ///< how questions are worded (the bound's too)
+  VisionTraining training;                      ///< the visual system's update after each image
+};
+
+/// What a rollout does: the dialog, and what it measures and tells the policy besides.
 struct RolloutOptions {
-  int rounds = 50;                   ///< T
-  DialogEnd dialog_end = DialogEnd::all_known;
-  double threshold_floor = 0.9;
-  ComposerOptions composer;          ///< how questions are worded (the bound's too)
-  VisionTraining training;
+  DialogSettings dialog;
   int recognition_every = 5;         ///< 0: never measure recognition
   bool training_policy = false;      ///< EpisodeInfo::training for the policy
   bool defer_update = false;         ///< EpisodeInfo::defer_update (batch training)

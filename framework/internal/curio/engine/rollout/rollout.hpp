@@ -131,7 +131,7 @@ class EpisodeDialog {
   /// composer bound, the policy told. `truth` may be null where no one knows it (a person's
   /// photos): recall and reward are then 0. Returns the image's record (dialog_length 0).
   ImageRecord begin_image(const ImageRef& image, const Scene* truth, int dataset_index);
-  /// The dialog on this image is over: its budget T is spent, or `options.dialog_end` says so.
+  /// The dialog on this image is over: its budget T is spent, or `options.dialog.dialog_end` says so.
   bool done() const;
   /// The RoundState the policy chooses round round() + 1 from.
   RoundState state();
