@@ -67,14 +67,13 @@ bool strict_train_state(const std::string& file) {
     at += 8;
     return take(n);
   };
-  return s.compare(0, 8, "CURIOTRN") == 0 && take(8) && take(4) && field() && take(4) &&
-         take(12) && field() && field() && field() && at == s.size();
+  return s.compare(0, 8, "CURIOTRN") == 0 && take(8) && take(4) && field() && take(4) && take(12) &&
+         field() && field() && field() && at == s.size();
 }
 
 void check_train_state(const std::string& bytes) {
-  const bool ok = fz::expect_curio_errors("check_train_state", [&] {
-    curio::check_train_state(bytes, "fuzz/train_state.bin");
-  });
+  const bool ok = fz::expect_curio_errors(
+      "check_train_state", [&] { curio::check_train_state(bytes, "fuzz/train_state.bin"); });
   if (ok)
     fz::check(strict_train_state(bytes),
               "check_train_state accepted a state whose lengths do not add up");
@@ -92,7 +91,8 @@ curio::learned::LearnedPolicy& policy() {
 void load_checkpoint(const std::string& bytes) {
   curio::learned::LearnedPolicy& p = policy();
   const std::string before = p.save_state();
-  const bool ok = fz::expect_curio_errors("LearnedPolicy::load_state", [&] { p.load_state(bytes); });
+  const bool ok =
+      fz::expect_curio_errors("LearnedPolicy::load_state", [&] { p.load_state(bytes); });
   if (!ok) {
     fz::check(p.save_state() == before, "a rejected checkpoint changed the policy");
     return;
@@ -100,21 +100,18 @@ void load_checkpoint(const std::string& bytes) {
   // What it saves now must load again and save the same (bytes may differ from the input:
   // a version-1 file is saved as the current version, any non-zero flag byte as 1).
   const std::string saved = p.save_state();
-  fz::expect_curio_errors("LearnedPolicy::load_state of its own save_state", [&] {
-    p.load_state(saved);
-  });
+  fz::expect_curio_errors("LearnedPolicy::load_state of its own save_state",
+                          [&] { p.load_state(saved); });
   fz::check(p.save_state() == saved, "a saved checkpoint does not load back unchanged");
 }
 
 void load_parameters(const std::string& bytes) {
   static fz::SmallParameters* params = new fz::SmallParameters;
   curio::nn::Adam adam;
-  fz::expect_curio_errors("nn::load_parameters", [&] {
-    curio::nn::load_parameters(bytes, params->set, &adam);
-  });
-  fz::expect_curio_errors("nn::load_parameters (no Adam)", [&] {
-    curio::nn::load_parameters(bytes, params->set, nullptr);
-  });
+  fz::expect_curio_errors("nn::load_parameters",
+                          [&] { curio::nn::load_parameters(bytes, params->set, &adam); });
+  fz::expect_curio_errors("nn::load_parameters (no Adam)",
+                          [&] { curio::nn::load_parameters(bytes, params->set, nullptr); });
 }
 
 }  // namespace

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include <curio/engine/config/experiment.hpp>
 #include <curio/core/yaml_reader.hpp>
+#include <curio/engine/config/experiment.hpp>
 #include <curio/engine/host/plugin_params.hpp>
 
 #include "fuzz_util.hpp"

@@ -16,8 +16,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fz = curio::fuzz;
   const std::string input(reinterpret_cast<const char*>(data), size);
   const auto first = fz::split(input, "\n#--recognition--#\n", 2);
-  const auto second = fz::split(first.size() > 1 ? first[1] : std::string(),
-                                "\n#--summary--#\n", 2);
+  const auto second =
+      fz::split(first.size() > 1 ? first[1] : std::string(), "\n#--summary--#\n", 2);
   const auto fold = fz::scratch_dir() / "fold_00.csv";
   const auto recognition = fz::scratch_dir() / "fold_00_recognition.csv";
   const auto summary = fz::scratch_dir() / "summary.json";

@@ -63,9 +63,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fz::write_file(json, input);
   const std::string images = images_dir().string();
 
-  run_import("import_clevr", [&](const std::string& out) {
-    curio::import_clevr(json.string(), images, out);
-  });
+  run_import("import_clevr",
+             [&](const std::string& out) { curio::import_clevr(json.string(), images, out); });
   run_import("import_boxes", [&](const std::string& out) {
     curio::import_boxes(json.string(), images, *schema, "clevr", out);
   });

@@ -29,9 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   curio::SceneFile scenes;
   std::vector<curio::ClevrQuestion> questions;
-  const bool have_scenes = fz::expect_curio_errors("read_scene_file", [&] {
-    scenes = curio::read_scene_file(scenes_path.string(), schema);
-  });
+  const bool have_scenes = fz::expect_curio_errors(
+      "read_scene_file", [&] { scenes = curio::read_scene_file(scenes_path.string(), schema); });
   const bool have_questions = fz::expect_curio_errors("read_question_file", [&] {
     questions = curio::read_question_file(questions_path.string());
   });

@@ -7,6 +7,7 @@
 // exception escaping a reader is a finding, as are crashes, sanitizer reports and hangs.
 #pragma once
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -16,7 +17,6 @@
 #include <fstream>
 #include <string>
 #include <typeinfo>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -102,10 +102,10 @@ bool expect_curio_errors(const char* what, F&& f) {
         } catch (const std::exception& x) {
           type = type_name(typeid(x));
           message = x.what();
-        } catch (...) {
-        }
+        } catch (...) {}
       }
-      std::fprintf(stderr, "curio-fuzz: FINDING: %s let a non-curio exception escape: %s: %s\n"
+      std::fprintf(stderr,
+                   "curio-fuzz: FINDING: %s let a non-curio exception escape: %s: %s\n"
                    "curio-fuzz: the stack below shows where it was thrown\n",
                    current_reader(), type.c_str(), message.c_str());
       std::abort();

@@ -23,6 +23,7 @@ packages=(
   python3 python3-yaml
   python3-dev python3-numpy pybind11-dev
   universal-ctags  # scripts/analysis/function_lengths.py, for the tests/layers checks
+  clang-format-14  # scripts/format.sh --check, the layers.format test
 )
 
 for arg in "$@"; do

@@ -26,17 +26,17 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <memory>
 #include <locale>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
 #include <CLI/CLI.hpp>
 #include <curio/eigen.hpp>
 #include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <curio/beliefs.hpp>
 #include <curio/engine/config/tool.hpp>
@@ -104,9 +104,9 @@ struct Options {
   double max_other = 0.2;
   int tries = 6;
   bool quick = false;
-  std::vector<std::string> checkpoints;  ///< S: paper-network checkpoints to measure
-  std::string data;                      ///< S: a dataset whose images it plays instead of stubs
-  std::string vision = "clevr_features"; ///< S on --data: the visual system
+  std::vector<std::string> checkpoints;   ///< S: paper-network checkpoints to measure
+  std::string data;                       ///< S: a dataset whose images it plays instead of stubs
+  std::string vision = "clevr_features";  ///< S on --data: the visual system
   std::vector<std::string> vision_params;
   int s_images = 50;
   /// P: the Python policy timed beside the C++ Entropy plug-in, FILE:CLASS.
@@ -163,7 +163,8 @@ class StubWorld {
     truth_.schema = std::make_shared<const curio::AttributeSchema>(schema);
     for (int i = 0; i < k; ++i) {
       const double x = 0.8 * rng.uniform(), y = 0.8 * rng.uniform();
-      image_.boxes.push_back({x, y, x + 0.05 + 0.15 * rng.uniform(), y + 0.05 + 0.15 * rng.uniform()});
+      image_.boxes.push_back(
+          {x, y, x + 0.05 + 0.15 * rng.uniform(), y + 0.05 + 0.15 * rng.uniform()});
       curio::SceneObject object;
       for (const curio::Concept& c : schema.concepts) object.states.push_back(rng.below(c.size()));
       truth_.objects.push_back(object);
@@ -204,8 +205,10 @@ class StubWorld {
     if (!target_ok) return a;  // invalid_question
     a.kind = curio::ReplyKind::answer;
     a.concept_index = c.concept_index;
-    a.state = truth_.objects[static_cast<size_t>(c.target)].states[static_cast<size_t>(c.concept_index)];
-    a.value = schema_.concepts[static_cast<size_t>(c.concept_index)].states[static_cast<size_t>(a.state)];
+    a.state =
+        truth_.objects[static_cast<size_t>(c.target)].states[static_cast<size_t>(c.concept_index)];
+    a.value =
+        schema_.concepts[static_cast<size_t>(c.concept_index)].states[static_cast<size_t>(a.state)];
     return a;
   }
   /// One round: the dialog's policy chooses, the stub Oracle answers, f_o, the policy observes.
@@ -254,8 +257,8 @@ class Plugins {
     return bind(type, params_yaml).config(seed);
   }
   /// A visual system or an Oracle bound as an experiment slot would be (S on real images).
-  curio::BoundPlugin bind(curio::PluginKind kind, const std::string& type,
-                          const YAML::Node& params, const std::string& cache_dir) const {
+  curio::BoundPlugin bind(curio::PluginKind kind, const std::string& type, const YAML::Node& params,
+                          const std::string& cache_dir) const {
     curio::PluginSlot slot;
     slot.label = type;
     slot.type = type;
@@ -313,9 +316,14 @@ json bench_a(const Options& o, const Plugins& plugins, const std::string& arch, 
     }
     dialog.end_episode();
   }
-  return {{"bench", "A"}, {"arch", arch}, {"K", k}, {"T", o.rounds},
-          {"policy_ms_per_round", median(t_policy)}, {"round_with_env_ms", median(t_round)},
-          {"n_rounds", t_policy.size()}, {"action", "argmax"}};
+  return {{"bench", "A"},
+          {"arch", arch},
+          {"K", k},
+          {"T", o.rounds},
+          {"policy_ms_per_round", median(t_policy)},
+          {"round_with_env_ms", median(t_round)},
+          {"n_rounds", t_policy.size()},
+          {"action", "argmax"}};
 }
 
 // ---- B: one A2C update over a T-round dialog -------------------------------------------------
@@ -346,10 +354,15 @@ json bench_b(const Options& o, const Plugins& plugins, const std::string& arch, 
       backward.push_back((ms_total - ms_forward) / o.rounds);
     }
   }
-  return {{"bench", "B"}, {"arch", arch}, {"K", k}, {"T", o.rounds},
-          {"update_ms_per_round", median(total)}, {"fwd_ms_per_round", median(forward)},
+  return {{"bench", "B"},
+          {"arch", arch},
+          {"K", k},
+          {"T", o.rounds},
+          {"update_ms_per_round", median(total)},
+          {"fwd_ms_per_round", median(forward)},
           {"bwd_adam_ms_per_round", median(backward)},
-          {"episode_ms", median(total) * o.rounds}, {"n_episodes", total.size()}};
+          {"episode_ms", median(total) * o.rounds},
+          {"n_episodes", total.size()}};
 }
 
 // ---- C: the visual system's update -----------------------------------------------------------
@@ -374,9 +387,14 @@ json bench_c(const Options& o, int n, bool float_products) {
     if (rep > 0) times.push_back(ms_since(t0));
   }
   const double ms = median(times);
-  return {{"bench", "C"}, {"N", n}, {"D", o.d}, {"H", o.h},
-          {"float_products", float_products}, {"ms_per_50_steps", ms * 50 / o.steps},
-          {"ms_per_step", ms / o.steps}, {"n_reps", o.reps_c}};
+  return {{"bench", "C"},
+          {"N", n},
+          {"D", o.d},
+          {"H", o.h},
+          {"float_products", float_products},
+          {"ms_per_50_steps", ms * 50 / o.steps},
+          {"ms_per_step", ms / o.steps},
+          {"n_reps", o.reps_c}};
 }
 
 // ---- D: the Entropy baseline's bookkeeping ---------------------------------------------------
@@ -405,7 +423,8 @@ double us_per_round(curio::Policy& policy, const Options& o, int k) {
 json bench_r(const Options& o, const Plugins& plugins, int k) {
   auto policy = plugins.policy("entropy", "{}", 3);
   const double us = us_per_round(*policy, o, k);
-  return {{"bench", "R"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", 1e6 / us},
+  return {{"bench", "R"},       {"K", k},
+          {"T", o.rounds},      {"rounds_per_s", 1e6 / us},
           {"us_per_round", us}, {"n_reps", o.reps_d}};
 }
 
@@ -431,13 +450,18 @@ json bench_d(const Options& o, const Plugins& plugins, int k) {
       state.round = r % o.rounds + 1;
       const curio::QuestionChoice c = policy->choose(state, policy_rng);
       const curio::Answer a = world.reply(c, env_rng);
-      if (a.kind == curio::ReplyKind::answer) memory.apply_answer(c.target, a.concept_index, a.state);
+      if (a.kind == curio::ReplyKind::answer)
+        memory.apply_answer(c.target, a.concept_index, a.state);
     }
     if (rep > 0) rates.push_back(o.rounds_d / (ms_since(t0) / 1e3));
   }
   const double r = median(rates);
-  return {{"bench", "D"}, {"K", k}, {"T", o.rounds}, {"rounds_per_s", r},
-          {"us_per_round", 1e6 / r}, {"n_reps", o.reps_d}};
+  return {{"bench", "D"},
+          {"K", k},
+          {"T", o.rounds},
+          {"rounds_per_s", r},
+          {"us_per_round", 1e6 / r},
+          {"n_reps", o.reps_d}};
 }
 
 // ---- P: a Python policy beside the C++ Entropy plug-in ---------------------------------------
@@ -447,19 +471,26 @@ json bench_p(const Options& o, const Plugins& plugins, int k) {
     const size_t colon = spec.rfind(':');
     if (colon == std::string::npos)
       throw curio::Error("--python-policy '" + spec + "': expected FILE:CLASS");
-    return plugins.policy("python", "{file: '" + spec.substr(0, colon) + "', class: " +
-                                        spec.substr(colon + 1) + "}", 3);
+    return plugins.policy(
+        "python", "{file: '" + spec.substr(0, colon) + "', class: " + spec.substr(colon + 1) + "}",
+        3);
   };
   auto cpp = plugins.policy("entropy", "{}", 3);
   auto py = python(o.python_policy);
-  auto constant = python(std::string(CURIO_SOURCE_DIR) + "/bench/python/constant_policy.py:Constant");
+  auto constant =
+      python(std::string(CURIO_SOURCE_DIR) + "/bench/python/constant_policy.py:Constant");
   const double cpp_us = us_per_round(*cpp, o, k), py_us = us_per_round(*py, o, k);
   const double constant_us = us_per_round(*constant, o, k);
-  return {{"bench", "P"}, {"K", k}, {"T", o.rounds}, {"python_policy", o.python_policy},
-          {"cpp_entropy_ms_per_round", cpp_us / 1e3}, {"python_ms_per_round", py_us / 1e3},
+  return {{"bench", "P"},
+          {"K", k},
+          {"T", o.rounds},
+          {"python_policy", o.python_policy},
+          {"cpp_entropy_ms_per_round", cpp_us / 1e3},
+          {"python_ms_per_round", py_us / 1e3},
           {"python_constant_ms_per_round", constant_us / 1e3},
           {"python_minus_cpp_us_per_round", py_us - cpp_us},
-          {"crossing_us_per_round", constant_us}, {"n_reps", o.reps_d}};
+          {"crossing_us_per_round", constant_us},
+          {"n_reps", o.reps_d}};
 }
 
 // ---- S: over-smoothing of the paper network -------------------------------------------------
@@ -528,8 +559,10 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
     vparams[kv.substr(0, eq)] = YAML::Load(kv.substr(eq + 1));
   }
   const std::string cache = (std::filesystem::path(curio::cache_directory()) / "features").string();
-  const curio::BoundPlugin vb = plugins.bind(curio::PluginKind::visual_system, o.vision, vparams, cache);
-  const curio::BoundPlugin ob = plugins.bind(curio::PluginKind::oracle, "clevr", YAML::Load("{}"), cache);
+  const curio::BoundPlugin vb =
+      plugins.bind(curio::PluginKind::visual_system, o.vision, vparams, cache);
+  const curio::BoundPlugin ob =
+      plugins.bind(curio::PluginKind::oracle, "clevr", YAML::Load("{}"), cache);
   auto vision = vb.make_vision(1, *data.schema);
   auto oracle = ob.make_oracle(1);
   curio::call_plugin(vb.name(), "prepare", [&] { vision->prepare(data.view); });
@@ -541,9 +574,14 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
   curio::RolloutOptions ro;
   ro.dialog.rounds = o.rounds;
   curio::run_episode(env, images, agent, ro, 2018);
-  return {{"bench", "S"}, {"data", o.data}, {"vision", vb.name()},
-          {"images", images.size()}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},
-          {"cos_conv2", median(rec.c2)}, {"target_entropy", median(rec.ent)},
+  return {{"bench", "S"},
+          {"data", o.data},
+          {"vision", vb.name()},
+          {"images", images.size()},
+          {"cos_lstm", median(rec.h)},
+          {"cos_conv1", median(rec.c1)},
+          {"cos_conv2", median(rec.c2)},
+          {"target_entropy", median(rec.ent)},
           {"n_rounds", rec.h.size()}};
 }
 
@@ -597,8 +635,12 @@ json bench_s_on_stub(const Options& o, RecordingPolicy& rec, int k) {
     while (!dialog.done()) world.round(dialog, env_rng);
     dialog.end_episode();
   }
-  return {{"bench", "S"}, {"K", k}, {"cos_lstm", median(rec.h)}, {"cos_conv1", median(rec.c1)},
-          {"cos_conv2", median(rec.c2)}, {"target_entropy", median(rec.ent)},
+  return {{"bench", "S"},
+          {"K", k},
+          {"cos_lstm", median(rec.h)},
+          {"cos_conv1", median(rec.c1)},
+          {"cos_conv2", median(rec.c2)},
+          {"target_entropy", median(rec.ent)},
           {"n_rounds", rec.h.size()}};
 }
 
@@ -609,7 +651,8 @@ json bench_s(const Options& o, const Plugins& plugins, const std::string& checkp
              bool self_weight, int k) {
   const auto policy = paper_policy(plugins, checkpoint, self_weight);
   auto& net = dynamic_cast<curio::learned::PaperNet&>(policy->net());
-  const json head = {{"bench", "S"}, {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
+  const json head = {{"bench", "S"},
+                     {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
                      {"self_weight", self_weight}};
   json j;
   if (o.data.empty()) {
@@ -628,14 +671,20 @@ json env_line(const Options& o) {
   const curio::SourceState src = curio::source_state();
   double load = 0.0;
   getloadavg(&load, 1);
-  return {{"bench", "env"}, {"curio", CURIO_VERSION_STRING},
-          {"commit", src.known ? src.commit : "unknown"}, {"tree_clean", src.clean},
-          {"compiler", __VERSION__}, {"cxx_flags", CURIO_BENCH_CXX_FLAGS},
-          {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
-                        "." + std::to_string(EIGEN_MINOR_VERSION)},
-          {"eigen_simd", Eigen::SimdInstructionSetsInUse()}, {"cpu", curio::cpu_model()},
-          {"nproc", std::thread::hardware_concurrency()}, {"loadavg", load},
-          {"threads", o.threads}};
+  return {
+      {"bench", "env"},
+      {"curio", CURIO_VERSION_STRING},
+      {"commit", src.known ? src.commit : "unknown"},
+      {"tree_clean", src.clean},
+      {"compiler", __VERSION__},
+      {"cxx_flags", CURIO_BENCH_CXX_FLAGS},
+      {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                    "." + std::to_string(EIGEN_MINOR_VERSION)},
+      {"eigen_simd", Eigen::SimdInstructionSetsInUse()},
+      {"cpu", curio::cpu_model()},
+      {"nproc", std::thread::hardware_concurrency()},
+      {"loadavg", load},
+      {"threads", o.threads}};
 }
 
 /// The command line's options, into `o`.
@@ -659,7 +708,8 @@ void add_options(CLI::App& app, Options& o) {
       ->capture_default_str();
   app.add_option("--vision-param", o.vision_params, "S with --data: a vision parameter key=value");
   app.add_option("--S-images", o.s_images, "S with --data: images played (one episode)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--threads", o.threads,
                  "thread counts to report; curio's kernels run on one thread each (curio-run "
                  "and curio-train parallelise across folds and episodes), so only 1 is timed")
@@ -675,7 +725,8 @@ void add_options(CLI::App& app, Options& o) {
   app.add_option("--H", o.h, "hidden width for C")->check(CLI::Range(1, 100000));
   app.add_option("--steps", o.steps, "Adam steps per repetition of C")->check(CLI::PositiveNumber);
   app.add_option("--reps-C", o.reps_c, "timed repetitions of C")->check(CLI::PositiveNumber);
-  app.add_option("--rounds-D", o.rounds_d, "rounds per repetition of D")->check(CLI::PositiveNumber);
+  app.add_option("--rounds-D", o.rounds_d, "rounds per repetition of D")
+      ->check(CLI::PositiveNumber);
   app.add_option("--reps-D", o.reps_d, "timed repetitions of D")->check(CLI::PositiveNumber);
   app.add_option("--max-other", o.max_other,
                  "rerun a benchmark (after 10 s) while other processes used more cores than this");
@@ -686,7 +737,10 @@ void add_options(CLI::App& app, Options& o) {
 /// Every benchmark `o` names, one JSON line each, after the machine's line.
 void run_benches(const Options& o) {
   curio::setup_logging("warn");
-  const auto emit = [](const json& j) { std::printf("%s\n", j.dump().c_str()); std::fflush(stdout); };
+  const auto emit = [](const json& j) {
+    std::printf("%s\n", j.dump().c_str());
+    std::fflush(stdout);
+  };
   emit(env_line(o));
   const Plugins plugins;
   const auto wants = [&](const char* b) {
@@ -694,7 +748,8 @@ void run_benches(const Options& o) {
   };
   for (const int threads : o.threads) {
     if (threads != 1) {
-      emit({{"bench", "note"}, {"threads", threads},
+      emit({{"bench", "note"},
+            {"threads", threads},
             {"text", "not timed: curio's kernels are single-threaded"}});
       continue;
     }
@@ -738,7 +793,8 @@ int main(int argc, char** argv) {
         "curio-bench: times curio's compute-heavy workloads (A policy forward per round, B A2C "
         "update per round, C 50 Adam steps of the attribute heads, D Entropy bookkeeping) and "
         "prints one JSON object per line, in the PyTorch reference's field names "
-        "(docs/performance.md).", "curio-bench"};
+        "(docs/performance.md).",
+        "curio-bench"};
     app.footer("Example: curio-bench --bench A B --K 7 --quick");
     add_options(app, o);
     app.set_version_flag("--version", curio::version_line("curio-bench"));

@@ -3,13 +3,13 @@
 // `import-clevr` and `import-boxes` turn real data into curio datasets.
 #include <CLI/CLI.hpp>
 
-#include <curio/engine/config/tool.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <curio/core/schema_io.hpp>
+#include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/boxes_import.hpp>
 #include <curio/engine/data/clevr_import.hpp>
 #include <curio/engine/data/generate.hpp>
@@ -124,7 +124,8 @@ void add_generate_command(CLI::App& app, GenerateOptions* opt, CLI::App** cmd) {
                   "images to write directly into DIR (default: 900/300/600 into "
                   "DIR/train, DIR/val, DIR/test)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--seed", opt->seed, "random seed")->capture_default_str()
+  sub->add_option("--seed", opt->seed, "random seed")
+      ->capture_default_str()
       ->check(CLI::Validator([](std::string& v) { return curio::unsigned_problem(v); }, "UINT"));
   sub->add_option("--out", opt->out, "output directory DIR (new or empty)")->required();
   sub->add_flag("--force", opt->force, "replace DIR if it holds an earlier curio dataset");
@@ -162,7 +163,8 @@ void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CL
       "Turns CLEVR v1.0 scenes and renders into a curio dataset: DIR2/images (the renders) "
       "and DIR2/scenes.json with every object kept in order, plus boxes from each image's "
       "own camera (fitted to the objects' pixel_coords) and CLEVR's schema.");
-  c->add_option("--scenes", opt->scenes, "CLEVR scene file (e.g. CLEVR_val_scenes.json)")->required();
+  c->add_option("--scenes", opt->scenes, "CLEVR scene file (e.g. CLEVR_val_scenes.json)")
+      ->required();
   c->add_option("--images", opt->images, "directory of the renders it names")->required();
   c->add_option("--out", opt->out, "output dataset directory DIR2 (new or empty)")->required();
   c->add_flag("--force", opt->force, "replace DIR2 if it holds an earlier curio dataset");
@@ -171,8 +173,10 @@ void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CL
       "import-boxes",
       "Turns photos with object boxes and attribute labels (the paper's ARID format, "
       "docs/datasets.md) into a curio dataset.");
-  b->add_option("--labels", opt->labels, "JSON file: {\"images\": [{\"file\", \"objects\": "
-                                         "[{\"bbox\", \"labels\"}]}]}")->required();
+  b->add_option("--labels", opt->labels,
+                "JSON file: {\"images\": [{\"file\", \"objects\": "
+                "[{\"bbox\", \"labels\"}]}]}")
+      ->required();
   b->add_option("--images", opt->images, "directory the files are relative to")->required();
   b->add_option("--schema", opt->schema, "schema name or .yaml file")->capture_default_str();
   b->add_option("--out", opt->out, "output dataset directory (new or empty)")->required();
@@ -181,9 +185,12 @@ void add_import_commands(CLI::App& app, ImportOptions* opt, CLI::App** clevr, CL
 }
 
 int run_import_clevr(const ImportOptions& opt) {
-  const curio::ClevrImportSummary s = curio::import_clevr(opt.scenes, opt.images, opt.out, opt.force);
-  std::printf("imported %d scenes, %d objects into %s (camera fit: median rms %.2f px, worst "
-              "object %.2f px)\n", s.scenes, s.objects, opt.out.c_str(), s.median_rms_px, s.max_px);
+  const curio::ClevrImportSummary s =
+      curio::import_clevr(opt.scenes, opt.images, opt.out, opt.force);
+  std::printf(
+      "imported %d scenes, %d objects into %s (camera fit: median rms %.2f px, worst "
+      "object %.2f px)\n",
+      s.scenes, s.objects, opt.out.c_str(), s.median_rms_px, s.max_px);
   return 0;
 }
 
@@ -208,7 +215,8 @@ int main(int argc, char** argv) {
   CLI::App *clevr_cmd = nullptr, *boxes_cmd = nullptr;
   add_import_commands(app, &import, &clevr_cmd, &boxes_cmd);
   app.set_version_flag("--version", curio::version_line("curio-data"));
-  if (const int code = curio::parse_command_line(app, "curio-data", argc, argv); code >= 0) return code;
+  if (const int code = curio::parse_command_line(app, "curio-data", argc, argv); code >= 0)
+    return code;
   curio::setup_logging("info");  // progress on stderr; stdout keeps each command's result
   try {
     if (generate_cmd->parsed()) return run_generate(generate);

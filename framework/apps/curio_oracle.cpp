@@ -104,7 +104,8 @@ int main(int argc, char** argv) {
                  "attribute schema: a name (clevr, standard, ...) or a .yaml path")
       ->capture_default_str();
   app.set_version_flag("--version", curio::version_line("curio-oracle"));
-  if (const int code = curio::parse_command_line(app, "curio-oracle", argc, argv); code >= 0) return code;
+  if (const int code = curio::parse_command_line(app, "curio-oracle", argc, argv); code >= 0)
+    return code;
 
   try {
     const std::string lines = answer_lines(opt);

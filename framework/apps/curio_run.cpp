@@ -52,12 +52,24 @@ void list_plugins(bool verbose) {
   }
 }
 
+/// --shard I/N: every N-th fold starting at I.
+void set_shard(const std::string& shard, curio::RunOptions& options) {
+  int i = -1, n = -1;
+  char tail = 0;
+  if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
+    throw curio::Error("--shard '" + shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
+  options.shard_index = i;
+  options.shard_count = n;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"curio-run: runs a curio experiment (policies x datasets x folds) and writes "
-               "results/<experiment>/: per-fold CSVs, summary.json, tables and a manifest.\n"
-               "Example: curio-run experiments/table1.yaml --set protocol.folds=2", "curio-run"};
+  CLI::App app{
+      "curio-run: runs a curio experiment (policies x datasets x folds) and writes "
+      "results/<experiment>/: per-fold CSVs, summary.json, tables and a manifest.\n"
+      "Example: curio-run experiments/table1.yaml --set protocol.folds=2",
+      "curio-run"};
   std::string file;
   std::vector<std::string> sets;
   int threads = -1;
@@ -86,7 +98,8 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "debug, info, warn or error")
       ->check(CLI::IsMember({"debug", "info", "warn", "error"}));
   app.add_flag("--version", version, "print the version and exit");
-  if (const int code = curio::parse_command_line(app, "curio-run", argc, argv); code >= 0) return code;
+  if (const int code = curio::parse_command_line(app, "curio-run", argc, argv); code >= 0)
+    return code;
 
   // A run's plug-ins play in a child process watched by this one, which reports a plug-in
   // that ends the process where no hook can see it (_exit, SIGKILL): still before any thread.
@@ -96,7 +109,8 @@ int main(int argc, char** argv) {
     curio::setup_logging(quiet ? "warn" : log_level);
     if (version) {
       const char* mpi = curio::kBuiltWithMpi ? ", MPI" : "";
-      std::printf("curio-run %s (plug-in ABI %u%s)\n", CURIO_VERSION_STRING, CURIO_PLUGIN_ABI_VERSION, mpi);
+      std::printf("curio-run %s (plug-in ABI %u%s)\n", CURIO_VERSION_STRING,
+                  CURIO_PLUGIN_ABI_VERSION, mpi);
       return 0;
     }
     if (print_keys) {
@@ -114,18 +128,11 @@ int main(int argc, char** argv) {
     options.progress = !quiet;
     options.resume = resume;
     options.force = force;
-    if (!shard.empty()) {
-      int i = -1, n = -1;
-      char tail = 0;
-      if (std::sscanf(shard.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 0 || i >= n)
-        throw curio::Error("--shard '" + shard + "': expected I/N with 0 <= I < N (e.g. 0/4)");
-      options.shard_index = i;
-      options.shard_count = n;
-    }
+    if (!shard.empty()) set_shard(shard, options);
     const std::unique_ptr<curio::ProcessGroup> world = curio::launched_group(&argc, &argv);
     options.group = world.get();
-    const int failed = e.sweep.present ? curio::run_sweep(file, sets, options)
-                                       : curio::run_experiment(e, options);
+    const int failed =
+        e.sweep.present ? curio::run_sweep(file, sets, options) : curio::run_experiment(e, options);
     if (failed > 0) {
       std::fprintf(stderr, "curio-run: %d fold(s) failed; see the .error files under %s/%s\n",
                    failed, e.output_dir.c_str(), e.name.c_str());

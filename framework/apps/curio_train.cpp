@@ -12,12 +12,14 @@
 #include "mpi/mpi_group.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"curio-train: trains the policy named by the experiment's `policy_training:` section over "
-               "episodes of images (visual system reset each episode, A2C update after each), "
-               "validates it, and writes the best checkpoint. The training state is saved "
-               "after every batch; --resume continues a killed run exactly. Under mpirun the "
-               "episodes of each batch (policy_training.batch_episodes) are spread over the ranks.\n"
-               "Example: curio-train experiments/train_learned.yaml --set policy_training.episodes=20", "curio-train"};
+  CLI::App app{
+      "curio-train: trains the policy named by the experiment's `policy_training:` section over "
+      "episodes of images (visual system reset each episode, A2C update after each), "
+      "validates it, and writes the best checkpoint. The training state is saved "
+      "after every batch; --resume continues a killed run exactly. Under mpirun the "
+      "episodes of each batch (policy_training.batch_episodes) are spread over the ranks.\n"
+      "Example: curio-train experiments/train_learned.yaml --set policy_training.episodes=20",
+      "curio-train"};
   std::string file;
   std::vector<std::string> sets;
   bool resume = false, force = false, allow_dirty = false, quiet = false;
@@ -38,9 +40,12 @@ int main(int argc, char** argv) {
                  "threads of this process (0: one per core; default: the file's): a batch's "
                  "episodes, and validation beside them; the checkpoint does not depend on it");
   app.add_flag("--quiet", quiet, "no progress lines");
-  app.add_option("--stop-after", stop_after, "stop, as if killed, once N episodes of this call are done (whole batches; to test --resume)");
+  app.add_option("--stop-after", stop_after,
+                 "stop, as if killed, once N episodes of this call are done (whole batches; to "
+                 "test --resume)");
   app.set_version_flag("--version", curio::version_line("curio-train"));
-  if (const int code = curio::parse_command_line(app, "curio-train", argc, argv); code >= 0) return code;
+  if (const int code = curio::parse_command_line(app, "curio-train", argc, argv); code >= 0)
+    return code;
   std::string command;
   for (int i = 0; i < argc; ++i) command += (i ? " " : "") + std::string(argv[i]);
   curio::exit_on_interrupt("curio-train");
@@ -58,8 +63,8 @@ int main(int argc, char** argv) {
     const std::unique_ptr<curio::ProcessGroup> world = curio::launched_group(&argc, &argv);
     options.group = world.get();
     const bool report = !world || world->rank() == 0;
-    const curio::TrainSummary s = e.sweep.present ? curio::train_sweep(file, sets, options)
-                                                  : curio::train_policy(e, options);
+    const curio::TrainSummary s =
+        e.sweep.present ? curio::train_sweep(file, sets, options) : curio::train_policy(e, options);
     if (report)
       std::printf("episodes %d, best episode %d, best validation recall %.4f\n", s.episodes_done,
                   s.best_episode, s.best_validation);

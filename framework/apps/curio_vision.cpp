@@ -10,17 +10,17 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/dataset.hpp>
+#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/plugin_loader.hpp>
-#include <curio/engine/files/file_util.hpp>
 #include <curio/engine/run/evaluation.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/number_text.hpp>
@@ -169,8 +169,8 @@ void print_probe_lines(const curio::AttributeSchema& schema, const Accuracy& on_
     const double train_accuracy = m > 0 ? static_cast<double>(on_train.correct[a]) / m : 0.0;
     const std::string line = "{\"concept\": " + nlohmann::json(schema.concepts[a].name).dump() +
                              ", \"accuracy\": " + curio::format_fixed(accuracy, 4) +
-                             ", \"n\": " + std::to_string(n) + ", \"train_accuracy\": " +
-                             curio::format_fixed(train_accuracy, 4) +
+                             ", \"n\": " + std::to_string(n) +
+                             ", \"train_accuracy\": " + curio::format_fixed(train_accuracy, 4) +
                              ", \"train_n\": " + std::to_string(m) + "}";
     std::cout << line << "\n";
   }
@@ -299,7 +299,6 @@ int run_crops(const CropsOptions& opt) {
   return 0;
 }
 
-
 // The subcommands' options, each bound to the struct its run_* reads.
 CLI::App* add_probe_command(CLI::App& app, ProbeOptions& probe) {
   CLI::App* probe_cmd = app.add_subcommand(
@@ -349,7 +348,8 @@ CLI::App* add_features_command(CLI::App& app, FeaturesOptions& features) {
   features_cmd->add_option("--schema", features.schema, "attribute schema name or .yaml file");
   features_cmd->add_option("--cache-dir", features.cache_dir, "feature cache directory");
   features_cmd->add_flag("--no-cache", features.no_cache, "compute, neither read nor write");
-  features_cmd->add_option("--param", features.params, "a plug-in parameter, key=value (repeatable)");
+  features_cmd->add_option("--param", features.params,
+                           "a plug-in parameter, key=value (repeatable)");
   features_cmd->add_option("--threads", features.threads, "extraction threads (0: all cores)")
       ->capture_default_str();
   features_cmd->add_option("--log-level", features.log_level, "debug, info, warn or error")
@@ -383,7 +383,8 @@ int main(int argc, char** argv) {
 
   app.set_version_flag("--version", curio::version_line("curio-vision"));
 
-  if (const int code = curio::parse_command_line(app, "curio-vision", argc, argv); code >= 0) return code;
+  if (const int code = curio::parse_command_line(app, "curio-vision", argc, argv); code >= 0)
+    return code;
   return curio::run_tool("curio-vision", [&] {
     if (crops_cmd->parsed()) return run_crops(crops);
     if (probe_cmd->parsed()) {

@@ -57,7 +57,8 @@ class Env {
         registry_(curio::PluginRegistry::default_directories()) {
     const curio::Experiment& e = experiment_;
     if (e.vision_pretraining.present)
-      throw curio::ConfigError(file + ": curio.Env does not support vision_pretraining: (Ours-Partial)");
+      throw curio::ConfigError(file +
+                               ": curio.Env does not support vision_pretraining: (Ours-Partial)");
     if (dataset.empty()) {
       if (e.evaluate.empty()) throw curio::ConfigError(file + ": evaluate: names no dataset");
       dataset = e.evaluate.front();
@@ -66,8 +67,8 @@ class Env {
       throw curio::ConfigError("replicate " + std::to_string(replicate) + ": the experiment has " +
                                std::to_string(e.seeds.size()) + " seed(s)");
     const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
-    vision_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::visual_system, e.vision,
-                                                   "vision", e.base_dir, cache);
+    vision_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::visual_system,
+                                                   e.vision, "vision", e.base_dir, cache);
     oracle_ = std::make_unique<curio::BoundPlugin>(registry_, curio::PluginKind::oracle, e.oracle,
                                                    "oracle", e.base_dir, cache);
     data_ = curio::materialize_dataset(e.dataset(dataset), false);
@@ -101,7 +102,8 @@ class Env {
     finals_.clear();
     {
       py::gil_scoped_release release;
-      dialog_ = std::make_unique<curio::EpisodeDialog>(*data_.schema, agent_, options_, num_images(), s);
+      dialog_ =
+          std::make_unique<curio::EpisodeDialog>(*data_.schema, agent_, options_, num_images(), s);
       advance();
     }
     return py::make_tuple(observation(), round_info());
@@ -257,11 +259,12 @@ class Env {
   curio::PluginPtr<curio::Oracle> oracle_instance_;
   curio::Agent agent_;
   curio::Environment env_;
-  std::unique_ptr<curio::EpisodeDialog> dialog_;  ///< null before reset and once the episode is over
+  std::unique_ptr<curio::EpisodeDialog>
+      dialog_;      ///< null before reset and once the episode is over
   int image_ = -1;  ///< the image of the episode being played
   double recall_ = 0.0, total_reward_ = 0.0;
   std::vector<double> finals_;  ///< S_T of each image ended
-  std::mutex busy_;  ///< held by the thread inside step(), reset() or close()
+  std::mutex busy_;             ///< held by the thread inside step(), reset() or close()
 };
 
 // ---- experiments ---------------------------------------------------------------------------
@@ -302,7 +305,8 @@ int run(const std::string& file, const std::vector<std::string>& overrides, int 
   options.resume = resume;
   options.stop = &g_stop_run;
   g_stop_run = false;
-  struct sigaction mine {}, previous {};
+  struct sigaction mine {
+  }, previous{};
   mine.sa_handler = stop_run_on_sigint;
   sigemptyset(&mine.sa_mask);
   ::sigaction(SIGINT, &mine, &previous);
@@ -327,7 +331,9 @@ int run(const std::string& file, const std::vector<std::string>& overrides, int 
 void default_plugin_path() {
   if (const char* p = std::getenv("CURIO_PLUGIN_PATH"); p && *p) return;
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&default_plugin_path), &info) == 0 || info.dli_fname == nullptr) return;
+  if (dladdr(reinterpret_cast<void*>(&default_plugin_path), &info) == 0 ||
+      info.dli_fname == nullptr)
+    return;
   // <build>/python/curio, or <prefix>/lib/python3.X/dist-packages/curio when installed.
   const fs::path here = fs::path(info.dli_fname).parent_path();
   for (const fs::path& d : {here / ".." / ".." / "plugins", here / "plugins",
@@ -352,20 +358,26 @@ PYBIND11_MODULE(_curio, m) {
     }
   });
   m.attr("__version__") = CURIO_VERSION_STRING;
-  m.def("load_experiment", [](const std::string& file, const std::vector<std::string>& overrides) {
-    return describe(curio::load_experiment(file, overrides));
-  }, py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
-     "the experiment after extends and --set style overrides (key=value), as a dict");
+  m.def(
+      "load_experiment",
+      [](const std::string& file, const std::vector<std::string>& overrides) {
+        return describe(curio::load_experiment(file, overrides));
+      },
+      py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
+      "the experiment after extends and --set style overrides (key=value), as a dict");
   m.def("run_experiment", &run, py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
         py::arg("threads") = -1, py::arg("progress") = true, py::arg("force") = false,
         py::arg("resume") = false, "what curio-run does; returns the number of failed folds");
 
   // The results layout, from the one module every C++ writer and reader uses, so that the
   // Python reader cannot drift from it (curio/engine/results/layout.hpp).
-  m.def("_unit_directory", [](const std::string& results, const std::string& label,
-                              const std::string& dataset, const std::string& replicate) {
-    return curio::unit_directory(results, label, dataset, replicate).string();
-  }, py::arg("results"), py::arg("label"), py::arg("dataset"), py::arg("replicate") = "");
+  m.def(
+      "_unit_directory",
+      [](const std::string& results, const std::string& label, const std::string& dataset,
+         const std::string& replicate) {
+        return curio::unit_directory(results, label, dataset, replicate).string();
+      },
+      py::arg("results"), py::arg("label"), py::arg("dataset"), py::arg("replicate") = "");
   m.def("_label_directory", &curio::label_directory, py::arg("label"));
   m.def("_fold_file_name", &curio::fold_file_name, py::arg("fold"));
   m.def("_fold_error_name", &curio::fold_error_name, py::arg("fold"));
@@ -374,9 +386,11 @@ PYBIND11_MODULE(_curio, m) {
       .def(py::init<const std::string&, const std::vector<std::string>&, std::string, int, int>(),
            py::arg("file"), py::arg("overrides") = std::vector<std::string>{},
            py::arg("dataset") = "", py::arg("fold") = 0, py::arg("replicate") = 0)
-      .def("reset", [](Env& env, std::optional<uint64_t> seed, const py::object&) { return env.reset(seed); },
-           py::arg("seed") = py::none(), py::arg("options") = py::none(),
-           "starts the episode: (observation, info); seed defaults to curio-run's fold seed")
+      .def(
+          "reset",
+          [](Env& env, std::optional<uint64_t> seed, const py::object&) { return env.reset(seed); },
+          py::arg("seed") = py::none(), py::arg("options") = py::none(),
+          "starts the episode: (observation, info); seed defaults to curio-run's fold seed")
       .def("step", &Env::step, py::arg("action"),
            "(target, concept[, reference]) -> (observation, reward, terminated, truncated, info)")
       .def("close", &Env::close)

@@ -18,9 +18,8 @@ TEST(CliVersion, EveryToolPrintsItsNameAndVersion) {
     const auto r = curio::testing::run_command(
         std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " --version", dir.path());
     EXPECT_EQ(r.exit_code, 0) << tool << ": " << r.all();
-    const std::string want =
-        std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
-        std::to_string(CURIO_PLUGIN_ABI_VERSION);
+    const std::string want = std::string(tool) + " " + CURIO_VERSION_STRING + " (plug-in ABI " +
+                             std::to_string(CURIO_PLUGIN_ABI_VERSION);
     EXPECT_EQ(r.out.rfind(want, 0), 0u) << tool << " printed: " << r.all();
     // Usage names the tool, not the path it was started from.
     const auto help = curio::testing::run_command(

@@ -27,7 +27,6 @@
 
 namespace {
 namespace fs = std::filesystem;
-using nlohmann::json;
 using curio::testing::AskProcess;
 using curio::testing::http;
 using curio::testing::Http;
@@ -35,14 +34,15 @@ using curio::testing::kJson;
 using curio::testing::read_text;
 using curio::testing::run_command;
 using curio::testing::shell_quote;
+using nlohmann::json;
 
 const std::string kBin = CURIO_TEST_BIN_DIR;
 const std::string kAsk = curio::testing::ask_binary();
 
 bool ask_built() { return fs::exists(kAsk); }
-#define REQUIRE_CURIO_ASK()                                                                   \
-  if (!ask_built())                                                                           \
-  GTEST_SKIP() << "curio-ask was not built: cpp-httplib was not found when CMake ran "         \
+#define REQUIRE_CURIO_ASK()                                                            \
+  if (!ask_built())                                                                    \
+  GTEST_SKIP() << "curio-ask was not built: cpp-httplib was not found when CMake ran " \
                   "(apt-get install libcpp-httplib-dev, or scripts/setup.sh, then re-run cmake)"
 
 // ---- the person ------------------------------------------------------------------------------
@@ -83,25 +83,28 @@ class CurioAskTest : public ::testing::Test {
   void SetUp() override {
     ::setenv("CURIO_CACHE_DIR", (dir() / "cache").c_str(), 1);
     const std::string real = CURIO_TEST_DATA_DIR "/clevr-real";
-    const auto r = run_command(kBin + "/curio-data import-clevr --scenes " + shell_quote(real + "/scenes.json") +
-                                   " --images " + shell_quote(real + "/images") + " --out " +
-                                   shell_quote(data().string()),
-                               dir() / "import");
+    const auto r = run_command(
+        kBin + "/curio-data import-clevr --scenes " + shell_quote(real + "/scenes.json") +
+            " --images " + shell_quote(real + "/images") + " --out " + shell_quote(data().string()),
+        dir() / "import");
     ASSERT_EQ(r.exit_code, 0) << r.all();
-    truth_ = curio::read_scene_file((data() / "scenes.json").string(), curio::load_schema("clevr")).scenes;
+    truth_ = curio::read_scene_file((data() / "scenes.json").string(), curio::load_schema("clevr"))
+                 .scenes;
     ASSERT_EQ(truth_.size(), 30u);
   }
   const fs::path& dir() const { return scratch_.path(); }
   fs::path data() const { return dir() / "clevr"; }
   std::vector<std::string> base_args(const fs::path& session) const {
-    return {"--data", data().string(), "--schema", "clevr", "--session", session.string(), "--port", "0"};
+    return {"--data",    data().string(),  "--schema", "clevr",
+            "--session", session.string(), "--port",   "0"};
   }
   /// Answers the pending question truthfully; returns the new state.
   json answer_truthfully(int port, const json& state) {
-    const std::string reply =
-        truthful_reply(program_of(state["question"]["program"]), truth_[state["image_index"].get<int>()]);
-    const Http r = http(port, "POST", "/api/answer",
-                        json{{"question_id", state["question"]["id"]}, {"answer", reply}}.dump(), kJson);
+    const std::string reply = truthful_reply(program_of(state["question"]["program"]),
+                                             truth_[state["image_index"].get<int>()]);
+    const Http r =
+        http(port, "POST", "/api/answer",
+             json{{"question_id", state["question"]["id"]}, {"answer", reply}}.dump(), kJson);
     EXPECT_EQ(r.status, 200) << r.body;
     return r.parsed();
   }
@@ -123,9 +126,12 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
     return s;
   };
   const std::string cache = (dir() / "cache").string();
-  const curio::BoundPlugin policy(registry, curio::PluginKind::policy, slot("entropy"), "policy", ".", cache);
-  const curio::BoundPlugin vision(registry, curio::PluginKind::visual_system, slot("clevr_features"), "vision", ".", cache);
-  const curio::BoundPlugin oracle(registry, curio::PluginKind::oracle, slot("clevr"), "oracle", ".", cache);
+  const curio::BoundPlugin policy(registry, curio::PluginKind::policy, slot("entropy"), "policy",
+                                  ".", cache);
+  const curio::BoundPlugin vision(registry, curio::PluginKind::visual_system,
+                                  slot("clevr_features"), "vision", ".", cache);
+  const curio::BoundPlugin oracle(registry, curio::PluginKind::oracle, slot("clevr"), "oracle", ".",
+                                  cache);
   const uint64_t seed = 11;
   const int rounds = 12;
 
@@ -156,7 +162,8 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
     const int image = s.position();
     ASSERT_LT(row, log.rounds.size());
     EXPECT_EQ(log.rounds[row].round, 0);
-    EXPECT_DOUBLE_EQ(log.rounds[row].recall, s.memory().recall(d.scenes[image])) << "image " << image;
+    EXPECT_DOUBLE_EQ(log.rounds[row].recall, s.memory().recall(d.scenes[image]))
+        << "image " << image;
     ++row;
     while (const curio::Question* q = s.question()) {
       const curio::RoundRecord& r = log.rounds[row++];
@@ -168,7 +175,9 @@ TEST_F(CurioAskTest, SessionWithATruthfulPersonIsRunEpisode) {
       EXPECT_DOUBLE_EQ(r.recall, s.memory().recall(d.scenes[image]));
       ++played;
     }
-    for (; row < log.rounds.size() && log.rounds[row].image == s.position() && log.rounds[row].round > 0; ++row)
+    for (; row < log.rounds.size() && log.rounds[row].image == s.position() &&
+           log.rounds[row].round > 0;
+         ++row)
       EXPECT_FALSE(log.rounds[row].played) << "run_episode asked more on image " << image;
     s.next_image();
   }
@@ -181,7 +190,8 @@ TEST(CurioAskReader, LabelsAreOptionalOnlyWhenAsked) {
   const auto schema = curio::load_schema("clevr");
   const std::string file = R"({"scenes": [{"image_filename": "a.png", "image_index": 0,
       "objects": [{"bbox": [0, 0, 10, 10], "color": "red"}, {"bbox": [20, 0, 30, 10]}]}]})";
-  const auto scenes = curio::parse_scene_json(file, "s.json", schema, curio::LabelPolicy::optional).scenes;
+  const auto scenes =
+      curio::parse_scene_json(file, "s.json", schema, curio::LabelPolicy::optional).scenes;
   ASSERT_EQ(scenes.size(), 1u);
   EXPECT_EQ(scenes[0].objects[0].states, (std::vector<int>{-1, 1, -1, -1}));
   EXPECT_EQ(scenes[0].objects[1].states, (std::vector<int>{-1, -1, -1, -1}));
@@ -204,8 +214,9 @@ TEST_F(CurioAskTest, HelpAndRefusedHost) {
                                     shell_quote((dir() / "s.json").string()),
                                 dir() / "host");
   EXPECT_EQ(open.exit_code, 1);
-  EXPECT_EQ(open.err, "curio-ask: --host 0.0.0.0 lets other machines in: pass --token T as well "
-                      "(every request must then carry it)\n");
+  EXPECT_EQ(open.err,
+            "curio-ask: --host 0.0.0.0 lets other machines in: pass --token T as well "
+            "(every request must then carry it)\n");
   EXPECT_FALSE(fs::exists(dir() / "s.json"));
 }
 
@@ -306,7 +317,8 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   for (int i = 20; i < 30; ++i) late += first_recall[i] / 10;
   for (int i = 0; i < 30; ++i) answered += final_recall[i] / 30;
   EXPECT_LT(early, 0.05);
-  EXPECT_GT(late, early + 0.2) << "recall after f_v: first ten images " << early << ", last ten " << late;
+  EXPECT_GT(late, early + 0.2) << "recall after f_v: first ten images " << early << ", last ten "
+                               << late;
   EXPECT_GT(answered, 0.5);
   EXPECT_GT(trainings, 10);
   EXPECT_GT(changed, 0);
@@ -321,13 +333,15 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   EXPECT_EQ(end["files"], (json{session.string(), labels.string()}));
   ASSERT_EQ(end["commands"].size(), 2u);
   const std::string make_dataset = end["commands"][0];
-  EXPECT_EQ(make_dataset.rfind("curio-data import-boxes --labels " + labels.string(), 0), 0u) << make_dataset;
+  EXPECT_EQ(make_dataset.rfind("curio-data import-boxes --labels " + labels.string(), 0), 0u)
+      << make_dataset;
   EXPECT_EQ(end["commands"][1].get<std::string>().rfind("curio-run ", 0), 0u);
   EXPECT_NE(end["stop"].get<std::string>().find("Ctrl-C"), std::string::npos);
   const auto made = run_command(kBin + "/" + make_dataset, dir() / "end-command");
   EXPECT_EQ(made.exit_code, 0) << made.all();
   EXPECT_TRUE(fs::exists(dir() / "session-dataset" / "scenes.json"));
-  EXPECT_NE(server->output().find("every image is done. Written: " + session.string()), std::string::npos)
+  EXPECT_NE(server->output().find("every image is done. Written: " + session.string()),
+            std::string::npos)
       << server->output();
   const json exported = json::parse(read_text(labels));
   json so_far = http(port, "GET", "/api/labels").parsed();
@@ -337,8 +351,9 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   int objects = 0, right = 0, total = 0;
   for (const auto& im : exported["images"]) {
     const std::string file = im["file"];
-    const auto scene = std::find_if(truth_.begin(), truth_.end(),
-                                    [&](const curio::Scene& s) { return s.image_filename == file; });
+    const auto scene = std::find_if(truth_.begin(), truth_.end(), [&](const curio::Scene& s) {
+      return s.image_filename == file;
+    });
     ASSERT_NE(scene, truth_.end()) << file;
     for (const auto& o : im["objects"]) {
       ++objects;
@@ -355,15 +370,18 @@ TEST_F(CurioAskTest, WebDialogResumesLearnsAndExportsLabels) {
   // policy no longer asks about it (13 objects with --seed 0).
   EXPECT_GE(objects, 10);
   EXPECT_GT(right, 0.9 * total) << right << " of " << total;
-  const auto import = run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
-                                      " --images " + shell_quote((data() / "images").string()) +
-                                      " --schema clevr --out " + shell_quote((dir() / "relabelled").string()),
-                                  dir() / "reimport");
+  const auto import =
+      run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
+                      " --images " + shell_quote((data() / "images").string()) +
+                      " --schema clevr --out " + shell_quote((dir() / "relabelled").string()),
+                  dir() / "reimport");
   ASSERT_EQ(import.exit_code, 0) << import.all();
   EXPECT_NE(import.out.find(std::to_string(objects) + " objects"), std::string::npos) << import.out;
   // Done is done: nothing more to answer.
   EXPECT_EQ(http(port, "POST", "/api/next", R"({"image": 30})", kJson).status, 409);
-  EXPECT_EQ(http(port, "POST", "/api/answer", R"({"question_id": 0, "answer": "red"})", kJson).status, 409);
+  EXPECT_EQ(
+      http(port, "POST", "/api/answer", R"({"question_id": 0, "answer": "red"})", kJson).status,
+      409);
 }
 
 TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
@@ -392,7 +410,11 @@ TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
       {"POST", "/api/answer", R"({"question_id": "0", "answer": "red"})", kJson, 400},
       {"POST", "/api/answer", R"({"question_id": -1, "answer": "red"})", kJson, 400},
       {"POST", "/api/answer", R"({"question_id": 0.5, "answer": "red"})", kJson, 400},
-      {"POST", "/api/answer", R"({"question_id": 0, "answer": "red"})", {"Content-Type: text/plain"}, 415},
+      {"POST",
+       "/api/answer",
+       R"({"question_id": 0, "answer": "red"})",
+       {"Content-Type: text/plain"},
+       415},
       {"POST", "/api/next", "{}", kJson, 400},
       {"POST", "/api/next", R"({"image": "0"})", kJson, 400},
       {"POST", "/api/answer", std::string(100000, 'x'), kJson, 413},
@@ -414,13 +436,18 @@ TEST_F(CurioAskTest, BadRequestsGet4xxAndChangeNothing) {
 
   // A reply when no question waits: spend the budget on refusals, then answer once more.
   const fs::path short_session = dir() / "short.json";
-  AskProcess one(std::vector<std::string>{"--data", data().string(), "--schema", "clevr", "--session",
-                                          short_session.string(), "--port", "0", "--rounds", "1"},
-                 dir(), "short");
+  AskProcess one(
+      std::vector<std::string>{"--data", data().string(), "--schema", "clevr", "--session",
+                               short_session.string(), "--port", "0", "--rounds", "1"},
+      dir(), "short");
   ASSERT_TRUE(one.ready()) << one.output();
-  EXPECT_EQ(http(one.port(), "POST", "/api/answer", R"({"question_id": 0, "answer": "invalid_question"})", kJson).status, 200);
+  EXPECT_EQ(http(one.port(), "POST", "/api/answer",
+                 R"({"question_id": 0, "answer": "invalid_question"})", kJson)
+                .status,
+            200);
   const std::string after_one = read_text(short_session);
-  const Http late = http(one.port(), "POST", "/api/answer", R"({"question_id": 1, "answer": "invalid_question"})", kJson);
+  const Http late = http(one.port(), "POST", "/api/answer",
+                         R"({"question_id": 1, "answer": "invalid_question"})", kJson);
   EXPECT_EQ(late.status, 409) << late.body;
   EXPECT_EQ(read_text(short_session), after_one);
 }
@@ -443,7 +470,9 @@ TEST_F(CurioAskTest, TokenIsRequiredOnEveryRequest) {
   EXPECT_EQ(http(port, "GET", "/image/" + truth_[0].image_filename, "", {}, ip).status, 401);
   EXPECT_EQ(http(port, "GET", "/api/state", "", {"Authorization: Bearer s3cret"}, ip).status, 200);
   EXPECT_EQ(http(port, "GET", "/api/state?token=s3cret", "", {}, ip).status, 200);
-  EXPECT_EQ(http(port, "GET", "/image/" + truth_[0].image_filename + "?token=s3cret", "", {}, ip).status, 200);
+  EXPECT_EQ(
+      http(port, "GET", "/image/" + truth_[0].image_filename + "?token=s3cret", "", {}, ip).status,
+      200);
   const json s = json::parse(read_text(dir() / "session.json"));
   EXPECT_EQ(s["answers"].size(), 0u);  // the refused POST /api/next changed nothing
 }
@@ -456,7 +485,8 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
     ASSERT_TRUE(server.ready()) << server.output();
     AskProcess second(base_args(session), dir(), "second");
     EXPECT_FALSE(second.ready());
-    EXPECT_NE(second.output().find("is in use by another curio-ask"), std::string::npos) << second.output();
+    EXPECT_NE(second.output().find("is in use by another curio-ask"), std::string::npos)
+        << second.output();
     const json state = http(server.port(), "GET", "/api/state").parsed();
     answer_truthfully(server.port(), state);
     EXPECT_TRUE(fs::exists(dir() / "session.json.lock"));
@@ -468,7 +498,8 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
   AskProcess refused(other, dir(), "refused");
   EXPECT_FALSE(refused.ready());
   // The default policy is Ours: learned with the shipped checkpoint.
-  EXPECT_NE(refused.output().find("was made with --policy learned"), std::string::npos) << refused.output();
+  EXPECT_NE(refused.output().find("was made with --policy learned"), std::string::npos)
+      << refused.output();
   // A session file that does not replay (edited) is refused, never half-used.
   json edited = json::parse(read_text(session));
   edited["answers"][0]["question"] = "What color is the moon?";
@@ -482,24 +513,30 @@ TEST_F(CurioAskTest, OneProcessPerSessionAndResumeMustMatch) {
 TEST_F(CurioAskTest, TtyThroughAPipeSharesTheSessionFile) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "tty.json";
-  const std::string cmd = "printf '1\\n99\\nb\\nl\\nl 0 color red\\nl 0 colour red\\n2\\nn\\n' | " + shell_quote(kAsk) + " --tty --data " +
-                          shell_quote(data().string()) + " --schema clevr --session " +
-                          shell_quote(session.string());
+  const std::string cmd = "printf '1\\n99\\nb\\nl\\nl 0 color red\\nl 0 colour red\\n2\\nn\\n' | " +
+                          shell_quote(kAsk) + " --tty --data " + shell_quote(data().string()) +
+                          " --schema clevr --session " + shell_quote(session.string());
   const auto r = run_command(cmd, dir() / "tty");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.out.find("image 1 of 30: " + truth_[0].image_filename), std::string::npos) << r.out;
   // The image's path, and what may be typed.
-  EXPECT_NE(r.out.find("  file: " + (data() / "images" / truth_[0].image_filename).string()), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  file: " + (data() / "images" / truth_[0].image_filename).string()),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("(type 1-"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find(" or a reply's name, or n, u, b, l, q; then Enter)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" or a reply's name, or n, u, b, l, q; then Enter)"), std::string::npos)
+      << r.out;
   // l) a label of the person's own (issue 29): how to type one, one taken, one refused.
-  EXPECT_NE(r.out.find("to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 size small)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 size small)"),
+            std::string::npos)
+      << r.out;
   EXPECT_NE(r.out.find("  -> labelled: the color of object 0 is red"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("'colour' is not a concept of schema 'clevr'"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q1: What"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Q2: What"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("'99' is not a reply"), std::string::npos) << r.out;  // numbers out of range are words
-  EXPECT_NE(r.out.find("  object 0:"), std::string::npos) << r.out;         // b) beliefs
+  EXPECT_NE(r.out.find("'99' is not a reply"), std::string::npos)
+      << r.out;  // numbers out of range are words
+  EXPECT_NE(r.out.find("  object 0:"), std::string::npos) << r.out;  // b) beliefs
   EXPECT_NE(r.out.find("image 2 of 30: " + truth_[1].image_filename), std::string::npos) << r.out;
   const json saved = json::parse(read_text(session));
   ASSERT_EQ(saved["answers"].size(), 3u);
@@ -520,10 +557,11 @@ TEST_F(CurioAskTest, PolicyByPath) {
   REQUIRE_CURIO_ASK();
   const std::string so = CURIO_TEST_PLUGIN_DIR "/libcurio_policy_random.so";
   const fs::path session = dir() / "random.json";
-  const auto r = run_command("printf '1\\nq\\n' | " + shell_quote(kAsk) + " --tty --data " +
-                                 shell_quote(data().string()) + " --schema clevr --vision blind --policy " +
-                                 shell_quote(so) + " --session " + shell_quote(session.string()),
-                             dir() / "tty");
+  const auto r =
+      run_command("printf '1\\nq\\n' | " + shell_quote(kAsk) + " --tty --data " +
+                      shell_quote(data().string()) + " --schema clevr --vision blind --policy " +
+                      shell_quote(so) + " --session " + shell_quote(session.string()),
+                  dir() / "tty");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.err.find("policy random, vision blind"), std::string::npos) << r.err;
   const json saved = json::parse(read_text(session));
@@ -542,8 +580,10 @@ TEST_F(CurioAskTest, UnlabelledPhotosBecomeADataset) {
     const curio::Scene& s = truth_[i];
     fs::copy_file(data() / "images" / s.image_filename, photos / "images" / s.image_filename);
     json objects = json::array();
-    for (const auto& o : s.objects) objects.push_back({{"bbox", {o.box.x1, o.box.y1, o.box.x2, o.box.y2}}});
-    scenes.push_back({{"image_filename", s.image_filename}, {"image_index", i}, {"objects", objects}});
+    for (const auto& o : s.objects)
+      objects.push_back({{"bbox", {o.box.x1, o.box.y1, o.box.x2, o.box.y2}}});
+    scenes.push_back(
+        {{"image_filename", s.image_filename}, {"image_index", i}, {"objects", objects}});
   }
   std::ofstream(photos / "scenes.json") << json{{"scenes", scenes}}.dump();
   const fs::path session = dir() / "photos.json", labels = dir() / "photo-labels.json";
@@ -554,10 +594,11 @@ TEST_F(CurioAskTest, UnlabelledPhotosBecomeADataset) {
   for (int i = 0; i < 2; ++i) input += std::string(40, '1') + "n";
   std::string lines;
   for (char c : input) lines += std::string(1, c) + "\\n";
-  const auto r = run_command("printf '" + lines + "' | " + shell_quote(kAsk) + " --tty --data " +
-                                 shell_quote(photos.string()) + " --schema clevr --vision blind --rounds 40 --session " +
-                                 shell_quote(session.string()) + " --export-labels " + shell_quote(labels.string()),
-                             dir() / "tty");
+  const auto r = run_command(
+      "printf '" + lines + "' | " + shell_quote(kAsk) + " --tty --data " +
+          shell_quote(photos.string()) + " --schema clevr --vision blind --rounds 40 --session " +
+          shell_quote(session.string()) + " --export-labels " + shell_quote(labels.string()),
+      dir() / "tty");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   EXPECT_NE(r.out.find("All 2 images are done"), std::string::npos) << r.out;
   const json saved = json::parse(read_text(session));
@@ -569,19 +610,23 @@ TEST_F(CurioAskTest, UnlabelledPhotosBecomeADataset) {
   for (int i = 0; i < 2; ++i) {
     EXPECT_EQ(exported["images"][i]["objects"].size(), truth_[i].objects.size());
     for (const auto& o : exported["images"][i]["objects"])
-      EXPECT_EQ(o["labels"], (json{{"size", "small"}, {"color", "gray"}, {"material", "rubber"}, {"shape", "cube"}}));
+      EXPECT_EQ(
+          o["labels"],
+          (json{{"size", "small"}, {"color", "gray"}, {"material", "rubber"}, {"shape", "cube"}}));
   }
-  const auto import = run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
-                                      " --images " + shell_quote((photos / "images").string()) +
-                                      " --schema clevr --out " + shell_quote((dir() / "labelled").string()),
-                                  dir() / "import-labels");
+  const auto import =
+      run_command(kBin + "/curio-data import-boxes --labels " + shell_quote(labels.string()) +
+                      " --images " + shell_quote((photos / "images").string()) +
+                      " --schema clevr --out " + shell_quote((dir() / "labelled").string()),
+                  dir() / "import-labels");
   EXPECT_EQ(import.exit_code, 0) << import.all();
 }
 
 // ---- any policy, with its parameters --------------------------------------------------------
 
 /// curio-ask in a terminal with `args`, one reply and quit; its result.
-curio::testing::ToolResult ask_once(const fs::path& scratch, const std::string& args, const std::string& name) {
+curio::testing::ToolResult ask_once(const fs::path& scratch, const std::string& args,
+                                    const std::string& name) {
   return run_command("printf '1\\nq\\n' | " + shell_quote(kAsk) + " --tty " + args, scratch / name);
 }
 
@@ -589,10 +634,12 @@ curio::testing::ToolResult ask_once(const fs::path& scratch, const std::string& 
 TEST_F(CurioAskTest, LearnedPolicyUsesTheShippedCheckpoint) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "ours.json";
-  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session ";
+  const std::string common =
+      "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session ";
   for (const std::string policy : {"", " --policy learned"}) {
     fs::remove(session);
-    const auto r = ask_once(dir(), common + shell_quote(session.string()) + policy, "ours" + std::to_string(policy.size()));
+    const auto r = ask_once(dir(), common + shell_quote(session.string()) + policy,
+                            "ours" + std::to_string(policy.size()));
     ASSERT_EQ(r.exit_code, 0) << r.all();
     EXPECT_NE(r.err.find("shipped checkpoint"), std::string::npos) << r.err;
     const json saved = json::parse(read_text(session));
@@ -609,7 +656,8 @@ TEST_F(CurioAskTest, LearnedPolicyUsesTheShippedCheckpoint) {
 TEST_F(CurioAskTest, ParamsAreValidatedKeptAndMustMatchOnResume) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "params.json";
-  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+  const std::string common = "--data " + shell_quote(data().string()) +
+                             " --schema clevr --vision blind --session " +
                              shell_quote(session.string()) + " --policy entropy";
   const auto r = ask_once(dir(), common + " --param skip_refused=true", "set");
   ASSERT_EQ(r.exit_code, 0) << r.all();
@@ -623,16 +671,18 @@ TEST_F(CurioAskTest, ParamsAreValidatedKeptAndMustMatchOnResume) {
   EXPECT_EQ(json::parse(read_text(session))["answers"].size(), 2u);
   const auto other = ask_once(dir(), common + " --param skip_refused=false", "other");
   EXPECT_EQ(other.exit_code, 1);
-  EXPECT_NE(other.err.find("was made with params {\"skip_refused\":\"true\"}"), std::string::npos) << other.err;
+  EXPECT_NE(other.err.find("was made with params {\"skip_refused\":\"true\"}"), std::string::npos)
+      << other.err;
 
   // Mistakes are one line each, before any file is made.
   const fs::path fresh = dir() / "fresh.json";
-  const std::string fresh_args = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+  const std::string fresh_args = "--data " + shell_quote(data().string()) +
+                                 " --schema clevr --vision blind --session " +
                                  shell_quote(fresh.string()) + " --policy entropy";
-  for (const auto& [param, message] : std::vector<std::pair<std::string, std::string>>{
-           {"nope=1", "unknown key 'nope'"},
-           {"skip_refused=maybe", "skip_refused"},
-           {"skip_refused", "expected KEY=VALUE"}}) {
+  for (const auto& [param, message] :
+       std::vector<std::pair<std::string, std::string>>{{"nope=1", "unknown key 'nope'"},
+                                                        {"skip_refused=maybe", "skip_refused"},
+                                                        {"skip_refused", "expected KEY=VALUE"}}) {
     const auto bad = ask_once(dir(), fresh_args + " --param " + param, "bad");
     EXPECT_EQ(bad.exit_code, 1) << param << ": " << bad.all();
     EXPECT_NE(bad.err.find(message), std::string::npos) << param << ": " << bad.err;
@@ -642,7 +692,8 @@ TEST_F(CurioAskTest, ParamsAreValidatedKeptAndMustMatchOnResume) {
 
   // A session file from before params and dialog_end were kept resumes as one without.
   const fs::path old_session = dir() / "old.json";
-  const std::string old_args = "--data " + shell_quote(data().string()) + " --schema clevr --vision blind --session " +
+  const std::string old_args = "--data " + shell_quote(data().string()) +
+                               " --schema clevr --vision blind --session " +
                                shell_quote(old_session.string());
   ASSERT_EQ(ask_once(dir(), old_args + " --policy entropy", "old1").exit_code, 0);
   saved = json::parse(read_text(old_session));
@@ -659,18 +710,24 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
   REQUIRE_CURIO_ASK();
   const fs::path exp_dir = dir() / "exp";
   fs::create_directories(exp_dir / "ckpt");
-  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/checkpoints/learned.ckpt", exp_dir / "ckpt/mine.ckpt");
+  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/checkpoints/learned.ckpt",
+                exp_dir / "ckpt/mine.ckpt");
   const fs::path experiment = exp_dir / "ask.yaml";
-  std::ofstream(experiment) << "schema_version: 1\nexperiment: ask_test\n"
-                               "datasets:\n  d: {path: " << data().string() << ", schema: clevr}\n"
-                               "evaluate: [d]\n"
-                               "protocol: {folds: 1, images_per_fold: 30, rounds: 7, recall_at: [5], dialog_end: all_confirmed}\n"
-                               "vision: {type: blind}\noracle: {type: clevr}\n"
-                               "policies:\n"
-                               "  - {label: Careful, type: entropy, params: {skip_refused: true}}\n"
-                               "  - {label: Mine, type: learned, params: {checkpoint: ckpt/mine.ckpt}}\n";
-  const std::string common = "--data " + shell_quote(data().string()) + " --schema clevr --experiment " +
-                             shell_quote(experiment.string()) + " --session ";
+  std::ofstream(experiment)
+      << "schema_version: 1\nexperiment: ask_test\n"
+         "datasets:\n  d: {path: "
+      << data().string()
+      << ", schema: clevr}\n"
+         "evaluate: [d]\n"
+         "protocol: {folds: 1, images_per_fold: 30, rounds: 7, recall_at: [5], dialog_end: "
+         "all_confirmed}\n"
+         "vision: {type: blind}\noracle: {type: clevr}\n"
+         "policies:\n"
+         "  - {label: Careful, type: entropy, params: {skip_refused: true}}\n"
+         "  - {label: Mine, type: learned, params: {checkpoint: ckpt/mine.ckpt}}\n";
+  const std::string common = "--data " + shell_quote(data().string()) +
+                             " --schema clevr --experiment " + shell_quote(experiment.string()) +
+                             " --session ";
   const fs::path careful = dir() / "careful.json";
   auto r = ask_once(dir(), common + shell_quote(careful.string()) + " --policy Careful", "careful");
   ASSERT_EQ(r.exit_code, 0) << r.all();
@@ -681,13 +738,17 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
   EXPECT_EQ(saved["config"]["rounds"], 7);
   EXPECT_EQ(saved["config"]["dialog_end"], "all_confirmed");
   // Resuming without the experiment takes everything from the file.
-  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --schema clevr --session " +
-                          shell_quote(careful.string()), "careful-resume");
+  r = ask_once(dir(),
+               "--data " + shell_quote(data().string()) + " --schema clevr --session " +
+                   shell_quote(careful.string()),
+               "careful-resume");
   EXPECT_EQ(r.exit_code, 0) << r.all();
   EXPECT_EQ(json::parse(read_text(careful))["answers"].size(), 2u);
   // --schema left out: the experiment's dataset at --data names it.
-  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --experiment " + shell_quote(experiment.string()) +
-                          " --policy Careful --session " + shell_quote((dir() / "schemaless.json").string()),
+  r = ask_once(dir(),
+               "--data " + shell_quote(data().string()) + " --experiment " +
+                   shell_quote(experiment.string()) + " --policy Careful --session " +
+                   shell_quote((dir() / "schemaless.json").string()),
                "schemaless");
   EXPECT_EQ(r.exit_code, 0) << r.all();
   EXPECT_EQ(json::parse(read_text(dir() / "schemaless.json"))["dataset"]["schema"], "clevr");
@@ -698,24 +759,29 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
                               "datasets:\n  g: {generate: {split: standard, subset: val}}\n"
                               "evaluate: [g]\nvision: {type: blind}\noracle: {type: clevr}\n"
                               "policies:\n  - {label: Random, type: random}\n";
-  r = ask_once(dir(), "--data " + shell_quote(data().string()) + " --experiment " +
-                          shell_quote(generated.string()) + " --policy Random --session " +
-                          shell_quote((dir() / "generated.json").string()),
+  r = ask_once(dir(),
+               "--data " + shell_quote(data().string()) + " --experiment " +
+                   shell_quote(generated.string()) + " --policy Random --session " +
+                   shell_quote((dir() / "generated.json").string()),
                "generated");
   EXPECT_EQ(r.exit_code, 0) << r.all();
   EXPECT_EQ(json::parse(read_text(dir() / "generated.json"))["dataset"]["schema"], "clevr");
   // A --data that is not a dataset is one line saying so, nothing written.
-  r = ask_once(dir(), "--data " + shell_quote((dir() / "nowhere").string()) + " --experiment " +
-                          shell_quote(generated.string()) + " --policy Random --session " +
-                          shell_quote((dir() / "nowhere.json").string()),
+  r = ask_once(dir(),
+               "--data " + shell_quote((dir() / "nowhere").string()) + " --experiment " +
+                   shell_quote(generated.string()) + " --policy Random --session " +
+                   shell_quote((dir() / "nowhere.json").string()),
                "nowhere");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("is '" + (dir() / "nowhere").string() + "' a curio dataset directory?"),
-            std::string::npos) << r.err;
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir() / "nowhere.json"));
   // --param over the slot's params, and a relative checkpoint from the experiment's folder.
   const fs::path mine = dir() / "mine.json";
-  r = ask_once(dir(), common + shell_quote(mine.string()) + " --policy Mine --param epsilon=0.2 --rounds 3", "mine");
+  r = ask_once(
+      dir(), common + shell_quote(mine.string()) + " --policy Mine --param epsilon=0.2 --rounds 3",
+      "mine");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   saved = json::parse(read_text(mine));
   EXPECT_EQ(saved["config"]["policy"], "learned");
@@ -723,9 +789,12 @@ TEST_F(CurioAskTest, PolicyFromAnExperiment) {
             (json{{"checkpoint", (exp_dir / "ckpt/mine.ckpt").string()}, {"epsilon", "0.2"}}));
   EXPECT_EQ(saved["config"]["rounds"], 3);
   // A label the experiment lacks is one line naming its labels.
-  r = ask_once(dir(), common + shell_quote((dir() / "none.json").string()) + " --policy Ours", "none");
+  r = ask_once(dir(), common + shell_quote((dir() / "none.json").string()) + " --policy Ours",
+               "none");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("no policy labelled 'Ours'; its labels: 'Careful', 'Mine'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no policy labelled 'Ours'; its labels: 'Careful', 'Mine'"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir() / "none.json"));
 }
 
@@ -742,7 +811,9 @@ TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
   AskProcess server(args, dir(), "server");
   ASSERT_TRUE(server.ready()) << server.output();
   const int port = server.port();
-  auto undo = [&](const json& id) { return http(port, "POST", "/api/undo", json{{"question_id", id}}.dump(), kJson); };
+  auto undo = [&](const json& id) {
+    return http(port, "POST", "/api/undo", json{{"question_id", id}}.dump(), kJson);
+  };
   auto replies = [&] { return json::parse(read_text(session))["answers"].size(); };
 
   const json start = http(port, "GET", "/api/state").parsed();
@@ -759,7 +830,7 @@ TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
   const json first = answer_truthfully(port, start);
   const json second = answer_truthfully(port, first);
   EXPECT_EQ(undo(first["last"]["id"]).status, 409);
-  EXPECT_EQ(undo(second["last"]["id"] .get<int>() + 1).status, 409);
+  EXPECT_EQ(undo(second["last"]["id"].get<int>() + 1).status, 409);
   r = undo(second["last"]["id"]);
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.parsed(), first);
@@ -786,8 +857,10 @@ TEST_F(CurioAskTest, UndoTakesBackTheLastReplyExactly) {
     EXPECT_EQ(back["round"], before_next["round"].get<int>() - 1);
     EXPECT_EQ(replies(), n - 1);
     // Answering the same again gives the state before "next image", exactly.
-    const Http again = http(port, "POST", "/api/answer",
-                            json{{"question_id", back["question"]["id"]}, {"answer", last_reply["answer"]}}.dump(), kJson);
+    const Http again =
+        http(port, "POST", "/api/answer",
+             json{{"question_id", back["question"]["id"]}, {"answer", last_reply["answer"]}}.dump(),
+             kJson);
     ASSERT_EQ(again.status, 200) << again.body;
     EXPECT_EQ(again.parsed(), before_next);
     break;
@@ -802,8 +875,11 @@ TEST_F(CurioAskTest, ALabellerCorrectsABeliefAndTheAgentKeepsAndLearnsIt) {
   REQUIRE_CURIO_ASK();
   const fs::path session = dir() / "labels.json";
   std::vector<std::string> args = base_args(session);
-  args.insert(args.end(), {"--policy", "entropy", "--export-labels", (dir() / "labels-out.json").string()});
-  auto label = [&](int port, const json& body) { return http(port, "POST", "/api/label", body.dump(), kJson); };
+  args.insert(args.end(),
+              {"--policy", "entropy", "--export-labels", (dir() / "labels-out.json").string()});
+  auto label = [&](int port, const json& body) {
+    return http(port, "POST", "/api/label", body.dump(), kJson);
+  };
   json start, labelled;
   {
     AskProcess server(args, dir(), "server");
@@ -822,16 +898,28 @@ TEST_F(CurioAskTest, ALabellerCorrectsABeliefAndTheAgentKeepsAndLearnsIt) {
     if (believed["state"] == other) other = right;
 
     // Refused, changing nothing: another image, an object, concept or state it does not have.
-    EXPECT_EQ(label(port, {{"image", 1}, {"object", object}, {"concept", "color"}, {"state", "red"}}).status, 409);
-    EXPECT_EQ(label(port, {{"image", 0}, {"object", 99}, {"concept", "color"}, {"state", "red"}}).status, 400);
-    const Http bad_concept = label(port, {{"image", 0}, {"object", object}, {"concept", "colour"}, {"state", "red"}});
+    EXPECT_EQ(
+        label(port, {{"image", 1}, {"object", object}, {"concept", "color"}, {"state", "red"}})
+            .status,
+        409);
+    EXPECT_EQ(
+        label(port, {{"image", 0}, {"object", 99}, {"concept", "color"}, {"state", "red"}}).status,
+        400);
+    const Http bad_concept =
+        label(port, {{"image", 0}, {"object", object}, {"concept", "colour"}, {"state", "red"}});
     EXPECT_EQ(bad_concept.status, 400);
-    EXPECT_NE(bad_concept.body.find("expected one of: size, color, material, shape"), std::string::npos) << bad_concept.body;
-    EXPECT_EQ(label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", "pink"}}).status, 400);
+    EXPECT_NE(bad_concept.body.find("expected one of: size, color, material, shape"),
+              std::string::npos)
+        << bad_concept.body;
+    EXPECT_EQ(
+        label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", "pink"}})
+            .status,
+        400);
     EXPECT_EQ(label(port, {{"image", 0}, {"object", object}, {"concept", "color"}}).status, 400);
     EXPECT_EQ(http(port, "GET", "/api/state").parsed(), start);
 
-    Http r = label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", other}});
+    Http r =
+        label(port, {{"image", 0}, {"object", object}, {"concept", "color"}, {"state", other}});
     ASSERT_EQ(r.status, 200) << r.body;
     labelled = r.parsed();
     const json& now = labelled["beliefs"][object]["concepts"][1];
@@ -850,13 +938,21 @@ TEST_F(CurioAskTest, ALabellerCorrectsABeliefAndTheAgentKeepsAndLearnsIt) {
     EXPECT_EQ(r.parsed(), labelled);
     const json recorded = json::parse(read_text(session))["answers"];
     ASSERT_EQ(recorded.size(), 1u);
-    EXPECT_EQ(recorded[0], (json{{"image", 0}, {"round", 0}, {"object", object}, {"concept", "color"}, {"label", other}}));
+    EXPECT_EQ(recorded[0], (json{{"image", 0},
+                                 {"round", 0},
+                                 {"object", object},
+                                 {"concept", "color"},
+                                 {"label", other}}));
     const json so_far = http(port, "GET", "/api/labels").parsed();
-    EXPECT_EQ(so_far["incomplete"][0]["objects"][0]["labels"], (json{{"color", other}})) << so_far.dump();
+    EXPECT_EQ(so_far["incomplete"][0]["objects"][0]["labels"], (json{{"color", other}}))
+        << so_far.dump();
 
     // Undo: the question's id is not the last reply; the label's is, once.
     EXPECT_EQ(http(port, "POST", "/api/undo", json{{"question_id", 0}}.dump(), kJson).status, 409);
-    EXPECT_EQ(http(port, "POST", "/api/undo", json{{"question_id", 0}, {"label_id", 0}}.dump(), kJson).status, 400);
+    EXPECT_EQ(
+        http(port, "POST", "/api/undo", json{{"question_id", 0}, {"label_id", 0}}.dump(), kJson)
+            .status,
+        400);
     r = http(port, "POST", "/api/undo", json{{"label_id", 0}}.dump(), kJson);
     ASSERT_EQ(r.status, 200) << r.body;
     EXPECT_EQ(r.parsed(), start);
@@ -864,7 +960,10 @@ TEST_F(CurioAskTest, ALabellerCorrectsABeliefAndTheAgentKeepsAndLearnsIt) {
     // Corrected to the truth this time, then every concept of the object: a whole label.
     for (size_t a = 0; a < truth.schema->concepts.size(); ++a) {
       const auto& c = truth.schema->concepts[a];
-      r = label(port, {{"image", 0}, {"object", object}, {"concept", c.name}, {"state", c.states[truth.objects[object].states[a]]}});
+      r = label(port, {{"image", 0},
+                       {"object", object},
+                       {"concept", c.name},
+                       {"state", c.states[truth.objects[object].states[a]]}});
       ASSERT_EQ(r.status, 200) << r.body;
     }
     labelled = answer_truthfully(port, r.parsed());  // answers and labels mix
@@ -911,7 +1010,8 @@ TEST_F(CurioAskTest, LabelsSoFarShowEveryAnswer) {
   ASSERT_EQ(labels["incomplete"].size(), 1u) << labels.dump();
   EXPECT_EQ(labels["incomplete"][0]["file"], truth_[0].image_filename);
   std::map<int, json> shown;
-  for (const auto& o : labels["incomplete"][0]["objects"]) shown[o["object"].get<int>()] = o["labels"];
+  for (const auto& o : labels["incomplete"][0]["objects"])
+    shown[o["object"].get<int>()] = o["labels"];
   EXPECT_EQ(shown, said);
 }
 

@@ -44,7 +44,7 @@ TEST(CurioBenchTest, QuickRunPrintsEveryWorkloadInTheReferencesFields) {
     const std::string b = j["bench"];
     seen.insert(b + (j.contains("arch") ? ":" + j["arch"].get<std::string>() : ""));
     EXPECT_EQ(j["threads"], 1);
-    const char* figure = b == "A" ? "policy_ms_per_round"
+    const char* figure = b == "A"   ? "policy_ms_per_round"
                          : b == "B" ? "update_ms_per_round"
                          : b == "C" ? "ms_per_50_steps"
                                     : "rounds_per_s";
@@ -89,13 +89,17 @@ TEST(CurioBenchTest, TheOverSmoothingDiagnosticPlaysRealDialogs) {
   curio::testing::ScratchDir dir("curio_bench");
   ::setenv("CURIO_CACHE_DIR", (dir.path() / "cache").c_str(), 1);
   const std::string data = (dir.path() / "data").string();
-  const auto gen = curio::testing::run_command(
-      std::string(CURIO_TEST_BIN_DIR) + "/curio-data generate --split standard --subset val "
-      "--count 4 --width 120 --height 80 --out " + curio::testing::shell_quote(data), dir.path());
+  const auto gen =
+      curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) +
+                                      "/curio-data generate --split standard --subset val "
+                                      "--count 4 --width 120 --height 80 --out " +
+                                      curio::testing::shell_quote(data),
+                                  dir.path());
   ASSERT_EQ(gen.exit_code, 0) << gen.all();
-  const auto r = curio::testing::run_command(
-      kTool + " --bench S --T 5 --S-images 4 --vision blind --data " +
-          curio::testing::shell_quote(data), dir.path());
+  const auto r =
+      curio::testing::run_command(kTool + " --bench S --T 5 --S-images 4 --vision blind --data " +
+                                      curio::testing::shell_quote(data),
+                                  dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.all();
   const std::vector<nlohmann::json> lines = json_lines(r.out);
   ASSERT_EQ(lines.size(), 3u) << r.out;  // env, the untrained network with and without self

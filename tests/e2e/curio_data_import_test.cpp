@@ -29,7 +29,8 @@ Result run(const std::string& args) {
 const std::string kReal = CURIO_TEST_DATA_DIR "/clevr-real";
 
 TEST(CurioDataImportTest, ImportClevrWritesADatasetWithBoxes) {
-  const fs::path out = fs::temp_directory_path() / ("curio_import_clevr_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("curio_import_clevr_" + std::to_string(::getpid()));
   const Result r = run("import-clevr --scenes " + kReal + "/scenes.json --images " + kReal +
                        "/images --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
@@ -57,8 +58,9 @@ TEST(CurioDataImportTest, BadInputGivesOneLineAndExitCode1) {
   EXPECT_EQ(missing.code, 1);
   EXPECT_EQ(missing.output,
             "curio-data: /nonexistent.json: cannot read file: No such file or directory\n");
-  const Result schema = run("import-boxes --labels /nonexistent.json --images . --schema nope "
-                            "--out /tmp/x");
+  const Result schema =
+      run("import-boxes --labels /nonexistent.json --images . --schema nope "
+          "--out /tmp/x");
   EXPECT_EQ(schema.code, 1);
   EXPECT_EQ(schema.output.rfind("curio-data: no schema named 'nope'; available: ", 0), 0u)
       << schema.output;

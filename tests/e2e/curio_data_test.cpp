@@ -2,9 +2,9 @@
 // End-to-end tests of `curio-data generate`, run as a separate process into a temporary folder.
 #include <gtest/gtest.h>
 
-#include "support/tool_runner.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
+#include "support/tool_runner.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -60,8 +60,10 @@ class CurioDataTest : public ::testing::Test {
 // (time and disk) and reports its progress.
 TEST_F(CurioDataTest, ABigGenerationEstimatesItsSizeAndShowsProgress) {
   const fs::path out = dir_ / "big";
-  const Result r = run("generate --split standard --count 20 --seed 3 --width 96 --height 64 "
-                       "--out " + shell_quote(out.string()));
+  const Result r =
+      run("generate --split standard --count 20 --seed 3 --width 96 --height 64 "
+          "--out " +
+          shell_quote(out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("rendering 20 images: the first took "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(" MB in all"), std::string::npos) << r.err;

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// Unit under test: the curio-oracle tool, run as a separate process on the real CLEVR files in data/.
+// Unit under test: the curio-oracle tool, run as a separate process on the real CLEVR files in
+// data/.
 #include <sys/wait.h>
 #include <unistd.h>
 

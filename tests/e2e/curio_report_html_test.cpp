@@ -17,7 +17,8 @@ using curio::testing::read_text;
 using curio::testing::shell_quote;
 
 TEST(CurioReportHtml, TablesFiguresReferenceAndDialogs) {
-  const fs::path root = fs::temp_directory_path() / ("curio_report_html_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("curio_report_html_" + std::to_string(::getpid()));
   fs::create_directories(root);
   ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
   std::ofstream(root / "ref.yaml") << "source: made-up numbers\nlabel: made-up\nrows:\n"
@@ -57,8 +58,10 @@ TEST(CurioReportHtml, TablesFiguresReferenceAndDialogs) {
   const std::string svg = read_text(root / "out/tiny/recall_vs_round_tiny.svg");
   EXPECT_NE(svg.find("Entropy+Context (n=2)"), std::string::npos);
   // The page says how far the viewer reaches.
-  EXPECT_NE(html.find("The viewer holds the first 2 of the 2 folds and the first 8 images of each (of 3)"),
-            std::string::npos);
+  EXPECT_NE(
+      html.find(
+          "The viewer holds the first 2 of the 2 folds and the first 8 images of each (of 3)"),
+      std::string::npos);
 
   // Shareable: the shown images are copies inside the folder, so a moved folder keeps them
   // even when the dataset and the cache are gone.
@@ -76,7 +79,8 @@ TEST(CurioReportHtml, TablesFiguresReferenceAndDialogs) {
 // ticks, the HTML table carries the † marks, and a reference of another protocol is not
 // printed beside the run (a line names the difference).
 TEST(CurioReportHtml, WideLegendsWholeRoundsDaggersAndProtocols) {
-  const fs::path root = fs::temp_directory_path() / ("curio_report_wide_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("curio_report_wide_" + std::to_string(::getpid()));
   fs::create_directories(root);
   ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
   std::ofstream(root / "ref.yaml") << "source: made-up numbers\nlabel: made-up\n"
@@ -89,8 +93,8 @@ TEST(CurioReportHtml, WideLegendsWholeRoundsDaggersAndProtocols) {
           " --quiet --set datasets.tiny.path=" + shell_quote((root / "data").string()) +
           " --set output_dir=" + shell_quote((root / "out").string()) +
           " --set outputs.reference=" + shell_quote((root / "ref.yaml").string()) +
-          " --set protocol.rounds=20 --set 'protocol.recall_at=[1, 5]'" +
-          " --set " + shell_quote("policies.1.label=" + label),
+          " --set protocol.rounds=20 --set 'protocol.recall_at=[1, 5]'" + " --set " +
+          shell_quote("policies.1.label=" + label),
       root / "io");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   const std::string svg = read_text(root / "out/tiny/recall_vs_round_tiny.svg");
@@ -100,9 +104,10 @@ TEST(CurioReportHtml, WideLegendsWholeRoundsDaggersAndProtocols) {
     EXPECT_EQ(svg.find(half), std::string::npos) << "a tick between whole rounds: " << half;
   const std::string html = read_text(root / "out/tiny/report.html");
   EXPECT_EQ(html.find("<tr class=\"reference\">"), std::string::npos) << "another protocol";
-  EXPECT_NE(html.find("made-up numbers is not shown beside this run: it was measured with folds 12, "
-                      "images_per_fold 50, rounds 50 (this run: folds 2, images_per_fold 3, rounds 20)"),
-            std::string::npos);
+  EXPECT_NE(
+      html.find("made-up numbers is not shown beside this run: it was measured with folds 12, "
+                "images_per_fold 50, rounds 50 (this run: folds 2, images_per_fold 3, rounds 20)"),
+      std::string::npos);
   // Two folds cannot make any lead significant: every column's leader carries a dagger,
   // as in table.md.
   const std::string md = read_text(root / "out/tiny/table.md");

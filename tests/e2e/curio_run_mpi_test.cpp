@@ -33,12 +33,15 @@ constexpr const char* kNoMpi =
     "built without MPI (install libopenmpi-dev openmpi-bin: scripts/setup.sh does)";
 
 TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
-  const fs::path root = fs::temp_directory_path() / ("curio_mpi_test_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("curio_mpi_test_" + std::to_string(::getpid()));
   if (!prepare_mpi_test(root)) GTEST_SKIP() << kNoMpi;
-  const std::string args = shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml") +
-                           " --quiet --set datasets.tiny.path=" + shell_quote((root / "data").string());
+  const std::string args =
+      shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml") +
+      " --quiet --set datasets.tiny.path=" + shell_quote((root / "data").string());
   const auto one = curio::testing::run_command(
-      bin + "/curio-run " + args + " --set output_dir=" + shell_quote((root / "one").string()), root / "io");
+      bin + "/curio-run " + args + " --set output_dir=" + shell_quote((root / "one").string()),
+      root / "io");
   ASSERT_EQ(one.exit_code, 0) << one.all();
   const auto two = curio::testing::run_command(
       shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-run " + args +
@@ -63,12 +66,15 @@ TEST(CurioRunMpi, TwoRanksWriteTheBytesOfOneProcess) {
 // `mpirun -np 2 curio-train` runs each batch's episodes on both ranks and writes the
 // checkpoint of one process with the same batch.
 TEST(CurioTrainMpi, TwoRanksTrainTheCheckpointOfOneProcess) {
-  const fs::path root = fs::temp_directory_path() / ("curio_mpi_train_test_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("curio_mpi_train_test_" + std::to_string(::getpid()));
   if (!prepare_mpi_test(root)) GTEST_SKIP() << kNoMpi;
   ::setenv("CURIO_SOURCE_TREE", "", 1);
   auto args = [&](const std::string& name) {
-    return shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/learned_tiny.yaml") +
-           " --quiet --threads 1 --set datasets.tiny_train.path=" + shell_quote((root / "train").string()) +
+    return shell_quote(std::string(CURIO_TEST_SOURCE_DIR) +
+                       "/tests/data/experiments/learned_tiny.yaml") +
+           " --quiet --threads 1 --set datasets.tiny_train.path=" +
+           shell_quote((root / "train").string()) +
            " --set datasets.tiny_val.path=" + shell_quote((root / "val").string()) +
            " --set train.episodes=4 --set train.batch_episodes=2 --set train.validate_every=2" +
            " --set output_dir=" + shell_quote((root / name).string()) +
@@ -77,7 +83,8 @@ TEST(CurioTrainMpi, TwoRanksTrainTheCheckpointOfOneProcess) {
   const auto one = curio::testing::run_command(bin + "/curio-train " + args("one"), root / "io");
   ASSERT_EQ(one.exit_code, 0) << one.all();
   const auto two = curio::testing::run_command(
-      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"), root / "io");
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"),
+      root / "io");
   ASSERT_EQ(two.exit_code, 0) << two.all();
   const std::string a = read_text(root / "one.ckpt");
   ASSERT_FALSE(a.empty());
@@ -87,7 +94,8 @@ TEST(CurioTrainMpi, TwoRanksTrainTheCheckpointOfOneProcess) {
   EXPECT_NE(read_text(root / "two.ckpt.json").find("\"processes\": 2"), std::string::npos);
   // A refusal on rank 0 (an earlier training, no --resume) stops both ranks.
   const auto again = curio::testing::run_command(
-      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"), root / "io");
+      shell_quote(mpiexec) + " --oversubscribe -np 2 " + bin + "/curio-train " + args("two"),
+      root / "io");
   EXPECT_NE(again.exit_code, 0);
   EXPECT_NE(again.all().find("pass --resume to"), std::string::npos) << again.all();
   fs::remove_all(root);

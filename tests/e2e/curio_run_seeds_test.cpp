@@ -16,7 +16,8 @@ using curio::testing::read_text;
 using curio::testing::shell_quote;
 
 TEST(CurioRunSeeds, OneRunPerSeedSummarisedTogether) {
-  const fs::path root = fs::temp_directory_path() / ("curio_seeds_test_" + std::to_string(::getpid()));
+  const fs::path root =
+      fs::temp_directory_path() / ("curio_seeds_test_" + std::to_string(::getpid()));
   fs::create_directories(root);
   ::setenv("CURIO_CACHE_DIR", (root / "cache").c_str(), 1);
   auto run = [&](const std::string& out, const std::string& extra) {
@@ -30,7 +31,8 @@ TEST(CurioRunSeeds, OneRunPerSeedSummarisedTogether) {
   ASSERT_EQ(run("one", "").exit_code, 0);  // tiny.yaml's seed is 5
   const auto two = run("two", " --set 'seeds=[5, 9]'");
   ASSERT_EQ(two.exit_code, 0) << two.all();
-  for (const char* f : {"random/tiny/fold_00.csv", "entropy_context/tiny/fold_01_recognition.csv"}) {
+  for (const char* f :
+       {"random/tiny/fold_00.csv", "entropy_context/tiny/fold_01_recognition.csv"}) {
     const fs::path p(f);
     EXPECT_EQ(read_text(root / "two/tiny" / p.parent_path() / "seed_5" / p.filename()),
               read_text(root / "one/tiny" / p))

@@ -23,7 +23,8 @@ class CurioRunShards : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static curio::testing::ToolResult tool(const std::string& t, const std::string& args) {
-    return curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) + "/" + t + " " + args, root_ / "io");
+    return curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) + "/" + t + " " + args,
+                                       root_ / "io");
   }
   static std::string run_args(const std::string& out, const std::string& extra = "") {
     return shell_quote(std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml") +
@@ -37,7 +38,8 @@ fs::path CurioRunShards::root_;
 TEST_F(CurioRunShards, ShardsMergeToTheBytesOfOneRun) {
   ASSERT_EQ(tool("curio-run", run_args("whole")).exit_code, 0);
   for (int i = 0; i < 3; ++i) {
-    const auto r = tool("curio-run", run_args("s" + std::to_string(i), " --shard " + std::to_string(i) + "/3"));
+    const auto r = tool("curio-run",
+                        run_args("s" + std::to_string(i), " --shard " + std::to_string(i) + "/3"));
     ASSERT_EQ(r.exit_code, 0) << r.all();
     EXPECT_FALSE(fs::exists(root_ / ("s" + std::to_string(i)) / "tiny" / "summary.json"));
   }

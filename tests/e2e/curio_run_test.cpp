@@ -41,7 +41,9 @@ class CurioRunTest : public ::testing::Test {
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 
-  static std::string tiny() { return std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml"; }
+  static std::string tiny() {
+    return std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml";
+  }
   static std::string common(const std::string& out) {
     return " --quiet --set datasets.tiny.path=" + (root_ / "data").string() +
            " --set output_dir=" + (root_ / out).string();
@@ -53,7 +55,8 @@ fs::path CurioRunTest::root_;
 // A sweep runs the experiment once per value, each into its own results directory, and
 // tables the metric; a parameter that only Entropy+Context reads leaves Random unchanged.
 TEST_F(CurioRunTest, ASweepRunsEveryValueAndTablesThem) {
-  const std::string sweep = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/sweep_tiny.yaml";
+  const std::string sweep =
+      std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/sweep_tiny.yaml";
   const Result r = run(sweep + common("sw"));
   ASSERT_EQ(r.code, 0) << r.output;
   const fs::path out = root_ / "sw" / "sweep_tiny";
@@ -73,10 +76,12 @@ TEST_F(CurioRunTest, ASweepRunsEveryValueAndTablesThem) {
   const std::string md = slurp(out / "sweep.md");
   EXPECT_NE(md.find("| Entropy+Context | tiny |"), std::string::npos) << md;
   // Never on a test split.
-  const Result test_split = run(sweep + common("sw_test") + " --set datasets.tiny.generate.subset=test");
+  const Result test_split =
+      run(sweep + common("sw_test") + " --set datasets.tiny.generate.subset=test");
   EXPECT_EQ(test_split.code, 1) << test_split.output;
   EXPECT_NE(test_split.output.find("a sweep chooses on validation data, but evaluated dataset "
-                                   "'tiny' is the test subset"), std::string::npos)
+                                   "'tiny' is the test subset"),
+            std::string::npos)
       << test_split.output;
   EXPECT_FALSE(fs::exists(root_ / "sw_test"));
 }
@@ -85,20 +90,21 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   const Result r = run(tiny() + common("a"));
   ASSERT_EQ(r.code, 0) << r.output;
   const fs::path out = root_ / "a" / "tiny";
-  for (const char* f : {"manifest.json", "summary.json", "table.md", "table.tex",
-                        "random/tiny/fold_00.csv", "random/tiny/fold_01.csv",
-                        "random/tiny/fold_00_recognition.csv", "random/tiny/fold_00_bound.csv",
-                        "entropy_context/tiny/fold_01.csv"})
+  for (const char* f :
+       {"manifest.json", "summary.json", "table.md", "table.tex", "random/tiny/fold_00.csv",
+        "random/tiny/fold_01.csv", "random/tiny/fold_00_recognition.csv",
+        "random/tiny/fold_00_bound.csv", "entropy_context/tiny/fold_01.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 
   const std::string csv = slurp(out / "random/tiny/fold_00.csv");
   std::istringstream lines(csv);
   std::string header;
   std::getline(lines, header);
-  EXPECT_EQ(header,
-            "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,"
-            "recall,reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,"
-            "question,answer");
+  EXPECT_EQ(
+      header,
+      "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,"
+      "recall,reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,"
+      "question,answer");
   int rows = 0;
   for (std::string line; std::getline(lines, line);) ++rows;
   EXPECT_EQ(rows, 3 * 6);  // 3 images x rounds 0..5
@@ -112,10 +118,10 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
       EXPECT_TRUE(e.contains(key)) << key;
     EXPECT_EQ(e["n"], 2);
   }
-  EXPECT_EQ(metrics, (std::set<std::string>{"R@1", "R@5", "AUC", "VR@final", "bound R@1",
-                                            "bound R@5", "bound AUC", "blind bound R@1",
-                                            "blind bound R@5", "blind bound AUC", "share R@1",
-                                            "share R@5"}));
+  EXPECT_EQ(metrics,
+            (std::set<std::string>{"R@1", "R@5", "AUC", "VR@final", "bound R@1", "bound R@5",
+                                   "bound AUC", "blind bound R@1", "blind bound R@5",
+                                   "blind bound AUC", "share R@1", "share R@5"}));
   // The bound holds: no policy's recall exceeds its own bound at any K (blind vision, so
   // every round-0 memory is uniform and the bound is exact).
   for (const auto& e : summary["results"]) {
@@ -135,7 +141,8 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   EXPECT_EQ(manifest["plugins"]["policies"][0]["name"], "random");
   EXPECT_EQ(manifest["plugins"]["policies"][0]["sha256"].get<std::string>().size(), 64u);
   EXPECT_EQ(manifest["config"]["protocol"]["rounds"], "5");
-  EXPECT_TRUE(fs::exists(root_ / "data" / "scenes.json")) << "the dataset was rendered on first use";
+  EXPECT_TRUE(fs::exists(root_ / "data" / "scenes.json"))
+      << "the dataset was rendered on first use";
 }
 
 TEST_F(CurioRunTest, ReportRedrawsFromFilesAlone) {
@@ -161,9 +168,9 @@ TEST_F(CurioRunTest, ReportRedrawsFromFilesAlone) {
 TEST_F(CurioRunTest, SameSeedSameBytesAtAnyThreadCount) {
   ASSERT_EQ(run(tiny() + common("t1") + " --threads 1").code, 0);
   ASSERT_EQ(run(tiny() + common("t2") + " --threads 2").code, 0);
-  for (const char* f : {"random/tiny/fold_00.csv", "random/tiny/fold_01.csv",
-                        "entropy_context/tiny/fold_00.csv", "entropy_context/tiny/fold_01.csv",
-                        "summary.json"})
+  for (const char* f :
+       {"random/tiny/fold_00.csv", "random/tiny/fold_01.csv", "entropy_context/tiny/fold_00.csv",
+        "entropy_context/tiny/fold_01.csv", "summary.json"})
     EXPECT_EQ(slurp(root_ / "t1/tiny" / f), slurp(root_ / "t2/tiny" / f)) << f;
   ASSERT_EQ(run(tiny() + common("s9") + " --set seed=9").code, 0);
   EXPECT_NE(slurp(root_ / "t1/tiny/random/tiny/fold_00.csv"),
@@ -216,8 +223,8 @@ TEST_F(CurioRunTest, PretrainedVisionStartsEveryFoldWithBeliefs) {
 
 TEST_F(CurioRunTest, FitToDataShrinksFoldsToASmallDataset) {
   // 6 images, 4 folds x 3 asked: 1 image per fold, said on stderr and in the manifest.
-  const Result r = run(tiny() + common("fit") +
-                       " --set protocol.folds=4 --set protocol.fit_to_data=true");
+  const Result r =
+      run(tiny() + common("fit") + " --set protocol.folds=4 --set protocol.fit_to_data=true");
   ASSERT_EQ(r.code, 0) << r.output;
   const auto manifest = nlohmann::json::parse(slurp(root_ / "fit/tiny/manifest.json"));
   EXPECT_EQ(manifest["datasets"][0]["images_per_fold"], 1);
@@ -238,7 +245,8 @@ TEST_F(CurioRunTest, HelpAndVersion) {
 TEST_F(CurioRunTest, ListPluginsShowsTheShippedOnes) {
   const Result r = run("--list-plugins --verbose");
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* name : {"random", "entropy", "entropy_context", "belief_greedy", "clevr", "blind"})
+  for (const char* name :
+       {"random", "entropy", "entropy_context", "belief_greedy", "clevr", "blind"})
     EXPECT_NE(r.output.find(std::string(" ") + name + " "), std::string::npos) << name;
   EXPECT_NE(r.output.find("params.reading (string, default optimistic)"), std::string::npos);
 }
@@ -246,7 +254,8 @@ TEST_F(CurioRunTest, ListPluginsShowsTheShippedOnes) {
 TEST_F(CurioRunTest, BadInputGivesOneLineAndExitCode1) {
   const Result missing = run((root_ / "nope.yaml").string());
   EXPECT_EQ(missing.code, 1);
-  EXPECT_EQ(missing.output, "curio-run: " + (root_ / "nope.yaml").string() + ": cannot open file\n");
+  EXPECT_EQ(missing.output,
+            "curio-run: " + (root_ / "nope.yaml").string() + ": cannot open file\n");
 
   const Result bad_policy = run(tiny() + common("x") + " --set policies.0.type=entopy");
   EXPECT_EQ(bad_policy.code, 1);
@@ -256,15 +265,17 @@ TEST_F(CurioRunTest, BadInputGivesOneLineAndExitCode1) {
 
   const Result bad_param = run(tiny() + common("x") + " --set policies.1.params.min_contxt=1");
   EXPECT_EQ(bad_param.code, 1);
-  EXPECT_NE(bad_param.output.find("unknown key 'min_contxt' in 'policies[1].params'; did you mean 'min_context'? (known keys: "
+  EXPECT_NE(bad_param.output.find("unknown key 'min_contxt' in 'policies[1].params'; did you mean "
+                                  "'min_context'? (known keys: "
                                   "context_floor, min_context, question_vision, skip_refused)"),
             std::string::npos)
       << bad_param.output;
 
   const Result too_few = run(tiny() + common("x") + " --set protocol.folds=3");
   EXPECT_EQ(too_few.code, 1);
-  EXPECT_NE(too_few.output.find("dataset 'tiny' has 6 images, but protocol needs 3 folds x 3 images"),
-            std::string::npos)
+  EXPECT_NE(
+      too_few.output.find("dataset 'tiny' has 6 images, but protocol needs 3 folds x 3 images"),
+      std::string::npos)
       << too_few.output;
   EXPECT_FALSE(fs::exists(root_ / "x")) << "nothing may be written for a rejected experiment";
 }

@@ -43,13 +43,18 @@ class CurioTrainTest : public ::testing::Test {
     fs::create_directories(source_);
     std::ofstream(source_ / "code.cpp") << "int main() {}\n";
     const std::string git = "git -C " + curio::testing::shell_quote(source_.string()) + " ";
-    ASSERT_EQ(std::system((git + "init -q && " + git + "-c user.name=t -c user.email=t@t add . && " +
-                           git + "-c user.name=t -c user.email=t@t commit -qm init").c_str()), 0);
+    ASSERT_EQ(
+        std::system((git + "init -q && " + git + "-c user.name=t -c user.email=t@t add . && " +
+                     git + "-c user.name=t -c user.email=t@t commit -qm init")
+                        .c_str()),
+        0);
     ::setenv("CURIO_SOURCE_TREE", source_.c_str(), 1);
   }
   static std::string head() {
-    return curio::testing::run_command("git -C " + curio::testing::shell_quote(source_.string()) +
-                                           " rev-parse HEAD", root_ / "io").out.substr(0, 40);
+    return curio::testing::run_command(
+               "git -C " + curio::testing::shell_quote(source_.string()) + " rev-parse HEAD",
+               root_ / "io")
+        .out.substr(0, 40);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 
@@ -98,7 +103,9 @@ TEST_F(CurioTrainTest, TheSidecarNamesTheCommitAndADirtyTreeIsRefused) {
   EXPECT_EQ(side2["source"]["allow_dirty"], true);
   // Committed again: clean.
   ASSERT_EQ(std::system(("git -C " + curio::testing::shell_quote(source_.string()) +
-                         " -c user.name=t -c user.email=t@t commit -qam fix").c_str()), 0);
+                         " -c user.name=t -c user.email=t@t commit -qam fix")
+                            .c_str()),
+            0);
 }
 
 TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
@@ -121,11 +128,10 @@ TEST_F(CurioTrainTest, ResumedRunEndsOnTheSameCheckpointBytes) {
   const auto side = nlohmann::json::parse(slurp(root_ / "whole.ckpt.json"));
   EXPECT_EQ(side["policy"], "learned");
   EXPECT_EQ(side["episodes"], 6);
-  EXPECT_NE(side["training_curves"].get<std::string>().find("policy_entropy"),
-            std::string::npos);
+  EXPECT_NE(side["training_curves"].get<std::string>().find("policy_entropy"), std::string::npos);
   // Resuming without a matching state, or another seed, is a different run.
-  const Result other = run("curio-train", common("seed9", 6) +
-                                              " --set train.validate_every=2 --set seed=9");
+  const Result other =
+      run("curio-train", common("seed9", 6) + " --set train.validate_every=2 --set seed=9");
   ASSERT_EQ(other.code, 0) << other.output;
   EXPECT_NE(a, slurp(root_ / "seed9.ckpt"));
 }
@@ -144,7 +150,8 @@ TEST_F(CurioTrainTest, ABatchTrainsToTheSameBytesOnOneOrTwoThreads) {
   const std::string curves = slurp(root_ / "batch1/learned_tiny_training/training_curves.csv");
   EXPECT_EQ(curves, slurp(root_ / "batch2/learned_tiny_training/training_curves.csv"));
   // Stopped after the first batch, its validation still running in the background.
-  const Result first = run("curio-train", common("batchsplit", 6) + batch + " --threads 2 --stop-after 2");
+  const Result first =
+      run("curio-train", common("batchsplit", 6) + batch + " --threads 2 --stop-after 2");
   ASSERT_EQ(first.code, 0) << first.output;
   const Result rest = run("curio-train", common("batchsplit", 6) + batch + " --threads 2 --resume");
   ASSERT_EQ(rest.code, 0) << rest.output;
@@ -162,10 +169,12 @@ TEST_F(CurioTrainTest, ABatchTrainsToTheSameBytesOnOneOrTwoThreads) {
 // A training sweep trains once per value, each with its own checkpoint, and tables the
 // validation recall that picked each checkpoint.
 TEST_F(CurioTrainTest, ATrainingSweepTrainsEveryValue) {
-  const std::string file = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/train_sweep_tiny.yaml";
-  const std::string args = file + " --quiet --set datasets.tiny_train.path=" + (root_ / "train").string() +
-                           " --set datasets.tiny_val.path=" + (root_ / "val").string() +
-                           " --set output_dir=" + (root_ / "sweep").string() + " --set train.episodes=2";
+  const std::string file =
+      std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/train_sweep_tiny.yaml";
+  const std::string args =
+      file + " --quiet --set datasets.tiny_train.path=" + (root_ / "train").string() +
+      " --set datasets.tiny_val.path=" + (root_ / "val").string() +
+      " --set output_dir=" + (root_ / "sweep").string() + " --set train.episodes=2";
   const Result r = run("curio-train", args);
   ASSERT_EQ(r.code, 0) << r.output;
   const fs::path out = root_ / "sweep" / "train_sweep_tiny";
@@ -175,7 +184,9 @@ TEST_F(CurioTrainTest, ATrainingSweepTrainsEveryValue) {
   EXPECT_TRUE(fs::exists(out / "gamma_0.5_training" / "training_curves.csv"));
   const auto table = nlohmann::json::parse(slurp(out / "sweep.json"));
   ASSERT_EQ(table["best_validation"].size(), 2u);
-  const size_t best = table["best_validation"][0].get<double>() >= table["best_validation"][1].get<double>() ? 0 : 1;
+  const size_t best =
+      table["best_validation"][0].get<double>() >= table["best_validation"][1].get<double>() ? 0
+                                                                                             : 1;
   EXPECT_EQ(table["best"], table["values"][best]);
   const auto side = nlohmann::json::parse(slurp(out / "gamma_0.9.ckpt.json"));
   EXPECT_EQ(side["policy_params"]["gamma"], "0.9");

@@ -57,7 +57,8 @@ class CurioVisionTest : public ::testing::Test {
   /// come from this build tree only.
   static Result run(const std::string& args) {
     return curio::testing::run_command(
-        "CURIO_PLUGIN_PATH=" + quote(CURIO_TEST_PLUGIN_DIR) + " " + quote(kTool) + " " + args, root_);
+        "CURIO_PLUGIN_PATH=" + quote(CURIO_TEST_PLUGIN_DIR) + " " + quote(kTool) + " " + args,
+        root_);
   }
 
   static fs::path root_;

@@ -38,18 +38,24 @@ TEST(ShippedCheckpoints, EachBeatsEntropyContextOnValidation) {
                          "oracle: {type: clevr}\n"
                          "policies:\n"
                          "  - {label: E+C, type: entropy_context}\n"
-                         "  - {label: curio, type: learned, params: {checkpoint: " + ckpt + "learned.ckpt}}\n"
-                         "  - {label: paper_self, type: learned, params: {checkpoint: " + ckpt +
+                         "  - {label: curio, type: learned, params: {checkpoint: " +
+                             ckpt +
+                             "learned.ckpt}}\n"
+                             "  - {label: paper_self, type: learned, params: {checkpoint: " +
+                             ckpt +
                              "paper_self.ckpt, architecture: paper, spatial_inputs: false, "
                              "self_weight: true}}\n"
-                         "  - {label: paper, type: learned, params: {checkpoint: " + ckpt +
+                             "  - {label: paper, type: learned, params: {checkpoint: " +
+                             ckpt +
                              "paper.ckpt, architecture: paper, spatial_inputs: false}}\n"
-                         "  - {label: correcting, type: learned, params: {checkpoint: " + ckpt +
-                             "correcting.ckpt, mask: answered, source_input: true}}\n";
+                             "  - {label: correcting, type: learned, params: {checkpoint: " +
+                             ckpt + "correcting.ckpt, mask: answered, source_input: true}}\n";
   const auto r = curio::testing::run_command(
       std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + curio::testing::shell_quote(yaml.string()) +
-          " --quiet --set output_dir=" + curio::testing::shell_quote((dir.path() / "out").string()) +
-          " --set datasets.standard_val.path=" + curio::testing::shell_quote((dir.path() / "val").string()),
+          " --quiet --set output_dir=" +
+          curio::testing::shell_quote((dir.path() / "out").string()) +
+          " --set datasets.standard_val.path=" +
+          curio::testing::shell_quote((dir.path() / "val").string()),
       dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.all();
   std::map<std::string, std::map<std::string, double>> mean;  // policy -> metric -> mean

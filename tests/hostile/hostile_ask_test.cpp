@@ -42,10 +42,11 @@ class HostileAsk : public ::testing::Test {
     fs::create_directories(root_);
     ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
     const fs::path real = fs::path(CURIO_TEST_DATA_DIR) / "clevr-real";
-    const auto r = curio::testing::run_tool(
-        "curio-data", "import-clevr --scenes " + q(real / "scenes.json") + " --images " +
-                          q(real / "images") + " --out " + q(data()),
-        root_);
+    const auto r =
+        curio::testing::run_tool("curio-data",
+                                 "import-clevr --scenes " + q(real / "scenes.json") + " --images " +
+                                     q(real / "images") + " --out " + q(data()),
+                                 root_);
     ASSERT_EQ(r.code, 0) << r.out;
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
@@ -59,8 +60,8 @@ class HostileAsk : public ::testing::Test {
   const fs::path& dir() const { return dir_; }
   /// The blind visual system: nothing here needs learning, and it starts at once.
   std::vector<std::string> args(const fs::path& session) const {
-    return {"--data", data().string(), "--schema", "clevr", "--vision", "blind",
-            "--session", session.string(), "--port", "0"};
+    return {"--data", data().string(), "--schema",       "clevr",  "--vision",
+            "blind",  "--session",     session.string(), "--port", "0"};
   }
   static json state(int port) { return http(port, "GET", "/api/state").parsed(); }
 
@@ -103,7 +104,8 @@ TEST_F(HostileAsk, AReplyOrANextSentTwiceIsAppliedOnce) {
     EXPECT_EQ(state(port), answered) << what;
   };
   expect_unchanged(http(port, "POST", "/api/answer", body, kJson), 409, "the same reply again");
-  expect_unchanged(http(port, "POST", "/api/answer", json{{"question_id", id + 5}, {"answer", reply}}.dump(), kJson),
+  expect_unchanged(http(port, "POST", "/api/answer",
+                        json{{"question_id", id + 5}, {"answer", reply}}.dump(), kJson),
                    409, "a reply to a question not asked yet");
   const Http no_id = http(port, "POST", "/api/answer", json{{"answer", reply}}.dump(), kJson);
   expect_unchanged(no_id, 400, "a reply without question_id");
@@ -138,8 +140,9 @@ TEST_F(HostileAsk, AReplyOrANextSentTwiceIsAppliedOnce) {
   const json pending = moved["question"];
   ASSERT_TRUE(pending.is_object());
   EXPECT_EQ(pending["id"], id + 2);  // question 1, on image 0, was passed by the move
-  const Http after = http(port, "POST", "/api/answer",
-                          json{{"question_id", pending["id"]}, {"answer", pending["choices"][0]}}.dump(), kJson);
+  const Http after =
+      http(port, "POST", "/api/answer",
+           json{{"question_id", pending["id"]}, {"answer", pending["choices"][0]}}.dump(), kJson);
   EXPECT_EQ(after.status, 200) << after.body;
 }
 
@@ -152,8 +155,9 @@ TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
   const int port = server.port();
   const json before = state(port);
   const std::string file = read_text(session);
-  const std::string head = "POST /api/answer HTTP/1.1\r\nHost: 127.0.0.1\r\n"
-                           "Content-Type: application/json\r\n";
+  const std::string head =
+      "POST /api/answer HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+      "Content-Type: application/json\r\n";
   const std::string big = std::string(4 << 20, 'x');  // 4 MiB
   auto expect_refused = [&](const Http& r, int status, double seconds, const std::string& what) {
     EXPECT_EQ(r.status, status) << what << ": " << r.body.substr(0, 200);
@@ -183,24 +187,31 @@ TEST_F(HostileAsk, BodiesWithoutALengthAreRefusedUnreadAndNeverQuoted) {
 
   // The same reply, gzip-compressed to a few KiB: refused before it is inflated.
   std::ofstream(dir() / "reply.json", std::ios::binary) << payload;
-  ASSERT_EQ(std::system(("gzip -9 -c " + q(dir() / "reply.json") + " > " + q(dir() / "reply.gz")).c_str()), 0);
+  ASSERT_EQ(std::system(
+                ("gzip -9 -c " + q(dir() / "reply.json") + " > " + q(dir() / "reply.gz")).c_str()),
+            0);
   const std::string gz = read_text(dir() / "reply.gz");
   ASSERT_LT(gz.size(), 64u * 1024);
-  const auto [z, z_seconds] = timed(head + "Content-Encoding: gzip\r\nContent-Length: " +
-                                    std::to_string(gz.size()) + "\r\n\r\n" + gz);
+  const auto [z, z_seconds] =
+      timed(head + "Content-Encoding: gzip\r\nContent-Length: " + std::to_string(gz.size()) +
+            "\r\n\r\n" + gz);
   expect_refused(z, 415, z_seconds, "a gzip body");
 
   // Over the limit by its Content-Length: refused at once, not read to the end to discard.
-  const auto [o, o_seconds] = timed(head + "Content-Length: 1000000000000\r\n\r\n" + payload.substr(0, 1 << 20));
+  const auto [o, o_seconds] =
+      timed(head + "Content-Length: 1000000000000\r\n\r\n" + payload.substr(0, 1 << 20));
   expect_refused(o, 413, o_seconds, "a body of 1 TB announced");
   EXPECT_LT(o_seconds, 2.0);
-  const std::string good = json{{"question_id", 0}, {"answer", before["question"]["choices"][0]}}.dump();
-  expect_refused(http(port, "POST", "/api/answer", good,
-                      {"Content-Type: application/json", "Content-Length: " + std::to_string(good.size())}),
-                 400, 0, "two Content-Length headers");
+  const std::string good =
+      json{{"question_id", 0}, {"answer", before["question"]["choices"][0]}}.dump();
+  expect_refused(
+      http(port, "POST", "/api/answer", good,
+           {"Content-Type: application/json", "Content-Length: " + std::to_string(good.size())}),
+      400, 0, "two Content-Length headers");
 
   // Within the limit, a reply that is not a choice is named, not quoted whole.
-  const std::string long_reply = R"({"question_id": 0, "answer": ")" + std::string(60000, 'y') + R"("})";
+  const std::string long_reply =
+      R"({"question_id": 0, "answer": ")" + std::string(60000, 'y') + R"("})";
   const auto [l, l_seconds] = timed(head + "Content-Length: " + std::to_string(long_reply.size()) +
                                     "\r\nConnection: close\r\n\r\n" + long_reply);
   expect_refused(l, 400, l_seconds, "a long reply");
@@ -215,12 +226,14 @@ TEST_F(HostileAsk, AHostHeaderMustNameThisMachineExactly) {
   ASSERT_TRUE(server.ready()) << server.output();
   const int port = server.port();
   const std::string p = std::to_string(port);
-  for (const std::string& host : std::vector<std::string>{"localhost", "localhost:" + p, "127.0.0.1", "127.0.0.1:" + p, "[::1]",
-                                 "[::1]:" + p, "LocalHost:80"})
+  for (const std::string& host :
+       std::vector<std::string>{"localhost", "localhost:" + p, "127.0.0.1", "127.0.0.1:" + p,
+                                "[::1]", "[::1]:" + p, "LocalHost:80"})
     EXPECT_EQ(http(port, "GET", "/api/state", "", {"Host: " + host}).status, 200) << host;
-  for (const std::string& host : std::vector<std::string>{"127.0.0.1:1@evil.com", "localhost:evil", "localhost:", "localhost:123456",
-                                 "localhost.evil.com", "127.0.0.1.nip.io", "evil.com", "evil.com:" + p,
-                                 "[::1]x", "[::1]:80:80", "127.0.0.1:80/", "localhost:8080 evil", ""}) {
+  for (const std::string& host : std::vector<std::string>{
+           "127.0.0.1:1@evil.com", "localhost:evil", "localhost:", "localhost:123456",
+           "localhost.evil.com", "127.0.0.1.nip.io", "evil.com", "evil.com:" + p, "[::1]x",
+           "[::1]:80:80", "127.0.0.1:80/", "localhost:8080 evil", ""}) {
     const Http r = http(port, "GET", "/api/state", "", {"Host: " + host});
     EXPECT_EQ(r.status, 403) << "Host: " << host;
     EXPECT_TRUE(r.parsed().contains("error")) << host << ": " << r.body;
@@ -230,7 +243,9 @@ TEST_F(HostileAsk, AHostHeaderMustNameThisMachineExactly) {
                                                        {"Host: localhost", "Host: localhost"}};
   for (const auto& two : twice)
     EXPECT_EQ(http(port, "GET", "/api/state", "", two).status, 403) << two[0] << ", " << two[1];
-  EXPECT_EQ(curio::testing::http_raw(port, "GET /api/state HTTP/1.1\r\nConnection: close\r\n\r\n").status, 403)
+  EXPECT_EQ(
+      curio::testing::http_raw(port, "GET /api/state HTTP/1.1\r\nConnection: close\r\n\r\n").status,
+      403)
       << "no Host header";
   // Nothing refused reached the session.
   EXPECT_EQ(json::parse(read_text(dir() / "session.json"))["answers"].size(), 0u);
@@ -276,7 +291,8 @@ TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
   fs::create_directories(work);
   fs::copy(data(), d, fs::copy_options::recursive);
   std::ofstream(d / "images" / "notes.labels.json") << "{}";
-  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/schemas/clevr.yaml", work / "schema.yaml");
+  fs::copy_file(fs::path(CURIO_TEST_SOURCE_DIR) / "experiments/schemas/clevr.yaml",
+                work / "schema.yaml");
   std::vector<std::string> a = args(session);
   a[1] = d.string();
   {
@@ -284,11 +300,14 @@ TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
     ASSERT_TRUE(server.ready()) << server.output();
     const json st = state(server.port());
     ASSERT_EQ(http(server.port(), "POST", "/api/answer",
-                   json{{"question_id", 0}, {"answer", st["question"]["choices"][0]}}.dump(), kJson).status, 200);
+                   json{{"question_id", 0}, {"answer", st["question"]["choices"][0]}}.dump(), kJson)
+                  .status,
+              200);
   }
   fs::create_symlink(session, work / "link.json");
   fs::create_hard_link(d / "scenes.json", work / "hard.json");
-  const std::string image = (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
+  const std::string image =
+      (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
   const auto before = tree(work);
 
   struct Case {
@@ -311,36 +330,46 @@ TEST_F(HostileAsk, AnOutputThatIsAnInputIsRefusedBeforeAnyWrite) {
       {with({"--export-labels", dotted}), dotted, sp},
       {with({"--export-labels", unmade}), unmade, sp},  // new/ would be made, then ../
       {with({"--export-labels", (work / "link.json").string()}), (work / "link.json").string(), sp},
-      {with({"--export-labels", (d / "scenes.json").string()}), (d / "scenes.json").string(), "scenes.json"},
-      {with({"--export-labels", (work / "hard.json").string()}), (work / "hard.json").string(), "scenes.json"},
+      {with({"--export-labels", (d / "scenes.json").string()}), (d / "scenes.json").string(),
+       "scenes.json"},
+      {with({"--export-labels", (work / "hard.json").string()}), (work / "hard.json").string(),
+       "scenes.json"},
       {with({"--export-labels", image}), image, image},
-      {with({"--export-labels", (work / "schema.yaml").string()}, "", (work / "schema.yaml").string()),
+      {with({"--export-labels", (work / "schema.yaml").string()}, "",
+            (work / "schema.yaml").string()),
        (work / "schema.yaml").string(), (work / "schema.yaml").string()},
       // The default labels file, <session>.labels.json, is a file of the dataset.
-      {with({}, (d / "images" / "notes.json").string()), (d / "images" / "notes.labels.json").string(),
+      {with({}, (d / "images" / "notes.json").string()),
+       (d / "images" / "notes.labels.json").string(),
        (d / "images" / "notes.labels.json").string()},
-      {with({"--export-labels", (d / ".curio-owner").string()}), (d / ".curio-owner").string(), ".curio-owner"},
-      {with({}, (d / "scenes.json").string()), (d / "scenes.json").string(), (d / "scenes.json").string()},
+      {with({"--export-labels", (d / ".curio-owner").string()}), (d / ".curio-owner").string(),
+       ".curio-owner"},
+      {with({}, (d / "scenes.json").string()), (d / "scenes.json").string(),
+       (d / "scenes.json").string()},
   };
   for (const Case& c : cases) {
     std::string line;
     for (const auto& arg : c.args) line += " " + q(arg);
     // --tty from /dev/null: a run that is wrongly let through ends at once.
-    const auto r = curio::testing::run_tool("curio-ask", line.substr(1) + " --tty </dev/null", root_);
+    const auto r =
+        curio::testing::run_tool("curio-ask", line.substr(1) + " --tty </dev/null", root_);
     EXPECT_EQ(r.code, 1) << line << "\n" << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
-    EXPECT_NE(r.out.find(", an input of curio-ask; writing it would overwrite"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(", an input of curio-ask; writing it would overwrite"), std::string::npos)
+        << r.out;
     EXPECT_NE(r.out.find("(" + c.output + ")"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find(c.input), std::string::npos) << r.out;
     EXPECT_EQ(tree(work), before) << line << "\n" << r.out;
   }
   // A session and labels kept beside the dataset's files are curio-ask's own: they resume.
-  AskProcess inside(with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
-                    dir(), "inside");
+  AskProcess inside(
+      with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
+      dir(), "inside");
   ASSERT_TRUE(inside.ready()) << inside.output();
   EXPECT_EQ(inside.stop(), 0);
-  AskProcess again(with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
-                   dir(), "again");
+  AskProcess again(
+      with({"--export-labels", (d / "mine.labels.json").string()}, (d / "mine.json").string()),
+      dir(), "again");
   EXPECT_TRUE(again.ready()) << again.output();
 }
 
@@ -358,18 +387,22 @@ TEST_F(HostileAsk, FilesThatAreNotRegularAreRefusedAtOnce) {
   struct Case {
     std::string data, session, expected;
   };
-  const std::string image = (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
+  const std::string image =
+      (d / "images" / fs::directory_iterator(d / "images")->path().filename()).string();
   const std::vector<Case> cases = {
       {data().string(), (work / "folder.json").string(),
        "session '" + (work / "folder.json").string() + "' is a directory, not a session file"},
       {data().string(), (work / "pipe.json").string(),
-       "session '" + (work / "pipe.json").string() + "' is a named pipe (FIFO), not a session file"},
+       "session '" + (work / "pipe.json").string() +
+           "' is a named pipe (FIFO), not a session file"},
       {data().string(), "/dev/null", "session '/dev/null' is a device, not a session file"},
       {data().string(), (work / "huge.json").string(),
        "session '" + (work / "huge.json").string() + "' is larger than 64 MiB, not a session file"},
       {d.string(), (work / "s1.json").string(),
-       "dataset file '" + (d / "scenes.json").string() + "' is a named pipe (FIFO), not a scenes.json file"},
-      {d.string(), (work / "s2.json").string(), "image '" + image + "' is a named pipe (FIFO), not an image file"},
+       "dataset file '" + (d / "scenes.json").string() +
+           "' is a named pipe (FIFO), not a scenes.json file"},
+      {d.string(), (work / "s2.json").string(),
+       "image '" + image + "' is a named pipe (FIFO), not an image file"},
   };
   for (size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
@@ -388,8 +421,8 @@ TEST_F(HostileAsk, FilesThatAreNotRegularAreRefusedAtOnce) {
     const auto start = std::chrono::steady_clock::now();
     // The default vision reads every image at start; `timeout`: the old tool never ended.
     const auto r = curio::testing::run_command(
-        "timeout 20 " + q(curio::testing::ask_binary()) + " --data " + q(c.data) + " --schema clevr --session " +
-            q(c.session) + " --port 0",
+        "timeout 20 " + q(curio::testing::ask_binary()) + " --data " + q(c.data) +
+            " --schema clevr --session " + q(c.session) + " --port 0",
         root_ / ".io");
     EXPECT_LT(seconds_since(start), 10.0) << c.session;
     EXPECT_EQ(r.exit_code, 1) << c.session << ": " << r.all();
@@ -435,8 +468,7 @@ TEST_F(HostileAsk, IdleConnectionsDoNotStallTheServer) {
   start = std::chrono::steady_clock::now();
   for (const int fd : idle) {
     char buf[4096];
-    while (::recv(fd, buf, sizeof buf, 0) > 0) {
-    }
+    while (::recv(fd, buf, sizeof buf, 0) > 0) {}
     ::close(fd);
   }
   EXPECT_LT(seconds_since(start), 5.0) << "the idle connections were not closed by the server";

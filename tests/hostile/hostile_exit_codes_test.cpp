@@ -11,14 +11,12 @@ namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
 
-const char* const kTools[] = {"curio-run",    "curio-train",  "curio-report", "curio-ask",
-                              "curio-data",   "curio-oracle", "curio-vision", "curio-bench"};
+const char* const kTools[] = {"curio-run",  "curio-train",  "curio-report", "curio-ask",
+                              "curio-data", "curio-oracle", "curio-vision", "curio-bench"};
 
 class ExitCodes : public ::testing::Test {
  protected:
-  void SetUp() override {
-    root_ = curio::testing::suite_root("exit_codes");
-  }
+  void SetUp() override { root_ = curio::testing::suite_root("exit_codes"); }
   void TearDown() override { fs::remove_all(root_); }
   std::string tiny(const std::string& name) const {
     return q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
@@ -55,13 +53,17 @@ TEST_F(ExitCodes, BadInputIsOne) {
 }
 
 TEST_F(ExitCodes, FailedFoldsAreThree) {
-  const auto all = curio::testing::run_tool(
-      "curio-run", tiny("all") + " --set 'policies=[{label: Broken, path: " +
-                       std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'", root_);
+  const auto all =
+      curio::testing::run_tool("curio-run",
+                               tiny("all") + " --set 'policies=[{label: Broken, path: " +
+                                   std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'",
+                               root_);
   EXPECT_EQ(all.code, 3) << all.out;
   const auto some = curio::testing::run_tool(
-      "curio-run", tiny("some") + " --set 'policies=[{label: Random, type: random}, {label: Broken, path: " +
-                       std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'", root_);
+      "curio-run",
+      tiny("some") + " --set 'policies=[{label: Random, type: random}, {label: Broken, path: " +
+          std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'",
+      root_);
   EXPECT_EQ(some.code, 3) << some.out;
   EXPECT_NE(some.out.find("2 fold(s) failed"), std::string::npos) << some.out;
 }
@@ -71,16 +73,19 @@ TEST_F(ExitCodes, FailedFoldsAreThree) {
 TEST_F(ExitCodes, AnInterruptedRunExitsWith128PlusTheSignal) {
   for (const auto& [signal, code] : {std::pair<const char*, int>{"INT", 130}, {"TERM", 143}}) {
     const std::string name = std::string("int_") + signal;
-    const std::string run = std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny(name) +
-                            " --set protocol.rounds=10000 --set protocol.dialog_end=budget --threads 1";
+    const std::string run =
+        std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny(name) +
+        " --set protocol.rounds=10000 --set protocol.dialog_end=budget --threads 1";
     // The run renders its data and starts its folds, then gets the signal.
     const auto r = curio::testing::run_command(
-        "sh -c " + q(run + " & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid; echo status=$?"),
+        "sh -c " +
+            q(run + " & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid; echo status=$?"),
         root_ / ".io");
     EXPECT_NE(r.all().find("status=" + std::to_string(code)), std::string::npos) << r.all();
     EXPECT_NE(r.all().find("curio-run: interrupted; what is written is whole: run the same "
                            "command with --resume to continue"),
-              std::string::npos) << r.all();
+              std::string::npos)
+        << r.all();
   }
 }
 

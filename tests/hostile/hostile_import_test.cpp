@@ -47,8 +47,9 @@ class HostileImport : public ::testing::Test {
   curio::testing::Outcome import_clevr(const json& scenes, const fs::path& out,
                                        const std::string& extra = "") {
     write(dir() / "scenes.json", scenes.dump());
-    return curio::testing::run_tool("curio-data", "import-clevr --scenes " + q(dir() / "scenes.json") +
-                                                      " --images " + q(images()) + " --out " + q(out) + extra,
+    return curio::testing::run_tool("curio-data",
+                                    "import-clevr --scenes " + q(dir() / "scenes.json") +
+                                        " --images " + q(images()) + " --out " + q(out) + extra,
                                     dir());
   }
   // Expects a refusal whose one line contains `needle`, and no dataset at `out`.
@@ -78,10 +79,10 @@ TEST_F(HostileImport, ANonEmptyOutIsNeverEmptied) {
   }
   // The same for import-boxes.
   write(dir() / "labels.json", R"({"images": []})");
-  const auto b = curio::testing::run_tool(
-      "curio-data", "import-boxes --labels " + q(dir() / "labels.json") + " --images " + q(images()) +
-                        " --out " + q(out),
-      dir());
+  const auto b = curio::testing::run_tool("curio-data",
+                                          "import-boxes --labels " + q(dir() / "labels.json") +
+                                              " --images " + q(images()) + " --out " + q(out),
+                                          dir());
   EXPECT_EQ(b.code, 1) << b.out;
   EXPECT_EQ(snapshot(out), before);
 }
@@ -107,7 +108,8 @@ TEST_F(HostileImport, AnEmptyOutIsUsed) {
 }
 
 TEST_F(HostileImport, ImageNamesCannotLeaveOut) {
-  write(dir() / "x.png", read_text(images() / scenes_["scenes"][0]["image_filename"].get<std::string>()));
+  write(dir() / "x.png",
+        read_text(images() / scenes_["scenes"][0]["image_filename"].get<std::string>()));
   json s = scenes_;
   s["scenes"][0]["image_filename"] = "../x.png";
   expect_refused(s, "expected a plain file name");
@@ -164,30 +166,37 @@ TEST_F(HostileImport, FieldsOutsideTheirDomain) {
   s["scenes"][0]["objects"][0]["3d_coords"][0] = 1e308;
   expect_refused(s, "3d_coords: expected numbers within");
   s = scenes_;
-  s["scenes"][0]["objects"][0]["pixel_coords"][0] = 944.0 + s["scenes"][0]["objects"][0]["pixel_coords"][0].get<double>();
+  s["scenes"][0]["objects"][0]["pixel_coords"][0] =
+      944.0 + s["scenes"][0]["objects"][0]["pixel_coords"][0].get<double>();
   expect_refused(s, "the camera fitted to its pixel_coords misses an object by");
 }
 
 TEST_F(HostileImport, NumbersBeyondDoubleAreLocated) {
-  write(dir() / "scenes.json", "{\"scenes\": [{\"image_index\": 1e400, \"image_filename\": \"a.png\", "
-                               "\"objects\": []}]}");
-  const auto r = curio::testing::run_tool(
-      "curio-data", "import-clevr --scenes " + q(dir() / "scenes.json") + " --images " + q(images()) +
-                        " --out " + q(dir() / "o"),
-      dir());
+  write(dir() / "scenes.json",
+        "{\"scenes\": [{\"image_index\": 1e400, \"image_filename\": \"a.png\", "
+        "\"objects\": []}]}");
+  const auto r =
+      curio::testing::run_tool("curio-data",
+                               "import-clevr --scenes " + q(dir() / "scenes.json") + " --images " +
+                                   q(images()) + " --out " + q(dir() / "o"),
+                               dir());
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("scenes.json:1:29: number 1e400 is beyond the range of a double"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("scenes.json:1:29: number 1e400 is beyond the range of a double"),
+            std::string::npos)
+      << r.out;
   EXPECT_EQ(r.out.find("nlohmann"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir() / "o"));
 }
 
 TEST_F(HostileImport, BoxesFilesCannotLeaveImages) {
-  write(dir() / "labels.json",
-        R"({"images": [{"file": "../../../etc/passwd", "objects": [{"bbox": [0, 0, 1, 1], "labels": {}}]}]})");
-  const auto r = curio::testing::run_tool(
-      "curio-data", "import-boxes --labels " + q(dir() / "labels.json") + " --images " + q(images()) +
-                        " --out " + q(dir() / "o"),
-      dir());
+  write(
+      dir() / "labels.json",
+      R"({"images": [{"file": "../../../etc/passwd", "objects": [{"bbox": [0, 0, 1, 1], "labels": {}}]}]})");
+  const auto r =
+      curio::testing::run_tool("curio-data",
+                               "import-boxes --labels " + q(dir() / "labels.json") + " --images " +
+                                   q(images()) + " --out " + q(dir() / "o"),
+                               dir());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("expected a path inside --images"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir() / "o"));
@@ -196,8 +205,8 @@ TEST_F(HostileImport, BoxesFilesCannotLeaveImages) {
 TEST_F(HostileImport, GenerateRefusesAForeignOut) {
   write(dir() / "g" / "notes.txt", "mine");
   const auto r = curio::testing::run_tool(
-      "curio-data", "generate --split standard --count 1 --width 32 --height 32 --out " + q(dir() / "g"),
-      dir());
+      "curio-data",
+      "generate --split standard --count 1 --width 32 --height 32 --out " + q(dir() / "g"), dir());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_EQ(read_text(dir() / "g" / "notes.txt"), "mine");
 }

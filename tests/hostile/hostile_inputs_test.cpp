@@ -15,9 +15,9 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
-using curio::testing::write;
 using curio::testing::read_text;
 using curio::testing::snapshot;
+using curio::testing::write;
 
 class HostileInputs : public ::testing::Test {
  protected:
@@ -29,7 +29,8 @@ class HostileInputs : public ::testing::Test {
   static fs::path source(const std::string& rel) { return fs::path(CURIO_TEST_SOURCE_DIR) / rel; }
   /// tiny.yaml on its own copy of the data, with Ours (a checkpoint) beside Random.
   static std::string args(const std::string& name, const std::string& extra = "") {
-    return q(root_ / "exp.yaml") + " --quiet --set datasets.tiny.path=" + q(root_ / ("data_" + name)) +
+    return q(root_ / "exp.yaml") +
+           " --quiet --set datasets.tiny.path=" + q(root_ / ("data_" + name)) +
            " --set output_dir=" + q(root_ / name) + extra;
   }
   static void write_experiment() {
@@ -59,7 +60,10 @@ TEST_F(HostileInputs, ResumeRefusesADatasetOrCheckpointThatChanged) {
   ASSERT_EQ(run(args("a")).code, 0);
   const auto record = nlohmann::json::parse(read_text(root_ / "a" / "tiny" / "run.json"));
   ASSERT_TRUE(record["inputs"]["datasets"].contains("tiny")) << record.dump(2);
-  EXPECT_EQ(record["inputs"]["files"]["policies[1].params.checkpoint"]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_EQ(record["inputs"]["files"]["policies[1].params.checkpoint"]["sha256"]
+                .get<std::string>()
+                .size(),
+            64u);
   EXPECT_TRUE(record["inputs"]["files"].contains("policies[1].params.checkpoint sidecar"))
       << "the shipped checkpoint has a sidecar: " << record.dump(2);
   const fs::path unit = root_ / "a" / "tiny" / "random" / "tiny";
@@ -99,10 +103,12 @@ TEST_F(HostileInputs, MergeRefusesShardsThatReadOtherData) {
   write(scenes, read_text(scenes) + " ");
   ASSERT_EQ(run(args("s", " --shard 1/2 --set output_dir=" + q(root_ / "s1"))).code, 0);
   const auto merged = curio::testing::run_tool(
-      "curio-report", q(root_ / "merged") + " --merge " + q(root_ / "s" / "tiny") + " " +
-                          q(root_ / "s1" / "tiny"), root_);
+      "curio-report",
+      q(root_ / "merged") + " --merge " + q(root_ / "s" / "tiny") + " " + q(root_ / "s1" / "tiny"),
+      root_);
   expect_refused(merged, "read other inputs than");
-  EXPECT_NE(merged.out.find("dataset 'tiny': scenes.json changed"), std::string::npos) << merged.out;
+  EXPECT_NE(merged.out.find("dataset 'tiny': scenes.json changed"), std::string::npos)
+      << merged.out;
   EXPECT_FALSE(fs::exists(root_ / "merged" / "summary.json"));
 }
 
@@ -114,30 +120,32 @@ TEST_F(HostileInputs, NoOutputMayLandOnAnInput) {
   write(copy, read_text(exp));
   const std::string before = read_text(copy);
   const auto train = curio::testing::run_tool(
-      "curio-train", q(copy) + " --quiet --set datasets.tiny_train.path=" + q(root_ / "tt") +
-                         " --set datasets.tiny_val.path=" + q(root_ / "tv") +
-                         " --set output_dir=" + q(root_ / "train_out") +
-                         " --set train.checkpoint=" + q(copy) + " --set train.episodes=2",
+      "curio-train",
+      q(copy) + " --quiet --set datasets.tiny_train.path=" + q(root_ / "tt") +
+          " --set datasets.tiny_val.path=" + q(root_ / "tv") + " --set output_dir=" +
+          q(root_ / "train_out") + " --set train.checkpoint=" + q(copy) + " --set train.episodes=2",
       root_);
-  expect_refused(train, "the output policy_training.checkpoint (" + copy.string() + ") is the experiment file (" +
-                            copy.string() + "), an input of the run");
+  expect_refused(train, "the output policy_training.checkpoint (" + copy.string() +
+                            ") is the experiment file (" + copy.string() +
+                            "), an input of the run");
   EXPECT_EQ(read_text(copy), before);
   EXPECT_FALSE(fs::exists(root_ / "train_out"));
 
   // The results directory holding the dataset: --force would clear it.
   const fs::path out = root_ / "holds";
-  const auto r = run(q(root_ / "exp.yaml") + " --quiet --set datasets.tiny.path=" +
-                     q(out / "tiny" / "data") + " --set output_dir=" + q(out));
-  expect_refused(r, "the output results directory (" + (out / "tiny").string() +
-                        ") holds dataset 'tiny' (");
+  const auto r =
+      run(q(root_ / "exp.yaml") + " --quiet --set datasets.tiny.path=" + q(out / "tiny" / "data") +
+          " --set output_dir=" + q(out));
+  expect_refused(
+      r, "the output results directory (" + (out / "tiny").string() + ") holds dataset 'tiny' (");
   EXPECT_FALSE(fs::exists(out / "tiny" / "run.json"));
   // The same file through a symbolic link is the same file.
   fs::create_symlink(copy, root_ / "link.yaml");
   const auto linked = curio::testing::run_tool(
-      "curio-train", q(copy) + " --quiet --set datasets.tiny_train.path=" + q(root_ / "tt") +
-                         " --set datasets.tiny_val.path=" + q(root_ / "tv") +
-                         " --set output_dir=" + q(root_ / "train_out") +
-                         " --set train.checkpoint=" + q(root_ / "link.yaml"),
+      "curio-train",
+      q(copy) + " --quiet --set datasets.tiny_train.path=" + q(root_ / "tt") +
+          " --set datasets.tiny_val.path=" + q(root_ / "tv") + " --set output_dir=" +
+          q(root_ / "train_out") + " --set train.checkpoint=" + q(root_ / "link.yaml"),
       root_);
   expect_refused(linked, ") is the experiment file (");
   EXPECT_EQ(read_text(copy), before);

@@ -20,20 +20,23 @@ using curio::testing::write;
 
 class HostileNames : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    root_ = curio::testing::suite_root("hostile_names");
-  }
+  static void SetUpTestSuite() { root_ = curio::testing::suite_root("hostile_names"); }
   static void TearDownTestSuite() { fs::remove_all(root_); }
 
   /// A tiny experiment with the given dataset name, experiment name and policy lines.
   static std::string experiment(const std::string& dataset, const std::string& name,
                                 const std::string& policies) {
-    return "schema_version: 1\nexperiment: " + name + "\nseed: 5\n"
-           "datasets:\n  " + dataset + ": {path: " + (root_ / "data").string() +
+    return "schema_version: 1\nexperiment: " + name +
+           "\nseed: 5\n"
+           "datasets:\n  " +
+           dataset + ": {path: " + (root_ / "data").string() +
            ", generate: {split: standard, subset: test, count: 4, width: 120, height: 80}}\n"
-           "evaluate: [" + dataset + "]\n"
+           "evaluate: [" +
+           dataset +
+           "]\n"
            "protocol: {folds: 1, images_per_fold: 3, rounds: 3, recall_at: [1, 3]}\n"
-           "vision: {type: blind}\npolicies:\n" + policies;
+           "vision: {type: blind}\npolicies:\n" +
+           policies;
   }
   /// Runs curio-run on `yaml` written to `file`, from the working directory `cwd`.
   static curio::testing::Outcome run_in(const fs::path& cwd, const fs::path& file,
@@ -68,8 +71,14 @@ TEST_F(HostileNames, LabelsThatShareAFolderAreRefusedBeforeAnyWork) {
 }
 
 TEST_F(HostileNames, ADatasetNameIsOneFolderOrRefused) {
-  const std::string bad[] = {"'../../../../escape_ds'", "'/tmp/absolute_ds'", "'..'", "'.'",
-                             "'a/b'", "'a\\\\b'", "\"new\\nline\"", "'-rf'"};
+  const std::string bad[] = {"'../../../../escape_ds'",
+                             "'/tmp/absolute_ds'",
+                             "'..'",
+                             "'.'",
+                             "'a/b'",
+                             "'a\\\\b'",
+                             "\"new\\nline\"",
+                             "'-rf'"};
   const fs::path dir = root_ / "datasets";
   for (const std::string& name : bad) {
     const auto r = run_in(dir, dir / "exp.yaml",
@@ -86,9 +95,9 @@ TEST_F(HostileNames, ADatasetNameIsOneFolderOrRefused) {
 TEST_F(HostileNames, AnExperimentNameIsOneFolderOrRefused) {
   const fs::path dir = root_ / "experiments";
   for (const std::string name : {"'.'", "'..'", "\"two\\nlines\"", "'../up'", "''"}) {
-    const auto r = run_in(dir, dir / "exp.yaml",
-                          experiment("ds", name, "  - {label: Random, type: random}\n"),
-                          "--set output_dir=" + q(dir / "out"));
+    const auto r =
+        run_in(dir, dir / "exp.yaml", experiment("ds", name, "  - {label: Random, type: random}\n"),
+               "--set output_dir=" + q(dir / "out"));
     EXPECT_EQ(r.code, 1) << name << ": " << r.out;
     EXPECT_NE(r.out.find("experiment"), std::string::npos) << name << ": " << r.out;
     EXPECT_FALSE(fs::exists(dir / "out")) << name;
@@ -103,7 +112,8 @@ TEST_F(HostileNames, ARepeatedKeyIsRefusedWithBothPlaces) {
   const auto top = run_in(dir, dir / "exp.yaml", yaml, "--set output_dir=" + q(dir / "out"));
   EXPECT_EQ(top.code, 1) << top.out;
   EXPECT_NE(top.out.find("exp.yaml:4:1: duplicate key 'seed' (first at line 3, column 1)"),
-            std::string::npos) << top.out;
+            std::string::npos)
+      << top.out;
   // Inside a flow mapping too.
   std::string nested = experiment("ds", "dup", "  - {label: Random, type: random, label: R}\n");
   const auto inner = run_in(dir, dir / "exp.yaml", nested, "--set output_dir=" + q(dir / "out"));
@@ -116,7 +126,8 @@ TEST_F(HostileNames, APluginPathIsResolvedOnceFromAnyWorkingDirectory) {
   // proj/exp/mine.yaml loads proj/plug/mine.so as '../plug/mine.so'.
   const fs::path proj = root_ / "work" / "proj";
   fs::create_directories(proj / "plug");
-  fs::copy_file(FIXTURE_GOOD_POLICY, proj / "plug" / "mine.so", fs::copy_options::overwrite_existing);
+  fs::copy_file(FIXTURE_GOOD_POLICY, proj / "plug" / "mine.so",
+                fs::copy_options::overwrite_existing);
   const std::string yaml = experiment("ds", "mine", "  - {label: Mine, path: ../plug/mine.so}\n");
   const fs::path other = root_ / "work" / "elsewhere" / "deeper";
   fs::create_directories(other);

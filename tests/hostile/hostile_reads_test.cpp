@@ -19,8 +19,8 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
-using curio::testing::write;
 using curio::testing::read_text;
+using curio::testing::write;
 
 class HostileReads : public ::testing::Test {
  protected:
@@ -66,16 +66,19 @@ TEST_F(HostileReads, NonRegularFilesAreRefusedAtOnce) {
   const fs::path clevr = root_ / "clevr";
   fs::create_directories(clevr / "images");
   ::mkfifo((clevr / "images" / "CLEVR_x_000000.png").c_str(), 0600);
-  nlohmann::json scenes = nlohmann::json::parse(read_text(CURIO_TEST_DATA_DIR "/clevr-real/scenes.json"));
+  nlohmann::json scenes =
+      nlohmann::json::parse(read_text(CURIO_TEST_DATA_DIR "/clevr-real/scenes.json"));
   scenes["scenes"] = nlohmann::json::array({scenes["scenes"][0]});
   scenes["scenes"][0]["image_filename"] = "CLEVR_x_000000.png";
   write(clevr / "scenes.json", scenes.dump());
-  const auto imp = curio::testing::run_tool(
-      "curio-data", "import-clevr --scenes " + q(clevr / "scenes.json") + " --images " +
-                        q(clevr / "images") + " --out " + q(root_ / "imported"),
-      root_);
+  const auto imp =
+      curio::testing::run_tool("curio-data",
+                               "import-clevr --scenes " + q(clevr / "scenes.json") + " --images " +
+                                   q(clevr / "images") + " --out " + q(root_ / "imported"),
+                               root_);
   EXPECT_NE(imp.code, 0) << imp.out;
-  EXPECT_NE(imp.out.find("is a named pipe (FIFO), not an image file"), std::string::npos) << imp.out;
+  EXPECT_NE(imp.out.find("is a named pipe (FIFO), not an image file"), std::string::npos)
+      << imp.out;
 }
 
 TEST_F(HostileReads, TooManyObjectsAreRefusedWhereTheSceneIsRead) {
@@ -87,13 +90,15 @@ TEST_F(HostileReads, TooManyObjectsAreRefusedWhereTheSceneIsRead) {
   fs::copy(root_ / "data", data, fs::copy_options::recursive);
   write(data / "scenes.json", scenes.dump());
   const auto r = curio::testing::run_tool(
-      "curio-run", q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
-                       " --quiet --set datasets.tiny.path=" + q(data) +
-                       " --set output_dir=" + q(root_ / "crowded_out"),
+      "curio-run",
+      q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+          " --quiet --set datasets.tiny.path=" + q(data) +
+          " --set output_dir=" + q(root_ / "crowded_out"),
       root_);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("scenes[0].objects: holds 101 objects; curio takes at most 100 per image"),
-            std::string::npos) << r.out;
+            std::string::npos)
+      << r.out;
 }
 
 // A stray libcurio_*.so whose constructor calls exit(): a run that does not name it never
@@ -108,8 +113,10 @@ TEST_F(HostileReads, AStrayPluginIsNotLoadedAndIsNamedWhenItEndsAListing) {
   ::unsetenv("CURIO_PLUGIN_PATH");
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_NE(list.code, 0) << list.out;
-  EXPECT_NE(list.out.find("ended while loading the plug-in '" + (stray / "libcurio_policy_stray.so").string()),
-            std::string::npos) << list.out;
+  EXPECT_NE(list.out.find("ended while loading the plug-in '" +
+                          (stray / "libcurio_policy_stray.so").string()),
+            std::string::npos)
+      << list.out;
 }
 
 // A cache that cannot be created names the folder and the cause, not the ENOENT of the
@@ -119,13 +126,15 @@ TEST_F(HostileReads, ACacheThatCannotBeCreatedSaysWhy) {
   const std::string cache = (root_ / "a_file" / "cache").string();
   ::setenv("CURIO_CACHE_DIR", cache.c_str(), 1);
   const auto bad = curio::testing::run_tool(
-      "curio-run", q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
-                       " --quiet --set output_dir=" + q(root_ / "nocache2"),
+      "curio-run",
+      q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+          " --quiet --set output_dir=" + q(root_ / "nocache2"),
       root_);
   ::setenv("CURIO_CACHE_DIR", (root_ / "cache").c_str(), 1);
   EXPECT_EQ(bad.code, 1) << bad.out;
   EXPECT_NE(bad.out.find("cannot create its folder '" + cache + "/datasets': Not a directory"),
-            std::string::npos) << bad.out;
+            std::string::npos)
+      << bad.out;
 }
 
 // Without HOME (and without CURIO_CACHE_DIR or XDG_CACHE_HOME) the cache is the account's
@@ -147,13 +156,14 @@ TEST_F(HostileReads, TheCacheIsNeverASharedFolder) {
   fs::permissions(rendered / "scenes.json", fs::perms::others_write, fs::perm_options::remove);
   EXPECT_EQ(poisoned.code, 1) << poisoned.out;
   EXPECT_NE(poisoned.out.find("may be written by others; curio does not trust it"),
-            std::string::npos) << poisoned.out;
+            std::string::npos)
+      << poisoned.out;
   EXPECT_NE(poisoned.out.find("CURIO_CACHE_DIR"), std::string::npos) << poisoned.out;
   // No HOME at all: not /tmp/curio-cache.
-  const auto homeless = curio::testing::run_command(
-      "env -u HOME -u CURIO_CACHE_DIR -u XDG_CACHE_HOME " + std::string(CURIO_TEST_BIN_DIR) +
-          "/curio-run --list",
-      root_ / ".homeless");
+  const auto homeless =
+      curio::testing::run_command("env -u HOME -u CURIO_CACHE_DIR -u XDG_CACHE_HOME " +
+                                      std::string(CURIO_TEST_BIN_DIR) + "/curio-run --list",
+                                  root_ / ".homeless");
   EXPECT_EQ(homeless.all().find("/tmp/curio-cache"), std::string::npos) << homeless.all();
 }
 
@@ -162,10 +172,11 @@ TEST_F(HostileReads, TheCacheIsNeverASharedFolder) {
 TEST_F(HostileReads, AClosedStdoutDoesNotKillARun) {
   const std::string tiny = q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml");
   const fs::path status = root_ / "piped.status";
-  const auto r = curio::testing::run_command(
-      "( " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny + " --set output_dir=" +
-          q(root_ / "piped") + " 2>&1; echo $? > " + q(status) + " ) | head -c 1 >/dev/null",
-      root_ / ".piped");
+  const auto r =
+      curio::testing::run_command("( " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny +
+                                      " --set output_dir=" + q(root_ / "piped") +
+                                      " 2>&1; echo $? > " + q(status) + " ) | head -c 1 >/dev/null",
+                                  root_ / ".piped");
   EXPECT_EQ(read_text(status), "0\n") << "curio-run's exit status, " << r.all();
   EXPECT_TRUE(fs::exists(root_ / "piped" / "tiny" / "summary.json")) << r.all();
 }

@@ -17,9 +17,9 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
-using curio::testing::write;
 using curio::testing::read_text;
 using curio::testing::snapshot;
+using curio::testing::write;
 
 class HostileResults : public ::testing::Test {
  protected:
@@ -30,7 +30,9 @@ class HostileResults : public ::testing::Test {
     ASSERT_EQ(r.code, 0) << r.out;
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
-  static fs::path tiny_file() { return fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml"; }
+  static fs::path tiny_file() {
+    return fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml";
+  }
   static std::string out(const std::string& name) {
     return " --quiet --set datasets.tiny.path=" + q(root_ / "data") +
            " --set output_dir=" + q(root_ / name);
@@ -53,7 +55,8 @@ class HostileResults : public ::testing::Test {
 };
 fs::path HostileResults::root_;
 
-void expect_refused(const curio::testing::Outcome& r, const std::string& needle, const std::string& what) {
+void expect_refused(const curio::testing::Outcome& r, const std::string& needle,
+                    const std::string& what) {
   EXPECT_EQ(r.code, 1) << what << ": " << r.out;
   EXPECT_NE(r.out.find(needle), std::string::npos) << what << ": " << r.out;
 }
@@ -69,29 +72,36 @@ TEST_F(HostileResults, LooseValuesAreRefusedWithTheirPlace) {
       {"seed: !custom 12\n", "explicit YAML tag '!custom' is not supported"},
       {"seed: 5\n---\nseed: 6\n", "a second YAML document"},
       {"output_dir: \"\"\n", "output_dir: is empty"},
-      {"vision_training: {learning_rate: .inf}\n", "vision_training.learning_rate: expected a finite number, got '.inf'"},
-      {"vision_training: {learning_rate: 1e300}\n", "vision_training.learning_rate: must lie in (0, 1], got 1e300"},
-      {"vision_training: {enabled: \"no\"}\n", "vision_training.enabled: expected true or false, got the quoted string 'no'"},
+      {"vision_training: {learning_rate: .inf}\n",
+       "vision_training.learning_rate: expected a finite number, got '.inf'"},
+      {"vision_training: {learning_rate: 1e300}\n",
+       "vision_training.learning_rate: must lie in (0, 1], got 1e300"},
+      {"vision_training: {enabled: \"no\"}\n",
+       "vision_training.enabled: expected true or false, got the quoted string 'no'"},
   };
   int i = 0;
   for (const auto& [edit, needle] : edits) {
     // The edit replaces the file's seed line (or is added after it).
-    std::string yaml = std::regex_replace(base, std::regex("seed: 5\n"), edit.rfind("seed", 0) == 0 ? edit : "seed: 5\n" + edit);
+    std::string yaml = std::regex_replace(base, std::regex("seed: 5\n"),
+                                          edit.rfind("seed", 0) == 0 ? edit : "seed: 5\n" + edit);
     const fs::path file = root_ / "loose" / ("e" + std::to_string(i++) + ".yaml");
     write(file, yaml);
     const auto r = run(q(file) + " --quiet --set datasets.tiny.path=" + q(root_ / "data"));
     expect_refused(r, needle, edit);
-    EXPECT_NE(r.out.find(file.filename().string() + ":"), std::string::npos) << edit << ": " << r.out;
+    EXPECT_NE(r.out.find(file.filename().string() + ":"), std::string::npos)
+        << edit << ": " << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
   }
   const std::pair<std::string, std::string> sets[] = {
-      {"--set protocol.threshold_floor=2", "threshold_floor: must lie in [0, 1] (a probability), got 2"},
+      {"--set protocol.threshold_floor=2",
+       "threshold_floor: must lie in [0, 1] (a probability), got 2"},
       {"--set protocol.threshold_floor=-5", "threshold_floor: must lie in [0, 1]"},
       {"--set protocol.threshold_floor=.inf", "threshold_floor=.inf: expected a finite number"},
       {"--set 'protocol.recall_at=[5, 5]'", "recall_at: 5 is listed twice"},
       {"--set 'evaluate=[tiny, tiny]'", "evaluate: 'tiny' is listed twice"},
       {"--set output_dir=", "output_dir: is empty"},
-      {"--set pretrain.learning_rate=2 --set pretrain.dataset=tiny", "pretrain.learning_rate: must lie in (0, 1]"},
+      {"--set pretrain.learning_rate=2 --set pretrain.dataset=tiny",
+       "pretrain.learning_rate: must lie in (0, 1]"},
   };
   for (const auto& [args, needle] : sets) {
     const auto r = run(q(tiny_file()) + " --quiet --set datasets.tiny.path=" + q(root_ / "data") +
@@ -99,7 +109,8 @@ TEST_F(HostileResults, LooseValuesAreRefusedWithTheirPlace) {
     expect_refused(r, needle, args);
   }
   EXPECT_FALSE(fs::exists(root_ / "loose_out")) << "a refused configuration writes nothing";
-  const auto ask = curio::testing::run_tool("curio-ask", "--seed -1 --tty --data " + q(root_ / "data"), root_);
+  const auto ask =
+      curio::testing::run_tool("curio-ask", "--seed -1 --tty --data " + q(root_ / "data"), root_);
   EXPECT_NE(ask.code, 0) << ask.out;
   EXPECT_NE(ask.out.find("expected an integer >= 0, got '-1'"), std::string::npos) << ask.out;
 }
@@ -139,9 +150,12 @@ TEST_F(HostileResults, DamagedFoldFilesAreRefusedNotSummarised) {
     const auto before = read_text(dir / "summary.json");
     expect_refused(report(dir), d.needle, d.name + " (curio-report)");
     expect_refused(report(dir, " --recompute"), d.needle, d.name + " (--recompute)");
-    const auto resumed = run(q(tiny_file()) + out(dir.parent_path().filename().string()) + " --resume");
+    const auto resumed =
+        run(q(tiny_file()) + out(dir.parent_path().filename().string()) + " --resume");
     expect_refused(resumed, d.needle, d.name + " (--resume)");
-    EXPECT_NE(resumed.out.find(" and run curio-run --resume to recompute that fold"), std::string::npos) << resumed.out;
+    EXPECT_NE(resumed.out.find(" and run curio-run --resume to recompute that fold"),
+              std::string::npos)
+        << resumed.out;
     EXPECT_EQ(read_text(dir / "summary.json"), before) << d.name << ": summary.json was rewritten";
   }
   // The advice works: without the damaged fold, --resume recomputes it to the same bytes.
@@ -167,7 +181,8 @@ TEST_F(HostileResults, ReportWritesOnlyIntoDirectoriesCurioOwns) {
   const fs::path dir = copy_of_good("unowned");
   fs::remove(dir / ".curio-owner");
   fs::remove(dir / "table.md");
-  expect_refused(report(dir), "curio-report writes only into directories that curio owns", "no marker");
+  expect_refused(report(dir), "curio-report writes only into directories that curio owns",
+                 "no marker");
   EXPECT_FALSE(fs::exists(dir / "table.md"));
 }
 
@@ -195,16 +210,17 @@ TEST_F(HostileResults, AFullDiskSaysSoAndLeavesNoTemporaries) {
     GTEST_SKIP() << "no private tmpfs mount here";
   // Fill all but 6 pages: the run starts, and the disk fills while it writes its folds.
   const std::string script =
-      "mount -t tmpfs -o size=256k tmpfs " + q(mnt) + " && " +
-      "head -c 237000 /dev/zero > " + q(mnt / "filler") + " && " +
-      std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + q(tiny_file()) + " --quiet --threads 1" +
-      " --set datasets.tiny.path=" + q(root_ / "data") + " --set output_dir=" + q(mnt / "out") +
-      "; echo exit=$?; find " + q(mnt) + " -name '*.tmp.*' | sed 's/^/left: /'";
-  const auto r = curio::testing::run_command(
-      "unshare --mount --map-root-user sh -c " + q(script), root_ / ".io");
+      "mount -t tmpfs -o size=256k tmpfs " + q(mnt) + " && " + "head -c 237000 /dev/zero > " +
+      q(mnt / "filler") + " && " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " +
+      q(tiny_file()) + " --quiet --threads 1" + " --set datasets.tiny.path=" + q(root_ / "data") +
+      " --set output_dir=" + q(mnt / "out") + "; echo exit=$?; find " + q(mnt) +
+      " -name '*.tmp.*' | sed 's/^/left: /'";
+  const auto r = curio::testing::run_command("unshare --mount --map-root-user sh -c " + q(script),
+                                             root_ / ".io");
   const std::string all = r.all();
   EXPECT_EQ(all.find("exit=0"), std::string::npos) << all;
-  EXPECT_NE(all.find("No space left on device (the disk or quota is full)"), std::string::npos) << all;
+  EXPECT_NE(all.find("No space left on device (the disk or quota is full)"), std::string::npos)
+      << all;
   EXPECT_NE(all.find(mnt.string() + "/out"), std::string::npos) << "names the path: " << all;
   EXPECT_EQ(all.find("left: "), std::string::npos) << "temporaries stayed: " << all;
   EXPECT_EQ(all.find("no output"), std::string::npos) << all;

@@ -17,15 +17,13 @@
 namespace {
 namespace fs = std::filesystem;
 using curio::testing::q;
-using curio::testing::write;
 using curio::testing::read_text;
 using curio::testing::snapshot;
+using curio::testing::write;
 
 class HostileRun : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    root_ = curio::testing::suite_root("hostile_run");
-  }
+  static void SetUpTestSuite() { root_ = curio::testing::suite_root("hostile_run"); }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static std::string tiny() {
     return q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
@@ -45,19 +43,22 @@ TEST_F(HostileRun, ASecondWriterIsRefusedAndAStaleLockTakenOver) {
   char host[256] = {0};
   ::gethostname(host, sizeof host - 1);
   // A live holder: this test process, holding the lock file's flock as a writer does.
-  write(lock, "pid " + std::to_string(::getpid()) + "\nhost " + host + "\ntool curio-run\nsince X\n");
+  write(lock,
+        "pid " + std::to_string(::getpid()) + "\nhost " + host + "\ntool curio-run\nsince X\n");
   const int held = ::open(lock.c_str(), O_RDWR);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
   const auto busy = run(out("lock") + " --force");
   EXPECT_EQ(busy.code, 1) << busy.out;
   EXPECT_NE(busy.out.find("is being written by curio-run (pid " + std::to_string(::getpid())),
-            std::string::npos) << busy.out;
+            std::string::npos)
+      << busy.out;
   // curio-report names the writer instead of calling the folder "not a results directory".
   const auto report = curio::testing::run_tool("curio-report", q(root_ / "lock" / "tiny"), root_);
   EXPECT_EQ(report.code, 1) << report.out;
   EXPECT_NE(report.out.find("is being written by curio-run (pid " + std::to_string(::getpid())),
-            std::string::npos) << report.out;
+            std::string::npos)
+      << report.out;
   // A holder that is gone: its text stays, its flock went with it (here: closed).
   ::close(held);
   const auto stale = run(out("lock") + " --force");
@@ -72,7 +73,8 @@ TEST_F(HostileRun, AReRunNeedsResumeOrForceAndLeavesNoStaleFiles) {
   const auto first = snapshot(dir);
   const auto again = run(out("rerun"));
   EXPECT_EQ(again.code, 1);
-  EXPECT_NE(again.out.find("pass --resume to complete it, --force to replace it"), std::string::npos)
+  EXPECT_NE(again.out.find("pass --resume to complete it, --force to replace it"),
+            std::string::npos)
       << again.out;
   EXPECT_EQ(snapshot(dir), first);
   // A different configuration cannot be resumed.
@@ -80,7 +82,8 @@ TEST_F(HostileRun, AReRunNeedsResumeOrForceAndLeavesNoStaleFiles) {
   EXPECT_EQ(other.code, 1);
   EXPECT_NE(other.out.find("a different configuration"), std::string::npos) << other.out;
   // A smaller re-run with --force: the dropped policy's folders are gone.
-  const auto smaller = run(out("rerun") + " --force --set 'policies=[{label: Random, type: random}]'");
+  const auto smaller =
+      run(out("rerun") + " --force --set 'policies=[{label: Random, type: random}]'");
   ASSERT_EQ(smaller.code, 0) << smaller.out;
   EXPECT_FALSE(fs::exists(dir / "entropy_context"));
   EXPECT_TRUE(fs::exists(dir / "random" / "tiny" / "fold_01.csv"));
@@ -98,8 +101,9 @@ TEST_F(HostileRun, ResumeAfterAKilledRunWritesTheSameBytes) {
   const auto resumed = run(out("cut") + " --resume --threads 2");
   ASSERT_EQ(resumed.code, 0) << resumed.out;
   const fs::path whole = root_ / "whole" / "tiny";
-  for (const char* f : {"summary.json", "table.md", "random/tiny/fold_00.csv",
-                        "entropy_context/tiny/fold_01.csv", "entropy_context/tiny/fold_01_recognition.csv"})
+  for (const char* f :
+       {"summary.json", "table.md", "random/tiny/fold_00.csv", "entropy_context/tiny/fold_01.csv",
+        "entropy_context/tiny/fold_01_recognition.csv"})
     EXPECT_EQ(read_text(cut / f), read_text(whole / f)) << f;
 }
 
@@ -107,8 +111,10 @@ TEST_F(HostileRun, AllFoldsFailedWritesNoTable) {
   const auto r = run(out("fail") + " --set 'policies=[{label: Broken, path: " +
                      std::string(FIXTURE_THROWS_IN_CHOOSE) + "}]'");
   EXPECT_NE(r.code, 0) << r.out;
-  EXPECT_NE(r.out.find("every fold (2) failed; no summary written. The first: Broken on tiny fold 0:"),
-            std::string::npos) << r.out;
+  EXPECT_NE(
+      r.out.find("every fold (2) failed; no summary written. The first: Broken on tiny fold 0:"),
+      std::string::npos)
+      << r.out;
   EXPECT_FALSE(fs::exists(root_ / "fail" / "tiny" / "summary.json"));
   EXPECT_FALSE(fs::exists(root_ / "fail" / "tiny" / "table.md"));
   EXPECT_TRUE(fs::exists(root_ / "fail" / "tiny" / "broken" / "tiny" / "fold_00.error"));
@@ -129,8 +135,9 @@ TEST_F(HostileRun, AnImageOfTheWrongSizeIsRefused) {
   const fs::path first = *fs::directory_iterator(data / "images");
   cv::imwrite(first.string(), cv::Mat(7, 9, CV_8UC3, cv::Scalar(0, 0, 0)));
   const auto r = curio::testing::run_tool(
-      "curio-run", q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
-                       " --quiet --set datasets.tiny.path=" + q(data) + out("size2"),
+      "curio-run",
+      q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+          " --quiet --set datasets.tiny.path=" + q(data) + out("size2"),
       root_);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("is 9 x 7 pixels, but the scene says 120 x 80"), std::string::npos) << r.out;
@@ -163,7 +170,9 @@ TEST_F(HostileRun, BadKeysAndValuesGetLocatedMessages) {
 
 TEST_F(HostileRun, ReportValidatesWhatItReads) {
   ASSERT_EQ(run(out("rep")).code, 0);
-  auto report = [&](const fs::path& dir) { return curio::testing::run_tool("curio-report", q(dir), root_); };
+  auto report = [&](const fs::path& dir) {
+    return curio::testing::run_tool("curio-report", q(dir), root_);
+  };
   const fs::path good = root_ / "rep" / "tiny";
   ASSERT_EQ(report(good).code, 0);
   auto broken = [&](const std::string& name) {
@@ -188,7 +197,8 @@ TEST_F(HostileRun, ReportValidatesWhatItReads) {
   r = report(abc);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("fold_00.csv:2:1: column 'image': expected an integer, got 'abc'"),
-            std::string::npos) << r.out;
+            std::string::npos)
+      << r.out;
 
   const fs::path big = broken("rep_big");
   auto summary = nlohmann::json::parse(read_text(big / "summary.json"));
@@ -226,8 +236,8 @@ TEST_F(HostileRun, APluginThatSetsTheLocaleOrMovesTheWorkingDirectoryChangesNoth
   const auto plain = run_in("LOCPATH=" + q(locales), "plain");
   ASSERT_EQ(plain.exit_code, 0) << plain.all();
   const auto changed =
-      run_in("LOCPATH=" + q(locales) + " CURIO_FIXTURE_LOCALE=de_DE.UTF-8 CURIO_FIXTURE_CHDIR=" +
-                 q(elsewhere),
+      run_in("LOCPATH=" + q(locales) +
+                 " CURIO_FIXTURE_LOCALE=de_DE.UTF-8 CURIO_FIXTURE_CHDIR=" + q(elsewhere),
              "changed");
   ASSERT_EQ(changed.exit_code, 0) << changed.all();
   EXPECT_NE(changed.all().find("a plug-in changed the C++ global locale"), std::string::npos)
@@ -253,11 +263,13 @@ TEST_F(HostileRun, APluginThatSetsTheLocaleOrMovesTheWorkingDirectoryChangesNoth
 // table.tex, no formula in a CSV, no tag in report.html.
 TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
   const std::string label = "=cmd|x <b>\\\\input{y}</b> 50%_";
-  const auto r = run(out("markup") + " --set 'policies=[{label: \"" + label + "\", type: random}]'");
+  const auto r =
+      run(out("markup") + " --set 'policies=[{label: \"" + label + "\", type: random}]'");
   ASSERT_EQ(r.code, 0) << r.out;
   const fs::path dir = root_ / "markup" / "tiny";
   const std::string md = read_text(dir / "table.md");
-  const std::string row = md.substr(md.find("\n| =cmd") + 1, md.find('\n', md.find("\n| =cmd") + 1) - md.find("\n| =cmd") - 1);
+  const std::string row = md.substr(
+      md.find("\n| =cmd") + 1, md.find('\n', md.find("\n| =cmd") + 1) - md.find("\n| =cmd") - 1);
   const std::string header = md.substr(0, md.find('\n'));
   auto cells = [](const std::string& line) {
     int n = 0;
@@ -271,7 +283,8 @@ TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
   EXPECT_NE(tex.find("\\textbackslash{}input\\{y\\}"), std::string::npos) << tex;
   EXPECT_EQ(read_text(dir / "report.html").find("<b>\\input"), std::string::npos);
   // A label with a line break is refused where it enters.
-  const auto broken = run(out("broken") + " --set 'policies=[{label: \"two\\nlines\", type: random}]'");
+  const auto broken =
+      run(out("broken") + " --set 'policies=[{label: \"two\\nlines\", type: random}]'");
   EXPECT_EQ(broken.code, 1) << broken.out;
   EXPECT_NE(broken.out.find("holds a control character"), std::string::npos) << broken.out;
 }
@@ -283,11 +296,12 @@ TEST_F(HostileRun, ALabelOfMarkupStaysTextInEveryFormat) {
 TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
   for (const std::string how : {"exit", "abort", "segv", "_exit", "sigkill"}) {
     const std::string name = "ends_" + how;
-    const std::string policies = " --set 'policies=[{label: Random, type: random}, {label: Ender, path: " +
-                                 std::string(FIXTURE_ENDS_PROCESS) + "}]' --threads 1";
+    const std::string policies =
+        " --set 'policies=[{label: Random, type: random}, {label: Ender, path: " +
+        std::string(FIXTURE_ENDS_PROCESS) + "}]' --threads 1";
     const auto ended = curio::testing::run_command(
-        "CURIO_FIXTURE_END=" + how + " " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " + tiny() +
-            out(name) + policies,
+        "CURIO_FIXTURE_END=" + how + " " + std::string(CURIO_TEST_BIN_DIR) + "/curio-run " +
+            tiny() + out(name) + policies,
         root_ / ".io");
     const fs::path dir = root_ / name / "tiny";
 #if defined(__SANITIZE_ADDRESS__)
@@ -296,9 +310,13 @@ TEST_F(HostileRun, APluginThatEndsTheProcessIsNamedAndTheRunResumes) {
     EXPECT_EQ(ended.exit_code, 3) << how << ": " << ended.all();
     EXPECT_NE(ended.all().find("Ender on tiny fold"), std::string::npos) << ended.all();
     const std::map<std::string, std::string> cause = {
-        {"exit", "called exit()"}, {"abort", "SIGABRT"}, {"segv", "SIGSEGV"},
+        {"exit", "called exit()"},
+        {"abort", "SIGABRT"},
+        {"segv", "SIGSEGV"},
         {"_exit", "it ended the process with _exit(0)"},
-        {"sigkill", "the process was killed (SIGKILL: by another process, or by the kernel when memory ran out)"}};
+        {"sigkill",
+         "the process was killed (SIGKILL: by another process, or by the kernel when memory ran "
+         "out)"}};
     EXPECT_NE(ended.all().find(cause.at(how)), std::string::npos) << ended.all();
     EXPECT_FALSE(fs::exists(dir / ".curio.lock")) << how;
     bool error_file = false;
@@ -319,6 +337,7 @@ TEST_F(HostileRun, APluginsBadDefaultNamesThePlugin) {
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("fixture_bad_default"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("declares the default 'many' for its integer param 'level'"),
-            std::string::npos) << r.out;
+            std::string::npos)
+      << r.out;
   EXPECT_EQ(r.out.find("tiny.yaml:"), std::string::npos) << r.out;
 }

@@ -31,8 +31,9 @@ class HostileTrain : public ::testing::Test {
   static std::string args(const std::string& name, int episodes, const fs::path& ckpt) {
     return q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/learned_tiny.yaml") +
            " --quiet --set datasets.tiny_train.path=" + q(root_ / "train") +
-           " --set datasets.tiny_val.path=" + q(root_ / "val") + " --set output_dir=" + q(root_ / name) +
-           " --set train.checkpoint=" + q(ckpt) + " --set policies.1.params.checkpoint=" + q(ckpt) +
+           " --set datasets.tiny_val.path=" + q(root_ / "val") +
+           " --set output_dir=" + q(root_ / name) + " --set train.checkpoint=" + q(ckpt) +
+           " --set policies.1.params.checkpoint=" + q(ckpt) +
            " --set train.episodes=" + std::to_string(episodes) + " --set train.validate_every=2";
   }
   static curio::testing::Outcome train(const std::string& a) {
@@ -62,7 +63,8 @@ TEST_F(HostileTrain, ATestSplitIsRefusedAsTheValidationSet) {
   const auto r = train(args("testval", 2, ckpt) + " --set datasets.tiny_val.generate.subset=test");
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("validation_dataset: 'tiny_val' is the test subset of standard"),
-            std::string::npos) << r.out;
+            std::string::npos)
+      << r.out;
   EXPECT_FALSE(fs::exists(ckpt));
   EXPECT_FALSE(fs::exists(root_ / "testval"));
 }
@@ -86,9 +88,12 @@ TEST_F(HostileTrain, MessagesNameTheCheckpointKeyAsTheFileSpellsIt) {
   const auto r = train(args("key_new", 4, root_ / "a_folder"));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("policy_training.checkpoint '" + (root_ / "a_folder").string() +
-                       "' is a directory, not a file path"), std::string::npos) << r.out;
+                       "' is a directory, not a file path"),
+            std::string::npos)
+      << r.out;
   // The same file with the section's old name: the message says train.checkpoint.
-  std::string text = read_text(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/learned_tiny.yaml");
+  std::string text =
+      read_text(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/learned_tiny.yaml");
   text.replace(text.find("\npolicy_training:"), 17, "\ntrain:");
   fs::create_directories(root_ / "old");
   std::ofstream(root_ / "old" / "learned_tiny.yaml") << text;
@@ -96,17 +101,19 @@ TEST_F(HostileTrain, MessagesNameTheCheckpointKeyAsTheFileSpellsIt) {
   a.replace(0, a.find(" --quiet"), q(root_ / "old" / "learned_tiny.yaml"));
   const auto old = train(a);
   EXPECT_EQ(old.code, 1) << old.out;
-  EXPECT_NE(old.out.find("'train:' is the old name of 'policy_training:'"), std::string::npos) << old.out;
-  EXPECT_NE(old.out.find("train.checkpoint '" + (root_ / "a_folder").string() +
-                         "' is a directory"), std::string::npos) << old.out;
+  EXPECT_NE(old.out.find("'train:' is the old name of 'policy_training:'"), std::string::npos)
+      << old.out;
+  EXPECT_NE(old.out.find("train.checkpoint '" + (root_ / "a_folder").string() + "' is a directory"),
+            std::string::npos)
+      << old.out;
   EXPECT_EQ(old.out.find("policy_training.checkpoint"), std::string::npos) << old.out;
 }
 
 TEST_F(HostileTrain, ACorrectedCheckpointPathStillResumes) {
   ASSERT_EQ(train(args("moved", 4, root_ / "first.ckpt") + " --stop-after 2").code, 0);
   // Only train.checkpoint changes (a later --set wins): where a file goes, not what is computed.
-  const auto r = train(args("moved", 4, root_ / "first.ckpt") + " --set train.checkpoint=" +
-                       q(root_ / "second.ckpt") + " --resume");
+  const auto r = train(args("moved", 4, root_ / "first.ckpt") +
+                       " --set train.checkpoint=" + q(root_ / "second.ckpt") + " --resume");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(fs::exists(root_ / "second.ckpt"));
   // And the bytes equal an uninterrupted run's.
@@ -118,8 +125,8 @@ TEST_F(HostileTrain, ACorrectedCheckpointPathStillResumes) {
 void kill_when(const std::string& tool, const std::string& a, const fs::path& ready) {
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string cmd = "exec " + std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " " + a +
-                            " >/dev/null 2>&1";
+    const std::string cmd =
+        "exec " + std::string(CURIO_TEST_BIN_DIR) + "/" + tool + " " + a + " >/dev/null 2>&1";
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -144,18 +151,23 @@ TEST_F(HostileTrain, KillNineThenResumeEndsOnTheSameCheckpoint) {
 }
 
 TEST_F(HostileTrain, KillNineThenResumeOfCurioRunWritesTheSameBytes) {
-  const std::string base = q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
-                           " --quiet --threads 1 --set datasets.tiny.path=" + q(root_ / "tinydata") +
-                           " --set protocol.rounds=30 --set 'protocol.recall_at=[1, 5]'";
-  ASSERT_EQ(curio::testing::run_tool("curio-run", base + " --set output_dir=" + q(root_ / "r_whole"), root_).code, 0);
+  const std::string base =
+      q(fs::path(CURIO_TEST_SOURCE_DIR) / "tests/data/experiments/tiny.yaml") +
+      " --quiet --threads 1 --set datasets.tiny.path=" + q(root_ / "tinydata") +
+      " --set protocol.rounds=30 --set 'protocol.recall_at=[1, 5]'";
+  ASSERT_EQ(curio::testing::run_tool("curio-run",
+                                     base + " --set output_dir=" + q(root_ / "r_whole"), root_)
+                .code,
+            0);
   const fs::path first_fold = root_ / "r_cut" / "tiny" / "random" / "tiny" / "fold_00.csv";
   kill_when("curio-run", base + " --set output_dir=" + q(root_ / "r_cut"), first_fold);
   const auto r = curio::testing::run_tool(
       "curio-run", base + " --resume --set output_dir=" + q(root_ / "r_cut"), root_);
   ASSERT_EQ(r.code, 0) << r.out;
-  for (const char* f : {"summary.json", "table.md", "random/tiny/fold_01.csv",
-                        "entropy_context/tiny/fold_01.csv"})
-    EXPECT_EQ(read_text(root_ / "r_cut" / "tiny" / f), read_text(root_ / "r_whole" / "tiny" / f)) << f;
+  for (const char* f :
+       {"summary.json", "table.md", "random/tiny/fold_01.csv", "entropy_context/tiny/fold_01.csv"})
+    EXPECT_EQ(read_text(root_ / "r_cut" / "tiny" / f), read_text(root_ / "r_whole" / "tiny" / f))
+        << f;
 }
 
 }  // namespace

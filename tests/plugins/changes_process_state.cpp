@@ -22,8 +22,7 @@ class ChangesProcessState final : public curio::Policy {
         std::setlocale(LC_ALL, name);
         try {
           std::locale::global(std::locale(name));
-        } catch (...) {
-        }
+        } catch (...) {}
       }
       if (const char* dir = std::getenv("CURIO_FIXTURE_CHDIR")) (void)::chdir(dir);
     }

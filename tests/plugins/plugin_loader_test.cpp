@@ -43,8 +43,8 @@ TEST(PluginLoaderTest, MissingFile) {
 
 TEST(PluginLoaderTest, NotASharedObject) {
   // Longer than an ELF header, so that dlopen reads it and rejects the magic number.
-  const fs::path file = fs::temp_directory_path() /
-                        ("libcurio_policy_garbage_" + std::to_string(::getpid()) + ".so");
+  const fs::path file =
+      fs::temp_directory_path() / ("libcurio_policy_garbage_" + std::to_string(::getpid()) + ".so");
   std::ofstream(file) << std::string(200, 'x') << "\n";
   const std::string msg = load_error(file.string());
   EXPECT_EQ(msg.rfind("cannot load '" + file.string() + "': ", 0), 0u) << msg;
@@ -61,16 +61,16 @@ TEST(PluginLoaderTest, NoEntrySymbol) {
 
 TEST(PluginLoaderTest, AbiMismatch) {
   const std::string path = FIXTURE_BAD_ABI_VERSION;
-  EXPECT_EQ(load_error(path), "cannot load '" + path +
-                                  "': built for plug-in ABI 999, this curio speaks ABI " +
-                                  std::to_string(CURIO_PLUGIN_ABI_VERSION) +
-                                  "; rebuild it with find_package(curio " +
-                                  std::to_string(CURIO_VERSION_MAJOR) + ")");
+  EXPECT_EQ(load_error(path),
+            "cannot load '" + path + "': built for plug-in ABI 999, this curio speaks ABI " +
+                std::to_string(CURIO_PLUGIN_ABI_VERSION) + "; rebuild it with find_package(curio " +
+                std::to_string(CURIO_VERSION_MAJOR) + ")");
 }
 
 TEST(PluginLoaderTest, InfoSizeMismatch) {
   const std::string path = FIXTURE_BAD_INFO_SIZE;
-  EXPECT_EQ(load_error(path), "cannot load '" + path + "': its PluginInfo is 40 bytes, this curio expects " +
+  EXPECT_EQ(load_error(path), "cannot load '" + path +
+                                  "': its PluginInfo is 40 bytes, this curio expects " +
                                   std::to_string(sizeof(PluginInfo)) +
                                   "; rebuild it against this curio's SDK headers");
 }
@@ -84,9 +84,11 @@ TEST(PluginLoaderTest, EmptyName) {
 // a separator or markup in it is refused where it is loaded.
 TEST(PluginLoaderTest, NameWithASeparatorOrMarkup) {
   const std::string path = FIXTURE_MARKUP_NAME;
-  EXPECT_EQ(load_error(path), "cannot load '" + path + "': the plug-in's name '../<b>x</b>' has "
-                              "'/', which a name cannot have (letters, digits, '_', '-' and '.' "
-                              "only, at most 64)");
+  EXPECT_EQ(load_error(path),
+            "cannot load '" + path +
+                "': the plug-in's name '../<b>x</b>' has "
+                "'/', which a name cannot have (letters, digits, '_', '-' and '.' "
+                "only, at most 64)");
 }
 
 TEST(PluginLoaderTest, WrongKind) {
@@ -164,11 +166,11 @@ TEST(PluginRegistryTest, ScansOnlyCurioFilesAndRecordsRejections) {
   std::vector<std::string> rejected;
   for (const auto& r : registry.rejected()) rejected.push_back(fs::path(r.path).filename());
   std::sort(rejected.begin(), rejected.end());
-  EXPECT_EQ(rejected, (std::vector<std::string>{
-                          "libcurio_fixture_bad_abi_version.so", "libcurio_fixture_bad_info_size.so",
-                          "libcurio_fixture_empty_name.so", "libcurio_fixture_markup_name.so",
-                          "libcurio_fixture_no_entry_symbol.so",
-                          "libcurio_fixture_undefined_symbol.so"}));
+  EXPECT_EQ(rejected,
+            (std::vector<std::string>{
+                "libcurio_fixture_bad_abi_version.so", "libcurio_fixture_bad_info_size.so",
+                "libcurio_fixture_empty_name.so", "libcurio_fixture_markup_name.so",
+                "libcurio_fixture_no_entry_symbol.so", "libcurio_fixture_undefined_symbol.so"}));
 }
 
 TEST(PluginRegistryTest, UnknownNameListsAvailableAndSuggests) {
@@ -180,7 +182,8 @@ TEST(PluginRegistryTest, UnknownNameListsAvailableAndSuggests) {
     EXPECT_EQ(std::string(e.what()),
               "no policy named 'fixture_godo'; available: fixture_good, fixture_throws_choose, "
               "fixture_throws_configure, fixture_throws_ctor (did you mean 'fixture_good'?); "
-              "searched: " FIXTURE_DIR ". For a plug-in of your own, give its file with 'path:' "
+              "searched: " FIXTURE_DIR
+              ". For a plug-in of your own, give its file with 'path:' "
               "instead of 'type:', or add its folder to CURIO_PLUGIN_PATH");
   }
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Fixture: a policy whose choose() throws.
-#include <stdexcept>
 #include <curio/plugin.hpp>
+#include <stdexcept>
 namespace {
 class ThrowsInChoose final : public curio::Policy {
  public:

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Fixture: a policy whose configure() throws a plain std::runtime_error.
-#include <stdexcept>
 #include <curio/plugin.hpp>
+#include <stdexcept>
 namespace {
 class ThrowsInConfigure final : public curio::Policy {
  public:

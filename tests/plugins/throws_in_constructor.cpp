@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 // Fixture: a policy whose constructor throws.
-#include <stdexcept>
 #include <curio/plugin.hpp>
+#include <stdexcept>
 namespace {
 class ThrowsInConstructor final : public curio::Policy {
  public:

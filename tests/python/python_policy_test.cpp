@@ -42,13 +42,15 @@ class PythonPolicyTest : public ::testing::Test {
   // An experiment of `policies` (YAML list items) on the shared tiny dataset.
   static fs::path experiment(const std::string& name, const std::string& policies) {
     const fs::path p = root_ / (name + ".yaml");
-    std::ofstream(p) << "schema_version: 1\nexperiment: " << name << "\nseed: 7\n"
-                     << "datasets:\n  tiny: {path: " << (root_ / "tiny").string()
-                     << ", generate: {split: standard, subset: test, count: 8, width: 120, "
-                        "height: 80}}\n"
-                     << "evaluate: [tiny]\nprotocol: {folds: 2, images_per_fold: 4, rounds: 8, "
-                        "recall_at: [1, 8]}\nvision: {type: clevr_features}\noracle: {type: clevr}\n"
-                     << "output_dir: " << (root_ / "out").string() << "\npolicies:\n" << policies;
+    std::ofstream(p)
+        << "schema_version: 1\nexperiment: " << name << "\nseed: 7\n"
+        << "datasets:\n  tiny: {path: " << (root_ / "tiny").string()
+        << ", generate: {split: standard, subset: test, count: 8, width: 120, "
+           "height: 80}}\n"
+        << "evaluate: [tiny]\nprotocol: {folds: 2, images_per_fold: 4, rounds: 8, "
+           "recall_at: [1, 8]}\nvision: {type: clevr_features}\noracle: {type: clevr}\n"
+        << "output_dir: " << (root_ / "out").string() << "\npolicies:\n"
+        << policies;
     return p;
   }
   static std::string policy(const std::string& label, const std::string& file,
@@ -61,14 +63,15 @@ class PythonPolicyTest : public ::testing::Test {
 fs::path PythonPolicyTest::root_;
 
 TEST_F(PythonPolicyTest, ThePythonEntropyPortWritesTheCppPluginsBytes) {
-  const std::string file = std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/python_tiny.yaml";
+  const std::string file =
+      std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/python_tiny.yaml";
   const auto r = run(shell_quote(file) + " --quiet --threads 2 --set datasets.tiny.path=" +
                      (root_ / "tiny").string() + " --set output_dir=" + (root_ / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.all();
   const fs::path out = root_ / "out" / "python_tiny";
   for (const auto& [cpp, py] : {std::pair{"entropy", "entropypy"}, {"entropyall", "entropyallpy"}})
-    for (const char* name : {"fold_00.csv", "fold_01.csv", "fold_00_recognition.csv",
-                             "fold_01_recognition.csv"}) {
+    for (const char* name :
+         {"fold_00.csv", "fold_01.csv", "fold_00_recognition.csv", "fold_01_recognition.csv"}) {
       const fs::path a = out / cpp / "tiny" / name, b = out / py / "tiny" / name;
       if (!fs::exists(a)) continue;  // recognition files only where the protocol measures it
       const std::string bytes = read_text(a);
@@ -121,10 +124,11 @@ TEST_F(PythonPolicyTest, ParamsKeepNullsAndBigIntegers) {
   const fs::path echo = root_ / "params_echo.json";
   const fs::path e = experiment(
       "params_echo", policy("Echo", "params_echo.py", "ParamsEcho",
-                            "out: " + echo.string() + ", big: 123456789012345678901, "
-                            "negative: -42, nothing: null, tilde: ~, ratio: 0.25, word: abc, "
-                            "quoted_int: \"12\", quoted_bool: 'true', quoted_null: '~', "
-                            "quoted_list: \"[1, 2]\", mixed: [\"12\", 12, 'no', ~]"));
+                            "out: " + echo.string() +
+                                ", big: 123456789012345678901, "
+                                "negative: -42, nothing: null, tilde: ~, ratio: 0.25, word: abc, "
+                                "quoted_int: \"12\", quoted_bool: 'true', quoted_null: '~', "
+                                "quoted_list: \"[1, 2]\", mixed: [\"12\", 12, 'no', ~]"));
   const auto r = run(shell_quote(e.string()) + " --quiet --threads 1");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   const nlohmann::json got = nlohmann::json::parse(read_text(echo));
@@ -149,8 +153,7 @@ TEST_F(PythonPolicyTest, TheStateArraysCannotBeMadeWriteable) {
   EXPECT_EQ(r.exit_code, 0) << r.all();
   const fs::path out = root_ / "out" / "tamper" / "tamper" / "tiny";
   EXPECT_TRUE(fs::exists(out / "fold_00.csv")) << r.all();
-  EXPECT_FALSE(fs::exists(out / "fold_00.error"))
-      << read_text(out / "fold_00.error");
+  EXPECT_FALSE(fs::exists(out / "fold_00.error")) << read_text(out / "fold_00.error");
 }
 
 // The python policy's checkpoint goes through the bounded reads like every other file: a
@@ -169,7 +172,8 @@ TEST_F(PythonPolicyTest, ACheckpointThatIsNotAFileIsRefusedAtOnce) {
                        " --quiet");
     EXPECT_EQ(r.exit_code, 1) << r.all();
     EXPECT_NE(r.all().find("checkpoint '" + path.string() + "' " + what + ", not a checkpoint"),
-              std::string::npos) << r.all();
+              std::string::npos)
+        << r.all();
   }
 }
 
@@ -200,11 +204,12 @@ TEST_F(PythonPolicyTest, BadParamsAreLocatedErrors) {
       EXPECT_NE(text.find(c.name + ".yaml:"), std::string::npos) << c.name << ": " << text;
     }
   }
-  const auto r = run(shell_quote(experiment("typed_params",
-                                            policy("P", "bad.py", "Params",
-                                                   "count: 3, rate: 0.25, flag: true, "
-                                                   "name: x y, items: [1, 2]")).string()) +
-                     " --quiet");
+  const auto r =
+      run(shell_quote(experiment("typed_params", policy("P", "bad.py", "Params",
+                                                        "count: 3, rate: 0.25, flag: true, "
+                                                        "name: x y, items: [1, 2]"))
+                          .string()) +
+          " --quiet");
   EXPECT_EQ(r.exit_code, 0) << r.all();
 }
 
@@ -218,7 +223,9 @@ double metric(const nlohmann::json& summary, const std::string& policy, const st
 // curio-train trains the PyTorch example through its end_episode() hook and checkpoints it
 // with save_state(); evaluated from that checkpoint it beats Random (and its untrained self).
 TEST_F(PythonPolicyTest, TheTrainedTorchPolicyBeatsRandom) {
-  if (std::system(("\"" + std::string(CURIO_TEST_PYTHON) + "\" -c 'import torch' 2>/dev/null").c_str()) != 0)
+  if (std::system(
+          ("\"" + std::string(CURIO_TEST_PYTHON) + "\" -c 'import torch' 2>/dev/null").c_str()) !=
+      0)
     GTEST_SKIP() << "PyTorch is not installed (Debian's python3-torch: scripts/setup.sh --torch)";
   const std::string file =
       std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/python_reinforce_tiny.yaml";
@@ -228,9 +235,9 @@ TEST_F(PythonPolicyTest, TheTrainedTorchPolicyBeatsRandom) {
                            " --set output_dir=" + (root_ / "out").string() +
                            " --set train.checkpoint=" + ckpt +
                            " --set policies.2.params.checkpoint=" + ckpt;
-  const auto train = curio::testing::run_command(
-      std::string(CURIO_TEST_BIN_DIR) + "/curio-train " + shell_quote(file) + sets + " --allow-dirty",
-      root_ / "io");
+  const auto train = curio::testing::run_command(std::string(CURIO_TEST_BIN_DIR) + "/curio-train " +
+                                                     shell_quote(file) + sets + " --allow-dirty",
+                                                 root_ / "io");
   ASSERT_EQ(train.exit_code, 0) << train.all();
   ASSERT_TRUE(fs::exists(ckpt));
   const auto r = run(shell_quote(file) + sets);
@@ -247,7 +254,8 @@ TEST_F(PythonPolicyTest, TheTrainedTorchPolicyBeatsRandom) {
 // curio-bench --bench P: one line with the Python policy's and the C++ plug-in's cost.
 TEST_F(PythonPolicyTest, BenchPTimesAPythonPolicyBesideTheCppOne) {
   const auto r = curio::testing::run_command(
-      std::string(CURIO_TEST_BIN_DIR) + "/curio-bench --bench P --quick --K 3 --max-other 100", root_ / "io");
+      std::string(CURIO_TEST_BIN_DIR) + "/curio-bench --bench P --quick --K 3 --max-other 100",
+      root_ / "io");
   ASSERT_EQ(r.exit_code, 0) << r.all();
   bool found = false;
   std::istringstream lines(r.out);
@@ -256,8 +264,8 @@ TEST_F(PythonPolicyTest, BenchPTimesAPythonPolicyBesideTheCppOne) {
     if (j["bench"] != "P") continue;
     found = true;
     EXPECT_EQ(j["K"], 3);
-    for (const char* key : {"cpp_entropy_ms_per_round", "python_ms_per_round",
-                            "python_constant_ms_per_round"})
+    for (const char* key :
+         {"cpp_entropy_ms_per_round", "python_ms_per_round", "python_constant_ms_per_round"})
       EXPECT_GT(j[key].get<double>(), 0.0) << key;
     EXPECT_NE(j["python_policy"].get<std::string>().find("entropy.py:Entropy"), std::string::npos);
   }

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <sstream>
 
-#include <curio/eigen.hpp>
 #include <gtest/gtest.h>
+#include <curio/eigen.hpp>
 
 namespace curio::testing {
 

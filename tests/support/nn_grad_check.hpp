@@ -7,8 +7,8 @@
 #include <sstream>
 #include <string>
 
-#include <curio/eigen.hpp>
 #include <gtest/gtest.h>
+#include <curio/eigen.hpp>
 
 #include <curio/rng.hpp>
 

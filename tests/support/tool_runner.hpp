@@ -40,8 +40,8 @@ struct ToolResult {
 inline ToolResult run_command(const std::string& command, const std::filesystem::path& scratch) {
   std::filesystem::create_directories(scratch);
   const auto out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  const std::string cmd = command + " >" + shell_quote(out.string()) + " 2>" +
-                          shell_quote(err.string());
+  const std::string cmd =
+      command + " >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
   const int status = std::system(cmd.c_str());
   ToolResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -101,9 +101,11 @@ std::vector<Box> four_boxes() { return testing::boxes_of(testing::four_object_sc
 
 // Choice counts over cells (target, concept, reference + 1).
 struct Histogram {
-  Histogram(int k, int a) : objects(k), concepts(a), counts(static_cast<size_t>(k) * a * (k + 1), 0) {}
+  Histogram(int k, int a)
+      : objects(k), concepts(a), counts(static_cast<size_t>(k) * a * (k + 1), 0) {}
   size_t cell(int target, int concept_index, int reference) const {
-    return (static_cast<size_t>(target) * concepts + concept_index) * (objects + 1) + (reference + 1);
+    return (static_cast<size_t>(target) * concepts + concept_index) * (objects + 1) +
+           (reference + 1);
   }
   std::string describe(size_t cell) const {
     const int ref = static_cast<int>(cell % (objects + 1)) - 1;
@@ -171,16 +173,16 @@ void expect_frequencies(const Histogram& h, const Expected& e) {
 
 TEST(RandomPolicyTest, TargetConceptAndReferenceAreUniformAndTheCoinIsFair) {
   Image image(four_boxes());
-  image.know_all(0);                  // known entries are not avoided
+  image.know_all(0);  // known entries are not avoided
   image.know(2, kColor, 1);
   auto policy = make_policy("random");
   const Histogram h = sample(*policy, image, 200000, 11);
   Expected e(h);
   for (int k = 0; k < 4; ++k)
     for (int a = 0; a < 4; ++a) {
-      e.set(k, a, -1, 1.0 / 4 * 1.0 / 4 * 0.5);                    // 1/32
+      e.set(k, a, -1, 1.0 / 4 * 1.0 / 4 * 0.5);  // 1/32
       for (int j = 0; j < 4; ++j)
-        if (j != k) e.set(k, a, j, 1.0 / 4 * 1.0 / 4 * 0.5 / 3);   // 1/96
+        if (j != k) e.set(k, a, j, 1.0 / 4 * 1.0 / 4 * 0.5 / 3);  // 1/96
     }
   expect_frequencies(h, e);
 }
@@ -222,7 +224,8 @@ Expected entropy_expectation(const Image& image, const Histogram& h, double refe
   for (int k = 0; k < objects; ++k)
     for (int a = 0; a < concepts; ++a)
       if (!image.memory.is_one_hot(k, a))
-        total += w[k * concepts + a] = std::log(static_cast<double>(image.schema->concepts[a].size()));
+        total += w[k * concepts + a] =
+            std::log(static_cast<double>(image.schema->concepts[a].size()));
   std::vector<double> ref_w(objects);
   for (int j = 0; j < objects; ++j)
     ref_w[j] = 1.0 - static_cast<double>(image.unknown_concepts(j)) / concepts + 1e-3;
@@ -241,10 +244,10 @@ Expected entropy_expectation(const Image& image, const Histogram& h, double refe
 
 TEST(EntropyPolicyTest, TargetsFollowEntropyReferencesFollowReliability) {
   Image image(four_boxes());
-  image.know_all(0);               // U_0 = 0: never a target, the likeliest reference
-  image.know(1, kSize, 1);         // U_1 = 1/2: material (log 2) and shape (log 3) unknown
+  image.know_all(0);        // U_0 = 0: never a target, the likeliest reference
+  image.know(1, kSize, 1);  // U_1 = 1/2: material (log 2) and shape (log 3) unknown
   image.know(1, kColor, 2);
-  image.know(3, kShape, 0);        // U_3 = 3/4; object 2 wholly unknown, U_2 = 1
+  image.know(3, kShape, 0);  // U_3 = 3/4; object 2 wholly unknown, U_2 = 1
   auto policy = make_policy("entropy", "{reference_rate: 0.3}");
   const Histogram h = sample(*policy, image, 200000, 21);
   const Expected e = entropy_expectation(image, h, 0.3);
@@ -295,8 +298,8 @@ TEST(EntropyPolicyTest, EverythingKnownFallsBackToUniformTargets) {
 
 // Every entry of `image` answered except (k, a), which the visual system set one-hot at
 // `state` from a belief of `p` there (the rest spread evenly); `visual` gets that belief.
-void all_answered_but_one_vision_belief(Image& image, VisualGraph& visual, int k, int a,
-                                        int state, double p) {
+void all_answered_but_one_vision_belief(Image& image, VisualGraph& visual, int k, int a, int state,
+                                        double p) {
   for (int j = 0; j < image.objects(); ++j) image.know_all(j);
   visual.resize(*image.schema, image.objects());
   auto row = visual.row(k, a);
@@ -361,8 +364,8 @@ TEST(EntropyPolicyTest, ReferenceRateOutsideTheUnitIntervalIsRefused) {
 // c_k >= min_context, else none.
 
 struct ContextByFormula {
-  std::vector<double> c;   // c_k
-  std::vector<int> best;   // j*_k
+  std::vector<double> c;  // c_k
+  std::vector<int> best;  // j*_k
 };
 
 ContextByFormula context_by_formula(const Image& image) {
@@ -444,8 +447,8 @@ TEST(EntropyContextPolicyTest, DefaultMinContextGroundsOnlyAboveSevenTenths) {
 TEST(EntropyContextPolicyTest, DefaultMinContextLiesBetween0695And0705) {
   // Objects on a row: 1 wholly known at x = 0, target 0 at x = d, 2 unknown at x = 1000
   // (d_max = 1000): c_0 = exp(-d / 1000), c_2 = exp(-1) = 0.368.
-  for (const auto& [d, grounded] : {std::pair<double, bool>{349.6, true},    // c_0 = 0.7050
-                                    std::pair<double, bool>{363.8, false}}) { // c_0 = 0.6950
+  for (const auto& [d, grounded] : {std::pair<double, bool>{349.6, true},      // c_0 = 0.7050
+                                    std::pair<double, bool>{363.8, false}}) {  // c_0 = 0.6950
     SCOPED_TRACE("d = " + std::to_string(d));
     auto at = [](double x) { return Box{x - 10, 90, x + 10, 110}; };
     Image image({at(d), at(0), at(1000)});
@@ -504,8 +507,8 @@ TEST(EntropyContextPolicyTest, ReferenceIsTheArgmaxOfReliabilityTimesAffinity) {
     } else {
       pattern_a(image);
     }
-    auto policy = make_policy("entropy_context",
-                              "{min_context: " + std::to_string(c.min_context) + "}");
+    auto policy =
+        make_policy("entropy_context", "{min_context: " + std::to_string(c.min_context) + "}");
     const Histogram h = sample(*policy, image, 50000, 32);
     const Expected e = context_expectation(image, h, 0.05, c.min_context);
     for (int k = 0; k < 4; ++k)
@@ -657,7 +660,8 @@ int repeats_when_everything_is_refused(const std::string& type, bool skip_refuse
 }
 
 TEST(SkipRefusedTest, EntropyAndEntropyContextDrawARefusedQuestionAgain) {
-  for (const auto& [type, rounds] : {std::pair<const char*, int>{"entropy", 30}, {"entropy_context", 10}}) {
+  for (const auto& [type, rounds] :
+       {std::pair<const char*, int>{"entropy", 30}, {"entropy_context", 10}}) {
     const int plain = repeats_when_everything_is_refused(type, false, rounds);
     const int skipping = repeats_when_everything_is_refused(type, true, rounds);
     EXPECT_EQ(skipping, 0) << type;

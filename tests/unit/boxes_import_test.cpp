@@ -22,8 +22,9 @@ namespace fs = std::filesystem;
 class BoxesImportTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("curio_boxes_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("curio_boxes_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_ / "photos");
     // Two "photos": coloured blobs on a wall.
     for (int i = 0; i < 2; ++i) {
@@ -42,17 +43,18 @@ class BoxesImportTest : public ::testing::Test {
   }
   std::string error_of(const std::string& text) {
     try {
-      import_boxes(labels(text), (dir_ / "photos").string(), *schema_, "arid", (dir_ / "out").string());
+      import_boxes(labels(text), (dir_ / "photos").string(), *schema_, "arid",
+                   (dir_ / "out").string());
     } catch (const ConfigError& e) {
       EXPECT_FALSE(fs::exists(dir_ / "out")) << "a failed import must leave nothing";
       return e.what();
     }
     return "no error";
   }
-  static std::string object(const std::string& box, const std::string& obj, const std::string& color,
-                            const std::string& material) {
-    return "{\"bbox\": " + box + ", \"labels\": {\"object\": \"" + obj + "\", \"color\": \"" + color +
-           "\", \"material\": \"" + material + "\"}}";
+  static std::string object(const std::string& box, const std::string& obj,
+                            const std::string& color, const std::string& material) {
+    return "{\"bbox\": " + box + ", \"labels\": {\"object\": \"" + obj + "\", \"color\": \"" +
+           color + "\", \"material\": \"" + material + "\"}}";
   }
   std::string good() const {
     const std::string objs = "[" + object("[10, 20, 61, 91]", "binder", "red", "paper") + ", " +
@@ -92,7 +94,9 @@ TEST_F(BoxesImportTest, ImportsImagesBoxesAndLabels) {
   EXPECT_EQ(d.scenes[0].width, 160);
   EXPECT_EQ(d.scenes[0].height, 120);
   const SceneObject& ball = d.scenes[1].objects[1];
-  EXPECT_EQ(d.schema->concepts[d.schema->index_of("object")].states[ball.states[d.schema->index_of("object")]], "ball");
+  EXPECT_EQ(d.schema->concepts[d.schema->index_of("object")]
+                .states[ball.states[d.schema->index_of("object")]],
+            "ball");
   EXPECT_DOUBLE_EQ(ball.box.x1, 90);
   // Relationships come from the boxes: the ball (centre x 115.5) is right of the binder.
   EXPECT_EQ(d.scenes[0].related(0, Relation::right), std::vector<int>{1});
@@ -107,21 +111,25 @@ TEST_F(BoxesImportTest, MalformedJsonIsLocated) {
 TEST_F(BoxesImportTest, MissingImage) {
   std::string text = good();
   text.replace(text.find("p1.png"), 6, "p9.png");
-  EXPECT_EQ(error_of(text), "labels.json: images[1].file: image '" + (dir_ / "photos/p9.png").string() +
+  EXPECT_EQ(error_of(text), "labels.json: images[1].file: image '" +
+                                (dir_ / "photos/p9.png").string() +
                                 "' does not exist or cannot be read");
 }
 
 TEST_F(BoxesImportTest, BoxOutsideTheImage) {
   std::string text = good();
   text.replace(text.find("[90, 35, 141, 86]"), 17, "[90, 35, 170, 86]");
-  EXPECT_EQ(error_of(text), "labels.json: images[0].objects[1].bbox: [90, 35, 170, 86] is not a non-empty box inside the 160x120 image");
+  EXPECT_EQ(error_of(text),
+            "labels.json: images[0].objects[1].bbox: [90, 35, 170, 86] is not a non-empty box "
+            "inside the 160x120 image");
 }
 
 TEST_F(BoxesImportTest, UnknownState) {
   std::string text = good();
   text.replace(text.find("\"plastic\""), 9, "\"vinyl\"");
-  EXPECT_EQ(error_of(text), "labels.json: images[0].objects[1].labels.material: unknown state "
-                            "'vinyl'; known: cloth, food, metal, plastic, glass, paper");
+  EXPECT_EQ(error_of(text),
+            "labels.json: images[0].objects[1].labels.material: unknown state "
+            "'vinyl'; known: cloth, food, metal, plastic, glass, paper");
 }
 
 TEST_F(BoxesImportTest, MissingAndUnknownConcepts) {

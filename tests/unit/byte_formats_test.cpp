@@ -96,7 +96,8 @@ TEST(TrainState, AFlippedBitAnotherVersionOrAnotherFileIsRefused) {
   version[8] = 2;
   EXPECT_NE(message(version).find("version 2, this curio reads 3"), std::string::npos);
   EXPECT_NE(message("not a state at all, but long enough to pass the first size check......."
-                    "..............").find("not a curio training state"),
+                    "..............")
+                .find("not a curio training state"),
             std::string::npos);
 }
 

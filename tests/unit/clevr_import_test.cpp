@@ -67,9 +67,10 @@ double iou(const std::array<double, 4>& a, const cv::Rect& b) {
 }
 
 TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
-  const fs::path out = fs::temp_directory_path() / ("curio_clevr_import_" + std::to_string(::getpid()));
-  const ClevrImportSummary summary = import_clevr(kClevrData + "/scenes.json", kClevrData + "/images",
-                                                  out.string());
+  const fs::path out =
+      fs::temp_directory_path() / ("curio_clevr_import_" + std::to_string(::getpid()));
+  const ClevrImportSummary summary =
+      import_clevr(kClevrData + "/scenes.json", kClevrData + "/images", out.string());
   EXPECT_EQ(summary.scenes, 30);
   EXPECT_EQ(summary.objects, 175);
   EXPECT_LT(summary.median_rms_px, 0.6);
@@ -100,10 +101,12 @@ TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
         if (j != k && curio::iou(b, d.scenes[i].objects[j].box) > 0.0) isolated = false;
       // The yardstick of docs/semantics.md, Boxes: the saturated-colour blob of isolated, non-gray
       // rubber objects (metal reflects its surroundings).
-      if (!isolated || c == "gray" || d.schema->concepts[material].states[o.states[material]] != "rubber")
+      if (!isolated || c == "gray" ||
+          d.schema->concepts[material].states[o.states[material]] != "rubber")
         continue;
-      const cv::Rect roi = cv::Rect(int(b.x1) - 8, int(b.y1) - 8, int(b.width()) + 16,
-                                    int(b.height()) + 16) & cv::Rect(0, 0, img.cols, img.rows);
+      const cv::Rect roi =
+          cv::Rect(int(b.x1) - 8, int(b.y1) - 8, int(b.width()) + 16, int(b.height()) + 16) &
+          cv::Rect(0, 0, img.cols, img.rows);
       cv::Mat mask;
       cv::inRange(hsv(roi), cv::Scalar(0, 90, 30), cv::Scalar(180, 255, 255), mask);
       const cv::Rect blob = cv::boundingRect(mask);
@@ -125,7 +128,8 @@ TEST(ClevrImportTest, BoxesHugTheRenderedObjects) {
 }
 
 TEST(ClevrImportTest, MissingImageIsALocatedErrorAndLeavesNothing) {
-  const fs::path out = fs::temp_directory_path() / ("curio_clevr_bad_" + std::to_string(::getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("curio_clevr_bad_" + std::to_string(::getpid()));
   try {
     import_clevr(kClevrData + "/scenes.json", "/nonexistent", out.string());
     FAIL();

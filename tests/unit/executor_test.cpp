@@ -641,8 +641,7 @@ const std::string kClevrData = CURIO_TEST_DATA_DIR;
 
 TEST(ExecutorClevrTest, AnswersAllZeroHopValQuestionsExactly) {
   const auto schema = load_schema("clevr");
-  const SceneFile scenes =
-      read_scene_file(kClevrData + "/clevr-questions/val_scenes.json", schema);
+  const SceneFile scenes = read_scene_file(kClevrData + "/clevr-questions/val_scenes.json", schema);
   ASSERT_EQ(scenes.scenes.size(), 54u);
   const auto questions =
       read_question_file(kClevrData + "/clevr-questions/val_zero_hop_questions.json");

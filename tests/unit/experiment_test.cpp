@@ -22,8 +22,9 @@ namespace fs = std::filesystem;
 class ExperimentTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("curio_experiment_test_" + std::to_string(::getpid()) +
-                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("curio_experiment_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -77,24 +78,29 @@ TEST_F(ExperimentTest, ReadsAValidFileWithDefaults) {
   ASSERT_EQ(e.policies.size(), 2u);
   EXPECT_EQ(e.policies[0].label, "Random");
   EXPECT_EQ(e.policies[1].label, "libmine");
-  EXPECT_EQ(e.policies[1].path, (dir_.parent_path() / "lib/libmine.so").lexically_normal().string());
+  EXPECT_EQ(e.policies[1].path,
+            (dir_.parent_path() / "lib/libmine.so").lexically_normal().string());
 }
 
 TEST_F(ExperimentTest, UnknownKeyIsLocatedAndListsKnownKeys) {
   std::string text = kValid;
   text.replace(text.find("folds: 2"), 8, "fold: 2");
   const std::string f = write("e.yaml", text);
-  EXPECT_EQ(error_of(f), f + ":8:12: unknown key 'fold' in 'protocol'; did you mean 'folds'? (known keys: folds, "
-                             "images_per_fold, rounds, recall_at, dialog_end, stop_when_all_known, "
-                             "threshold_floor, describe_asked_concept, recognition_every, fit_to_data)");
+  EXPECT_EQ(
+      error_of(f),
+      f + ":8:12: unknown key 'fold' in 'protocol'; did you mean 'folds'? (known keys: folds, "
+          "images_per_fold, rounds, recall_at, dialog_end, stop_when_all_known, "
+          "threshold_floor, describe_asked_concept, recognition_every, fit_to_data)");
 }
 
 TEST_F(ExperimentTest, UnknownTopLevelKey) {
   const std::string f = write("e.yaml", std::string(kValid) + "polices: []\n");
-  EXPECT_EQ(error_of(f), f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
-                             "schema_version, experiment, extends, seed, seeds, threads, output_dir, "
-                             "datasets, evaluate, protocol, vision_training, vision_pretraining, vision, "
-                             "oracle, policies, policy_training, sweep, outputs)");
+  EXPECT_EQ(
+      error_of(f),
+      f + ":13:1: unknown key 'polices' in the document; did you mean 'policies'? (known keys: "
+          "schema_version, experiment, extends, seed, seeds, threads, output_dir, "
+          "datasets, evaluate, protocol, vision_training, vision_pretraining, vision, "
+          "oracle, policies, policy_training, sweep, outputs)");
 }
 
 TEST_F(ExperimentTest, MissingKey) {
@@ -168,16 +174,15 @@ TEST_F(ExperimentTest, StrayPunctuationIsLocatedNotALoop) {
 }
 
 TEST_F(ExperimentTest, MissingFile) {
-  EXPECT_EQ(error_of((dir_ / "nope.yaml").string()), (dir_ / "nope.yaml").string() +
-                                                         ": cannot open file");
+  EXPECT_EQ(error_of((dir_ / "nope.yaml").string()),
+            (dir_ / "nope.yaml").string() + ": cannot open file");
 }
 
 TEST_F(ExperimentTest, SetOverridesAnyKey) {
   const std::string f = write("e.yaml", kValid);
-  const Experiment e =
-      load_experiment(f, {"protocol.folds=4", "datasets.std_test.path=/data/mine",
-                          "policies.0.params.one_hop=true", "protocol.recall_at=[2, 3]",
-                          "seed=11"});
+  const Experiment e = load_experiment(
+      f, {"protocol.folds=4", "datasets.std_test.path=/data/mine", "policies.0.params.one_hop=true",
+          "protocol.recall_at=[2, 3]", "seed=11"});
   EXPECT_EQ(e.protocol.folds, 4);
   EXPECT_EQ(e.dataset("std_test").path, "/data/mine");
   EXPECT_TRUE(e.dataset("std_test").has_generate);
@@ -191,12 +196,15 @@ TEST_F(ExperimentTest, BadSetValuesNameTheOption) {
   const std::string f = write("e.yaml", kValid);
   EXPECT_EQ(error_of(f, {"protocol.folds=many"}),
             "--set protocol.folds=many: expected an integer, got 'many'");
-  EXPECT_EQ(error_of(f, {"protocol"}), "--set protocol: expected key=value (e.g. protocol.folds=2)");
+  EXPECT_EQ(error_of(f, {"protocol"}),
+            "--set protocol: expected key=value (e.g. protocol.folds=2)");
   EXPECT_EQ(error_of(f, {"policies.5.type=x"}),
             "--set policies.5.type=x: '5' is not an index of 'policies' (it has 2 items)");
   const std::string msg = error_of(f, {"protocol.foldz=3"});
   EXPECT_EQ(msg.rfind("--set protocol.foldz=3: unknown key 'foldz' in 'protocol'; did you mean "
-                      "'folds'? (known keys: folds", 0), 0u)
+                      "'folds'? (known keys: folds",
+                      0),
+            0u)
       << msg;
 }
 
@@ -227,8 +235,8 @@ TEST_F(ExperimentTest, APathTooLongForTheFileSystemIsAnErrorAtItsKey) {
   EXPECT_NE(extends_error.find(child + ":1:10: extends: cannot read '"), std::string::npos)
       << extends_error;
   EXPECT_NE(extends_error.find("File name too long"), std::string::npos) << extends_error;
-  const std::string ref = write("ref.yaml", std::string(kValid) + "outputs:\n  reference: " +
-                                                name + ".yaml\n");
+  const std::string ref =
+      write("ref.yaml", std::string(kValid) + "outputs:\n  reference: " + name + ".yaml\n");
   const std::string reference_error = error_of(ref);
   EXPECT_NE(reference_error.find("cannot read '"), std::string::npos) << reference_error;
   EXPECT_NE(reference_error.find("File name too long"), std::string::npos) << reference_error;
@@ -260,7 +268,9 @@ TEST_F(ExperimentTest, ValidationFallsBetweenTrainingBatches) {
                              "train.batch_episodes (4)");
   const Experiment e = load_experiment(f, {"train.validate_every=8"});
   EXPECT_EQ(e.policy_training.batch_episodes, 4);
-  EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"}).policy_training.batch_episodes, 1);
+  EXPECT_EQ(load_experiment(f, {"train.batch_episodes=1", "train.validate_every=6"})
+                .policy_training.batch_episodes,
+            1);
 }
 
 TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
@@ -277,7 +287,8 @@ TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
   };
   EXPECT_NE(error_with("{key: experiment, values: [a]}").find("is set by the sweep itself"),
             std::string::npos);
-  EXPECT_NE(error_with("{key: seed, values: [1, 1]}").find("'1' is listed twice"), std::string::npos);
+  EXPECT_NE(error_with("{key: seed, values: [1, 1]}").find("'1' is listed twice"),
+            std::string::npos);
   EXPECT_NE(error_with("{key: seed, values: []}").find("at least one value"), std::string::npos);
   EXPECT_NE(error_with("{key: seed, values: [1], metric: R@7}").find("expected AUC or R@K"),
             std::string::npos);
@@ -292,8 +303,8 @@ TEST_F(ExperimentTest, SweepsAreCheckedBeforeAnythingRuns) {
 template <class F>
 std::string warnings_of(F&& body) {
   std::ostringstream out;
-  auto logger = std::make_shared<spdlog::logger>("capture",
-                                                 std::make_shared<spdlog::sinks::ostream_sink_mt>(out));
+  auto logger = std::make_shared<spdlog::logger>(
+      "capture", std::make_shared<spdlog::sinks::ostream_sink_mt>(out));
   logger->set_pattern("%v");
   const auto before = spdlog::default_logger();
   spdlog::set_default_logger(logger);
@@ -320,9 +331,16 @@ TEST_F(ExperimentTest, OldSectionNamesAreReadWithOneWarningPerFile) {
   EXPECT_TRUE(e.vision_pretraining.present);
   EXPECT_EQ(e.policy_training.episodes, 3);
   EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "p.ckpt").string());
-  EXPECT_EQ(log, f + ":13:1: 'training:' is the old name of 'vision_training:'; it is read as that, rename it\n" +
-                     f + ":14:1: 'pretrain:' is the old name of 'vision_pretraining:'; it is read as that, rename it\n" +
-                     f + ":15:1: 'train:' is the old name of 'policy_training:'; it is read as that, rename it\n");
+  EXPECT_EQ(
+      log,
+      f +
+          ":13:1: 'training:' is the old name of 'vision_training:'; it is read as that, rename "
+          "it\n" +
+          f +
+          ":14:1: 'pretrain:' is the old name of 'vision_pretraining:'; it is read as that, rename "
+          "it\n" +
+          f +
+          ":15:1: 'train:' is the old name of 'policy_training:'; it is read as that, rename it\n");
   // Once per file: a sweep reads its file again for every value.
   EXPECT_EQ(warnings_of([&] { load_experiment(f, {}); }), "");
   // The manifest records the new names.
@@ -330,7 +348,8 @@ TEST_F(ExperimentTest, OldSectionNamesAreReadWithOneWarningPerFile) {
   EXPECT_FALSE(e.resolved["train"].IsDefined());
   // Errors name the key as the file writes it.
   const std::string bad = write("bad.yaml", std::string(kValid) + "training: {steps: 0}\n");
-  warnings_of([&] { EXPECT_EQ(error_of(bad), bad + ":13:19: training.steps: must be positive, got 0"); });
+  warnings_of(
+      [&] { EXPECT_EQ(error_of(bad), bad + ":13:19: training.steps: must be positive, got 0"); });
 }
 
 TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
@@ -353,8 +372,9 @@ TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
 }
 
 TEST_F(ExperimentTest, BothNamesOfOneSectionAreALocatedError) {
-  const std::string f = write("e.yaml", std::string(kValid) + "train: {dataset: toy, checkpoint: a}\n" +
-                                            "policy_training: {dataset: toy, checkpoint: b}\n");
+  const std::string f =
+      write("e.yaml", std::string(kValid) + "train: {dataset: toy, checkpoint: a}\n" +
+                          "policy_training: {dataset: toy, checkpoint: b}\n");
   EXPECT_EQ(error_of(f), f + ":13:1: 'train' and 'policy_training' are the old and the new name "
                              "of one section; keep only 'policy_training'");
 }
@@ -371,16 +391,19 @@ TEST_F(ExperimentTest, SetTakesEitherNameOfASection) {
   const std::string plain = write("plain.yaml", kValid);
   EXPECT_EQ(load_experiment(plain, {"vision_training.steps=4"}).vision_training.steps, 4);
   EXPECT_EQ(load_experiment(plain, {"training.steps=3"}).vision_training.steps, 3);
-  EXPECT_EQ(error_of(new_file, {"train.episodez=3"}).rfind("--set train.episodez=3: unknown key "
-                                                           "'episodez' in 'train'; did you mean "
-                                                           "'episodes'?", 0),
+  EXPECT_EQ(error_of(new_file, {"train.episodez=3"})
+                .rfind("--set train.episodez=3: unknown key "
+                       "'episodez' in 'train'; did you mean "
+                       "'episodes'?",
+                       0),
             0u);
 }
 
 TEST_F(ExperimentTest, ExtendsReplacesASectionUnderEitherName) {
   write("base.yaml", std::string(kValid) + kOldSections);
-  const std::string f = write("child.yaml", "extends: base.yaml\n"
-                                            "policy_training: {dataset: toy, checkpoint: c.ckpt}\n");
+  const std::string f = write("child.yaml",
+                              "extends: base.yaml\n"
+                              "policy_training: {dataset: toy, checkpoint: c.ckpt}\n");
   Experiment e;
   warnings_of([&] { e = load_experiment(f, {}); });
   EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "c.ckpt").string());
@@ -407,7 +430,8 @@ TEST(ExperimentKeysTest, DefaultsInTheKeysComeFromTheStructs) {
       if (k.path == key) return k.default_value;
     return std::string("(no such key)");
   };
-  EXPECT_EQ(default_of("vision_training.learning_rate"), default_text(VisionTraining{}.learning_rate));
+  EXPECT_EQ(default_of("vision_training.learning_rate"),
+            default_text(VisionTraining{}.learning_rate));
   EXPECT_EQ(default_of("vision_training.learning_rate"), "0.0001");
   EXPECT_EQ(default_of("protocol.folds"), std::to_string(Protocol{}.folds));
   EXPECT_EQ(default_of("policy_training.episodes"), std::to_string(TrainingSpec{}.episodes));
@@ -434,8 +458,10 @@ TEST(ValidateParamsTest, FillsDefaultsAndChecksTypes) {
                     "/");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "e.yaml:1:2: unknown key 'hiden' in 'policies[0].params'; did you mean 'hidden'? (known keys: "
-                           "hidden, rate, checkpoint)");
+    EXPECT_STREQ(e.what(),
+                 "e.yaml:1:2: unknown key 'hiden' in 'policies[0].params'; did you mean 'hidden'? "
+                 "(known keys: "
+                 "hidden, rate, checkpoint)");
   }
   try {
     validate_params(specs, YAML::Load("{hidden: 3}"), "e.yaml", "policies[0].params", "/");
@@ -491,8 +517,9 @@ TEST(ValidateParamsTest, GettersCheckTheDeclaredType) {
     c.get_int("flag");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "plug-in 'p' read its boolean param 'flag' with get_int(), which reads "
-                           "an integer; declare the param as an integer or read it with get_bool()");
+    EXPECT_STREQ(e.what(),
+                 "plug-in 'p' read its boolean param 'flag' with get_int(), which reads "
+                 "an integer; declare the param as an integer or read it with get_bool()");
   }
   EXPECT_THROW(c.get_bool("rate"), ConfigError);
   EXPECT_THROW(c.get_double("flag"), ConfigError);
@@ -506,11 +533,11 @@ TEST(ValidateParamsTest, QuotedScalarsStayStringsInTheTextAnOpenSpecPasses) {
       {"name", ParamType::string, "x", false, ""},
       {kAnyOtherParam, ParamType::string, "", false, "any other key"},
   };
-  const auto v = validate_params(
-      specs,
-      YAML::Load("{name: \"7\", n: \"12\", b: 'true', plain: 12, "
-                 "items: [\"12\", 12, 'a b', ~], m: {k: \"no\", j: no}}"),
-      "e.yaml", "policies[0].params", "/base");
+  const auto v =
+      validate_params(specs,
+                      YAML::Load("{name: \"7\", n: \"12\", b: 'true', plain: 12, "
+                                 "items: [\"12\", 12, 'a b', ~], m: {k: \"no\", j: no}}"),
+                      "e.yaml", "policies[0].params", "/base");
   EXPECT_TRUE(v.at("name").quoted);
   EXPECT_EQ(v.at("name").text, "7");
   EXPECT_TRUE(v.at("n").quoted);
@@ -528,8 +555,9 @@ TEST(ValidateParamsTest, AnOpenSpecPassesOtherKeysAsText) {
       {"file", ParamType::path, "", true, ""},
       {kAnyOtherParam, ParamType::string, "", false, "any other key"},
   };
-  const auto v = validate_params(specs, YAML::Load("{file: p.py, rate: 0.5, items: [1, 2], m: {a: 1}}"),
-                                 "e.yaml", "policies[0].params", "/base");
+  const auto v =
+      validate_params(specs, YAML::Load("{file: p.py, rate: 0.5, items: [1, 2], m: {a: 1}}"),
+                      "e.yaml", "policies[0].params", "/base");
   EXPECT_EQ(v.count(kAnyOtherParam), 0u);
   EXPECT_EQ(v.at("file").text, "/base/p.py");
   EXPECT_EQ(v.at("rate").type, ParamType::string);

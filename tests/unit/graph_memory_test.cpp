@@ -39,8 +39,8 @@ TEST(GraphMemoryTest, ValidAnswerSetsOneHot) {
 TEST(GraphMemoryTest, BottomUpFiresOnlyAboveThreshold) {
   const auto schema = testing::standard_schema();
   VisualGraph v(*schema, 2);
-  v.row(0, 2) << 0.95, 0.05;   // confident: becomes one-hot at rubber
-  v.row(1, 2) << 0.1, 0.9;     // exactly at tau: stays a distribution (strict >)
+  v.row(0, 2) << 0.95, 0.05;  // confident: becomes one-hot at rubber
+  v.row(1, 2) << 0.1, 0.9;    // exactly at tau: stays a distribution (strict >)
   v.row(0, 0) << 0.3, 0.7;
   GraphMemory m(*schema, 2);
   EXPECT_EQ(m.apply_visual(v, 0.9), 1);

@@ -113,7 +113,8 @@ Dialog play(PolicyNetwork& net, Rng& rng, int k, int c, int rounds, double known
       net.forward_reference(a.slot);
       a.use_reference = t % 2 == 0;  // both kinds of round
       if (a.use_reference)
-        a.reference = PolicyNetwork::candidate_object(nn::sample_categorical(r.rho, rng), a.slot / c);
+        a.reference =
+            PolicyNetwork::candidate_object(nn::sample_categorical(r.rho, rng), a.slot / c);
     }
     r.action = a;
     r.reward = rng.uniform(-0.2, 1.0);
@@ -139,9 +140,9 @@ void replay(PolicyNetwork& net, const Dialog& d, int c) {
 
 // Seeds are picked so that no ReLU or max-pool sits within the step h of a kink (there the
 // central difference straddles two slopes: seen as errors that shrink with h).
-void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
-                         bool spatial = true, bool source = false,
-                         Architecture arch = Architecture::kCurio, bool self_weight = false) {
+void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed, bool spatial = true,
+                         bool source = false, Architecture arch = Architecture::kCurio,
+                         bool self_weight = false) {
   NetConfig cfg;
   cfg.architecture = arch;
   cfg.self_weight = self_weight;
@@ -195,8 +196,8 @@ void check_full_gradient(int k, int c, int rounds, Mask mask, uint64_t seed,
     parts.insert(parts.end(), {"target.conv1.self.weight", "target.conv1.nb.weight"});
   }
   if (k > 1) {
-    parts.insert(parts.end(), {"reference.head.1.weight", "use.head.1.weight",
-                               "reference.value.1.weight"});
+    parts.insert(parts.end(),
+                 {"reference.head.1.weight", "use.head.1.weight", "reference.value.1.weight"});
     if (paper) {
       parts.insert(parts.end(), {"reference.conv1.weight", "reference.conv2.weight",
                                  "use.conv1.weight", "use.conv2.weight"});
@@ -426,8 +427,8 @@ TEST(LearnedPolicy, MaskAnsweredKeepsVisionBeliefsChoosable) {
     GraphMemory m(schema, k);
     // Most entries one-hot: half from answers, half from the visual system; one unknown.
     for (int q = 1; q < k * 4; ++q)
-      m.set_one_hot(q / 4, q % 4, 1, env.uniform() < 0.5 ? BeliefSource::top_down
-                                                          : BeliefSource::bottom_up);
+      m.set_one_hot(q / 4, q % 4, 1,
+                    env.uniform() < 0.5 ? BeliefSource::top_down : BeliefSource::bottom_up);
     p.begin_image(k, 4);
     const RoundState s = testing::round_state(m, boxes, 1, 1);
     const QuestionChoice c = p.choose(s, rng);
@@ -649,8 +650,8 @@ TEST(LearnedPolicy, RejectsBadCheckpoints) {
 // a batch of one applied later is exactly the step the episode would have taken itself.
 TEST(LearnedPolicy, ADeferredBatchOfOneIsTheDirectStep) {
   for (const char* arch : {"curio", "paper"}) {
-    const std::vector<std::pair<std::string, std::string>> params = {
-        {"architecture", arch}, {"spatial_inputs", "false"}};
+    const std::vector<std::pair<std::string, std::string>> params = {{"architecture", arch},
+                                                                     {"spatial_inputs", "false"}};
     LearnedPolicy direct, deferred;
     direct.configure(config_for(direct, 41, params));
     deferred.configure(config_for(deferred, 41, params));
@@ -701,8 +702,8 @@ TEST(LearnedPolicy, ABatchStepDependsOnlyOnItsUpdates) {
 }
 
 TEST(LearnedPolicy, PaperArchitectureTrainsSavesAndLoads) {
-  const std::vector<std::pair<std::string, std::string>> paper = {
-      {"architecture", "paper"}, {"spatial_inputs", "false"}};
+  const std::vector<std::pair<std::string, std::string>> paper = {{"architecture", "paper"},
+                                                                  {"spatial_inputs", "false"}};
   LearnedPolicy a;
   a.configure(config_for(a, 31, paper));
   const std::string untrained = a.save_state();
@@ -739,8 +740,7 @@ TEST(LearnedPolicy, RejectsBadParameters) {
   EXPECT_THROW(p.configure(config_for(p, 1, {{"epsilon", "1.5"}})), ConfigError);
   EXPECT_THROW(p.configure(config_for(p, 1, {{"reward", "points"}})), ConfigError);
   EXPECT_THROW(p.configure(config_for(p, 1, {{"verify_below", "1.5"}})), ConfigError);
-  EXPECT_THROW(p.configure(config_for(p, 1, {{"checkpoint", "/nonexistent/x.ckpt"}})),
-               ConfigError);
+  EXPECT_THROW(p.configure(config_for(p, 1, {{"checkpoint", "/nonexistent/x.ckpt"}})), ConfigError);
   EXPECT_TRUE(p.traits().trainable);
   EXPECT_TRUE(p.traits().asks_one_hop);
 }

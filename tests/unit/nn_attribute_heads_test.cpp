@@ -142,7 +142,8 @@ TEST(NnAttributeHeadsTest, FloatPredictionsAreNearlyTheDoubleOnes) {
   exact.predict(data.features, pe);
   approx.predict(data.features, pa);
   for (int c = 0; c < 4; ++c) {
-    const double gap = (pe[static_cast<size_t>(c)] - pa[static_cast<size_t>(c)]).cwiseAbs().maxCoeff();
+    const double gap =
+        (pe[static_cast<size_t>(c)] - pa[static_cast<size_t>(c)]).cwiseAbs().maxCoeff();
     EXPECT_LT(gap, 1e-5) << "concept " << c;
     EXPECT_GT(pe[static_cast<size_t>(c)].maxCoeff() - pe[static_cast<size_t>(c)].minCoeff(), 0.1);
   }

@@ -176,7 +176,8 @@ TEST_F(NnSerializeTest, NonFiniteOrHugeValuesAreRefusedAndLeaveTheNetwork) {
     other.layer(1).weight().value(0, 0) = bad;
     const std::string blob = save_parameters(other_params);
     const Matrix before = params_[0].value;
-    EXPECT_TRUE(throws_with([&] { load_parameters(blob, params_); }, "every stored value must be finite"))
+    EXPECT_TRUE(
+        throws_with([&] { load_parameters(blob, params_); }, "every stored value must be finite"))
         << bad;
     EXPECT_TRUE(params_[0].value == before) << "a refused blob changed the network";
   }

@@ -19,16 +19,18 @@ std::string printf_text(const char* format, int digits, double v) {
   return buf;
 }
 
-const double kValues[] = {0.0,    -0.0,   0.05,   0.5,     1.0 / 3.0, 2.0 / 3.0, 12.345,
-                          -7.125, 1e-4,   1e-7,   123456.789, 1e15,    1e21,      -1e300,
-                          0.125,  2.5,    3.5,    0.005,   0.015,     99.95,     1e-310};
+const double kValues[] = {0.0,    -0.0, 0.05, 0.5,        1.0 / 3.0, 2.0 / 3.0, 12.345,
+                          -7.125, 1e-4, 1e-7, 123456.789, 1e15,      1e21,      -1e300,
+                          0.125,  2.5,  3.5,  0.005,      0.015,     99.95,     1e-310};
 
 TEST(NumberText, FixedAndGeneralMatchPrintfInTheCLocale) {
   ASSERT_STREQ(std::setlocale(LC_NUMERIC, nullptr), "C");
   for (const double v : kValues)
     for (int digits : {0, 1, 2, 3, 4, 6, 9}) {
-      EXPECT_EQ(curio::format_fixed(v, digits), printf_text("%.*f", digits, v)) << v << " " << digits;
-      EXPECT_EQ(curio::format_general(v, digits), printf_text("%.*g", digits, v)) << v << " " << digits;
+      EXPECT_EQ(curio::format_fixed(v, digits), printf_text("%.*f", digits, v))
+          << v << " " << digits;
+      EXPECT_EQ(curio::format_general(v, digits), printf_text("%.*g", digits, v))
+          << v << " " << digits;
     }
   EXPECT_EQ(curio::format_general(1e-4), "0.0001");
   EXPECT_EQ(curio::format_general(3e-5), "3e-05");
@@ -49,7 +51,8 @@ TEST(NumberText, ParseTakesTheWholeTextOrNothing) {
   EXPECT_EQ(curio::parse_number_text("-2e3"), -2000.0);
   EXPECT_EQ(curio::parse_number_text(".5"), 0.5);
   EXPECT_TRUE(std::isinf(*curio::parse_number_text("inf")));
-  for (const char* bad : {"", "+", "+-1", "++1", " 1", "1 ", "0,05", "1.5x", "0x10", "1e999", "e5", "--1"})
+  for (const char* bad :
+       {"", "+", "+-1", "++1", " 1", "1 ", "0,05", "1.5x", "0x10", "1e999", "e5", "--1"})
     EXPECT_FALSE(curio::parse_number_text(bad).has_value()) << "'" << bad << "'";
 }
 

@@ -19,7 +19,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("curio_lock_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("curio_lock_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -72,7 +73,8 @@ TEST(DirectoryLock, RacingStartersNeverShareTheDirectory) {
   for (int round = 0; round < 150; ++round) {
     // Every other round begins with a stale lock file: the text of a writer that is gone
     // (no flock held), the case where a read-remove-link take-over let two starters in.
-    if (round % 2 == 0) std::ofstream(dir / curio::kLockFile) << "pid 999999\nhost h\ntool curio-run\nsince X\n";
+    if (round % 2 == 0)
+      std::ofstream(dir / curio::kLockFile) << "pid 999999\nhost h\ntool curio-run\nsince X\n";
     const Race r = race(dir, 3, 2000);
     ASSERT_EQ(r.together, 0) << "round " << round << ": two starters held the directory at once";
     ASSERT_GE(r.won, 1) << "round " << round << ": nobody got the directory";
@@ -87,13 +89,15 @@ TEST(DirectoryLock, AHeldLockNamesItsHolderAndAGoneOneIsTakenOver) {
   const fs::path dir = scratch("holder");
   {
     curio::DirectoryLock first(dir.string(), "curio-run");
-    EXPECT_NE(curio::directory_writer(dir.string()).find("curio-run (pid " + std::to_string(::getpid())),
-              std::string::npos);
+    EXPECT_NE(
+        curio::directory_writer(dir.string()).find("curio-run (pid " + std::to_string(::getpid())),
+        std::string::npos);
     try {
       curio::DirectoryLock second(dir.string(), "curio-train");
       ADD_FAILURE() << "a second writer took a held lock";
     } catch (const curio::Error& e) {
-      EXPECT_NE(std::string(e.what()).find("is being written by curio-run"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("is being written by curio-run"), std::string::npos)
+          << e.what();
     }
   }
   EXPECT_EQ(curio::directory_writer(dir.string()), "");

@@ -65,13 +65,14 @@ TEST(ComparePolicies, TablesMarkALeadThatIsNotSignificant) {
   const std::string md = table_markdown(close, {"A", "B"}, {"standard"}, {10}, c);
   EXPECT_NE(md.find("50.3 ± "), std::string::npos) << md;
   EXPECT_NE(md.find("†"), std::string::npos) << "3 folds can never give p < 0.05: " << md;
-  EXPECT_NE(table_latex(close, {"A", "B"}, {"standard"}, {10}, c).find("$^\\dagger$"), std::string::npos);
+  EXPECT_NE(table_latex(close, {"A", "B"}, {"standard"}, {10}, c).find("$^\\dagger$"),
+            std::string::npos);
   std::vector<double> lo(12), hi(12);
   std::vector<int> folds(12);
   for (int f = 0; f < 12; ++f) folds[f] = f, lo[f] = 0.3 + 0.01 * f, hi[f] = 0.6 + 0.01 * f;
   const std::vector<SummaryEntry> clear = {entry("A", folds, lo), entry("B", folds, hi)};
-  const std::string md2 = table_markdown(clear, {"A", "B"}, {"standard"}, {10},
-                                         compare_policies(clear, {"A", "B"}));
+  const std::string md2 =
+      table_markdown(clear, {"A", "B"}, {"standard"}, {10}, compare_policies(clear, {"A", "B"}));
   const size_t row = md2.find("| B |");
   ASSERT_NE(row, std::string::npos) << md2;
   const std::string b_row = md2.substr(row, md2.find('\n', row) - row);

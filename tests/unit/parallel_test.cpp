@@ -35,9 +35,10 @@ TEST(ParallelFor, TheFirstFailureIsRethrownAndStopsNewItems) {
                                    }),
                std::runtime_error);
   EXPECT_EQ(started.load(), 4);  // on one thread, nothing after the failing item
-  EXPECT_THROW(curio::parallel_for(50, 4, [](int i, int) {
-    if (i % 7 == 0) throw std::runtime_error("every seventh");
-  }),
+  EXPECT_THROW(curio::parallel_for(50, 4,
+                                   [](int i, int) {
+                                     if (i % 7 == 0) throw std::runtime_error("every seventh");
+                                   }),
                std::runtime_error);
 }
 

@@ -34,8 +34,10 @@ Chart chart_of(int n) {
 // (stroke, dasharray) of each data polyline, in document order.
 std::vector<std::pair<std::string, std::string>> line_styles(const std::string& svg) {
   std::vector<std::pair<std::string, std::string>> out;
-  const std::regex line("<polyline [^>]*stroke=\"([^\"]+)\" stroke-width=\"2\"(?: stroke-dasharray=\"([^\"]+)\")?");
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it)
+  const std::regex line(
+      "<polyline [^>]*stroke=\"([^\"]+)\" stroke-width=\"2\"(?: stroke-dasharray=\"([^\"]+)\")?");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator();
+       ++it)
     out.emplace_back((*it)[1].str(), (*it)[2].str());
   return out;
 }
@@ -53,9 +55,11 @@ TEST(Plot, TwelveSeriesHaveTwelveStylesInTheSvg) {
 
 TEST(Plot, TheLegendShowsEachSeriesInItsOwnStyle) {
   const std::string svg = chart_svg(chart_of(9));
-  const std::regex legend("<line [^>]*stroke=\"([^\"]+)\" stroke-width=\"3\"( stroke-dasharray=\"[^\"]+\")?/>");
+  const std::regex legend(
+      "<line [^>]*stroke=\"([^\"]+)\" stroke-width=\"3\"( stroke-dasharray=\"[^\"]+\")?/>");
   std::vector<std::string> dashes;
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), legend); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), legend); it != std::sregex_iterator();
+       ++it)
     dashes.push_back((*it)[2].str());
   ASSERT_EQ(dashes.size(), 9u);
   EXPECT_EQ(dashes[0], "");

@@ -20,11 +20,12 @@ namespace fs = std::filesystem;
 std::shared_ptr<const AttributeSchema> mixed_schema() {
   auto s = std::make_shared<AttributeSchema>();
   s->name = "mixed";
-  s->concepts = {{"size", {"large", "small"}},
-                 {"color", {"gray", "red", "blue", "green", "yellow", "purple", "pink", "brown",
-                            "cyan", "orange"}},
-                 {"material", {"rubber", "metal"}},
-                 {"shape", {"cube", "sphere", "cylinder", "cuboid", "bowl", "cone"}}};
+  s->concepts = {
+      {"size", {"large", "small"}},
+      {"color",
+       {"gray", "red", "blue", "green", "yellow", "purple", "pink", "brown", "cyan", "orange"}},
+      {"material", {"rubber", "metal"}},
+      {"shape", {"cube", "sphere", "cylinder", "cuboid", "bowl", "cone"}}};
   s->noun = 3;
   return s;
 }
@@ -49,8 +50,7 @@ TEST(PretrainTest, TrueLabelsAreMappedByStateName) {
     EXPECT_EQ(ex.image, &d.view.images[0]);
     EXPECT_EQ(ex.object, static_cast<int>(k));
     for (int a = 0; a < 4; ++a) {
-      const std::string truth =
-          d.schema->concepts[a].states[d.scenes[0].objects[k].states[a]];
+      const std::string truth = d.schema->concepts[a].states[d.scenes[0].objects[k].states[a]];
       ASSERT_GE(ex.labels[a], 0);
       EXPECT_EQ(mixed->concepts[a].states[ex.labels[a]], truth) << "object " << k;
     }

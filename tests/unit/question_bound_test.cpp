@@ -137,7 +137,8 @@ TEST(QuestionBound, AFullMemoryEndsTheDialogUnderAllKnownOnly) {
   const Scene s = testing::four_object_scene();
   GraphMemory m(*s.schema, s.num_objects());
   for (int k = 0; k < 4; ++k)
-    for (int a = 0; a < 4; ++a) m.set_one_hot(k, a, s.objects[k].states[a], BeliefSource::bottom_up);
+    for (int a = 0; a < 4; ++a)
+      m.set_one_hot(k, a, s.objects[k].states[a], BeliefSource::bottom_up);
   m.set_one_hot(0, 0, 1 - s.objects[0].states[0], BeliefSource::bottom_up);  // wrong size
   EXPECT_EQ(bound_of(s, m, DialogEnd::all_known).reachable, 0);
   const QuestionBound b = bound_of(s, m, DialogEnd::budget);
@@ -155,11 +156,11 @@ TEST(QuestionBound, IdenticalTwinsInTheMiddleStayOutOfReach) {
   s.schema = testing::standard_schema();
   s.width = 480;
   s.height = 320;
-  testing::add_object(s, {20, 200, 80, 260}, {"large", "red", "metal", "cube"});       // left, near
-  testing::add_object(s, {200, 100, 240, 140}, {"small", "gray", "rubber", "sphere"}); // twin
-  testing::add_object(s, {200, 100, 240, 140}, {"small", "gray", "rubber", "sphere"}); // twin
-  testing::add_object(s, {400, 200, 460, 260}, {"large", "blue", "metal", "cube"});    // right, near
-  testing::add_object(s, {200, 10, 280, 60}, {"large", "green", "rubber", "cylinder"}); // far
+  testing::add_object(s, {20, 200, 80, 260}, {"large", "red", "metal", "cube"});  // left, near
+  testing::add_object(s, {200, 100, 240, 140}, {"small", "gray", "rubber", "sphere"});  // twin
+  testing::add_object(s, {200, 100, 240, 140}, {"small", "gray", "rubber", "sphere"});  // twin
+  testing::add_object(s, {400, 200, 460, 260}, {"large", "blue", "metal", "cube"});  // right, near
+  testing::add_object(s, {200, 10, 280, 60}, {"large", "green", "rubber", "cylinder"});  // far
   testing::relate_by_boxes(s);
   GraphMemory blind(*s.schema, s.num_objects());
   const QuestionBound b = bound_of(s, blind);

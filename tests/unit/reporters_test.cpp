@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 using curio::testing::read_text;
 
 fs::path root() {
-  static const fs::path r = fs::temp_directory_path() / ("curio_reporters_test_" + std::to_string(::getpid()));
+  static const fs::path r =
+      fs::temp_directory_path() / ("curio_reporters_test_" + std::to_string(::getpid()));
   return r;
 }
 
@@ -45,7 +46,8 @@ class ReportersTest : public ::testing::Test {
   static curio::Experiment tiny_run(const std::string& out) {
     return curio::load_experiment(
         std::string(CURIO_TEST_SOURCE_DIR) + "/tests/data/experiments/tiny.yaml",
-        {"datasets.tiny.path=" + (root() / "data").string(), "output_dir=" + (root() / out).string()});
+        {"datasets.tiny.path=" + (root() / "data").string(),
+         "output_dir=" + (root() / out).string()});
   }
   static curio::Experiment tiny_training(const std::string& out) {
     const fs::path dir = root() / out;
@@ -154,8 +156,8 @@ TEST_F(ReportersTest, AnAddedReporterHearsEveryUnitAndLeavesTheBuiltInFilesAsThe
   EXPECT_FALSE(recorder->computation_hash.empty());
   EXPECT_EQ(recorder->computation_hash,
             nlohmann::json::parse(read_text(out / "run.json"))["computation_hash"]);
-  EXPECT_EQ(recorder->played,
-            (std::set<std::string>{"Random/0", "Random/1", "Entropy+Context/0", "Entropy+Context/1"}));
+  EXPECT_EQ(recorder->played, (std::set<std::string>{"Random/0", "Random/1", "Entropy+Context/0",
+                                                     "Entropy+Context/1"}));
   for (const auto& [unit, n] : recorder->images) EXPECT_EQ(n, 3) << unit;
   EXPECT_FALSE(recorder->csv_missing_when_played);
   EXPECT_EQ(recorder->finished, (std::vector<int>{1, 2, 3, 4}));
@@ -188,7 +190,8 @@ class FailingReporter : public curio::RunReporter {
  public:
   void on_unit_played(const curio::RunUnit& u, const curio::EpisodeLog&,
                       const curio::AttributeSchema&) override {
-    if (u.policy_label == "Random" && u.fold == 1) throw std::runtime_error("the watcher refused it");
+    if (u.policy_label == "Random" && u.fold == 1)
+      throw std::runtime_error("the watcher refused it");
   }
 };
 
@@ -203,7 +206,8 @@ TEST_F(ReportersTest, AReporterThatThrowsOnAUnitFailsThatUnitOnly) {
   EXPECT_FALSE(fs::exists(unit / "fold_01.csv"));
   EXPECT_EQ(read_text(unit / "fold_01.error"), "the watcher refused it\n");
   EXPECT_TRUE(fs::exists(unit / "fold_00.csv"));
-  EXPECT_EQ(recorder->errors, (std::map<std::string, std::string>{{"Random/1", "the watcher refused it"}}));
+  EXPECT_EQ(recorder->errors,
+            (std::map<std::string, std::string>{{"Random/1", "the watcher refused it"}}));
   EXPECT_EQ(recorder->end_failed, 1);
   EXPECT_TRUE(fs::exists(root() / "failing" / "tiny" / "summary.json"));
 }
@@ -294,13 +298,12 @@ TEST_F(ReportersTest, AnAddedCallbackHearsTheTrainingAndLeavesItsFilesAsTheyWere
   // (a validation, a saved state, the checkpoint) while they handle it. Episode 2's
   // validation runs beside episodes 3 and 4 and lands in update 4; episode 4's after it.
   const std::string fourth = watched.best_episode == 4 ? " best" : "";
-  EXPECT_EQ(recorder->events,
-            (std::vector<std::string>{"start 0/4", "saved 1", "update 1 -> 1", "saved 2",
-                                      "update 2 -> 2", "saved 3", "update 3 -> 3",
-                                      "validation 2 best", "saved 4", "update 4 -> 4",
-                                      "validation 4" + fourth, "saved 4",
-                                      "checkpoint " + std::to_string(watched.best_episode),
-                                      "end 4 finished"}));
+  EXPECT_EQ(
+      recorder->events,
+      (std::vector<std::string>{
+          "start 0/4", "saved 1", "update 1 -> 1", "saved 2", "update 2 -> 2", "saved 3",
+          "update 3 -> 3", "validation 2 best", "saved 4", "update 4 -> 4", "validation 4" + fourth,
+          "saved 4", "checkpoint " + std::to_string(watched.best_episode), "end 4 finished"}));
   const fs::path ckpt = root() / "twatched" / "tiny.ckpt";
   EXPECT_EQ(recorder->checkpoint_path, ckpt.string());
   EXPECT_EQ(recorder->checkpoint_recall, watched.best_validation);

@@ -116,7 +116,8 @@ TEST(RolloutTest, ScriptedDialogGivesHandComputedRecalls) {
   EXPECT_EQ(log.rounds[2].kind, ReplyKind::invalid_question);
   EXPECT_EQ(log.rounds[3].kind, ReplyKind::ambiguous_question);
   EXPECT_EQ(log.rounds[4].answer, "red");
-  EXPECT_EQ(log.rounds[5].question, "What shape is the closest thing that is left of the red thing?");
+  EXPECT_EQ(log.rounds[5].question,
+            "What shape is the closest thing that is left of the red thing?");
   EXPECT_EQ(log.rounds[5].kind, ReplyKind::ambiguous_question);
   EXPECT_EQ(log.rounds[6].question, "What color is the left-most metal cube?");
   EXPECT_EQ(log.rounds[0].known_bottom_up, 2);
@@ -251,8 +252,9 @@ TEST(RolloutTest, IllegalChoiceNamesThePolicy) {
     run_episode(env, {0}, agent, options, 1);
     FAIL();
   } catch (const PluginError& e) {
-    EXPECT_STREQ(e.what(), "plug-in 'scripted': choose() returned an illegal choice (target 9, "
-                           "concept 0, reference -1) for 4 objects and 4 concepts");
+    EXPECT_STREQ(e.what(),
+                 "plug-in 'scripted': choose() returned an illegal choice (target 9, "
+                 "concept 0, reference -1) for 4 objects and 4 concepts");
   }
 }
 
@@ -469,12 +471,15 @@ TEST(EpisodeDialogTest, ASessionsLabelsReplayAndEditedOnesAreRefused) {
     }
     return std::string("replayed");
   };
-  EXPECT_NE(refusal("label", "pink").find("s.json: answers[2]: 'pink' is not a state of shape"), std::string::npos)
+  EXPECT_NE(refusal("label", "pink").find("s.json: answers[2]: 'pink' is not a state of shape"),
+            std::string::npos)
       << refusal("label", "pink");
-  EXPECT_NE(refusal("round", 0).find("s.json: answers[2].round: a label given after 0 answers replays after 1"),
+  EXPECT_NE(refusal("round", 0)
+                .find("s.json: answers[2].round: a label given after 0 answers replays after 1"),
             std::string::npos)
       << refusal("round", 0);
-  EXPECT_NE(refusal("object", "x").find("answers[2].object: expected an integer"), std::string::npos);
+  EXPECT_NE(refusal("object", "x").find("answers[2].object: expected an integer"),
+            std::string::npos);
 }
 
 // curio-ask has no end-of-dialog rule of its own: the same memory ends the dialog under

@@ -221,14 +221,17 @@ TEST(SceneIoTest, BadBoxesAndSizesAreRejected) {
   EXPECT_EQ(error_of(short_box),
             "s.json: scenes[0].objects[0].bbox: expected 4 numbers [x1, y1, x2, y2], got 3");
   const std::string empty = edit(kBoxed, "[10, 100, 50, 140]", "[10, 100, 10, 140]");
-  EXPECT_EQ(error_of(empty), "s.json: scenes[0].objects[0].bbox: expected a box of positive area "
-                             "(x1 < x2 and y1 < y2)");
+  EXPECT_EQ(error_of(empty),
+            "s.json: scenes[0].objects[0].bbox: expected a box of positive area "
+            "(x1 < x2 and y1 < y2)");
   const std::string outside = edit(kBoxed, "[10, 100, 50, 140]", "[500, 100, 540, 140]");
-  EXPECT_EQ(error_of(outside), "s.json: scenes[0].objects[0].bbox: expected a box inside the "
-                               "480x320 image, got [500, 100, 540, 140]");
+  EXPECT_EQ(error_of(outside),
+            "s.json: scenes[0].objects[0].bbox: expected a box inside the "
+            "480x320 image, got [500, 100, 540, 140]");
   const std::string huge = edit(kBoxed, "[10, 100, 50, 140]", "[-1e300, 100, 1e300, 140]");
-  EXPECT_EQ(error_of(huge), "s.json: scenes[0].objects[0].bbox: expected a box inside the "
-                            "480x320 image, got [-1e+300, 100, 1e+300, 140]");
+  EXPECT_EQ(error_of(huge),
+            "s.json: scenes[0].objects[0].bbox: expected a box inside the "
+            "480x320 image, got [-1e+300, 100, 1e+300, 140]");
   const std::string size = edit(kBoxed, "\"height\": 48", "\"height\": -1");
   EXPECT_EQ(error_of(size), "s.json: scenes[1].image_size.height: expected 0..16384 pixels");
 }

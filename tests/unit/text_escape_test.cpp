@@ -12,11 +12,22 @@
 namespace curio {
 namespace {
 
-const std::vector<std::string> kHostile = {
-    "a|b",         "line\nbreak", "\\input{/etc/passwd}", "<script>alert(1)</script>",
-    "<!--<script>", "=1+1",       "+SUM(A1)",             "-2",
-    "@cmd",        "\tTab",       "50% & $x_1^2$ #~{}",   "'=quoted",
-    "*bold* `code`", "\"quoted\"", "plain label",         ""};
+const std::vector<std::string> kHostile = {"a|b",
+                                           "line\nbreak",
+                                           "\\input{/etc/passwd}",
+                                           "<script>alert(1)</script>",
+                                           "<!--<script>",
+                                           "=1+1",
+                                           "+SUM(A1)",
+                                           "-2",
+                                           "@cmd",
+                                           "\tTab",
+                                           "50% & $x_1^2$ #~{}",
+                                           "'=quoted",
+                                           "*bold* `code`",
+                                           "\"quoted\"",
+                                           "plain label",
+                                           ""};
 
 // Reads escaped LaTeX as a TeX tokeniser would: every special character must come as one of
 // the escapes latex_text writes.
@@ -44,7 +55,8 @@ bool only_text(const std::string& t) {
 }
 
 TEST(TextEscape, LatexHasNoActiveCharacterLeft) {
-  for (const std::string& s : kHostile) EXPECT_TRUE(only_text(latex_text(s))) << s << " -> " << latex_text(s);
+  for (const std::string& s : kHostile)
+    EXPECT_TRUE(only_text(latex_text(s))) << s << " -> " << latex_text(s);
   EXPECT_FALSE(only_text("\\input{x}")) << "the checker itself";
   EXPECT_EQ(latex_text("skip_refused"), "skip\\_refused");
   EXPECT_EQ(latex_text("a\\b^c~d"), "a\\textbackslash{}b\\textasciicircum{}c\\textasciitilde{}d");

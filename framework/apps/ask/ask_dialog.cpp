@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 
 #include <curio/core/schema_io.hpp>
 #include <curio/engine/config/tool.hpp>
@@ -37,14 +38,14 @@ SessionLock::SessionLock(const std::string& session) : path_(session + ".lock") 
   // removed holds a lock nobody sees, so it checks that the name is still its file.
   for (int attempt = 0;; ++attempt) {
     fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw curio::Error("cannot create '" + path_ + "': " + std::strerror(errno));
+    if (fd_ < 0) throw curio::Error("cannot create '" + path_ + "': " + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
       ::close(fd_);
       throw curio::Error("session '" + session + "' is in use by another curio-ask (" + path_ +
                          " is locked); stop it first, or pass another --session");
     }
-    struct stat held {}, named {};
+    struct stat held {
+    }, named{};
     if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
         held.st_dev == named.st_dev && held.st_ino == named.st_ino)
       break;
@@ -69,7 +70,8 @@ namespace {
 /// The dataset, readable without labels. Sizes missing from scenes.json come from the image
 /// headers: the composer needs them for "left of" / "behind" and the page for the boxes.
 curio::Dataset load(const Options& opt) {
-  if (!fs::is_directory(opt.data)) throw curio::Error("--data: '" + opt.data + "' is not a directory");
+  if (!fs::is_directory(opt.data))
+    throw curio::Error("--data: '" + opt.data + "' is not a directory");
   curio::Dataset d = curio::load_dataset(fs::absolute(opt.data).lexically_normal().string(),
                                          opt.schema, "ask", false, curio::LabelPolicy::optional);
   for (size_t i = 0; i < d.view.images.size(); ++i) {
@@ -92,9 +94,46 @@ bool all_images_exist(const curio::Dataset& d) {
 }
 
 std::optional<curio::DialogEnd> dialog_end_named(const std::string& name) {
-  for (const auto end : {curio::DialogEnd::budget, curio::DialogEnd::all_known, curio::DialogEnd::all_confirmed})
+  for (const auto end :
+       {curio::DialogEnd::budget, curio::DialogEnd::all_known, curio::DialogEnd::all_confirmed})
     if (name == curio::dialog_end_name(end)) return end;
   return std::nullopt;
+}
+
+/// The dialog an experiment brings (protocol: and vision_training:), from a session file's
+/// `config`: with --experiment it must agree, else it is taken; a session without it ran
+/// with the defaults. `fail` throws.
+void adopt_dialog(const nlohmann::json& c, bool from_experiment,
+                  const std::function<void(const std::string&)>& fail,
+                  curio::DialogSettings& dialog) {
+  const std::string end = c.value("dialog_end", std::string("all_known"));
+  const std::optional<curio::DialogEnd> saved_end = dialog_end_named(end);
+  if (!saved_end) fail("has an unknown config.dialog_end " + curio::quoted_excerpt(end));
+  if (from_experiment && *saved_end != dialog.dialog_end)
+    fail("was made with protocol.dialog_end " + end);
+  dialog.dialog_end = *saved_end;
+  const double floor = c.value("threshold_floor", 0.9);
+  if (from_experiment && floor != dialog.threshold_floor)
+    fail("was made with protocol.threshold_floor " + curio::format_general(floor));
+  dialog.threshold_floor = floor;
+  const bool asked = c.value("describe_asked_concept", false);
+  if (from_experiment && asked != dialog.composer.describe_asked_concept)
+    fail(std::string("was made with protocol.describe_asked_concept ") +
+         (asked ? "true" : "false"));
+  dialog.composer.describe_asked_concept = asked;
+  const auto& t = c.value("training", nlohmann::json::object());
+  curio::VisionTraining saved;
+  saved.enabled = t.value("enabled", saved.enabled);
+  saved.steps = t.value("steps", saved.steps);
+  saved.learning_rate = t.value("learning_rate", saved.learning_rate);
+  saved.lr_decay = t.value("lr_decay", saved.lr_decay);
+  saved.min_labels_per_state = t.value("min_labels_per_state", saved.min_labels_per_state);
+  const curio::VisionTraining& w = dialog.training;
+  if (from_experiment && (w.enabled != saved.enabled || w.steps != saved.steps ||
+                          w.learning_rate != saved.learning_rate || w.lr_decay != saved.lr_decay ||
+                          w.min_labels_per_state != saved.min_labels_per_state))
+    fail("was made with another visual-system training (config.training)");
+  dialog.training = saved;
 }
 
 /// The options a session file fixes. Given on the command line (or by --experiment) they
@@ -108,7 +147,8 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
                        "; pass the same options (or leave them out), or another --session");
   };
   if (!file.is_object() || file.value("format", "") != "curio-ask-session")
-    throw curio::Error(path + ": not a curio-ask session file (no \"format\": \"curio-ask-session\")");
+    throw curio::Error(path +
+                       ": not a curio-ask session file (no \"format\": \"curio-ask-session\")");
   if (file.value("version", 0) != 1)
     throw curio::Error(path + ": session file version " + std::to_string(file.value("version", 0)) +
                        " is not one this curio-ask reads (1)");
@@ -128,7 +168,8 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   };
   auto adopt_number = [&](bool given, const char* option, const char* key, auto& value) {
     using T = std::decay_t<decltype(value)>;
-    if (!c.contains(key) || !c[key].is_number_integer()) fail("has no integer config." + std::string(key));
+    if (!c.contains(key) || !c[key].is_number_integer())
+      fail("has no integer config." + std::string(key));
     const T saved = c[key].get<T>();
     if (given && value != saved)
       fail("was made with " + std::string(option) + " " + std::to_string(saved));
@@ -138,7 +179,8 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
     std::map<std::string, std::string> saved;
     const nlohmann::json texts = c.value(key, nlohmann::json::object());
     for (const auto& [k, v] : texts.items()) {
-      if (!v.is_string()) fail("has a config." + std::string(key) + "." + k + " that is not a string");
+      if (!v.is_string())
+        fail("has a config." + std::string(key) + "." + k + " that is not a string");
       saved[k] = v.get<std::string>();
     }
     if (given && value != saved)
@@ -151,36 +193,11 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   const bool vision_given = app.count("--vision") > 0 || !opt.vision_choice.name.empty();
   adopt_text(vision_given, "--vision", "vision", opt.vision_choice.name);
   adopt_params(vision_given, "vision_params", opt.vision_choice.params);
-  adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds", opt.dialog.rounds);
+  adopt_number(app.count("--rounds") > 0 || from_experiment, "--rounds", "rounds",
+               opt.dialog.rounds);
   adopt_number(app.count("--seed") > 0, "--seed", "seed", opt.seed);
-  // The protocol an experiment brings; a session without one ran with the defaults.
-  const std::string end = c.value("dialog_end", std::string("all_known"));
-  const std::optional<curio::DialogEnd> saved_end = dialog_end_named(end);
-  if (!saved_end) fail("has an unknown config.dialog_end " + curio::quoted_excerpt(end));
-  if (from_experiment && *saved_end != opt.dialog.dialog_end) fail("was made with protocol.dialog_end " + end);
-  opt.dialog.dialog_end = *saved_end;
-  const double floor = c.value("threshold_floor", 0.9);
-  if (from_experiment && floor != opt.dialog.threshold_floor)
-    fail("was made with protocol.threshold_floor " + curio::format_general(floor));
-  opt.dialog.threshold_floor = floor;
-  const bool asked = c.value("describe_asked_concept", false);
-  if (from_experiment && asked != opt.dialog.composer.describe_asked_concept)
-    fail(std::string("was made with protocol.describe_asked_concept ") + (asked ? "true" : "false"));
-  opt.dialog.composer.describe_asked_concept = asked;
-  const auto& t = c.value("training", nlohmann::json::object());
-  curio::VisionTraining saved;
-  saved.enabled = t.value("enabled", saved.enabled);
-  saved.steps = t.value("steps", saved.steps);
-  saved.learning_rate = t.value("learning_rate", saved.learning_rate);
-  saved.lr_decay = t.value("lr_decay", saved.lr_decay);
-  saved.min_labels_per_state = t.value("min_labels_per_state", saved.min_labels_per_state);
-  const curio::VisionTraining& w = opt.dialog.training;
-  if (from_experiment && (w.enabled != saved.enabled || w.steps != saved.steps || w.learning_rate != saved.learning_rate ||
-                          w.lr_decay != saved.lr_decay || w.min_labels_per_state != saved.min_labels_per_state))
-    fail("was made with another visual-system training (config.training)");
-  opt.dialog.training = saved;
+  adopt_dialog(c, from_experiment, fail, opt.dialog);
 }
-
 
 /// Whether two paths are one file: the same inode (a hard link, a symlink), or the same path
 /// once resolved, which also matches a file not made yet.
@@ -194,23 +211,29 @@ bool one_file(const std::string& a, const std::string& b) {
 /// --data. The dataset's own files (scenes.json, .curio-owner, everything in images/)
 /// always count; any other is left out when it is one of curio-ask's `own` files (its
 /// session, lock or labels file), which may be kept beside the dataset and resumed.
-std::vector<curio::NamedPath> dataset_inputs(const Options& opt, const std::vector<std::string>& own) {
+std::vector<curio::NamedPath> dataset_inputs(const Options& opt,
+                                             const std::vector<std::string>& own) {
   std::vector<curio::NamedPath> in;
   // As load_schema finds it: a .yaml/.yml path, else a schema of the data directory.
   const fs::path schema(opt.schema);
   const bool is_path = schema.extension() == ".yaml" || schema.extension() == ".yml";
-  in.push_back({"the schema file",
-                (is_path ? schema : fs::path(curio::data_directory()) / "schemas" / (opt.schema + ".yaml")).string()});
+  in.push_back(
+      {"the schema file",
+       (is_path ? schema : fs::path(curio::data_directory()) / "schemas" / (opt.schema + ".yaml"))
+           .string()});
   std::error_code ec;
   if (!fs::is_directory(opt.data, ec)) return in;  // load() says what is wrong with --data
-  for (fs::recursive_directory_iterator it(opt.data, fs::directory_options::skip_permission_denied, ec), end;
+  for (fs::recursive_directory_iterator
+           it(opt.data, fs::directory_options::skip_permission_denied, ec),
+       end;
        !ec && it != end; it.increment(ec)) {
     if (!it->is_regular_file(ec)) continue;
     const fs::path relative = it->path().lexically_relative(opt.data);
     const bool dataset_file =
         relative == "scenes.json" || relative == ".curio-owner" || *relative.begin() == "images";
-    if (!dataset_file && std::any_of(own.begin(), own.end(),
-                                     [&](const std::string& f) { return one_file(f, it->path().string()); }))
+    if (!dataset_file && std::any_of(own.begin(), own.end(), [&](const std::string& f) {
+          return one_file(f, it->path().string());
+        }))
       continue;
     in.push_back({"a file of the dataset", it->path().string()});
   }
@@ -224,12 +247,13 @@ std::vector<curio::NamedPath> dataset_inputs(const Options& opt, const std::vect
 /// every file curio-ask reads, before anything is written. `--export-labels S`, S the session
 /// file, replaced its replies; with the dataset's scenes.json it destroyed the dataset.
 void refuse_outputs_that_are_inputs(const Options& opt) {
-  const curio::NamedPath labels{opt.export_labels.empty() ? "the labels file beside --session" : "--export-labels",
-                                labels_path(opt)};
+  const curio::NamedPath labels{
+      opt.export_labels.empty() ? "the labels file beside --session" : "--export-labels",
+      labels_path(opt)};
   curio::refuse_outputs_on_inputs({labels}, {{"the session file", opt.session}}, "curio-ask");
-  curio::refuse_outputs_on_inputs({labels, {"--session", opt.session}},
-                                  dataset_inputs(opt, {opt.session, opt.session + ".lock", labels.path}),
-                                  "curio-ask");
+  curio::refuse_outputs_on_inputs(
+      {labels, {"--session", opt.session}},
+      dataset_inputs(opt, {opt.session, opt.session + ".lock", labels.path}), "curio-ask");
 }
 
 /// Where the labels go: --export-labels, else beside the session file.
@@ -245,7 +269,7 @@ void Dialog::export_labels() const {
 }
 
 std::unique_ptr<LiveSession> Dialog::make_live(const nlohmann::json* file,
-                                            const std::string& source) const {
+                                               const std::string& source) const {
   auto a = std::make_unique<LiveSession>();
   a->policy = policy->make_policy(seed);
   a->vision = vision->make_vision(seed, *data.schema);
@@ -254,7 +278,8 @@ std::unique_ptr<LiveSession> Dialog::make_live(const nlohmann::json* file,
                                                    vision->name(), config);
   if (file) a->session->replay(*file, source);
   const std::string path = session_file;
-  a->session->set_saver([path](const ojson& j) { curio::write_file_atomic(path, j.dump(1) + "\n"); });
+  a->session->set_saver(
+      [path](const ojson& j) { curio::write_file_atomic(path, j.dump(1) + "\n"); });
   return a;
 }
 
@@ -273,14 +298,16 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   const bool resume = fs::exists(opt.session);
   if (resume) {
     try {
-      saved = nlohmann::json::parse(curio::read_regular_file(opt.session, kMaxSessionBytes, "session", "a session file"));
+      saved = nlohmann::json::parse(
+          curio::read_regular_file(opt.session, kMaxSessionBytes, "session", "a session file"));
     } catch (const nlohmann::json::exception& e) {
       throw curio::Error(opt.session + ": not valid JSON (" + e.what() + ")");
     }
     adopt_session_config(saved, opt.session, d.data, app, opt);
     // A budget other than the default came from the session's first start; the default
     // still reads as the default, so a restart shows the page it showed before.
-    if (!app.count("--rounds") && opt.experiment.empty() && opt.dialog.rounds != Options{}.dialog.rounds)
+    if (!app.count("--rounds") && opt.experiment.empty() &&
+        opt.dialog.rounds != Options{}.dialog.rounds)
       opt.rounds_from = "the session file";
   }
   if (opt.vision_choice.name.empty())
@@ -289,8 +316,10 @@ void start_dialog(CLI::App& app, Options& opt, Dialog& d) {
   if (opt.dialog.rounds < 1) throw curio::Error("--rounds must be at least 1");
 
   const std::string cache = (fs::path(curio::cache_directory()) / "features").string();
-  d.policy.emplace(bind_plugin(registry, curio::PluginKind::policy, opt.policy_choice, "--policy", cache));
-  d.vision.emplace(bind_plugin(registry, curio::PluginKind::visual_system, opt.vision_choice, "--vision", cache));
+  d.policy.emplace(
+      bind_plugin(registry, curio::PluginKind::policy, opt.policy_choice, "--policy", cache));
+  d.vision.emplace(bind_plugin(registry, curio::PluginKind::visual_system, opt.vision_choice,
+                               "--vision", cache));
   d.seed = opt.seed;
   d.session_file = opt.session;
   curio::AskConfig& config = d.config;
@@ -348,17 +377,20 @@ ojson end_summary(const Dialog& d, const Options& opt) {
            {"curio-data import-boxes --labels " + shell_word(d.labels_file) + " --images " +
                 shell_word((fs::path(opt.data) / "images").string()) + " --schema " +
                 shell_word(opt.schema) + " --out " + shell_word(out),
-            "curio-run " + shell_word(experiment) + " --set datasets." + dataset + ".path=" +
-                shell_word(fs::absolute(out).string())}},
-          {"stop", "curio-ask keeps serving (Undo, the labels) until you stop it: Ctrl-C in its terminal"}};
+            "curio-run " + shell_word(experiment) + " --set datasets." + dataset +
+                ".path=" + shell_word(fs::absolute(out).string())}},
+          {"stop",
+           "curio-ask keeps serving (Undo, the labels) until you stop it: Ctrl-C in its terminal"}};
 }
 
 /// The end, for a terminal: the files, the commands, and how to stop a server.
 void print_end(const ojson& end, bool server) {
   std::fprintf(stderr, "curio-ask: every image is done. Written: %s and %s\n",
-               end["files"][0].get<std::string>().c_str(), end["files"][1].get<std::string>().c_str());
-  std::fprintf(stderr, "curio-ask: the labels as a dataset, then an experiment on it:\n  %s\n  %s\n",
-               end["commands"][0].get<std::string>().c_str(), end["commands"][1].get<std::string>().c_str());
+               end["files"][0].get<std::string>().c_str(),
+               end["files"][1].get<std::string>().c_str());
+  std::fprintf(
+      stderr, "curio-ask: the labels as a dataset, then an experiment on it:\n  %s\n  %s\n",
+      end["commands"][0].get<std::string>().c_str(), end["commands"][1].get<std::string>().c_str());
   if (server) std::fprintf(stderr, "curio-ask: %s\n", end["stop"].get<std::string>().c_str());
 }
 

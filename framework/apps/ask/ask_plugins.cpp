@@ -44,8 +44,9 @@ curio::BoundPlugin bind_plugin(const curio::PluginRegistry& registry, curio::Plu
 }
 
 /// The params a plug-in declares, to know which values are paths.
-std::vector<curio::ParamSpec> param_specs(const curio::PluginRegistry& registry, curio::PluginKind kind,
-                                          const PluginChoice& choice, const std::string& option) {
+std::vector<curio::ParamSpec> param_specs(const curio::PluginRegistry& registry,
+                                          curio::PluginKind kind, const PluginChoice& choice,
+                                          const std::string& option) {
   const curio::PluginSlot slot = slot_of(choice, option);
   curio::LoadedPlugin plugin;
   try {
@@ -54,16 +55,17 @@ std::vector<curio::ParamSpec> param_specs(const curio::PluginRegistry& registry,
     throw curio::PluginLoadError(e.path(), option + ": " + e.what());
   }
   return curio::call_plugin(plugin.name, "param_specs", [&] {
-    return kind == curio::PluginKind::policy ? curio::instantiate<curio::Policy>(plugin)->param_specs()
-                                             : curio::instantiate<curio::VisualSystem>(plugin)->param_specs();
+    return kind == curio::PluginKind::policy
+               ? curio::instantiate<curio::Policy>(plugin)->param_specs()
+               : curio::instantiate<curio::VisualSystem>(plugin)->param_specs();
   });
 }
 
 /// Sets one param; a relative path is taken from `base_dir` (the experiment file's folder
 /// for its params, the current one for --param) by the experiment's own rule, made absolute
 /// so that the session file resumes from any folder.
-void set_param(PluginChoice& choice, const std::vector<curio::ParamSpec>& specs, const std::string& key,
-               const std::string& text, const fs::path& base_dir) {
+void set_param(PluginChoice& choice, const std::vector<curio::ParamSpec>& specs,
+               const std::string& key, const std::string& text, const fs::path& base_dir) {
   std::string value = text;
   for (const curio::ParamSpec& spec : specs)
     if (spec.name == key && spec.type == curio::ParamType::path)
@@ -100,14 +102,19 @@ std::string shipped_checkpoint() {
 /// `learned` without a checkpoint refuses to run untrained; curio-ask means Ours, the
 /// shipped checkpoint, unless random_init asks for an untrained policy.
 void default_checkpoint(PluginChoice& policy) {
-  if (policy.name != "learned" || policy.params.count("checkpoint") || policy.params.count("random_init")) return;
+  if (policy.name != "learned" || policy.params.count("checkpoint") ||
+      policy.params.count("random_init"))
+    return;
   const std::string ckpt = shipped_checkpoint();
   if (ckpt.empty())
-    throw curio::Error("--policy learned needs a checkpoint: pass --param checkpoint=FILE (the shipped "
-                       "experiments/checkpoints/learned.ckpt is not under " + curio::data_directory() +
-                       "), or --policy entropy");
+    throw curio::Error(
+        "--policy learned needs a checkpoint: pass --param checkpoint=FILE (the shipped "
+        "experiments/checkpoints/learned.ckpt is not under " +
+        curio::data_directory() + "), or --policy entropy");
   policy.params["checkpoint"] = ckpt;
-  std::fprintf(stderr, "curio-ask: policy learned with the shipped checkpoint %s (--param checkpoint=FILE for another)\n",
+  std::fprintf(stderr,
+               "curio-ask: policy learned with the shipped checkpoint %s (--param checkpoint=FILE "
+               "for another)\n",
                ckpt.c_str());
 }
 
@@ -126,18 +133,23 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
     std::string labels;
     for (const auto& p : exp.policies) labels += (labels.empty() ? "'" : ", '") + p.label + "'";
     if (!app.count("--policy"))
-      throw curio::Error("--experiment needs --policy LABEL, one of the experiment's policies: " + labels);
-    const auto slot = std::find_if(exp.policies.begin(), exp.policies.end(),
-                                   [&](const curio::PluginSlot& p) { return p.label == opt.policy; });
+      throw curio::Error("--experiment needs --policy LABEL, one of the experiment's policies: " +
+                         labels);
+    const auto slot =
+        std::find_if(exp.policies.begin(), exp.policies.end(),
+                     [&](const curio::PluginSlot& p) { return p.label == opt.policy; });
     if (slot == exp.policies.end())
-      throw curio::Error(opt.experiment + ": no policy labelled '" + opt.policy + "'; its labels: " + labels);
+      throw curio::Error(opt.experiment + ": no policy labelled '" + opt.policy +
+                         "'; its labels: " + labels);
     auto name_of = [](const curio::PluginSlot& p) { return p.path.empty() ? p.type : p.path; };
     opt.policy_choice = choice_of(
-        *slot, param_specs(registry, curio::PluginKind::policy, {name_of(*slot), {}}, slot->where), exp.base_dir);
+        *slot, param_specs(registry, curio::PluginKind::policy, {name_of(*slot), {}}, slot->where),
+        exp.base_dir);
     if (!app.count("--vision") && !name_of(exp.vision).empty())
-      opt.vision_choice = choice_of(
-          exp.vision, param_specs(registry, curio::PluginKind::visual_system, {name_of(exp.vision), {}}, exp.vision.where),
-          exp.base_dir);
+      opt.vision_choice = choice_of(exp.vision,
+                                    param_specs(registry, curio::PluginKind::visual_system,
+                                                {name_of(exp.vision), {}}, exp.vision.where),
+                                    exp.base_dir);
     if (!exp.evaluate.empty()) opt.experiment_dataset = exp.evaluate.front();
     const int rounds = opt.dialog.rounds;
     opt.dialog = exp.dialog_settings();
@@ -145,11 +157,13 @@ void choose_plugins(const CLI::App& app, const curio::PluginRegistry& registry, 
     opt.policy_label = opt.policy;
   }
   if (opt.params.empty()) return;
-  const auto specs = param_specs(registry, curio::PluginKind::policy, opt.policy_choice, "--policy");
+  const auto specs =
+      param_specs(registry, curio::PluginKind::policy, opt.policy_choice, "--policy");
   for (const std::string& kv : opt.params) {
     const size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw curio::Error("--param " + curio::quoted_excerpt(kv) + ": expected KEY=VALUE (e.g. skip_refused=true)");
+      throw curio::Error("--param " + curio::quoted_excerpt(kv) +
+                         ": expected KEY=VALUE (e.g. skip_refused=true)");
     set_param(opt.policy_choice, specs, kv.substr(0, eq), kv.substr(eq + 1), fs::current_path());
   }
 }

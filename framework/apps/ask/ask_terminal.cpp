@@ -48,15 +48,18 @@ void label_from_tty(Dialog& d, const std::string& line) {
   std::istringstream words(line.substr(1));
   std::string object_text, concept_name, state, extra;
   if (!(words >> object_text >> concept_name >> state) || (words >> extra)) {
-    std::printf("  to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 %s %s); b shows the objects\n",
-                d.data.schema->concepts[0].name.c_str(), d.data.schema->concepts[0].states[0].c_str());
+    std::printf(
+        "  to label an object, type: l OBJECT CONCEPT STATE (e.g. l 0 %s %s); b shows the "
+        "objects\n",
+        d.data.schema->concepts[0].name.c_str(), d.data.schema->concepts[0].states[0].c_str());
     return;
   }
   char* end = nullptr;
   const long object = std::strtol(object_text.c_str(), &end, 10);
   if (object_text.empty() || *end != '\0' || object < 0 || object > std::numeric_limits<int>::max())
-    throw curio::AskRequestError(curio::AskRequestError::bad_reply,
-                                 curio::quoted_excerpt(object_text) + " is not an object number (b shows them)");
+    throw curio::AskRequestError(
+        curio::AskRequestError::bad_reply,
+        curio::quoted_excerpt(object_text) + " is not an object number (b shows them)");
   d.session().label(d.session().position(), static_cast<int>(object), concept_name, state);
   std::printf("  -> labelled: the %s of object %ld is %s\n", concept_name.c_str(), object,
               reply_words(state).c_str());
@@ -73,7 +76,8 @@ int run_tty(Dialog& d, const Options& opt) {
       shown_image = d.session().position();
       // The path, so the person can open the image beside the terminal.
       std::printf("\nimage %d of %d: %s (%zu objects)\n  file: %s\n", d.session().position() + 1,
-                  d.session().num_images(), state["image"].get<std::string>().c_str(), state["beliefs"].size(),
+                  d.session().num_images(), state["image"].get<std::string>().c_str(),
+                  state["beliefs"].size(),
                   d.data.view.images[d.session().position()].image_path.c_str());
     }
     const std::vector<std::string> choices = d.session().choices();
@@ -82,9 +86,12 @@ int run_tty(Dialog& d, const Options& opt) {
       for (size_t i = 0; i < choices.size(); ++i)
         std::printf("  %zu) %s\n", i + 1, reply_words(choices[i]).c_str());
       std::printf("  n) next image   u) undo   b) beliefs   l) label an object   q) quit\n");
-      std::printf("  (type 1-%zu or a reply's name, or n, u, b, l, q; then Enter)\n> ", choices.size());
+      std::printf("  (type 1-%zu or a reply's name, or n, u, b, l, q; then Enter)\n> ",
+                  choices.size());
     } else {
-      std::printf("The dialog on this image is over.  n) next image   u) undo   b) beliefs   l) label   q) quit\n");
+      std::printf(
+          "The dialog on this image is over.  n) next image   u) undo   b) beliefs   l) label   q) "
+          "quit\n");
       std::printf("  (type n, u, b, l or q; then Enter)\n> ");
     }
     std::fflush(stdout);
@@ -108,16 +115,18 @@ int run_tty(Dialog& d, const Options& opt) {
         std::string reply = line;
         char* end = nullptr;
         const long n = std::strtol(line.c_str(), &end, 10);
-        if (!line.empty() && end && *end == '\0' && n >= 1 && n <= static_cast<long>(choices.size()))
+        if (!line.empty() && end && *end == '\0' && n >= 1 &&
+            n <= static_cast<long>(choices.size()))
           reply = choices[static_cast<size_t>(n - 1)];
         d.session().answer(reply);
         const ojson after = d.session().state_json();
         const ojson& last = after["last"];
-        std::printf("  -> %s: the %s of object %d%s\n", reply_words(reply).c_str(),
-                    last["concept"].get<std::string>().c_str(), last["target"].get<int>(),
-                    last["reference"].is_null()
-                        ? ""
-                        : (", relative to object " + std::to_string(last["reference"].get<int>())).c_str());
+        std::printf(
+            "  -> %s: the %s of object %d%s\n", reply_words(reply).c_str(),
+            last["concept"].get<std::string>().c_str(), last["target"].get<int>(),
+            last["reference"].is_null()
+                ? ""
+                : (", relative to object " + std::to_string(last["reference"].get<int>())).c_str());
       }
       d.export_labels();
     } catch (const curio::AskRequestError& e) {
@@ -125,7 +134,8 @@ int run_tty(Dialog& d, const Options& opt) {
     }
   }
   if (d.session().done()) {
-    std::printf("\nAll %d images are done; labels in %s\n", d.session().num_images(), d.labels_file.c_str());
+    std::printf("\nAll %d images are done; labels in %s\n", d.session().num_images(),
+                d.labels_file.c_str());
     print_end(end_summary(d, opt), false);
   }
   std::printf("session saved in the session file; run the same command to go on\n");

@@ -45,7 +45,7 @@ struct Options {
   // Resolved by choose_plugins (from --experiment, --policy, --vision, --param):
   PluginChoice policy_choice, vision_choice;
   std::string policy_label, rounds_from;  ///< for the page: the slot's label, the budget's source
-  std::string experiment_dataset;  ///< the first dataset the experiment evaluates
+  std::string experiment_dataset;         ///< the first dataset the experiment evaluates
   /// --rounds (20 by default), and with --experiment its dialog_end, threshold_floor,
   /// describe_asked_concept and vision_training (Experiment::dialog_settings).
   curio::DialogSettings dialog = [] {
@@ -129,7 +129,8 @@ struct Dialog {
 
   /// Fresh plug-ins from the seed and a session on them, the replies of `file` (when given)
   /// replayed; saving to the session file from then on.
-  std::unique_ptr<LiveSession> make_live(const nlohmann::json* file, const std::string& source) const;
+  std::unique_ptr<LiveSession> make_live(const nlohmann::json* file,
+                                         const std::string& source) const;
 
   /// Takes back the reply `last` (an answer or a label), which must be the last one: the
   /// session without it is replayed into fresh plug-ins, so memory, policy and visual system

@@ -63,7 +63,8 @@ bool same_secret(const std::string& given, const std::string& expected) {
 /// "localhost:evil" begin like a local name but are not one.
 bool names_this_machine(const std::string& host) {
   for (const std::string name : {"localhost", "127.0.0.1", "[::1]"}) {
-    if (host.size() < name.size() || strncasecmp(host.c_str(), name.c_str(), name.size()) != 0) continue;
+    if (host.size() < name.size() || strncasecmp(host.c_str(), name.c_str(), name.size()) != 0)
+      continue;
     const std::string port = host.substr(name.size());
     if (port.empty()) return true;
     return port[0] == ':' && port.size() >= 2 && port.size() <= 6 &&
@@ -86,7 +87,8 @@ bool refuse_body(const httplib::Request& req, httplib::Response& res) {
     reply_error(res, 415, "a compressed body (Content-Encoding) is not accepted");
   } else if (req.get_header_value_count("Content-Length") > 1) {
     reply_error(res, 400, "more than one Content-Length header");
-  } else if (std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10) > kMaxBody) {
+  } else if (std::strtoull(req.get_header_value("Content-Length").c_str(), nullptr, 10) >
+             kMaxBody) {
     reply_error(res, 413, "the body is larger than " + std::to_string(kMaxBody / 1024) + " KiB");
   } else {
     return false;
@@ -148,7 +150,8 @@ class WebFront {
                          " (in use? pass another --port, or --port 0 for a free one)");
     }
     const std::string shown_host = opt_.host.find(':') != std::string::npos && opt_.host[0] != '['
-                                       ? "[" + opt_.host + "]" : opt_.host;
+                                       ? "[" + opt_.host + "]"
+                                       : opt_.host;
     std::printf("curio-ask: open http://%s:%d/%s\n", shown_host.c_str(), port,
                 opt_.token.empty() ? "" : ("?token=" + percent_encoded(opt_.token)).c_str());
     std::fflush(stdout);
@@ -195,10 +198,11 @@ class WebFront {
       // Without a token only this machine may talk to us, and a web page must not reach us
       // through a DNS name that resolves to 127.0.0.1 (DNS rebinding). One Host header only:
       // with two, a proxy and httplib could each read another.
-      reply_error(res, 403, req.get_header_value_count("Host") > 1
-                                ? "more than one Host header"
-                                : "the Host header must name this machine: localhost, 127.0.0.1 "
-                                  "or [::1], with an optional :PORT");
+      reply_error(res, 403,
+                  req.get_header_value_count("Host") > 1
+                      ? "more than one Host header"
+                      : "the Host header must name this machine: localhost, 127.0.0.1 "
+                        "or [::1], with an optional :PORT");
       return Handled::Handled;
     }
     return Handled::Unhandled;
@@ -206,7 +210,8 @@ class WebFront {
 
   ojson state() const {
     ojson j = d_.session().state_json();
-    j["labels_file"] = (d_.export_always || d_.session().done()) ? ojson(d_.labels_file) : ojson(nullptr);
+    j["labels_file"] =
+        (d_.export_always || d_.session().done()) ? ojson(d_.labels_file) : ojson(nullptr);
     j["end"] = d_.session().done() ? end_summary(d_, opt_) : ojson(nullptr);
     return j;
   }
@@ -233,7 +238,9 @@ class WebFront {
     try {
       d_.export_labels();
     } catch (const std::exception& e) {
-      return reply_error(res, 500, std::string("the reply is saved, but the labels file could not be written: ") + e.what());
+      return reply_error(
+          res, 500,
+          std::string("the reply is saved, but the labels file could not be written: ") + e.what());
     }
     // Once, in the terminal that started the server: the page may be closed already.
     if (done_shown_ && !was_done) print_end(end_summary(d_, opt_), true);
@@ -284,7 +291,8 @@ class WebFront {
       return reply_error(res, 400, "an image name is a plain file name");
     const auto it = images_.find(name);
     if (it == images_.end())
-      return reply_error(res, 404, "no image named " + curio::quoted_excerpt(name) + " in the dataset");
+      return reply_error(res, 404,
+                         "no image named " + curio::quoted_excerpt(name) + " in the dataset");
     std::string bytes;
     try {
       bytes = curio::read_regular_file(it->second, curio::kMaxImageBytes, "image", "an image file");
@@ -304,8 +312,9 @@ class WebFront {
       if (!json_body(req, res, body)) return;
       const std::optional<int> id = id_field(body, "question_id");
       if (!id || !body.contains("answer") || !body["answer"].is_string())
-        return reply_error(res, 400, "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
-                                     "question.id of GET /api/state, CHOICE a string");
+        return reply_error(res, 400,
+                           "expected {\"question_id\": ID, \"answer\": CHOICE}: ID the "
+                           "question.id of GET /api/state, CHOICE a string");
       const std::string reply = body["answer"];
       change(res, [&] { d_.session().answer(*id, reply); });
     });
@@ -314,8 +323,9 @@ class WebFront {
       if (!json_body(req, res, body)) return;
       const std::optional<int> image = id_field(body, "image");
       if (!image)
-        return reply_error(res, 400, "expected {\"image\": N}: N the image_index of GET /api/state, "
-                                     "the image to leave");
+        return reply_error(res, 400,
+                           "expected {\"image\": N}: N the image_index of GET /api/state, "
+                           "the image to leave");
       change(res, [&] { d_.session().next_image(*image); });
     });
     // A label names its image, like "next image": one resent after the person moved on is
@@ -327,9 +337,10 @@ class WebFront {
       const std::optional<int> object = id_field(body, "object");
       if (!image || !object || !body.contains("concept") || !body["concept"].is_string() ||
           !body.contains("state") || !body["state"].is_string())
-        return reply_error(res, 400, "expected {\"image\": N, \"object\": K, \"concept\": C, \"state\": S}: "
-                                     "N the image_index of GET /api/state, K an object of its beliefs, "
-                                     "C and S strings of its schema");
+        return reply_error(res, 400,
+                           "expected {\"image\": N, \"object\": K, \"concept\": C, \"state\": S}: "
+                           "N the image_index of GET /api/state, K an object of its beliefs, "
+                           "C and S strings of its schema");
       const std::string concept_name = body["concept"], state = body["state"];
       change(res, [&] { d_.session().label(*image, *object, concept_name, state); });
     });
@@ -342,9 +353,10 @@ class WebFront {
       const std::optional<int> question = id_field(body, "question_id");
       const std::optional<int> label = id_field(body, "label_id");
       if (question.has_value() == label.has_value())
-        return reply_error(res, 400, "expected {\"question_id\": ID} (ID the undo_id of GET /api/state, "
-                                     "the question whose answer to take back) or {\"label_id\": ID} "
-                                     "(its undo_label, the label to take back)");
+        return reply_error(res, 400,
+                           "expected {\"question_id\": ID} (ID the undo_id of GET /api/state, "
+                           "the question whose answer to take back) or {\"label_id\": ID} "
+                           "(its undo_label, the label to take back)");
       const curio::ReplyId last{label.has_value(), label ? *label : *question};
       change(res, [&] { d_.undo(last); });
     });
@@ -352,29 +364,29 @@ class WebFront {
 
   /// Routing errors (404, 413, malformed requests) and exceptions get a JSON body too.
   void route_errors() {
-    server_.set_error_handler(httplib::Server::HandlerWithResponse(
-        [](const httplib::Request&, httplib::Response& res) {
+    server_.set_error_handler(
+        httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
           if (!res.body.empty()) return Handled::Unhandled;
           reply_error(res, res.status, res.status == 404 ? "not found" : "bad request");
           return Handled::Handled;
         }));
-    server_.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
-      std::string what = "internal error";
-      try {
-        if (ep) std::rethrow_exception(ep);
-      } catch (const std::exception& e) {
-        what = e.what();
-      } catch (...) {
-      }
-      reply_error(res, 500, what);
-    });
+    server_.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+          std::string what = "internal error";
+          try {
+            if (ep) std::rethrow_exception(ep);
+          } catch (const std::exception& e) {
+            what = e.what();
+          } catch (...) {}
+          reply_error(res, 500, what);
+        });
   }
 
   Dialog& d_;
   const Options& opt_;
-  std::mutex mutex_;     // one request at a time changes or reads the session
-  std::string broken_;   // set when a plug-in failed half-way through a change
-  bool done_shown_;      // the end was printed (or the session began done)
+  std::mutex mutex_;    // one request at a time changes or reads the session
+  std::string broken_;  // set when a plug-in failed half-way through a change
+  bool done_shown_;     // the end was printed (or the session began done)
   std::map<std::string, std::string> images_;  // the only files /image/ serves
   httplib::Server server_;
 };
@@ -388,6 +400,5 @@ bool stop_web_front() {
   if (s) s->stop();
   return s != nullptr;
 }
-
 
 }  // namespace curio::ask_tool

@@ -24,8 +24,7 @@ class BeliefTable {
   /// Shapes the table for K objects and sets every distribution uniform.
   void resize(const AttributeSchema& schema, int num_objects) {
     num_objects_ = num_objects;
-    if (static_cast<int>(p_.size()) != schema.num_concepts())
-      p_.resize(schema.num_concepts());
+    if (static_cast<int>(p_.size()) != schema.num_concepts()) p_.resize(schema.num_concepts());
     for (int a = 0; a < schema.num_concepts(); ++a)
       p_[a].resize(num_objects, schema.concepts[a].size());
     set_uniform();

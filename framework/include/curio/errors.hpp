@@ -22,11 +22,14 @@ class CURIO_API ConfigError : public Error {
   explicit ConfigError(const std::string& message) : Error(message), message_(message) {}
   ConfigError(std::string file, int line, int column, const std::string& message)
       : Error(format(file, line, column, message)),
-        file_(std::move(file)), line_(line), column_(column), message_(message) {}
+        file_(std::move(file)),
+        line_(line),
+        column_(column),
+        message_(message) {}
 
   const std::string& file() const { return file_; }
-  int line() const { return line_; }      ///< 1-based; 0 when unknown
-  int column() const { return column_; }  ///< 1-based; 0 when unknown
+  int line() const { return line_; }                       ///< 1-based; 0 when unknown
+  int column() const { return column_; }                   ///< 1-based; 0 when unknown
   const std::string& message() const { return message_; }  ///< without the location
 
   static std::string format(const std::string& file, int line, int column,

@@ -29,7 +29,7 @@ inline const char* param_type_name(ParamType t) {
 inline constexpr const char* kAnyOtherParam = "*";
 
 struct ParamSpec {
-  std::string name;           ///< snake_case key
+  std::string name;  ///< snake_case key
   ParamType type = ParamType::number;
   std::string default_value;  ///< YAML scalar text used when the key is absent
   bool required = false;      ///< when true, default_value is ignored and the key must be set
@@ -70,8 +70,8 @@ struct Logger {
 class PluginConfig {
  public:
   std::string plugin_name;
-  std::string base_dir;  ///< directory relative paths were resolved against
-  std::string cache_dir; ///< a directory the plug-in may write caches into
+  std::string base_dir;   ///< directory relative paths were resolved against
+  std::string cache_dir;  ///< a directory the plug-in may write caches into
   uint64_t seed = 0;
   Logger logger;
   std::map<std::string, ParamValue> values;
@@ -86,11 +86,16 @@ class PluginConfig {
   /// The getters check the type the spec declared, so that a boolean read as a number (0)
   /// is an error naming the param, not a silent default. get_double also reads an
   /// integer; get_string reads any value as written.
-  bool get_bool(const std::string& key) const { return typed(key, ParamType::boolean, "get_bool").boolean; }
-  int64_t get_int(const std::string& key) const { return typed(key, ParamType::integer, "get_int").integer; }
+  bool get_bool(const std::string& key) const {
+    return typed(key, ParamType::boolean, "get_bool").boolean;
+  }
+  int64_t get_int(const std::string& key) const {
+    return typed(key, ParamType::integer, "get_int").integer;
+  }
   double get_double(const std::string& key) const {
     const ParamValue& v = at(key);
-    return v.type == ParamType::integer ? v.number : typed(key, ParamType::number, "get_double").number;
+    return v.type == ParamType::integer ? v.number
+                                        : typed(key, ParamType::number, "get_double").number;
   }
   const std::string& get_string(const std::string& key) const { return at(key).text; }
 

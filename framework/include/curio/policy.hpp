@@ -26,15 +26,15 @@ class QuestionComposer {
 /// What a policy may look at in round t of the dialog on one image.
 /// Policies never see state names, only distributions.
 struct RoundState {
-  const GraphMemory* memory = nullptr;        ///< G^m_{i,t-1}
-  const std::vector<Box>* boxes = nullptr;    ///< object boxes, K of them
+  const GraphMemory* memory = nullptr;      ///< G^m_{i,t-1}
+  const std::vector<Box>* boxes = nullptr;  ///< object boxes, K of them
   int image_width = 0;
   int image_height = 0;
-  int round = 1;                              ///< t, 1-based
-  int budget = 50;                            ///< T
-  const Question* last_question = nullptr;    ///< round t-1, or nullptr at t = 1
+  int round = 1;                            ///< t, 1-based
+  int budget = 50;                          ///< T
+  const Question* last_question = nullptr;  ///< round t-1, or nullptr at t = 1
   const Answer* last_answer = nullptr;
-  QuestionComposer* composer = nullptr;       ///< never null during an engine run
+  QuestionComposer* composer = nullptr;  ///< never null during an engine run
   /// G^v: the visual system's beliefs about this image, from before the dialog (what f_v
   /// made the memory's bottom-up entries from); never null during an engine run. The last
   /// field, so that the struct only ever grows at its end.
@@ -45,8 +45,8 @@ struct RoundState {
 struct RoundOutcome {
   const Question* question = nullptr;
   const Answer* answer = nullptr;
-  double reward = 0.0;   ///< S_t - S_{t-1}
-  double recall = 0.0;   ///< S_t
+  double reward = 0.0;  ///< S_t - S_{t-1}
+  double recall = 0.0;  ///< S_t
   bool dialog_over = false;
 };
 

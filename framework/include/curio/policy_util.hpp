@@ -47,7 +47,8 @@ inline double object_uncertainty(const GraphMemory& m, int k) {
 inline double max_center_distance(const std::vector<Box>& boxes) {
   double d = 0.0;
   for (size_t i = 0; i < boxes.size(); ++i)
-    for (size_t j = i + 1; j < boxes.size(); ++j) d = std::max(d, center_distance(boxes[i], boxes[j]));
+    for (size_t j = i + 1; j < boxes.size(); ++j)
+      d = std::max(d, center_distance(boxes[i], boxes[j]));
   return d;
 }
 

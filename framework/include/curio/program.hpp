@@ -30,8 +30,7 @@ inline std::string program_to_string(const Program& program, int node = -1) {
   std::string s = n.function;
   if (!n.value_inputs.empty()) {
     s += "[";
-    for (size_t i = 0; i < n.value_inputs.size(); ++i)
-      s += (i ? "," : "") + n.value_inputs[i];
+    for (size_t i = 0; i < n.value_inputs.size(); ++i) s += (i ? "," : "") + n.value_inputs[i];
     s += "]";
   }
   s += "(";

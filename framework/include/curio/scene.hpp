@@ -36,7 +36,7 @@ struct SceneObject {
   bool has_box = false;
   std::array<double, 3> position{0, 0, 0};  ///< CLEVR 3d_coords (world units), if known
   bool has_position = false;
-  double rotation = 0.0;   ///< CLEVR's stored rotation value (effective yaw in radians)
+  double rotation = 0.0;    ///< CLEVR's stored rotation value (effective yaw in radians)
   std::vector<int> states;  ///< states[a] indexes schema->concepts[a].states
 };
 
@@ -46,7 +46,7 @@ struct Scene {
   std::shared_ptr<const AttributeSchema> schema;
   std::string image_filename;
   int image_index = 0;
-  int width = 0;   ///< image size in pixels (0 when unknown)
+  int width = 0;  ///< image size in pixels (0 when unknown)
   int height = 0;
   std::vector<SceneObject> objects;
   std::array<std::vector<std::vector<int>>, kNumRelations> relationships;

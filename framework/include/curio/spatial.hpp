@@ -76,8 +76,8 @@ inline bool is_extreme(const std::vector<Box>& boxes, int k, Position p) {
 
 /// P of object k: left-most, right-most, closest, farthest, in that priority, or none.
 inline Position absolute_position(const std::vector<Box>& boxes, int k) {
-  for (Position p : {Position::leftmost, Position::rightmost, Position::closest,
-                     Position::farthest})
+  for (Position p :
+       {Position::leftmost, Position::rightmost, Position::closest, Position::farthest})
     if (is_extreme(boxes, k, p)) return p;
   return Position::none;
 }
@@ -86,10 +86,10 @@ inline Position absolute_position(const std::vector<Box>& boxes, int k) {
 /// each axis normalised by the image size (pass 0 to leave an axis unnormalised).
 inline Relation relation_between(const Box& target, const Box& reference, double image_width,
                                  double image_height) {
-  const double dx = (target.center_x() - reference.center_x()) /
-                    (image_width > 0 ? image_width : 1.0);
-  const double dy = (target.bottom() - reference.bottom()) /
-                    (image_height > 0 ? image_height : 1.0);
+  const double dx =
+      (target.center_x() - reference.center_x()) / (image_width > 0 ? image_width : 1.0);
+  const double dy =
+      (target.bottom() - reference.bottom()) / (image_height > 0 ? image_height : 1.0);
   if (std::fabs(dx) >= std::fabs(dy)) return dx < 0 ? Relation::left : Relation::right;
   return dy > 0 ? Relation::front : Relation::behind;
 }

@@ -249,8 +249,9 @@ struct Run {
 void type_check(const Run& run, int i, const Resolved& r, const Signature& sig) {
   const ProgramNode& node = run.program[i];
   if (static_cast<int>(node.inputs.size()) != sig.num_inputs)
-    fail(i, node,
-         "takes " + plural(sig.num_inputs, "input") + ", got " + std::to_string(node.inputs.size()));
+    fail(
+        i, node,
+        "takes " + plural(sig.num_inputs, "input") + ", got " + std::to_string(node.inputs.size()));
   if (static_cast<int>(node.value_inputs.size()) != sig.num_values)
     fail(i, node,
          "takes " + plural(sig.num_values, "value input") + ", got " +
@@ -472,7 +473,8 @@ Answer execute_program(const Program& program, const Scene& scene) {
   for (int i = 0; i < size; ++i) {
     const ProgramNode& node = program[i];
     for (int in : node.inputs)
-      if (in < 0 || in >= i) fail(i, node, "input " + std::to_string(in) + " is not an earlier node");
+      if (in < 0 || in >= i)
+        fail(i, node, "input " + std::to_string(in) + " is not an earlier node");
     const Resolved r =
         resolve(i, node, run.schema, node.inputs.empty() ? nullptr : &run.values[node.inputs[0]]);
     const Signature sig = signature(r.op);

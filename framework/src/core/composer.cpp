@@ -60,9 +60,9 @@ std::string BeliefComposer::describe(int object, int skip_concept) const {
     const int state = memory_->known_state(object, c);
     if (state >= 0) words += spoken(schema_->concepts[c].states[state]) + " ";
   }
-  const int noun_state =
-      schema_->noun >= 0 && schema_->noun != skip_concept ? memory_->known_state(object, schema_->noun)
-                                                         : -1;
+  const int noun_state = schema_->noun >= 0 && schema_->noun != skip_concept
+                             ? memory_->known_state(object, schema_->noun)
+                             : -1;
   words += noun_state >= 0 ? spoken(schema_->concepts[schema_->noun].states[noun_state]) : "thing";
   return words;
 }
@@ -89,7 +89,8 @@ const Question& BeliefComposer::compose(const QuestionChoice& choice) {
   if (j < 0) {
     question_.position = absolute_position(*boxes_, k);
     int input = scene;
-    if (question_.position != Position::none) input = push(position_name(question_.position), {scene});
+    if (question_.position != Position::none)
+      input = push(position_name(question_.position), {scene});
     add_filters(k, unsaid, input);
     const int unique = push("unique", {static_cast<int>(question_.program.size()) - 1});
     push(("query_" + concept_name).c_str(), {unique});

@@ -7,12 +7,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <curio/io/bounded_read.hpp>
 #include <fstream>
 #include <iterator>
 #include <limits>
 #include <locale>
 #include <sstream>
-#include <curio/io/bounded_read.hpp>
 
 namespace curio::json_util {
 

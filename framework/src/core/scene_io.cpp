@@ -24,10 +24,10 @@
 #include <cmath>
 #include <map>
 
+#include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
 #include <curio/vision/image_file.hpp>
-#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -136,8 +136,9 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
 
   const Field objects = f.at("objects");
   if (objects.size() > kMaxObjectsPerImage)
-    throw objects.error("holds " + std::to_string(objects.size()) + " objects; curio takes at most " +
-                        std::to_string(kMaxObjectsPerImage) + " per image (the memory and every "
+    throw objects.error("holds " + std::to_string(objects.size()) +
+                        " objects; curio takes at most " + std::to_string(kMaxObjectsPerImage) +
+                        " per image (the memory and every "
                         "question's program grow with the square of the count)");
   scene.objects.reserve(objects.size());
   for (std::size_t k = 0; k < objects.size(); ++k) {
@@ -148,7 +149,8 @@ Scene parse_scene(const Field& f, const std::shared_ptr<const AttributeSchema>& 
     if (o.has_box) {
       const Box& b = o.box;
       const Field bbox = objects[k].at("bbox");
-      if (!(std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2)))
+      if (!(std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) &&
+            std::isfinite(b.y2)))
         throw bbox.error("expected finite numbers");
       if (!(b.x1 < b.x2) || !(b.y1 < b.y2))
         throw bbox.error("expected a box of positive area (x1 < x2 and y1 < y2)");
@@ -205,11 +207,15 @@ SceneFile parse_scene_json(const std::string& bytes, const std::string& source_n
     file.scenes.push_back(parse_scene(scenes[s], schema, width, height, labels));
     const Scene& scene = file.scenes.back();
     if (auto [it, fresh] = index_seen.emplace(scene.image_index, s); !fresh)
-      throw scenes[s].at("image_index").error("image_index " + std::to_string(scene.image_index) +
-                                              " repeats scenes[" + std::to_string(it->second) + "]");
+      throw scenes[s]
+          .at("image_index")
+          .error("image_index " + std::to_string(scene.image_index) + " repeats scenes[" +
+                 std::to_string(it->second) + "]");
     if (auto [it, fresh] = file_seen.emplace(scene.image_filename, s); !fresh)
-      throw scenes[s].at("image_filename").error("'" + scene.image_filename +
-                                                 "' repeats scenes[" + std::to_string(it->second) + "]");
+      throw scenes[s]
+          .at("image_filename")
+          .error("'" + scene.image_filename + "' repeats scenes[" + std::to_string(it->second) +
+                 "]");
   }
   return file;
 }

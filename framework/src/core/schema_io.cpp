@@ -19,8 +19,9 @@ void require_printable(const YamlMap& m, const std::string& key, const std::stri
   if (text.empty()) throw m.error(key, "must not be empty");
   for (const char c : text)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
-      throw m.error(key, "holds a control character (a line break, tab or the like); names "
-                         "must be one printable line");
+      throw m.error(key,
+                    "holds a control character (a line break, tab or the like); names "
+                    "must be one printable line");
 }
 
 }  // namespace

@@ -59,8 +59,9 @@ void refuse_loose_nodes(const YAML::Node& node, const std::string& source, long&
   const std::string& tag = node.Tag();
   if (!tag.empty() && tag != "?" && tag != "!")
     throw ConfigError(source, node.Mark().line + 1, node.Mark().column + 1,
-                      "explicit YAML tag '" + tag + "' is not supported; write the value "
-                      "plainly (a string in quotes, a number or boolean without)");
+                      "explicit YAML tag '" + tag +
+                          "' is not supported; write the value "
+                          "plainly (a string in quotes, a number or boolean without)");
   if (node.IsSequence()) {
     for (const auto& item : node) refuse_loose_nodes(item, source, budget);
   } else if (node.IsMap()) {
@@ -117,8 +118,7 @@ std::vector<YAML::Mark> document_starts(const std::string& text, size_t limit) {
   std::istringstream in(text);
   YAML::Parser parser(in);
   DocumentStarts starts;
-  while (starts.marks.size() < limit && parser.HandleNextDocument(starts)) {
-  }
+  while (starts.marks.size() < limit && parser.HandleNextDocument(starts)) {}
   return starts.marks;
 }
 
@@ -143,8 +143,7 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& source_n
     if (!starts.empty()) root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     // yaml-cpp's marks are 0-based.
-    throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1,
-                      "invalid YAML: " + e.msg);
+    throw ConfigError(source_name, e.mark.line + 1, e.mark.column + 1, "invalid YAML: " + e.msg);
   }
   long budget = 100000;
   refuse_loose_nodes(root, source_name, budget);
@@ -329,7 +328,9 @@ bool yaml_as_bool(const std::string& file, const YAML::Node& n, const std::strin
 
 YamlMap::YamlMap(std::string file, YAML::Node node, std::string path,
                  std::vector<std::string> known)
-    : file_(std::move(file)), node_(std::move(node)), path_(std::move(path)),
+    : file_(std::move(file)),
+      node_(std::move(node)),
+      path_(std::move(path)),
       known_(std::move(known)) {
   const std::string what = path_.empty() ? "the document" : "'" + path_ + "'";
   if (!node_.IsMap())

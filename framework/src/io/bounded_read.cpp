@@ -70,14 +70,16 @@ void require_regular_file(const std::string& path, std::uintmax_t max_bytes,
 }
 
 std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes,
-                              const std::string& what, const std::string& noun, std::size_t prefix) {
+                              const std::string& what, const std::string& noun,
+                              std::size_t prefix) {
   CheckedFile file(path, max_bytes, what, noun);
   const std::uintmax_t limit = prefix > 0 ? std::min<std::uintmax_t>(prefix, max_bytes) : max_bytes;
   std::string bytes;
   bytes.reserve(static_cast<size_t>(std::min(file.size(), limit)));
   char buf[1 << 16];
   while (bytes.size() < limit) {
-    const size_t want = static_cast<size_t>(std::min<std::uintmax_t>(sizeof buf, limit - bytes.size()));
+    const size_t want =
+        static_cast<size_t>(std::min<std::uintmax_t>(sizeof buf, limit - bytes.size()));
     const ssize_t n = ::read(file.fd(), buf, want);
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) file.fail("cannot read " + file.name() + ": " + std::strerror(errno));

@@ -37,7 +37,8 @@ class MpiWorld final : public ProcessGroup {
   std::vector<std::string> all_gather(const std::string& mine) override {
     // Lengths first, then the bytes; counts are int in MPI, so a part is limited to 2 GiB.
     if (mine.size() > static_cast<size_t>(std::numeric_limits<int>::max()))
-      throw Error("MPI all-gather: a part of " + std::to_string(mine.size()) + " bytes is over 2 GiB");
+      throw Error("MPI all-gather: a part of " + std::to_string(mine.size()) +
+                  " bytes is over 2 GiB");
     const int n = static_cast<int>(mine.size());
     std::vector<int> sizes(static_cast<size_t>(size_)), offsets(static_cast<size_t>(size_));
     MPI_Allgather(&n, 1, MPI_INT, sizes.data(), 1, MPI_INT, MPI_COMM_WORLD);

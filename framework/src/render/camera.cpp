@@ -116,9 +116,7 @@ Box project_box(const SampledObject& object, const Camera& camera, BoxModel mode
     }
   };
   switch (object.shape) {
-    case Shape::sphere:
-      ext.add_sphere(prim.center, r);
-      break;
+    case Shape::sphere: ext.add_sphere(prim.center, r); break;
     case Shape::cube:
     case Shape::cuboid: {
       // A rounded box is its inner box grown by a ball, so its extreme points lie on the

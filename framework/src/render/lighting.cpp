@@ -88,18 +88,12 @@ struct Occluder {
 };
 Occluder occluder_of(Shape s) {
   switch (s) {
-    case Shape::sphere:
-      return {0.0, 1.0};
-    case Shape::cube:
-      return {0.0, 1.12};
-    case Shape::cylinder:
-      return {0.0, 1.05};
-    case Shape::cuboid:
-      return {0.0, 1.15};
-    case Shape::bowl:
-      return {-0.45, 0.8};
-    case Shape::cone:
-      return {-0.4, 0.8};
+    case Shape::sphere: return {0.0, 1.0};
+    case Shape::cube: return {0.0, 1.12};
+    case Shape::cylinder: return {0.0, 1.05};
+    case Shape::cuboid: return {0.0, 1.15};
+    case Shape::bowl: return {-0.45, 0.8};
+    case Shape::cone: return {-0.4, 0.8};
   }
   return {0.0, 1.0};
 }

@@ -300,9 +300,7 @@ Primitive make_primitive(const SampledObject& object) {
   double local_bound = 1.0;
   switch (object.shape) {
     case Shape::sphere:
-    case Shape::bowl:
-      local_bound = 1.0;
-      break;
+    case Shape::bowl: local_bound = 1.0; break;
     case Shape::cube:
     case Shape::cuboid: {
       const Vec3 h = box_half_extents(object.shape);
@@ -315,9 +313,7 @@ Primitive make_primitive(const SampledObject& object) {
       local_bound = std::sqrt(2.0) * inner + kCylinderBevel;
       break;
     }
-    case Shape::cone:
-      local_bound = std::sqrt(2.0);
-      break;
+    case Shape::cone: local_bound = std::sqrt(2.0); break;
   }
   prim.bound_radius = local_bound * object.radius * (1.0 + 1e-9);
   return prim;
@@ -331,9 +327,7 @@ bool intersect(const Primitive& prim, const Vec3& o, const Vec3& d, double tmin,
   LocalHit hit;
   bool found = false;
   switch (prim.shape) {
-    case Shape::sphere:
-      found = hit_sphere(lo, ld, 1.0, ltmin, ltmax, &hit);
-      break;
+    case Shape::sphere: found = hit_sphere(lo, ld, 1.0, ltmin, ltmax, &hit); break;
     case Shape::cube:
     case Shape::cuboid:
       found = hit_rounded_box(lo, ld, box_half_extents(prim.shape), kBoxBevel, ltmin, ltmax, &hit);
@@ -341,12 +335,8 @@ bool intersect(const Primitive& prim, const Vec3& o, const Vec3& d, double tmin,
     case Shape::cylinder:
       found = hit_rounded_cylinder(lo, ld, kCylinderBevel, ltmin, ltmax, &hit);
       break;
-    case Shape::cone:
-      found = hit_cone(lo, ld, ltmin, ltmax, &hit);
-      break;
-    case Shape::bowl:
-      found = hit_bowl(lo, ld, ltmin, ltmax, &hit);
-      break;
+    case Shape::cone: found = hit_cone(lo, ld, ltmin, ltmax, &hit); break;
+    case Shape::bowl: found = hit_bowl(lo, ld, ltmin, ltmax, &hit); break;
   }
   if (!found) return false;
   *t = hit.t * prim.radius;

@@ -25,9 +25,9 @@ std::vector<uint8_t> square_box_crop(const PixelImage& image, const Box& box, in
   const int ix1 = std::clamp(x0 + n, ix0 + 1, image.width);
   const int iy1 = std::clamp(y0 + n, iy0 + 1, image.height);
   cv::Mat square;
-  cv::copyMakeBorder(whole(cv::Rect(ix0, iy0, ix1 - ix0, iy1 - iy0)), square,
-                     std::max(0, iy0 - y0), std::max(0, y0 + n - iy1),
-                     std::max(0, ix0 - x0), std::max(0, x0 + n - ix1), cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(whole(cv::Rect(ix0, iy0, ix1 - ix0, iy1 - iy0)), square, std::max(0, iy0 - y0),
+                     std::max(0, y0 + n - iy1), std::max(0, ix0 - x0), std::max(0, x0 + n - ix1),
+                     cv::BORDER_REPLICATE);
   cv::Mat small;
   cv::resize(square, small, cv::Size(size, size), 0, 0,
              square.cols >= size ? cv::INTER_AREA : cv::INTER_LINEAR);

@@ -31,7 +31,8 @@ std::string fingerprint(const std::string& bytes) {
 
 std::string read_model(const std::string& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) throw ConfigError(path + ": no such file (the CNN's ONNX model)");
+  if (::stat(path.c_str(), &st) != 0)
+    throw ConfigError(path + ": no such file (the CNN's ONNX model)");
   if (!S_ISREG(st.st_mode)) throw ConfigError(path + ": not a regular file (the CNN's ONNX model)");
   if (st.st_size > kMaxModelBytes)
     throw ConfigError(path + ": larger than 64 MiB; not a curio feature network");
@@ -55,7 +56,9 @@ cv::dnn::Net load_net(const std::string& bytes, const std::string& path) {
 class CnnExtractor final : public FeatureExtractor {
  public:
   CnnExtractor(std::string path, std::string bytes, int input_size)
-      : path_(std::move(path)), bytes_(std::move(bytes)), size_(input_size),
+      : path_(std::move(path)),
+        bytes_(std::move(bytes)),
+        size_(input_size),
         sha_(fingerprint(bytes_)) {
     // One forward pass of a grey crop fixes the feature width and proves the file runs.
     const std::vector<uint8_t> grey(static_cast<size_t>(size_) * size_ * 3, 128);

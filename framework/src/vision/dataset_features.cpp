@@ -22,8 +22,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/errors.hpp>
-#include <curio/util/parallel.hpp>
 #include <curio/io/number_text.hpp>
+#include <curio/util/parallel.hpp>
 #include <curio/vision/features.hpp>
 #include <curio/vision/image_file.hpp>
 
@@ -89,7 +89,8 @@ DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
     last_report = now;
     const double elapsed = std::chrono::duration<double>(now - start).count();
     char msg[200];
-    std::snprintf(msg, sizeof msg, "%s features: %d of %d images of '%s' (%.0f s, about %.0f s left)",
+    std::snprintf(msg, sizeof msg,
+                  "%s features: %d of %d images of '%s' (%.0f s, about %.0f s left)",
                   extractor.name().c_str(), done, n, dataset.id.c_str(), elapsed,
                   elapsed / done * (n - done));
     log(2, msg);
@@ -348,7 +349,8 @@ std::shared_ptr<const DatasetFeatures> dataset_features(const FeatureExtractor& 
     }
     if (!result) {
       const auto t0 = std::chrono::steady_clock::now();
-      DatasetFeatures f = compute_dataset_features(extractor, dataset, options.threads, options.log);
+      DatasetFeatures f =
+          compute_dataset_features(extractor, dataset, options.threads, options.log);
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       char msg[256];
       std::snprintf(msg, sizeof msg, "%s features of %d images (%lld boxes, %d dims) in %.2f s",

@@ -22,7 +22,8 @@ namespace {
 std::vector<unsigned char> read_bytes(const std::string& path, size_t limit = 0) {
   if (::access(path.c_str(), R_OK) != 0)
     throw Error("image '" + path + "' does not exist or cannot be read");
-  const std::string bytes = read_regular_file(path, kMaxImageBytes, "image", "an image file", limit);
+  const std::string bytes =
+      read_regular_file(path, kMaxImageBytes, "image", "an image file", limit);
   return std::vector<unsigned char>(bytes.begin(), bytes.end());
 }
 
@@ -56,7 +57,8 @@ void check_png_chunks(const std::vector<unsigned char>& b, const std::string& pa
   size_t at = 8;
   while (at + 12 <= b.size()) {
     const uint64_t len = be32(&b[at]);
-    const std::string type(b.begin() + static_cast<long>(at) + 4, b.begin() + static_cast<long>(at) + 8);
+    const std::string type(b.begin() + static_cast<long>(at) + 4,
+                           b.begin() + static_cast<long>(at) + 8);
     if (at + 12 + len > b.size()) break;
     if (type == "IEND") return;
     at += 12 + len;
@@ -76,8 +78,8 @@ ImageFileSize jpeg_size(const std::vector<unsigned char>& b, const std::string& 
     }
     const size_t len = (size_t(b[at + 2]) << 8) | b[at + 3];
     if (len < 2) break;
-    const bool sof = marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 &&
-                     marker != 0xcc;
+    const bool sof =
+        marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 && marker != 0xc8 && marker != 0xcc;
     if (sof) {
       if (at + 9 > b.size()) break;
       const int h = (b[at + 5] << 8) | b[at + 6];
@@ -96,9 +98,12 @@ ImageFileSize jpeg_size(const std::vector<unsigned char>& b, const std::string& 
 ImageFileSize size_of(const std::vector<unsigned char>& b, const std::string& path) {
   if (b.empty()) throw Error("image '" + path + "' is empty (0 bytes)");
   ImageFileSize s;
-  if (is_png(b)) s = png_size(b, path);
-  else if (is_jpeg(b)) s = jpeg_size(b, path);
-  else throw Error("image '" + path + "' is neither a PNG nor a JPEG file");
+  if (is_png(b))
+    s = png_size(b, path);
+  else if (is_jpeg(b))
+    s = jpeg_size(b, path);
+  else
+    throw Error("image '" + path + "' is neither a PNG nor a JPEG file");
   if (s.width < 1 || s.height < 1)
     throw Error("image '" + path + "': header claims an empty image (" + std::to_string(s.width) +
                 " x " + std::to_string(s.height) + ")");
@@ -124,8 +129,8 @@ ImageFileSize verify_image_file(const std::string& path) {
   if (is_png(bytes)) check_png_chunks(bytes, path);
   // libjpeg decodes a truncated stream into a grey-padded image with only a warning: a
   // complete JPEG ends with the end-of-image marker.
-  if (is_jpeg(bytes) && (bytes.size() < 4 || bytes[bytes.size() - 2] != 0xff ||
-                         bytes[bytes.size() - 1] != 0xd9))
+  if (is_jpeg(bytes) &&
+      (bytes.size() < 4 || bytes[bytes.size() - 2] != 0xff || bytes[bytes.size() - 1] != 0xd9))
     throw Error("image '" + path + "' is a truncated JPEG (no end-of-image marker)");
   const auto level = cv::utils::logging::getLogLevel();
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
@@ -139,8 +144,8 @@ ImageFileSize verify_image_file(const std::string& path) {
   if (m.empty()) throw Error("image '" + path + "' is truncated or corrupt (cannot be decoded)");
   if (m.cols != s.width || m.rows != s.height)
     throw Error("image '" + path + "' decodes to " + std::to_string(m.cols) + " x " +
-                std::to_string(m.rows) + " pixels, but its header says " +
-                std::to_string(s.width) + " x " + std::to_string(s.height));
+                std::to_string(m.rows) + " pixels, but its header says " + std::to_string(s.width) +
+                " x " + std::to_string(s.height));
   return s;
 }
 

@@ -43,9 +43,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
   }
 
   void begin_image(int, int) override { refused_.clear(); }
-  void observe(const curio::RoundOutcome& outcome) override {
-    refused_.observe(outcome);
-  }
+  void observe(const curio::RoundOutcome& outcome) override { refused_.observe(outcome); }
 
   curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng&) override {
     const curio::GraphMemory& m = *s.memory;
@@ -82,7 +80,8 @@ class BeliefGreedyPolicy final : public curio::Policy {
     std::stable_sort(refs_.begin(), refs_.end(), [&](int x, int y) {
       const double ux = curio::object_uncertainty(m, x), uy = curio::object_uncertainty(m, y);
       if (ux != uy) return ux < uy;
-      return curio::center_distance(boxes[x], boxes[k]) < curio::center_distance(boxes[y], boxes[k]);
+      return curio::center_distance(boxes[x], boxes[k]) <
+             curio::center_distance(boxes[y], boxes[k]);
     });
   }
 
@@ -130,7 +129,8 @@ class BeliefGreedyPolicy final : public curio::Policy {
     if (choice.reference < 0) {
       candidates = all;
       if (q.position != curio::Position::none)
-        candidates = extreme(all, n, [&](int j) { return curio::position_score(boxes[j], q.position); });
+        candidates =
+            extreme(all, n, [&](int j) { return curio::position_score(boxes[j], q.position); });
     } else {
       const int ref = choice.reference;
       const Set refs = filter_like(m, all, ref, -1);
@@ -139,9 +139,8 @@ class BeliefGreedyPolicy final : public curio::Policy {
         if (j != ref && curio::box_relation_holds(boxes[ref], boxes[j], q.relation))
           candidates.set(j);
       if (q.closest)
-        candidates = extreme(candidates, n, [&](int j) {
-          return -curio::center_distance(boxes[j], boxes[ref]);
-        });
+        candidates = extreme(candidates, n,
+                             [&](int j) { return -curio::center_distance(boxes[j], boxes[ref]); });
     }
     candidates = filter_like(m, candidates, k, choice.concept_index);
     return candidates.count() == 1 && candidates.test(k);

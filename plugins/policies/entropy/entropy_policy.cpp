@@ -41,8 +41,8 @@ class EntropyPolicy final : public curio::Policy {
       for (int a = 0; a < concepts; ++a)
         weights_[k * concepts + a] =
             switches_.question_vision ? curio::target_uncertainty(s, k, a, true) *
-                                   std::log(static_cast<double>(m.beliefs().num_states(a)))
-                             : m.entropy(k, a);
+                                            std::log(static_cast<double>(m.beliefs().num_states(a)))
+                                      : m.entropy(k, a);
     const auto draw = [&] {
       const int slot = rng.categorical(weights_);
       curio::QuestionChoice c{slot / concepts, slot % concepts, -1};

@@ -43,7 +43,8 @@ class EntropyContextPolicy final : public curio::Policy {
     min_context_ = config.get_double("min_context");
     switches_.configure(config);
     if (floor_ < 0) throw config.error("context_floor", "must be >= 0");
-    if (min_context_ < 0 || min_context_ > 1) throw config.error("min_context", "must lie in [0, 1]");
+    if (min_context_ < 0 || min_context_ > 1)
+      throw config.error("min_context", "must lie in [0, 1]");
   }
   curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
     const curio::GraphMemory& m = *s.memory;

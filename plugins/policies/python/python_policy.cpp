@@ -76,26 +76,33 @@ std::string text_of(const curio::Question* q) { return q ? q->text : std::string
 
 void define_classes(py::module_& m) {
   py::class_<RngRef>(m, "Rng", "curio's random-number generator for this round (curio/rng.hpp)")
-      .def("uniform", [](const RngRef& r) { return r.get().uniform(); }, "uniform in [0, 1)")
+      .def(
+          "uniform", [](const RngRef& r) { return r.get().uniform(); }, "uniform in [0, 1)")
       .def("uniform", [](const RngRef& r, double lo, double hi) { return r.get().uniform(lo, hi); })
-      .def("below", [](const RngRef& r, int n) {
-        if (n <= 0) throw py::value_error("below(n): n must be positive");
-        return r.get().below(n);
-      }, "uniform integer in [0, n)")
+      .def(
+          "below",
+          [](const RngRef& r, int n) {
+            if (n <= 0) throw py::value_error("below(n): n must be positive");
+            return r.get().below(n);
+          },
+          "uniform integer in [0, n)")
       .def("normal", [](const RngRef& r) { return r.get().normal(); })
       .def("next_u64", [](const RngRef& r) { return r.get().next_u64(); })
-      .def("categorical", [](const RngRef& r, py::array_t<double, py::array::c_style | py::array::forcecast> w) {
-        if (w.ndim() != 1 || w.size() == 0)
-          throw py::value_error("categorical(weights): a non-empty 1-D sequence of weights");
-        struct View {
-          const double* b;
-          const double* e;
-          const double* begin() const { return b; }
-          const double* end() const { return e; }
-          size_t size() const { return static_cast<size_t>(e - b); }
-        } view{w.data(), w.data() + w.size()};
-        return r.get().categorical(view);
-      }, "index drawn in proportion to non-negative weights (uniform when all are zero)");
+      .def(
+          "categorical",
+          [](const RngRef& r, py::array_t<double, py::array::c_style | py::array::forcecast> w) {
+            if (w.ndim() != 1 || w.size() == 0)
+              throw py::value_error("categorical(weights): a non-empty 1-D sequence of weights");
+            struct View {
+              const double* b;
+              const double* e;
+              const double* begin() const { return b; }
+              const double* end() const { return e; }
+              size_t size() const { return static_cast<size_t>(e - b); }
+            } view{w.data(), w.data() + w.size()};
+            return r.get().categorical(view);
+          },
+          "index drawn in proportion to non-negative weights (uniform when all are zero)");
 
   py::class_<StateRef>(m, "RoundState", "round t of the dialog on one image (curio::RoundState)")
       .def_property_readonly("beliefs", [](const StateRef& s) { return s.arrays->beliefs; })
@@ -108,24 +115,35 @@ void define_classes(py::module_& m) {
       .def_property_readonly("refused", [](const StateRef& s) { return s.arrays->refused; })
       .def_property_readonly("round", [](const StateRef& s) { return s.get().round; })
       .def_property_readonly("budget", [](const StateRef& s) { return s.get().budget; })
-      .def_property_readonly("num_objects", [](const StateRef& s) { return s.get().memory->num_objects(); })
-      .def_property_readonly("num_concepts", [](const StateRef& s) { return s.get().memory->num_concepts(); })
+      .def_property_readonly("num_objects",
+                             [](const StateRef& s) { return s.get().memory->num_objects(); })
+      .def_property_readonly("num_concepts",
+                             [](const StateRef& s) { return s.get().memory->num_concepts(); })
       .def_property_readonly("image_width", [](const StateRef& s) { return s.get().image_width; })
       .def_property_readonly("image_height", [](const StateRef& s) { return s.get().image_height; })
-      .def_property_readonly("last_question", [](const StateRef& s) { return text_of(s.get().last_question); })
-      .def_property_readonly("last_answer", [](const StateRef& s) {
-        return s.get().last_answer ? s.get().last_answer->text() : std::string();
-      })
-      .def("question", [](const StateRef& s, int t, int c, int r) {
-        const curio::RoundState& st = s.get();
-        if (st.composer == nullptr) throw std::runtime_error("no composer in this round");
-        return st.composer->compose({t, c, r}).text;
-      }, py::arg("target"), py::arg("concept"), py::arg("reference") = -1,
-         "the question the engine would ask for this choice")
-      .def("is_refused", [](const StateRef& s, int t, int c, int r) {
-        return s.arrays->refused_question(s.get(), {t, c, r});
-      }, py::arg("target"), py::arg("concept"), py::arg("reference") = -1,
-         "whether this choice words a question the Oracle already refused on this image");
+      .def_property_readonly("last_question",
+                             [](const StateRef& s) { return text_of(s.get().last_question); })
+      .def_property_readonly("last_answer",
+                             [](const StateRef& s) {
+                               return s.get().last_answer ? s.get().last_answer->text()
+                                                          : std::string();
+                             })
+      .def(
+          "question",
+          [](const StateRef& s, int t, int c, int r) {
+            const curio::RoundState& st = s.get();
+            if (st.composer == nullptr) throw std::runtime_error("no composer in this round");
+            return st.composer->compose({t, c, r}).text;
+          },
+          py::arg("target"), py::arg("concept"), py::arg("reference") = -1,
+          "the question the engine would ask for this choice")
+      .def(
+          "is_refused",
+          [](const StateRef& s, int t, int c, int r) {
+            return s.arrays->refused_question(s.get(), {t, c, r});
+          },
+          py::arg("target"), py::arg("concept"), py::arg("reference") = -1,
+          "whether this choice words a question the Oracle already refused on this image");
 
   py::class_<OutcomeRef>(m, "RoundOutcome", "the reply and reward of the round just chosen")
       .def_readonly("target", &OutcomeRef::target)
@@ -142,8 +160,8 @@ void define_classes(py::module_& m) {
 
 // The process-wide Python side of the plug-in, built once under the GIL.
 struct Interpreter {
-  py::module_* host = nullptr;   // the classes above
-  py::dict* modules = nullptr;   // policy files loaded so far, by absolute path
+  py::module_* host = nullptr;  // the classes above
+  py::dict* modules = nullptr;  // policy files loaded so far, by absolute path
   py::object* format_exception = nullptr;
   py::object* namespace_type = nullptr;
 };
@@ -159,7 +177,8 @@ Interpreter& interpreter() {
       // symbols. Reopening the loaded libpython RTLD_GLOBAL makes them visible to every
       // later dlopen, extension modules included.
       Dl_info info{};
-      if (dladdr(reinterpret_cast<void*>(&Py_IsInitialized), &info) == 0 || info.dli_fname == nullptr ||
+      if (dladdr(reinterpret_cast<void*>(&Py_IsInitialized), &info) == 0 ||
+          info.dli_fname == nullptr ||
           dlopen(info.dli_fname, RTLD_NOW | RTLD_GLOBAL | RTLD_NOLOAD) == nullptr)
         throw std::runtime_error(std::string("cannot make libpython's symbols global: ") +
                                  (dlerror() ? dlerror() : "not found"));
@@ -176,10 +195,12 @@ Interpreter& interpreter() {
     if (!hosted) py::initialize_interpreter(false, 0, nullptr, false);
     {
       py::gil_scoped_acquire gil;
-      it.host = new py::module_(py::reinterpret_steal<py::module_>(PyModule_New("curio_policy_host")));
+      it.host =
+          new py::module_(py::reinterpret_steal<py::module_>(PyModule_New("curio_policy_host")));
       define_classes(*it.host);
       it.modules = new py::dict();
-      it.format_exception = new py::object(py::module_::import("traceback").attr("format_exception"));
+      it.format_exception =
+          new py::object(py::module_::import("traceback").attr("format_exception"));
       it.namespace_type = new py::object(py::module_::import("types").attr("SimpleNamespace"));
     }
     // Initialising left this thread holding the GIL; every call takes it as it needs it.
@@ -231,13 +252,13 @@ class PythonPolicy final : public curio::Policy {
   }
 
   std::vector<curio::ParamSpec> param_specs() const override {
-    return {{"file", curio::ParamType::path, "", true,
-             "the Python file that defines the policy class"},
-            {"class", curio::ParamType::string, "", true, "the policy class in that file"},
-            {"checkpoint", curio::ParamType::path, "", false,
-             "load_state() from this file (what curio-train wrote) before the first episode"},
-            {curio::kAnyOtherParam, curio::ParamType::string, "", false,
-             "any other key: passed to the class's constructor in its params dict"}};
+    return {
+        {"file", curio::ParamType::path, "", true, "the Python file that defines the policy class"},
+        {"class", curio::ParamType::string, "", true, "the policy class in that file"},
+        {"checkpoint", curio::ParamType::path, "", false,
+         "load_state() from this file (what curio-train wrote) before the first episode"},
+        {curio::kAnyOtherParam, curio::ParamType::string, "", false,
+         "any other key: passed to the class's constructor in its params dict"}};
   }
 
   void configure(const curio::PluginConfig& config) override {
@@ -296,8 +317,9 @@ class PythonPolicy final : public curio::Policy {
       traits_.trainable = py::bool_(py::getattr(object_, "trainable", py::bool_(false)));
       traits_.batch_trainable = false;
       if (traits_.trainable && (!save_state_ || !load_state_))
-        throw config.error("class", cls_where + ": a trainable class needs save_state() and "
-                                                "load_state() (curio-train checkpoints them)");
+        throw config.error("class", cls_where +
+                                        ": a trainable class needs save_state() and "
+                                        "load_state() (curio-train checkpoints them)");
       arrays_ = std::make_unique<curio::python::RoundArrays>();
       state_obj_ = py::cast(StateRef{arrays_.get(), nullptr});
       rng_obj_ = py::cast(RngRef{});
@@ -329,8 +351,7 @@ class PythonPolicy final : public curio::Policy {
     if (!begin_episode_) return;
     guarded("begin_episode", [&] {
       begin_episode_(namespace_type_(py::arg("num_images") = e.num_images,
-                                     py::arg("training") = e.training,
-                                     py::arg("seed") = e.seed));
+                                     py::arg("training") = e.training, py::arg("seed") = e.seed));
     });
   }
 
@@ -410,9 +431,9 @@ class PythonPolicy final : public curio::Policy {
     guarded("save_state", [&] {
       const py::object r = save_state_();
       if (!py::isinstance<py::bytes>(r))
-        throw std::runtime_error(where_of(save_state_) + ": " + class_name_ +
-                                 ".save_state() must return bytes, not " +
-                                 py::str(py::type::handle_of(r).attr("__name__")).cast<std::string>());
+        throw std::runtime_error(
+            where_of(save_state_) + ": " + class_name_ + ".save_state() must return bytes, not " +
+            py::str(py::type::handle_of(r).attr("__name__")).cast<std::string>());
       out = r.cast<std::string>();
     });
     return out;
@@ -432,8 +453,8 @@ class PythonPolicy final : public curio::Policy {
     try {
       body();
     } catch (py::error_already_set& e) {
-      throw std::runtime_error(class_name_ + "." + what + "() raised (class at " + where_ + "):" +
-                               python_error(e));
+      throw std::runtime_error(class_name_ + "." + what + "() raised (class at " + where_ +
+                               "):" + python_error(e));
     } catch (py::cast_error& e) {
       throw std::runtime_error(class_name_ + "." + what + "(): " + e.what());
     }
@@ -496,14 +517,14 @@ class PythonPolicy final : public curio::Policy {
   curio::QuestionChoice parse_choice(const py::object& out) const {
     const auto fail = [&](const std::string& why) {
       return std::runtime_error(where_of(choose_) + ": " + class_name_ + ".choose() returned " +
-                                why + "; expected (target, concept) or (target, concept, "
-                                      "reference) of ints, reference None or -1 for none");
+                                why +
+                                "; expected (target, concept) or (target, concept, "
+                                "reference) of ints, reference None or -1 for none");
     };
     if (!py::isinstance<py::tuple>(out) && !py::isinstance<py::list>(out))
       throw fail("a " + py::str(py::type::handle_of(out).attr("__name__")).cast<std::string>());
     const py::sequence seq = py::reinterpret_borrow<py::sequence>(out);
-    if (seq.size() != 2 && seq.size() != 3)
-      throw fail(std::to_string(seq.size()) + " values");
+    if (seq.size() != 2 && seq.size() != 3) throw fail(std::to_string(seq.size()) + " values");
     const std::string where = where_of(choose_) + ": " + class_name_ + ".choose()";
     const auto as_int = [&](py::handle h, const char* what) {
       try {

@@ -38,8 +38,8 @@ class CnnFeatures final : public curio::vision::FeatureVisualSystem {
     const int64_t size = config.get_int("input_size");
     if (size < 8 || size > 256) throw config.error("input_size", "must be in 8..256");
     try {
-      set_extractor(curio::vision::make_cnn_extractor(config.get_string("model"),
-                                                      static_cast<int>(size)));
+      set_extractor(
+          curio::vision::make_cnn_extractor(config.get_string("model"), static_cast<int>(size)));
     } catch (const curio::ConfigError& e) {
       throw config.error("model", e.what());
     }

@@ -52,4 +52,4 @@ class BoxColourVision final : public curio::vision::FeatureVisualSystem {
 }  // namespace
 
 CURIO_REGISTER_VISUAL_SYSTEM(BoxColourVision, "box_colour", "1.0.0",
-                      "mean box colour features + one MLP per concept (out-of-tree example)")
+                             "mean box colour features + one MLP per concept (out-of-tree example)")

@@ -15,7 +15,6 @@ namespace curio::vision {
 /// 1 x 3 x input_size x input_size batch of RGB values in [0, 1] to one row of features.
 /// name() is "cnn"; version() holds the input size and an FNV-1a 64 hash of the file, so
 /// features of another network never share a cache entry. Throws curio::ConfigError.
-std::unique_ptr<FeatureExtractor> make_cnn_extractor(const std::string& onnx_path,
-                                                     int input_size);
+std::unique_ptr<FeatureExtractor> make_cnn_extractor(const std::string& onnx_path, int input_size);
 
 }  // namespace curio::vision

@@ -89,9 +89,9 @@ struct FeatureOptions {
 
 /// Extracts the features of every box of every image of `dataset` (no cache involved).
 /// `log`, when given, hears a progress line (level info) at most every 10 seconds.
-DatasetFeatures compute_dataset_features(const FeatureExtractor& extractor,
-                                         const DatasetRef& dataset, int threads = 0,
-                                         const std::function<void(int, const std::string&)>& log = {});
+DatasetFeatures compute_dataset_features(
+    const FeatureExtractor& extractor, const DatasetRef& dataset, int threads = 0,
+    const std::function<void(int, const std::string&)>& log = {});
 
 /// The cache file of (dataset, extractor): <cache_dir>/<extractor>-<version>/<id>-<key>.feat,
 /// where <key> hashes the dataset id, image paths and boxes.

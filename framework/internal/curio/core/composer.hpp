@@ -24,7 +24,8 @@ struct ComposerOptions {
 
 /// Zero-hop:  "What <a> is the <P> <known adjectives of k> <noun of k | thing>?"
 ///   scene -> [leftmost|rightmost|closest|farthest] -> filter_<c>[state] for each one-hot
-///   concept c != a of k (adjective order; c == a too with describe_asked_concept) -> unique -> query_<a>
+///   concept c != a of k (adjective order; c == a too with describe_asked_concept) -> unique ->
+///   query_<a>
 /// One-hop:   "What <a> is the [closest] <k's words> that is <R> the <j's words>?"
 ///   scene -> filter_<c>[state] for each one-hot concept of j -> unique -> relate[R]
 ///   -> [closest_to(., unique_j)] -> filters of k (c != a) -> unique -> query_<a>
@@ -32,9 +33,8 @@ struct ComposerOptions {
 class BeliefComposer final : public QuestionComposer {
  public:
   /// Points the composer at one image's beliefs and boxes; both must outlive its use.
-  void bind(const AttributeSchema& schema, const GraphMemory& memory,
-            const std::vector<Box>& boxes, int image_width, int image_height,
-            ComposerOptions options = {});
+  void bind(const AttributeSchema& schema, const GraphMemory& memory, const std::vector<Box>& boxes,
+            int image_width, int image_height, ComposerOptions options = {});
 
   /// Composes the question for `choice`; throws curio::Error on out-of-range indices or a
   /// reference equal to the target.

@@ -16,7 +16,7 @@ struct ClevrQuestion {
   std::string image_filename;
   std::string question;  ///< text (may be empty)
   Program program;
-  std::string answer;    ///< CLEVR's answer string, empty when the file has none
+  std::string answer;  ///< CLEVR's answer string, empty when the file has none
 };
 
 /// Parses {"info": ..., "questions": [...]}. Programs use "function" (or the generator's

@@ -31,8 +31,7 @@ inline constexpr std::size_t kMaxObjectsPerImage = 100;
 /// "color") must name a state of `schema`. When a scene has no "relationships", they are
 /// derived from boxes (curio/spatial.hpp). Errors are ConfigError located by line:column
 /// for malformed JSON and by a JSON path (scenes[3].objects[2].color) otherwise.
-SceneFile read_scene_file(const std::string& path,
-                          std::shared_ptr<const AttributeSchema> schema,
+SceneFile read_scene_file(const std::string& path, std::shared_ptr<const AttributeSchema> schema,
                           LabelPolicy labels = LabelPolicy::required);
 /// The same, from bytes already in memory; `source_name` is used in error messages.
 SceneFile parse_scene_json(const std::string& bytes, const std::string& source_name,

@@ -20,8 +20,7 @@ YAML::Node load_yaml_string(const std::string& text, const std::string& source_n
 /// node given on the command line (note_command_line_nodes) is "--set OPTION" instead: its
 /// marks are columns of the option's text, not of the file.
 std::string yaml_where(const std::string& file, const YAML::Node& node);
-ConfigError yaml_error(const std::string& file, const YAML::Node& node,
-                       const std::string& message);
+ConfigError yaml_error(const std::string& file, const YAML::Node& node, const std::string& message);
 
 /// Records `value` and every node under it as given by the command-line option `option`
 /// (e.g. "--set policies=[...]"), so that errors about them name the option. The most

@@ -15,10 +15,10 @@ namespace curio::learned {
 
 /// Loss weights of the advantage actor-critic update.
 struct LossOptions {
-  double gamma = 0.99;          ///< discount of the within-dialog return
-  double value_weight = 0.5;    ///< c_v in c_v/2 (V - R)^2
-  double entropy_weight = 0.01; ///< beta, on H(target) + H(use) + H(reference)
-  double epsilon = 0.1;         ///< uniform share of the behaviour policy
+  double gamma = 0.99;           ///< discount of the within-dialog return
+  double value_weight = 0.5;     ///< c_v in c_v/2 (V - R)^2
+  double entropy_weight = 0.01;  ///< beta, on H(target) + H(use) + H(reference)
+  double epsilon = 0.1;          ///< uniform share of the behaviour policy
 };
 
 /// Sums over one image's dialog, for statistics.
@@ -59,21 +59,22 @@ inline LossTerms target_loss(const RoundOutputs& r, double adv, double ret, cons
   l.policy = -adv * detail::clamp_log(mu_a);
   l.entropy = h_pi;
   l.value = 0.5 * dv_t * dv_t;
-  l.total = -adv * detail::clamp_log(mu_a) - o.entropy_weight * h_pi +
-            o.value_weight * 0.5 * dv_t * dv_t;
+  l.total =
+      -adv * detail::clamp_log(mu_a) - o.entropy_weight * h_pi + o.value_weight * 0.5 * dv_t * dv_t;
   return l;
 }
 
 /// -A [log mu(use) + use log mu(reference)] - beta [H_b(p_use) + H(rho)]
 /// + c_v/2 (V_reference - R)^2 of round r, which ran its reference branch (K > 1).
-inline LossTerms reference_loss(const RoundOutputs& r, double adv, double ret,
-                                const LossOptions& o, int k, int c) {
+inline LossTerms reference_loss(const RoundOutputs& r, double adv, double ret, const LossOptions& o,
+                                int k, int c) {
   const double eps = o.epsilon;
   const RoundAction& act = r.action;
   const double p = r.p_use;
-  const double mu_use = act.use_reference ? (1.0 - eps) * p + eps / 2
-                                          : (1.0 - eps) * (1.0 - p) + eps / 2;
-  const double ent_use = -(p > 0 ? p * std::log(p) : 0.0) - (p < 1 ? (1 - p) * std::log(1 - p) : 0.0);
+  const double mu_use =
+      act.use_reference ? (1.0 - eps) * p + eps / 2 : (1.0 - eps) * (1.0 - p) + eps / 2;
+  const double ent_use =
+      -(p > 0 ? p * std::log(p) : 0.0) - (p < 1 ? (1 - p) * std::log(1 - p) : 0.0);
   double h_rho = 0.0;
   for (int i = 0; i < k - 1; ++i)
     if (r.rho(i) > 0.0) h_rho -= r.rho(i) * std::log(r.rho(i));
@@ -104,8 +105,7 @@ struct HeadGradients {
 /// d(round loss)/d(head outputs) of one round of an image with K objects and C concepts,
 /// times `scale`.
 inline void head_gradients(const RoundOutputs& r, double adv_t, double adv_r, double ret,
-                         const LossOptions& o, double scale, int k_, int c_,
-                         HeadGradients& g) {
+                           const LossOptions& o, double scale, int k_, int c_, HeadGradients& g) {
   const int kc = k_ * c_;
   const double eps = o.epsilon;
   const RoundAction& act = r.action;
@@ -131,8 +131,8 @@ inline void head_gradients(const RoundOutputs& r, double adv_t, double adv_r, do
   const int kt = act.slot / c_;
   const double p = r.p_use;
   // Use decision: mu(1) = (1-eps) p + eps/2, mu(0) = (1-eps)(1-p) + eps/2; dp/dl = p(1-p).
-  const double mu_use = act.use_reference ? (1.0 - eps) * p + eps / 2
-                                          : (1.0 - eps) * (1.0 - p) + eps / 2;
+  const double mu_use =
+      act.use_reference ? (1.0 - eps) * p + eps / 2 : (1.0 - eps) * (1.0 - p) + eps / 2;
   const double dlogmu = (act.use_reference ? 1.0 : -1.0) * (1.0 - eps) * p * (1.0 - p) / mu_use;
   // H_b(sigmoid(l)): dH/dl = -l p (1-p).
   const double dl = -adv_r * dlogmu + o.entropy_weight * r.logit_use * p * (1.0 - p);

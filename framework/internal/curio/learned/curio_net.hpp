@@ -129,9 +129,9 @@ class CurioNet final : public PolicyNetwork {
     lstm_.init(rng);
     for (auto* c : {&t1_, &t2_, &r1_, &r2_, &s1_, &s2_}) c->init(rng);
     for (auto* m : {&t_head_, &t_value_, &r_head_, &s_head_, &r_value_}) m->init(rng);
-  }  void zero_value_outputs() override { zero_last_layers({&t_value_, &r_value_}); }
+  }
+  void zero_value_outputs() override { zero_last_layers({&t_value_, &r_value_}); }
   void zero_policy_outputs() override { zero_last_layers({&t_head_, &r_head_, &s_head_}); }
-
 
   void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres, int num_concepts,
                    bool record, int max_rounds, const SpatialFacts* facts = nullptr) override {
@@ -338,8 +338,7 @@ class CurioNet final : public PolicyNetwork {
         // Location channels 1-2, directly and through the concept mean (C copies / C).
         for (int ch = 1; ch <= 2; ++ch) {
           double g = 0.0;
-          for (int a = 0; a < c_; ++a)
-            g += du_(k * c_ + a, ch) + du_(k * c_ + a, nch + ch);
+          for (int a = 0; a < c_; ++a) g += du_(k * c_ + a, ch) + du_(k * c_ + a, nch + ch);
           dloc_(k, ch - 1) += g;
         }
       }

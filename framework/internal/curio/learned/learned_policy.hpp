@@ -32,8 +32,8 @@
 #include <curio/policy.hpp>
 #include <curio/policy_util.hpp>
 
-#include "learned_net.hpp"
 #include <curio/io/bounded_read.hpp>
+#include "learned_net.hpp"
 
 namespace curio::learned {
 
@@ -163,9 +163,10 @@ class LearnedPolicy final : public Policy {
     updates_ = 0;
     const std::string& path = config.get_string("checkpoint");
     if (path.empty() && !config.get_bool("random_init"))
-      throw config.error("checkpoint",
-                         "no checkpoint given: name one (e.g. experiments/checkpoints/learned.ckpt) "
-                         "or set random_init: true for an untrained policy (to train it)");
+      throw config.error(
+          "checkpoint",
+          "no checkpoint given: name one (e.g. experiments/checkpoints/learned.ckpt) "
+          "or set random_init: true for an untrained policy (to train it)");
     if (!path.empty()) {
       try {
         // A FIFO or /dev/zero named as the checkpoint would be read for ever.
@@ -270,12 +271,10 @@ class LearnedPolicy final : public Policy {
     for (nn::Parameter* q : p) q->grad *= scale;
     const double n = episode_.rounds;
     const double norm = gradient_norm();
-    stats_ = {{"policy_entropy", episode_.target_entropy / n},
-              {"value_loss", episode_.loss.value / n},
-              {"mean_advantage", episode_.loss.advantage / n},
-              {"mean_return", episode_.loss.ret / n},
-              {"one_hop_share", episode_.one_hop / n},
-              {"grad_norm", norm}};
+    stats_ = {
+        {"policy_entropy", episode_.target_entropy / n}, {"value_loss", episode_.loss.value / n},
+        {"mean_advantage", episode_.loss.advantage / n}, {"mean_return", episode_.loss.ret / n},
+        {"one_hop_share", episode_.one_hop / n},         {"grad_norm", norm}};
     if (defer_) {
       update_ = encode_gradient(p);
       p.zero_grad();
@@ -341,8 +340,10 @@ class LearnedPolicy final : public Policy {
     const bool self_weight = arch_byte == 2;
     const uint32_t concepts = version >= 3 ? r.u32() : static_cast<uint32_t>(c.concepts);
     if (arch != c.architecture)
-      r.fail(std::string("written by the ") + architecture_name(arch) + " network; set "
-             "params.architecture to " + architecture_name(arch));
+      r.fail(std::string("written by the ") + architecture_name(arch) +
+             " network; set "
+             "params.architecture to " +
+             architecture_name(arch));
     if (arch == Architecture::kPaper && self_weight != c.self_weight)
       r.fail(std::string("written by a paper network ") + (self_weight ? "with" : "without") +
              " self weights; set params.self_weight to " + (self_weight ? "true" : "false"));
@@ -429,8 +430,10 @@ class LearnedPolicy final : public Policy {
       const size_t n = static_cast<size_t>(q->grad.size());
       const Eigen::Map<const Matrix> g(reinterpret_cast<const double*>(at), q->grad.rows(),
                                        q->grad.cols());
-      if (first) q->grad = g;
-      else q->grad += g;
+      if (first)
+        q->grad = g;
+      else
+        q->grad += g;
       at += n * sizeof(double);
     }
   }

@@ -130,16 +130,13 @@ class PaperNet final : public PolicyNetwork {
             config.self_weight),
         r_head_("reference.head", {config.reference_width, config.reference_width / 2, 1}),
         r_value_("reference.value", {config.reference_width, config.reference_width / 2, 1}),
-        s1_("use.conv1", reference_input(config), config.reference_width, 1,
-            config.self_weight),
-        s2_("use.conv2", config.reference_width, config.reference_width, 1,
-            config.self_weight),
+        s1_("use.conv1", reference_input(config), config.reference_width, 1, config.self_weight),
+        s2_("use.conv2", config.reference_width, config.reference_width, 1, config.self_weight),
         s_head_("use.head", {config.reference_width, config.reference_width / 2, 1}) {
     if (config.hidden < 4 || config.hidden % 4 != 0)
       throw Error("learned policy: hidden must be a positive multiple of 4, got " +
                   std::to_string(config.hidden));
-    if (config.concepts < 1)
-      throw Error("learned policy: the paper network needs concepts >= 1");
+    if (config.concepts < 1) throw Error("learned policy: the paper network needs concepts >= 1");
     location_.collect(params_);
     lstm_.collect(params_);
     for (auto* g : {&t1_, &t2_}) g->collect(params_);
@@ -155,17 +152,17 @@ class PaperNet final : public PolicyNetwork {
     lstm_.init(rng);
     for (auto* g : {&t1_, &t2_, &r1_, &r2_, &s1_, &s2_}) g->init(rng);
     for (auto* m : {&t_head_, &t_value_, &r_head_, &r_value_, &s_head_}) m->init(rng);
-  }  void zero_value_outputs() override { zero_last_layers({&t_value_, &r_value_}); }
+  }
+  void zero_value_outputs() override { zero_last_layers({&t_value_, &r_value_}); }
   void zero_policy_outputs() override { zero_last_layers({&t_head_, &r_head_, &s_head_}); }
-
 
   void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres, int num_concepts,
                    bool record, int max_rounds, const SpatialFacts* facts = nullptr) override {
     if (num_concepts != config_.concepts)
-      throw Error("learned policy: the paper network was built for " +
-                  std::to_string(config_.concepts) + " concepts, this schema has " +
-                  std::to_string(num_concepts) + "; set params.concepts: " +
-                  std::to_string(num_concepts) + " (and train it for them)");
+      throw Error(
+          "learned policy: the paper network was built for " + std::to_string(config_.concepts) +
+          " concepts, this schema has " + std::to_string(num_concepts) +
+          "; set params.concepts: " + std::to_string(num_concepts) + " (and train it for them)");
     start_image(boxes, num_concepts, record, facts);
     boxes_ = boxes;
     rounds_cache_.start(record, max_rounds);

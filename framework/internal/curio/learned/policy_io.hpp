@@ -42,8 +42,8 @@ enum class Mask {
 /// Architecture choices; a checkpoint records them and refuses a network built otherwise.
 struct NetConfig {
   Architecture architecture = Architecture::kCurio;
-  int hidden = 64;        ///< LSTM units per object at 4 concepts; S = hidden / 4 per slot
-  int target_width = 16;  ///< width of the target branch's convolutions and MLP
+  int hidden = 64;           ///< LSTM units per object at 4 concepts; S = hidden / 4 per slot
+  int target_width = 16;     ///< width of the target branch's convolutions and MLP
   int reference_width = 64;  ///< width of the reference and use branches' convolutions
   Mask mask = Mask::kAll;    ///< which one-hot entries get probability 0 as targets
   /// Adds a slot channel: the entry is one-hot from the visual system (f_v), not from an
@@ -121,7 +121,7 @@ struct RoundOutputs {
   int num_choosable = 0;
   double v_target = 0.0;
   bool has_reference = false;  ///< the reference branch ran (K > 1)
-  Vector rho;  ///< reference distribution over the K-1 candidates
+  Vector rho;                  ///< reference distribution over the K-1 candidates
   double p_use = 0.0, logit_use = 0.0, v_reference = 0.0;
   int ref_target_slot = -1;  ///< target slot the reference branch was run for
   RoundAction action;

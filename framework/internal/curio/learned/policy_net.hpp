@@ -81,13 +81,11 @@ class PolicyNetwork {
   }
 
  public:
-
   /// Starts an image: K boxes as normalised (x1/W, y1/H, x2/W, y2/H) rows, their centres (any
   /// unit) and C concepts. `record` keeps every round for finish_image(); `max_rounds`
   /// reserves that many rounds. `facts` is required with NetConfig::spatial_inputs.
-  virtual void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres,
-                           int num_concepts, bool record, int max_rounds,
-                           const SpatialFacts* facts = nullptr) = 0;
+  virtual void begin_image(const nn::ConstRef& boxes, const nn::ConstRef& centres, int num_concepts,
+                           bool record, int max_rounds, const SpatialFacts* facts = nullptr) = 0;
 
   /// Round t = rounds() + 1: the recurrent step and the target branch (pi, v_target). The
   /// reference branch waits for the chosen target.
@@ -167,8 +165,6 @@ class PolicyNetwork {
 
  protected:
   explicit PolicyNetwork(const NetConfig& config) : config_(config) {}
-
-
 
   /// Called before the first backward_round() of finish_image().
   virtual void begin_backward() = 0;

@@ -18,7 +18,8 @@ namespace curio::python {
 inline int choice_index(pybind11::handle h, const std::string& where, const char* field) {
   namespace py = pybind11;
   const char* type = Py_TYPE(h.ptr())->tp_name;
-  const bool numpy_bool = std::strcmp(type, "numpy.bool_") == 0 || std::strcmp(type, "numpy.bool") == 0;
+  const bool numpy_bool =
+      std::strcmp(type, "numpy.bool_") == 0 || std::strcmp(type, "numpy.bool") == 0;
   if (PyBool_Check(h.ptr()) || numpy_bool || PyFloat_Check(h.ptr()) || PyUnicode_Check(h.ptr()) ||
       PyBytes_Check(h.ptr()) || !PyIndex_Check(h.ptr()))
     throw py::type_error(where + ": " + field + " must be an int, got " +

@@ -87,7 +87,8 @@ class RoundArrays {
       }
     }
     double* bx = ptr(boxes);
-    for (int k = 0; k < objects && s.boxes != nullptr && k < static_cast<int>(s.boxes->size()); ++k) {
+    for (int k = 0; k < objects && s.boxes != nullptr && k < static_cast<int>(s.boxes->size());
+         ++k) {
       const Box& box = (*s.boxes)[static_cast<size_t>(k)];
       bx[4 * k] = box.x1, bx[4 * k + 1] = box.y1, bx[4 * k + 2] = box.x2, bx[4 * k + 3] = box.y2;
     }
@@ -97,7 +98,8 @@ class RoundArrays {
       for (int a = 0; a < concepts; ++a)
         for (int k = 0; k < objects; ++k)
           for (int l = 0; l < s.visual->num_states(a); ++l)
-            v[(static_cast<size_t>(k) * concepts + a) * states + l] = s.visual->concept_matrix(a)(k, l);
+            v[(static_cast<size_t>(k) * concepts + a) * states + l] =
+                s.visual->concept_matrix(a)(k, l);
       visual_stale_ = false;
     }
     if (refused_stale_) {

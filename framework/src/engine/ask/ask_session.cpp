@@ -25,7 +25,8 @@ ojson reference_json(int reference) { return reference >= 0 ? ojson(reference) :
 ojson program_json(const Program& program) {
   ojson nodes = ojson::array();
   for (const ProgramNode& n : program)
-    nodes.push_back({{"function", n.function}, {"inputs", n.inputs}, {"value_inputs", n.value_inputs}});
+    nodes.push_back(
+        {{"function", n.function}, {"inputs", n.inputs}, {"value_inputs", n.value_inputs}});
   return nodes;
 }
 
@@ -46,7 +47,8 @@ struct Reader {
     if (!v.is_number_integer()) fail(where + "." + key, "expected an integer");
     return v.get<int>();
   }
-  std::string text(const nlohmann::json& j, const std::string& key, const std::string& where) const {
+  std::string text(const nlohmann::json& j, const std::string& key,
+                   const std::string& where) const {
     const auto& v = at(j, key, where);
     if (!v.is_string()) fail(where + "." + key, "expected a string");
     return v.get<std::string>();
@@ -63,7 +65,8 @@ RolloutOptions dialog_options(const AskConfig& config) {
 
 std::string quoted_excerpt(const std::string& text, size_t max) {
   size_t end = std::min(text.size(), max);
-  while (end > 0 && end < text.size() && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;
+  while (end > 0 && end < text.size() && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80)
+    --end;
   std::string out = "'";
   for (size_t i = 0; i < end; ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
@@ -82,7 +85,8 @@ AskSession::AskSession(const Dataset& data, Policy& policy, std::string policy_n
   if (data.size() == 0) throw Error("the dataset '" + data.directory + "' has no images");
   if (config_.dialog.rounds < 1) throw Error("--rounds must be at least 1");
   // run_episode's episode: the same seed gives the same streams, so the same dialogs.
-  dialog_ = std::make_unique<EpisodeDialog>(*data.schema, agent_, options_, data.size(), config_.seed);
+  dialog_ =
+      std::make_unique<EpisodeDialog>(*data.schema, agent_, options_, data.size(), config_.seed);
   begin_image();
 }
 
@@ -145,7 +149,8 @@ Answer AskSession::parse_reply(const std::string& reply) const {
 
 void AskSession::answer(const std::string& reply) {
   const Answer answer = parse_reply(reply);
-  AskAnswer record{position_, round() + 1, question()->choice, question()->text, reply, question_id()};
+  AskAnswer record{position_,        round() + 1, question()->choice,
+                   question()->text, reply,       question_id()};
   if (saver_) {
     // The file first: a reply is either saved and applied, or neither.
     ojson file = session_json();
@@ -162,41 +167,44 @@ void AskSession::answer(int question_id, const std::string& reply) {
   check_waiting();
   const int waiting = this->question_id();
   if (question_id != waiting)
-    throw AskRequestError(AskRequestError::wrong_time,
-                          "question " + std::to_string(question_id) +
-                              (question_id < waiting ? " is already answered or passed"
-                                                     : " has not been asked") +
-                              "; the question waiting is " + std::to_string(waiting) +
-                              " (GET /api/state)");
+    throw AskRequestError(
+        AskRequestError::wrong_time,
+        "question " + std::to_string(question_id) +
+            (question_id < waiting ? " is already answered or passed" : " has not been asked") +
+            "; the question waiting is " + std::to_string(waiting) + " (GET /api/state)");
   answer(reply);
 }
 
-void AskSession::label(int image, int object, const std::string& concept_name, const std::string& state) {
+void AskSession::label(int image, int object, const std::string& concept_name,
+                       const std::string& state) {
   if (done()) throw AskRequestError(AskRequestError::wrong_time, "every image is done");
   check_current_image(image);
   const AttributeSchema& schema = *data_->schema;
   const int objects = dialog_->memory().num_objects();
   if (object < 0 || object >= objects)
     throw AskRequestError(AskRequestError::bad_reply,
-                          "object " + std::to_string(object) + " is not on this image (it has objects 0 to " +
+                          "object " + std::to_string(object) +
+                              " is not on this image (it has objects 0 to " +
                               std::to_string(objects - 1) + ")");
   const int a = schema.index_of(concept_name);
   if (a < 0) {
     std::string known;
     for (const Concept& c : schema.concepts) known += (known.empty() ? "" : ", ") + c.name;
-    throw AskRequestError(AskRequestError::bad_reply, quoted_excerpt(concept_name) +
-                                                          " is not a concept of schema '" + schema.name +
-                                                          "'; expected one of: " + known);
+    throw AskRequestError(AskRequestError::bad_reply,
+                          quoted_excerpt(concept_name) + " is not a concept of schema '" +
+                              schema.name + "'; expected one of: " + known);
   }
   const int l = schema.concepts[a].index_of(state);
   if (l < 0) {
     std::string known;
     for (const auto& st : schema.concepts[a].states) known += (known.empty() ? "" : ", ") + st;
-    throw AskRequestError(AskRequestError::bad_reply, quoted_excerpt(state) + " is not a state of " +
-                                                          schema.concepts[a].name + "; expected one of: " + known);
+    throw AskRequestError(AskRequestError::bad_reply,
+                          quoted_excerpt(state) + " is not a state of " + schema.concepts[a].name +
+                              "; expected one of: " + known);
   }
   // The same label again (a double click, a resent request) is the label already given.
-  if (const AskAnswer* last = last_writer(object, a); last && last->label && last->reply == state) return;
+  if (const AskAnswer* last = last_writer(object, a); last && last->label && last->reply == state)
+    return;
   AskAnswer record{position_, round(), {object, a, -1}, "", state, labels_given(), true};
   if (saver_) {
     ojson file = session_json();
@@ -208,8 +216,8 @@ void AskSession::label(int image, int object, const std::string& concept_name, c
 }
 
 int AskSession::labels_given() const {
-  return static_cast<int>(std::count_if(answers_.begin(), answers_.end(),
-                                        [](const AskAnswer& a) { return a.label; }));
+  return static_cast<int>(
+      std::count_if(answers_.begin(), answers_.end(), [](const AskAnswer& a) { return a.label; }));
 }
 
 ReplyId AskSession::last_reply() const {
@@ -267,7 +275,8 @@ void AskSession::next_image() {
   if (done()) throw AskRequestError(AskRequestError::wrong_time, "every image is done");
   if (saver_) {
     ojson file = session_json();
-    file["position"] = {{"image", position_ + 1}, {"round", 0}, {"done", position_ + 1 >= num_images()}};
+    file["position"] = {
+        {"image", position_ + 1}, {"round", 0}, {"done", position_ + 1 >= num_images()}};
     saver_(file);
   }
   note_training();
@@ -283,14 +292,16 @@ ojson AskSession::session_before_last(ReplyId wanted) const {
     const auto name = [](bool label, int id) {
       return (label ? "label " : "question ") + std::to_string(id);
     };
-    throw AskRequestError(AskRequestError::wrong_time,
-                          name(wanted.label, wanted.id) + " is not the last reply; only " +
-                              name(last.label, last.question_id) + " can be undone (GET /api/state)");
+    throw AskRequestError(AskRequestError::wrong_time, name(wanted.label, wanted.id) +
+                                                           " is not the last reply; only " +
+                                                           name(last.label, last.question_id) +
+                                                           " can be undone (GET /api/state)");
   }
   ojson file = session_json();
   file["answers"].erase(file["answers"].end() - 1);
   // A label used no round: the image stands where it stood when it was given.
-  file["position"] = {{"image", last.image}, {"round", last.label ? last.round : last.round - 1}, {"done", false}};
+  file["position"] = {
+      {"image", last.image}, {"round", last.label ? last.round : last.round - 1}, {"done", false}};
   return file;
 }
 
@@ -316,10 +327,12 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
     if (a.contains("label")) {
       // A label stands where it was given: after as many answers on its image.
       if (r.integer(a, "round", where) != round())
-        r.fail(where + ".round", "a label given after " + std::to_string(r.integer(a, "round", where)) +
-                                     " answers replays after " + std::to_string(round()) + " (was it edited?)");
+        r.fail(where + ".round",
+               "a label given after " + std::to_string(r.integer(a, "round", where)) +
+                   " answers replays after " + std::to_string(round()) + " (was it edited?)");
       try {
-        label(at_image, r.integer(a, "object", where), r.text(a, "concept", where), r.text(a, "label", where));
+        label(at_image, r.integer(a, "object", where), r.text(a, "concept", where),
+              r.text(a, "label", where));
       } catch (const AskRequestError& e) {
         r.fail(where, e.what());
       }
@@ -328,7 +341,8 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
     const int target = r.integer(a, "target", where);
     const std::string concept_name = r.text(a, "concept", where);
     const auto& ref = r.at(a, "reference", where);
-    if (!ref.is_null() && !ref.is_number_integer()) r.fail(where + ".reference", "expected an integer or null");
+    if (!ref.is_null() && !ref.is_number_integer())
+      r.fail(where + ".reference", "expected an integer or null");
     const QuestionChoice recorded{target, data_->schema->index_of(concept_name),
                                   ref.is_null() ? -1 : ref.get<int>()};
     const std::string text = r.text(a, "question", where);
@@ -336,9 +350,10 @@ void AskSession::replay(const nlohmann::json& session, const std::string& file) 
     // configuration, and going on would attach its replies to the wrong questions.
     if (!question() || !(question()->choice == recorded) || question()->text != text)
       throw Error(file + ": " + where + " (image " + std::to_string(at_image) + ", round " +
-                  std::to_string(round() + 1) + ") does not replay: the session recorded \"" + text +
-                  "\" but now " +
-                  (question() ? "the policy asks \"" + question()->text + "\"" : std::string("no question is asked")) +
+                  std::to_string(round() + 1) + ") does not replay: the session recorded \"" +
+                  text + "\" but now " +
+                  (question() ? "the policy asks \"" + question()->text + "\""
+                              : std::string("no question is asked")) +
                   "; was it made with another --policy, --vision, --seed, --rounds or dataset?");
     try {
       answer(r.text(a, "answer", where));
@@ -409,7 +424,8 @@ ojson AskSession::state_json() const {
   const AttributeSchema& schema = *data_->schema;
   ojson j;
   ojson concepts = ojson::array();
-  for (const Concept& c : schema.concepts) concepts.push_back({{"name", c.name}, {"states", c.states}});
+  for (const Concept& c : schema.concepts)
+    concepts.push_back({{"name", c.name}, {"states", c.states}});
   j["schema"] = {{"name", schema.name}, {"concepts", concepts}};
   j["images"] = num_images();
   j["image_index"] = position_;
@@ -419,7 +435,9 @@ ojson AskSession::state_json() const {
   {
     ojson params = ojson::object();
     for (const auto& [key, text] : config_.params) params[key] = text;
-    j["agent"] = {{"label", config_.label}, {"policy", config_.policy}, {"params", params},
+    j["agent"] = {{"label", config_.label},
+                  {"policy", config_.policy},
+                  {"params", params},
                   {"rounds_from", config_.rounds_from}};
   }
   // Labels kept per concept and how many it needs before the visual system trains it.
@@ -433,9 +451,10 @@ ojson AskSession::state_json() const {
   }
   add_replies(j);
   const AskTraining& t = training_note_;
-  j["trained"] = t.image < 0 ? ojson(nullptr)
-                             : ojson{{"image", t.image}, {"labels", t.labels}, {"objects", t.objects},
-                                     {"trained", t.trained}, {"guesses", t.guesses}, {"changed", t.changed}};
+  j["trained"] =
+      t.image < 0 ? ojson(nullptr)
+                  : ojson{{"image", t.image},     {"labels", t.labels},   {"objects", t.objects},
+                          {"trained", t.trained}, {"guesses", t.guesses}, {"changed", t.changed}};
   if (done()) {
     j["image"] = nullptr;
     j["question"] = nullptr;
@@ -478,8 +497,11 @@ void AskSession::add_replies(ojson& j) const {
     j["undo_label"] = undo.id >= 0 && undo.label ? ojson(undo.id) : ojson(nullptr);
     if (undo.label) {
       const AskAnswer& l = answers_.back();
-      j["last_label"] = {{"id", l.question_id}, {"image", l.image}, {"object", l.choice.target},
-                         {"concept", data_->schema->concepts[l.choice.concept_index].name}, {"state", l.reply}};
+      j["last_label"] = {{"id", l.question_id},
+                         {"image", l.image},
+                         {"object", l.choice.target},
+                         {"concept", data_->schema->concepts[l.choice.concept_index].name},
+                         {"state", l.reply}};
     }
   }
 }
@@ -513,11 +535,12 @@ ojson AskSession::beliefs_json() const {
       double p = 0.0;
       const int guess = dialog_->visual().argmax(k, a, &p);
       const AskAnswer* writer = known >= 0 ? last_writer(k, a) : nullptr;
-      per.push_back({{"concept", schema.concepts[a].name},
-                     {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
-                     {"source", writer && writer->label ? "label" : source_name(memory.source(k, a))},
-                     {"guess", schema.concepts[a].states[guess]},
-                     {"p", p}});
+      per.push_back(
+          {{"concept", schema.concepts[a].name},
+           {"state", known >= 0 ? ojson(schema.concepts[a].states[known]) : ojson(nullptr)},
+           {"source", writer && writer->label ? "label" : source_name(memory.source(k, a))},
+           {"guess", schema.concepts[a].states[guess]},
+           {"p", p}});
     }
     beliefs.push_back({{"object", k}, {"box", {b.x1, b.y1, b.x2, b.y2}}, {"concepts", per}});
   }
@@ -549,7 +572,8 @@ ojson AskSession::labels_json(bool incomplete) const {
     for (int a = 0; a < schema.num_concepts(); ++a)
       if (states[a] >= 0) l[schema.concepts[a].name] = schema.concepts[a].states[states[a]];
     const Box& b = data_->view.images[image].boxes[object];
-    images.back()["objects"].push_back({{"object", object}, {"bbox", {b.x1, b.y1, b.x2, b.y2}}, {"labels", l}});
+    images.back()["objects"].push_back(
+        {{"object", object}, {"bbox", {b.x1, b.y1, b.x2, b.y2}}, {"labels", l}});
   }
   ojson out = {{"schema", schema.name}, {"images", complete}};
   if (incomplete) out["incomplete"] = partial;

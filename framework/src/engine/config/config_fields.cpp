@@ -46,8 +46,7 @@ void must_be_non_negative(const YamlMap& m, const std::string& key, long long v)
 
 void must_be_learning_rate(const YamlMap& m, const std::string& key, double v) {
   if (!(v > 0 && v <= 1))
-    throw m.error(key, "must lie in (0, 1], got " +
-                           yaml_as_string(m.file(), m.required(key), key));
+    throw m.error(key, "must lie in (0, 1], got " + yaml_as_string(m.file(), m.required(key), key));
 }
 
 std::string resolve_experiment_path(const std::string& base_dir, const std::string& written) {

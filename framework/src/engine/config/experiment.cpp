@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <system_error>
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 #include <spdlog/spdlog.h>
 
@@ -96,11 +96,12 @@ void check_override_type(const std::string& option, const std::vector<std::strin
     if (parent.empty() || (section && section->type == "mapping")) {
       const std::vector<std::string> known = children(parent);
       if (!known.empty() && std::find(known.begin(), known.end(), parts.back()) == known.end())
-        throw ConfigError("--set " + option + ": unknown key '" + parts.back() + "'" +
-                          (parent.empty() ? std::string()
-                                          : " in '" + option.substr(0, option.rfind('.', option.find('='))) + "'") +
-                          did_you_mean(parts.back(), known) + " (known keys: " +
-                          join_keys(known) + ")");
+        throw ConfigError(
+            "--set " + option + ": unknown key '" + parts.back() + "'" +
+            (parent.empty()
+                 ? std::string()
+                 : " in '" + option.substr(0, option.rfind('.', option.find('='))) + "'") +
+            did_you_mean(parts.back(), known) + " (known keys: " + join_keys(known) + ")");
     }
     return;
   }
@@ -113,8 +114,8 @@ void check_override_type(const std::string& option, const std::vector<std::strin
     if (type == "string" || type == "path") yaml_as_string(where, value, parts.back());
   } catch (const ConfigError& e) {
     throw ConfigError(where + ": expected " +
-                      (type == "integer" ? std::string("an integer")
-                       : type == "number" ? std::string("a finite number")
+                      (type == "integer"   ? std::string("an integer")
+                       : type == "number"  ? std::string("a finite number")
                        : type == "boolean" ? std::string("true or false")
                                            : std::string("a string")) +
                       ", got " + yaml_describe(value));
@@ -203,9 +204,11 @@ void check_section_names(const std::string& file, const YAML::Node& root) {
     for (const auto& kv : root) {
       if (kv.first.Scalar() != r.old_name) continue;
       if (root[r.name].IsDefined())
-        throw yaml_error(file, kv.first, std::string("'") + r.old_name + "' and '" + r.name +
-                                             "' are the old and the new name of one section; "
-                                             "keep only '" + r.name + "'");
+        throw yaml_error(file, kv.first,
+                         std::string("'") + r.old_name + "' and '" + r.name +
+                             "' are the old and the new name of one section; "
+                             "keep only '" +
+                             r.name + "'");
       warn_old_name(file, kv.first, r);
     }
   }
@@ -237,8 +240,7 @@ YAML::Node apply_extends(Experiment& e, const YAML::Node& root) {
   if (ec)
     throw yaml_error(path, root["extends"],
                      "extends: cannot read '" + base_path + "': " + ec.message());
-  if (!there)
-    throw yaml_error(path, root["extends"], "extends: no such file '" + base_path + "'");
+  if (!there) throw yaml_error(path, root["extends"], "extends: no such file '" + base_path + "'");
   YAML::Node base = load_yaml_file(base_path);
   e.extends_file = base_path;
   if (!base.IsMap()) throw yaml_error(base_path, base, "expected a mapping at the top");

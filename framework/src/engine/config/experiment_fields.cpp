@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <system_error>
 #include <set>
+#include <system_error>
 
-#include <curio/engine/config/path_names.hpp>
 #include <curio/engine/config/metric.hpp>
+#include <curio/engine/config/path_names.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -54,14 +54,16 @@ void read_generate_count(const YamlMap& g, GenerateSpec& s, const Experiment&) {
 const Section<GenerateSpec>& generate_section() {
   static const Section<GenerateSpec> section{{
       custom_field<GenerateSpec>("split", "string", "(required)",
-                                 "standard | novel | mixed (paper section 5.1)", read_generate_split),
+                                 "standard | novel | mixed (paper section 5.1)",
+                                 read_generate_split),
       custom_field<GenerateSpec>("subset", "string", GenerateSpec{}.subset,
                                  "train | val | test (900/300/600 images)", read_generate_subset),
       custom_field<GenerateSpec>("count", "integer", "(subset size)", "number of images",
                                  read_generate_count),
       int_field("seed", &GenerateSpec::seed, "renderer seed", {}, {0, kMaxSeed}),
       int_field("width", &GenerateSpec::width, "image width in pixels", {}, {16, 8192, "pixels"}),
-      int_field("height", &GenerateSpec::height, "image height in pixels", {}, {16, 8192, "pixels"}),
+      int_field("height", &GenerateSpec::height, "image height in pixels", {},
+                {16, 8192, "pixels"}),
   }};
   return section;
 }
@@ -80,17 +82,20 @@ void read_dataset_generate(const YamlMap& m, DatasetSpec& d, const Experiment& e
 
 void check_dataset_source(const YamlMap& m, DatasetSpec& d, const Experiment&) {
   if (!d.has_generate && d.path.empty())
-    throw yaml_error(m.file(), m.node(), "'datasets." + d.name +
-                                             "': give a 'path', or 'generate' to render it "
-                                             "(e.g. --set datasets." + d.name + ".path=DIR)");
+    throw yaml_error(m.file(), m.node(),
+                     "'datasets." + d.name +
+                         "': give a 'path', or 'generate' to render it "
+                         "(e.g. --set datasets." +
+                         d.name + ".path=DIR)");
 }
 
 const Section<DatasetSpec>& dataset_section() {
   static const Section<DatasetSpec> section = [] {
     Section<DatasetSpec> s{{
-        custom_field<DatasetSpec>("path", "path", "(cache)",
-                                  "a curio dataset directory (scenes.json + images/); relative to this file",
-                                  read_dataset_path),
+        custom_field<DatasetSpec>(
+            "path", "path", "(cache)",
+            "a curio dataset directory (scenes.json + images/); relative to this file",
+            read_dataset_path),
         custom_field<DatasetSpec>("schema", "string", "(from scenes.json)",
                                   "attribute schema name or .yaml file",
                                   [](const YamlMap& m, DatasetSpec& d, const Experiment&) {
@@ -115,9 +120,10 @@ void read_datasets(const YamlMap& doc, Experiment& e, const Experiment&) {
     DatasetSpec d;
     d.name = kv.first.Scalar();
     if (const std::string why = path_component_problem(d.name); !why.empty())
-      throw yaml_error(doc.file(), kv.first, "dataset name '" + d.name + "' " + why +
-                                                 "; it names a results folder, so it must be one "
-                                                 "plain folder name");
+      throw yaml_error(doc.file(), kv.first,
+                       "dataset name '" + d.name + "' " + why +
+                           "; it names a results folder, so it must be one "
+                           "plain folder name");
     const YamlMap m(doc.file(), kv.second, "datasets." + d.name, dataset_section().keys());
     d.where = yaml_where(doc.file(), kv.second);
     dataset_section().read(m, d, e);
@@ -188,8 +194,8 @@ void read_dialog_end(const YamlMap& p, Protocol& pr, const Experiment&) {
 
 void read_stop_when_all_known(const YamlMap& p, Protocol& pr, const Experiment&) {
   if (!p.has("stop_when_all_known")) return;
-  const DialogEnd old = p.get_bool("stop_when_all_known", true) ? DialogEnd::all_known
-                                                                 : DialogEnd::budget;
+  const DialogEnd old =
+      p.get_bool("stop_when_all_known", true) ? DialogEnd::all_known : DialogEnd::budget;
   if (p.has("dialog_end") && old != pr.dialog_end)
     throw p.error("stop_when_all_known", std::string("contradicts dialog_end: ") +
                                              dialog_end_name(pr.dialog_end) +
@@ -223,9 +229,10 @@ const Section<Protocol>& protocol_section() {
           "all_confirmed (every entry answered by the Oracle, so that beliefs from the visual "
           "system get checked) or budget (never)",
           read_dialog_end),
-      custom_field<Protocol>("stop_when_all_known", "boolean", "true",
-                             "older spelling: true is dialog_end: all_known, false is dialog_end: budget",
-                             read_stop_when_all_known),
+      custom_field<Protocol>(
+          "stop_when_all_known", "boolean", "true",
+          "older spelling: true is dialog_end: all_known, false is dialog_end: budget",
+          read_stop_when_all_known),
       number_field("threshold_floor", &Protocol::threshold_floor,
                    "f_v threshold tau_i = max(floor, exp(-i/n))", must_be_probability),
       bool_field("describe_asked_concept", &Protocol::describe_asked_concept,
@@ -267,7 +274,8 @@ const Section<VisionPretraining>& vision_pretraining_section() {
       {
           custom_field<VisionPretraining>(
               "dataset", "string", "(required)",
-              "dataset whose true labels (mapped by state name into the evaluated schema) it learns",
+              "dataset whose true labels (mapped by state name into the evaluated schema) it "
+              "learns",
               [](const YamlMap& m, VisionPretraining& p, const Experiment& e) {
                 p.dataset = dataset_named(m, "dataset", e);
               }),
@@ -297,12 +305,14 @@ PluginSlot read_slot(const std::string& file, const YAML::Node& node, const std:
   s.type = m.get_string("type", "");
   s.path = m.get_string("path", "");
   if (s.type.empty() == s.path.empty())
-    throw yaml_error(file, node, "'" + path + "': give exactly one of 'type' (a plug-in name) or "
-                                 "'path' (a .so file)");
+    throw yaml_error(file, node,
+                     "'" + path +
+                         "': give exactly one of 'type' (a plug-in name) or "
+                         "'path' (a .so file)");
   s.path = resolve_experiment_path(base_dir, s.path);
-  s.label = with_label ? m.get_string("label", s.type.empty() ? fs::path(s.path).stem().string()
-                                                              : s.type)
-                       : s.type;
+  s.label = with_label
+                ? m.get_string("label", s.type.empty() ? fs::path(s.path).stem().string() : s.type)
+                : s.type;
   // A label is a row of every table and a folder name: one printable line.
   for (const char c : s.label)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
@@ -332,8 +342,8 @@ void read_policies(const YamlMap& doc, Experiment& e, const Experiment&) {
   const std::string& f = doc.file();
   const YAML::Node pol = doc.required("policies");
   if (!pol.IsSequence() || pol.size() == 0)
-    throw doc.error("policies", "expected a non-empty list of policy slots, got " +
-                                    yaml_describe(pol));
+    throw doc.error("policies",
+                    "expected a non-empty list of policy slots, got " + yaml_describe(pol));
   std::set<std::string> labels;
   std::vector<NamedComponent> folders;
   for (size_t i = 0; i < pol.size(); ++i) {
@@ -368,14 +378,15 @@ void read_validation_dataset(const YamlMap& t, TrainingSpec& tr, const Experimen
     throw t.error("validation_dataset",
                   "'" + v.name + "' is the test subset of " + v.generate.split +
                       "; the checkpoint is chosen on it, so validate on a val subset "
-                      "(generate: {split: " + v.generate.split + ", subset: val})");
+                      "(generate: {split: " +
+                      v.generate.split + ", subset: val})");
 }
 
 // The policy changes only between batches: validating inside one would be ambiguous.
 void check_validate_every(const YamlMap& t, TrainingSpec& tr, const Experiment&) {
   if (tr.validate_every % tr.batch_episodes != 0)
-    throw t.error("validate_every", "must be a multiple of " + t.key_path("batch_episodes") +
-                                        " (" + std::to_string(tr.batch_episodes) + ")");
+    throw t.error("validate_every", "must be a multiple of " + t.key_path("batch_episodes") + " (" +
+                                        std::to_string(tr.batch_episodes) + ")");
 }
 
 const Section<TrainingSpec>& policy_training_section() {
@@ -412,7 +423,8 @@ const Section<TrainingSpec>& policy_training_section() {
                 tr.checkpoint = resolve_experiment_path(e.base_dir, t.get_string("checkpoint"));
               }),
       },
-      &TrainingSpec::present, check_validate_every};
+      &TrainingSpec::present,
+      check_validate_every};
   return section;
 }
 
@@ -437,11 +449,14 @@ void read_sweep_values(const YamlMap& sw, SweepSpec& sp, const Experiment&) {
 void read_sweep_metric(const YamlMap& sw, SweepSpec& sp, const Experiment& e) {
   sp.metric = sw.get_string("metric", Metric::recall_at(e.protocol.rounds).name());
   const std::optional<Metric> m = Metric::parse(sp.metric);
-  bool known_metric = m && !m->about_bound() &&
-                      (m->is_auc() || (m->kind == Metric::Kind::recall && m->k == e.protocol.rounds));
-  for (int k : e.protocol.recall_at) known_metric = known_metric || (m && *m == Metric::recall_at(k));
+  bool known_metric =
+      m && !m->about_bound() &&
+      (m->is_auc() || (m->kind == Metric::Kind::recall && m->k == e.protocol.rounds));
+  for (int k : e.protocol.recall_at)
+    known_metric = known_metric || (m && *m == Metric::recall_at(k));
   if (!known_metric)
-    throw sw.error("metric", "expected AUC or R@K for a K of protocol.recall_at, got '" + sp.metric + "'");
+    throw sw.error("metric",
+                   "expected AUC or R@K for a K of protocol.recall_at, got '" + sp.metric + "'");
 }
 
 // A default is chosen on validation data, never on a test split: only generated train and
@@ -454,8 +469,9 @@ void check_sweep_judges_on_validation(const YamlMap& sw, SweepSpec&, const Exper
     const DatasetSpec& d = e.dataset(name);
     if (!d.has_generate || (d.generate.subset != "val" && d.generate.subset != "train"))
       throw sw.error("key", "a sweep chooses on validation data, but evaluated dataset '" + name +
-                                "' is " + (d.has_generate ? "the " + d.generate.subset + " subset"
-                                                          : "read from a path, not generated") +
+                                "' is " +
+                                (d.has_generate ? "the " + d.generate.subset + " subset"
+                                                : "read from a path, not generated") +
                                 "; evaluate generated val (or train) subsets");
   }
 }
@@ -467,16 +483,18 @@ const Section<SweepSpec>& sweep_section() {
                                   "the dotted key that changes, as --set names it (e.g. "
                                   "vision.params.batch_size)",
                                   read_sweep_key),
-          custom_field<SweepSpec>("values", "list", "(required)",
-                                  "its values, each run into <output_dir>/<experiment>/<key>_<value>/",
-                                  read_sweep_values),
+          custom_field<SweepSpec>(
+              "values", "list", "(required)",
+              "its values, each run into <output_dir>/<experiment>/<key>_<value>/",
+              read_sweep_values),
           custom_field<SweepSpec>("metric", "string", "R@<T>",
                                   "what sweep.md compares: R@K for a K of protocol.recall_at, or "
                                   "AUC (curio-train: R@T, the validation recall that picks "
                                   "checkpoints)",
                                   read_sweep_metric),
       },
-      &SweepSpec::present, check_sweep_judges_on_validation};
+      &SweepSpec::present,
+      check_sweep_judges_on_validation};
   return section;
 }
 
@@ -510,8 +528,8 @@ const Section<Experiment>& outputs_section() {
 void read_schema_version(const YamlMap& doc, Experiment&, const Experiment&) {
   const long long version = doc.get_int("schema_version");
   if (version != 1)
-    throw doc.error("schema_version", "this curio reads schema_version 1, got " +
-                                          std::to_string(version));
+    throw doc.error("schema_version",
+                    "this curio reads schema_version 1, got " + std::to_string(version));
 }
 
 void read_name(const YamlMap& doc, Experiment& e, const Experiment&) {
@@ -550,8 +568,8 @@ void read_output_dir(const YamlMap& doc, Experiment& e, const Experiment&) {
   e.output_dir = doc.get_string("output_dir", e.output_dir);
   // "" would silently mean the working directory.
   if (e.output_dir.empty())
-    throw doc.error("output_dir", "is empty; name a folder (the default is '" +
-                                      Experiment{}.output_dir + "')");
+    throw doc.error("output_dir",
+                    "is empty; name a folder (the default is '" + Experiment{}.output_dir + "')");
 }
 
 void read_outputs(const YamlMap& doc, Experiment& e, const Experiment&) {
@@ -569,8 +587,8 @@ std::vector<FieldDoc> below(const std::string& prefix, std::vector<FieldDoc> doc
 std::vector<Field<Experiment>> document_fields() {
   using E = Experiment;
   std::vector<Field<E>> f = {
-      custom_field<E>("schema_version", "integer", "(required)", "experiment file format; must be 1",
-                      read_schema_version),
+      custom_field<E>("schema_version", "integer", "(required)",
+                      "experiment file format; must be 1", read_schema_version),
       custom_field<E>("experiment", "string", "(required)",
                       "name; results go to <output_dir>/<experiment>/", read_name),
       custom_field<E>("extends", "path", "",
@@ -601,7 +619,8 @@ std::vector<Field<Experiment>> document_fields() {
                     "start every fold with a visual system trained on a dataset's true labels "
                     "(Ours-Partial); formerly `pretrain:`"),
       custom_field<E>("vision", "slot", "(required)",
-                      "visual-system plug-in: {type: NAME | path: FILE, params: {...}}", read_vision),
+                      "visual-system plug-in: {type: NAME | path: FILE, params: {...}}",
+                      read_vision),
       custom_field<E>("oracle", "slot", "{type: clevr}", "Oracle plug-in", read_oracle),
       custom_field<E>("policies", "list of slots", "(required)",
                       "question policies, each {label, type | path, params}", read_policies),

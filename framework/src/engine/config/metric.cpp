@@ -2,7 +2,6 @@
 // The metrics' names (curio/engine/config/metric.hpp).
 #include <curio/engine/config/metric.hpp>
 
-
 namespace curio {
 namespace {
 
@@ -34,9 +33,12 @@ std::string Metric::name() const {
 std::optional<Metric> Metric::parse(const std::string& name) {
   std::string rest = name;
   Metric m;
-  if (take_prefix(rest, kBlindBound)) m.of = Of::blind_bound;
-  else if (take_prefix(rest, kBound)) m.of = Of::bound;
-  else if (take_prefix(rest, kShare)) m.of = Of::share;
+  if (take_prefix(rest, kBlindBound))
+    m.of = Of::blind_bound;
+  else if (take_prefix(rest, kBound))
+    m.of = Of::bound;
+  else if (take_prefix(rest, kShare))
+    m.of = Of::share;
   if (rest == "AUC") {
     m.kind = Kind::auc;
   } else if (rest == "VR@final" && m.of == Of::policy) {

@@ -8,21 +8,22 @@ namespace curio {
 
 std::string path_component_problem(const std::string& name) {
   if (name.empty()) return "is empty";
-  if (name == "." || name == "..") return "is '" + name + "', which names a directory above or here";
+  if (name == "." || name == "..")
+    return "is '" + name + "', which names a directory above or here";
   if (name.size() > 128) return "is longer than 128 bytes";
   for (char c : name) {
     const auto u = static_cast<unsigned char>(c);
     if (c == '/') return "contains '/'";
     if (c == '\\') return "contains '\\'";
-    if (u < 0x20 || u == 0x7f) return "contains a control character (byte " + std::to_string(u) + ")";
+    if (u < 0x20 || u == 0x7f)
+      return "contains a control character (byte " + std::to_string(u) + ")";
   }
   if (name.front() == '-') return "starts with '-' (it would read as an option)";
   if (name.front() == ' ' || name.back() == ' ') return "starts or ends with a space";
   return "";
 }
 
-std::string component_collision(const std::vector<NamedComponent>& names,
-                                const std::string& what) {
+std::string component_collision(const std::vector<NamedComponent>& names, const std::string& what) {
   std::map<std::string, size_t> first;
   for (size_t i = 0; i < names.size(); ++i) {
     const auto [it, fresh] = first.emplace(names[i].component, i);
@@ -40,8 +41,10 @@ std::string component_collision(const std::vector<NamedComponent>& names,
 std::string label_directory(const std::string& label) {
   std::string d;
   for (char c : label) {
-    if (std::isalnum(static_cast<unsigned char>(c))) d += static_cast<char>(std::tolower(c));
-    else if (!d.empty() && d.back() != '_') d += '_';
+    if (std::isalnum(static_cast<unsigned char>(c)))
+      d += static_cast<char>(std::tolower(c));
+    else if (!d.empty() && d.back() != '_')
+      d += '_';
   }
   while (!d.empty() && d.back() == '_') d.pop_back();
   return d.empty() ? "policy" : d;

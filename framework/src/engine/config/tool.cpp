@@ -11,13 +11,13 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <string>
 #include <exception>
+#include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <curio/core/yaml_reader.hpp>  // did_you_mean
 #include <curio/version.hpp>
@@ -51,7 +51,8 @@ void add_option_names(const CLI::App& app, std::vector<std::string>& names) {
 
 // A token that reads as an option name: "--word..." or "-x" (not "-1", not "-").
 bool looks_like_option(const std::string& t) {
-  if (t.size() > 2 && t[0] == '-' && t[1] == '-') return std::isalpha(static_cast<unsigned char>(t[2]));
+  if (t.size() > 2 && t[0] == '-' && t[1] == '-')
+    return std::isalpha(static_cast<unsigned char>(t[2]));
   return t.size() == 2 && t[0] == '-' && std::isalpha(static_cast<unsigned char>(t[1]));
 }
 
@@ -121,7 +122,8 @@ void set_interrupt_hook(void (*hook)()) { interrupt_hook = hook; }
 void exit_on_interrupt(const char* tool) {
   std::snprintf(interrupt_message, sizeof interrupt_message,
                 "\n%s: interrupted; what is written is whole: run the same command with "
-                "--resume to continue\n", tool);
+                "--resume to continue\n",
+                tool);
   struct sigaction action {};
   action.sa_handler = on_interrupt;
   sigemptyset(&action.sa_mask);
@@ -137,8 +139,10 @@ int run_tool(const char* tool, const std::function<int()>& body) {
   try {
     const int code = body();
     if (std::ferror(stdout) || std::fflush(stdout) != 0)
-      std::fprintf(stderr, "%s: standard output could not be written (closed early?); the "
-                           "files the run wrote are complete\n", tool);
+      std::fprintf(stderr,
+                   "%s: standard output could not be written (closed early?); the "
+                   "files the run wrote are complete\n",
+                   tool);
     return code;
   } catch (const CLI::Error& e) {
     std::fprintf(stderr, "%s: %s (see %s --help)\n", tool, e.what(), tool);

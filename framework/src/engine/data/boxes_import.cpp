@@ -9,10 +9,10 @@
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/spatial.hpp>
 #include <curio/vision/image_file.hpp>
-#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -26,10 +26,12 @@ namespace {
 fs::path image_path_inside(const nlohmann::json& im, const std::string& where) {
   const std::string file = im["file"].get<std::string>();
   const fs::path rel_path = fs::path(file).lexically_normal();
-  if (file.empty() || rel_path.is_absolute() || *rel_path.begin() == ".." || rel_path.filename().empty() ||
-      file.find('\0') != std::string::npos)
-    throw ConfigError(where + ".file: expected a path inside --images (relative, no '..'), "
-                      "got '" + file + "'");
+  if (file.empty() || rel_path.is_absolute() || *rel_path.begin() == ".." ||
+      rel_path.filename().empty() || file.find('\0') != std::string::npos)
+    throw ConfigError(where +
+                      ".file: expected a path inside --images (relative, no '..'), "
+                      "got '" +
+                      file + "'");
   return rel_path;
 }
 
@@ -44,12 +46,12 @@ Box object_box(const nlohmann::json& o, const std::string& at, const ImageFileSi
   } catch (const std::exception&) {
     throw ConfigError(at + ".bbox: expected four numbers");
   }
-  if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= size.width && b.y2 <= size.height &&
-        b.x1 < b.x2 && b.y1 < b.y2))
-    throw ConfigError(at + ".bbox: [" + format_general(b.x1) + ", " + format_general(b.y1) +
-                      ", " + format_general(b.x2) + ", " + format_general(b.y2) +
-                      "] is not a non-empty box inside the " + std::to_string(size.width) +
-                      "x" + std::to_string(size.height) + " image");
+  if (!(b.x1 >= 0 && b.y1 >= 0 && b.x2 <= size.width && b.y2 <= size.height && b.x1 < b.x2 &&
+        b.y1 < b.y2))
+    throw ConfigError(at + ".bbox: [" + format_general(b.x1) + ", " + format_general(b.y1) + ", " +
+                      format_general(b.x2) + ", " + format_general(b.y2) +
+                      "] is not a non-empty box inside the " + std::to_string(size.width) + "x" +
+                      std::to_string(size.height) + " image");
   return b;
 }
 
@@ -62,8 +64,8 @@ nlohmann::ordered_json object_labels(const nlohmann::json& o, const std::string&
   nlohmann::ordered_json obj;
   for (const auto& [key, value] : o["labels"].items())
     if (schema.index_of(key) < 0)
-      throw ConfigError(at + ".labels." + key + ": schema '" + schema.name +
-                        "' has no concept '" + key + "'");
+      throw ConfigError(at + ".labels." + key + ": schema '" + schema.name + "' has no concept '" +
+                        key + "'");
   for (const Concept& c : schema.concepts) {
     if (!o["labels"].contains(c.name) || !o["labels"][c.name].is_string())
       throw ConfigError(at + ".labels: missing a state for '" + c.name + "'");

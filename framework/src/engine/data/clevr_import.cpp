@@ -7,7 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <curio/eigen.hpp>  // first: the GCC 12 AVX-512 workaround
+#include <curio/eigen.hpp>  // first, in a block of its own: the GCC 12 AVX-512 workaround
+
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
@@ -15,10 +16,10 @@
 #include <curio/core/schema_io.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
+#include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>
 #include <curio/render/render.hpp>
 #include <curio/vision/image_file.hpp>
-#include <curio/io/bounded_read.hpp>
 
 #include "core/json_util.hpp"
 
@@ -33,9 +34,8 @@ constexpr double kDepthWeight = 100.0;  // pz is unrounded, px/py are rounded to
 constexpr double kMaxCoordinate = 100.0;
 constexpr double kMaxFitResidualPx = 5.0;
 
-
-Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects,
-                          const Eigen::Vector3d& c, int width, int height) {
+Eigen::VectorXd residuals(const std::vector<ClevrObjectGeometry>& objects, const Eigen::Vector3d& c,
+                          int width, int height) {
   const render::Camera cam = render::look_at_camera({c.x(), c.y(), c.z()}, width, height);
   Eigen::VectorXd r(3 * objects.size());
   for (size_t i = 0; i < objects.size(); ++i) {
@@ -68,7 +68,9 @@ CameraFit fit_clevr_camera(const std::vector<ClevrObjectGeometry>& objects, int 
     for (int k = 0; k < 3; ++k) {
       Eigen::Vector3d d = Eigen::Vector3d::Zero();
       d(k) = 1e-6;
-      J.col(k) = (residuals(objects, c + d, width, height) - residuals(objects, c - d, width, height)) / 2e-6;
+      J.col(k) =
+          (residuals(objects, c + d, width, height) - residuals(objects, c - d, width, height)) /
+          2e-6;
     }
     const Eigen::Matrix3d JtJ = J.transpose() * J;
     const Eigen::Vector3d g = J.transpose() * r;
@@ -109,7 +111,8 @@ std::array<double, 4> clevr_object_box(const ClevrObjectGeometry& o, const Camer
   s.position = o.position;
   s.rotation = o.rotation;
   const render::Camera cam = render::look_at_camera(fit.center, width, height);
-  const Box b = render::clip_box(render::project_box(s, cam, render::BoxModel::rendered), width, height);
+  const Box b =
+      render::clip_box(render::project_box(s, cam, render::BoxModel::rendered), width, height);
   return {b.x1, b.y1, b.x2, b.y2};
 }
 
@@ -152,8 +155,10 @@ ClevrObjectGeometry object_geometry(const nlohmann::json& o, const std::string& 
     g.rotation = o.at("rotation").get<double>();
     shape_of(g.shape);
   } catch (const std::exception& e) {
-    throw ConfigError(at + ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
-                           "and rotation (" + e.what() + ")");
+    throw ConfigError(at +
+                      ": expected shape, 3d_coords [x,y,z], pixel_coords [px,py,pz] "
+                      "and rotation (" +
+                      e.what() + ")");
   }
   for (double v : g.position)
     if (!(std::abs(v) <= kMaxCoordinate))
@@ -170,11 +175,13 @@ ClevrObjectGeometry object_geometry(const nlohmann::json& o, const std::string& 
 
 // The camera that best explains the objects' pixel coordinates; a poor fit means the
 // scene's 3d_coords and pixel_coords do not belong together.
-CameraFit fitted_camera(const std::vector<ClevrObjectGeometry>& geometry, const std::string& where) {
+CameraFit fitted_camera(const std::vector<ClevrObjectGeometry>& geometry,
+                        const std::string& where) {
   const CameraFit fit = fit_clevr_camera(geometry, kClevrWidth, kClevrHeight);
   if (!(fit.max_px <= kMaxFitResidualPx))
     throw ConfigError(where + ": the camera fitted to its pixel_coords misses an object by " +
-                      format_fixed(fit.max_px, 2) + " px (at most " + format_fixed(kMaxFitResidualPx, 2) +
+                      format_fixed(fit.max_px, 2) + " px (at most " +
+                      format_fixed(kMaxFitResidualPx, 2) +
                       " is accepted): its 3d_coords and pixel_coords disagree");
   return fit;
 }
@@ -189,7 +196,8 @@ CameraFit import_scene(nlohmann::json& scene, const std::string& where,
   const fs::path src = checked_clevr_image(scene, where, images_dir);
   std::vector<ClevrObjectGeometry> geometry;
   for (size_t k = 0; k < scene["objects"].size(); ++k)
-    geometry.push_back(object_geometry(scene["objects"][k], where + ".objects[" + std::to_string(k) + "]"));
+    geometry.push_back(
+        object_geometry(scene["objects"][k], where + ".objects[" + std::to_string(k) + "]"));
   if (geometry.empty()) throw ConfigError(where + ": a scene needs at least one object");
   const CameraFit fit = fitted_camera(geometry, where);
   for (size_t k = 0; k < geometry.size(); ++k) {

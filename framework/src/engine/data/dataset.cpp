@@ -47,7 +47,8 @@ std::string read_scenes_file(const fs::path& scenes_path, const std::string& dir
     throw ConfigError(scenes_path.string() + ": cannot open file (is '" + directory +
                       "' a curio dataset directory?)");
   try {
-    return read_regular_file(scenes_path.string(), kMaxDataFileBytes, "scenes file", "a scenes.json file");
+    return read_regular_file(scenes_path.string(), kMaxDataFileBytes, "scenes file",
+                             "a scenes.json file");
   } catch (const Error& e) {
     throw ConfigError(e.what());
   }
@@ -78,8 +79,10 @@ std::string schema_name_of(const std::string& schema_name_or_path, const std::st
   if (!f.schema_file.empty()) {
     const fs::path file = f.schema_file;
     if (file.is_absolute() || file.filename() != file)
-      throw ConfigError(scenes_path.string() + ": schema_file must be a file name in the "
-                        "dataset's folder, not '" + file.string() + "'");
+      throw ConfigError(scenes_path.string() +
+                        ": schema_file must be a file name in the "
+                        "dataset's folder, not '" +
+                        file.string() + "'");
     return (scenes_path.parent_path() / file).string();
   }
   if (f.schema.empty())
@@ -166,8 +169,10 @@ constexpr const char* kRendererRevision = "r3";
 
 std::string cache_directory() {
   if (const char* d = std::getenv("CURIO_CACHE_DIR"); d && *d) return d;
-  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d) return (fs::path(d) / "curio").string();
-  if (const char* d = std::getenv("HOME"); d && *d) return (fs::path(d) / ".cache" / "curio").string();
+  if (const char* d = std::getenv("XDG_CACHE_HOME"); d && *d)
+    return (fs::path(d) / "curio").string();
+  if (const char* d = std::getenv("HOME"); d && *d)
+    return (fs::path(d) / ".cache" / "curio").string();
   // No shared fallback: a folder in the world-writable temporary directory could be made by
   // another user first, with datasets of their choosing. The account's own home, else stop.
   std::vector<char> buf(16384);
@@ -176,8 +181,9 @@ std::string cache_directory() {
   if (::getpwuid_r(::getuid(), &entry, buf.data(), buf.size(), &found) == 0 && found &&
       found->pw_dir && *found->pw_dir && std::string(found->pw_dir) != "/")
     return (fs::path(found->pw_dir) / ".cache" / "curio").string();
-  throw Error("no folder for curio's cache: HOME is not set and the account has no home; set "
-              "CURIO_CACHE_DIR to a folder of your own");
+  throw Error(
+      "no folder for curio's cache: HOME is not set and the account has no home; set "
+      "CURIO_CACHE_DIR to a folder of your own");
 }
 
 Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
@@ -207,7 +213,7 @@ Dataset materialize_dataset(const DatasetSpec& spec, bool require_images) {
       throw ConfigError(spec.where + ": dataset '" + spec.name + "': no scenes.json in '" + dir +
                         "'");
     spdlog::info("dataset '{}': rendering {} {} images of the {} split into {}", spec.name,
-                       spec.generate.count, spec.generate.subset, spec.generate.split, dir);
+                 spec.generate.count, spec.generate.subset, spec.generate.split, dir);
     generate_dataset(spec.generate, dir);
   }
   return load_dataset(dir, spec.schema, spec.name, require_images);

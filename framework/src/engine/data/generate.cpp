@@ -9,14 +9,14 @@
 #include <filesystem>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <curio/engine/files/file_util.hpp>
 #include <curio/errors.hpp>
-#include <curio/util/parallel.hpp>
 #include <curio/render/render.hpp>
+#include <curio/util/parallel.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -87,7 +87,8 @@ GenerateTiming render_image(const SubsetJob& job, int k, nlohmann::json& scene) 
   char name[64];
   std::snprintf(name, sizeof name, "%s_%06d.png", job.split.name.c_str(), index);
   write_file_atomic((job.dir / "images" / name).string(), std::string(png.begin(), png.end()));
-  scene = render::scene_to_json(sampled, job.subset, index, name, job.options.width, job.options.height);
+  scene = render::scene_to_json(sampled, job.subset, index, name, job.options.width,
+                                job.options.height);
   const auto t3 = std::chrono::steady_clock::now();
   t.sample_s = std::chrono::duration<double>(t1 - t0).count();
   t.render_s = std::chrono::duration<double>(t2 - t1).count();
@@ -111,13 +112,13 @@ void report_progress(Progress& q, int count, int threads, std::uintmax_t bytes) 
   const double spent =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - q.started).count();
   if (d == 1)
-    spdlog::info("rendering {} images: the first took {:.2f} s and {:.0f} KB, so about "
-                 "{:.0f} s on {} thread{} and {:.1f} MB in all",
-                 count, spent, bytes / 1024.0, spent * count / threads, threads,
-                 threads == 1 ? "" : "s", bytes * static_cast<double>(count) / (1 << 20));
+    spdlog::info(
+        "rendering {} images: the first took {:.2f} s and {:.0f} KB, so about "
+        "{:.0f} s on {} thread{} and {:.1f} MB in all",
+        count, spent, bytes / 1024.0, spent * count / threads, threads, threads == 1 ? "" : "s",
+        bytes * static_cast<double>(count) / (1 << 20));
   if (d * 10 / count == (d - 1) * 10 / count) return;
-  spdlog::info("rendered {} of {} images, about {:.0f} s left", d, count,
-               spent / d * (count - d));
+  spdlog::info("rendered {} of {} images, about {:.0f} s left", d, count, spent / d * (count - d));
 }
 
 }  // namespace
@@ -128,9 +129,12 @@ GenerateTiming render_subset(const std::string& split_name, const std::string& s
   const render::SplitSpec split = split_spec_or_config_error(split_name);
   const fs::path dir(directory);
   fs::create_directories(dir / "images");
-  const SubsetJob job{split, subset,
+  const SubsetJob job{split,
+                      subset,
                       Rng(seed).derive(split_stream(split.name)).derive(subset_stream(subset)),
-                      image_options(width, height, settings), dir, settings.first_index};
+                      image_options(width, height, settings),
+                      dir,
+                      settings.first_index};
   std::vector<nlohmann::json> scenes(count);
   Progress progress;
   const int threads = thread_count(settings.threads, count);

@@ -39,8 +39,8 @@ void make_parent_directories(const fs::path& target, const std::string& doing) {
   std::error_code ec;
   fs::create_directories(target.parent_path(), ec);
   if (ec && !fs::is_directory(target.parent_path()))
-    throw Error("cannot " + doing + ": cannot create its folder '" +
-                target.parent_path().string() + "': " + io_reason(ec.value()));
+    throw Error("cannot " + doing + ": cannot create its folder '" + target.parent_path().string() +
+                "': " + io_reason(ec.value()));
 }
 
 }  // namespace
@@ -81,8 +81,8 @@ int remove_stale_temporaries(const std::string& dir) {
   int removed = 0;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return 0;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
-       it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (!it->is_regular_file(ec)) continue;
     const std::string name = it->path().filename().string();
     const size_t at = name.rfind(".tmp.");
@@ -96,7 +96,9 @@ int remove_stale_temporaries(const std::string& dir) {
 
 StagingDirectory::StagingDirectory(std::string target, std::string kind, bool force,
                                    std::string option)
-    : target_(std::move(target)), kind_(std::move(kind)), option_(std::move(option)),
+    : target_(std::move(target)),
+      kind_(std::move(kind)),
+      option_(std::move(option)),
       force_(force) {
   check_output_directory(target_, kind_, force_, option_);
   const fs::path t(target_);
@@ -197,8 +199,7 @@ class Sha256 {
       const uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
       w[i] = w[i - 16] + s0 + w[i - 7] + s1;
     }
-    uint32_t a = h_[0], b = h_[1], c = h_[2], d = h_[3], e = h_[4], f = h_[5], g = h_[6],
-             h = h_[7];
+    uint32_t a = h_[0], b = h_[1], c = h_[2], d = h_[3], e = h_[4], f = h_[5], g = h_[6], h = h_[7];
     for (int i = 0; i < 64; ++i) {
       const uint32_t s1 = rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25);
       const uint32_t ch = (e & f) ^ (~e & g);
@@ -206,10 +207,23 @@ class Sha256 {
       const uint32_t s0 = rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22);
       const uint32_t maj = (a & b) ^ (a & c) ^ (b & c);
       const uint32_t t2 = s0 + maj;
-      h = g; g = f; f = e; e = d + t1; d = c; c = b; b = a; a = t1 + t2;
+      h = g;
+      g = f;
+      f = e;
+      e = d + t1;
+      d = c;
+      c = b;
+      b = a;
+      a = t1 + t2;
     }
-    h_[0] += a; h_[1] += b; h_[2] += c; h_[3] += d;
-    h_[4] += e; h_[5] += f; h_[6] += g; h_[7] += h;
+    h_[0] += a;
+    h_[1] += b;
+    h_[2] += c;
+    h_[3] += d;
+    h_[4] += e;
+    h_[5] += f;
+    h_[6] += g;
+    h_[7] += h;
   }
 
   uint32_t h_[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,

@@ -20,8 +20,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include <curio/engine/host/unit_guard.hpp>
 #include <curio/engine/files/file_util.hpp>
+#include <curio/engine/host/unit_guard.hpp>
 #include <curio/errors.hpp>
 
 namespace curio {
@@ -63,11 +63,16 @@ LockHolder parse_holder(const std::string& text) {
   in.imbue(std::locale::classic());
   std::string key;
   while (in >> key) {
-    if (key == "pid") in >> h.pid;
-    else if (key == "host") in >> h.host;
-    else if (key == "supervisor") in >> h.supervisor;
-    else if (key == "tool") in >> h.tool;
-    else if (key == "since") in >> h.since;
+    if (key == "pid")
+      in >> h.pid;
+    else if (key == "host")
+      in >> h.host;
+    else if (key == "supervisor")
+      in >> h.supervisor;
+    else if (key == "tool")
+      in >> h.tool;
+    else if (key == "since")
+      in >> h.since;
   }
   return h;
 }
@@ -124,19 +129,17 @@ void check_output_directory(const std::string& dir, const std::string& kind, boo
                             const std::string& option) {
   switch (inspect_output_directory(dir, kind)) {
     case OutputState::absent:
-    case OutputState::empty:
-      return;
+    case OutputState::empty: return;
     case OutputState::owned:
       if (force) return;
       throw Error(option + " '" + dir + "' already holds " + kind +
                   " written by curio; pass --force to replace it, or choose a new directory");
-    case OutputState::foreign:
-      break;
+    case OutputState::foreign: break;
   }
-  if (!fs::is_directory(dir))
-    throw Error(option + " '" + dir + "' exists and is not a directory");
+  if (!fs::is_directory(dir)) throw Error(option + " '" + dir + "' exists and is not a directory");
   throw Error(option + " '" + dir + "' is not empty and was not written by curio as " + kind +
-              " (no " + kOwnerMarker + "); curio never replaces such a directory, even with "
+              " (no " + kOwnerMarker +
+              "); curio never replaces such a directory, even with "
               "--force: choose a new or empty directory");
 }
 
@@ -183,7 +186,8 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
       throw Error("output directory '" + dir_ + "' is being written by " + holder_text(h) +
                   "; wait for it to finish");
     }
-    struct stat locked {}, named {};
+    struct stat locked {
+    }, named{};
     if (::fstat(fd, &locked) != 0 || ::stat(path_.c_str(), &named) != 0 ||
         locked.st_ino != named.st_ino || locked.st_dev != named.st_dev) {
       ::close(fd);  // the holder before us removed it after we opened it
@@ -203,9 +207,10 @@ DirectoryLock::DirectoryLock(std::string dir, const std::string& tool)
     std::tm utc{};
     ::gmtime_r(&now, &utc);
     std::strftime(since, sizeof since, "%Y-%m-%dT%H:%M:%SZ", &utc);
-    std::string text = "pid " + std::to_string(::getpid()) + "\nhost " + this_host() +
-                       "\ntool " + tool + "\nsince " + since + "\n";
-    if (const pid_t supervisor = unit_supervisor()) text += "supervisor " + std::to_string(supervisor) + "\n";
+    std::string text = "pid " + std::to_string(::getpid()) + "\nhost " + this_host() + "\ntool " +
+                       tool + "\nsince " + since + "\n";
+    if (const pid_t supervisor = unit_supervisor())
+      text += "supervisor " + std::to_string(supervisor) + "\n";
     if (::ftruncate(fd, 0) != 0 ||
         ::pwrite(fd, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
       const int err = errno;

@@ -43,14 +43,18 @@ void refuse_outputs_on_inputs(const std::vector<NamedPath>& outputs,
     for (const NamedPath& in : inputs) {
       const fs::path o = resolved_path(out.path), i = resolved_path(in.path);
       std::string clash;
-      if (!out.directory && !in.directory && same_file(out, in)) clash = "is";
-      else if (!out.directory && in.directory && within(o, i)) clash = "lies inside";
-      else if (out.directory && within(i, o)) clash = in.directory && i == o ? "is" : "holds";
-      else if (out.directory && in.directory && within(o, i)) clash = "lies inside";
+      if (!out.directory && !in.directory && same_file(out, in))
+        clash = "is";
+      else if (!out.directory && in.directory && within(o, i))
+        clash = "lies inside";
+      else if (out.directory && within(i, o))
+        clash = in.directory && i == o ? "is" : "holds";
+      else if (out.directory && in.directory && within(o, i))
+        clash = "lies inside";
       if (clash.empty()) continue;
       throw Error("the output " + describe(out) + " " + clash + " " + describe(in) +
-                  ", an input of " + reader + "; writing it would overwrite or mix what " +
-                  reader + " reads: choose another output path");
+                  ", an input of " + reader + "; writing it would overwrite or mix what " + reader +
+                  " reads: choose another output path");
     }
 }
 

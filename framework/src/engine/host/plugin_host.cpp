@@ -46,8 +46,8 @@ BoundPlugin::BoundPlugin(const PluginRegistry& registry, PluginKind kind, const 
   try {
     plugin_ = resolve_plugin(registry, kind, slot.type, slot.path);
   } catch (const PluginLoadError& e) {
-    throw PluginLoadError(e.path(), (slot.where.empty() ? "" : slot.where + ": ") + slot_path +
-                                        ": " + e.what());
+    throw PluginLoadError(
+        e.path(), (slot.where.empty() ? "" : slot.where + ": ") + slot_path + ": " + e.what());
   }
   std::vector<ParamSpec> specs;
   switch (kind) {

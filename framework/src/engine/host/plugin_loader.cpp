@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
-#include <mutex>
 #include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <set>
 
 #include <curio/core/yaml_reader.hpp>
@@ -38,10 +38,12 @@ std::string readable_dlerror(const std::string& err) {
   int status = 0;
   char* plain = abi::__cxa_demangle(mangled.c_str(), nullptr, nullptr, &status);
   std::string out = err;
-  if (status == 0 && plain) out = err.substr(0, start) + plain + " [" + mangled + "]" + err.substr(end);
+  if (status == 0 && plain)
+    out = err.substr(0, start) + plain + " [" + mangled + "]" + err.substr(end);
   std::free(plain);
-  return out + "; the plug-in uses a symbol it does not link (build it with curio_add_plugin, "
-               "and LINK curio::nn for <curio/nn/...>)";
+  return out +
+         "; the plug-in uses a symbol it does not link (build it with curio_add_plugin, "
+         "and LINK curio::nn for <curio/nn/...>)";
 }
 
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
@@ -64,9 +66,11 @@ std::string loading;
 void report_exit_while_loading() {
   // No lock: the process is ending, and the loading thread is the one calling exit().
   if (!loading.empty())
-    std::fprintf(stderr, "curio: the process ended while loading the plug-in '%s' (its static "
-                         "constructors called exit()); remove the file from the plug-in folder "
-                         "or fix it\n", loading.c_str());
+    std::fprintf(stderr,
+                 "curio: the process ended while loading the plug-in '%s' (its static "
+                 "constructors called exit()); remove the file from the plug-in folder "
+                 "or fix it\n",
+                 loading.c_str());
 }
 
 }  // namespace
@@ -76,14 +80,17 @@ namespace {
 // The name becomes folder names, manifest fields and report text: a plain word only. ""
 // when it is one, else what is wrong, after "the plug-in's name".
 std::string plugin_name_problem(const std::string& name) {
-  const std::string rule = ", which a name cannot have (letters, digits, '_', '-' and '.' only, at most 64)";
+  const std::string rule =
+      ", which a name cannot have (letters, digits, '_', '-' and '.' only, at most 64)";
   if (name.size() > 64) return "'" + name.substr(0, 64) + "...' has more than 64 characters" + rule;
   if (name == "." || name == "..") return "'" + name + "' is a folder name" + rule;
   for (const char ch : name) {
     const auto u = static_cast<unsigned char>(ch);
     if (std::isalnum(u) || ch == '_' || ch == '-' || ch == '.') continue;
     return "'" + (std::isprint(u) ? name : std::string("(not printable)")) + "' has " +
-           (std::isprint(u) ? "'" + std::string(1, ch) + "'" : std::string("a control or non-ASCII byte")) + rule;
+           (std::isprint(u) ? "'" + std::string(1, ch) + "'"
+                            : std::string("a control or non-ASCII byte")) +
+           rule;
   }
   return "";
 }
@@ -96,8 +103,9 @@ LoadedPlugin open_plugin(const std::string& path) {
     throw PluginLoadError(path, "cannot load '" + path + "': no such file");
   // dlopen of a FIFO or a device waits for ever; a directory gives an obscure message.
   if (!fs::is_regular_file(path, ec))
-    throw PluginLoadError(path, "cannot load '" + path + "': not a regular file (a plug-in is a "
-                                "shared object, libcurio_<kind>_<name>.so)");
+    throw PluginLoadError(path, "cannot load '" + path +
+                                    "': not a regular file (a plug-in is a "
+                                    "shared object, libcurio_<kind>_<name>.so)");
   static std::once_flag exit_hook;
   std::call_once(exit_hook, [] { std::atexit(report_exit_while_loading); });
   std::lock_guard<std::mutex> guard(loading_mutex);
@@ -110,8 +118,8 @@ LoadedPlugin open_plugin(const std::string& path) {
   loading.clear();
   if (!handle) {
     const char* err = dlerror();
-    throw PluginLoadError(path, "cannot load '" + path + "': " +
-                                    readable_dlerror(err ? err : "dlopen failed"));
+    throw PluginLoadError(
+        path, "cannot load '" + path + "': " + readable_dlerror(err ? err : "dlopen failed"));
   }
   std::shared_ptr<void> library(handle, [](void* h) { dlclose(h); });
   dlerror();
@@ -126,16 +134,15 @@ LoadedPlugin open_plugin(const std::string& path) {
   const auto* prefix = static_cast<const InfoPrefix*>(raw);
   if (prefix->abi_version != CURIO_PLUGIN_ABI_VERSION)
     throw PluginLoadError(
-        path, "cannot load '" + path + "': built for plug-in ABI " +
-                  std::to_string(prefix->abi_version) + ", this curio speaks ABI " +
-                  std::to_string(CURIO_PLUGIN_ABI_VERSION) + "; rebuild it with find_package(curio " +
-                  std::to_string(CURIO_VERSION_MAJOR) + ")");
+        path,
+        "cannot load '" + path + "': built for plug-in ABI " + std::to_string(prefix->abi_version) +
+            ", this curio speaks ABI " + std::to_string(CURIO_PLUGIN_ABI_VERSION) +
+            "; rebuild it with find_package(curio " + std::to_string(CURIO_VERSION_MAJOR) + ")");
   if (prefix->info_size != sizeof(PluginInfo))
-    throw PluginLoadError(path, "cannot load '" + path + "': its PluginInfo is " +
-                                    std::to_string(prefix->info_size) +
-                                    " bytes, this curio expects " +
-                                    std::to_string(sizeof(PluginInfo)) +
-                                    "; rebuild it against this curio's SDK headers");
+    throw PluginLoadError(
+        path, "cannot load '" + path + "': its PluginInfo is " + std::to_string(prefix->info_size) +
+                  " bytes, this curio expects " + std::to_string(sizeof(PluginInfo)) +
+                  "; rebuild it against this curio's SDK headers");
   const auto* info = static_cast<const PluginInfo*>(raw);
   if (info->kind != PluginKind::policy && info->kind != PluginKind::visual_system &&
       info->kind != PluginKind::oracle)
@@ -232,7 +239,8 @@ std::vector<std::string> PluginRegistry::default_directories() {
   const std::string exe = executable_dir();
   if (!exe.empty()) {
     dirs.push_back((fs::path(exe) / ".." / "plugins").lexically_normal().string());
-    dirs.push_back((fs::path(exe) / ".." / "lib" / "curio" / "plugins").lexically_normal().string());
+    dirs.push_back(
+        (fs::path(exe) / ".." / "lib" / "curio" / "plugins").lexically_normal().string());
   }
 #ifdef CURIO_INSTALL_PLUGIN_DIR
   dirs.push_back(CURIO_INSTALL_PLUGIN_DIR);
@@ -251,7 +259,9 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
 
 const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& name) const {
   // The file curio_add_plugin makes for this kind and name, first folder first.
-  const char* prefix = kind == PluginKind::policy ? "policy" : kind == PluginKind::oracle ? "oracle" : "vision";
+  const char* prefix = kind == PluginKind::policy   ? "policy"
+                       : kind == PluginKind::oracle ? "oracle"
+                                                    : "vision";
   const std::string conventional = std::string("libcurio_") + prefix + "_" + name + ".so";
   for (const auto& p : direct_)
     if (p.kind == kind && p.name == name) return p;
@@ -274,9 +284,10 @@ const LoadedPlugin& PluginRegistry::find(PluginKind kind, const std::string& nam
                     "'; available: " + (available.empty() ? "none" : join(available));
   if (const std::string hint = did_you_mean(name, available); !hint.empty())
     msg += " (" + hint.substr(2) + ")";  // "; did you mean 'x'?" -> " (did you mean 'x'?)"
-  msg += "; searched: " + (directories_.empty() ? std::string("nothing") : join(directories_, ":")) +
-         ". For a plug-in of your own, give its file with 'path:' instead of 'type:', or add "
-         "its folder to CURIO_PLUGIN_PATH";
+  msg +=
+      "; searched: " + (directories_.empty() ? std::string("nothing") : join(directories_, ":")) +
+      ". For a plug-in of your own, give its file with 'path:' instead of 'type:', or add "
+      "its folder to CURIO_PLUGIN_PATH";
   throw PluginLoadError("", msg);
 }
 

@@ -10,18 +10,20 @@
 namespace curio {
 
 std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& specs,
-                                                  const YAML::Node& params,
-                                                  const std::string& file,
+                                                  const YAML::Node& params, const std::string& file,
                                                   const std::string& where_path,
                                                   const std::string& base_dir) {
   std::vector<std::string> known;
   bool open = false;
   for (const auto& s : specs) {
-    if (s.name == kAnyOtherParam) open = true;
-    else known.push_back(s.name);
+    if (s.name == kAnyOtherParam)
+      open = true;
+    else
+      known.push_back(s.name);
   }
   std::map<std::string, ParamValue> out;
-  YAML::Node node = params.IsDefined() && !params.IsNull() ? params : YAML::Node(YAML::NodeType::Map);
+  YAML::Node node =
+      params.IsDefined() && !params.IsNull() ? params : YAML::Node(YAML::NodeType::Map);
   if (!node.IsMap())
     throw yaml_error(file, node, where_path + ": expected a mapping, got " + yaml_describe(node));
   for (const auto& kv : node) {
@@ -38,9 +40,10 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
     if (std::find(known.begin(), known.end(), key) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw yaml_error(file, kv.first, "unknown key '" + key + "' in '" + where_path + "'" +
-                                           did_you_mean(key, known) + " (known keys: " +
-                                           (list.empty() ? "none" : list) + ")");
+      throw yaml_error(file, kv.first,
+                       "unknown key '" + key + "' in '" + where_path + "'" +
+                           did_you_mean(key, known) +
+                           " (known keys: " + (list.empty() ? "none" : list) + ")");
     }
   }
   for (const auto& spec : specs) {
@@ -49,10 +52,11 @@ std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& 
     v.type = spec.type;
     YAML::Node value = node[spec.name];
     if (value.IsDefined() && value.IsNull())
-      throw yaml_error(file, value, where_path + "." + spec.name + ": expected a " +
-                                        param_type_name(spec.type) + ", got nothing (leave the "
-                                        "key out for its default, " +
-                                        (spec.default_value.empty() ? "\"\"" : spec.default_value) + ")");
+      throw yaml_error(file, value,
+                       where_path + "." + spec.name + ": expected a " + param_type_name(spec.type) +
+                           ", got nothing (leave the "
+                           "key out for its default, " +
+                           (spec.default_value.empty() ? "\"\"" : spec.default_value) + ")");
     if (!value.IsDefined()) {
       if (spec.required)
         throw yaml_error(file, node, "missing key '" + spec.name + "' in '" + where_path + "'");

@@ -97,11 +97,11 @@ void on_exit_hook() {
 
 void on_fatal_signal(int sig) {
   if (g->armed.load()) {
-    const char* cause = sig == SIGSEGV   ? "it crashed (SIGSEGV, a segmentation fault)"
-                        : sig == SIGBUS  ? "it crashed (SIGBUS)"
-                        : sig == SIGFPE  ? "it crashed (SIGFPE, an arithmetic error)"
-                        : sig == SIGILL  ? "it crashed (SIGILL, an illegal instruction)"
-                                         : "it aborted (SIGABRT)";
+    const char* cause = sig == SIGSEGV  ? "it crashed (SIGSEGV, a segmentation fault)"
+                        : sig == SIGBUS ? "it crashed (SIGBUS)"
+                        : sig == SIGFPE ? "it crashed (SIGFPE, an arithmetic error)"
+                        : sig == SIGILL ? "it crashed (SIGILL, an illegal instruction)"
+                                        : "it aborted (SIGABRT)";
     report_and_release(cause);
     ::_exit(3);
   }

@@ -13,9 +13,12 @@ std::vector<std::string> split_csv(const std::string& line) {
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (in_quotes) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') in_quotes = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        cur += '"', ++i;
+      else if (c == '"')
+        in_quotes = false;
+      else
+        cur += c;
     } else if (c == '"') {
       in_quotes = true;
     } else if (c == ',') {
@@ -41,8 +44,9 @@ void for_each_csv_row(const std::string& path, const std::string& header, size_t
     if (line.empty()) continue;
     const auto cells = split_csv(line);
     if (cells.size() != columns)
-      throw ConfigError(path, line_no, 1, "expected " + std::to_string(columns) + " columns, got " +
-                                              std::to_string(cells.size()));
+      throw ConfigError(
+          path, line_no, 1,
+          "expected " + std::to_string(columns) + " columns, got " + std::to_string(cells.size()));
     row(Cells{path, line_no, cells});
   }
 }

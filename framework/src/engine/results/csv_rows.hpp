@@ -25,7 +25,8 @@ struct Cells {
   const std::vector<std::string>& cells;
 
   ConfigError bad(size_t k, const std::string& name, const std::string& what) const {
-    return ConfigError(file, line, 1, "column '" + name + "': " + what + ", got '" + cells[k] + "'");
+    return ConfigError(file, line, 1,
+                       "column '" + name + "': " + what + ", got '" + cells[k] + "'");
   }
   int integer(size_t k, const std::string& name, int lo) const {
     const std::string& t = cells[k];
@@ -41,7 +42,9 @@ struct Cells {
     const std::optional<double> parsed = parse_number_text(t);
     if (!parsed || !std::isfinite(*parsed)) throw bad(k, name, "expected a number");
     const double v = *parsed;
-    if (v < lo || v > hi) throw bad(k, name, "expected a value in [" + format_fixed(lo, 0) + ", " + format_fixed(hi, 0) + "]");
+    if (v < lo || v > hi)
+      throw bad(k, name,
+                "expected a value in [" + format_fixed(lo, 0) + ", " + format_fixed(hi, 0) + "]");
     return v;
   }
   bool flag(size_t k, const std::string& name) const {

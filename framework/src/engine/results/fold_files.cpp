@@ -26,10 +26,12 @@ namespace {
 std::string quoted(const std::string& s) { return csv_text_cell(s); }
 
 const char* kFoldHeader =
-    "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,recall,"
+    "fold,image,dataset_index,num_objects,round,played,target,concept,reference,hops,answer_kind,"
+    "recall,"
     "reward,known_bottom_up,known_top_down,correct_bottom_up,correct_top_down,question,answer";
 
-const char* kBoundHeader = "fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable";
+const char* kBoundHeader =
+    "fold,image,dataset_index,entries,right_at_start,reachable,blind_reachable";
 
 }  // namespace
 
@@ -39,19 +41,18 @@ std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& sch
   for (const auto& r : log.rounds) {
     s += std::to_string(fold) + "," + std::to_string(r.image) + "," +
          std::to_string(r.dataset_index) + "," + std::to_string(r.num_objects) + "," +
-         std::to_string(r.round) + "," +
-         (r.played ? "1" : "0") + ",";
+         std::to_string(r.round) + "," + (r.played ? "1" : "0") + ",";
     if (r.played) {
       s += std::to_string(r.choice.target) + "," + schema.concepts[r.choice.concept_index].name +
-           "," + std::to_string(r.choice.reference) + "," + (r.choice.one_hop() ? "1" : "0") +
-           "," + reply_kind_name(r.kind) + ",";
+           "," + std::to_string(r.choice.reference) + "," + (r.choice.one_hop() ? "1" : "0") + "," +
+           reply_kind_name(r.kind) + ",";
     } else {
       s += ",,,,,";
     }
-    s += format_fixed(r.recall, 6) + "," + format_fixed(r.reward, 6) + "," + std::to_string(r.known_bottom_up) +
-         "," + std::to_string(r.known_top_down) + "," + std::to_string(r.correct_bottom_up) + "," +
-         std::to_string(r.correct_top_down) + "," + (r.played ? quoted(r.question) : "") + "," +
-         (r.played ? quoted(r.answer) : "") + "\n";
+    s += format_fixed(r.recall, 6) + "," + format_fixed(r.reward, 6) + "," +
+         std::to_string(r.known_bottom_up) + "," + std::to_string(r.known_top_down) + "," +
+         std::to_string(r.correct_bottom_up) + "," + std::to_string(r.correct_top_down) + "," +
+         (r.played ? quoted(r.question) : "") + "," + (r.played ? quoted(r.answer) : "") + "\n";
   }
   return s;
 }
@@ -59,8 +60,8 @@ std::string fold_csv(const EpisodeLog& log, int fold, const AttributeSchema& sch
 std::string recognition_csv(const EpisodeLog& log, int fold) {
   std::string s = "fold,images_seen,accuracy\n";
   for (const auto& p : log.recognition)
-    s += std::to_string(fold) + "," + std::to_string(p.images_seen) + "," + format_fixed(p.accuracy, 6) +
-         "\n";
+    s += std::to_string(fold) + "," + std::to_string(p.images_seen) + "," +
+         format_fixed(p.accuracy, 6) + "\n";
   return s;
 }
 
@@ -79,8 +80,8 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
     for (int k = 0; k < 3; ++k)
       if (cells[10] == reply_kind_name(static_cast<ReplyKind>(k))) row.kind = k;
     if (row.played && row.kind < 0)
-      throw ConfigError(fold_csv_path, c.line, 1, "column 'answer_kind': unknown kind '" +
-                                                       cells[10] + "'");
+      throw ConfigError(fold_csv_path, c.line, 1,
+                        "column 'answer_kind': unknown kind '" + cells[10] + "'");
     const double recall = c.number(11, "recall", 0.0, 1.0);
     row.known_bottom_up = c.integer(13, "known_bottom_up", 0);
     row.known_top_down = c.integer(14, "known_top_down", 0);
@@ -106,7 +107,8 @@ FoldCurves read_fold_curves(const std::string& fold_csv_path,
         if (cells.size() != 3)
           throw ConfigError(recognition_csv_path, line_no, 1, "expected 3 columns");
         const Cells c{recognition_csv_path, line_no, cells};
-        f.recognition.push_back({c.integer(1, "images_seen", 0), c.number(2, "accuracy", 0.0, 1.0)});
+        f.recognition.push_back(
+            {c.integer(1, "images_seen", 0), c.number(2, "accuracy", 0.0, 1.0)});
       }
     }
   }
@@ -118,8 +120,7 @@ FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldS
   const fs::path dir(unit_dir);
   const std::string csv = (dir / fold_file_name(fold)).string();
   const std::string recognition = (dir / recognition_file_name(fold)).string();
-  const std::string recover =
-      "; delete it and run curio-run --resume to recompute that fold";
+  const std::string recover = "; delete it and run curio-run --resume to recompute that fold";
   // The recognition file is written before the fold CSV, so a fold CSV without it was not
   // written by a finished unit.
   if (!fs::is_regular_file(recognition))
@@ -128,10 +129,9 @@ FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldS
                       " and run curio-run --resume to recompute that fold");
   FoldCurves f = read_fold_curves(csv, recognition);
   const int per_image = shape.rounds + 1;
-  const std::string expected = std::to_string(shape.images) + " images x rounds 0.." +
-                               std::to_string(shape.rounds) + " (" +
-                               std::to_string(static_cast<long long>(shape.images) * per_image) +
-                               " rows)";
+  const std::string expected =
+      std::to_string(shape.images) + " images x rounds 0.." + std::to_string(shape.rounds) + " (" +
+      std::to_string(static_cast<long long>(shape.images) * per_image) + " rows)";
   auto incomplete = [&](const std::string& what) {
     return ConfigError(csv + ": incomplete: " + what + ", but the protocol asks for " + expected +
                        recover);
@@ -150,8 +150,8 @@ FoldCurves read_complete_fold(const std::string& unit_dir, int fold, const FoldS
     throw incomplete("it holds " + std::to_string(f.rows.size()) + " rows");
   if (!f.recognition.empty() && f.recognition.back().images_seen != shape.images)
     throw ConfigError(recognition + ": incomplete: its last row is after " +
-                      std::to_string(f.recognition.back().images_seen) + " images, not the fold's " +
-                      std::to_string(shape.images) + recover);
+                      std::to_string(f.recognition.back().images_seen) +
+                      " images, not the fold's " + std::to_string(shape.images) + recover);
   return f;
 }
 

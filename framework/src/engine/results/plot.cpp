@@ -16,7 +16,7 @@ namespace curio {
 namespace {
 
 // Colour-blind-safe palette (Okabe-Ito), as RGB.
-const int kColors[][3] = {{0, 114, 178}, {213, 94, 0},  {0, 158, 115}, {204, 121, 167},
+const int kColors[][3] = {{0, 114, 178}, {213, 94, 0},   {0, 158, 115},  {204, 121, 167},
                           {230, 159, 0}, {86, 180, 233}, {240, 228, 66}, {0, 0, 0}};
 constexpr size_t kNumColors = sizeof kColors / sizeof kColors[0];
 
@@ -74,7 +74,6 @@ Layout layout_of(const Chart& c) {
   return l;
 }
 
-
 std::string tick_label(double v) {
   return format_fixed(v, std::fabs(v - std::round(v)) < 1e-9 ? 0 : 1);
 }
@@ -87,7 +86,10 @@ std::vector<double> ticks(double lo, double hi, int target, bool integral = fals
   // 2.5 would put ticks between whole rounds (2.5, 7.5) on an axis of whole numbers.
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0}) {
     if (integral && m == 2.5 && mag < 10) continue;
-    if (m * mag >= raw) { step = m * mag; break; }
+    if (m * mag >= raw) {
+      step = m * mag;
+      break;
+    }
   }
   std::vector<double> t;
   for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9; v += step) t.push_back(v);
@@ -97,10 +99,14 @@ std::vector<double> ticks(double lo, double hi, int target, bool integral = fals
 std::string escape(const std::string& s) {
   std::string o;
   for (char ch : s) {
-    if (ch == '&') o += "&amp;";
-    else if (ch == '<') o += "&lt;";
-    else if (ch == '>') o += "&gt;";
-    else o += ch;
+    if (ch == '&')
+      o += "&amp;";
+    else if (ch == '<')
+      o += "&lt;";
+    else if (ch == '>')
+      o += "&gt;";
+    else
+      o += ch;
   }
   return o;
 }
@@ -117,51 +123,63 @@ std::string rgb(int i) {
 std::string chart_svg(const Chart& c) {
   const Layout l = layout_of(c);
   const std::string w = format_fixed(l.width, 2);
-  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w + "\" height=\"420\" "
-                  "viewBox=\"0 0 " + w + " 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
-                  "<rect width=\"" + w + "\" height=\"420\" fill=\"white\"/>\n";
-  s += "<text x=\"" + format_fixed(l.left, 2) + "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" +
-       escape(c.title) + "</text>\n";
+  std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + w +
+                  "\" height=\"420\" "
+                  "viewBox=\"0 0 " +
+                  w +
+                  " 420\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
+                  "<rect width=\"" +
+                  w + "\" height=\"420\" fill=\"white\"/>\n";
+  s += "<text x=\"" + format_fixed(l.left, 2) +
+       "\" y=\"24\" font-size=\"15\" font-weight=\"bold\">" + escape(c.title) + "</text>\n";
   for (double t : ticks(l.y0, l.y1, 5)) {
-    s += "<line x1=\"" + format_fixed(l.left, 2) + "\" x2=\"" + format_fixed(l.width - l.right, 2) + "\" y1=\"" +
-         format_fixed(l.py(t), 2) + "\" y2=\"" + format_fixed(l.py(t), 2) + "\" stroke=\"#ddd\"/>\n";
+    s += "<line x1=\"" + format_fixed(l.left, 2) + "\" x2=\"" + format_fixed(l.width - l.right, 2) +
+         "\" y1=\"" + format_fixed(l.py(t), 2) + "\" y2=\"" + format_fixed(l.py(t), 2) +
+         "\" stroke=\"#ddd\"/>\n";
     s += "<text x=\"" + format_fixed(l.left - 6, 2) + "\" y=\"" + format_fixed(l.py(t) + 4, 2) +
          "\" font-size=\"11\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
   }
   for (double t : ticks(l.x0, l.x1, 8, l.integral_x))
-    s += "<text x=\"" + format_fixed(l.px(t), 2) + "\" y=\"" + format_fixed(l.height - l.bottom + 16, 2) +
-         "\" font-size=\"11\" text-anchor=\"middle\">" + tick_label(t) + "</text>\n";
+    s += "<text x=\"" + format_fixed(l.px(t), 2) + "\" y=\"" +
+         format_fixed(l.height - l.bottom + 16, 2) + "\" font-size=\"11\" text-anchor=\"middle\">" +
+         tick_label(t) + "</text>\n";
   s += "<rect x=\"" + format_fixed(l.left, 2) + "\" y=\"" + format_fixed(l.top, 2) + "\" width=\"" +
-       format_fixed(l.width - l.left - l.right, 2) + "\" height=\"" + format_fixed(l.height - l.top - l.bottom, 2) +
-       "\" fill=\"none\" stroke=\"#333\"/>\n";
-  s += "<text x=\"" + format_fixed((l.left + l.width - l.right) / 2, 2) + "\" y=\"" + format_fixed(l.height - 20, 2) +
-       "\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.x_label) + "</text>\n";
+       format_fixed(l.width - l.left - l.right, 2) + "\" height=\"" +
+       format_fixed(l.height - l.top - l.bottom, 2) + "\" fill=\"none\" stroke=\"#333\"/>\n";
+  s += "<text x=\"" + format_fixed((l.left + l.width - l.right) / 2, 2) + "\" y=\"" +
+       format_fixed(l.height - 20, 2) + "\" font-size=\"12\" text-anchor=\"middle\">" +
+       escape(c.x_label) + "</text>\n";
   s += "<text transform=\"translate(16," + format_fixed((l.top + l.height - l.bottom) / 2, 2) +
-       ") rotate(-90)\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.y_label) +
-       "</text>\n";
+       ") rotate(-90)\" font-size=\"12\" text-anchor=\"middle\">" + escape(c.y_label) + "</text>\n";
   for (size_t i = 0; i < c.series.size(); ++i) {
     const Series& se = c.series[i];
     if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
       std::string pts;
-      for (size_t j = 0; j < se.x.size(); ++j) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.hi[j]), 2) + " ";
-      for (size_t j = se.x.size(); j-- > 0;) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.lo[j]), 2) + " ";
+      for (size_t j = 0; j < se.x.size(); ++j)
+        pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.hi[j]), 2) + " ";
+      for (size_t j = se.x.size(); j-- > 0;)
+        pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.lo[j]), 2) + " ";
       s += "<polygon points=\"" + pts + "\" fill=\"" + rgb(static_cast<int>(i)) +
            "\" fill-opacity=\"0.18\" stroke=\"none\"/>\n";
     }
     std::string pts;
-    for (size_t j = 0; j < se.x.size(); ++j) pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.y[j]), 2) + " ";
+    for (size_t j = 0; j < se.x.size(); ++j)
+      pts += format_fixed(l.px(se.x[j]), 2) + "," + format_fixed(l.py(se.y[j]), 2) + " ";
     s += "<polyline points=\"" + pts + "\" fill=\"none\" stroke=\"" + rgb(static_cast<int>(i)) +
          "\" stroke-width=\"2\"" + svg_dash(i) + "/>\n";
     const double ly = l.top + 14 + 20.0 * i;
-    s += "<line x1=\"" + format_fixed(l.width - l.right + 12, 2) + "\" x2=\"" + format_fixed(l.width - l.right + 32, 2) +
-         "\" y1=\"" + format_fixed(ly - 4, 2) + "\" y2=\"" + format_fixed(ly - 4, 2) + "\" stroke=\"" +
-         rgb(static_cast<int>(i)) + "\" stroke-width=\"3\"" + svg_dash(i) + "/>\n";
+    s += "<line x1=\"" + format_fixed(l.width - l.right + 12, 2) + "\" x2=\"" +
+         format_fixed(l.width - l.right + 32, 2) + "\" y1=\"" + format_fixed(ly - 4, 2) +
+         "\" y2=\"" + format_fixed(ly - 4, 2) + "\" stroke=\"" + rgb(static_cast<int>(i)) +
+         "\" stroke-width=\"3\"" + svg_dash(i) + "/>\n";
     s += "<text x=\"" + format_fixed(l.width - l.right + 38, 2) + "\" y=\"" + format_fixed(ly, 2) +
          "\" font-size=\"11\">" + escape(se.label) + "</text>\n";
   }
   if (!c.footnote.empty())
-    s += "<text x=\"" + format_fixed(l.left, 2) + "\" y=\"" + format_fixed(l.height - 4, 2) + "\" font-size=\"10\" "
-         "fill=\"#555\">" + escape(c.footnote) + "</text>\n";
+    s += "<text x=\"" + format_fixed(l.left, 2) + "\" y=\"" + format_fixed(l.height - 4, 2) +
+         "\" font-size=\"10\" "
+         "fill=\"#555\">" +
+         escape(c.footnote) + "</text>\n";
   return s + "</svg>\n";
 }
 
@@ -220,16 +238,18 @@ void draw_png_ticks(PngCanvas& canvas) {
     const std::string s = tick_label(t);
     int base = 0;
     const cv::Size sz = cv::getTextSize(s, kPngFont, 0.6, 1, &base);
-    cv::putText(canvas.img, s, cv::Point(static_cast<int>((l.left - 6) * k) - sz.width,
-                                      static_cast<int>((l.py(t) + 4) * k)),
+    cv::putText(canvas.img, s,
+                cv::Point(static_cast<int>((l.left - 6) * k) - sz.width,
+                          static_cast<int>((l.py(t) + 4) * k)),
                 kPngFont, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
   for (double t : ticks(l.x0, l.x1, 8, l.integral_x)) {
     const std::string s = tick_label(t);
     int base = 0;
     const cv::Size sz = cv::getTextSize(s, kPngFont, 0.6, 1, &base);
-    cv::putText(canvas.img, s, cv::Point(static_cast<int>(l.px(t) * k) - sz.width / 2,
-                                      static_cast<int>((l.height - l.bottom + 18) * k)),
+    cv::putText(canvas.img, s,
+                cv::Point(static_cast<int>(l.px(t) * k) - sz.width / 2,
+                          static_cast<int>((l.height - l.bottom + 18) * k)),
                 kPngFont, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
   }
 }
@@ -241,8 +261,10 @@ void draw_png_bands(PngCanvas& canvas, const Chart& c) {
     const Series& se = c.series[i];
     if (!se.lo.empty() && se.lo.size() == se.x.size() && se.hi.size() == se.x.size()) {
       std::vector<cv::Point> poly;
-      for (size_t j = 0; j < se.x.size(); ++j) poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.hi[j])));
-      for (size_t j = se.x.size(); j-- > 0;) poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.lo[j])));
+      for (size_t j = 0; j < se.x.size(); ++j)
+        poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.hi[j])));
+      for (size_t j = se.x.size(); j-- > 0;)
+        poly.push_back(canvas.at(l.px(se.x[j]), l.py(se.lo[j])));
       cv::Mat overlay = canvas.img.clone();
       cv::fillPoly(overlay, std::vector<std::vector<cv::Point>>{poly}, png_color(i), cv::LINE_AA);
       cv::addWeighted(overlay, 0.18, canvas.img, 0.82, 0, canvas.img);
@@ -333,8 +355,8 @@ std::string chart_png(const Chart& chart) {
   draw_png_ticks(canvas);
   draw_png_bands(canvas, c);
   draw_png_lines(canvas, c);
-  cv::rectangle(canvas.img, canvas.at(l.left, l.top), canvas.at(l.width - l.right, l.height - l.bottom),
-                cv::Scalar(51, 51, 51), 1);
+  cv::rectangle(canvas.img, canvas.at(l.left, l.top),
+                canvas.at(l.width - l.right, l.height - l.bottom), cv::Scalar(51, 51, 51), 1);
   draw_png_labels(canvas, c);
   std::vector<unsigned char> buf;
   cv::imencode(".png", canvas.img, buf, {cv::IMWRITE_PNG_COMPRESSION, 6});

@@ -10,22 +10,22 @@
 #include <optional>
 #include <set>
 
+#include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/files/output_dir.hpp>
-#include <curio/engine/results/plot.hpp>
 #include <curio/engine/results/fold_files.hpp>
 #include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/plot.hpp>
+#include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/results/summary.hpp>
 #include <curio/engine/results/tables.hpp>
-#include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/rollout/metrics.hpp>
 #include <curio/errors.hpp>
 #include <curio/io/bounded_read.hpp>
@@ -42,7 +42,7 @@ struct RunInfo {
   std::vector<std::string> datasets;
   std::vector<int> recall_at;
   int folds = 0;
-  int images_per_fold = 0;  ///< the protocol's (a dataset may have fewer: fit_to_data)
+  int images_per_fold = 0;        ///< the protocol's (a dataset may have fewer: fit_to_data)
   std::vector<FoldShape> shapes;  ///< per dataset: images per fold, rounds
   std::vector<std::string> replicates{""};  ///< seed_<s> sub-directories of a several-seed run
 };
@@ -59,21 +59,24 @@ RunInfo read_manifest(const fs::path& dir) {
     info.experiment = m.at("experiment").get<std::string>();
     for (const auto& p : m.at("plugins").at("policies")) info.policies.push_back(p.at("label"));
     const auto& protocol = m.at("config").value("protocol", nlohmann::json::object());
-    const int rounds =
-        protocol.contains("rounds") ? std::stoi(protocol["rounds"].get<std::string>()) : Protocol{}.rounds;
+    const int rounds = protocol.contains("rounds")
+                           ? std::stoi(protocol["rounds"].get<std::string>())
+                           : Protocol{}.rounds;
     for (const auto& d : m.at("datasets")) {
       info.datasets.push_back(d.at("name"));
       info.shapes.push_back({d.at("images_per_fold").get<int>(), rounds});
     }
     if (protocol.contains("recall_at"))
-      for (const auto& k : protocol["recall_at"]) info.recall_at.push_back(std::stoi(k.get<std::string>()));
+      for (const auto& k : protocol["recall_at"])
+        info.recall_at.push_back(std::stoi(k.get<std::string>()));
     else
       info.recall_at = {10, 20, 50};
     info.folds = protocol.contains("folds") ? std::stoi(protocol["folds"].get<std::string>()) : 12;
     info.images_per_fold = protocol.contains("images_per_fold")
                                ? std::stoi(protocol["images_per_fold"].get<std::string>())
                                : Protocol{}.images_per_fold;
-    if (m.contains("seeds")) info.replicates = replicate_directories(m["seeds"].get<std::vector<uint64_t>>());
+    if (m.contains("seeds"))
+      info.replicates = replicate_directories(m["seeds"].get<std::vector<uint64_t>>());
     return info;
   } catch (const std::exception& e) {
     throw ConfigError(path.string() + ": not a curio manifest: " + e.what());
@@ -88,17 +91,17 @@ std::vector<FoldCurves> read_folds(const fs::path& results_dir, const std::strin
       std::find(info.datasets.begin(), info.datasets.end(), dataset) - info.datasets.begin());
   std::vector<FoldCurves> out;
   for (const auto& replicate : info.replicates)
-  for (int f = 0; f < info.folds; ++f) {
-    const fs::path dir = unit_dir / replicate;
-    const fs::path csv = dir / fold_file_name(f);
-    if (!fs::exists(csv)) {
-      const fs::path error = dir / fold_error_name(f);
-      if (fs::exists(error)) continue;  // a failed fold, recorded as such
-      throw ConfigError(csv.string() + ": missing (and no " + error.filename().string() +
-                        " says the fold failed); the results directory is incomplete");
+    for (int f = 0; f < info.folds; ++f) {
+      const fs::path dir = unit_dir / replicate;
+      const fs::path csv = dir / fold_file_name(f);
+      if (!fs::exists(csv)) {
+        const fs::path error = dir / fold_error_name(f);
+        if (fs::exists(error)) continue;  // a failed fold, recorded as such
+        throw ConfigError(csv.string() + ": missing (and no " + error.filename().string() +
+                          " says the fold failed); the results directory is incomplete");
+      }
+      out.push_back(read_complete_fold(dir.string(), f, info.shapes.at(d)));
     }
-    out.push_back(read_complete_fold(dir.string(), f, info.shapes.at(d)));
-  }
   return out;
 }
 
@@ -193,9 +196,12 @@ constexpr int kViewerImages = 8;
 // "" when the reference's protocol is the run's (or it names none), else the difference:
 // "folds 12, rounds 50 (this run: folds 2, rounds 20)".
 std::string protocol_difference(const report_html::Reference& reference, const RunInfo& info) {
-  std::map<std::string, int> run{{"folds", info.folds}, {"images_per_fold", info.images_per_fold},
-                                 {"rounds", info.shapes.empty() ? Protocol{}.rounds : info.shapes[0].rounds}};
-  for (const FoldShape& s : info.shapes) run["images_per_fold"] = std::min(run["images_per_fold"], s.images);
+  std::map<std::string, int> run{
+      {"folds", info.folds},
+      {"images_per_fold", info.images_per_fold},
+      {"rounds", info.shapes.empty() ? Protocol{}.rounds : info.shapes[0].rounds}};
+  for (const FoldShape& s : info.shapes)
+    run["images_per_fold"] = std::min(run["images_per_fold"], s.images);
   std::string theirs, ours;
   for (const auto& [key, value] : reference.protocol) {
     const auto it = run.find(key);
@@ -211,7 +217,8 @@ std::string protocol_difference(const report_html::Reference& reference, const R
 // opened elsewhere; the data cache it came from stays on this machine. Returns the path
 // relative to the folder, or "" when the image cannot be read.
 std::string viewer_image(const fs::path& dir, const std::string& split, const std::string& source) {
-  const fs::path rel = fs::path("viewer_images") / split / (fs::path(source).stem().string() + ".jpg");
+  const fs::path rel =
+      fs::path("viewer_images") / split / (fs::path(source).stem().string() + ".jpg");
   cv::Mat image;
   try {
     if (fs::is_regular_file(source)) image = cv::imread(source, cv::IMREAD_COLOR);
@@ -222,8 +229,9 @@ std::string viewer_image(const fs::path& dir, const std::string& split, const st
   if (image.cols > 480) {
     // The boxes are drawn in the scene's pixel coordinates, scaled by the page: any width works.
     cv::Mat small;
-    cv::resize(image, small, cv::Size(480, static_cast<int>(std::lround(image.rows * 480.0 / image.cols))),
-               0, 0, cv::INTER_AREA);
+    cv::resize(image, small,
+               cv::Size(480, static_cast<int>(std::lround(image.rows * 480.0 / image.cols))), 0, 0,
+               cv::INTER_AREA);
     image = small;
   }
   std::vector<unsigned char> jpeg;
@@ -242,8 +250,8 @@ std::string viewer_limit(const RunInfo& info) {
          "(<policy>/<split>/fold_NN.csv, docs/results-format.md).";
 }
 
-
-nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohmann::json& manifest) {
+nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info,
+                           const nlohmann::json& manifest) {
   nlohmann::json d;
   d["splits"] = info.datasets;
   d["folds"] = nlohmann::json::array();
@@ -256,7 +264,8 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
     nlohmann::json runs = nlohmann::json::object();
     for (const auto& split : info.datasets)
       for (int f = 0; f < std::min(kViewerFolds, info.folds); ++f) {
-        const fs::path csv = unit_directory(dir, p, split, info.replicates.front()) / fold_file_name(f);
+        const fs::path csv =
+            unit_directory(dir, p, split, info.replicates.front()) / fold_file_name(f);
         if (!fs::exists(csv)) continue;
         nlohmann::json images = nlohmann::json::object();
         for (const DialogRound& r : read_dialog(csv.string())) {
@@ -265,9 +274,12 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
           nlohmann::json& im = images[std::to_string(r.image)];
           im["dataset_index"] = r.dataset_index;
           used[split].insert(r.dataset_index);
-          im["rounds"].push_back({{"target", r.target}, {"reference", r.reference},
-                                  {"concept", r.concept}, {"kind", r.kind},
-                                  {"question", r.question}, {"answer", r.answer},
+          im["rounds"].push_back({{"target", r.target},
+                                  {"reference", r.reference},
+                                  {"concept", r.concept},
+                                  {"kind", r.kind},
+                                  {"question", r.question},
+                                  {"answer", r.answer},
                                   {"recall", r.recall}});
         }
         runs[split][std::to_string(f)] = images;
@@ -280,16 +292,18 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
     if (!used.count(name)) continue;
     nlohmann::json scenes = nlohmann::json::object();
     try {
-      const Dataset data = load_dataset(ds.value("directory", ""), ds.value("schema", ""), name, false);
+      const Dataset data =
+          load_dataset(ds.value("directory", ""), ds.value("schema", ""), name, false);
       for (int i : used[name]) {
         if (i < 0 || i >= data.size()) continue;
         const ImageRef& ref = data.view.images[static_cast<size_t>(i)];
         nlohmann::json boxes = nlohmann::json::array();
         for (const Box& b : ref.boxes) boxes.push_back({b.x1, b.y1, b.x2, b.y2});
-        scenes[std::to_string(i)] = {
-            {"image", viewer_image(dir, name, ref.image_path)},
-            {"width", ref.width}, {"height", ref.height}, {"boxes", boxes},
-            {"objects", static_cast<int>(ref.boxes.size())}};
+        scenes[std::to_string(i)] = {{"image", viewer_image(dir, name, ref.image_path)},
+                                     {"width", ref.width},
+                                     {"height", ref.height},
+                                     {"boxes", boxes},
+                                     {"objects", static_cast<int>(ref.boxes.size())}};
       }
     } catch (const std::exception&) {
       // The dataset moved or was removed: the viewer shows the dialogs without the image.
@@ -301,26 +315,27 @@ nlohmann::json dialog_data(const fs::path& dir, const RunInfo& info, const nlohm
 
 // summary.json of a results directory from its fold files (damaged ones are refused).
 DirectorySummary resummarize(const fs::path& dir, const RunInfo& info, const std::string& who) {
-  const DirectorySummary summary = summarize_directory(dir.string(), info.policies, info.datasets,
-                                                       info.shapes, info.folds, info.recall_at,
-                                                       info.replicates);
+  const DirectorySummary summary =
+      summarize_directory(dir.string(), info.policies, info.datasets, info.shapes, info.folds,
+                          info.recall_at, info.replicates);
   if (summary.failed == summary.units && summary.units > 0)
-    throw RunFailed(who + ": every fold (" + std::to_string(summary.units) + ") failed; the first: " +
-                    summary.first_failure);
+    throw RunFailed(who + ": every fold (" + std::to_string(summary.units) +
+                    ") failed; the first: " + summary.first_failure);
   write_file_atomic((dir / "summary.json").string(),
                     summary_json(info.experiment, summary.entries, summary.comparisons));
   return summary;
 }
 
-
 // table.md and table.tex: Table 1 of the paper, from summary.json.
-void write_tables(const fs::path& dir, const RunInfo& info, const std::vector<SummaryEntry>& entries,
-                  std::vector<std::string>& written) {
-  const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
-  write_file_atomic((dir / "table.md").string(),
-                    table_markdown(entries, info.policies, info.datasets, info.recall_at, comparisons));
-  write_file_atomic((dir / "table.tex").string(),
-                    table_latex(entries, info.policies, info.datasets, info.recall_at, comparisons));
+void write_tables(const fs::path& dir, const RunInfo& info,
+                  const std::vector<SummaryEntry>& entries, std::vector<std::string>& written) {
+  const std::vector<Comparison> comparisons =
+      read_summary_comparisons((dir / "summary.json").string());
+  write_file_atomic(
+      (dir / "table.md").string(),
+      table_markdown(entries, info.policies, info.datasets, info.recall_at, comparisons));
+  write_file_atomic((dir / "table.tex").string(), table_latex(entries, info.policies, info.datasets,
+                                                              info.recall_at, comparisons));
   written.push_back((dir / "table.md").string());
   written.push_back((dir / "table.tex").string());
 }
@@ -332,10 +347,20 @@ struct ProgressCharts {
 };
 
 ProgressCharts progress_charts(const fs::path& dir, const RunInfo& info, const std::string& d) {
-  ProgressCharts c{{"Graph recall on " + d, "dialog round", "graph recall", {}, 0.0, 1.0,
+  ProgressCharts c{{"Graph recall on " + d,
+                    "dialog round",
+                    "graph recall",
+                    {},
+                    0.0,
+                    1.0,
                     "mean ± 95% CI over folds"},
-                   {"Visual recognition on " + d + " (held-out folds)", "images seen in the fold",
-                    "accuracy", {}, 0.0, 1.0, "mean ± 95% CI over folds"}};
+                   {"Visual recognition on " + d + " (held-out folds)",
+                    "images seen in the fold",
+                    "accuracy",
+                    {},
+                    0.0,
+                    1.0,
+                    "mean ± 95% CI over folds"}};
   for (const auto& p : info.policies) {
     const auto folds = read_folds(dir, p, info, d);
     if (folds.empty()) continue;
@@ -348,7 +373,8 @@ ProgressCharts progress_charts(const fs::path& dir, const RunInfo& info, const s
     }
     std::vector<double> rounds(curves[0].size());
     for (size_t t = 0; t < rounds.size(); ++t) rounds[t] = static_cast<double>(t);
-    c.recall.series.push_back(band(p + " (n=" + std::to_string(folds.size()) + ")", curves, rounds));
+    c.recall.series.push_back(
+        band(p + " (n=" + std::to_string(folds.size()) + ")", curves, rounds));
     if (!vr.empty() && !folds[0].recognition.empty()) {
       std::vector<double> seen;
       for (const auto& r : folds[0].recognition) seen.push_back(r.images_seen);
@@ -365,23 +391,53 @@ struct DialogCharts {
 };
 
 DialogCharts empty_dialog_charts(const std::string& d) {
-  return {{"One-hop questions by round on " + d, "dialog round", "share of questions",
-           {}, 0.0, 1.0, "mean ± 95% CI over folds"},
-          {"Final recall by number of objects on " + d, "objects in the image",
-           "graph recall after the dialog", {}, 0.0, 1.0, "mean ± 95% CI over folds"},
-          {"Dialog length by number of objects on " + d, "objects in the image",
-           "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"},
-          {"Valid answers by number of objects on " + d, "objects in the image",
-           "share of replies that answer", {}, 0.0, 1.0, "mean ± 95% CI over folds"},
-          {"Memory filled bottom-up over the episode on " + d, "image in the fold",
-           "share of entries right from vision", {}, 0.0, 1.0,
+  return {{"One-hop questions by round on " + d,
+           "dialog round",
+           "share of questions",
+           {},
+           0.0,
+           1.0,
+           "mean ± 95% CI over folds"},
+          {"Final recall by number of objects on " + d,
+           "objects in the image",
+           "graph recall after the dialog",
+           {},
+           0.0,
+           1.0,
+           "mean ± 95% CI over folds"},
+          {"Dialog length by number of objects on " + d,
+           "objects in the image",
+           "rounds played",
+           {},
+           0.0,
+           50.0,
+           "mean ± 95% CI over folds"},
+          {"Valid answers by number of objects on " + d,
+           "objects in the image",
+           "share of replies that answer",
+           {},
+           0.0,
+           1.0,
+           "mean ± 95% CI over folds"},
+          {"Memory filled bottom-up over the episode on " + d,
+           "image in the fold",
+           "share of entries right from vision",
+           {},
+           0.0,
+           1.0,
            "at the end of each dialog; the rest of the recall comes from answers"},
-          {"Dialog length over the episode on " + d, "image in the fold",
-           "rounds played", {}, 0.0, 50.0, "mean ± 95% CI over folds"}};
+          {"Dialog length over the episode on " + d,
+           "image in the fold",
+           "rounds played",
+           {},
+           0.0,
+           50.0,
+           "mean ± 95% CI over folds"}};
 }
 
 // One policy's series on each of the dialog charts.
-void add_dialog_series(DialogCharts& c, const std::string& p, const std::vector<FoldCurves>& folds) {
+void add_dialog_series(DialogCharts& c, const std::string& p,
+                       const std::vector<FoldCurves>& folds) {
   c.one_hop.series.push_back(keyed_band(p, folds, [](const FoldCurves& f, auto add) {
     for (const auto& r : f.rows)
       if (r.played) add(r.round, r.one_hop ? 1.0 : 0.0);
@@ -438,7 +494,8 @@ void write_split_charts(const fs::path& dir, const std::string& d, const Progres
   write_chart(dir, "valid_by_objects_" + d, dialog.valid_k, plots, written);
   write_chart(dir, "bottom_up_over_episode_" + d, dialog.bottom_up, plots, written);
   write_chart(dir, "dialog_length_over_episode_" + d, dialog.length_t, plots, written);
-  write_chart(dir, "recognition_" + d, progress.recog, plots && !progress.recog.series.empty(), written);
+  write_chart(dir, "recognition_" + d, progress.recog, plots && !progress.recog.series.empty(),
+              written);
 }
 
 // report.html's section of one split: its charts, each with a caption saying what to read
@@ -483,9 +540,11 @@ ReferenceRows reference_rows(const nlohmann::json& manifest, const RunInfo& info
   ReferenceRows out;
   if (!manifest.contains("reference") || !manifest["reference"].is_string()) return out;
   const std::string path = manifest["reference"].get<std::string>();
-  if (fs::exists(path)) out.reference = report_html::read_reference(path);
-  else out.note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
-                  ") were not found.</p>\n";
+  if (fs::exists(path))
+    out.reference = report_html::read_reference(path);
+  else
+    out.note = "<p class=\"note\">The reference numbers (" + report_html::escape(path) +
+               ") were not found.</p>\n";
   // Numbers of another protocol are not comparable: no rows then, and a line saying why.
   if (out.reference) {
     const std::string differs = protocol_difference(*out.reference, info);
@@ -503,9 +562,11 @@ ReferenceRows reference_rows(const nlohmann::json& manifest, const RunInfo& info
 void write_report_html(const fs::path& dir, const RunInfo& info,
                        const std::vector<SummaryEntry>& entries, const std::string& figures,
                        std::vector<std::string>& written) {
-  const nlohmann::json manifest = nlohmann::json::parse(read_file((dir / "manifest.json").string()));
+  const nlohmann::json manifest =
+      nlohmann::json::parse(read_file((dir / "manifest.json").string()));
   const ReferenceRows ref = reference_rows(manifest, info);
-  const std::vector<Comparison> comparisons = read_summary_comparisons((dir / "summary.json").string());
+  const std::vector<Comparison> comparisons =
+      read_summary_comparisons((dir / "summary.json").string());
   const std::string body =
       report_html::results_table(entries, comparisons, info.policies, info.datasets, info.recall_at,
                                  ref.reference ? &*ref.reference : nullptr) +
@@ -517,7 +578,6 @@ void write_report_html(const fs::path& dir, const RunInfo& info,
   write_file_atomic((dir / "report.html").string(), html);
   written.push_back((dir / "report.html").string());
 }
-
 
 // One shard directory of a run split by curio-run --shard I/N.
 struct Shard {
@@ -537,7 +597,8 @@ std::vector<Shard> read_shards(const std::vector<std::string>& shard_dirs) {
       s.manifest = nlohmann::ordered_json::parse(read_file((s.dir / "manifest.json").string()));
       const std::string shard = s.run.value("shard", "");
       if (std::sscanf(shard.c_str(), "%d/%d", &s.index, &s.count) != 2)
-        throw Error("run.json has no \"shard\": it is not a shard of a run (curio-run --shard I/N)");
+        throw Error(
+            "run.json has no \"shard\": it is not a shard of a run (curio-run --shard I/N)");
     } catch (const std::exception& e) {
       throw Error("--merge: '" + d + "': " + e.what());
     }
@@ -554,8 +615,9 @@ void check_shards_join(const std::vector<Shard>& shards) {
   for (const Shard& s : shards) {
     if (s.run.value("computation_hash", "") != first.run.value("computation_hash", ""))
       throw Error("--merge: '" + s.dir.string() + "' ran another configuration than '" +
-                  first.dir.string() + "' (computation hash " + s.run.value("computation_hash", "") +
-                  " vs " + first.run.value("computation_hash", "") + "); refusing to mix them");
+                  first.dir.string() + "' (computation hash " +
+                  s.run.value("computation_hash", "") + " vs " +
+                  first.run.value("computation_hash", "") + "); refusing to mix them");
     if (s.count != first.count || s.index < 0 || s.index >= s.count)
       throw Error("--merge: '" + s.dir.string() + "' is shard " + s.run.value("shard", "") +
                   ", not one of " + std::to_string(first.count));
@@ -564,8 +626,8 @@ void check_shards_join(const std::vector<Shard>& shards) {
     if (const std::string changed = input_difference(first.run.value("inputs", nlohmann::json()),
                                                      s.run.value("inputs", nlohmann::json()));
         !changed.empty())
-      throw Error("--merge: '" + s.dir.string() + "' read other inputs than '" + first.dir.string() +
-                  "' (" + changed + "); refusing to mix them");
+      throw Error("--merge: '" + s.dir.string() + "' read other inputs than '" +
+                  first.dir.string() + "' (" + changed + "); refusing to mix them");
     if (s.run.value("code", "") != first.run.value("code", ""))
       spdlog::warn("--merge: '{}' was computed by another build than '{}'", s.dir.string(),
                    first.dir.string());
@@ -587,8 +649,7 @@ void copy_fold_files(const std::vector<Shard>& shards, const fs::path& out) {
       const std::string name = rel.filename().string();
       if (name.rfind("fold_", 0) != 0 || name.find(".tmp.") != std::string::npos) continue;
       const fs::path target = out / rel;
-      if (fs::exists(target))
-        throw Error("--merge: '" + rel.string() + "' is in two shards");
+      if (fs::exists(target)) throw Error("--merge: '" + rel.string() + "' is in two shards");
       write_file_atomic(target.string(), read_file(entry.path().string()));
     }
 }
@@ -611,13 +672,15 @@ void write_merged_manifest(const fs::path& out, const std::vector<Shard>& shards
 
 }  // namespace
 
-std::vector<std::string> write_report(const std::string& results_dir, const ReportOptions& options) {
+std::vector<std::string> write_report(const std::string& results_dir,
+                                      const ReportOptions& options) {
   const fs::path dir(results_dir);
   // Only into a directory curio made: a report must not scatter files through a folder
   // that merely holds a manifest.json.
   if (inspect_output_directory(results_dir, "results") != OutputState::owned)
     throw Error("'" + results_dir + "' is not a results directory of curio-run (it has no " +
-                kOwnerMarker + " naming it as results); curio-report writes only into "
+                kOwnerMarker +
+                " naming it as results); curio-report writes only into "
                 "directories that curio owns");
   const RunInfo info = read_manifest(dir);
   if (options.recompute) resummarize(dir, info, "curio-report --recompute");

@@ -31,10 +31,13 @@ std::vector<std::string> metric_names(const std::vector<int>& recall_at) {
 }
 
 // The two header rows: the splits, then their metrics.
-std::string table_head(const std::vector<std::string>& datasets, const std::vector<std::string>& metrics) {
+std::string table_head(const std::vector<std::string>& datasets,
+                       const std::vector<std::string>& metrics) {
   // In a box of its own that scrolls sideways, its policy column fixed: nine policies over
   // three splits are wider than a 1280 px window.
-  std::string h = "<div class=\"tablewrap\"><table class=\"results\">\n<thead><tr><th rowspan=\"2\">policy</th>";
+  std::string h =
+      "<div class=\"tablewrap\"><table class=\"results\">\n<thead><tr><th "
+      "rowspan=\"2\">policy</th>";
   for (const auto& d : datasets)
     h += "<th colspan=\"" + std::to_string(metrics.size()) + "\">" + escape(d) + "</th>";
   h += "</tr>\n<tr>";
@@ -98,8 +101,11 @@ std::string reference_row(const Reference* reference, const std::string& p,
     for (const auto& m : metrics) {
       const auto split = row.find(d);
       const bool has = split != row.end() && split->second.count(m);
-      h += "<td>" + (has ? (is_auc(m) ? format_fixed(split->second.at(m), 2) : format_fixed(split->second.at(m), 1))
-                         : std::string("&ndash;")) + "</td>";
+      h += "<td>" +
+           (has ? (is_auc(m) ? format_fixed(split->second.at(m), 2)
+                             : format_fixed(split->second.at(m), 1))
+                : std::string("&ndash;")) +
+           "</td>";
     }
   return h + "</tr>\n";
 }
@@ -126,7 +132,8 @@ std::string bound_rows(const std::vector<SummaryEntry>& entries,
 // The note under the table: what the numbers are, and only the marks the table uses.
 std::string table_note(bool bounded, bool marked, const Reference* reference) {
   std::string h =
-      "</tbody></table></div>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; AUC: "
+      "</tbody></table></div>\n<p class=\"note\">R@K: graph recall after K rounds, in percent; "
+      "AUC: "
       "area under recall over rounds 0..T, in [0, 1]; mean &plusmn; 95% CI over folds. Bold: the "
       "best of each column.";
   if (bounded)
@@ -141,9 +148,7 @@ std::string table_note(bool bounded, bool marked, const Reference* reference) {
 
 }  // namespace
 
-std::string escape(const std::string& s) {
-  return html_text(s);
-}
+std::string escape(const std::string& s) { return html_text(s); }
 
 Reference read_reference(const std::string& path) {
   Reference r;
@@ -157,10 +162,13 @@ Reference read_reference(const std::string& path) {
           r.values[row.first.as<std::string>()][split.first.as<std::string>()]
                   [metric.first.as<std::string>()] = metric.second.as<double>();
     if (doc["protocol"])
-      for (const auto& kv : doc["protocol"]) r.protocol[kv.first.as<std::string>()] = kv.second.as<int>();
+      for (const auto& kv : doc["protocol"])
+        r.protocol[kv.first.as<std::string>()] = kv.second.as<int>();
   } catch (const std::exception& e) {
-    throw ConfigError(path + ": not a reference file ({source, rows: {LABEL: {SPLIT: {METRIC: "
-                      "VALUE}}}}): " + e.what());
+    throw ConfigError(path +
+                      ": not a reference file ({source, rows: {LABEL: {SPLIT: {METRIC: "
+                      "VALUE}}}}): " +
+                      e.what());
   }
   return r;
 }
@@ -188,8 +196,8 @@ std::string figure(const std::string& svg_file, const std::string& caption) {
   // A report copied without its folder shows why its plots are missing, not a blank box.
   return "<figure><img src=\"" + escape(svg_file) + "\" alt=\"" + escape(caption) +
          "\" onerror=\"this.alt='missing: '+this.getAttribute('src')+' (report.html reads the "
-         "files of its folder: copy the folder whole)'\"><figcaption>" + escape(caption) +
-         "</figcaption></figure>\n";
+         "files of its folder: copy the folder whole)'\"><figcaption>" +
+         escape(caption) + "</figcaption></figure>\n";
 }
 
 // The dialog viewer's page text, in the order it appears; dialog_viewer puts the limit
@@ -319,14 +327,16 @@ std::string dialog_viewer(const nlohmann::json& dialogs, const std::string& limi
 
 std::string page(const std::string& title, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>curio: " +
-         escape(title) + "</title>\n<style>\n"
+         escape(title) +
+         "</title>\n<style>\n"
          "body{font-family:sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222}\n"
          ".tablewrap{overflow-x:auto;max-width:100%;margin:1em 0}\n"
          "table.results{border-collapse:collapse}\n"
          "table.results tbody th,table.results tr.reference td:first-child,"
          "table.results thead tr:first-child th:first-child{position:sticky;left:0;z-index:1}\n"
          "table.results tr.reference td:first-child{background:#fff}\n"
-         "table.results th,table.results td{border:1px solid #ccc;padding:4px 8px;text-align:right;white-space:nowrap}\n"
+         "table.results th,table.results td{border:1px solid #ccc;padding:4px "
+         "8px;text-align:right;white-space:nowrap}\n"
          "table.results th{background:#f4f4f4}\ntable.results tbody th{text-align:left}\n"
          "tr.reference td{color:#777;font-size:90%}\n.ci{color:#888;font-size:80%}\n"
          ".note{color:#555;font-size:90%;max-width:70em}\n"
@@ -337,11 +347,14 @@ std::string page(const std::string& title, const std::string& body) {
          "svg.scene{width:100%;max-width:640px;border:1px solid #ccc}\n"
          ".box{fill:none;stroke:#ffd400;stroke-width:1.5}.box.target{stroke:#e00;stroke-width:3}\n"
          ".box.reference{stroke:#06f;stroke-width:3}\n"
-         ".boxnum{fill:#ffd400;font-size:12px;font-weight:bold;paint-order:stroke;stroke:#000;stroke-width:2px}\n"
+         ".boxnum{fill:#ffd400;font-size:12px;font-weight:bold;paint-order:stroke;stroke:#000;"
+         "stroke-width:2px}\n"
          "ol.rounds{font-size:90%;max-height:24em;overflow:auto}ol.rounds li{cursor:pointer}\n"
          "ol.rounds li.ambiguous_question{color:#a60}ol.rounds li.invalid_question{color:#b00}\n"
          "ol.rounds li.current{background:#fff3b0}\n"
-         "</style></head><body>\n<h1>" + escape(title) + "</h1>\n"
+         "</style></head><body>\n<h1>" +
+         escape(title) +
+         "</h1>\n"
          "<p class=\"note\" id=\"travels\">This page shows the plots and images of its folder: "
          "to move or share it, copy the folder whole, not report.html alone.</p>\n" +
          body + "</body></html>\n";

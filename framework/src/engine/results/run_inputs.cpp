@@ -13,19 +13,19 @@
 namespace curio {
 namespace fs = std::filesystem;
 
-std::vector<NamedPath> run_inputs(const Experiment& e,
-                                  const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
-                                  const std::vector<const Dataset*>& datasets) {
+std::vector<NamedPath> run_inputs(
+    const Experiment& e, const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
+    const std::vector<const Dataset*>& datasets) {
   std::vector<NamedPath> in;
   in.push_back({"the experiment file", e.file, false});
   if (!e.extends_file.empty()) in.push_back({"its extends: base", e.extends_file, false});
-  for (const Dataset* d : datasets)
-    in.push_back({"dataset '" + d->name + "'", d->directory, true});
+  for (const Dataset* d : datasets) in.push_back({"dataset '" + d->name + "'", d->directory, true});
   for (const auto& [slot, plugin] : slots) {
     in.push_back({slot + " plug-in", plugin->plugin().path, false});
     for (const auto& [key, value] : plugin->config(0).values) {
       std::error_code ec;
-      if (value.type != ParamType::path || value.text.empty() || !fs::is_regular_file(value.text, ec))
+      if (value.type != ParamType::path || value.text.empty() ||
+          !fs::is_regular_file(value.text, ec))
         continue;
       const std::string role = slot + ".params." + key;
       in.push_back({role, value.text, false});
@@ -60,7 +60,8 @@ nlohmann::ordered_json input_identity(const std::vector<NamedPath>& inputs,
   id["files"] = nlohmann::ordered_json::object();
   for (const NamedPath& p : inputs) {
     if (p.directory || p.role.find(".params.") == std::string::npos) continue;
-    id["files"][p.role] = {{"path", resolved_path(p.path).string()}, {"sha256", sha256_file(p.path)}};
+    id["files"][p.role] = {{"path", resolved_path(p.path).string()},
+                           {"sha256", sha256_file(p.path)}};
   }
   return id;
 }
@@ -81,13 +82,20 @@ std::string input_difference(const nlohmann::json& before, const nlohmann::json&
     for (auto it = n.begin(); it != n.end(); ++it) names.insert(it.key());
     for (const std::string& name : names) {
       const std::string what = std::string(group) == "datasets" ? "dataset '" + name + "'" : name;
-      if (!b.contains(name)) { add(what + " is new"); continue; }
-      if (!n.contains(name)) { add(what + " is no longer read"); continue; }
+      if (!b.contains(name)) {
+        add(what + " is new");
+        continue;
+      }
+      if (!n.contains(name)) {
+        add(what + " is no longer read");
+        continue;
+      }
       for (const char* field : {"scenes_sha256", "images_sha256", "sha256"}) {
         if (!b[name].contains(field) && !n[name].contains(field)) continue;
-        const nlohmann::json bh = b[name].value(field, nlohmann::json()), nh = n[name].value(field, nlohmann::json());
+        const nlohmann::json bh = b[name].value(field, nlohmann::json()),
+                             nh = n[name].value(field, nlohmann::json());
         if (bh == nh) continue;
-        const std::string part = std::string(field) == "scenes_sha256" ? ": scenes.json changed"
+        const std::string part = std::string(field) == "scenes_sha256"   ? ": scenes.json changed"
                                  : std::string(field) == "images_sha256" ? ": its images changed"
                                                                          : " changed";
         add(what + part + " (sha256 " + short_hash(bh) + "... -> " + short_hash(nh) + "...)");

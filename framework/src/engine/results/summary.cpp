@@ -33,7 +33,6 @@ const Statistic* find_statistic(const std::vector<SummaryEntry>& entries, const 
   return nullptr;
 }
 
-
 std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vector<Comparison>& cmp,
                       const std::vector<std::string>& policies, const std::string& policy,
                       const std::string& dataset, const std::string& metric) {
@@ -44,13 +43,16 @@ std::string lead_mark(const std::vector<SummaryEntry>& entries, const std::vecto
   for (const auto& p : policies) {
     const Statistic* st = find_statistic(entries, p, dataset, metric);
     if (!st || st->n == 0) continue;
-    if (st->mean > a) second = lead, b = a, lead = &p, a = st->mean;
-    else if (st->mean > b) second = &p, b = st->mean;
+    if (st->mean > a)
+      second = lead, b = a, lead = &p, a = st->mean;
+    else if (st->mean > b)
+      second = &p, b = st->mean;
   }
   if (!lead || !second || *lead != policy) return "";
   for (const auto& c : cmp)
     if (c.split == dataset && c.metric == metric &&
-        ((c.policy == *lead && c.baseline == *second) || (c.policy == *second && c.baseline == *lead)))
+        ((c.policy == *lead && c.baseline == *second) ||
+         (c.policy == *second && c.baseline == *lead)))
       return c.p_value >= 0.05 ? "†" : "";
   return "";
 }
@@ -67,8 +69,8 @@ const Statistic* question_bound_cell(const std::vector<SummaryEntry>& entries,
                                      bool blind) {
   const Statistic* best = nullptr;
   for (const auto& p : policies) {
-    const Statistic* st =
-        find_statistic(entries, p, dataset, Metric::parse(metric).value_or(Metric{}).of_bound(blind).name());
+    const Statistic* st = find_statistic(
+        entries, p, dataset, Metric::parse(metric).value_or(Metric{}).of_bound(blind).name());
     if (st && st->n > 0 && (!best || st->mean > best->mean)) best = st;
     if (blind && best) break;
   }
@@ -86,7 +88,8 @@ std::vector<SummaryEntry> summarize(const std::string& policy, const std::string
                                     const std::vector<int>& fold_ids) {
   std::vector<SummaryEntry> out;
   auto id = [&](size_t i) { return fold_ids.empty() ? static_cast<int>(i) : fold_ids[i]; };
-  auto add = [&](const std::string& metric, const std::vector<int>& ids, const std::vector<double>& values) {
+  auto add = [&](const std::string& metric, const std::vector<int>& ids,
+                 const std::vector<double>& values) {
     SummaryEntry e;
     e.policy = policy;
     e.dataset = dataset;
@@ -230,7 +233,8 @@ SummaryEntry summary_entry(const nlohmann::json& r, const std::string& path, siz
 
 // Refuses an entry no run can have written: values out of range, or statistics that its
 // own per-fold values contradict. `has_values`: the entry lists them.
-void check_summary_entry(const SummaryEntry& e, bool has_values, const std::string& path, size_t index) {
+void check_summary_entry(const SummaryEntry& e, bool has_values, const std::string& path,
+                         size_t index) {
   // Every metric is a recall or an accuracy, a fraction; a share of the bound is a
   // ratio of two, above 1 only where a policy beat a bound that is not exact.
   const double top = Metric::parse(e.metric).value_or(Metric{}).of == Metric::Of::share ? 1e6 : 1.0;
@@ -287,7 +291,6 @@ std::vector<SummaryEntry> read_summary_json(const std::string& path) {
   }
   return out;
 }
-
 
 namespace {
 
@@ -352,33 +355,34 @@ DirectorySummary summarize_directory(const std::string& results_dir,
       bool all_bounds = true;
       int failed = 0;
       for (size_t r = 0; r < replicates.size(); ++r)
-      for (int f = 0; f < folds; ++f) {
-        const fs::path dir = unit_directory(results_dir, policy, dataset, replicates[r]);
-        ++out.units;
-        const fs::path csv = dir / fold_file_name(f);
-        if (!fs::exists(csv)) {
-          ++failed;
-          if (out.first_failure.empty()) {
-            const fs::path error = dir / fold_error_name(f);
-            std::string why = fs::exists(error) ? read_file(error.string()) : "no output";
-            while (!why.empty() && why.back() == '\n') why.pop_back();
-            out.first_failure = policy + " on " + dataset + (replicates[r].empty() ? "" : " " + replicates[r]) +
-                                " fold " + std::to_string(f) + ": " + why;
+        for (int f = 0; f < folds; ++f) {
+          const fs::path dir = unit_directory(results_dir, policy, dataset, replicates[r]);
+          ++out.units;
+          const fs::path csv = dir / fold_file_name(f);
+          if (!fs::exists(csv)) {
+            ++failed;
+            if (out.first_failure.empty()) {
+              const fs::path error = dir / fold_error_name(f);
+              std::string why = fs::exists(error) ? read_file(error.string()) : "no output";
+              while (!why.empty() && why.back() == '\n') why.pop_back();
+              out.first_failure = policy + " on " + dataset +
+                                  (replicates[r].empty() ? "" : " " + replicates[r]) + " fold " +
+                                  std::to_string(f) + ": " + why;
+            }
+            continue;
           }
-          continue;
+          curves.push_back(read_complete_fold(dir.string(), f, shapes[d_index]));
+          ids.push_back(static_cast<int>(r) * folds + f);
+          const fs::path bound = dir / bound_file_name(f);
+          all_bounds = all_bounds && fs::exists(bound);
+          if (all_bounds) {
+            bounds.push_back(read_bound_csv(bound.string()));
+            if (bounds.back().size() != curves.back().recall.size())
+              throw ConfigError(bound.string() + ": holds " + std::to_string(bounds.back().size()) +
+                                " images, but its fold has " +
+                                std::to_string(curves.back().recall.size()));
+          }
         }
-        curves.push_back(read_complete_fold(dir.string(), f, shapes[d_index]));
-        ids.push_back(static_cast<int>(r) * folds + f);
-        const fs::path bound = dir / bound_file_name(f);
-        all_bounds = all_bounds && fs::exists(bound);
-        if (all_bounds) {
-          bounds.push_back(read_bound_csv(bound.string()));
-          if (bounds.back().size() != curves.back().recall.size())
-            throw ConfigError(bound.string() + ": holds " + std::to_string(bounds.back().size()) +
-                              " images, but its fold has " +
-                              std::to_string(curves.back().recall.size()));
-        }
-      }
       out.failed += failed;
       auto s = summarize(policy, dataset, curves, recall_at, failed, ids);
       out.entries.insert(out.entries.end(), s.begin(), s.end());
@@ -391,6 +395,5 @@ DirectorySummary summarize_directory(const std::string& results_dir,
   out.comparisons = compare_policies(out.entries, policies);
   return out;
 }
-
 
 }  // namespace curio

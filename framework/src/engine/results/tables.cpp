@@ -36,7 +36,8 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
                 : " – |";
       }
       const Statistic* st = find_statistic(entries, p, d, kAuc);
-      s += st ? " " + format_fixed(st->mean, 2) + lead_mark(entries, comparisons, policies, p, d, kAuc) + " |"
+      s += st ? " " + format_fixed(st->mean, 2) +
+                    lead_mark(entries, comparisons, policies, p, d, kAuc) + " |"
               : " – |";
     }
     s += "\n";
@@ -47,8 +48,11 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
       s += std::string("| ") + (blind ? "Question bound (blind)" : "Question bound") + " |";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
-          s += st ? " " + format_fixed(100 * st->mean, 1) + " ± " + format_fixed(100 * st->ci95, 1) + " |" : " – |";
+          const Statistic* st =
+              question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
+          s += st ? " " + format_fixed(100 * st->mean, 1) + " ± " +
+                        format_fixed(100 * st->ci95, 1) + " |"
+                  : " – |";
         }
         const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
         s += st ? " " + format_fixed(st->mean, 2) + " |" : " – |";
@@ -72,8 +76,7 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
 
 std::string table_latex(const std::vector<SummaryEntry>& entries,
                         const std::vector<std::string>& policies,
-                        const std::vector<std::string>& datasets,
-                        const std::vector<int>& recall_at,
+                        const std::vector<std::string>& datasets, const std::vector<int>& recall_at,
                         const std::vector<Comparison>& comparisons) {
   const size_t per = recall_at.size() + 1;
   std::string s = "\\begin{tabular}{l" + std::string(per * datasets.size(), 'c') + "}\n\\toprule\n";
@@ -92,12 +95,14 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
         const std::string m = Metric::recall_at(k).name();
         const Statistic* st = find_statistic(entries, p, d, m);
         s += st ? " & " + format_fixed(100 * st->mean, 1) +
-                      (lead_mark(entries, comparisons, policies, p, d, m).empty() ? "" : "$^\\dagger$")
+                      (lead_mark(entries, comparisons, policies, p, d, m).empty() ? ""
+                                                                                  : "$^\\dagger$")
                 : " & --";
       }
       const Statistic* st = find_statistic(entries, p, d, kAuc);
       s += st ? " & " + format_fixed(st->mean, 2) +
-                    (lead_mark(entries, comparisons, policies, p, d, kAuc).empty() ? "" : "$^\\dagger$")
+                    (lead_mark(entries, comparisons, policies, p, d, kAuc).empty() ? ""
+                                                                                   : "$^\\dagger$")
               : " & --";
     }
     s += " \\\\\n";
@@ -108,7 +113,8 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
       s += blind ? "\\textit{Question bound (blind)}" : "\\textit{Question bound}";
       for (const auto& d : datasets) {
         for (int k : recall_at) {
-          const Statistic* st = question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
+          const Statistic* st =
+              question_bound_cell(entries, policies, d, Metric::recall_at(k).name(), blind);
           s += st ? " & " + format_fixed(100 * st->mean, 1) : " & --";
         }
         const Statistic* st = question_bound_cell(entries, policies, d, kAuc, blind);
@@ -123,6 +129,5 @@ std::string table_latex(const std::vector<SummaryEntry>& entries,
          "(paired Wilcoxon signed-rank over folds, p >= 0.05)\n";
   return s;
 }
-
 
 }  // namespace curio

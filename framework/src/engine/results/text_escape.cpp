@@ -10,7 +10,9 @@ bool is_control(char c) {
   return u < 0x20 || u == 0x7F;
 }
 
-bool formula_start(char c) { return c == '=' || c == '+' || c == '-' || c == '@' || c == '\t' || c == '\r'; }
+bool formula_start(char c) {
+  return c == '=' || c == '+' || c == '-' || c == '@' || c == '\t' || c == '\r';
+}
 
 }  // namespace
 
@@ -18,7 +20,13 @@ std::string latex_text(std::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}':
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
         out += '\\';
         out += c;
         break;
@@ -35,7 +43,10 @@ std::string markdown_cell(std::string_view s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '|': case '\\': case '`': case '*':
+      case '|':
+      case '\\':
+      case '`':
+      case '*':
         out += '\\';
         out += c;
         break;

@@ -13,9 +13,8 @@ void check_policy_choice(const QuestionChoice& c, int objects, int concepts, boo
     throw PluginError(policy, "choose() returned an illegal choice (target " +
                                   std::to_string(c.target) + ", concept " +
                                   std::to_string(c.concept_index) + ", reference " +
-                                  std::to_string(c.reference) + ") for " +
-                                  std::to_string(objects) + " objects and " +
-                                  std::to_string(concepts) + " concepts");
+                                  std::to_string(c.reference) + ") for " + std::to_string(objects) +
+                                  " objects and " + std::to_string(concepts) + " concepts");
   if (c.reference >= 0 && !one_hop_allowed)
     throw PluginError(policy, "choose() picked a reference but its traits say asks_one_hop=false");
 }
@@ -27,9 +26,8 @@ void predict_checked(VisualSystem& vision, const std::string& vision_name, const
   if (out.num_objects() != k_objects || out.num_concepts() != num_concepts)
     throw PluginError(vision_name, "predict() returned " + std::to_string(out.num_objects()) +
                                        " objects x " + std::to_string(out.num_concepts()) +
-                                       " concepts for an image with " +
-                                       std::to_string(k_objects) + " x " +
-                                       std::to_string(num_concepts));
+                                       " concepts for an image with " + std::to_string(k_objects) +
+                                       " x " + std::to_string(num_concepts));
 }
 
 }  // namespace curio

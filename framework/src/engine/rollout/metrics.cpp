@@ -7,7 +7,8 @@
 
 namespace curio {
 
-double recognition_accuracy(const Dataset& data, const std::vector<int>& images, const Agent& agent) {
+double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
+                            const Agent& agent) {
   long hit = 0, total = 0;
   VisualGraph predicted;
   const int concepts = data.schema->num_concepts();
@@ -16,7 +17,8 @@ double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
     agent.predict(data.view.images[static_cast<size_t>(index)], concepts, predicted);
     for (int k = 0; k < truth.num_objects(); ++k)
       for (int a = 0; a < concepts; ++a) {
-        hit += predicted.argmax(k, a) == truth.objects[static_cast<size_t>(k)].states[static_cast<size_t>(a)];
+        hit += predicted.argmax(k, a) ==
+               truth.objects[static_cast<size_t>(k)].states[static_cast<size_t>(a)];
         ++total;
       }
   }
@@ -76,10 +78,10 @@ std::vector<double> mean_curve(const FoldCurves& fold) {
 }
 
 double student_t975(int dof) {
-  static const double table[] = {0,      12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
-                                 2.306,  2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
-                                 2.120,  2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069,
-                                 2.064,  2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
+  static const double table[] = {0,     12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365,
+                                 2.306, 2.262,  2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+                                 2.120, 2.110,  2.101, 2.093, 2.086, 2.080, 2.074, 2.069,
+                                 2.064, 2.060,  2.056, 2.052, 2.048, 2.045, 2.042};
   if (dof <= 0) return 0.0;
   if (dof <= 30) return table[dof];
   return 1.959964 + 2.4 / dof;  // close to the true quantile for dof > 30

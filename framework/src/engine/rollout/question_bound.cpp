@@ -41,8 +41,7 @@ QuestionBound question_bound(const AttributeSchema& schema, const GraphMemory& s
       }
     if (layer.empty()) break;
     // The whole layer at once: each of its questions was answerable from this memory.
-    for (const auto& [k, a] : layer)
-      memory.apply_answer(k, a, truth.objects[k].states[a]);
+    for (const auto& [k, a] : layer) memory.apply_answer(k, a, truth.objects[k].states[a]);
     b.layers.push_back(static_cast<int>(layer.size()));
     b.reachable += static_cast<int>(layer.size());
   }

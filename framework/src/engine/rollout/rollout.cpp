@@ -75,8 +75,7 @@ bool VisionUpdater::after_image(const ImageRef& image, const GraphMemory& memory
 }
 
 int VisionUpdater::labels_needed(int concept_index) const {
-  return training_.min_labels_per_state *
-         static_cast<int>(schema_->concepts[concept_index].size());
+  return training_.min_labels_per_state * static_cast<int>(schema_->concepts[concept_index].size());
 }
 
 EpisodeDialog::EpisodeDialog(const AttributeSchema& schema, const Agent& agent,
@@ -106,9 +105,11 @@ ImageRecord EpisodeDialog::begin_image(const ImageRef& image, const Scene* truth
   last_answer_ = nullptr;
   agent_.predict(image, schema_.num_concepts(), visual_);  // G^v
   memory_.reset(schema_, static_cast<int>(image.boxes.size()));
-  const double tau = annealed_threshold(position_ + 1, num_images_, options_.dialog.threshold_floor);
+  const double tau =
+      annealed_threshold(position_ + 1, num_images_, options_.dialog.threshold_floor);
   memory_.apply_visual(visual_, tau);  // f_v
-  composer_.bind(schema_, memory_, image.boxes, image.width, image.height, options_.dialog.composer);
+  composer_.bind(schema_, memory_, image.boxes, image.width, image.height,
+                 options_.dialog.composer);
   agent_.begin_image(num_objects(), schema_.num_concepts());
   return {position_, dataset_index, num_objects(), 0, tau};
 }
@@ -231,15 +232,15 @@ EpisodeLog run_episode(const Environment& env, const std::vector<int>& images, c
 
   EpisodeDialog dialog(*data.schema, agent, options, n, seed);  // 1: V, pi
   measure(0);
-  for (int i = 0; i < n; ++i) {                                  // 2: each image
+  for (int i = 0; i < n; ++i) {  // 2: each image
     const int index = images[static_cast<size_t>(i)];
     log.images.push_back(dialog.begin_image(env.image(index), &env.truth(index), index));
     log.rounds.push_back(dialog.record(0));
     if (options.question_bound) log.bounds.push_back(dialog.bound(env));
-    for (int t = 1; t <= options.dialog.rounds; ++t)                    // the dialog
+    for (int t = 1; t <= options.dialog.rounds; ++t)  // the dialog
       log.rounds.push_back(dialog.done() ? dialog.record(t) : dialog.step(env));
     log.images.back().dialog_length = dialog.round();
-    dialog.end_image();                                          // train V
+    dialog.end_image();  // train V
     if ((i + 1) % std::max(1, options.recognition_every) == 0 || i + 1 == n) measure(i + 1);
   }
   dialog.end_episode();

@@ -14,29 +14,29 @@
 #include <optional>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/config/tool.hpp>
 #include <curio/engine/data/generate.hpp>
+#include <curio/engine/files/file_util.hpp>
+#include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/host/plugin_host.hpp>
 #include <curio/engine/host/process_state.hpp>
 #include <curio/engine/host/unit_guard.hpp>
-#include <curio/engine/files/file_util.hpp>
-#include <curio/engine/results/manifest.hpp>
-#include <curio/engine/files/output_dir.hpp>
-#include <curio/engine/results/report.hpp>
 #include <curio/engine/results/fold_files.hpp>
 #include <curio/engine/results/layout.hpp>
-#include <curio/engine/results/summary.hpp>
+#include <curio/engine/results/manifest.hpp>
+#include <curio/engine/results/report.hpp>
 #include <curio/engine/results/run_inputs.hpp>
+#include <curio/engine/results/summary.hpp>
+#include <curio/engine/rollout/rollout.hpp>
 #include <curio/engine/run/pretrain.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/protocol.hpp>
-#include <curio/engine/rollout/rollout.hpp>
+#include <curio/io/bounded_read.hpp>
 #include <curio/util/parallel.hpp>
 #include <curio/version.hpp>
-#include <curio/io/bounded_read.hpp>
 
 #include "engine/run/run_reporters.hpp"
 
@@ -98,7 +98,8 @@ EvaluationData materialize_datasets(const Experiment& e) {
 
 using Unit = RunUnit;
 
-std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data, const fs::path& out) {
+std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data,
+                                 const fs::path& out) {
   std::vector<Unit> units;
   const std::vector<std::string> subdirs = replicate_directories(e.seeds);
   for (size_t r = 0; r < e.seeds.size(); ++r)
@@ -124,8 +125,8 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
 /// A message for the .error file and the log: bad_alloc says what it was allocating for.
 std::string failure_text(const std::exception& ex, const Experiment& e, int images) {
   if (dynamic_cast<const std::bad_alloc*>(&ex))
-    return "out of memory (std::bad_alloc) for a fold of " + std::to_string(images) +
-           " images x " + std::to_string(e.protocol.rounds + 1) +
+    return "out of memory (std::bad_alloc) for a fold of " + std::to_string(images) + " images x " +
+           std::to_string(e.protocol.rounds + 1) +
            " rounds; lower protocol.rounds or protocol.images_per_fold";
   return ex.what();
 }
@@ -138,13 +139,13 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
   switch (inspect_output_directory(out.string(), "results")) {
     case OutputState::absent:
     case OutputState::empty:
-      if (options.resume) engine_log()->info("{}: nothing to resume, starting afresh", out.string());
+      if (options.resume)
+        engine_log()->info("{}: nothing to resume, starting afresh", out.string());
       return false;
     case OutputState::foreign:
       check_output_directory(out.string(), "results", options.force, "the " + where);
       return false;  // not reached: foreign directories are always refused
-    case OutputState::owned:
-      break;
+    case OutputState::owned: break;
   }
   std::string mismatch;
   try {
@@ -172,9 +173,10 @@ bool claim_results_directory(const fs::path& out, const RunOptions& options,
   if (options.resume)
     throw Error("cannot resume the " + where + ": it holds results of " + mismatch +
                 "; pass --force to replace them, or choose another output_dir");
-  throw Error("the " + where + " holds the results of an earlier run" +
-              (mismatch.empty() ? std::string(" of this configuration") : " of " + mismatch) +
-              "; pass --resume to complete it, --force to replace it, or choose another output_dir");
+  throw Error(
+      "the " + where + " holds the results of an earlier run" +
+      (mismatch.empty() ? std::string(" of this configuration") : " of " + mismatch) +
+      "; pass --resume to complete it, --force to replace it, or choose another output_dir");
 }
 
 std::string shard_text(const RunOptions& o) {
@@ -234,18 +236,19 @@ std::vector<std::vector<std::string>> pretrained_states(const Experiment& e,
                                                         const BoundExperiment& bound,
                                                         const EvaluationData& data,
                                                         const std::optional<Dataset>& source) {
-  std::vector<std::vector<std::string>> pretrained(
-      e.seeds.size(), std::vector<std::string>(data.datasets.size()));
+  std::vector<std::vector<std::string>> pretrained(e.seeds.size(),
+                                                   std::vector<std::string>(data.datasets.size()));
   if (!e.vision_pretraining.present) return pretrained;
   for (size_t r = 0; r < e.seeds.size(); ++r)
     for (size_t d = 0; d < data.datasets.size(); ++d) {
       const auto t0 = std::chrono::steady_clock::now();
       const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
-      pretrained[r][d] =
-          pretrain_vision(*bound.vision, *source, *data.datasets[d].schema, e.vision_pretraining, seed);
-      engine_log()->info("vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-                         source->name, data.datasets[d].name, e.vision_pretraining.steps,
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      pretrained[r][d] = pretrain_vision(*bound.vision, *source, *data.datasets[d].schema,
+                                         e.vision_pretraining, seed);
+      engine_log()->info(
+          "vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
+          source->name, data.datasets[d].name, e.vision_pretraining.steps,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   return pretrained;
 }
@@ -313,11 +316,12 @@ struct FoldRunner {
     const EpisodeLog log = run_episode(env, split.fold, agent, fold_options, u.seed, split.heldout);
     const std::string changed = process.restore();
     if (!changed.empty())
-      engine_log()->warn("{} on {} fold {}: a plug-in changed {}; curio put it back (plug-ins of "
-                         "this fold: policy '{}', vision '{}', oracle '{}'; other folds running "
-                         "beside it saw the change)",
-                         e.policies[static_cast<size_t>(u.policy)].label, d.name, u.fold, changed,
-                         policy.name(), bound.vision->name(), bound.oracle->name());
+      engine_log()->warn(
+          "{} on {} fold {}: a plug-in changed {}; curio put it back (plug-ins of "
+          "this fold: policy '{}', vision '{}', oracle '{}'; other folds running "
+          "beside it saw the change)",
+          e.policies[static_cast<size_t>(u.policy)].label, d.name, u.fold, changed, policy.name(),
+          bound.vision->name(), bound.oracle->name());
     reporters.unit_played(u, log, *d.schema);
     return recall_at(curves_of(log), log.budget);
   }
@@ -354,7 +358,8 @@ UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure
   try {
     done.recall = runner.run(u);
   } catch (const std::exception& ex) {
-    failure = failure_text(ex, runner.e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
+    failure =
+        failure_text(ex, runner.e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
     done.error = failure;
     // A reporter after the fold files may fail the unit: a failed unit has no fold CSV, so
     // the summary counts it failed and a resume runs it again.
@@ -407,14 +412,16 @@ void throw_if_stopped(const RunOptions& options, const std::vector<Unit>& units,
   int written = 0;
   for (size_t k : todo) written += fs::exists(units[k].csv()) ? 1 : 0;
   throw RunInterrupted("interrupted: " + std::to_string(written) + " of " +
-                       std::to_string(todo.size()) + " folds to run are written (whole); run "
+                       std::to_string(todo.size()) +
+                       " folds to run are written (whole); run "
                        "it again with --resume to continue");
 }
 
 /// manifest.json as far as it is known before the units run: the run record plus where,
 /// when and with what it runs. The ManifestReporter completes it at the end.
 nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& bound,
-                                   const EvaluationData& data, const nlohmann::ordered_json& run_record,
+                                   const EvaluationData& data,
+                                   const nlohmann::ordered_json& run_record,
                                    const RunOptions& options, int processes,
                                    const std::string& started) {
   nlohmann::ordered_json m;
@@ -495,7 +502,8 @@ int finish_run(const Experiment& e, const EvaluationData& data, const RunReporte
       summarize_directory(end.results_dir.string(), labels, names, shapes, e.protocol.folds,
                           e.protocol.recall_at, replicate_directories(e.seeds));
   if (summary.failed == summary.units && summary.units > 0)
-    throw RunFailed("every fold (" + std::to_string(summary.units) + ") failed; no summary written. "
+    throw RunFailed("every fold (" + std::to_string(summary.units) +
+                    ") failed; no summary written. "
                     "The first: " +
                     first_failure(e, data, units, assigned.todo, failures, summary.first_failure));
   end.summary = &summary;
@@ -529,7 +537,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
 
   nlohmann::ordered_json run_record = run_record_of(e, bound, options);
   std::optional<Dataset> pretrain_source;
-  if (e.vision_pretraining.present) pretrain_source = materialize_dataset(e.dataset(e.vision_pretraining.dataset), false);
+  if (e.vision_pretraining.present)
+    pretrain_source = materialize_dataset(e.dataset(e.vision_pretraining.dataset), false);
   record_inputs(e, bound, data, pretrain_source, out, root, run_record);
   const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
   const RunReporters reporters = reporters_of(
@@ -568,8 +577,8 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     ~Disarm() { disarm_unit_guard(); }
   } disarm_at_end;
   collective(group, true, "running the units", [&] {
-    run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo, threads,
-              t_start, failures, options.stop);
+    run_units(FoldRunner{e, bound, data, pretrained, ro, reporters, process}, units, assigned.todo,
+              threads, t_start, failures, options.stop);
   });
   throw_if_stopped(options, units, assigned.todo);
   if (!root) {

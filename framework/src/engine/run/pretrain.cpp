@@ -41,7 +41,8 @@ TrainingRequest true_label_request(const Dataset& source, const AttributeSchema&
         const int sa = source_concept[static_cast<size_t>(a)];
         if (sa < 0) continue;
         const int s = scene.objects[static_cast<size_t>(k)].states[static_cast<size_t>(sa)];
-        ex.labels[static_cast<size_t>(a)] = state_map[static_cast<size_t>(a)][static_cast<size_t>(s)];
+        ex.labels[static_cast<size_t>(a)] =
+            state_map[static_cast<size_t>(a)][static_cast<size_t>(s)];
         request.concept_active[static_cast<size_t>(a)] = true;
       }
       request.examples.push_back(std::move(ex));

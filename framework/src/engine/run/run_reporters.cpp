@@ -67,8 +67,9 @@ void RunRecordReporter::on_run_start(const RunStart& start) {
 
 void SummaryReporter::on_run_end(const RunEnd& end) {
   if (!end.summary) return;
-  write_file_atomic((end.results_dir / "summary.json").string(),
-                    summary_json(end.experiment.name, end.summary->entries, end.summary->comparisons));
+  write_file_atomic(
+      (end.results_dir / "summary.json").string(),
+      summary_json(end.experiment.name, end.summary->entries, end.summary->comparisons));
 }
 
 void ManifestReporter::on_run_end(const RunEnd& end) {
@@ -98,9 +99,10 @@ void ProgressReporter::on_unit_done(const UnitDone& d) {
 
 void ProgressReporter::on_run_end(const RunEnd& end) {
   if (!end.shard.empty())
-    engine_log()->info("shard {} in {} ({} folds, {} failed); join the shards with "
-                       "curio-report --merge", end.shard, end.results_dir.string(), end.units,
-                       end.failed);
+    engine_log()->info(
+        "shard {} in {} ({} folds, {} failed); join the shards with "
+        "curio-report --merge",
+        end.shard, end.results_dir.string(), end.units, end.failed);
   else
     engine_log()->info("results in {} ({} folds, {} failed, {})", end.results_dir.string(),
                        end.units, end.failed, hms(end.wall_seconds));

@@ -6,15 +6,15 @@
 #include <filesystem>
 #include <map>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/config/metric.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/training/trainer.hpp>
-#include <curio/io/number_text.hpp>
 #include <curio/io/bounded_read.hpp>
+#include <curio/io/number_text.hpp>
 
 namespace curio {
 namespace fs = std::filesystem;
@@ -41,7 +41,6 @@ std::vector<std::string> run_names(const std::string& file, const SweepSpec& swe
   }
   return names;
 }
-
 
 // One value's metric for one (policy, dataset), as its summary.json has it; n == 0: no
 // such row in that run.
@@ -145,8 +144,10 @@ int run_sweep(const std::string& file, const std::vector<std::string>& overrides
   const Experiment base = load_experiment(file, overrides);
   if (!base.sweep.present) throw ConfigError(file + ": no 'sweep:' section");
   if (options.shard_count > 1)
-    throw ConfigError(file + ": --shard splits one run, and a sweep is several; run each value "
-                      "with --set " + base.sweep.key + "=<value> --shard I/N instead");
+    throw ConfigError(file +
+                      ": --shard splits one run, and a sweep is several; run each value "
+                      "with --set " +
+                      base.sweep.key + "=<value> --shard I/N instead");
   const SweepSpec& sweep = base.sweep;
   const fs::path dir = fs::path(base.output_dir) / base.name;
   const std::vector<std::string> names = run_names(file, sweep);
@@ -158,8 +159,9 @@ int run_sweep(const std::string& file, const std::vector<std::string>& overrides
     sets.push_back("output_dir=" + dir.string());
     sets.push_back("experiment=" + names[i]);
     const Experiment run = load_experiment(file, sets);
-    if (root) spdlog::info("sweep {}: {} = {} ({} of {})", base.name, sweep.key, sweep.values[i], i + 1,
-                           sweep.values.size());
+    if (root)
+      spdlog::info("sweep {}: {} = {} ({} of {})", base.name, sweep.key, sweep.values[i], i + 1,
+                   sweep.values.size());
     failed += run_experiment(run, options);
   }
   // Only rank 0 writes the table, so that the ranks of an MPI run do not race on its files.
@@ -191,14 +193,16 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     // --set follows the file's spelling of the section, old or new.
     sets.push_back("policy_training.checkpoint=" + (dir / (names[i] + ".ckpt")).string());
     const Experiment run = load_experiment(file, sets);
-    if (root) spdlog::info("training sweep {}: {} = {} ({} of {})", base.name, sweep.key,
-                           sweep.values[i], i + 1, sweep.values.size());
+    if (root)
+      spdlog::info("training sweep {}: {} = {} ({} of {})", base.name, sweep.key, sweep.values[i],
+                   i + 1, sweep.values.size());
     // --resume continues the value that was running; the ones after it start afresh.
     TrainOptions run_options = options;
     run_options.resume =
         options.resume && fs::exists(fs::path(training_directory(run)) / "train_state.bin");
     results.push_back(train_policy(run, run_options));
-    if (results.back().episodes_done < run.policy_training.episodes) return results.back();  // stopped early
+    if (results.back().episodes_done < run.policy_training.episodes)
+      return results.back();  // stopped early
   }
   size_t best = 0;
   for (size_t i = 1; i < results.size(); ++i)
@@ -213,15 +217,18 @@ TrainSummary train_sweep(const std::string& file, const std::vector<std::string>
     out["best_validation"] = nlohmann::ordered_json::array();
     out["best_episode"] = nlohmann::ordered_json::array();
     std::string md = "# Training sweep " + base.name + ": " + sweep.key + "\n\nThe validation " +
-                     metric + " (on " + base.policy_training.validation_dataset + ") of each run's best "
-                     "checkpoint, in percent; the best value in bold.\n\n| " + sweep.key +
-                     " | validation " + metric + " | at episode | checkpoint |\n| --- | ---: | ---: | --- |\n";
+                     metric + " (on " + base.policy_training.validation_dataset +
+                     ") of each run's best "
+                     "checkpoint, in percent; the best value in bold.\n\n| " +
+                     sweep.key + " | validation " + metric +
+                     " | at episode | checkpoint |\n| --- | ---: | ---: | --- |\n";
     for (size_t i = 0; i < results.size(); ++i) {
       out["best_validation"].push_back(results[i].best_validation);
       out["best_episode"].push_back(results[i].best_episode);
       const std::string b = format_fixed(100.0 * results[i].best_validation, 1);
-      md += "| " + sweep.values[i] + " | " + (i == best ? "**" + std::string(b) + "**" : std::string(b)) +
-            " | " + std::to_string(results[i].best_episode) + " | " + names[i] + ".ckpt |\n";
+      md += "| " + sweep.values[i] + " | " +
+            (i == best ? "**" + std::string(b) + "**" : std::string(b)) + " | " +
+            std::to_string(results[i].best_episode) + " | " + names[i] + ".ckpt |\n";
     }
     out["best"] = sweep.values[best];
     write_file_atomic((dir / "sweep.json").string(), out.dump(2) + "\n");

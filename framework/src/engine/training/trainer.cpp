@@ -10,8 +10,8 @@
 
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/files/output_dir.hpp>
@@ -57,7 +57,8 @@ Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::
     throw Error("--resume: no training state '" + state_path.string() +
                 "' to continue; run without --resume to start");
   if (!options.resume && pf.have_state && !options.force)
-    throw Error("'" + state_path.string() + "' holds an earlier training; pass --resume to "
+    throw Error("'" + state_path.string() +
+                "' holds an earlier training; pass --resume to "
                 "continue it or --force to start afresh");
   const std::string key = e.section_key("policy_training") + ".checkpoint";
   if (spec.checkpoint.empty()) throw ConfigError(e.file + ": " + key + " is empty");
@@ -72,16 +73,19 @@ Preflight preflight(const Experiment& e, const TrainOptions& options, const fs::
   test.close();
   fs::remove(probe, ec);
   if (!ok)
-    throw Error(key + " '" + spec.checkpoint + "': its folder '" +
-                ck.parent_path().string() + "' is not writable");
+    throw Error(key + " '" + spec.checkpoint + "': its folder '" + ck.parent_path().string() +
+                "' is not writable");
   pf.source = source_state();
   if (pf.source.known && !pf.source.clean && !options.allow_dirty)
-    throw Error("the source tree '" + pf.source.tree + "' has uncommitted changes (git status); "
+    throw Error("the source tree '" + pf.source.tree +
+                "' has uncommitted changes (git status); "
                 "commit them so that the checkpoint names its code, or pass --allow-dirty "
                 "(recorded in the checkpoint's sidecar)");
   if (!pf.source.known)
-    train_log()->warn("the source tree's commit is unknown (no git repository at '{}'); the "
-                      "sidecar records none", pf.source.tree);
+    train_log()->warn(
+        "the source tree's commit is unknown (no git repository at '{}'); the "
+        "sidecar records none",
+        pf.source.tree);
   return pf;
 }
 
@@ -96,8 +100,7 @@ void load_training_data(const Experiment& e, bool validate, Dataset& train, Data
                       ".images_per_episode");
   if (!validate) return;
   val = materialize_dataset(e.dataset(spec.validation_dataset), false);
-  if (val.size() <
-      static_cast<long long>(spec.validation_folds) * spec.validation_images_per_fold)
+  if (val.size() < static_cast<long long>(spec.validation_folds) * spec.validation_images_per_fold)
     throw ConfigError(e.file + ": validation dataset '" + spec.validation_dataset + "' has " +
                       std::to_string(val.size()) + " images, fewer than folds x images_per_fold");
 }
@@ -123,7 +126,8 @@ std::vector<EpisodeOutcome> run_update(const TrainingRun& run, Policy& policy,
     parallel_for(static_cast<int>(mine.size()), episode_threads, [&](int k, int slot) {
       Policy& w = *workers[static_cast<size_t>(slot)];
       call_plugin(name, "load_state", [&] { w.load_state(start); });
-      local[static_cast<size_t>(k)] = run_training_episode(run, w, ep + mine[static_cast<size_t>(k)], true);
+      local[static_cast<size_t>(k)] =
+          run_training_episode(run, w, ep + mine[static_cast<size_t>(k)], true);
     });
   });
   std::vector<std::pair<int, EpisodeOutcome>> indexed;
@@ -135,7 +139,6 @@ std::vector<EpisodeOutcome> run_update(const TrainingRun& run, Policy& policy,
   call_plugin(name, "apply_updates", [&] { policy.apply_updates(updates); });
   return outcomes;
 }
-
 
 /// The slots a training binds: the policy policy_training.policy names, the visual system,
 /// the Oracle.
@@ -164,14 +167,16 @@ TrainingPlugins bind_training_plugins(const Experiment& e) {
 /// resumed training must read what the interrupted one read. Then rank 0 locks the
 /// directory (into `lock`, held for the training) and records the inputs.
 void claim_training_directory(const Experiment& e, const TrainOptions& options, ProcessGroup& group,
-                              const TrainingPlugins& plugins, const std::vector<const Dataset*>& read,
-                              bool have_state, const fs::path& out,
-                              std::optional<DirectoryLock>& lock) {
+                              const TrainingPlugins& plugins,
+                              const std::vector<const Dataset*>& read, bool have_state,
+                              const fs::path& out, std::optional<DirectoryLock>& lock) {
   const bool root = group.rank() == 0;
   const TrainingSpec& spec = e.policy_training;
-  const std::vector<NamedPath> inputs =
-      run_inputs(e, {{plugins.slot_name(), &plugins.policy_slot}, {"vision", &plugins.vision},
-                     {"oracle", &plugins.oracle}}, read);
+  const std::vector<NamedPath> inputs = run_inputs(e,
+                                                   {{plugins.slot_name(), &plugins.policy_slot},
+                                                    {"vision", &plugins.vision},
+                                                    {"oracle", &plugins.oracle}},
+                                                   read);
   const std::string checkpoint_key = e.section_key("policy_training") + ".checkpoint";
   refuse_outputs_on_inputs({{checkpoint_key, spec.checkpoint, false},
                             {"its sidecar", checkpoint_sidecar(spec.checkpoint), false},
@@ -183,21 +188,19 @@ void claim_training_directory(const Experiment& e, const TrainOptions& options, 
   collective(group, root, "checking the training's inputs", [&] {
     input_record = input_identity(inputs, read);
     if (!options.resume || !fs::exists(inputs_path)) return;
-    const std::string changed =
-        input_difference(nlohmann::json::parse(read_file(inputs_path.string()), nullptr, false),
-                         input_record);
+    const std::string changed = input_difference(
+        nlohmann::json::parse(read_file(inputs_path.string()), nullptr, false), input_record);
     if (!changed.empty())
-      throw Error("--resume: the training in '" + out.string() + "' read other inputs (" +
-                  changed + "); pass --force to start afresh");
+      throw Error("--resume: the training in '" + out.string() + "' read other inputs (" + changed +
+                  "); pass --force to start afresh");
   });
   collective(group, root, "claiming the training directory", [&] {
     lock.emplace(out.string(), "curio-train");
     if (!options.resume && have_state) clear_owned_directory(out.string(), "training");
     mark_output_directory(out.string(), "training");
   });
-  collective(group, root, "recording the training's inputs", [&] {
-    write_file_atomic(inputs_path.string(), input_record.dump(2) + "\n");
-  });
+  collective(group, root, "recording the training's inputs",
+             [&] { write_file_atomic(inputs_path.string(), input_record.dump(2) + "\n"); });
 }
 
 /// The policy to train, refused unless it can train the way this training asks.
@@ -214,7 +217,8 @@ PluginPtr<Policy> trainable_policy(const Experiment& e, const BoundPlugin& slot,
   if ((batch > 1 || group.size() > 1) && !policy->traits().batch_trainable)
     throw ConfigError(e.file + ": policy '" + spec.policy + "' (" + slot.name() +
                       ") cannot train in batches (PolicyTraits::batch_trainable); set " +
-                      e.section_key("policy_training") + ".batch_episodes to 1 and run one process");
+                      e.section_key("policy_training") +
+                      ".batch_episodes to 1 and run one process");
   if (group.size() > batch && group.rank() == 0)
     train_log()->warn("{} processes but {}.batch_episodes is {}: {} of them will idle",
                       group.size(), e.section_key("policy_training"), batch, group.size() - batch);
@@ -244,7 +248,9 @@ TrainState starting_state(const Experiment& e, const TrainOptions& options, Proc
     state_bytes = group.all_gather(root ? state_bytes : std::string())[0];
     st = decode_train_state(state_bytes, state_path.string());
     call_plugin(slot.name(), "load_state", [&] { policy.load_state(st.policy_state); });
-    if (root) train_log()->info("resuming after episode {} of {}", st.episodes_done, e.policy_training.episodes);
+    if (root)
+      train_log()->info("resuming after episode {} of {}", st.episodes_done,
+                        e.policy_training.episodes);
   } else if (have_state && root) {
     train_log()->info("starting afresh (--force: replacing {})", state_path.string());
   }
@@ -266,16 +272,20 @@ int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
   // The validation thread comes on top: it runs only now and then.
   const int episode_threads = std::max(1, std::min(threads, local_episodes));
   if (batched)
-    for (int t = 0; t < episode_threads; ++t) workers.push_back(run.policy_slot.make_policy(run.e.seed));
+    for (int t = 0; t < episode_threads; ++t)
+      workers.push_back(run.policy_slot.make_policy(run.e.seed));
 
   int ep = static_cast<int>(st.episodes_done);
-  callbacks.emit(&TrainingCallback::on_training_start, TrainingStart{run.e, out, ep, spec.episodes});
+  callbacks.emit(&TrainingCallback::on_training_start,
+                 TrainingStart{run.e, out, ep, spec.episodes});
   for (int run_this_call = 0; ep < spec.episodes;) {
     if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
     const int n = std::min(batch, spec.episodes - ep);
     std::vector<TrainingEpisode> played;
-    for (EpisodeOutcome& o : run_update(run, policy, workers, group, batched, ep, n, episode_threads))
-      played.push_back({ep + static_cast<int>(played.size()) + 1, o.reward, o.recall, std::move(o.stats)});
+    for (EpisodeOutcome& o :
+         run_update(run, policy, workers, group, batched, ep, n, episode_threads))
+      played.push_back(
+          {ep + static_cast<int>(played.size()) + 1, o.reward, o.recall, std::move(o.stats)});
     ep += n;
     run_this_call += n;
     if (group.rank() != 0) continue;
@@ -291,7 +301,8 @@ int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
 
 TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (!e.policy_training.present)
-    throw ConfigError(e.file + ": no 'policy_training:' section; curio-train needs one (see "
+    throw ConfigError(e.file +
+                      ": no 'policy_training:' section; curio-train needs one (see "
                       "experiments/KEYS.md)");
   SingleProcess single;
   ProcessGroup& group = options.group ? *options.group : single;
@@ -307,8 +318,10 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   // Rank 0 renders and caches the data sets first; the others then read the cache.
   Dataset train, val;
   const bool validate = !e.policy_training.validation_dataset.empty();
-  collective(group, root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
-  collective(group, !root, "preparing the datasets", [&] { load_training_data(e, validate, train, val); });
+  collective(group, root, "preparing the datasets",
+             [&] { load_training_data(e, validate, train, val); });
+  collective(group, !root, "preparing the datasets",
+             [&] { load_training_data(e, validate, train, val); });
   std::vector<const Dataset*> read{&train};
   if (validate) read.push_back(&val);
   std::optional<DirectoryLock> lock;
@@ -327,7 +340,8 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
   if (root) install_callbacks(callbacks, run, st, options, pf.source, threads, group.size(), out);
   const int ep = train_updates(run, *policy, group, options, threads, out, st, callbacks);
   callbacks.emit(&TrainingCallback::on_training_end,
-                 TrainingEnd{static_cast<int>(st.episodes_done), e.policy_training.episodes, ep == e.policy_training.episodes});
+                 TrainingEnd{static_cast<int>(st.episodes_done), e.policy_training.episodes,
+                             ep == e.policy_training.episodes});
   group.barrier();
   return TrainSummary{static_cast<int>(st.episodes_done), st.best_validation, st.best_episode};
 }

@@ -7,9 +7,9 @@
 #include <string>
 #include <utility>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/results/layout.hpp>
@@ -41,8 +41,9 @@ void log_episodes(const std::vector<TrainingEpisode>& played, int episodes_done,
   for (const TrainingEpisode& o : played) {
     std::string extra;
     for (const auto& [name, v] : o.stats) extra += fmt::format(", {} {:.3f}", name, v);
-    train_log()->info("episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)",
-                      o.episode, episodes, o.reward, o.recall, extra, el / run_this_call, eta);
+    train_log()->info(
+        "episode {}/{}: reward {:.3f}, recall {:.3f}{} ({:.1f} s/episode, ETA {:.0f} s)", o.episode,
+        episodes, o.reward, o.recall, extra, el / run_this_call, eta);
   }
 }
 
@@ -73,8 +74,9 @@ void write_checkpoint(const Experiment& e, const TrainOptions& options, const Tr
                     {"allow_dirty", options.allow_dirty}};
   side["policy_params"] = plugin_identity(run.policy_slot, spec.policy)["params"];
   side["vision_params"] = plugin_identity(run.vision, e.vision.type)["params"];
-  side["datasets"] = {{"train", fs::path(run.train.directory).filename().string()},
-                      {"validation", validate ? fs::path(run.val.directory).filename().string() : ""}};
+  side["datasets"] = {
+      {"train", fs::path(run.train.directory).filename().string()},
+      {"validation", validate ? fs::path(run.val.directory).filename().string() : ""}};
   side["training_curves"] = st.curves;
   write_file_atomic(checkpoint_sidecar(spec.checkpoint), side.dump(2) + "\n");
 }
@@ -91,7 +93,8 @@ class TrainingCurves final : public TrainingCallback {
     append_curve_rows(st_.curves, stat_names_, u.played);
   }
   void on_validation(const ValidationDone& v) override {
-    fill_validation_cells(st_.curves, v.episode, "," + format_fixed(v.recall, 6) + "," + format_fixed(v.auc, 6));
+    fill_validation_cells(st_.curves, v.episode,
+                          "," + format_fixed(v.recall, 6) + "," + format_fixed(v.auc, 6));
   }
   void on_state_saved(const StateSaved&) override {
     write_file_atomic((dir_ / "training_curves.csv").string(), st_.curves);
@@ -208,13 +211,18 @@ class BestCheckpoint final : public TrainingCallback {
  public:
   BestCheckpoint(const TrainOptions& options, const TrainState& st, const TrainingRun& run,
                  SourceState source, int processes, const TrainingCallbacks& all)
-      : options_(options), st_(st), run_(run), source_(std::move(source)), processes_(processes),
+      : options_(options),
+        st_(st),
+        run_(run),
+        source_(std::move(source)),
+        processes_(processes),
         all_(all) {}
   void on_training_end(const TrainingEnd& end) override {
     if (!end.finished || st_.best_policy_state.empty()) return;
     write_checkpoint(run_.e, options_, st_, run_, source_, processes_);
     all_.emit(&TrainingCallback::on_checkpoint,
-              CheckpointWritten{run_.e.policy_training.checkpoint, st_.best_episode, st_.best_validation});
+              CheckpointWritten{run_.e.policy_training.checkpoint, st_.best_episode,
+                                st_.best_validation});
   }
 
  private:

@@ -21,7 +21,8 @@ void append_curve_rows(std::string& curves, std::vector<std::string>& stat_names
       for (const auto& [name, v] : o.stats) curves += "," + name, stat_names.push_back(name);
       curves += ",val_recall,val_auc\n";
     }
-    std::string row = std::to_string(o.episode) + "," + format_fixed(o.reward, 6) + "," + format_fixed(o.recall, 6);
+    std::string row = std::to_string(o.episode) + "," + format_fixed(o.reward, 6) + "," +
+                      format_fixed(o.recall, 6);
     for (const auto& name : stat_names) {
       double v = 0.0;
       for (const auto& [n2, x] : o.stats)
@@ -40,7 +41,8 @@ void fill_validation_cells(std::string& csv, int episode, const std::string& cel
   const size_t end = csv.find('\n', line);
   if (line >= csv.size() || end == std::string::npos || end < line + 2 ||
       csv.compare(end - 2, 2, ",,") != 0)
-    throw Error("training: no row of episode " + std::to_string(episode) + " awaits its validation");
+    throw Error("training: no row of episode " + std::to_string(episode) +
+                " awaits its validation");
   csv.replace(end - 2, 2, cells);
 }
 
@@ -77,8 +79,10 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
       if (b == std::string::npos) break;
       a = b + 1;
     }
-    if (first) header = cells, first = false;
-    else rows.push_back(cells);
+    if (first)
+      header = cells, first = false;
+    else
+      rows.push_back(cells);
   }
   // One chart per scale: the recalls (0..1) that say whether training works, then the
   // optimisation statistics, each on its own axis (an advantage can be negative, a gradient
@@ -112,10 +116,11 @@ void plot_curves(const fs::path& dir, const std::string& csv) {
     }
     return chart;
   };
-  const Chart recall = chart_of("Training of the policy: recall", {"recall", "val_recall", "val_auc"},
-                                "recall: final recall of the training images of an episode; "
-                                "val_*: greedy policy on the validation folds (R@T, AUC)",
-                                true);
+  const Chart recall =
+      chart_of("Training of the policy: recall", {"recall", "val_recall", "val_auc"},
+               "recall: final recall of the training images of an episode; "
+               "val_*: greedy policy on the validation folds (R@T, AUC)",
+               true);
   write_file_atomic((dir / "training_curves.svg").string(), chart_svg(recall));
   write_file_atomic((dir / "training_curves.png").string(), chart_png(recall));
   const std::vector<std::pair<std::string, std::vector<std::string>>> panels = {

@@ -37,7 +37,9 @@ EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int 
   out.reward /= spec.images_per_episode;
   out.recall = recall_at(curves_of(episode), episode.budget);
   out.stats = policy.training_stats();
-  if (defer) out.update = call_plugin(run.policy_slot.name(), "take_update", [&] { return policy.take_update(); });
+  if (defer)
+    out.update =
+        call_plugin(run.policy_slot.name(), "take_update", [&] { return policy.take_update(); });
   return out;
 }
 
@@ -80,8 +82,9 @@ void decode_outcomes(const std::string& s, std::vector<EpisodeOutcome>& into) {
   LittleEndianCursor in(s, "training: a truncated batch message from another rank");
   for (uint32_t k = in.u32(); k > 0; --k) {
     const uint32_t index = in.u32();
-    if (index >= into.size()) throw Error("training: a batch message names episode " +
-                                          std::to_string(index) + " outside the batch");
+    if (index >= into.size())
+      throw Error("training: a batch message names episode " + std::to_string(index) +
+                  " outside the batch");
     EpisodeOutcome& o = into[index];
     o.reward = in.f64();
     o.recall = in.f64();

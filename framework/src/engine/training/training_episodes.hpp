@@ -36,7 +36,6 @@ struct TrainingRun {
   RolloutOptions rollout;
 };
 
-
 /// Episode `ep` of Algorithm 2: its images and its fresh visual system come from streams
 /// derived from the seed and ep alone, so it is the same episode on any thread or rank.
 /// With `defer` the policy keeps its update for apply_updates() (a batch), in the outcome.

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/ask/ask_session.hpp: Algorithm 1 with a person as the Oracle (curio-ask, docs/ask.md).
+// curio/engine/ask/ask_session.hpp: Algorithm 1 with a person as the Oracle (curio-ask,
+// docs/ask.md).
 //
 // The engine half of curio-ask, free of any HTTP or terminal code: one AskSession walks the
 // images of a dataset in order, asks the policy's questions one at a time, and waits for a
@@ -45,9 +46,9 @@ struct AskConfig {
   /// The policy's params as their YAML scalar texts (paths absolute), as the session file
   /// keeps them: what was given (experiment slot, --param), not the defaults.
   std::map<std::string, std::string> params;
-  std::string vision;              ///< a visual-system type or path
+  std::string vision;                                ///< a visual-system type or path
   std::map<std::string, std::string> vision_params;  ///< as `params`, for the visual system
-  uint64_t seed = 0;               ///< the episode seed (as run_episode's)
+  uint64_t seed = 0;                                 ///< the episode seed (as run_episode's)
   /// The budget (curio-ask's default: 20 questions per image), the dialog's end, the
   /// threshold floor, the wording and the visual system's training: an experiment's
   /// (Experiment::dialog_settings) with --experiment.
@@ -64,13 +65,13 @@ struct AskConfig {
 /// One reply the person gave: an answer to the policy's question, or a label they gave on
 /// their own by clicking an object (AskSession::label).
 struct AskAnswer {
-  int image = 0;           ///< dataset position of the image
-  int round = 0;           ///< 1-based within the image; for a label, the answers before it there
-  QuestionChoice choice;   ///< what the policy had chosen; for a label, {object, concept, -1}
-  std::string question;    ///< the text the person read; empty for a label
-  std::string reply;       ///< a state of the asked concept, ambiguous_question or invalid_question
-  int question_id = 0;     ///< AskSession::question_id() of the question answered; a label's id
-  bool label = false;      ///< a label, not an answer
+  int image = 0;          ///< dataset position of the image
+  int round = 0;          ///< 1-based within the image; for a label, the answers before it there
+  QuestionChoice choice;  ///< what the policy had chosen; for a label, {object, concept, -1}
+  std::string question;   ///< the text the person read; empty for a label
+  std::string reply;      ///< a state of the asked concept, ambiguous_question or invalid_question
+  int question_id = 0;    ///< AskSession::question_id() of the question answered; a label's id
+  bool label = false;     ///< a label, not an answer
 };
 
 /// The reply an undo names: the answer to question `id`, or label `id` (labels are numbered
@@ -188,7 +189,7 @@ class AskSession {
  private:
   void begin_image();
   void ask_next();
-  void note_training();  ///< step 2.4 for the current image, noted in training_note_
+  void note_training();        ///< step 2.4 for the current image, noted in training_note_
   void check_waiting() const;  ///< AskRequestError(wrong_time) unless a question waits
   /// AskRequestError(wrong_time) unless `image` is position(): a request resent after the
   /// person moved on.

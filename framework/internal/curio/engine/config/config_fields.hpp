@@ -32,9 +32,9 @@ template <class T>
 struct Field {
   using Reader = std::function<void(const YamlMap&, T&, const Experiment&)>;
   FieldDoc doc;
-  std::string old_key;              ///< an older name still read (sections only), or ""
+  std::string old_key;  ///< an older name still read (sections only), or ""
   Reader read;
-  std::vector<FieldDoc> children;   ///< a mapping's keys, relative to this one (flattened)
+  std::vector<FieldDoc> children;  ///< a mapping's keys, relative to this one (flattened)
 };
 
 /// One YAML mapping read into a T: its fields in order, then `check` across fields.
@@ -42,7 +42,7 @@ template <class T>
 struct Section {
   using Check = std::function<void(const YamlMap&, T&, const Experiment&)>;
   std::vector<Field<T>> fields;
-  bool T::*present = nullptr;       ///< set when the section is written at all
+  bool T::*present = nullptr;  ///< set when the section is written at all
   Check check;
 
   explicit Section(std::vector<Field<T>> f, bool T::*p = nullptr, Check c = {})
@@ -120,8 +120,7 @@ Field<T> int_field(const char* key, M T::*member, const char* doc, IntCheck chec
 }
 
 template <class T>
-Field<T> number_field(const char* key, double T::*member, const char* doc,
-                      NumberCheck check = {}) {
+Field<T> number_field(const char* key, double T::*member, const char* doc, NumberCheck check = {}) {
   Field<T> f;
   f.doc = {key, "number", default_text(T{}.*member), doc};
   f.read = [key = std::string(key), member, check](const YamlMap& m, T& t, const Experiment&) {
@@ -144,8 +143,8 @@ Field<T> bool_field(const char* key, bool T::*member, const char* doc) {
 /// A field whose reading is its own (lists, enums, names checked against other sections).
 /// `default_doc` describes a default that is no single value ("(first policy)").
 template <class T>
-Field<T> custom_field(const char* key, const char* type, std::string default_doc,
-                      const char* doc, typename Field<T>::Reader read) {
+Field<T> custom_field(const char* key, const char* type, std::string default_doc, const char* doc,
+                      typename Field<T>::Reader read) {
   Field<T> f;
   f.doc = {key, type, std::move(default_doc), doc};
   f.read = std::move(read);
@@ -157,16 +156,17 @@ std::string previous_section_name(const std::string& name);  // below, with the 
 /// A nested mapping read into `member` by `section` when it is written (under its key, or
 /// under the name it had before, renamed_sections(); errors then name the key as written).
 template <class T, class S>
-Field<T> section_field(const char* key, S T::*member, const Section<S>& section,
-                       const char* doc) {
+Field<T> section_field(const char* key, S T::*member, const Section<S>& section, const char* doc) {
   Field<T> f;
   f.doc = {key, "mapping", "", doc};
   f.old_key = previous_section_name(key);
   f.children = section.docs();
   const std::vector<std::string> known = section.keys();
-  f.read = [f_key = f.doc.key, f_old = f.old_key, member, &section, known](
-               const YamlMap& m, T& t, const Experiment& e) {
-    const std::string written = m.has(f_key) ? f_key : (!f_old.empty() && m.has(f_old)) ? f_old : "";
+  f.read = [f_key = f.doc.key, f_old = f.old_key, member, &section, known](const YamlMap& m, T& t,
+                                                                           const Experiment& e) {
+    const std::string written = m.has(f_key)                       ? f_key
+                                : (!f_old.empty() && m.has(f_old)) ? f_old
+                                                                   : "";
     if (written.empty()) return;
     const YamlMap sub(m.file(), m.required(written), m.key_path(written), known);
     section.read(sub, t.*member, e);

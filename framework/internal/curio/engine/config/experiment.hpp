@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
-// curio/engine/config/experiment.hpp: experiment files (YAML), read and validated by one field table
-// per section (curio/engine/config/config_fields.hpp).
+// curio/engine/config/experiment.hpp: experiment files (YAML), read and validated by one field
+// table per section (curio/engine/config/config_fields.hpp).
 #pragma once
 
 #include <cstdint>
@@ -17,17 +17,17 @@ namespace curio {
 
 /// One plug-in slot: `type:` (a registry name) or `path:` (a .so file), never both.
 struct PluginSlot {
-  std::string label;    ///< display name (policies); defaults to the type
+  std::string label;  ///< display name (policies); defaults to the type
   std::string type;
-  std::string path;     ///< resolved against the experiment file's directory
-  YAML::Node params;    ///< the raw `params:` mapping (validated against the plug-in's specs)
-  std::string file;     ///< the YAML file the slot came from, for located errors
-  std::string where;    ///< file:line:column of the slot
+  std::string path;   ///< resolved against the experiment file's directory
+  YAML::Node params;  ///< the raw `params:` mapping (validated against the plug-in's specs)
+  std::string file;   ///< the YAML file the slot came from, for located errors
+  std::string where;  ///< file:line:column of the slot
 };
 
 /// How to render an embedded synthetic dataset when its path does not exist yet.
 struct GenerateSpec {
-  std::string split;        ///< standard | novel | mixed
+  std::string split;            ///< standard | novel | mixed
   std::string subset = "test";  ///< train | val | test
   int count = 0;                ///< read with the subset's size as its default
   uint64_t seed = 2018;
@@ -38,10 +38,10 @@ struct GenerateSpec {
 /// A dataset declared under `datasets:`.
 struct DatasetSpec {
   std::string name;
-  std::string path;          ///< a curio dataset directory (scenes.json + images/)
+  std::string path;  ///< a curio dataset directory (scenes.json + images/)
   bool has_generate = false;
   GenerateSpec generate;
-  std::string schema;        ///< schema name or file; empty: from scenes.json / the split
+  std::string schema;  ///< schema name or file; empty: from scenes.json / the split
   std::string where;
 };
 
@@ -57,18 +57,19 @@ struct Protocol {
   double threshold_floor = DialogSettings{}.threshold_floor;  ///< tau_i = max(floor, exp(-i/n))
   /// The target's description names the asked concept too (ComposerOptions).
   bool describe_asked_concept = DialogSettings{}.composer.describe_asked_concept;
-  int recognition_every = 5;             ///< visual-recognition accuracy every k images
+  int recognition_every = 5;  ///< visual-recognition accuracy every k images
   /// A dataset smaller than folds x images_per_fold gets floor(size / folds) images per
   /// fold instead of an error (real data of any size, e.g. the 30 shared CLEVR renders).
   bool fit_to_data = false;
 };
 
 /// "Ours-Partial": the visual system starts every fold trained on another dataset's true
-/// labels (the `vision_pretraining:` section, formerly `pretrain:`), e.g. Standard's, when it is tested on Mixed.
+/// labels (the `vision_pretraining:` section, formerly `pretrain:`), e.g. Standard's, when it is
+/// tested on Mixed.
 struct VisionPretraining {
   bool present = false;
-  std::string dataset;           ///< whose true labels
-  int steps = 300;               ///< Adam steps, once, before the evaluation
+  std::string dataset;  ///< whose true labels
+  int steps = 300;      ///< Adam steps, once, before the evaluation
   double learning_rate = 3e-4;
 };
 
@@ -76,8 +77,8 @@ struct VisionPretraining {
 /// formerly `train:`).
 struct TrainingSpec {
   bool present = false;
-  std::string policy;              ///< label of the policy slot to train
-  std::string dataset;             ///< episodes are sampled from this dataset
+  std::string policy;   ///< label of the policy slot to train
+  std::string dataset;  ///< episodes are sampled from this dataset
   int episodes = 200;
   int images_per_episode = 100;
   /// Episodes per update (synchronous A2C): run in parallel from one policy state, their
@@ -102,15 +103,15 @@ struct SweepSpec {
 };
 
 struct Experiment {
-  std::string file;        ///< the experiment file as given
+  std::string file;          ///< the experiment file as given
   std::string extends_file;  ///< the file named by `extends:`, resolved ("" when none)
-  std::string base_dir;    ///< its directory
+  std::string base_dir;      ///< its directory
   std::string name;
   uint64_t seed = 0;
   /// `seeds: [...]`: the whole protocol once per seed (results in seed_<s>/ directories,
   /// summarised over seeds x folds); else just `seed`.
   std::vector<uint64_t> seeds;
-  int threads = 0;         ///< 0: one per core
+  int threads = 0;  ///< 0: one per core
   std::string output_dir = "results";
   std::vector<DatasetSpec> datasets;
   std::vector<std::string> evaluate;
@@ -123,7 +124,7 @@ struct Experiment {
   SweepSpec sweep;
   bool write_tables = true;
   bool write_plots = true;
-  std::string reference;   ///< outputs.reference, absolute: numbers shown beside the results
+  std::string reference;  ///< outputs.reference, absolute: numbers shown beside the results
   /// The document after extends and --set, sections under their current names, for the
   /// manifest (the computation hash spells them as before: hashed_section_name).
   YAML::Node resolved;
@@ -142,7 +143,7 @@ struct Experiment {
 
 /// One documented key of the experiment schema, from the field tables.
 struct ExperimentKey {
-  std::string path;      ///< dotted; "*" stands for any dataset name
+  std::string path;  ///< dotted; "*" stands for any dataset name
   std::string type;
   std::string default_value;
   std::string meaning;

@@ -13,8 +13,8 @@ struct Metric {
   enum class Kind { recall, auc, recognition };  ///< R@K, AUC, VR@final
   enum class Of { policy, bound, blind_bound, share };
   Kind kind = Kind::recall;
-  int k = 0;            ///< R@K's K
-  Of of = Of::policy;   ///< the policy's own, the bound's, the blind bound's, or its share
+  int k = 0;           ///< R@K's K
+  Of of = Of::policy;  ///< the policy's own, the bound's, the blind bound's, or its share
 
   static Metric recall_at(int k) { return {Kind::recall, k, Of::policy}; }
   static Metric auc() { return {Kind::auc, 0, Of::policy}; }

@@ -31,7 +31,6 @@ struct NamedComponent {
 
 /// Empty when every component is distinct; otherwise a message naming the first two names
 /// that share a component and the component itself. `what` is "policy labels" etc.
-std::string component_collision(const std::vector<NamedComponent>& names,
-                                const std::string& what);
+std::string component_collision(const std::vector<NamedComponent>& names, const std::string& what);
 
 }  // namespace curio

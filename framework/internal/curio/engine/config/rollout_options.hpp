@@ -31,11 +31,11 @@ inline bool dialog_done(const GraphMemory& memory, DialogEnd end) {
 
 /// The visual system's update schedule after each image (paper appendix).
 struct VisionTraining {
-  bool enabled = true;                   ///< false: "w/o V", the visual system never learns
+  bool enabled = true;  ///< false: "w/o V", the visual system never learns
   int steps = 50;
   double learning_rate = 1e-4;
-  double lr_decay = 0.99;                ///< per image
-  int min_labels_per_state = 5;          ///< a concept trains once it has 5 x n_a labels
+  double lr_decay = 0.99;        ///< per image
+  int min_labels_per_state = 5;  ///< a concept trains once it has 5 x n_a labels
 };
 
 /// How each image's dialog runs, wherever it runs: an evaluation's folds and a training's
@@ -53,9 +53,9 @@ struct DialogSettings {
 /// What a rollout does: the dialog, and what it measures and tells the policy besides.
 struct RolloutOptions {
   DialogSettings dialog;
-  int recognition_every = 5;         ///< 0: never measure recognition
-  bool training_policy = false;      ///< EpisodeInfo::training for the policy
-  bool defer_update = false;         ///< EpisodeInfo::defer_update (batch training)
+  int recognition_every = 5;     ///< 0: never measure recognition
+  bool training_policy = false;  ///< EpisodeInfo::training for the policy
+  bool defer_update = false;     ///< EpisodeInfo::defer_update (batch training)
   /// Compute each image's question bound (EpisodeLog::bounds); evaluation does, training not.
   bool question_bound = false;
   /// Visual-system state loaded right after the episode's reset (Ours-Partial); null or

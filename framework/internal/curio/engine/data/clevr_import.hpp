@@ -22,7 +22,7 @@ struct ClevrObjectGeometry {
 /// (px - u, py - v, 100 (depth - z)), starting from CLEVR's base camera.
 struct CameraFit {
   std::array<double, 3> center{};
-  double rms_px = 0.0;   ///< root-mean-square pixel residual (px and py)
+  double rms_px = 0.0;  ///< root-mean-square pixel residual (px and py)
   double max_px = 0.0;
   int iterations = 0;
 };

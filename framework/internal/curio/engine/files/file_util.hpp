@@ -26,8 +26,7 @@ class StagingDirectory {
  public:
   /// Creates a new `<target>.partial.<pid>[.<n>]` beside the target. `kind` names the
   /// output ("dataset"), `option` the command-line option that named the target.
-  StagingDirectory(std::string target, std::string kind, bool force,
-                   std::string option = "--out");
+  StagingDirectory(std::string target, std::string kind, bool force, std::string option = "--out");
   ~StagingDirectory();
   StagingDirectory(const StagingDirectory&) = delete;
   StagingDirectory& operator=(const StagingDirectory&) = delete;

@@ -2,9 +2,9 @@
 // curio/engine/host/plugin_loader.hpp: finding, checking and instantiating plug-ins (dlopen).
 #pragma once
 
+#include <deque>
 #include <functional>
 #include <memory>
-#include <deque>
 #include <string>
 #include <vector>
 
@@ -38,12 +38,20 @@ struct PluginDeleter {
 template <class Interface>
 using PluginPtr = std::unique_ptr<Interface, PluginDeleter>;
 
-template <class Interface> struct InterfaceKind;
-template <> struct InterfaceKind<Policy> { static constexpr PluginKind value = PluginKind::policy; };
-template <> struct InterfaceKind<VisualSystem> {
+template <class Interface>
+struct InterfaceKind;
+template <>
+struct InterfaceKind<Policy> {
+  static constexpr PluginKind value = PluginKind::policy;
+};
+template <>
+struct InterfaceKind<VisualSystem> {
   static constexpr PluginKind value = PluginKind::visual_system;
 };
-template <> struct InterfaceKind<Oracle> { static constexpr PluginKind value = PluginKind::oracle; };
+template <>
+struct InterfaceKind<Oracle> {
+  static constexpr PluginKind value = PluginKind::oracle;
+};
 
 /// Opens `path` and checks, in order: the file exists, dlopen succeeds, the entry symbol is
 /// there, the ABI version, the PluginInfo size, a non-empty name. Throws PluginLoadError

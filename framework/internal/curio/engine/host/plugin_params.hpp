@@ -18,8 +18,7 @@ namespace curio {
 /// (defaults for absent ones). Unknown keys, missing required keys and wrong types are
 /// located errors that list the known keys.
 std::map<std::string, ParamValue> validate_params(const std::vector<ParamSpec>& specs,
-                                                  const YAML::Node& params,
-                                                  const std::string& file,
+                                                  const YAML::Node& params, const std::string& file,
                                                   const std::string& where_path,
                                                   const std::string& base_dir);
 

@@ -20,9 +20,9 @@ namespace curio {
 /// every existing file a plug-in parameter of type path names (checkpoints, models) with its
 /// sidecar "<file>.json", and each plug-in's shared object. `slots` are the bound plug-ins
 /// with their slot names ("vision", "policies[1]").
-std::vector<NamedPath> run_inputs(const Experiment& e,
-                                  const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
-                                  const std::vector<const Dataset*>& datasets);
+std::vector<NamedPath> run_inputs(
+    const Experiment& e, const std::vector<std::pair<std::string, const BoundPlugin*>>& slots,
+    const std::vector<const Dataset*>& datasets);
 
 /// The content identity of the inputs (run.json's "inputs"): for each dataset the SHA-256 of
 /// its scenes.json and of every image, for each plug-in parameter file and sidecar its

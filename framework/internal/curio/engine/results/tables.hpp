@@ -21,8 +21,7 @@ std::string table_markdown(const std::vector<SummaryEntry>& entries,
                            const std::vector<Comparison>& comparisons = {});
 std::string table_latex(const std::vector<SummaryEntry>& entries,
                         const std::vector<std::string>& policies,
-                        const std::vector<std::string>& datasets,
-                        const std::vector<int>& recall_at,
+                        const std::vector<std::string>& datasets, const std::vector<int>& recall_at,
                         const std::vector<Comparison>& comparisons = {});
 
 }  // namespace curio

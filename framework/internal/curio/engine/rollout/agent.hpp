@@ -48,11 +48,13 @@ struct Agent {
   }
   void begin_image(int num_objects, int num_concepts) const {
     if (policy)
-      call_plugin(policy_name, "begin_image", [&] { policy->begin_image(num_objects, num_concepts); });
+      call_plugin(policy_name, "begin_image",
+                  [&] { policy->begin_image(num_objects, num_concepts); });
   }
   /// The policy's question for round `state.round`, checked to be legal for the image.
   QuestionChoice choose(const RoundState& state, Rng& rng) const {
-    const QuestionChoice c = call_plugin(policy_name, "choose", [&] { return policy->choose(state, rng); });
+    const QuestionChoice c =
+        call_plugin(policy_name, "choose", [&] { return policy->choose(state, rng); });
     check_choice(c, state);
     return c;
   }

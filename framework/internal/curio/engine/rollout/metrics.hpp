@@ -31,7 +31,8 @@ FoldCurves curves_of(const EpisodeLog& log);
 
 /// Visual recognition (the paper's Figure 4): the share of (object, concept) entries of
 /// `images` whose visual argmax is the true state, through the agent's guarded predict.
-double recognition_accuracy(const Dataset& data, const std::vector<int>& images, const Agent& agent);
+double recognition_accuracy(const Dataset& data, const std::vector<int>& images,
+                            const Agent& agent);
 
 /// R@K of a fold: mean over its images of the recall after round K.
 double recall_at(const FoldCurves& fold, int k);

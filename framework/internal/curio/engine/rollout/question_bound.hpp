@@ -23,10 +23,10 @@ namespace curio {
 /// layer n + 1 once layers 1..n are in the memory (an answer makes the target easier to
 /// describe, as a target or as a reference).
 struct QuestionBound {
-  int entries = 0;           ///< K x |A|
-  int right_at_start = 0;    ///< entries one-hot on their true state before any question
-  int reachable = 0;         ///< entries not right at the start that questions can make right
-  std::vector<int> layers;   ///< reachable entries per layer, in order
+  int entries = 0;          ///< K x |A|
+  int right_at_start = 0;   ///< entries one-hot on their true state before any question
+  int reachable = 0;        ///< entries not right at the start that questions can make right
+  std::vector<int> layers;  ///< reachable entries per layer, in order
 
   /// The bound after `questions` questions: each answer makes at most one entry right, and
   /// asking layer by layer makes one right per question until none is left.

@@ -7,20 +7,20 @@
 #include <vector>
 
 #include <curio/core/composer.hpp>
+#include <curio/engine/config/rollout_options.hpp>
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/rollout/agent.hpp>
-#include <curio/engine/config/rollout_options.hpp>
 #include <curio/plugin.hpp>
 
 namespace curio {
 
 /// One row of a fold's CSV: the state after round `round` of one image (round 0: after f_v).
 struct RoundRecord {
-  int image = 0;            ///< position in the episode, 0-based
-  int dataset_index = 0;    ///< index of the image in its dataset
-  int num_objects = 0;      ///< K of the image
+  int image = 0;          ///< position in the episode, 0-based
+  int dataset_index = 0;  ///< index of the image in its dataset
+  int num_objects = 0;    ///< K of the image
   int round = 0;
-  bool played = false;      ///< false for round 0 and for rounds after the dialog ended
+  bool played = false;  ///< false for round 0 and for rounds after the dialog ended
   QuestionChoice choice{-1, -1, -1};
   ReplyKind kind = ReplyKind::invalid_question;
   std::string question;
@@ -38,8 +38,8 @@ struct ImageRecord {
   int image = 0;
   int dataset_index = 0;
   int num_objects = 0;
-  int dialog_length = 0;  ///< rounds played
-  double threshold = 0.0; ///< tau_i used by f_v
+  int dialog_length = 0;   ///< rounds played
+  double threshold = 0.0;  ///< tau_i used by f_v
 };
 
 /// Accuracy of the visual system's argmax predictions on held-out images.
@@ -58,11 +58,11 @@ struct ImageBound {
 };
 
 struct EpisodeLog {
-  int budget = 0;                    ///< T, the episode's question budget per image
-  std::vector<RoundRecord> rounds;   ///< (T + 1) rows per image, image-major
+  int budget = 0;                   ///< T, the episode's question budget per image
+  std::vector<RoundRecord> rounds;  ///< (T + 1) rows per image, image-major
   std::vector<ImageRecord> images;
   std::vector<RecognitionPoint> recognition;
-  std::vector<ImageBound> bounds;    ///< one per image with RolloutOptions::question_bound
+  std::vector<ImageBound> bounds;  ///< one per image with RolloutOptions::question_bound
 };
 
 /// Runs Algorithm 1 on `images` (indices into `env.data`): per image, f_v from the visual
@@ -131,7 +131,8 @@ class EpisodeDialog {
   /// composer bound, the policy told. `truth` may be null where no one knows it (a person's
   /// photos): recall and reward are then 0. Returns the image's record (dialog_length 0).
   ImageRecord begin_image(const ImageRef& image, const Scene* truth, int dataset_index);
-  /// The dialog on this image is over: its budget T is spent, or `options.dialog.dialog_end` says so.
+  /// The dialog on this image is over: its budget T is spent, or `options.dialog.dialog_end` says
+  /// so.
   bool done() const;
   /// The RoundState the policy chooses round round() + 1 from.
   RoundState state();

@@ -16,8 +16,8 @@
 namespace curio {
 
 struct RunOptions {
-  int threads = -1;       ///< -1: the experiment's `threads`; 0: one per core
-  bool progress = true;   ///< a progress line per finished fold, with ETA
+  int threads = -1;      ///< -1: the experiment's `threads`; 0: one per core
+  bool progress = true;  ///< a progress line per finished fold, with ETA
   /// Skip the units already on disk. The directory must hold results of the same
   /// configuration (computation hash) and code; otherwise an error, unless `force`.
   bool resume = false;
@@ -48,10 +48,10 @@ class RunInterrupted : public Error {
 /// <output_dir>/<experiment>/: run.json (the configuration and its hash, first),
 /// <policy>/<dataset>/fold_NN.csv (+ recognition, bound) as each unit finishes, then
 /// summary.json, manifest.json, tables and plots computed from the fold files on disk (so a
-/// resumed run writes the bytes of an uninterrupted one). A failed fold is recorded in fold_NN.error
-/// and the run goes on. The directory is locked for the run (curio/engine/files/output_dir.hpp).
-/// Returns the number of failed folds; throws curio::Error, writing no summary, when every
-/// fold failed.
+/// resumed run writes the bytes of an uninterrupted one). A failed fold is recorded in
+/// fold_NN.error and the run goes on. The directory is locked for the run
+/// (curio/engine/files/output_dir.hpp). Returns the number of failed folds; throws curio::Error,
+/// writing no summary, when every fold failed.
 int run_experiment(const Experiment& experiment, const RunOptions& options);
 
 }  // namespace curio

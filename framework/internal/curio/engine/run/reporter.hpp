@@ -22,8 +22,8 @@ namespace curio {
 
 /// One (policy, dataset, fold) of the protocol and where its files go.
 struct RunUnit {
-  int policy = 0;     ///< index into Experiment::policies
-  int dataset = 0;    ///< index into Experiment::evaluate
+  int policy = 0;   ///< index into Experiment::policies
+  int dataset = 0;  ///< index into Experiment::evaluate
   int fold = 0;
   int replicate = 0;  ///< index into Experiment::seeds
   uint64_t seed = 0;
@@ -69,7 +69,7 @@ struct RunEnd {
   std::string shard{};  ///< "I/N" for a shard, else empty
   std::string started_utc{}, finished_utc{};
   double wall_seconds = 0.0;
-  int threads = 0;      ///< worker threads of this process
+  int threads = 0;  ///< worker threads of this process
   int processes = 1;
 };
 

@@ -14,14 +14,14 @@
 namespace curio {
 
 struct TrainOptions {
-  bool resume = false;     ///< continue from train_state.bin; an error when there is none
-  bool force = false;      ///< start afresh over an earlier training state
+  bool resume = false;  ///< continue from train_state.bin; an error when there is none
+  bool force = false;   ///< start afresh over an earlier training state
   /// Train from a source tree with uncommitted changes (recorded in the sidecar); without
   /// it such a tree is refused, so that every checkpoint names the code that made it.
   bool allow_dirty = false;
   bool progress = true;
-  std::string command;     ///< the command line, recorded beside the checkpoint
-  int stop_after = -1;     ///< stop (as if killed) after this many episodes of this call; tests
+  std::string command;  ///< the command line, recorded beside the checkpoint
+  int stop_after = -1;  ///< stop (as if killed) after this many episodes of this call; tests
   /// Threads of this process: a batch's episodes, and one for the validation that runs
   /// beside them. -1: the experiment's `threads`; 0: one per core. Results do not depend on it.
   int threads = -1;

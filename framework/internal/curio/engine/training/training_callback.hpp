@@ -34,7 +34,7 @@ struct TrainingStart {
 /// An update is applied: its episodes are played and the policy has learned from them.
 struct UpdateDone {
   const std::vector<TrainingEpisode>& played;  ///< this update's episodes, in order
-  const std::string& policy_state;            ///< the policy after the update
+  const std::string& policy_state;             ///< the policy after the update
   int episodes_done = 0;
   int episodes = 0;  ///< policy_training.episodes
 };
