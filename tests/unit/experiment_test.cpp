@@ -584,5 +584,38 @@ TEST(ExperimentKeysTest, KeysMarkdownIsCheckedIn) {
       << "experiments/KEYS.md is stale; regenerate it with curio-run --print-keys";
 }
 
+// The computation hash is what --resume and --merge compare: the shipped experiments hash as
+// they did when it was recorded (the values below are theirs at 30d3def), whatever the code
+// that computes it becomes.
+TEST_F(ExperimentTest, TheShippedExperimentsKeepTheirComputationHashes) {
+  const std::pair<const char*, const char*> pinned[] = {{"quick.yaml", "60c8da6beb0f1fec"},
+                                                        {"table1.yaml", "db2b8a0f24f9244f"},
+                                                        {"train_learned.yaml", "782ccd64889d132a"},
+                                                        {"ours_partial.yaml", "89e33661d653aa91"}};
+  for (const auto& [file, hash] : pinned)
+    EXPECT_EQ(
+        computation_hash(load_experiment(CURIO_SOURCE_DIR "/experiments/" + std::string(file), {})),
+        hash)
+        << file;
+}
+
+// Which keys change the computation is a flag on each field (FieldDoc::affects_results):
+// the name, where results go, the thread count, the outputs and the checkpoint curio-train
+// writes do not.
+TEST_F(ExperimentTest, TheFieldsThatDoNotAffectResultsAreLeftOutOfTheHash) {
+  std::vector<std::string> left_out;
+  for (const ExperimentKey& k : experiment_keys())
+    if (!k.affects_results) left_out.push_back(k.path);
+  EXPECT_EQ(left_out, (std::vector<std::string>{
+                          "experiment", "threads", "output_dir", "policy_training.checkpoint",
+                          "outputs", "outputs.tables", "outputs.plots", "outputs.reference"}));
+  const std::string file = CURIO_SOURCE_DIR "/experiments/train_learned.yaml";
+  const std::string base = computation_hash(load_experiment(file, {}));
+  for (const char* set : {"experiment=renamed", "threads=1", "output_dir=elsewhere",
+                          "outputs.tables=false", "policy_training.checkpoint=other.ckpt"})
+    EXPECT_EQ(computation_hash(load_experiment(file, {set})), base) << set;
+  for (const char* set : {"protocol.folds=3", "vision_training.steps=7", "seed=5"})
+    EXPECT_NE(computation_hash(load_experiment(file, {set})), base) << set;
+}
 }  // namespace
 }  // namespace curio

@@ -272,7 +272,7 @@ std::vector<std::string> document_keys(const YAML::Node& root) {
 std::vector<ExperimentKey> keys_of_tables() {
   std::vector<ExperimentKey> out;
   for (const FieldDoc& d : experiment_document().docs())
-    out.push_back({d.key, d.type, d.default_text, d.doc});
+    out.push_back({d.key, d.type, d.default_text, d.doc, d.affects_results});
   return out;
 }
 
@@ -291,10 +291,13 @@ std::string experiment_keys_markdown() {
       "`*` stands for a dataset name. Unknown keys are errors.\n\n"
       "| key | type | default | meaning |\n| --- | --- | --- | --- |\n";
   for (const auto& k : experiment_keys())
-    s += "| `" + k.path + "` | " + k.type + " | " + k.default_value + " | " + k.meaning + " |\n";
+    s += "| `" + k.path + "` | " + k.type + " | " + k.default_value + " | " + k.meaning +
+         (k.affects_results ? "" : " (†)") + " |\n";
   s += "\nA slot is `{type: NAME}` or `{path: FILE.so}` with optional `params:` (and `label:` "
        "for policies); each plug-in declares and validates its own `params:` "
        "(`curio-run --list-plugins --verbose` shows them).\n"
+       "\n(†): the key cannot change what a run computes, and is left out of the computation "
+       "hash: a run that differs only there still resumes (`--resume`) and merges.\n"
        "\nThe sections `training:`, `pretrain:` and `train:` are still read, with a warning, "
        "as `vision_training:`, `vision_pretraining:` and `policy_training:`; `--set` takes "
        "either name.\n";
@@ -305,6 +308,17 @@ const DatasetSpec& Experiment::dataset(const std::string& dataset_name) const {
   for (const auto& d : datasets)
     if (d.name == dataset_name) return d;
   throw ConfigError(file + ": no dataset named '" + dataset_name + "'");
+}
+
+Protocol read_protocol(const YAML::Node& protocol, const std::string& source) {
+  YAML::Node doc(YAML::NodeType::Map);
+  doc["protocol"] = protocol;
+  const Section<Experiment>& document = experiment_document();
+  Experiment e;
+  e.file = source;
+  for (const Field<Experiment>& f : document.fields)
+    if (f.doc.key == "protocol") f.read(YamlMap(source, doc, "", {"protocol"}), e, e);
+  return e.protocol;
 }
 
 DialogSettings Experiment::dialog_settings() const {

@@ -415,13 +415,13 @@ const Section<TrainingSpec>& policy_training_section() {
                     must_be_positive),
           int_field("validation_images_per_fold", &TrainingSpec::validation_images_per_fold,
                     "images per validation fold", must_be_positive),
-          custom_field<TrainingSpec>(
+          outside_the_computation(custom_field<TrainingSpec>(
               "checkpoint", "path", "(required)",
               "where the best policy checkpoint is written; relative to this file (a policy "
               "slot reads it back with params.checkpoint, resolved alike)",
               [](const YamlMap& t, TrainingSpec& tr, const Experiment& e) {
                 tr.checkpoint = resolve_experiment_path(e.base_dir, t.get_string("checkpoint"));
-              }),
+              })),
       },
       &TrainingSpec::present,
       check_validate_every};
@@ -589,8 +589,9 @@ std::vector<Field<Experiment>> document_fields() {
   std::vector<Field<E>> f = {
       custom_field<E>("schema_version", "integer", "(required)",
                       "experiment file format; must be 1", read_schema_version),
-      custom_field<E>("experiment", "string", "(required)",
-                      "name; results go to <output_dir>/<experiment>/", read_name),
+      outside_the_computation(custom_field<E>("experiment", "string", "(required)",
+                                              "name; results go to <output_dir>/<experiment>/",
+                                              read_name)),
       custom_field<E>("extends", "path", "",
                       "a base file whose top-level keys this file's keys replace (one level)",
                       [](const YamlMap&, E&, const E&) {}),  // applied before the fields are read
@@ -600,12 +601,14 @@ std::vector<Field<Experiment>> document_fields() {
                       "run the whole protocol once per seed (replaces seed); the summary spans "
                       "seeds x folds",
                       read_seeds),
-      int_field("threads", &E::threads,
-                "worker threads for folds (0: one per core); results do not depend on it",
-                must_be_thread_count),
-      custom_field<E>("output_dir", "path", E{}.output_dir,
-                      "where results/<experiment>/ is written (relative to the working directory)",
-                      read_output_dir),
+      outside_the_computation(
+          int_field("threads", &E::threads,
+                    "worker threads for folds (0: one per core); results do not depend on it",
+                    must_be_thread_count)),
+      outside_the_computation(custom_field<E>(
+          "output_dir", "path", E{}.output_dir,
+          "where results/<experiment>/ is written (relative to the working directory)",
+          read_output_dir)),
       custom_field<E>("datasets", "mapping", "(required)",
                       "named datasets; each a path, or how to generate it", read_datasets),
       custom_field<E>("evaluate", "list of strings", "(required)",
@@ -630,8 +633,9 @@ std::vector<Field<Experiment>> document_fields() {
                     "the experiment (curio-run) or the training (curio-train) once per value of "
                     "one key, to choose a default on validation data (evaluated and validation "
                     "datasets must be generated train or val subsets)"),
-      custom_field<E>("outputs", "mapping", "", "what to write besides the CSVs and summary.json",
-                      read_outputs),
+      outside_the_computation(custom_field<E>("outputs", "mapping", "",
+                                              "what to write besides the CSVs and summary.json",
+                                              read_outputs)),
   };
   for (Field<E>& field : f) {
     if (field.doc.key == "datasets") field.children = below("*", dataset_section().docs());

@@ -35,6 +35,21 @@ nlohmann::ordered_json yaml_to_json(const YAML::Node& n) {
 
 nlohmann::ordered_json config_json(const Experiment& e) { return yaml_to_json(e.resolved); }
 
+YAML::Node config_yaml(const nlohmann::json& config) {
+  if (config.is_string()) return YAML::Node(config.get<std::string>());
+  if (config.is_array()) {
+    YAML::Node seq(YAML::NodeType::Sequence);
+    for (const auto& x : config) seq.push_back(config_yaml(x));
+    return seq;
+  }
+  if (config.is_object()) {
+    YAML::Node map(YAML::NodeType::Map);
+    for (const auto& [k, v] : config.items()) map[k] = config_yaml(v);
+    return map;
+  }
+  return YAML::Node(YAML::NodeType::Null);
+}
+
 // The renamed sections under the names they had when hashes were first recorded, so that
 // a file with the old names and the same file with the new ones hash alike (and resume and
 // merge with results computed before the rename).
@@ -45,12 +60,30 @@ static nlohmann::ordered_json with_hashed_names(const nlohmann::ordered_json& c)
   return out;
 }
 
+// Removes the value at a dotted key of the experiment tables from `c` (whose sections carry
+// their hashed names), when it is there.
+static void erase_key(nlohmann::ordered_json& c, const std::string& dotted) {
+  nlohmann::ordered_json* at = &c;
+  size_t start = 0;
+  for (bool first = true;; first = false) {
+    const size_t dot = dotted.find('.', start);
+    std::string part = dotted.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (first) part = hashed_section_name(part);
+    if (!at->is_object() || !at->contains(part)) return;
+    if (dot == std::string::npos) {
+      at->erase(part);
+      return;
+    }
+    at = &(*at)[part];
+    start = dot + 1;
+  }
+}
+
 std::string computation_hash(const Experiment& e) {
   nlohmann::ordered_json c = with_hashed_names(config_json(e));
-  if (c.is_object()) {
-    for (const char* key : {"experiment", "output_dir", "threads", "outputs"}) c.erase(key);
-    if (c.contains("train") && c["train"].is_object()) c["train"].erase("checkpoint");
-  }
+  // What cannot change the computation is a flag on its field (FieldDoc::affects_results).
+  for (const ExperimentKey& k : experiment_keys())
+    if (!k.affects_results && k.path.find('*') == std::string::npos) erase_key(c, k.path);
   return fnv1a_hex(c.dump());
 }
 

@@ -22,6 +22,7 @@
 #include <curio/engine/files/output_dir.hpp>
 #include <curio/engine/results/fold_files.hpp>
 #include <curio/engine/results/layout.hpp>
+#include <curio/engine/results/manifest.hpp>
 #include <curio/engine/results/plot.hpp>
 #include <curio/engine/results/run_inputs.hpp>
 #include <curio/engine/results/summary.hpp>
@@ -58,23 +59,17 @@ RunInfo read_manifest(const fs::path& dir) {
     RunInfo info;
     info.experiment = m.at("experiment").get<std::string>();
     for (const auto& p : m.at("plugins").at("policies")) info.policies.push_back(p.at("label"));
-    const auto& protocol = m.at("config").value("protocol", nlohmann::json::object());
-    const int rounds = protocol.contains("rounds")
-                           ? std::stoi(protocol["rounds"].get<std::string>())
-                           : Protocol{}.rounds;
+    // The protocol as the run read it: by its field table, its defaults Protocol{}'s.
+    const Protocol protocol =
+        read_protocol(config_yaml(m.at("config").value("protocol", nlohmann::json::object())),
+                      path.string() + " (config.protocol)");
     for (const auto& d : m.at("datasets")) {
       info.datasets.push_back(d.at("name"));
-      info.shapes.push_back({d.at("images_per_fold").get<int>(), rounds});
+      info.shapes.push_back({d.at("images_per_fold").get<int>(), protocol.rounds});
     }
-    if (protocol.contains("recall_at"))
-      for (const auto& k : protocol["recall_at"])
-        info.recall_at.push_back(std::stoi(k.get<std::string>()));
-    else
-      info.recall_at = {10, 20, 50};
-    info.folds = protocol.contains("folds") ? std::stoi(protocol["folds"].get<std::string>()) : 12;
-    info.images_per_fold = protocol.contains("images_per_fold")
-                               ? std::stoi(protocol["images_per_fold"].get<std::string>())
-                               : Protocol{}.images_per_fold;
+    info.recall_at = protocol.recall_at;
+    info.folds = protocol.folds;
+    info.images_per_fold = protocol.images_per_fold;
     if (m.contains("seeds"))
       info.replicates = replicate_directories(m["seeds"].get<std::vector<uint64_t>>());
     return info;

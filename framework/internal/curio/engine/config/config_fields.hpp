@@ -24,6 +24,10 @@ struct FieldDoc {
   std::string type;
   std::string default_text;
   std::string doc;
+  /// Whether the key can change what a run computes. Those that cannot (where results go,
+  /// the thread count) are left out of the computation hash, so a run with another output
+  /// path or thread count still resumes and merges (computation_hash, manifest.hpp).
+  bool affects_results = true;
 };
 
 /// A field reads its key of a section's mapping into its struct (and checks it). The
@@ -61,6 +65,7 @@ struct Section {
       out.push_back(f.doc);
       for (FieldDoc c : f.children) {
         c.key = f.doc.key + "." + c.key;
+        c.affects_results = c.affects_results && f.doc.affects_results;
         out.push_back(c);
       }
     }
@@ -148,6 +153,13 @@ Field<T> custom_field(const char* key, const char* type, std::string default_doc
   Field<T> f;
   f.doc = {key, type, std::move(default_doc), doc};
   f.read = std::move(read);
+  return f;
+}
+
+/// `f`, marked as a key that cannot change what a run computes (FieldDoc::affects_results).
+template <class T>
+Field<T> outside_the_computation(Field<T> f) {
+  f.doc.affects_results = false;
   return f;
 }
 

@@ -147,11 +147,17 @@ struct ExperimentKey {
   std::string type;
   std::string default_value;
   std::string meaning;
+  bool affects_results = true;  ///< false: left out of the computation hash
 };
 /// Every key an experiment file may contain, in table order (KEYS.md lists them).
 const std::vector<ExperimentKey>& experiment_keys();
 /// experiments/KEYS.md's text.
 std::string experiment_keys_markdown();
+
+/// A `protocol:` mapping read by its field table as an experiment file's is: keys left out
+/// take Protocol{}'s defaults, and a value no experiment file could hold is a ConfigError
+/// naming `source` (curio-report reads a manifest's recorded protocol so).
+Protocol read_protocol(const YAML::Node& protocol, const std::string& source);
 
 /// Reads an experiment file, applies `extends:` (one level) and then each "key=value" of
 /// `overrides` (dotted keys, list items by index: policies.0.params.x=1; values are YAML),

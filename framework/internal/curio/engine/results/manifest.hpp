@@ -26,6 +26,9 @@ std::string code_identity(const std::vector<const BoundPlugin*>& plugins);
 
 /// The resolved configuration as JSON (scalars as strings, as YAML holds them).
 nlohmann::ordered_json config_json(const Experiment& e);
+/// config_json's inverse: a manifest's recorded "config" (or a part of it) as the YAML it was
+/// read from, each value the text it was written as.
+YAML::Node config_yaml(const nlohmann::json& config);
 
 /// A plug-in's manifest entry: label, name, kind, version, ABI, file, SHA-256, params.
 nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& label);
