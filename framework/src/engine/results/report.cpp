@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <curio/engine/config/experiment.hpp>
-#include <curio/engine/config/tool.hpp>
+#include <curio/engine/config/run_errors.hpp>
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/files/output_dir.hpp>

@@ -17,7 +17,7 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
-#include <curio/engine/config/tool.hpp>
+#include <curio/engine/config/run_errors.hpp>
 #include <curio/engine/data/generate.hpp>
 #include <curio/engine/files/file_util.hpp>
 #include <curio/engine/files/output_dir.hpp>

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include <curio/engine/config/run_errors.hpp>  // RunFailed, which run_tool maps to kExitRunFailed
 #include <curio/errors.hpp>
 
 namespace CLI {
@@ -20,13 +21,6 @@ enum ExitCode : int {
   kExitUsage = 2,         ///< the command line itself: unknown option, missing argument
   kExitRunFailed = 3,     ///< the run went through, but some of its units failed
   kExitInterrupted = 130  ///< 128 + SIGINT (143 for SIGTERM): stopped; --resume continues
-};
-
-/// A run that went through but produced nothing usable (every fold failed): exit code
-/// kExitRunFailed, not kExitBadInput.
-class RunFailed : public Error {
- public:
-  using Error::Error;
 };
 
 /// Parses the command line. Returns -1 to go on; otherwise the code to exit with: 0 after

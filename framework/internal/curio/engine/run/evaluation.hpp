@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <curio/engine/config/experiment.hpp>
+#include <curio/engine/config/run_errors.hpp>
 #include <curio/engine/data/dataset.hpp>
 #include <curio/engine/run/process_group.hpp>
 #include <curio/engine/run/reporter.hpp>
@@ -36,12 +37,6 @@ struct RunOptions {
   /// When it becomes true, no further unit starts: the running ones finish and are written,
   /// then run_experiment throws RunInterrupted (curio.run's Ctrl-C; `resume` continues).
   const std::atomic<bool>* stop = nullptr;
-};
-
-/// A run stopped through RunOptions::stop. Every fold written is whole.
-class RunInterrupted : public Error {
- public:
-  using Error::Error;
 };
 
 /// Runs every (policy, dataset, fold) unit, in parallel, and has its reporters write
