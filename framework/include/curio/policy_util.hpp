@@ -11,6 +11,7 @@
 
 #include <curio/beliefs.hpp>
 #include <curio/box.hpp>
+#include <curio/param_table.hpp>
 #include <curio/params.hpp>
 #include <curio/policy.hpp>
 #include <curio/spatial.hpp>
@@ -88,19 +89,28 @@ struct EntropySwitches {
   bool question_vision = false;  ///< also ask about entries f_v set (target_uncertainty)
   bool skip_refused = false;     ///< draw again when the drawn question was refused before
 
-  /// Appends the two params to a plug-in's own specs.
+  /// Declares the two params in a plug-in's table, bound to this object's members.
+  void declare(ParamTable& params) {
+    params.boolean("question_vision", &question_vision,
+                   "also ask about entries the visual system set, weighted by its belief's "
+                   "entropy");
+    params.boolean("skip_refused", &skip_refused,
+                   "draw again (up to 16 times) when the drawn question was refused before "
+                   "on this image (curio::RefusedQuestions)");
+  }
+  /// For a plug-in without a ParamTable: appends the two params to its own specs...
   static std::vector<ParamSpec> with_specs(std::vector<ParamSpec> specs) {
-    specs.push_back({"question_vision", ParamType::boolean, "false", false,
-                     "also ask about entries the visual system set, weighted by its belief's "
-                     "entropy"});
-    specs.push_back({"skip_refused", ParamType::boolean, "false", false,
-                     "draw again (up to 16 times) when the drawn question was refused before "
-                     "on this image (curio::RefusedQuestions)"});
+    EntropySwitches defaults;
+    ParamTable table;
+    defaults.declare(table);
+    for (ParamSpec& s : table.specs()) specs.push_back(std::move(s));
     return specs;
   }
+  /// ...and reads them.
   void configure(const PluginConfig& config) {
-    question_vision = config.get_bool("question_vision");
-    skip_refused = config.get_bool("skip_refused");
+    ParamTable table;
+    declare(table);
+    table.configure(config);
   }
 };
 

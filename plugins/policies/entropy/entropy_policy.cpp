@@ -15,6 +15,7 @@
 // (curio::RefusedQuestions: it would be refused again) is drawn again, up to 16 times.
 #include <cmath>
 
+#include <curio/param_table.hpp>
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
@@ -22,17 +23,13 @@ namespace {
 
 class EntropyPolicy final : public curio::Policy {
  public:
-  std::vector<curio::ParamSpec> param_specs() const override {
-    return curio::EntropySwitches::with_specs(
-        {{"reference_rate", curio::ParamType::number, "0.5", false,
-          "probability of asking a one-hop question"}});
+  EntropyPolicy() {
+    params_.number("reference_rate", &reference_rate_, "probability of asking a one-hop question",
+                   0, 1);
+    switches_.declare(params_);
   }
-  void configure(const curio::PluginConfig& config) override {
-    reference_rate_ = config.get_double("reference_rate");
-    switches_.configure(config);
-    if (reference_rate_ < 0 || reference_rate_ > 1)
-      throw config.error("reference_rate", "must lie in [0, 1]");
-  }
+  std::vector<curio::ParamSpec> param_specs() const override { return params_.specs(); }
+  void configure(const curio::PluginConfig& config) override { params_.configure(config); }
   curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
     const curio::GraphMemory& m = *s.memory;
     const int objects = m.num_objects(), concepts = m.num_concepts();
@@ -66,6 +63,7 @@ class EntropyPolicy final : public curio::Policy {
   static constexpr int kRedraws = 16;
   double reference_rate_ = 0.5;
   curio::EntropySwitches switches_;
+  curio::ParamTable params_;  // after the members it sets
   curio::RefusedQuestions refused_;
   std::vector<double> weights_, ref_weights_;
 };

@@ -24,6 +24,7 @@
 // (curio/policy_util.hpp), so that wrong beliefs can be corrected.
 // With `skip_refused`, a drawn question that the Oracle already refused on this image
 // (curio::RefusedQuestions: it would be refused again) is drawn again, up to 16 times.
+#include <curio/param_table.hpp>
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
@@ -31,21 +32,15 @@ namespace {
 
 class EntropyContextPolicy final : public curio::Policy {
  public:
-  std::vector<curio::ParamSpec> param_specs() const override {
-    return curio::EntropySwitches::with_specs(
-        {{"context_floor", curio::ParamType::number, "0.05", false,
-          "target weight kept by objects without reliable neighbours"},
-         {"min_context", curio::ParamType::number, "0.7", false,
-          "smallest reliability x affinity that makes a neighbour a reference"}});
+  EntropyContextPolicy() {
+    params_.number("context_floor", &floor_,
+                   "target weight kept by objects without reliable neighbours", 0);
+    params_.number("min_context", &min_context_,
+                   "smallest reliability x affinity that makes a neighbour a reference", 0, 1);
+    switches_.declare(params_);
   }
-  void configure(const curio::PluginConfig& config) override {
-    floor_ = config.get_double("context_floor");
-    min_context_ = config.get_double("min_context");
-    switches_.configure(config);
-    if (floor_ < 0) throw config.error("context_floor", "must be >= 0");
-    if (min_context_ < 0 || min_context_ > 1)
-      throw config.error("min_context", "must lie in [0, 1]");
-  }
+  std::vector<curio::ParamSpec> param_specs() const override { return params_.specs(); }
+  void configure(const curio::PluginConfig& config) override { params_.configure(config); }
   curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
     const curio::GraphMemory& m = *s.memory;
     const std::vector<curio::Box>& boxes = *s.boxes;
@@ -85,6 +80,7 @@ class EntropyContextPolicy final : public curio::Policy {
   static constexpr int kRedraws = 16;
   double floor_ = 0.05, min_context_ = 0.7;
   curio::EntropySwitches switches_;
+  curio::ParamTable params_;  // after the members it sets
   curio::RefusedQuestions refused_;
   std::vector<double> reliability_, context_, weights_;
   std::vector<int> best_ref_;

@@ -7,19 +7,19 @@
 // The coin flip mirrors the structure of the question generator (a use-reference decision,
 // then which reference); drawing "none" as one of K options instead would make almost
 // every question one-hop. It ignores beliefs entirely, including entries already known.
+#include <curio/param_table.hpp>
 #include <curio/plugin.hpp>
 
 namespace {
 
 class RandomPolicy final : public curio::Policy {
  public:
-  std::vector<curio::ParamSpec> param_specs() const override {
-    return {{"one_hop", curio::ParamType::boolean, "true", false,
-             "may pick a reference object (false: zero-hop questions only)"}};
+  RandomPolicy() {
+    params_.boolean("one_hop", &one_hop_,
+                    "may pick a reference object (false: zero-hop questions only)");
   }
-  void configure(const curio::PluginConfig& config) override {
-    one_hop_ = config.get_bool("one_hop");
-  }
+  std::vector<curio::ParamSpec> param_specs() const override { return params_.specs(); }
+  void configure(const curio::PluginConfig& config) override { params_.configure(config); }
   curio::QuestionChoice choose(const curio::RoundState& state, curio::Rng& rng) override {
     const int k = state.memory->num_objects();
     curio::QuestionChoice c;
@@ -37,6 +37,7 @@ class RandomPolicy final : public curio::Policy {
 
  private:
   bool one_hop_ = true;
+  curio::ParamTable params_;  // after the members it sets
 };
 
 }  // namespace
