@@ -38,9 +38,10 @@ class ParamTable {
   ParamTable& operator=(const ParamTable&) = delete;
 
   ParamTable& boolean(std::string name, bool* member, std::string doc) {
-    return add({std::move(name), ParamType::boolean, "", false, std::move(doc)},
-               [member] { return std::string(*member ? "true" : "false"); },
-               [member](const PluginConfig& c, const std::string& key) { *member = c.get_bool(key); });
+    return add(
+        {std::move(name), ParamType::boolean, "", false, std::move(doc)},
+        [member] { return std::string(*member ? "true" : "false"); },
+        [member](const PluginConfig& c, const std::string& key) { *member = c.get_bool(key); });
   }
 
   /// An integer in [lo, hi]; outside it configure() refuses the value, naming the param.
@@ -48,45 +49,47 @@ class ParamTable {
   ParamTable& integer(std::string name, Int* member, std::string doc,
                       long long lo = std::numeric_limits<Int>::min(),
                       long long hi = std::numeric_limits<Int>::max()) {
-    return add({std::move(name), ParamType::integer, "", false, std::move(doc)},
-               [member] { return std::to_string(static_cast<long long>(*member)); },
-               [member, lo, hi](const PluginConfig& c, const std::string& key) {
-                 const int64_t v = c.get_int(key);
-                 if (v < lo || v > hi) throw c.error(key, range_text(lo, hi));
-                 *member = static_cast<Int>(v);
-               });
+    return add(
+        {std::move(name), ParamType::integer, "", false, std::move(doc)},
+        [member] { return std::to_string(static_cast<long long>(*member)); },
+        [member, lo, hi](const PluginConfig& c, const std::string& key) {
+          const int64_t v = c.get_int(key);
+          if (v < lo || v > hi) throw c.error(key, range_text(lo, hi));
+          *member = static_cast<Int>(v);
+        });
   }
 
   /// A number in [lo, hi] (an integer reads as one); outside it configure() refuses the value.
   ParamTable& number(std::string name, double* member, std::string doc,
                      double lo = -std::numeric_limits<double>::infinity(),
                      double hi = std::numeric_limits<double>::infinity()) {
-    return add({std::move(name), ParamType::number, "", false, std::move(doc)},
-               [member] { return shortest(*member); },
-               [member, lo, hi](const PluginConfig& c, const std::string& key) {
-                 const double v = c.get_double(key);
-                 if (!(v >= lo && v <= hi)) throw c.error(key, range_text(lo, hi));
-                 *member = v;
-               });
+    return add(
+        {std::move(name), ParamType::number, "", false, std::move(doc)},
+        [member] { return shortest(*member); },
+        [member, lo, hi](const PluginConfig& c, const std::string& key) {
+          const double v = c.get_double(key);
+          if (!(v >= lo && v <= hi)) throw c.error(key, range_text(lo, hi));
+          *member = v;
+        });
   }
 
   /// Text as written (ParamType::string).
   ParamTable& text(std::string name, std::string* member, std::string doc) {
-    return add({std::move(name), ParamType::string, "", false, std::move(doc)},
-               [member] { return *member; },
-               [member](const PluginConfig& c, const std::string& key) {
-                 *member = c.get_string(key);
-               });
+    return add(
+        {std::move(name), ParamType::string, "", false, std::move(doc)},
+        [member] { return *member; },
+        [member](const PluginConfig& c, const std::string& key) { *member = c.get_string(key); });
   }
 
   /// A file, resolved by the host against the experiment file's folder; `required`: no
   /// default, the experiment must name one.
   ParamTable& path(std::string name, std::string* member, std::string doc, bool required = false) {
-    return add({std::move(name), ParamType::path, "", required, std::move(doc)},
-               [member] { return *member; },
-               [member](const PluginConfig& c, const std::string& key) {
-                 *member = c.has(key) ? c.get_string(key) : std::string();
-               });
+    return add(
+        {std::move(name), ParamType::path, "", required, std::move(doc)},
+        [member] { return *member; },
+        [member](const PluginConfig& c, const std::string& key) {
+          *member = c.has(key) ? c.get_string(key) : std::string();
+        });
   }
 
   /// Every declared param in declaration order, its default the member's value now (before

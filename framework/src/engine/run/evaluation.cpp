@@ -123,10 +123,10 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
 }
 
 /// A message for the .error file and the log: bad_alloc says what it was allocating for.
-std::string failure_text(const std::exception& ex, const Experiment& e, int images) {
+std::string failure_text(const std::exception& ex, int rounds, int images) {
   if (dynamic_cast<const std::bad_alloc*>(&ex))
     return "out of memory (std::bad_alloc) for a fold of " + std::to_string(images) + " images x " +
-           std::to_string(e.protocol.rounds + 1) +
+           std::to_string(rounds + 1) +
            " rounds; lower protocol.rounds or protocol.images_per_fold";
   return ex.what();
 }
@@ -333,8 +333,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 /// The threads that play this process's `units`: RunOptions' or the experiment's count (0:
 /// one per core), never more than there are units.
-int worker_threads(const Experiment& e, const RunOptions& options, size_t units) {
-  return thread_count(options.threads >= 0 ? options.threads : e.threads,
+int worker_threads(int experiment_threads, const RunOptions& options, size_t units) {
+  return thread_count(options.threads >= 0 ? options.threads : experiment_threads,
                       static_cast<long long>(units));
 }
 
@@ -358,8 +358,8 @@ UnitDone play_unit(const FoldRunner& runner, const Unit& u, std::string& failure
   try {
     done.recall = runner.run(u);
   } catch (const std::exception& ex) {
-    failure =
-        failure_text(ex, runner.e, runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
+    failure = failure_text(ex, runner.ro.dialog.rounds,
+                           runner.data.images_per_fold[static_cast<size_t>(u.dataset)]);
     done.error = failure;
     // A reporter after the fold files may fail the unit: a failed unit has no fold CSV, so
     // the summary counts it failed and a resume runs it again.
@@ -568,7 +568,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
                        assigned.mine.size());
 
   const RolloutOptions ro = rollout_options(e);
-  const int threads = worker_threads(e, options, assigned.todo.size());
+  const int threads = worker_threads(e.threads, options, assigned.todo.size());
   // Each failure's message as it happened: on a full disk its .error file cannot be written.
   std::vector<std::string> failures(units.size());
   // From here a plug-in that ends the process leaves .error files and no lock behind.

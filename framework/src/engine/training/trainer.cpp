@@ -260,10 +260,10 @@ TrainState starting_state(const Experiment& e, const TrainOptions& options, Proc
 /// Algorithm 2's loop: updates of policy_training.batch_episodes episodes until
 /// policy_training.episodes (or --stop-after), each followed on rank 0 by the callbacks'
 /// on_update_done. Returns the episodes done.
-int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
+int train_updates(const Experiment& e, const TrainingRun& run, Policy& policy, ProcessGroup& group,
                   const TrainOptions& options, int threads, const fs::path& out, TrainState& st,
                   const TrainingCallbacks& callbacks) {
-  const TrainingSpec& spec = run.e.policy_training;
+  const TrainingSpec& spec = run.spec;
   const int batch = spec.batch_episodes;
   const bool batched = batch > 1 || group.size() > 1;
   // Per-thread policy instances for the episodes of a batch (rank-local).
@@ -273,11 +273,10 @@ int train_updates(const TrainingRun& run, Policy& policy, ProcessGroup& group,
   const int episode_threads = std::max(1, std::min(threads, local_episodes));
   if (batched)
     for (int t = 0; t < episode_threads; ++t)
-      workers.push_back(run.policy_slot.make_policy(run.e.seed));
+      workers.push_back(run.policy_slot.make_policy(run.seed));
 
   int ep = static_cast<int>(st.episodes_done);
-  callbacks.emit(&TrainingCallback::on_training_start,
-                 TrainingStart{run.e, out, ep, spec.episodes});
+  callbacks.emit(&TrainingCallback::on_training_start, TrainingStart{e, out, ep, spec.episodes});
   for (int run_this_call = 0; ep < spec.episodes;) {
     if (options.stop_after >= 0 && run_this_call >= options.stop_after) break;
     const int n = std::min(batch, spec.episodes - ep);
@@ -334,11 +333,14 @@ TrainSummary train_policy(const Experiment& e, const TrainOptions& options) {
 
   RolloutOptions ro = rollout_options(e);
   ro.recognition_every = 0;  // recognition is an evaluation measure, not needed to train
-  const TrainingRun run{e, plugins.policy_slot, plugins.vision, plugins.oracle, train, val, ro};
+  const TrainingRun run{
+      e.seed, e.policy_training, plugins.policy_slot, plugins.vision, plugins.oracle, train, val,
+      ro};
   // Rank 0 writes every file: the others have no callbacks.
   TrainingCallbacks callbacks;
-  if (root) install_callbacks(callbacks, run, st, options, pf.source, threads, group.size(), out);
-  const int ep = train_updates(run, *policy, group, options, threads, out, st, callbacks);
+  if (root)
+    install_callbacks(callbacks, e, run, st, options, pf.source, threads, group.size(), out);
+  const int ep = train_updates(e, run, *policy, group, options, threads, out, st, callbacks);
   callbacks.emit(&TrainingCallback::on_training_end,
                  TrainingEnd{static_cast<int>(st.episodes_done), e.policy_training.episodes,
                              ep == e.policy_training.episodes});

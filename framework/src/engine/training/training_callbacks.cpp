@@ -121,7 +121,7 @@ class Validation final : public TrainingCallback {
     if (st_.pending_episode >= 0) launch(st_.pending_episode, st_.pending_state);
   }
   void on_update_done(const UpdateDone& u) override {
-    const TrainingSpec& spec = run_.e.policy_training;
+    const TrainingSpec& spec = run_.spec;
     const bool last = u.episodes_done == u.episodes;
     if (spec.validation_dataset.empty()) {
       if (!last) return;
@@ -209,9 +209,11 @@ class ResumeState final : public TrainingCallback {
 /// The best policy as policy_training.checkpoint with its sidecar, once every episode is done.
 class BestCheckpoint final : public TrainingCallback {
  public:
-  BestCheckpoint(const TrainOptions& options, const TrainState& st, const TrainingRun& run,
-                 SourceState source, int processes, const TrainingCallbacks& all)
-      : options_(options),
+  BestCheckpoint(const Experiment& e, const TrainOptions& options, const TrainState& st,
+                 const TrainingRun& run, SourceState source, int processes,
+                 const TrainingCallbacks& all)
+      : e_(e),
+        options_(options),
         st_(st),
         run_(run),
         source_(std::move(source)),
@@ -219,13 +221,13 @@ class BestCheckpoint final : public TrainingCallback {
         all_(all) {}
   void on_training_end(const TrainingEnd& end) override {
     if (!end.finished || st_.best_policy_state.empty()) return;
-    write_checkpoint(run_.e, options_, st_, run_, source_, processes_);
+    write_checkpoint(e_, options_, st_, run_, source_, processes_);
     all_.emit(&TrainingCallback::on_checkpoint,
-              CheckpointWritten{run_.e.policy_training.checkpoint, st_.best_episode,
-                                st_.best_validation});
+              CheckpointWritten{run_.spec.checkpoint, st_.best_episode, st_.best_validation});
   }
 
  private:
+  const Experiment& e_;
   const TrainOptions& options_;
   const TrainState& st_;
   const TrainingRun& run_;
@@ -262,13 +264,13 @@ class TrainingLog final : public TrainingCallback {
 
 }  // namespace
 
-void install_callbacks(TrainingCallbacks& all, const TrainingRun& run, TrainState& st,
-                       const TrainOptions& options, const SourceState& source, int threads,
-                       int processes, const fs::path& out) {
+void install_callbacks(TrainingCallbacks& all, const Experiment& e, const TrainingRun& run,
+                       TrainState& st, const TrainOptions& options, const SourceState& source,
+                       int threads, int processes, const fs::path& out) {
   all.add(std::make_shared<TrainingCurves>(st, out));
   all.add(std::make_shared<Validation>(run, st, all, threads >= 2));
   all.add(std::make_shared<ResumeState>(st, out / "train_state.bin", all));
-  all.add(std::make_shared<BestCheckpoint>(options, st, run, source, processes, all));
+  all.add(std::make_shared<BestCheckpoint>(e, options, st, run, source, processes, all));
   all.add(std::make_shared<TrainingLog>(options.progress, run.rollout.dialog.rounds));
   for (const auto& extra : options.extra_callbacks) all.add(extra);
 }

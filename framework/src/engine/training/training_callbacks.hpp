@@ -42,8 +42,8 @@ class TrainingCallbacks {
 /// The built-in callbacks in their fixed order, then options.extra_callbacks. `threads` >= 2
 /// lets the validation run beside the next episodes; `source` is what the checkpoint's
 /// sidecar records of the code.
-void install_callbacks(TrainingCallbacks& all, const TrainingRun& run, TrainState& st,
-                       const TrainOptions& options, const SourceState& source, int threads,
-                       int processes, const std::filesystem::path& out);
+void install_callbacks(TrainingCallbacks& all, const Experiment& e, const TrainingRun& run,
+                       TrainState& st, const TrainOptions& options, const SourceState& source,
+                       int threads, int processes, const std::filesystem::path& out);
 
 }  // namespace curio

@@ -19,8 +19,8 @@ void append_sized(std::string& s, const std::string& bytes) {
 }  // namespace
 
 EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int ep, bool defer) {
-  const TrainingSpec& spec = run.e.policy_training;
-  const Rng ep_rng = training_episode_stream(run.e.seed, ep);
+  const TrainingSpec& spec = run.spec;
+  const Rng ep_rng = training_episode_stream(run.seed, ep);
   const std::vector<int> images =
       sample_images(run.train.size(), spec.images_per_episode, ep_rng.derive(1));
   auto vis = run.vision.make_vision(ep_rng.derive(2).next_u64(), *run.train.schema);
@@ -44,15 +44,15 @@ EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int 
 }
 
 std::pair<double, double> validate_policy(const TrainingRun& run, const std::string& policy_state) {
-  const TrainingSpec& spec = run.e.policy_training;
-  auto policy = run.policy_slot.make_policy(run.e.seed);
+  const TrainingSpec& spec = run.spec;
+  auto policy = run.policy_slot.make_policy(run.seed);
   call_plugin(run.policy_slot.name(), "load_state", [&] { policy->load_state(policy_state); });
   auto ora = run.oracle.make_oracle(0);
   std::vector<double> r_t, auc;
   for (int f = 0; f < spec.validation_folds; ++f) {
     const std::vector<int> fold_images =
         curio::fold_images(spec.validation_folds, spec.validation_images_per_fold, f).fold;
-    const uint64_t fold_seed = validation_fold_seed(run.e.seed, f);
+    const uint64_t fold_seed = validation_fold_seed(run.seed, f);
     auto v = run.vision.make_vision(fold_seed, *run.val.schema);
     call_plugin(run.vision.name(), "prepare", [&] { v->prepare(run.val.view); });
     const Agent va{policy.get(), v.get(), run.policy_slot.name(), run.vision.name()};

@@ -27,7 +27,8 @@ struct EpisodeOutcome {
 /// What every episode and every validation reads; shared by the worker threads, never
 /// written while they run.
 struct TrainingRun {
-  const Experiment& e;
+  uint64_t seed;             ///< the experiment's: every episode's streams derive from it
+  const TrainingSpec& spec;  ///< policy_training:
   const BoundPlugin& policy_slot;
   const BoundPlugin& vision;
   const BoundPlugin& oracle;
