@@ -417,9 +417,10 @@ TEST_F(ExperimentTest, TrainedAndReadCheckpointsResolveAlike) {
   text.replace(text.find("{one_hop: false}"), 16, "{checkpoint: ckpt/p.ckpt}");
   const Experiment e = load_experiment(
       write("e.yaml", text + "policy_training: {dataset: toy, checkpoint: ckpt/p.ckpt}\n"), {});
-  EXPECT_EQ(slot_checkpoint(e.policies[0], e.base_dir), e.policy_training.checkpoint);
+  // The host resolves a slot's path params (plugin_params.cpp) by resolve_experiment_path.
+  EXPECT_EQ(resolve_experiment_path(e.base_dir, e.policies[0].params["checkpoint"].Scalar()),
+            e.policy_training.checkpoint);
   EXPECT_EQ(e.policy_training.checkpoint, (dir_ / "ckpt/p.ckpt").string());
-  EXPECT_EQ(slot_checkpoint(e.policies[1], e.base_dir), "");
   EXPECT_EQ(resolve_experiment_path("/base", "/abs/x.ckpt"), "/abs/x.ckpt");
   EXPECT_EQ(resolve_experiment_path("/base/d", "../x.ckpt"), "/base/x.ckpt");
 }

@@ -54,11 +54,6 @@ std::string resolve_experiment_path(const std::string& base_dir, const std::stri
   return (fs::path(base_dir) / written).lexically_normal().string();
 }
 
-std::string slot_checkpoint(const PluginSlot& slot, const std::string& base_dir) {
-  if (!slot.params.IsMap() || !slot.params["checkpoint"].IsScalar()) return "";
-  return resolve_experiment_path(base_dir, slot.params["checkpoint"].Scalar());
-}
-
 const std::vector<RenamedSection>& renamed_sections() {
   static const std::vector<RenamedSection> renamed = {
       {"vision_training", "training"},

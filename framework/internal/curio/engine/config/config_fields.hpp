@@ -193,11 +193,6 @@ Field<T> section_field(const char* key, S T::*member, const Section<S>& section,
 /// every plug-in param of type path is resolved by this one function.
 std::string resolve_experiment_path(const std::string& base_dir, const std::string& written);
 
-/// The checkpoint a policy slot reads: its `params.checkpoint`, resolved as curio-train
-/// resolves the `policy_training.checkpoint` it writes, so that the same text in both names
-/// the same file. "" when the slot names none.
-std::string slot_checkpoint(const PluginSlot& slot, const std::string& base_dir);
-
 // ---- renamed sections ------------------------------------------------------------------
 
 /// A top-level section that was renamed for what it configures.

@@ -88,8 +88,9 @@ struct TrainingSpec {
   int validate_every = 10;         ///< episodes
   int validation_folds = 2;
   int validation_images_per_fold = 50;
-  /// Where the best policy checkpoint is written, resolved like a policy slot's
-  /// params.checkpoint that reads it back (slot_checkpoint, config_fields.hpp).
+  /// Where the best policy checkpoint is written, resolved by resolve_experiment_path as the
+  /// host resolves a policy slot's params.checkpoint (a param of type path) that reads it
+  /// back, so that the same text in both names the same file.
   std::string checkpoint;
 };
 
