@@ -90,7 +90,13 @@ foreach(app_source ${curio_apps})
   target_include_directories(${app_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   install(TARGETS ${app_name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
-# curio-bench reports the flags it was built with beside its figures.
+# curio-bench is a folder (apps/bench/: its command line and one file per kind of workload).
+file(GLOB curio_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/bench/*.cpp)
+add_executable(curio-bench ${curio_bench_sources})
+target_link_libraries(curio-bench PRIVATE curio_engine)
+target_include_directories(curio-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+install(TARGETS curio-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# It reports the flags it was built with beside its figures.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" curio_build_type)
 set(curio_bench_flags "${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${curio_build_type}}")
 if(CURIO_NATIVE)
