@@ -36,7 +36,6 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-
 json measured(const Options& o, const std::function<json()>& bench) {
   json result;
   for (int i = 1; i <= o.tries; ++i) {

@@ -43,7 +43,6 @@
 #include <curio/schema.hpp>
 #include <curio/version.hpp>
 
-
 #ifndef CURIO_BENCH_CXX_FLAGS
 #define CURIO_BENCH_CXX_FLAGS "unknown"
 #endif

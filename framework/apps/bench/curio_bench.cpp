@@ -126,7 +126,6 @@ void run_benches(const Options& o) {
   }
 }
 
-
 }  // namespace
 
 int main(int argc, char** argv) {
