@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Applies .clang-format to every C++ file git tracks (or, with --check, lists the files that
-# do not follow it and exits 1). clang-format 14 (Debian 12's; scripts/setup.sh installs it):
+# Applies .clang-format to every C++ file git tracks (git add a new file first), or, with
+# --check, lists the files that do not follow it and exits 1. clang-format 14 (Debian 12's; scripts/setup.sh installs it):
 # another version may lay out a line differently, so --check refuses to judge with one.
 #   scripts/format.sh            rewrite the files in place
 #   scripts/format.sh --check    exit 0 when every file follows .clang-format
