@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Applies .clang-format to every C++ file git tracks (git add a new file first), or, with
-# --check, lists the files that do not follow it and exits 1. clang-format 14 (Debian 12's; scripts/setup.sh installs it):
-# another version may lay out a line differently, so --check refuses to judge with one.
+# --check, lists the files that do not follow it and exits 1. It needs clang-format 14
+# (Debian 12's; scripts/setup.sh installs it): another version may lay out a line
+# differently, so --check refuses to judge with one.
 #   scripts/format.sh            rewrite the files in place
 #   scripts/format.sh --check    exit 0 when every file follows .clang-format
 set -euo pipefail
@@ -12,7 +13,7 @@ mode=apply
 case "${1:-}" in
   "") ;;
   --check) mode=check ;;
-  -h|--help) sed -n '3,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  -h|--help) awk 'NR >= 3 && !/^#/ {exit} NR >= 3 {sub(/^# ?/, ""); print}' "$0"; exit 0 ;;
   *) echo "format: unknown option '$1' (usage: scripts/format.sh [--check])" >&2; exit 2 ;;
 esac
 tool="$(command -v clang-format-14 || command -v clang-format || true)"
