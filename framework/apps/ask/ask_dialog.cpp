@@ -199,14 +199,6 @@ void adopt_session_config(const nlohmann::json& file, const std::string& path,
   adopt_dialog(c, from_experiment, fail, opt.dialog);
 }
 
-/// Whether two paths are one file: the same inode (a hard link, a symlink), or the same path
-/// once resolved, which also matches a file not made yet.
-bool one_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  if (fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec)) return true;
-  return curio::resolved_path(a) == curio::resolved_path(b);
-}
-
 /// The files curio-ask reads and must never write: the schema file, and every file under
 /// --data. The dataset's own files (scenes.json, .curio-owner, everything in images/)
 /// always count; any other is left out when it is one of curio-ask's `own` files (its
@@ -232,7 +224,7 @@ std::vector<curio::NamedPath> dataset_inputs(const Options& opt,
     const bool dataset_file =
         relative == "scenes.json" || relative == ".curio-owner" || *relative.begin() == "images";
     if (!dataset_file && std::any_of(own.begin(), own.end(), [&](const std::string& f) {
-          return one_file(f, it->path().string());
+          return curio::same_file(f, it->path().string());
         }))
       continue;
     in.push_back({"a file of the dataset", it->path().string()});

@@ -48,11 +48,7 @@ struct Options {
   std::string experiment_dataset;         ///< the first dataset the experiment evaluates
   /// --rounds (20 by default), and with --experiment its dialog_end, threshold_floor,
   /// describe_asked_concept and vision_training (Experiment::dialog_settings).
-  curio::DialogSettings dialog = [] {
-    curio::DialogSettings d;
-    d.rounds = 20;
-    return d;
-  }();
+  curio::DialogSettings dialog = curio::AskConfig{}.dialog;
 };
 
 /// The lock file of the running session, for the signal thread to remove when it ends the

@@ -19,6 +19,13 @@ inline void append_le(std::string& out, uint64_t x, int bytes) {
   for (int i = 0; i < bytes; ++i) out.push_back(static_cast<char>((x >> (8 * i)) & 0xff));
 }
 
+/// `bytes` after its length as a u64: a string field that reads back with
+/// LittleEndianCursor::sized().
+inline void append_le_sized(std::string& out, const std::string& bytes) {
+  append_le(out, bytes.size(), 8);
+  out += bytes;
+}
+
 /// The `bytes`-byte little-endian number at `p`.
 inline uint64_t load_le(const char* p, int bytes) {
   uint64_t x = 0;
@@ -61,6 +68,8 @@ class LittleEndianCursor {
     at_ += static_cast<size_t>(n);
     return s;
   }
+  /// A field append_le_sized wrote: a u64 length, then that many bytes.
+  std::string sized() { return raw(u64()); }
   void skip(uint64_t n) {
     need(n);
     at_ += static_cast<size_t>(n);

@@ -18,13 +18,6 @@ bool within(const fs::path& inner, const fs::path& outer) {
   return true;
 }
 
-bool same_file(const NamedPath& a, const NamedPath& b) {
-  std::error_code ec;
-  if (fs::exists(a.path, ec) && fs::exists(b.path, ec) && fs::equivalent(a.path, b.path, ec))
-    return true;  // hard links and symlinks
-  return resolved_path(a.path) == resolved_path(b.path);
-}
-
 std::string describe(const NamedPath& p) { return p.role + " (" + p.path + ")"; }
 
 }  // namespace
@@ -37,13 +30,20 @@ fs::path resolved_path(const std::string& p) {
   return ec ? absolute.lexically_normal() : r;
 }
 
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec) && fs::equivalent(a, b, ec))
+    return true;  // hard links and symlinks
+  return resolved_path(a) == resolved_path(b);
+}
+
 void refuse_outputs_on_inputs(const std::vector<NamedPath>& outputs,
                               const std::vector<NamedPath>& inputs, const std::string& reader) {
   for (const NamedPath& out : outputs)
     for (const NamedPath& in : inputs) {
       const fs::path o = resolved_path(out.path), i = resolved_path(in.path);
       std::string clash;
-      if (!out.directory && !in.directory && same_file(out, in))
+      if (!out.directory && !in.directory && same_file(out.path, in.path))
         clash = "is";
       else if (!out.directory && in.directory && within(o, i))
         clash = "lies inside";

@@ -17,32 +17,20 @@ constexpr char kStateMagic[8] = {'C', 'U', 'R', 'I', 'O', 'T', 'R', 'N'};
 constexpr uint32_t kStateVersion = 3;
 constexpr size_t kChecksumBytes = 64;  // hex digits
 
-void append_sized(std::string& s, const std::string& bytes) {
-  append_le(s, bytes.size(), 8);
-  s += bytes;
-}
-
-std::string read_sized(LittleEndianCursor& in) { return in.raw(in.u64()); }
-
-std::string version_refused(const std::string& path, uint32_t version) {
-  return path + ": training state version " + std::to_string(version) + ", this curio reads " +
-         std::to_string(kStateVersion);
-}
-
 }  // namespace
 
 std::string encode_train_state(const TrainState& st) {
   std::string s(kStateMagic, 8);
   append_le(s, kStateVersion, 4);
-  append_sized(s, st.config_hash);
+  append_le_sized(s, st.config_hash);
   append_le(s, st.episodes_done, 4);
   append_le(s, double_bits(st.best_validation), 8);
   append_le(s, static_cast<uint32_t>(st.best_episode), 4);
-  append_sized(s, st.policy_state);
-  append_sized(s, st.best_policy_state);
-  append_sized(s, st.curves);
+  append_le_sized(s, st.policy_state);
+  append_le_sized(s, st.best_policy_state);
+  append_le_sized(s, st.curves);
   append_le(s, static_cast<uint32_t>(st.pending_episode), 4);
-  append_sized(s, st.pending_state);
+  append_le_sized(s, st.pending_state);
   return s + sha256_hex(s);
 }
 
@@ -50,21 +38,22 @@ TrainState decode_train_state(const std::string& file, const std::string& path) 
   if (file.size() < 12 + kChecksumBytes || std::memcmp(file.data(), kStateMagic, 8) != 0)
     throw Error(path + ": not a curio training state");
   if (const auto v = static_cast<uint32_t>(load_le(file.data() + 8, 4)); v != kStateVersion)
-    throw Error(version_refused(path, v) + "; start afresh without --resume");
+    throw Error(path + ": training state version " + std::to_string(v) + ", this curio reads " +
+                std::to_string(kStateVersion) + "; start afresh without --resume");
   const std::string s = file.substr(0, file.size() - kChecksumBytes);
   if (sha256_hex(s) != file.substr(file.size() - kChecksumBytes))
     throw Error(path + ": checksum mismatch: the training state is corrupted or truncated");
   LittleEndianCursor in(s, path + ": truncated training state", 12);
   TrainState st;
-  st.config_hash = read_sized(in);
+  st.config_hash = in.sized();
   st.episodes_done = in.u32();
   st.best_validation = in.f64();
   st.best_episode = in.i32();
-  st.policy_state = read_sized(in);
-  st.best_policy_state = read_sized(in);
-  st.curves = read_sized(in);
+  st.policy_state = in.sized();
+  st.best_policy_state = in.sized();
+  st.curves = in.sized();
   st.pending_episode = in.i32();
-  st.pending_state = read_sized(in);
+  st.pending_state = in.sized();
   if (!in.at_end()) throw Error(path + ": trailing bytes after the training state");
   return st;
 }

@@ -9,14 +9,6 @@
 #include <curio/io/little_endian.hpp>
 
 namespace curio {
-namespace {
-
-void append_sized(std::string& s, const std::string& bytes) {
-  append_le(s, bytes.size(), 8);
-  s += bytes;
-}
-
-}  // namespace
 
 EpisodeOutcome run_training_episode(const TrainingRun& run, Policy& policy, int ep, bool defer) {
   const TrainingSpec& spec = run.spec;
@@ -72,8 +64,8 @@ std::string encode_outcomes(const std::vector<std::pair<int, EpisodeOutcome>>& o
     append_le(s, double_bits(o.reward), 8);
     append_le(s, double_bits(o.recall), 8);
     append_le(s, o.stats.size(), 4);
-    for (const auto& [name, v] : o.stats) append_sized(s, name), append_le(s, double_bits(v), 8);
-    append_sized(s, o.update);
+    for (const auto& [name, v] : o.stats) append_le_sized(s, name), append_le(s, double_bits(v), 8);
+    append_le_sized(s, o.update);
   }
   return s;
 }
@@ -89,10 +81,10 @@ void decode_outcomes(const std::string& s, std::vector<EpisodeOutcome>& into) {
     o.reward = in.f64();
     o.recall = in.f64();
     for (uint32_t n = in.u32(); n > 0; --n) {
-      std::string name = in.raw(in.u64());
+      std::string name = in.sized();
       o.stats.emplace_back(std::move(name), in.f64());
     }
-    o.update = in.raw(in.u64());
+    o.update = in.sized();
   }
 }
 

@@ -23,6 +23,10 @@ struct NamedPath {
 /// ("new/../file" and "file").
 std::filesystem::path resolved_path(const std::string& path);
 
+/// Whether two paths are one file: the same inode (a hard link, a symlink to it) when both
+/// exist, else the same resolved_path (which also matches a file not made yet).
+bool same_file(const std::string& a, const std::string& b);
+
 /// Refuses, before any work, an output that would overwrite or sit inside an input: an
 /// output file that is an input file (the same file by path, symlink or hard link) or lies
 /// in an input folder, and an output folder that is, holds or lies in an input. Throws
