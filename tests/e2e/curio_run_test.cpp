@@ -140,7 +140,13 @@ TEST_F(CurioRunTest, WritesEveryResultFile) {
   EXPECT_EQ(manifest["seed"], 5);
   EXPECT_EQ(manifest["plugins"]["policies"][0]["name"], "random");
   EXPECT_EQ(manifest["plugins"]["policies"][0]["sha256"].get<std::string>().size(), 64u);
-  EXPECT_EQ(manifest["config"]["protocol"]["rounds"], "5");
+  EXPECT_EQ(manifest["config"]["protocol"]["rounds"], 5);
+  // Typed, and with the defaults the run used (the file gives no threshold_floor).
+  EXPECT_TRUE(manifest["config"]["protocol"]["threshold_floor"].is_number_float());
+  EXPECT_EQ(manifest["config"]["vision_training"]["enabled"], true);
+  EXPECT_EQ(manifest["plugins"]["policies"][1]["params"]["min_context"].type(),
+            nlohmann::json::value_t::number_float)
+      << "a plug-in's params as its declared types hold them";
   EXPECT_TRUE(fs::exists(root_ / "data" / "scenes.json"))
       << "the dataset was rendered on first use";
 }

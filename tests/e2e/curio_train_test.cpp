@@ -189,7 +189,7 @@ TEST_F(CurioTrainTest, ATrainingSweepTrainsEveryValue) {
                                                                                              : 1;
   EXPECT_EQ(table["best"], table["values"][best]);
   const auto side = nlohmann::json::parse(slurp(out / "gamma_0.9.ckpt.json"));
-  EXPECT_EQ(side["policy_params"]["gamma"], "0.9");
+  EXPECT_EQ(side["policy_params"]["gamma"], 0.9);
   EXPECT_NE(slurp(out / "sweep.md").find("| 0.9 |"), std::string::npos);
 }
 

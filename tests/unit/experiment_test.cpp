@@ -363,7 +363,7 @@ TEST_F(ExperimentTest, OldAndNewNamesGiveOneComputation) {
   EXPECT_EQ(new_e.vision_pretraining.dataset, "toy");
   EXPECT_EQ(new_e.policy_training.checkpoint, old_e.policy_training.checkpoint);
   EXPECT_EQ(computation_hash(new_e), computation_hash(old_e));
-  EXPECT_EQ(config_json(new_e).dump(), config_json(old_e).dump());
+  EXPECT_EQ(resolved_config(new_e).dump(), resolved_config(old_e).dump());
   // Later messages (curio-train's) name a section's keys as each file spells them.
   EXPECT_EQ(old_e.section_key("policy_training"), "train");
   EXPECT_EQ(old_e.section_key("vision_training"), "training");
@@ -617,6 +617,80 @@ TEST_F(ExperimentTest, TheFieldsThatDoNotAffectResultsAreLeftOutOfTheHash) {
     EXPECT_EQ(computation_hash(load_experiment(file, {set})), base) << set;
   for (const char* set : {"protocol.folds=3", "vision_training.steps=7", "seed=5"})
     EXPECT_NE(computation_hash(load_experiment(file, {set})), base) << set;
+}
+
+// The manifest records the configuration typed, every key with the value the run used.
+TEST_F(ExperimentTest, TheResolvedConfigurationIsTypedAndComplete) {
+  const std::string f = write("typed.yaml", kValid);
+  const nlohmann::ordered_json c = resolved_config(load_experiment(f, {"threads=3"}));
+  EXPECT_EQ(c["schema_version"], 1);
+  EXPECT_EQ(c["seed"], 7);
+  EXPECT_EQ(c["threads"], 3);
+  EXPECT_FALSE(c.contains("seeds")) << "one seed is written as seed alone";
+  EXPECT_EQ(c["protocol"]["rounds"], 5);
+  EXPECT_EQ(c["protocol"]["recall_at"], nlohmann::ordered_json({1, 5}));
+  EXPECT_EQ(c["protocol"]["folds"], 2);
+  // Keys the file leaves out are written with the defaults the run used.
+  EXPECT_EQ(c["protocol"]["threshold_floor"], Protocol{}.threshold_floor);
+  EXPECT_EQ(c["protocol"]["dialog_end"], "all_known");
+  EXPECT_FALSE(c["protocol"].contains("stop_when_all_known")) << "an older spelling";
+  EXPECT_EQ(c["vision_training"]["enabled"], true);
+  EXPECT_EQ(c["vision_training"]["steps"], VisionTraining{}.steps);
+  EXPECT_EQ(c["outputs"]["tables"], true);
+  // Paths absolute; a section the file does not write (policy_training:) is not written.
+  EXPECT_EQ(c["datasets"]["toy"]["path"], (dir_ / "data" / "toy").string());
+  EXPECT_EQ(c["datasets"]["std_test"]["generate"]["count"], 20);
+  EXPECT_EQ(c["datasets"]["std_test"]["generate"]["width"], GenerateSpec{}.width);
+  EXPECT_FALSE(c.contains("policy_training"));
+  EXPECT_FALSE(c.contains("vision_pretraining"));
+  // A slot's params are the plug-in's to type: as written.
+  EXPECT_EQ(c["policies"][0]["params"]["one_hop"], "false");
+  EXPECT_EQ(c["policies"][1]["path"], (dir_.parent_path() / "lib" / "libmine.so").string());
+  EXPECT_EQ(c["policies"][1]["label"], "libmine");
+  EXPECT_EQ(c["oracle"], nlohmann::ordered_json({{"type", "clevr"}}));
+}
+
+// Every field writes itself back: the written configuration, read again as an experiment
+// file (from another folder: its paths are absolute), gives the same configuration, for
+// every shipped experiment. (A slot's params are as written: a relative path param there
+// is the plug-in's to resolve, and the manifest's "plugins" records it resolved.)
+TEST_F(ExperimentTest, TheResolvedConfigurationReadsBackToItself) {
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(CURIO_SOURCE_DIR "/experiments")) {
+    if (entry.path().extension() != ".yaml" || entry.path().filename() == "paper_table1.yaml")
+      continue;
+    Experiment e;
+    warnings_of([&] { e = load_experiment(entry.path().string(), {}); });
+    const nlohmann::ordered_json c = resolved_config(e);
+    YAML::Emitter out;
+    out << config_yaml(c);
+    const std::string again = write("again_" + entry.path().filename().string(), out.c_str());
+    Experiment back;
+    warnings_of([&] { back = load_experiment(again, {}); });
+    EXPECT_EQ(resolved_config(back).dump(1), c.dump(1)) << entry.path();
+    ++checked;
+  }
+  EXPECT_GE(checked, 5);
+}
+
+// Older manifests hold every scalar as its text; newer ones typed: both read alike.
+TEST_F(ExperimentTest, AManifestProtocolReadsTypedOrAsText) {
+  const Protocol typed = read_protocol(
+      config_yaml(
+          nlohmann::ordered_json::parse(R"({"rounds": 7, "recall_at": [1, 7], "fit_to_data": true,
+                                            "threshold_floor": 0.25})")),
+      "m");
+  const Protocol text = read_protocol(
+      config_yaml(nlohmann::ordered_json::parse(R"({"rounds": "7", "recall_at": ["1", "7"],
+                                            "fit_to_data": "true", "threshold_floor": "0.25"})")),
+      "m");
+  for (const Protocol& p : {typed, text}) {
+    EXPECT_EQ(p.rounds, 7);
+    EXPECT_EQ(p.recall_at, (std::vector<int>{1, 7}));
+    EXPECT_TRUE(p.fit_to_data);
+    EXPECT_EQ(p.threshold_floor, 0.25);
+    EXPECT_EQ(p.folds, Protocol{}.folds);
+  }
 }
 }  // namespace
 }  // namespace curio

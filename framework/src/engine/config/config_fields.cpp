@@ -54,6 +54,19 @@ std::string resolve_experiment_path(const std::string& base_dir, const std::stri
   return (fs::path(base_dir) / written).lexically_normal().string();
 }
 
+nlohmann::ordered_json yaml_as_json(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return nullptr;
+  if (n.IsScalar()) return n.Scalar();
+  if (n.IsSequence()) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const auto& x : n) a.push_back(yaml_as_json(x));
+    return a;
+  }
+  nlohmann::ordered_json o = nlohmann::ordered_json::object();
+  for (const auto& kv : n) o[kv.first.Scalar()] = yaml_as_json(kv.second);
+  return o;
+}
+
 const std::vector<RenamedSection>& renamed_sections() {
   static const std::vector<RenamedSection> renamed = {
       {"vision_training", "training"},

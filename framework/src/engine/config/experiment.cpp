@@ -321,6 +321,10 @@ Protocol read_protocol(const YAML::Node& protocol, const std::string& source) {
   return e.protocol;
 }
 
+nlohmann::ordered_json resolved_config(const Experiment& e) {
+  return experiment_document().write(e);
+}
+
 DialogSettings Experiment::dialog_settings() const {
   DialogSettings d;
   d.rounds = protocol.rounds;

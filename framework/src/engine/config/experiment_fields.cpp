@@ -25,6 +25,15 @@ std::string dataset_named(const YamlMap& m, const std::string& key, const Experi
   throw m.error(key, "no dataset named '" + name + "'");
 }
 
+// A path key's writer: absolute, so that a recorded configuration names the same files
+// wherever it is read from (the files were resolved against the experiment file's folder).
+template <class T>
+typename Field<T>::Writer write_path(const char* key, std::string T::*member) {
+  return [key = std::string(key), member](const T& t, nlohmann::ordered_json& out) {
+    if (!(t.*member).empty()) out[key] = fs::absolute(t.*member).lexically_normal().string();
+  };
+}
+
 // ---- datasets.* -----------------------------------------------------------------------
 
 void read_generate_split(const YamlMap& g, GenerateSpec& s, const Experiment&) {
@@ -55,11 +64,12 @@ const Section<GenerateSpec>& generate_section() {
   static const Section<GenerateSpec> section{{
       custom_field<GenerateSpec>("split", "string", "(required)",
                                  "standard | novel | mixed (paper section 5.1)",
-                                 read_generate_split),
+                                 read_generate_split, write_member("split", &GenerateSpec::split)),
       custom_field<GenerateSpec>("subset", "string", GenerateSpec{}.subset,
-                                 "train | val | test (900/300/600 images)", read_generate_subset),
+                                 "train | val | test (900/300/600 images)", read_generate_subset,
+                                 write_member("subset", &GenerateSpec::subset)),
       custom_field<GenerateSpec>("count", "integer", "(subset size)", "number of images",
-                                 read_generate_count),
+                                 read_generate_count, write_member("count", &GenerateSpec::count)),
       int_field("seed", &GenerateSpec::seed, "renderer seed", {}, {0, kMaxSeed}),
       int_field("width", &GenerateSpec::width, "image width in pixels", {}, {16, 8192, "pixels"}),
       int_field("height", &GenerateSpec::height, "image height in pixels", {},
@@ -95,15 +105,20 @@ const Section<DatasetSpec>& dataset_section() {
         custom_field<DatasetSpec>(
             "path", "path", "(cache)",
             "a curio dataset directory (scenes.json + images/); relative to this file",
-            read_dataset_path),
-        custom_field<DatasetSpec>("schema", "string", "(from scenes.json)",
-                                  "attribute schema name or .yaml file",
-                                  [](const YamlMap& m, DatasetSpec& d, const Experiment&) {
-                                    d.schema = m.get_string("schema", "");
-                                  }),
+            read_dataset_path, write_path("path", &DatasetSpec::path)),
+        custom_field<DatasetSpec>(
+            "schema", "string", "(from scenes.json)", "attribute schema name or .yaml file",
+            [](const YamlMap& m, DatasetSpec& d, const Experiment&) {
+              d.schema = m.get_string("schema", "");
+            },
+            write_unless_empty("schema", &DatasetSpec::schema)),
         custom_field<DatasetSpec>("generate", "mapping", "",
                                   "render the dataset when its path does not exist",
-                                  read_dataset_generate),
+                                  read_dataset_generate,
+                                  [](const DatasetSpec& d, nlohmann::ordered_json& out) {
+                                    if (d.has_generate)
+                                      out["generate"] = generate_section().write(d.generate);
+                                  }),
     }};
     s.fields.back().children = generate_section().docs();
     s.check = check_dataset_source;
@@ -129,6 +144,11 @@ void read_datasets(const YamlMap& doc, Experiment& e, const Experiment&) {
     dataset_section().read(m, d, e);
     e.datasets.push_back(d);
   }
+}
+
+void write_datasets(const Experiment& e, nlohmann::ordered_json& out) {
+  nlohmann::ordered_json& all = out["datasets"] = nlohmann::ordered_json::object();
+  for (const DatasetSpec& d : e.datasets) all[d.name] = dataset_section().write(d);
 }
 
 void read_evaluate(const YamlMap& doc, Experiment& e, const Experiment&) {
@@ -222,17 +242,21 @@ const Section<Protocol>& protocol_section() {
       int_field("rounds", &Protocol::rounds, "dialog budget T per image", {},
                 {1, 10000, "each round of each image is kept in memory"}),
       custom_field<Protocol>("recall_at", "list of integers", default_text(Protocol{}.recall_at),
-                             "rounds K reported as R@K", read_recall_at),
+                             "rounds K reported as R@K", read_recall_at,
+                             write_member("recall_at", &Protocol::recall_at)),
       custom_field<Protocol>(
           "dialog_end", "string", dialog_end_name(Protocol{}.dialog_end),
           "when a dialog ends before its budget: all_known (every memory entry one-hot), "
           "all_confirmed (every entry answered by the Oracle, so that beliefs from the visual "
           "system get checked) or budget (never)",
-          read_dialog_end),
+          read_dialog_end,
+          [](const Protocol& pr, nlohmann::ordered_json& out) {
+            out["dialog_end"] = dialog_end_name(pr.dialog_end);
+          }),
       custom_field<Protocol>(
           "stop_when_all_known", "boolean", "true",
           "older spelling: true is dialog_end: all_known, false is dialog_end: budget",
-          read_stop_when_all_known),
+          read_stop_when_all_known, writes_nothing<Protocol>()),
       number_field("threshold_floor", &Protocol::threshold_floor,
                    "f_v threshold tau_i = max(floor, exp(-i/n))", must_be_probability),
       bool_field("describe_asked_concept", &Protocol::describe_asked_concept,
@@ -278,7 +302,8 @@ const Section<VisionPretraining>& vision_pretraining_section() {
               "learns",
               [](const YamlMap& m, VisionPretraining& p, const Experiment& e) {
                 p.dataset = dataset_named(m, "dataset", e);
-              }),
+              },
+              write_member("dataset", &VisionPretraining::dataset)),
           int_field("steps", &VisionPretraining::steps,
                     "Adam steps of that one training (chosen on Mixed validation: "
                     "sweeps/pretrain_steps_val.yaml)",
@@ -325,6 +350,17 @@ PluginSlot read_slot(const std::string& file, const YAML::Node& node, const std:
   return s;
 }
 
+// A slot as read_slot reads it: its params as written, each scalar its text (their types
+// are the plug-in's; the manifest's "plugins" records them resolved and typed).
+nlohmann::ordered_json slot_json(const PluginSlot& s, bool with_label) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  if (with_label) j["label"] = s.label;
+  if (!s.type.empty()) j["type"] = s.type;
+  if (!s.path.empty()) j["path"] = fs::absolute(s.path).lexically_normal().string();
+  if (s.params.IsDefined() && !s.params.IsNull()) j["params"] = yaml_as_json(s.params);
+  return j;
+}
+
 void read_vision(const YamlMap& doc, Experiment& e, const Experiment&) {
   e.vision = read_slot(doc.file(), doc.required("vision"), "vision", e.base_dir, false);
 }
@@ -360,6 +396,11 @@ void read_policies(const YamlMap& doc, Experiment& e, const Experiment&) {
     throw yaml_error(f, pol, "policies: " + clash);
 }
 
+void write_policies(const Experiment& e, nlohmann::ordered_json& out) {
+  nlohmann::ordered_json& all = out["policies"] = nlohmann::ordered_json::array();
+  for (const PluginSlot& s : e.policies) all.push_back(slot_json(s, true));
+}
+
 // ---- policy_training ------------------------------------------------------------------
 
 void read_trained_policy(const YamlMap& t, TrainingSpec& tr, const Experiment& e) {
@@ -393,12 +434,14 @@ const Section<TrainingSpec>& policy_training_section() {
   static const Section<TrainingSpec> section{
       {
           custom_field<TrainingSpec>("policy", "string", "(first policy)",
-                                     "label of the policy slot to train", read_trained_policy),
-          custom_field<TrainingSpec>("dataset", "string", "(required)",
-                                     "dataset the training episodes are sampled from",
-                                     [](const YamlMap& t, TrainingSpec& tr, const Experiment& e) {
-                                       tr.dataset = dataset_named(t, "dataset", e);
-                                     }),
+                                     "label of the policy slot to train", read_trained_policy,
+                                     write_member("policy", &TrainingSpec::policy)),
+          custom_field<TrainingSpec>(
+              "dataset", "string", "(required)", "dataset the training episodes are sampled from",
+              [](const YamlMap& t, TrainingSpec& tr, const Experiment& e) {
+                tr.dataset = dataset_named(t, "dataset", e);
+              },
+              write_member("dataset", &TrainingSpec::dataset)),
           int_field("episodes", &TrainingSpec::episodes, "training episodes", must_be_positive),
           int_field("images_per_episode", &TrainingSpec::images_per_episode,
                     "images per episode (n)", must_be_positive),
@@ -406,9 +449,10 @@ const Section<TrainingSpec>& policy_training_section() {
                     "episodes per update: a synchronous A2C batch, run in parallel (threads, MPI "
                     "ranks); the mean of their gradients is one step",
                     must_be_positive),
-          custom_field<TrainingSpec>("validation_dataset", "string", "",
-                                     "dataset for validation (greedy policy); empty: none",
-                                     read_validation_dataset),
+          custom_field<TrainingSpec>(
+              "validation_dataset", "string", "",
+              "dataset for validation (greedy policy); empty: none", read_validation_dataset,
+              write_unless_empty("validation_dataset", &TrainingSpec::validation_dataset)),
           int_field("validate_every", &TrainingSpec::validate_every,
                     "validate every k episodes (and after the last)", must_be_positive),
           int_field("validation_folds", &TrainingSpec::validation_folds, "validation folds",
@@ -421,7 +465,8 @@ const Section<TrainingSpec>& policy_training_section() {
               "slot reads it back with params.checkpoint, resolved alike)",
               [](const YamlMap& t, TrainingSpec& tr, const Experiment& e) {
                 tr.checkpoint = resolve_experiment_path(e.base_dir, t.get_string("checkpoint"));
-              })),
+              },
+              write_path("checkpoint", &TrainingSpec::checkpoint))),
       },
       &TrainingSpec::present,
       check_validate_every};
@@ -482,16 +527,16 @@ const Section<SweepSpec>& sweep_section() {
           custom_field<SweepSpec>("key", "string", "(required)",
                                   "the dotted key that changes, as --set names it (e.g. "
                                   "vision.params.batch_size)",
-                                  read_sweep_key),
+                                  read_sweep_key, write_member("key", &SweepSpec::key)),
           custom_field<SweepSpec>(
               "values", "list", "(required)",
               "its values, each run into <output_dir>/<experiment>/<key>_<value>/",
-              read_sweep_values),
+              read_sweep_values, write_member("values", &SweepSpec::values)),
           custom_field<SweepSpec>("metric", "string", "R@<T>",
                                   "what sweep.md compares: R@K for a K of protocol.recall_at, or "
                                   "AUC (curio-train: R@T, the validation recall that picks "
                                   "checkpoints)",
-                                  read_sweep_metric),
+                                  read_sweep_metric, write_member("metric", &SweepSpec::metric)),
       },
       &SweepSpec::present,
       check_sweep_judges_on_validation};
@@ -518,7 +563,7 @@ const Section<Experiment>& outputs_section() {
                                "numbers to print beside the results in report.html (e.g. the "
                                "paper's Table 1: experiments/paper_table1.yaml), relative to the "
                                "experiment file",
-                               read_reference),
+                               read_reference, write_path("reference", &Experiment::reference)),
   }};
   return section;
 }
@@ -588,19 +633,25 @@ std::vector<Field<Experiment>> document_fields() {
   using E = Experiment;
   std::vector<Field<E>> f = {
       custom_field<E>("schema_version", "integer", "(required)",
-                      "experiment file format; must be 1", read_schema_version),
+                      "experiment file format; must be 1", read_schema_version,
+                      [](const E&, nlohmann::ordered_json& out) { out["schema_version"] = 1; }),
       outside_the_computation(custom_field<E>("experiment", "string", "(required)",
                                               "name; results go to <output_dir>/<experiment>/",
-                                              read_name)),
-      custom_field<E>("extends", "path", "",
-                      "a base file whose top-level keys this file's keys replace (one level)",
-                      [](const YamlMap&, E&, const E&) {}),  // applied before the fields are read
+                                              read_name, write_member("experiment", &E::name))),
+      custom_field<E>(
+          "extends", "path", "",
+          "a base file whose top-level keys this file's keys replace (one level)",
+          // Applied before the fields are read: what it brought is in theirs.
+          [](const YamlMap&, E&, const E&) {}, writes_nothing<E>()),
       int_field("seed", &E::seed, "master seed; every fold, image and plug-in seed derives from it",
                 {}, {0, kMaxSeed}),
       custom_field<E>("seeds", "list of integers", "",
                       "run the whole protocol once per seed (replaces seed); the summary spans "
                       "seeds x folds",
-                      read_seeds),
+                      read_seeds,
+                      [](const E& e, nlohmann::ordered_json& out) {
+                        if (e.seeds.size() > 1) out["seeds"] = e.seeds;  // else `seed` says it
+                      }),
       outside_the_computation(
           int_field("threads", &E::threads,
                     "worker threads for folds (0: one per core); results do not depend on it",
@@ -608,11 +659,13 @@ std::vector<Field<Experiment>> document_fields() {
       outside_the_computation(custom_field<E>(
           "output_dir", "path", E{}.output_dir,
           "where results/<experiment>/ is written (relative to the working directory)",
-          read_output_dir)),
+          read_output_dir, write_member("output_dir", &E::output_dir))),
       custom_field<E>("datasets", "mapping", "(required)",
-                      "named datasets; each a path, or how to generate it", read_datasets),
+                      "named datasets; each a path, or how to generate it", read_datasets,
+                      write_datasets),
       custom_field<E>("evaluate", "list of strings", "(required)",
-                      "dataset names to evaluate every policy on", read_evaluate),
+                      "dataset names to evaluate every policy on", read_evaluate,
+                      write_member("evaluate", &E::evaluate)),
       section_field("protocol", &E::protocol, protocol_section(),
                     "evaluation protocol (paper section 5.2)"),
       section_field("vision_training", &E::vision_training, vision_training_section(),
@@ -623,19 +676,28 @@ std::vector<Field<Experiment>> document_fields() {
                     "(Ours-Partial); formerly `pretrain:`"),
       custom_field<E>("vision", "slot", "(required)",
                       "visual-system plug-in: {type: NAME | path: FILE, params: {...}}",
-                      read_vision),
-      custom_field<E>("oracle", "slot", "{type: clevr}", "Oracle plug-in", read_oracle),
+                      read_vision,
+                      [](const E& e, nlohmann::ordered_json& out) {
+                        out["vision"] = slot_json(e.vision, false);
+                      }),
+      custom_field<E>("oracle", "slot", "{type: clevr}", "Oracle plug-in", read_oracle,
+                      [](const E& e, nlohmann::ordered_json& out) {
+                        out["oracle"] = slot_json(e.oracle, false);
+                      }),
       custom_field<E>("policies", "list of slots", "(required)",
-                      "question policies, each {label, type | path, params}", read_policies),
+                      "question policies, each {label, type | path, params}", read_policies,
+                      write_policies),
       section_field("policy_training", &E::policy_training, policy_training_section(),
                     "curio-train only: Algorithm 2 for one learning policy; formerly `train:`"),
       section_field("sweep", &E::sweep, sweep_section(),
                     "the experiment (curio-run) or the training (curio-train) once per value of "
                     "one key, to choose a default on validation data (evaluated and validation "
                     "datasets must be generated train or val subsets)"),
-      outside_the_computation(custom_field<E>("outputs", "mapping", "",
-                                              "what to write besides the CSVs and summary.json",
-                                              read_outputs)),
+      outside_the_computation(custom_field<E>(
+          "outputs", "mapping", "", "what to write besides the CSVs and summary.json", read_outputs,
+          [](const E& e, nlohmann::ordered_json& out) {
+            out["outputs"] = outputs_section().write(e);
+          })),
   };
   for (Field<E>& field : f) {
     if (field.doc.key == "datasets") field.children = below("*", dataset_section().docs());

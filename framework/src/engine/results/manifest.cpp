@@ -16,27 +16,12 @@
 
 namespace curio {
 namespace fs = std::filesystem;
-namespace {
 
-nlohmann::ordered_json yaml_to_json(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return nullptr;
-  if (n.IsScalar()) return n.Scalar();
-  if (n.IsSequence()) {
-    nlohmann::ordered_json a = nlohmann::ordered_json::array();
-    for (const auto& x : n) a.push_back(yaml_to_json(x));
-    return a;
-  }
-  nlohmann::ordered_json o = nlohmann::ordered_json::object();
-  for (const auto& kv : n) o[kv.first.Scalar()] = yaml_to_json(kv.second);
-  return o;
-}
-
-}  // namespace
-
-nlohmann::ordered_json config_json(const Experiment& e) { return yaml_to_json(e.resolved); }
-
-YAML::Node config_yaml(const nlohmann::json& config) {
+YAML::Node config_yaml(const nlohmann::ordered_json& config) {
   if (config.is_string()) return YAML::Node(config.get<std::string>());
+  // A number or boolean as JSON spells it, which YAML reads back as the same value (and no
+  // locale can change).
+  if (config.is_number() || config.is_boolean()) return YAML::Node(config.dump());
   if (config.is_array()) {
     YAML::Node seq(YAML::NodeType::Sequence);
     for (const auto& x : config) seq.push_back(config_yaml(x));
@@ -80,11 +65,23 @@ static void erase_key(nlohmann::ordered_json& c, const std::string& dotted) {
 }
 
 std::string computation_hash(const Experiment& e) {
-  nlohmann::ordered_json c = with_hashed_names(config_json(e));
+  // Taken of the text as written, not of resolved_config, so that a file hashes as it did
+  // before the manifest was typed (and results made then still resume and merge).
+  nlohmann::ordered_json c = with_hashed_names(yaml_as_json(e.resolved));
   // What cannot change the computation is a flag on its field (FieldDoc::affects_results).
   for (const ExperimentKey& k : experiment_keys())
     if (!k.affects_results && k.path.find('*') == std::string::npos) erase_key(c, k.path);
   return fnv1a_hex(c.dump());
+}
+
+// A resolved plug-in param as its declared type holds it.
+static nlohmann::ordered_json param_json(const ParamValue& v) {
+  switch (v.type) {
+    case ParamType::boolean: return v.boolean;
+    case ParamType::integer: return v.integer;
+    case ParamType::number: return v.number;
+    default: return v.text;
+  }
 }
 
 std::string code_identity(const std::vector<const BoundPlugin*>& plugins) {
@@ -107,7 +104,7 @@ nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& 
   j["file"] = b.plugin().path;
   j["sha256"] = sha256_file(b.plugin().path);
   nlohmann::ordered_json params = nlohmann::ordered_json::object();
-  for (const auto& [k, v] : b.config(0).values) params[k] = v.text;
+  for (const auto& [k, v] : b.config(0).values) params[k] = param_json(v);
   j["params"] = params;
   return j;
 }

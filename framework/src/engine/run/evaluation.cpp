@@ -207,7 +207,7 @@ nlohmann::ordered_json run_record_of(const Experiment& e, const BoundExperiment&
   r["experiment"] = e.name;
   r["computation_hash"] = computation_hash(e);
   r["code"] = code_identity(bound.all());
-  r["config"] = config_json(e);
+  r["config"] = resolved_config(e);
   if (options.shard_count > 1) r["shard"] = shard_text(options);
   return r;
 }

@@ -28,12 +28,6 @@ std::shared_ptr<spdlog::logger> train_log() {
 
 namespace {
 
-std::string yaml_text(const YAML::Node& n) {
-  YAML::Emitter out;
-  out << n;
-  return out.c_str();
-}
-
 void log_episodes(const std::vector<TrainingEpisode>& played, int episodes_done, int episodes,
                   int run_this_call, std::chrono::steady_clock::time_point t0) {
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -67,7 +61,7 @@ void write_checkpoint(const Experiment& e, const TrainOptions& options, const Tr
   side["best_episode"] = st.best_episode;
   side["best_validation_recall"] = st.best_validation;
   side["validation_dataset"] = spec.validation_dataset;
-  side["config"] = yaml_text(e.resolved);
+  side["config"] = resolved_config(e);
   side["source"] = {{"tree", source.tree},
                     {"commit", source.known ? source.commit : "unknown"},
                     {"clean", source.known && source.clean},

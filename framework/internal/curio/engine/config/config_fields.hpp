@@ -3,13 +3,17 @@
 // section is one Section<T>: a list of fields (key, member, default, doc, check) that reads
 // a mapping into a struct T. Parsing, the known-key lists and their "did you mean", --set's
 // type checks and experiments/KEYS.md all come from these tables. A field's default is the
-// member initialiser of T, and its KEYS.md text is printed from that value.
+// member initialiser of T, and its KEYS.md text is printed from that value. Each field also
+// writes its value back, typed (numbers, booleans, lists), which is how a results manifest
+// records the configuration a run used (resolved_config, experiment.hpp).
 #pragma once
 
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <curio/core/yaml_reader.hpp>
 
@@ -35,9 +39,14 @@ struct FieldDoc {
 template <class T>
 struct Field {
   using Reader = std::function<void(const YamlMap&, T&, const Experiment&)>;
+  /// Writes the value `read` produced under the field's key of its section's object, typed,
+  /// so that reading the written object back gives the same value; a key that holds nothing
+  /// of its own once read (extends:, an older spelling) writes nothing.
+  using Writer = std::function<void(const T&, nlohmann::ordered_json&)>;
   FieldDoc doc;
   std::string old_key;  ///< an older name still read (sections only), or ""
   Reader read;
+  Writer write;
   std::vector<FieldDoc> children;  ///< a mapping's keys, relative to this one (flattened)
 };
 
@@ -76,6 +85,12 @@ struct Section {
     for (const auto& f : fields) f.read(m, into, e);
     if (check) check(m, into, e);
   }
+  /// The mapping `read` would read `from` out of, every key with its value (defaults too).
+  nlohmann::ordered_json write(const T& from) const {
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (const auto& f : fields) f.write(from, out);
+    return out;
+  }
 };
 
 // ---- defaults as KEYS.md prints them ---------------------------------------------------
@@ -110,6 +125,14 @@ void must_be_learning_rate(const YamlMap& m, const std::string& key, double v);
 
 // ---- field factories -------------------------------------------------------------------
 
+/// The writer of a member that is written back as it is held (a number, a string, a list).
+template <class T, class M>
+typename Field<T>::Writer write_member(const char* key, M T::*member) {
+  return [key = std::string(key), member](const T& t, nlohmann::ordered_json& out) {
+    out[key] = t.*member;
+  };
+}
+
 template <class T, class M>
 Field<T> int_field(const char* key, M T::*member, const char* doc, IntCheck check = {},
                    IntRange range = {}) {
@@ -121,6 +144,7 @@ Field<T> int_field(const char* key, M T::*member, const char* doc, IntCheck chec
     t.*member = static_cast<M>(v);
     if (check) check(m, key, v);
   };
+  f.write = write_member(key, member);
   return f;
 }
 
@@ -132,6 +156,7 @@ Field<T> number_field(const char* key, double T::*member, const char* doc, Numbe
     t.*member = m.get_double(key, t.*member);
     if (check) check(m, key, t.*member);
   };
+  f.write = write_member(key, member);
   return f;
 }
 
@@ -142,18 +167,34 @@ Field<T> bool_field(const char* key, bool T::*member, const char* doc) {
   f.read = [key = std::string(key), member](const YamlMap& m, T& t, const Experiment&) {
     t.*member = m.get_bool(key, t.*member);
   };
+  f.write = write_member(key, member);
   return f;
 }
 
-/// A field whose reading is its own (lists, enums, names checked against other sections).
-/// `default_doc` describes a default that is no single value ("(first policy)").
+/// A field whose reading is its own (lists, enums, names checked against other sections),
+/// and so its writing. `default_doc` describes a default that is no single value ("(first
+/// policy)").
 template <class T>
 Field<T> custom_field(const char* key, const char* type, std::string default_doc, const char* doc,
-                      typename Field<T>::Reader read) {
+                      typename Field<T>::Reader read, typename Field<T>::Writer write) {
   Field<T> f;
   f.doc = {key, type, std::move(default_doc), doc};
   f.read = std::move(read);
+  f.write = std::move(write);
   return f;
+}
+
+/// Like write_member, but an empty value (no dataset named, no file) leaves the key out.
+template <class T>
+typename Field<T>::Writer write_unless_empty(const char* key, std::string T::*member) {
+  return [key = std::string(key), member](const T& t, nlohmann::ordered_json& out) {
+    if (!(t.*member).empty()) out[key] = t.*member;
+  };
+}
+/// The writer of a key that holds nothing once read (extends:, an older spelling).
+template <class T>
+typename Field<T>::Writer writes_nothing() {
+  return [](const T&, nlohmann::ordered_json&) {};
 }
 
 /// `f`, marked as a key that cannot change what a run computes (FieldDoc::affects_results).
@@ -183,6 +224,11 @@ Field<T> section_field(const char* key, S T::*member, const Section<S>& section,
     const YamlMap sub(m.file(), m.required(written), m.key_path(written), known);
     section.read(sub, t.*member, e);
   };
+  // A section that records whether it was written (policy_training:) is written back only then.
+  f.write = [f_key = f.doc.key, member, &section](const T& t, nlohmann::ordered_json& out) {
+    if (section.present && !((t.*member).*(section.present))) return;
+    out[f_key] = section.write(t.*member);
+  };
   return f;
 }
 
@@ -192,6 +238,10 @@ Field<T> section_field(const char* key, S T::*member, const Section<S>& section,
 /// against `base_dir` (the experiment file's folder), lexically normal. Every path key and
 /// every plug-in param of type path is resolved by this one function.
 std::string resolve_experiment_path(const std::string& base_dir, const std::string& written);
+
+/// A YAML node as JSON with every scalar its text (the types of plug-in params are the
+/// plug-in's, and an experiment file's text is what the computation hash is taken of).
+nlohmann::ordered_json yaml_as_json(const YAML::Node& node);
 
 // ---- renamed sections ------------------------------------------------------------------
 

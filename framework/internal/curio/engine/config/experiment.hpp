@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include <curio/engine/config/rollout_options.hpp>
 #include <curio/params.hpp>
@@ -154,6 +155,13 @@ struct ExperimentKey {
 const std::vector<ExperimentKey>& experiment_keys();
 /// experiments/KEYS.md's text.
 std::string experiment_keys_markdown();
+
+/// The configuration a run used, typed, as the field tables write it back: every key with
+/// its value after `extends`, `--set` and the defaults (numbers and booleans as such, paths
+/// absolute, sections under their current names; a slot's params as written). Reading it
+/// back as an experiment file gives the same Experiment. manifest.json and run.json record
+/// it; the computation hash is taken of the text as written (computation_hash).
+nlohmann::ordered_json resolved_config(const Experiment& e);
 
 /// A `protocol:` mapping read by its field table as an experiment file's is: keys left out
 /// take Protocol{}'s defaults, and a value no experiment file could hold is a ConfigError

@@ -24,11 +24,10 @@ std::string computation_hash(const Experiment& e);
 /// executable and of every bound plug-in file.
 std::string code_identity(const std::vector<const BoundPlugin*>& plugins);
 
-/// The resolved configuration as JSON (scalars as strings, as YAML holds them).
-nlohmann::ordered_json config_json(const Experiment& e);
-/// config_json's inverse: a manifest's recorded "config" (or a part of it) as the YAML it was
-/// read from, each value the text it was written as.
-YAML::Node config_yaml(const nlohmann::json& config);
+/// A manifest's recorded "config" (or a part of it: resolved_config, experiment.hpp) as YAML
+/// that the field tables read back to the same values. Manifests written before the
+/// configuration was typed hold every scalar as its text, and read alike.
+YAML::Node config_yaml(const nlohmann::ordered_json& config);
 
 /// A plug-in's manifest entry: label, name, kind, version, ABI, file, SHA-256, params.
 nlohmann::ordered_json plugin_identity(const BoundPlugin& b, const std::string& label);
