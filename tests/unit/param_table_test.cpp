@@ -96,4 +96,44 @@ TEST(ParamTable, AParamReadWithTheWrongGetterIsStillAnError) {
   EXPECT_THROW(o.params.configure(c), curio::ConfigError);
 }
 
+enum class Shape { round, square, star };
+
+struct Chooser {
+  Shape shape = Shape::square;
+  std::string unit = "cm";
+  curio::ParamTable params;
+  Chooser() {
+    params.choice("shape", &shape, "a form",
+                  {{"round", Shape::round}, {"square", Shape::square}, {"star", Shape::star}});
+    params.choice("unit", &unit, "a length", {"cm", "in"});
+  }
+};
+
+// A choice names its words; its default is the word of the member's initial value.
+TEST(ParamTable, AChoiceTakesItsWordsOnly) {
+  Chooser o;
+  const std::vector<curio::ParamSpec> specs = o.params.specs();
+  EXPECT_EQ(specs[0].type, curio::ParamType::string);
+  EXPECT_EQ(specs[0].default_value, "square");
+  EXPECT_EQ(specs[1].default_value, "cm");
+  curio::PluginConfig c;
+  c.plugin_name = "chooser";
+  c.values["shape"] = value(curio::ParamType::string, "star");
+  c.values["unit"] = value(curio::ParamType::string, "in");
+  o.params.configure(c);
+  EXPECT_EQ(o.shape, Shape::star);
+  EXPECT_EQ(o.unit, "in");
+  c.values["shape"] = value(curio::ParamType::string, "oval");
+  try {
+    o.params.configure(c);
+    ADD_FAILURE() << "shape: oval was accepted";
+  } catch (const curio::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "f.yaml:3:7: params.shape: expected round, square or star, got 'oval'");
+  }
+  c.values["shape"] = value(curio::ParamType::string, "round");
+  c.values["unit"] = value(curio::ParamType::string, "mm");
+  EXPECT_THROW(o.params.configure(c), curio::ConfigError);
+}
+
 }  // namespace

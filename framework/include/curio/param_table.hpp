@@ -73,12 +73,47 @@ class ParamTable {
         });
   }
 
-  /// Text as written (ParamType::string).
-  ParamTable& text(std::string name, std::string* member, std::string doc) {
+  /// Text as written (ParamType::string); `required`: no default, the experiment must give it.
+  ParamTable& text(std::string name, std::string* member, std::string doc, bool required = false) {
+    return add(
+        {std::move(name), ParamType::string, "", required, std::move(doc)},
+        [member] { return *member; },
+        [member](const PluginConfig& c, const std::string& key) {
+          *member = c.has(key) ? c.get_string(key) : std::string();
+        });
+  }
+
+  /// One of a fixed set of words (ParamType::string), each standing for a value of the member
+  /// (an enum, typically); any other text is refused, naming the words in order.
+  template <class Value>
+  ParamTable& choice(std::string name, Value* member, std::string doc,
+                     std::vector<std::pair<std::string, Value>> words) {
     return add(
         {std::move(name), ParamType::string, "", false, std::move(doc)},
-        [member] { return *member; },
-        [member](const PluginConfig& c, const std::string& key) { *member = c.get_string(key); });
+        [member, words] {
+          for (const auto& [word, value] : words)
+            if (value == *member) return word;
+          return std::string();
+        },
+        [member, words](const PluginConfig& c, const std::string& key) {
+          const std::string written = c.get_string(key);
+          for (const auto& [word, value] : words)
+            if (word == written) {
+              *member = value;
+              return;
+            }
+          std::string expected;
+          for (size_t i = 0; i < words.size(); ++i)
+            expected += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i].first;
+          throw c.error(key, "expected " + expected + ", got '" + written + "'");
+        });
+  }
+  /// A choice whose member holds the word itself.
+  ParamTable& choice(std::string name, std::string* member, std::string doc,
+                     const std::vector<std::string>& words) {
+    std::vector<std::pair<std::string, std::string>> same;
+    for (const std::string& w : words) same.emplace_back(w, w);
+    return choice<std::string>(std::move(name), member, std::move(doc), std::move(same));
   }
 
   /// A file, resolved by the host against the experiment file's folder; `required`: no
@@ -90,6 +125,14 @@ class ParamTable {
         [member](const PluginConfig& c, const std::string& key) {
           *member = c.has(key) ? c.get_string(key) : std::string();
         });
+  }
+
+  /// Any key not declared is accepted (kAnyOtherParam) and left in PluginConfig::values for
+  /// the plug-in to read (the python policy hands them to its class).
+  ParamTable& any_other(std::string doc) {
+    return add(
+        {kAnyOtherParam, ParamType::string, "", false, std::move(doc)},
+        [] { return std::string(); }, [](const PluginConfig&, const std::string&) {});
   }
 
   /// Every declared param in declaration order, its default the member's value now (before

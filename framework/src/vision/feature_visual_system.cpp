@@ -17,6 +17,7 @@ constexpr char kStateMagic[] = "curio-vision-state 1\n";
 FeatureVisualSystem::FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extractor)
     : extractor_(std::move(extractor)) {
   if (!extractor_) throw Error("FeatureVisualSystem: no feature extractor");
+  declare_params();
 }
 
 void FeatureVisualSystem::set_extractor(std::unique_ptr<FeatureExtractor> extractor) {
@@ -25,37 +26,33 @@ void FeatureVisualSystem::set_extractor(std::unique_ptr<FeatureExtractor> extrac
   datasets_.clear();
 }
 
-std::vector<ParamSpec> FeatureVisualSystem::param_specs() const {
-  return {
-      {"hidden", ParamType::integer, "64", false,
-       "hidden units of each concept's MLP (features -> hidden -> states)"},
-      {"weight_decay", ParamType::number, "0", false, "L2 penalty on the heads' parameters"},
-      {"batch_size", ParamType::integer, "32", false,
-       "rows per gradient step (drawn without replacement); 0: all labelled rows "
-       "(experiments/sweeps/vision_batch_size_val.yaml)"},
-      {"cache", ParamType::boolean, "true", false,
-       "keep the features of each dataset on disk under the cache directory"},
-      {"threads", ParamType::integer, "0", false,
-       "feature-extraction threads in prepare(); 0: all cores"},
-      {"float_products", ParamType::boolean, "true", false,
-       "single-precision products in training (about 2x faster; the features are float "
-       "already)"},
-      {"zero_output_layer", ParamType::boolean, "true", false,
-       "start every head's output layer at zero (uniform beliefs until it has learned); "
-       "false keeps the MLP's random init (experiments/sweeps/vision_zero_init_wide_val.yaml)"},
-  };
+std::vector<ParamSpec> FeatureVisualSystem::param_specs() const { return params_.specs(); }
+
+void FeatureVisualSystem::declare_params() {
+  params_
+      .integer("hidden", &heads_options_.hidden,
+               "hidden units of each concept's MLP (features -> hidden -> states)", 1, 4096)
+      .number("weight_decay", &heads_options_.weight_decay, "L2 penalty on the heads' parameters",
+              0)
+      .integer("batch_size", &heads_options_.batch_size,
+               "rows per gradient step (drawn without replacement); 0: all labelled rows "
+               "(experiments/sweeps/vision_batch_size_val.yaml)",
+               0)
+      .boolean("cache", &options_.use_cache,
+               "keep the features of each dataset on disk under the cache directory")
+      .integer("threads", &options_.threads,
+               "feature-extraction threads in prepare(); 0: all cores", 0)
+      .boolean("float_products", &heads_options_.float_products,
+               "single-precision products in training (about 2x faster; the features are float "
+               "already)")
+      .boolean("zero_output_layer", &heads_options_.zero_output_layer,
+               "start every head's output layer at zero (uniform beliefs until it has learned); "
+               "false keeps the MLP's random init "
+               "(experiments/sweeps/vision_zero_init_wide_val.yaml)");
 }
 
 void FeatureVisualSystem::configure(const PluginConfig& config, const AttributeSchema& schema) {
-  const int64_t hidden = config.get_int("hidden");
-  if (hidden < 1 || hidden > 4096) throw config.error("hidden", "must be in 1..4096");
-  const double decay = config.get_double("weight_decay");
-  if (!(decay >= 0.0)) throw config.error("weight_decay", "must be >= 0");
-  const int64_t batch = config.get_int("batch_size");
-  if (batch < 0) throw config.error("batch_size", "must be >= 0");
-  const int64_t threads = config.get_int("threads");
-  if (threads < 0) throw config.error("threads", "must be >= 0");
-
+  params_.configure(config);
   schema_ = schema;
   std::vector<int> states;
   for (const Concept& c : schema.concepts) {
@@ -64,19 +61,11 @@ void FeatureVisualSystem::configure(const PluginConfig& config, const AttributeS
                         "' has fewer than 2 states");
     states.push_back(c.size());
   }
-  nn::HeadsOptions ho;
-  ho.hidden = static_cast<int>(hidden);
-  ho.weight_decay = decay;
-  ho.batch_size = static_cast<int>(batch);
-  ho.float_products = config.get_bool("float_products");
-  ho.zero_output_layer = config.get_bool("zero_output_layer");
-  heads_ = nn::AttributeHeads(extractor_->dimension(), states, ho);
+  heads_ = nn::AttributeHeads(extractor_->dimension(), states, heads_options_);
   heads_.reset(config.seed);
 
   plugin_name_ = config.plugin_name;
   options_.cache_dir = config.cache_dir;
-  options_.use_cache = config.get_bool("cache");
-  options_.threads = static_cast<int>(threads);
   const Logger logger = config.logger;
   options_.log = [logger](int level, const std::string& m) { logger.log(level, m); };
   configured_ = true;

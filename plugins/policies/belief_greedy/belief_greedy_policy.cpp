@@ -22,6 +22,7 @@
 #include <bitset>
 #include <string>
 
+#include <curio/param_table.hpp>
 #include <curio/plugin.hpp>
 #include <curio/policy_util.hpp>
 
@@ -31,16 +32,13 @@ using Set = std::bitset<64>;
 
 class BeliefGreedyPolicy final : public curio::Policy {
  public:
-  std::vector<curio::ParamSpec> param_specs() const override {
-    return {{"reading", curio::ParamType::string, "optimistic", false,
-             "how another object's unknown attribute is read: optimistic | cautious"}};
+  BeliefGreedyPolicy() {
+    params_.choice("reading", &reading_,
+                   "how another object's unknown attribute is read: optimistic | cautious",
+                   {{"optimistic", Reading::optimistic}, {"cautious", Reading::cautious}});
   }
-  void configure(const curio::PluginConfig& config) override {
-    const std::string r = config.get_string("reading");
-    if (r != "optimistic" && r != "cautious")
-      throw config.error("reading", "expected optimistic or cautious, got '" + r + "'");
-    cautious_ = r == "cautious";
-  }
+  std::vector<curio::ParamSpec> param_specs() const override { return params_.specs(); }
+  void configure(const curio::PluginConfig& config) override { params_.configure(config); }
 
   void begin_image(int, int) override { refused_.clear(); }
   void observe(const curio::RoundOutcome& outcome) override { refused_.observe(outcome); }
@@ -87,7 +85,7 @@ class BeliefGreedyPolicy final : public curio::Policy {
 
   bool matches(const curio::GraphMemory& m, int object, int concept_index, int state) const {
     const int known = m.known_state(object, concept_index);
-    return known == state || (cautious_ && known < 0);
+    return known == state || (reading_ == Reading::cautious && known < 0);
   }
 
   // Objects of `in` that fit what the agent knows of `described` (all its one-hot concepts
@@ -146,7 +144,9 @@ class BeliefGreedyPolicy final : public curio::Policy {
     return candidates.count() == 1 && candidates.test(k);
   }
 
-  bool cautious_ = false;
+  enum class Reading { optimistic, cautious };
+  Reading reading_ = Reading::optimistic;
+  curio::ParamTable params_;  // after the members it sets
   curio::RefusedQuestions refused_;
   std::vector<Entry> entries_;
   std::vector<int> refs_;

@@ -33,6 +33,7 @@
 
 #include <curio/io/bounded_read.hpp>
 #include <curio/io/number_text.hpp>
+#include <curio/param_table.hpp>
 #include <curio/plugin.hpp>
 
 #include <curio/pybind/choice_index.hpp>
@@ -240,6 +241,13 @@ std::string where_of(const py::handle& fn) {
 
 class PythonPolicy final : public curio::Policy {
  public:
+  PythonPolicy() {
+    params_.path("file", &file_, "the Python file that defines the policy class", true)
+        .text("class", &class_, "the policy class in that file", true)
+        .path("checkpoint", &checkpoint_,
+              "load_state() from this file (what curio-train wrote) before the first episode")
+        .any_other("any other key: passed to the class's constructor in its params dict");
+  }
   ~PythonPolicy() override {
     if (!Py_IsInitialized()) return;
     py::gil_scoped_acquire gil;
@@ -251,19 +259,12 @@ class PythonPolicy final : public curio::Policy {
     arrays_.reset();
   }
 
-  std::vector<curio::ParamSpec> param_specs() const override {
-    return {
-        {"file", curio::ParamType::path, "", true, "the Python file that defines the policy class"},
-        {"class", curio::ParamType::string, "", true, "the policy class in that file"},
-        {"checkpoint", curio::ParamType::path, "", false,
-         "load_state() from this file (what curio-train wrote) before the first episode"},
-        {curio::kAnyOtherParam, curio::ParamType::string, "", false,
-         "any other key: passed to the class's constructor in its params dict"}};
-  }
+  std::vector<curio::ParamSpec> param_specs() const override { return params_.specs(); }
 
   void configure(const curio::PluginConfig& config) override {
-    const std::string file = config.get_string("file");
-    const std::string cls_name = config.get_string("class");
+    params_.configure(config);
+    const std::string& file = file_;
+    const std::string& cls_name = class_;
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
       throw config.error("file", "no such Python file '" + file + "'");
@@ -325,7 +326,7 @@ class PythonPolicy final : public curio::Policy {
       rng_obj_ = py::cast(RngRef{});
       outcome_obj_ = py::cast(OutcomeRef{});
       namespace_type_ = *it.namespace_type;
-      const std::string checkpoint = config.get_string("checkpoint");
+      const std::string& checkpoint = checkpoint_;
       if (!checkpoint.empty()) {
         // Through the bounded reads (docs/reliability.md): a FIFO would block for ever,
         // /dev/zero grow without limit, a directory read as 0 bytes.
@@ -445,6 +446,9 @@ class PythonPolicy final : public curio::Policy {
   }
 
  private:
+  std::string file_, class_, checkpoint_;
+  curio::ParamTable params_;  // after the members it sets
+
   // Runs `body` under the GIL; a Python exception becomes a C++ one carrying its traceback
   // (the host turns it into the fold's failure).
   template <class F>

@@ -24,27 +24,28 @@ class Unconfigured final : public curio::vision::FeatureExtractor {
 
 class CnnFeatures final : public curio::vision::FeatureVisualSystem {
  public:
-  CnnFeatures() : FeatureVisualSystem(std::make_unique<Unconfigured>()) {}
-
-  std::vector<curio::ParamSpec> param_specs() const override {
-    auto specs = FeatureVisualSystem::param_specs();
-    specs.push_back({"model", curio::ParamType::path, "", true,
-                     "the network's ONNX file (relative to the experiment file)"});
-    specs.push_back({"input_size", curio::ParamType::integer, "32", false,
-                     "side of the square box crop the network reads, in pixels"});
-    return specs;
+  CnnFeatures() : FeatureVisualSystem(std::make_unique<Unconfigured>()) {
+    params()
+        .path("model", &model_, "the network's ONNX file (relative to the experiment file)",
+              /*required=*/true)
+        .integer("input_size", &input_size_,
+                 "side of the square box crop the network reads, in pixels", 8, 256);
   }
+
+  // The extractor depends on the params: they are read first, then the common body's.
   void configure(const curio::PluginConfig& config, const curio::AttributeSchema& schema) override {
-    const int64_t size = config.get_int("input_size");
-    if (size < 8 || size > 256) throw config.error("input_size", "must be in 8..256");
+    params().configure(config);
     try {
-      set_extractor(
-          curio::vision::make_cnn_extractor(config.get_string("model"), static_cast<int>(size)));
+      set_extractor(curio::vision::make_cnn_extractor(model_, input_size_));
     } catch (const curio::ConfigError& e) {
       throw config.error("model", e.what());
     }
     FeatureVisualSystem::configure(config, schema);
   }
+
+ private:
+  std::string model_;
+  int input_size_ = 32;
 };
 
 }  // namespace

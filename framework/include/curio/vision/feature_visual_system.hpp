@@ -11,6 +11,7 @@
 #include <curio/eigen.hpp>
 
 #include <curio/nn/attribute_heads.hpp>
+#include <curio/param_table.hpp>
 #include <curio/vision/features.hpp>
 #include <curio/visual_system.hpp>
 
@@ -25,7 +26,7 @@ namespace curio::vision {
 ///   };
 ///
 /// Parameters (param_specs): hidden, weight_decay, batch_size, cache, threads, float_products,
-/// zero_output_layer.
+/// zero_output_layer; a plug-in adds its own to params() in its constructor.
 class FeatureVisualSystem : public VisualSystem {
  public:
   explicit FeatureVisualSystem(std::unique_ptr<FeatureExtractor> extractor);
@@ -54,14 +55,22 @@ class FeatureVisualSystem : public VisualSystem {
   /// For a plug-in whose extractor depends on its parameters (a learned network's file):
   /// its configure() calls this with the extractor, then FeatureVisualSystem::configure().
   void set_extractor(std::unique_ptr<FeatureExtractor> extractor);
+  /// The parameter table, for a plug-in's own parameters (declared after the common ones);
+  /// FeatureVisualSystem::configure() sets every member the table names.
+  ParamTable& params() { return params_; }
 
  private:
+  void declare_params();
   const DatasetFeatures& prepared(const ImageRef& image) const;
 
   std::unique_ptr<FeatureExtractor> extractor_;
   AttributeSchema schema_;
   nn::AttributeHeads heads_;
+  /// The plug-in's defaults: minibatches of 32 and single-precision products (the sweeps
+  /// named in the param docs chose them on validation data).
+  nn::HeadsOptions heads_options_{64, 0.0, 32, true, true};
   FeatureOptions options_;
+  ParamTable params_;  // points into heads_options_ and options_
   std::string plugin_name_;
   bool configured_ = false;
   std::map<std::string, std::shared_ptr<const DatasetFeatures>> datasets_;
