@@ -822,8 +822,7 @@ TEST(LearnedPolicy, AHiddenWidthBeyondAnIntIsRefused) {
     p.configure(config_for(p, 3, {{"hidden", "4294967360"}}));
     ADD_FAILURE() << "hidden: 2^32 + 64 was accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("must be a multiple of 4 in 4..4096"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("must lie in [4, 4096]"), std::string::npos) << e.what();
   }
 }
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// The learned question policy (paper sections 3.2-3.3, Algorithm 2): a PolicyNetwork (curio's
-// or the paper's, learned_net.hpp) driven through the Policy interface, trained by advantage
-// actor-critic across episodes.
+// The `learned` question policy: the paper's agent (sections 3.2-3.3, Algorithm 2), a
+// PolicyNetwork (curio's or the paper's: curio/learned/learned_net.hpp) that asks, trained by
+// advantage actor-critic across episodes. The networks, the A2C loss, the checkpoint format
+// (checkpoint.hpp) and the batch messages (gradient_message.hpp) have their own headers.
 //
 // Acting: per round one LSTM step and the target branch give pi over the K x |A| slots; the
 // reference branch, run for the chosen target, gives rho over the other objects and the
@@ -17,160 +18,111 @@
 #pragma once
 
 #include <cmath>
-#include <cstring>
-#include <fstream>
 #include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <curio/io/bounded_read.hpp>
+#include <curio/learned/checkpoint.hpp>
+#include <curio/learned/gradient_message.hpp>
+#include <curio/learned/learned_net.hpp>
 #include <curio/nn/adam.hpp>
 #include <curio/nn/sampling.hpp>
-#include <curio/nn/serialize.hpp>
+#include <curio/param_table.hpp>
 #include <curio/policy.hpp>
 #include <curio/policy_util.hpp>
 
-#include <curio/io/bounded_read.hpp>
-#include "learned_net.hpp"
-
 namespace curio::learned {
 
-/// Checkpoint blob kind and payload version (inside the curio::nn blob envelope).
-inline constexpr char kCheckpointKind[] = "learned_policy";
-/// 2 added source_input (1 reads as off); 3 added the architecture and its concept count
-/// (1 and 2 read as curio's network).
-inline constexpr uint32_t kCheckpointVersion = 3;
-
-/// The `learned` policy plug-in.
 class LearnedPolicy final : public Policy {
  public:
-  std::vector<ParamSpec> param_specs() const override {
-    return {
-        {"checkpoint", ParamType::path, "", false,
-         "policy checkpoint to start from (curio-train's policy_training.checkpoint); empty needs "
-         "random_init: true"},
-        {"random_init", ParamType::boolean, "false", false,
-         "start from random weights when no checkpoint is given (what curio-train does); "
-         "without it a missing checkpoint is an error, never a silent untrained policy"},
-        {"learning_rate", ParamType::number, "0.003", false, "Adam step size per episode"},
-        {"gamma", ParamType::number, "0.5", false,
-         "discount of rewards within a dialog (0.99 learns far slower: see docs)"},
-        {"entropy_weight", ParamType::number, "0.01", false, "weight of the entropy bonus"},
-        {"value_weight", ParamType::number, "0.5", false, "weight of the value loss"},
-        {"epsilon", ParamType::number, "0.1", false, "uniform exploration share in training"},
-        {"architecture", ParamType::string, "curio", false,
-         "curio (per-slot LSTM, self-weighted normalised convolutions) | paper (the paper "
-         "appendix's network exactly; docs/learned_policy.md)"},
-        {"self_weight", ParamType::boolean, "false", false,
-         "architecture: paper only: add W_s z_i to every graph convolution (against "
-         "over-smoothing; false is the paper exactly)"},
-        {"concepts", ParamType::integer, "4", false,
-         "concepts per object the paper network is built for (architecture: paper only)"},
-        {"hidden", ParamType::integer, "64", false,
-         "LSTM units per object at 4 concepts (hidden / 4 per concept slot)"},
-        {"mask", ParamType::string, "all", false,
-         "one-hot entries that cannot be targets: all | answered (beliefs from the visual "
-         "system stay choosable) | none (the network must learn to avoid them)"},
-        {"source_input", ParamType::boolean, "false", false,
-         "add a channel: the entry is one-hot from the visual system, not from an answer"},
-        {"spatial_inputs", ParamType::boolean, "true", false,
-         "add the boxes' P and L facts to the paper's 8 input channels (false: paper only)"},
-        {"reward", ParamType::string, "entries", false,
-         "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})"},
-        {"grad_clip", ParamType::number, "5", false,
-         "clip the episode gradient's global norm to this (0: no clipping)"},
-        {"output_init", ParamType::string, "random", false,
-         "the heads' last layers at the start of training: random (drawn like every layer) | "
-         "zero_value (the value heads' at zero: V = 0) | zero (every head's at zero: V = 0, "
-         "a uniform policy, one-hop with p = 1/2; docs/learned_policy.md, seeds that stall)"},
-        {"skip_refused", ParamType::boolean, "false", false,
-         "greedy play (evaluation) passes over questions the Oracle refused before on this "
-         "image, in the network's order of preference (training samples and is unchanged)"},
-        {"verify_below", ParamType::number, "0", false,
-         "greedy play (evaluation): before the question about the last unknown entry (which "
-         "ends an all_known dialog), and after it under all_confirmed, ask about the visual "
-         "system's unconfirmed one-hot beliefs whose confidence is below this, least "
-         "confident first, while rounds are left (0: never; training is unchanged; "
-         "docs/learned_policy.md)"},
-    };
+  LearnedPolicy() {
+    params_
+        .path("checkpoint", &checkpoint_,
+              "policy checkpoint to start from (curio-train's policy_training.checkpoint); empty "
+              "needs random_init: true")
+        .boolean("random_init", &random_init_,
+                 "start from random weights when no checkpoint is given (what curio-train does); "
+                 "without it a missing checkpoint is an error, never a silent untrained policy")
+        .number("learning_rate", &learning_rate_, "Adam step size per episode", 0, 1)
+        .number("gamma", &loss_.gamma,
+                "discount of rewards within a dialog (0.99 learns far slower: see docs)", 0, 1)
+        .number("entropy_weight", &loss_.entropy_weight, "weight of the entropy bonus", 0)
+        .number("value_weight", &loss_.value_weight, "weight of the value loss", 0)
+        .number("epsilon", &loss_.epsilon, "uniform exploration share in training", 0, 1)
+        .choice("architecture", &net_config_.architecture,
+                "curio (per-slot LSTM, self-weighted normalised convolutions) | paper (the paper "
+                "appendix's network exactly; docs/learned_policy.md)",
+                {{"curio", Architecture::kCurio}, {"paper", Architecture::kPaper}})
+        .boolean("self_weight", &net_config_.self_weight,
+                 "architecture: paper only: add W_s z_i to every graph convolution (against "
+                 "over-smoothing; false is the paper exactly)")
+        .integer("concepts", &net_config_.concepts,
+                 "concepts per object the paper network is built for (architecture: paper only)", 1,
+                 64)
+        .integer("hidden", &net_config_.hidden,
+                 "LSTM units per object at 4 concepts (hidden / 4 per concept slot)", 4, 4096)
+        .choice("mask", &net_config_.mask,
+                "one-hot entries that cannot be targets: all | answered (beliefs from the visual "
+                "system stay choosable) | none (the network must learn to avoid them)",
+                {{"all", Mask::kAll}, {"answered", Mask::kAnswered}, {"none", Mask::kNone}})
+        .boolean("source_input", &net_config_.source_input,
+                 "add a channel: the entry is one-hot from the visual system, not from an answer")
+        .boolean("spatial_inputs", &net_config_.spatial_inputs,
+                 "add the boxes' P and L facts to the paper's 8 input channels (false: paper only)")
+        .choice("reward", &reward_per_entry_,
+                "reward unit: entries (S_t - S_{t-1} times K x |A|) | recall (S_t - S_{t-1})",
+                {{"entries", true}, {"recall", false}})
+        .number("grad_clip", &grad_clip_,
+                "clip the episode gradient's global norm to this (0: no clipping)", 0)
+        .choice("output_init", &output_init_,
+                "the heads' last layers at the start of training: random (drawn like every "
+                "layer) | zero_value (the value heads' at zero: V = 0) | zero (every head's at "
+                "zero: V = 0, a uniform policy, one-hop with p = 1/2; docs/learned_policy.md, "
+                "seeds that stall)",
+                {{"random", OutputInit::random},
+                 {"zero_value", OutputInit::zero_value},
+                 {"zero", OutputInit::zero}})
+        .boolean("skip_refused", &skip_refused_,
+                 "greedy play (evaluation) passes over questions the Oracle refused before on "
+                 "this image, in the network's order of preference (training samples and is "
+                 "unchanged)")
+        .number("verify_below", &verify_below_,
+                "greedy play (evaluation): before the question about the last unknown entry "
+                "(which ends an all_known dialog), and after it under all_confirmed, ask about "
+                "the visual system's unconfirmed one-hot beliefs whose confidence is below this, "
+                "least confident first, while rounds are left (0: never; training is unchanged; "
+                "docs/learned_policy.md)",
+                0, 1);
   }
 
+  std::vector<ParamSpec> param_specs() const override { return params_.specs(); }
+
   void configure(const PluginConfig& config) override {
-    NetConfig net;
-    const std::string architecture = config.get_string("architecture");
-    if (architecture == "curio") {
-      net.architecture = Architecture::kCurio;
-    } else if (architecture == "paper") {
-      net.architecture = Architecture::kPaper;
-    } else {
-      throw config.error("architecture", "expected curio or paper, got '" + architecture + "'");
-    }
-    const int64_t concepts = config.get_int("concepts");
-    if (concepts < 1 || concepts > 64) throw config.error("concepts", "must lie in 1..64");
-    net.concepts = static_cast<int>(concepts);
-    net.self_weight = config.get_bool("self_weight");
-    // Checked in 64 bits before it becomes an int: 2^32 + 64 must not run as 64.
-    const int64_t hidden = config.get_int("hidden");
-    if (hidden < 4 || hidden > 4096 || hidden % 4 != 0)
-      throw config.error("hidden", "must be a multiple of 4 in 4..4096");
-    net.hidden = static_cast<int>(hidden);
-    const std::string mask = config.get_string("mask");
-    if (mask == "all") {
-      net.mask = Mask::kAll;
-    } else if (mask == "answered") {
-      net.mask = Mask::kAnswered;
-    } else if (mask == "none") {
-      net.mask = Mask::kNone;
-    } else {
-      throw config.error("mask", "expected all, answered or none, got '" + mask + "'");
-    }
-    net.source_input = config.get_bool("source_input");
-    net.spatial_inputs = config.get_bool("spatial_inputs");
-    loss_.gamma = config.get_double("gamma");
-    loss_.entropy_weight = config.get_double("entropy_weight");
-    loss_.value_weight = config.get_double("value_weight");
-    loss_.epsilon = config.get_double("epsilon");
-    learning_rate_ = config.get_double("learning_rate");
-    grad_clip_ = config.get_double("grad_clip");
-    skip_refused_ = config.get_bool("skip_refused");
-    verify_below_ = config.get_double("verify_below");
-    if (!(verify_below_ >= 0 && verify_below_ <= 1))
-      throw config.error("verify_below", "must lie in [0, 1]");
-    const std::string reward = config.get_string("reward");
-    if (reward != "entries" && reward != "recall")
-      throw config.error("reward", "expected entries or recall, got '" + reward + "'");
-    reward_per_entry_ = reward == "entries";
-    if (!(loss_.gamma >= 0 && loss_.gamma <= 1)) throw config.error("gamma", "must lie in [0, 1]");
-    if (!(loss_.epsilon >= 0 && loss_.epsilon < 1))
-      throw config.error("epsilon", "must lie in [0, 1)");
-    if (!(learning_rate_ > 0 && learning_rate_ <= 1))
-      throw config.error("learning_rate", "must lie in (0, 1]");
-    if (!(loss_.entropy_weight >= 0)) throw config.error("entropy_weight", "must be >= 0");
-    if (!(loss_.value_weight >= 0)) throw config.error("value_weight", "must be >= 0");
-    if (!(grad_clip_ >= 0)) throw config.error("grad_clip", "must be >= 0");
-    net_ = make_network(net);
+    params_.configure(config);
+    // What a closed range cannot say.
+    if (net_config_.hidden % 4 != 0) throw config.error("hidden", "must be a multiple of 4");
+    if (!(loss_.epsilon < 1)) throw config.error("epsilon", "must lie in [0, 1)");
+    if (!(learning_rate_ > 0)) throw config.error("learning_rate", "must lie in (0, 1]");
+    state_.net = make_network(net_config_);
     Rng init(config.seed ^ 0x6c6561726e6564ull);  // "learned"
-    net_->init(init);
-    const std::string output_init = config.get_string("output_init");
-    if (output_init == "zero_value" || output_init == "zero") net_->zero_value_outputs();
-    if (output_init == "zero") net_->zero_policy_outputs();
-    if (output_init != "random" && output_init != "zero_value" && output_init != "zero")
-      throw config.error("output_init",
-                         "expected random, zero_value or zero, got '" + output_init + "'");
-    adam_ = nn::Adam();
-    updates_ = 0;
-    const std::string& path = config.get_string("checkpoint");
-    if (path.empty() && !config.get_bool("random_init"))
+    state_.net->init(init);
+    if (output_init_ != OutputInit::random) state_.net->zero_value_outputs();
+    if (output_init_ == OutputInit::zero) state_.net->zero_policy_outputs();
+    state_.adam = nn::Adam();
+    state_.updates = 0;
+    if (checkpoint_.empty() && !random_init_)
       throw config.error(
           "checkpoint",
           "no checkpoint given: name one (e.g. experiments/checkpoints/learned.ckpt) "
           "or set random_init: true for an untrained policy (to train it)");
-    if (!path.empty()) {
+    if (!checkpoint_.empty()) {
       try {
         // A FIFO or /dev/zero named as the checkpoint would be read for ever.
-        load_state(read_regular_file(path, kMaxCheckpointBytes, "checkpoint", "a checkpoint"));
+        load_state(
+            read_regular_file(checkpoint_, kMaxCheckpointBytes, "checkpoint", "a checkpoint"));
       } catch (const Error& e) {
         throw config.error("checkpoint", e.what());
       }
@@ -181,7 +133,7 @@ class LearnedPolicy final : public Policy {
     training_ = episode.training;
     defer_ = episode.training && episode.defer_update;
     image_open_ = false;
-    net_->parameters().zero_grad();
+    state_.net->parameters().zero_grad();
     episode_ = EpisodeSums{};
     update_.clear();
   }
@@ -204,7 +156,7 @@ class LearnedPolicy final : public Policy {
         from_vision_(k, a) = m.source(k, a) == BeliefSource::bottom_up ? 1.0 : 0.0;
       }
     RoundInput in{&entropy_, last_slot_, last_reference_, last_valid_, &from_vision_};
-    RoundOutputs& r = net_->forward_target(in);
+    RoundOutputs& r = state_.net->forward_target(in);
     const double eps = training_ ? loss_.epsilon : 0.0;
     RoundAction act;
     if (!training_ && verify_below_ > 0 && vision_to_verify(s, r, act)) {
@@ -229,7 +181,7 @@ class LearnedPolicy final : public Policy {
     }
     const int target = act.slot / concepts_;
     if (objects_ > 1) {
-      net_->forward_reference(act.slot);
+      state_.net->forward_reference(act.slot);
       if (!training_) {
         act.use_reference = r.p_use >= 0.5;
       } else if (eps > 0 && rng.uniform() < eps) {
@@ -254,7 +206,7 @@ class LearnedPolicy final : public Policy {
   }
 
   void observe(const RoundOutcome& outcome) override {
-    RoundOutputs& r = net_->round(net_->rounds() - 1);
+    RoundOutputs& r = state_.net->round(state_.net->rounds() - 1);
     r.reward = outcome.reward * (reward_per_entry_ ? objects_ * concepts_ : 1.0);
     last_slot_ = r.action.slot;
     last_reference_ = r.action.reference;
@@ -266,7 +218,7 @@ class LearnedPolicy final : public Policy {
   void end_episode() override {
     finish_image();
     if (!training_ || episode_.rounds == 0) return;
-    const nn::ParameterSet& p = net_->parameters();
+    const nn::ParameterSet& p = state_.net->parameters();
     const double scale = 1.0 / episode_.rounds;
     for (nn::Parameter* q : p) q->grad *= scale;
     const double n = episode_.rounds;
@@ -290,8 +242,8 @@ class LearnedPolicy final : public Policy {
   // takes exactly the step end_episode() takes without deferring.
   void apply_updates(const std::vector<std::string>& updates) override {
     if (updates.empty()) return;
-    const nn::ParameterSet& p = net_->parameters();
-    for (const std::string& u : updates) check_update(p, u);  // all, before touching any
+    const nn::ParameterSet& p = state_.net->parameters();
+    for (const std::string& u : updates) check_gradient(p, u);  // all, before touching any
     for (size_t u = 0; u < updates.size(); ++u) add_gradient(p, updates[u], u == 0);
     if (updates.size() > 1) {
       const double scale = 1.0 / static_cast<double>(updates.size());
@@ -303,81 +255,15 @@ class LearnedPolicy final : public Policy {
   std::vector<std::pair<std::string, double>> training_stats() const override { return stats_; }
   PolicyTraits traits() const override { return {true, true, true}; }
 
-  std::string save_state() const override {
-    nn::ByteWriter w(kCheckpointKind);
-    w.u32(kCheckpointVersion);
-    const NetConfig& c = net_->config();
-    w.u32(static_cast<uint32_t>(c.hidden));
-    w.u32(static_cast<uint32_t>(c.target_width));
-    w.u32(static_cast<uint32_t>(c.reference_width));
-    w.u8(c.spatial_inputs ? 1 : 0);
-    w.u8(c.source_input ? 1 : 0);
-    // 0 curio, 1 the paper's network, 2 the paper's with self weights.
-    w.u8(c.architecture == Architecture::kPaper ? (c.self_weight ? 2 : 1) : 0);
-    w.u32(static_cast<uint32_t>(c.concepts));
-    w.i64(updates_);
-    nn::write_parameters(w, net_->parameters());
-    nn::write_adam(w, adam_);
-    return w.finish();
-  }
-
-  void load_state(const std::string& bytes) override {
-    nn::ByteReader r(bytes, kCheckpointKind, "learned policy checkpoint");
-    const uint32_t version = r.u32();
-    if (version < 1 || version > kCheckpointVersion)
-      r.fail("payload version " + std::to_string(version) +
-             " is not supported (this build reads 1 to " + std::to_string(kCheckpointVersion) +
-             ")");
-    const NetConfig& c = net_->config();
-    const int hidden = static_cast<int>(r.u32());
-    const int tw = static_cast<int>(r.u32());
-    const int rw = static_cast<int>(r.u32());
-    const bool spatial = r.u8() != 0;
-    const bool source = version >= 2 && r.u8() != 0;
-    const uint8_t arch_byte = version >= 3 ? r.u8() : 0;
-    if (arch_byte > 2) r.fail("unknown architecture code " + std::to_string(arch_byte));
-    const Architecture arch = arch_byte >= 1 ? Architecture::kPaper : Architecture::kCurio;
-    const bool self_weight = arch_byte == 2;
-    const uint32_t concepts = version >= 3 ? r.u32() : static_cast<uint32_t>(c.concepts);
-    if (arch != c.architecture)
-      r.fail(std::string("written by the ") + architecture_name(arch) +
-             " network; set "
-             "params.architecture to " +
-             architecture_name(arch));
-    if (arch == Architecture::kPaper && self_weight != c.self_weight)
-      r.fail(std::string("written by a paper network ") + (self_weight ? "with" : "without") +
-             " self weights; set params.self_weight to " + (self_weight ? "true" : "false"));
-    if (arch == Architecture::kPaper && concepts != static_cast<uint32_t>(c.concepts))
-      r.fail("written by a paper network for " + std::to_string(concepts) +
-             " concepts; set params.concepts to " + std::to_string(concepts));
-    if (hidden != c.hidden || tw != c.target_width || rw != c.reference_width)
-      r.fail("written by a network with hidden " + std::to_string(hidden) + " (widths " +
-             std::to_string(tw) + ", " + std::to_string(rw) + "), this one has hidden " +
-             std::to_string(c.hidden) + "; set params.hidden to match");
-    if (spatial != c.spatial_inputs)
-      r.fail(std::string("written by a network ") + (spatial ? "with" : "without") +
-             " spatial inputs; set params.spatial_inputs to " + (spatial ? "true" : "false"));
-    if (source != c.source_input)
-      r.fail(std::string("written by a network ") + (source ? "with" : "without") +
-             " the source channel; set params.source_input to " + (source ? "true" : "false"));
-    const int64_t updates = r.i64();
-    // Read into copies first, so that a bad blob changes nothing.
-    const std::unique_ptr<PolicyNetwork> scratch = make_network(c);
-    nn::read_parameters(r, scratch->parameters());
-    nn::Adam adam;
-    nn::read_adam(r, adam);
-    r.expect_end();
-    const nn::ParameterSet& mine = net_->parameters();
-    for (int i = 0; i < mine.size(); ++i) mine[i].value = scratch->parameters()[i].value;
-    adam_ = std::move(adam);
-    updates_ = updates;
-  }
+  std::string save_state() const override { return save_checkpoint(state_); }
+  void load_state(const std::string& bytes) override { load_checkpoint(bytes, state_); }
 
   /// For tests and tools: the network and the number of updates taken.
-  PolicyNetwork& net() { return *net_; }
-  int64_t updates() const { return updates_; }
+  PolicyNetwork& net() { return *state_.net; }
+  int64_t updates() const { return state_.updates; }
 
  private:
+  enum class OutputInit { random, zero_value, zero };
   struct EpisodeSums {
     ImageLoss loss;
     double target_entropy = 0.0, one_hop = 0.0;
@@ -386,56 +272,19 @@ class LearnedPolicy final : public Policy {
 
   double gradient_norm() const {
     double norm2 = 0.0;
-    for (const nn::Parameter* q : net_->parameters()) norm2 += q->grad.squaredNorm();
+    for (const nn::Parameter* q : state_.net->parameters()) norm2 += q->grad.squaredNorm();
     return std::sqrt(norm2);
   }
 
   // One optimiser step on the gradients held, whose global norm is `norm`: clipping, then Adam.
   void step(double norm) {
-    const nn::ParameterSet& p = net_->parameters();
+    const nn::ParameterSet& p = state_.net->parameters();
     grad_norm_ = norm;
     if (grad_clip_ > 0 && grad_norm_ > grad_clip_)
       for (nn::Parameter* q : p) q->grad *= grad_clip_ / grad_norm_;
-    adam_.step(p, learning_rate_);
+    state_.adam.step(p, learning_rate_);
     p.zero_grad();
-    ++updates_;
-  }
-
-  // An update is the parameters' gradients, in parameter order, as raw doubles after a
-  // magic and a count: bytes only the same network can take.
-  static constexpr char kUpdateMagic[8] = {'C', 'U', 'R', 'I', 'O', 'G', 'R', 'D'};
-  static std::string encode_gradient(const nn::ParameterSet& p) {
-    uint64_t count = 0;
-    for (const nn::Parameter* q : p) count += static_cast<uint64_t>(q->grad.size());
-    std::string out(kUpdateMagic, 8);
-    out.append(reinterpret_cast<const char*>(&count), 8);
-    for (const nn::Parameter* q : p)
-      out.append(reinterpret_cast<const char*>(q->grad.data()),
-                 static_cast<size_t>(q->grad.size()) * sizeof(double));
-    return out;
-  }
-  static void check_update(const nn::ParameterSet& p, const std::string& bytes) {
-    uint64_t count = 0, expected = 0;
-    for (const nn::Parameter* q : p) expected += static_cast<uint64_t>(q->grad.size());
-    if (bytes.size() < 16 || std::memcmp(bytes.data(), kUpdateMagic, 8) != 0)
-      throw Error("learned policy: an update that is not a learned-policy gradient");
-    std::memcpy(&count, bytes.data() + 8, 8);
-    if (count != expected || bytes.size() != 16 + count * sizeof(double))
-      throw Error("learned policy: an update of " + std::to_string(count) +
-                  " values for a network of " + std::to_string(expected));
-  }
-  static void add_gradient(const nn::ParameterSet& p, const std::string& bytes, bool first) {
-    const char* at = bytes.data() + 16;
-    for (nn::Parameter* q : p) {
-      const size_t n = static_cast<size_t>(q->grad.size());
-      const Eigen::Map<const Matrix> g(reinterpret_cast<const double*>(at), q->grad.rows(),
-                                       q->grad.cols());
-      if (first)
-        q->grad = g;
-      else
-        q->grad += g;
-      at += n * sizeof(double);
-    }
+    ++state_.updates;
   }
 
   void open_image(const RoundState& s) {
@@ -459,8 +308,8 @@ class LearnedPolicy final : public Policy {
     }
     entropy_.resize(objects_, concepts_);
     from_vision_.resize(objects_, concepts_);
-    if (net_->config().spatial_inputs) spatial_facts(boxes, w, h, facts_);
-    net_->begin_image(box_rows_, centres_, concepts_, training_, s.budget, &facts_);
+    if (state_.net->config().spatial_inputs) spatial_facts(boxes, w, h, facts_);
+    state_.net->begin_image(box_rows_, centres_, concepts_, training_, s.budget, &facts_);
     last_slot_ = -1;
     last_reference_ = -1;
     last_valid_ = false;
@@ -493,7 +342,7 @@ class LearnedPolicy final : public Policy {
       act = {q, reference >= 0, reference};
       return true;
     };
-    const bool prefer_reference = objects_ > 1 && net_->forward_reference(q).p_use >= 0.5;
+    const bool prefer_reference = objects_ > 1 && state_.net->forward_reference(q).p_use >= 0.5;
     if (!prefer_reference && take(-1)) return true;
     ref_order_.clear();
     for (int i = 0; objects_ > 1 && i < objects_ - 1; ++i) ref_order_.push_back(i);
@@ -540,28 +389,34 @@ class LearnedPolicy final : public Policy {
   void finish_image() {
     if (!image_open_) return;
     image_open_ = false;
-    if (!training_ || net_->rounds() == 0) return;
-    const ImageLoss l = net_->finish_image(loss_, true);
+    if (!training_ || state_.net->rounds() == 0) return;
+    const ImageLoss l = state_.net->finish_image(loss_, true);
     episode_.loss.total += l.total;
     episode_.loss.value += l.value;
     episode_.loss.advantage += l.advantage;
     episode_.loss.ret += l.ret;
     episode_.rounds += l.rounds;
-    for (int t = 0; t < net_->rounds(); ++t) {
-      const RoundOutputs& r = net_->round(t);
+    for (int t = 0; t < state_.net->rounds(); ++t) {
+      const RoundOutputs& r = state_.net->round(t);
       for (int q = 0; q < r.pi.size(); ++q)
         if (r.pi(q) > 0) episode_.target_entropy -= r.pi(q) * std::log(r.pi(q));
       episode_.one_hop += r.action.use_reference ? 1.0 : 0.0;
     }
   }
 
-  std::unique_ptr<PolicyNetwork> net_;
-  nn::Adam adam_;
-  LossOptions loss_;
-  double learning_rate_ = 1e-3, grad_clip_ = 5.0, grad_norm_ = 0.0;
+  // The params (ParamTable: each default is its member's initial value).
+  std::string checkpoint_;
+  bool random_init_ = false;
+  NetConfig net_config_;
+  LossOptions loss_{0.5, 0.5, 0.01, 0.1};  // gamma, value_weight, entropy_weight, epsilon
+  double learning_rate_ = 0.003, grad_clip_ = 5.0;
   bool reward_per_entry_ = true, skip_refused_ = false;
+  OutputInit output_init_ = OutputInit::random;
   double verify_below_ = 0.0;
-  int64_t updates_ = 0;
+  ParamTable params_;  // after the members it sets
+
+  TrainedState state_;  // the network, Adam, the updates taken
+  double grad_norm_ = 0.0;
   RefusedQuestions refused_;
   std::vector<int> slot_order_, ref_order_;
   std::set<int> verified_;  ///< slots verify_below asked about on this image
