@@ -49,8 +49,8 @@ endforeach()
 add_library(curio_internal_headers INTERFACE)
 target_include_directories(curio_internal_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 #   curio_render  - the CLEVR-style scene sampler and ray-casting renderer
-#   curio_learned - the learned policy's networks and A2C loss (header-only), shared by its
-#                   plug-in, the tests, curio-bench and the fuzz targets
+#   curio_learned - the learned policy's networks, inputs, A2C loss and checkpoint format
+#                   (header-only), shared by its plug-in, the tests, curio-bench and fuzzing
 #   curio_core    - readers of scenes, schemas, questions and YAML; the question composer
 curio_add_library(render render PUBLIC curio_sdk curio_internal_headers PRIVATE ${OpenCV_LIBS})
 add_library(curio_learned INTERFACE)

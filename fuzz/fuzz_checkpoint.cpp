@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Fuzzes the binary state readers: the learned policy's checkpoint (LearnedPolicy::load_state,
-// what `params.checkpoint` and curio-train --resume read), the curio::nn blob reader under it
-// (nn::load_parameters, serialize.hpp), and the trainer's train_state.bin decoder
-// (curio::check_train_state, trainer.hpp).
+// Fuzzes the binary state readers: the learned policy's checkpoint
+// (curio::learned::load_checkpoint, which its load_state, `params.checkpoint` and curio-train
+// --resume read), the curio::nn blob reader under it (nn::load_parameters, serialize.hpp), and the
+// trainer's train_state.bin decoder (curio::check_train_state, trainer.hpp).
 //
 // Every input goes to each reader as given and once more with its checksum made right (the
 // last 8 bytes: FNV-1a of a curio::nn blob; the last 64: SHA-256 hex of a training state):
@@ -79,30 +79,29 @@ void check_train_state(const std::string& bytes) {
               "check_train_state accepted a state whose lengths do not add up");
 }
 
-curio::learned::LearnedPolicy& policy() {
-  static curio::learned::LearnedPolicy* p = [] {
-    auto* q = new curio::learned::LearnedPolicy;
-    q->configure(fz::small_learned_config(*q));
-    return q;
-  }();
-  return *p;
+curio::learned::TrainedState& learned_state() {
+  static curio::learned::TrainedState* s =
+      new curio::learned::TrainedState(fz::small_learned_state());
+  return *s;
 }
 
 void load_checkpoint(const std::string& bytes) {
-  curio::learned::LearnedPolicy& p = policy();
-  const std::string before = p.save_state();
-  const bool ok =
-      fz::expect_curio_errors("LearnedPolicy::load_state", [&] { p.load_state(bytes); });
+  curio::learned::TrainedState& s = learned_state();
+  const std::string before = curio::learned::save_checkpoint(s);
+  const bool ok = fz::expect_curio_errors("load_checkpoint",
+                                          [&] { curio::learned::load_checkpoint(bytes, s); });
   if (!ok) {
-    fz::check(p.save_state() == before, "a rejected checkpoint changed the policy");
+    fz::check(curio::learned::save_checkpoint(s) == before,
+              "a rejected checkpoint changed the state");
     return;
   }
   // What it saves now must load again and save the same (bytes may differ from the input:
   // a version-1 file is saved as the current version, any non-zero flag byte as 1).
-  const std::string saved = p.save_state();
-  fz::expect_curio_errors("LearnedPolicy::load_state of its own save_state",
-                          [&] { p.load_state(saved); });
-  fz::check(p.save_state() == saved, "a saved checkpoint does not load back unchanged");
+  const std::string saved = curio::learned::save_checkpoint(s);
+  fz::expect_curio_errors("load_checkpoint of its own save_checkpoint",
+                          [&] { curio::learned::load_checkpoint(saved, s); });
+  fz::check(curio::learned::save_checkpoint(s) == saved,
+            "a saved checkpoint does not load back unchanged");
 }
 
 void load_parameters(const std::string& bytes) {

@@ -56,9 +56,8 @@ int main(int argc, char** argv) {
   const std::filesystem::path out = argv[1];
   std::filesystem::create_directories(out);
 
-  curio::learned::LearnedPolicy policy;
-  policy.configure(curio::fuzz::small_learned_config(policy));
-  const std::string v2 = policy.save_state();
+  const curio::learned::TrainedState policy = curio::fuzz::small_learned_state();
+  const std::string v2 = curio::learned::save_checkpoint(policy);
   write(out / "learned_v2.ckpt", v2);
   write(out / "learned_v2_truncated.ckpt", v2.substr(0, 4096));
 
@@ -66,11 +65,11 @@ int main(int argc, char** argv) {
   curio::nn::ByteWriter w(curio::learned::kCheckpointKind);
   w.u32(1);
   w.u32(4);
-  w.u32(static_cast<uint32_t>(policy.net().config().target_width));
-  w.u32(static_cast<uint32_t>(policy.net().config().reference_width));
+  w.u32(static_cast<uint32_t>(policy.net->config().target_width));
+  w.u32(static_cast<uint32_t>(policy.net->config().reference_width));
   w.u8(1);
   w.i64(0);
-  curio::nn::write_parameters(w, policy.net().parameters());
+  curio::nn::write_parameters(w, policy.net->parameters());
   curio::nn::write_adam(w, curio::nn::Adam());
   write(out / "learned_v1.ckpt", w.finish());
 

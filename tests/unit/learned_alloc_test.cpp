@@ -12,7 +12,7 @@
 #include "support/fixtures.hpp"
 #include "support/malloc_counter.hpp"
 
-#include <curio/learned/learned_policy.hpp>
+#include "support/learned_plugin.hpp"
 
 using curio::testing::g_allocations;
 using curio::testing::g_counting;

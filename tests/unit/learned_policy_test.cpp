@@ -7,8 +7,10 @@
 
 #include <gtest/gtest.h>
 
-#include <curio/learned/learned_policy.hpp>
+#include <curio/learned/learned_net.hpp>
+#include <curio/nn/sampling.hpp>
 #include "support/fixtures.hpp"
+#include "support/learned_plugin.hpp"
 #include "support/nn_grad_check.hpp"
 
 namespace curio::learned {

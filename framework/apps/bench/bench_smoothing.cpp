@@ -2,7 +2,8 @@
 // curio-bench: the over-smoothing diagnostic S (apps/bench/bench_tool.hpp).
 #include "bench_tool.hpp"
 
-#include <curio/learned/learned_policy.hpp>  // the paper network's internals (curio_learned)
+#include <curio/learned/checkpoint.hpp>  // the paper network and its internals (curio_learned)
+#include <curio/learned/network_view.hpp>
 
 namespace curio_bench {
 
@@ -29,18 +30,21 @@ double object_similarity(const curio::nn::Matrix& m, int concepts) {
   return n ? sum / n : 0.0;
 }
 
-// S: the greedy paper network's similarities, read right after each choice. On real dialogs
-// it plays run_episode on the first --S-images images of --data (its own visual system
-// learning as in an evaluation fold).
+// S: the greedy paper network's similarities, read right after each choice. It plays as the
+// `learned` plug-in plays at test (NetworkView's inputs, greedy_action), on the network itself
+// so that its rounds can be read. On real dialogs it plays run_episode on the first
+// --S-images images of --data (its own visual system learning as in an evaluation fold).
 class RecordingPolicy final : public curio::Policy {
  public:
-  RecordingPolicy(curio::learned::LearnedPolicy& inner, curio::learned::PaperNet& net, int concepts)
-      : inner_(inner), net_(net), concepts_(concepts) {}
-  curio::PolicyTraits traits() const override { return inner_.traits(); }
-  void begin_episode(const curio::EpisodeInfo& e) override { inner_.begin_episode(e); }
-  void begin_image(int k, int c) override { inner_.begin_image(k, c); }
-  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng& rng) override {
-    const curio::QuestionChoice c = inner_.choose(s, rng);
+  RecordingPolicy(curio::learned::PaperNet& net, int concepts) : net_(net), concepts_(concepts) {}
+  curio::PolicyTraits traits() const override { return {true, false, false}; }  // plays only
+  void begin_image(int, int) override { open_ = false; }
+  curio::QuestionChoice choose(const curio::RoundState& s, curio::Rng&) override {
+    if (!open_) view_.begin_image(net_, s, false);
+    open_ = true;
+    curio::learned::RoundOutputs& out = view_.forward_target(net_, *s.memory);
+    const int k = view_.objects(), c = view_.concepts();
+    out.action = curio::learned::greedy_action(net_, out, k, c);
     const curio::learned::PaperRound& r = net_.round(net_.rounds() - 1);
     if (r.lstm.h.rows() > 1) {  // one object has no pair to compare
       h.push_back(object_similarity(r.lstm.h, concepts_));
@@ -51,20 +55,22 @@ class RecordingPolicy final : public curio::Policy {
         if (r.pi(q) > 0) e -= r.pi(q) * std::log(r.pi(q));
       ent.push_back(e / std::log(static_cast<double>(r.pi.size())));
     }
-    return c;
+    return {out.action.slot / c, out.action.slot % c, out.action.reference};
   }
-  void observe(const curio::RoundOutcome& o) override { inner_.observe(o); }
-  void end_episode() override { inner_.end_episode(); }
+  void observe(const curio::RoundOutcome& o) override {
+    view_.observe(net_.round(net_.rounds() - 1).action, o.answer != nullptr && o.answer->valid());
+    if (o.dialog_over) open_ = false;
+  }
   std::vector<double> h, c1, c2, ent;
 
  private:
-  curio::learned::LearnedPolicy& inner_;
   curio::learned::PaperNet& net_;
+  curio::learned::NetworkView view_;
+  bool open_ = false;
   int concepts_;
 };
 
-json bench_s_on_images(const Options& o, const Plugins& plugins,
-                       curio::learned::LearnedPolicy& policy, curio::learned::PaperNet& net) {
+json bench_s_on_images(const Options& o, const Plugins& plugins, curio::learned::PaperNet& net) {
   const curio::Dataset data = curio::load_dataset(o.data, "", "bench-s", true);
   YAML::Node vparams = YAML::Load("{}");
   for (const std::string& kv : o.vision_params) {
@@ -81,7 +87,7 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
   auto vision = vb.make_vision(1, *data.schema);
   auto oracle = ob.make_oracle(1);
   curio::call_plugin(vb.name(), "prepare", [&] { vision->prepare(data.view); });
-  RecordingPolicy rec(policy, net, data.schema->num_concepts());
+  RecordingPolicy rec(net, data.schema->num_concepts());
   const curio::Agent agent{&rec, vision.get(), "learned", vb.name()};
   const curio::Environment env{&data, oracle.get(), ob.name()};
   std::vector<int> images;
@@ -100,41 +106,33 @@ json bench_s_on_images(const Options& o, const Plugins& plugins,
           {"n_rounds", rec.h.size()}};
 }
 
-// The paper network, untrained (with or without self weights) or from `checkpoint`, whose
-// architecture code (0 curio, 1 paper, 2 paper with self weights) then decides `self_weight`.
-std::unique_ptr<curio::learned::LearnedPolicy> paper_policy(const Plugins& plugins,
-                                                            const std::string& checkpoint,
-                                                            bool& self_weight) {
-  const auto paper_config = [&](bool sw) {
-    return plugins.config("learned",
-                          std::string("{random_init: true, architecture: paper, "
-                                      "spatial_inputs: false, self_weight: ") +
-                              (sw ? "true}" : "false}"),
-                          3);
+// The paper network as the `learned` plug-in builds it (seed 3), untrained (with or without
+// self weights) or from `checkpoint`, whose architecture code (0 curio, 1 paper, 2 paper with
+// self weights) then decides `self_weight`.
+curio::learned::TrainedState paper_network(const std::string& checkpoint, bool& self_weight) {
+  const auto paper_state = [](bool sw) {
+    curio::learned::NetConfig c;
+    c.architecture = curio::learned::Architecture::kPaper;
+    c.spatial_inputs = false;
+    c.self_weight = sw;
+    return curio::learned::initial_state(c, 3);
   };
-  std::string bytes;
-  if (!checkpoint.empty()) {
-    std::ifstream in(checkpoint, std::ios::binary);
-    if (!in) throw curio::Error("--checkpoint: cannot read '" + checkpoint + "'");
-    std::ostringstream b;
-    b << in.rdbuf();
-    bytes = b.str();
-    curio::learned::LearnedPolicy probe;
-    for (const bool sw : {false, true}) {
-      probe.configure(paper_config(sw));
-      try {
-        probe.load_state(bytes);
-        self_weight = sw;
-        break;
-      } catch (const curio::Error& e) {
-        if (sw) throw curio::Error(checkpoint + ": not a paper-network checkpoint: " + e.what());
-      }
+  if (checkpoint.empty()) return paper_state(self_weight);
+  std::ifstream in(checkpoint, std::ios::binary);
+  if (!in) throw curio::Error("--checkpoint: cannot read '" + checkpoint + "'");
+  std::ostringstream b;
+  b << in.rdbuf();
+  for (const bool sw : {false, true}) {
+    curio::learned::TrainedState s = paper_state(sw);
+    try {
+      curio::learned::load_checkpoint(b.str(), s);
+      self_weight = sw;
+      return s;
+    } catch (const curio::Error& e) {
+      if (sw) throw curio::Error(checkpoint + ": not a paper-network checkpoint: " + e.what());
     }
   }
-  auto policy = std::make_unique<curio::learned::LearnedPolicy>();
-  policy->configure(paper_config(self_weight));
-  if (!bytes.empty()) policy->load_state(bytes);
-  return policy;
+  return {};  // not reached
 }
 
 // Greedy dialogs on the stub environment, a fresh image each.
@@ -166,17 +164,17 @@ json bench_s_on_stub(const Options& o, RecordingPolicy& rec, int k) {
 // network cannot tell the entries apart); on the stub, or on --data's images.
 json bench_s(const Options& o, const Plugins& plugins, const std::string& checkpoint,
              bool self_weight, int k) {
-  const auto policy = paper_policy(plugins, checkpoint, self_weight);
-  auto& net = dynamic_cast<curio::learned::PaperNet&>(policy->net());
+  const curio::learned::TrainedState state = paper_network(checkpoint, self_weight);
+  auto& net = dynamic_cast<curio::learned::PaperNet&>(*state.net);
   const json head = {{"bench", "S"},
                      {"checkpoint", checkpoint.empty() ? "untrained" : checkpoint},
                      {"self_weight", self_weight}};
   json j;
   if (o.data.empty()) {
-    RecordingPolicy rec(*policy, net, bench_schema().num_concepts());
+    RecordingPolicy rec(net, bench_schema().num_concepts());
     j = bench_s_on_stub(o, rec, k);
   } else {
-    j = bench_s_on_images(o, plugins, *policy, net);
+    j = bench_s_on_images(o, plugins, net);
   }
   json out = head;  // the fields in their old order: bench, checkpoint, self_weight, then the rest
   for (auto it = j.begin(); it != j.end(); ++it)

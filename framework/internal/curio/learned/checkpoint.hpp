@@ -29,6 +29,16 @@ struct TrainedState {
   int64_t updates = 0;
 };
 
+/// A network of shape `c` with its weights drawn from `seed` (salted, so that the policy's
+/// draws and its weights' never share a stream), an Adam that has taken no step.
+inline TrainedState initial_state(const NetConfig& c, uint64_t seed) {
+  TrainedState s;
+  s.net = make_network(c);
+  Rng init(seed ^ 0x6c6561726e6564ull);  // "learned"
+  s.net->init(init);
+  return s;
+}
+
 inline std::string save_checkpoint(const TrainedState& s) {
   nn::ByteWriter w(kCheckpointKind);
   w.u32(kCheckpointVersion);
@@ -96,6 +106,17 @@ inline void load_checkpoint(const std::string& bytes, TrainedState& s) {
   for (int i = 0; i < mine.size(); ++i) mine[i].value = scratch->parameters()[i].value;
   s.adam = std::move(adam);
   s.updates = updates;
+}
+
+/// The number of updates a checkpoint records (its shape is not checked).
+inline int64_t checkpoint_updates(const std::string& bytes) {
+  nn::ByteReader r(bytes, kCheckpointKind, "learned policy checkpoint");
+  const uint32_t version = r.u32();
+  for (int i = 0; i < 3; ++i) r.u32();  // hidden and the branch widths
+  r.u8();                               // spatial inputs
+  if (version >= 2) r.u8();             // the source channel
+  if (version >= 3) r.u8(), r.u32();    // the architecture and its concepts
+  return r.i64();
 }
 
 }  // namespace curio::learned
