@@ -98,20 +98,6 @@ struct EntropySwitches {
                    "draw again (up to 16 times) when the drawn question was refused before "
                    "on this image (curio::RefusedQuestions)");
   }
-  /// For a plug-in without a ParamTable: appends the two params to its own specs...
-  static std::vector<ParamSpec> with_specs(std::vector<ParamSpec> specs) {
-    EntropySwitches defaults;
-    ParamTable table;
-    defaults.declare(table);
-    for (ParamSpec& s : table.specs()) specs.push_back(std::move(s));
-    return specs;
-  }
-  /// ...and reads them.
-  void configure(const PluginConfig& config) {
-    ParamTable table;
-    declare(table);
-    table.configure(config);
-  }
 };
 
 }  // namespace curio

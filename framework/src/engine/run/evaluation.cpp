@@ -98,14 +98,16 @@ EvaluationData materialize_datasets(const Experiment& e) {
 
 using Unit = RunUnit;
 
-std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data,
-                                 const fs::path& out) {
+/// Every (seed, policy, dataset, fold) of the protocol, in the fixed order shards split.
+std::vector<Unit> protocol_units(const std::vector<uint64_t>& seeds,
+                                 const std::vector<PluginSlot>& policies, int folds,
+                                 const EvaluationData& data, const fs::path& out) {
   std::vector<Unit> units;
-  const std::vector<std::string> subdirs = replicate_directories(e.seeds);
-  for (size_t r = 0; r < e.seeds.size(); ++r)
-    for (size_t p = 0; p < e.policies.size(); ++p)
+  const std::vector<std::string> subdirs = replicate_directories(seeds);
+  for (size_t r = 0; r < seeds.size(); ++r)
+    for (size_t p = 0; p < policies.size(); ++p)
       for (size_t d = 0; d < data.datasets.size(); ++d)
-        for (int f = 0; f < e.protocol.folds; ++f) {
+        for (int f = 0; f < folds; ++f) {
           Unit u;
           u.policy = static_cast<int>(p);
           u.dataset = static_cast<int>(d);
@@ -113,10 +115,10 @@ std::vector<Unit> protocol_units(const Experiment& e, const EvaluationData& data
           u.replicate = static_cast<int>(r);
           // The same seed for every policy on a (dataset, fold): paired comparisons start
           // from the same visual-system initialisation.
-          u.seed = evaluation_fold_seed(e.seeds[r], data.datasets[d].name, f);
-          u.policy_label = e.policies[p].label;
+          u.seed = evaluation_fold_seed(seeds[r], data.datasets[d].name, f);
+          u.policy_label = policies[p].label;
           u.dataset_name = data.datasets[d].name;
-          u.dir = unit_directory(out, e.policies[p].label, data.datasets[d].name, subdirs[r]);
+          u.dir = unit_directory(out, policies[p].label, data.datasets[d].name, subdirs[r]);
           units.push_back(std::move(u));
         }
   return units;
@@ -232,22 +234,23 @@ void record_inputs(const Experiment& e, const BoundExperiment& bound, const Eval
 
 /// Ours-Partial: one pre-trained visual state per (seed, evaluated dataset) (its schema),
 /// loaded at the start of every fold of that dataset; empty states without `pretrain:`.
-std::vector<std::vector<std::string>> pretrained_states(const Experiment& e,
+std::vector<std::vector<std::string>> pretrained_states(const VisionPretraining& pretraining,
+                                                        const std::vector<uint64_t>& seeds,
                                                         const BoundExperiment& bound,
                                                         const EvaluationData& data,
                                                         const std::optional<Dataset>& source) {
-  std::vector<std::vector<std::string>> pretrained(e.seeds.size(),
+  std::vector<std::vector<std::string>> pretrained(seeds.size(),
                                                    std::vector<std::string>(data.datasets.size()));
-  if (!e.vision_pretraining.present) return pretrained;
-  for (size_t r = 0; r < e.seeds.size(); ++r)
+  if (!pretraining.present) return pretrained;
+  for (size_t r = 0; r < seeds.size(); ++r)
     for (size_t d = 0; d < data.datasets.size(); ++d) {
       const auto t0 = std::chrono::steady_clock::now();
-      const uint64_t seed = pretraining_seed(e.seeds[r], data.datasets[d].name);
-      pretrained[r][d] = pretrain_vision(*bound.vision, *source, *data.datasets[d].schema,
-                                         e.vision_pretraining, seed);
+      const uint64_t seed = pretraining_seed(seeds[r], data.datasets[d].name);
+      pretrained[r][d] =
+          pretrain_vision(*bound.vision, *source, *data.datasets[d].schema, pretraining, seed);
       engine_log()->info(
           "vision pre-trained on the true labels of '{}' for '{}' ({} steps, {:.1f} s)",
-          source->name, data.datasets[d].name, e.vision_pretraining.steps,
+          source->name, data.datasets[d].name, pretraining.steps,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   return pretrained;
@@ -455,14 +458,14 @@ nlohmann::ordered_json manifest_of(const Experiment& e, const BoundExperiment& b
 }
 
 /// The reporters of a run, in a fixed order: the built-in ones, then the caller's.
-RunReporters reporters_of(const Experiment& e, const RunOptions& options,
+RunReporters reporters_of(const ReportOptions& report, const RunOptions& options,
                           nlohmann::ordered_json manifest) {
   RunReporters reporters;
   reporters.add(std::make_shared<FoldFilesReporter>());
   reporters.add(std::make_shared<RunRecordReporter>());
   reporters.add(std::make_shared<SummaryReporter>());
   reporters.add(std::make_shared<ManifestReporter>(std::move(manifest)));
-  reporters.add(std::make_shared<ReportReporter>(ReportOptions{e.write_tables, e.write_plots}));
+  reporters.add(std::make_shared<ReportReporter>(report));
   reporters.add(std::make_shared<ProgressReporter>(options.progress));
   for (const auto& extra : options.extra_reporters) reporters.add(extra);
   return reporters;
@@ -470,13 +473,12 @@ RunReporters reporters_of(const Experiment& e, const RunOptions& options,
 
 /// The message of a run whose every fold failed: the first failure of this process, in
 /// unit order, else the first the directory's .error files hold.
-std::string first_failure(const Experiment& e, const EvaluationData& data,
-                          const std::vector<Unit>& units, const std::vector<size_t>& todo,
+std::string first_failure(const std::vector<Unit>& units, const std::vector<size_t>& todo,
                           const std::vector<std::string>& failures, const std::string& on_disk) {
   for (size_t k : todo)
     if (!failures[k].empty())
-      return e.policies[units[k].policy].label + " on " + data.datasets[units[k].dataset].name +
-             " fold " + std::to_string(units[k].fold) + ": " + failures[k];
+      return units[k].policy_label + " on " + units[k].dataset_name + " fold " +
+             std::to_string(units[k].fold) + ": " + failures[k];
   return on_disk;
 }
 
@@ -505,7 +507,7 @@ int finish_run(const Experiment& e, const EvaluationData& data, const RunReporte
     throw RunFailed("every fold (" + std::to_string(summary.units) +
                     ") failed; no summary written. "
                     "The first: " +
-                    first_failure(e, data, units, assigned.todo, failures, summary.first_failure));
+                    first_failure(units, assigned.todo, failures, summary.first_failure));
   end.summary = &summary;
   end.failed = summary.failed;
   reporters.run_end(end);
@@ -540,9 +542,11 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   if (e.vision_pretraining.present)
     pretrain_source = materialize_dataset(e.dataset(e.vision_pretraining.dataset), false);
   record_inputs(e, bound, data, pretrain_source, out, root, run_record);
-  const auto pretrained = pretrained_states(e, bound, data, pretrain_source);
-  const RunReporters reporters = reporters_of(
-      e, options, manifest_of(e, bound, data, run_record, options, group.size(), started));
+  const auto pretrained =
+      pretrained_states(e.vision_pretraining, e.seeds, bound, data, pretrain_source);
+  const RunReporters reporters =
+      reporters_of(ReportOptions{e.write_tables, e.write_plots}, options,
+                   manifest_of(e, bound, data, run_record, options, group.size(), started));
   // Rank 0 owns the directory (lock, overwrite rules, run.json); every rank then learns
   // whether units on disk are kept from the directory itself.
   std::optional<DirectoryLock> lock;
@@ -557,7 +561,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
     reporters.run_start(RunStart{e, out, run_record});
   });
 
-  const std::vector<Unit> units = protocol_units(e, data, out);
+  const std::vector<Unit> units = protocol_units(e.seeds, e.policies, e.protocol.folds, data, out);
   std::vector<FoldShape> shapes;
   for (int n : data.images_per_fold) shapes.push_back({n, e.protocol.rounds});
   const Assignment assigned = assign_units(units, shapes, options, group, options.resume);
