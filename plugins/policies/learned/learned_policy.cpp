@@ -5,7 +5,8 @@
 // and how it learns. The networks and what they see of a dialog (network_view.hpp), the A2C
 // loss, the checkpoint format and the batch messages are the curio_learned library's
 // (framework/internal/curio/learned/). A learning policy of your own can start from a copy of
-// this folder.
+// this folder inside the tree (plugins/ builds every folder with a CMakeLists.txt; curio_learned
+// is internal, so not installed for out-of-tree plug-ins).
 //
 // Acting: per round one LSTM step and the target branch give pi over the K x |A| slots; the
 // reference branch, run for the chosen target, gives rho over the other objects and the
