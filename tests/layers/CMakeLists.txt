@@ -10,7 +10,7 @@ find_program(CURIO_CTAGS NAMES ctags)
 if(CURIO_CTAGS)
   add_test(NAME layers.function_lengths
            COMMAND ${CURIO_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/analysis/function_lengths.py
-                   --max 80 --top 5 framework
+                   --max 80 --top 5 framework plugins
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 else()
   message(WARNING "curio: no ctags (universal-ctags; scripts/setup.sh installs it): "

@@ -75,7 +75,7 @@ struct OutcomeRef {
 
 std::string text_of(const curio::Question* q) { return q ? q->text : std::string(); }
 
-void define_classes(py::module_& m) {
+void define_rng(py::module_& m) {
   py::class_<RngRef>(m, "Rng", "curio's random-number generator for this round (curio/rng.hpp)")
       .def(
           "uniform", [](const RngRef& r) { return r.get().uniform(); }, "uniform in [0, 1)")
@@ -104,7 +104,9 @@ void define_classes(py::module_& m) {
             return r.get().categorical(view);
           },
           "index drawn in proportion to non-negative weights (uniform when all are zero)");
+}
 
+void define_round_state(py::module_& m) {
   py::class_<StateRef>(m, "RoundState", "round t of the dialog on one image (curio::RoundState)")
       .def_property_readonly("beliefs", [](const StateRef& s) { return s.arrays->beliefs; })
       .def_property_readonly("entropy", [](const StateRef& s) { return s.arrays->entropy; })
@@ -145,7 +147,11 @@ void define_classes(py::module_& m) {
           },
           py::arg("target"), py::arg("concept"), py::arg("reference") = -1,
           "whether this choice words a question the Oracle already refused on this image");
+}
 
+void define_classes(py::module_& m) {
+  define_rng(m);
+  define_round_state(m);
   py::class_<OutcomeRef>(m, "RoundOutcome", "the reply and reward of the round just chosen")
       .def_readonly("target", &OutcomeRef::target)
       .def_readonly("concept", &OutcomeRef::concept_index)
@@ -263,88 +269,24 @@ class PythonPolicy final : public curio::Policy {
 
   void configure(const curio::PluginConfig& config) override {
     params_.configure(config);
-    const std::string& file = file_;
-    const std::string& cls_name = class_;
     std::error_code ec;
-    if (!fs::is_regular_file(file, ec))
-      throw config.error("file", "no such Python file '" + file + "'");
+    if (!fs::is_regular_file(file_, ec))
+      throw config.error("file", "no such Python file '" + file_ + "'");
     Interpreter& it = interpreter();
     py::gil_scoped_acquire gil;
     try {
-      const std::string key = fs::absolute(file).lexically_normal().string();
-      py::object module;
-      if (it.modules->contains(key)) {
-        module = (*it.modules)[py::str(key)];
-      } else {
-        module = load_module(key);
-        (*it.modules)[py::str(key)] = module;
-      }
-      if (!py::hasattr(module, cls_name.c_str())) {
-        std::string names;
-        for (const auto& kv : module.attr("__dict__").cast<py::dict>())
-          if (PyType_Check(kv.second.ptr()) &&
-              py::getattr(kv.second, "__module__", py::none()).equal(module.attr("__name__")))
-            names += (names.empty() ? "" : ", ") + kv.first.cast<std::string>();
-        throw config.error("class", "'" + file + "' defines no class '" + cls_name + "'" +
-                                        (names.empty() ? "" : " (its classes: " + names + ")"));
-      }
-      const py::object cls = module.attr(cls_name.c_str());
-      const std::string cls_where = class_where(cls, key);
-      if (!PyType_Check(cls.ptr()))
-        throw config.error("class", cls_where + ": '" + cls_name + "' is not a class");
-      if (!py::hasattr(cls, "choose") || !PyCallable_Check(cls.attr("choose").ptr()))
-        throw config.error("class", cls_where + ": class '" + cls_name +
-                                        "' has no choose(self, state, rng) method");
-      where_ = cls_where;
-      class_name_ = cls_name;
-      py::dict params;
-      const py::object yaml_load = yaml_loader();
-      for (const auto& [name, value] : config.values)
-        if (name != "file" && name != "class" && name != "checkpoint")
-          params[py::str(name)] = value.quoted ? py::str(value.text) : typed(value.text, yaml_load);
-      object_ = cls(params);
-      const auto method = [&](const char* name) {
-        return py::hasattr(object_, name) ? object_.attr(name) : py::object();
-      };
-      choose_ = method("choose");
-      begin_episode_ = method("begin_episode");
-      begin_image_ = method("begin_image");
-      observe_ = method("observe");
-      end_episode_ = method("end_episode");
-      training_stats_ = method("training_stats");
-      save_state_ = method("save_state");
-      load_state_ = method("load_state");
-      traits_.asks_one_hop = py::bool_(py::getattr(object_, "asks_one_hop", py::bool_(true)));
-      traits_.trainable = py::bool_(py::getattr(object_, "trainable", py::bool_(false)));
-      traits_.batch_trainable = false;
-      if (traits_.trainable && (!save_state_ || !load_state_))
-        throw config.error("class", cls_where +
-                                        ": a trainable class needs save_state() and "
-                                        "load_state() (curio-train checkpoints them)");
+      const py::object cls = policy_class(config, it);
+      object_ = cls(constructor_params(config));
+      bind_methods(config);
       arrays_ = std::make_unique<curio::python::RoundArrays>();
       state_obj_ = py::cast(StateRef{arrays_.get(), nullptr});
       rng_obj_ = py::cast(RngRef{});
       outcome_obj_ = py::cast(OutcomeRef{});
       namespace_type_ = *it.namespace_type;
-      const std::string& checkpoint = checkpoint_;
-      if (!checkpoint.empty()) {
-        // Through the bounded reads (docs/reliability.md): a FIFO would block for ever,
-        // /dev/zero grow without limit, a directory read as 0 bytes.
-        std::string bytes;
-        try {
-          bytes = curio::read_regular_file(checkpoint, curio::kMaxCheckpointBytes, "checkpoint",
-                                           "a checkpoint");
-        } catch (const curio::Error& e) {
-          throw config.error("checkpoint", e.what());
-        }
-        if (!load_state_)
-          throw config.error("checkpoint", cls_where + ": class '" + cls_name +
-                                               "' has no load_state(self, data) method");
-        load_state_(py::bytes(bytes));
-      }
+      if (!checkpoint_.empty()) load_checkpoint(config);
     } catch (py::error_already_set& e) {
-      throw config.error("class", "loading class '" + cls_name + "' from '" + file +
-                                      "' failed:" + python_error(e));
+      throw config.error(
+          "class", "loading class '" + class_ + "' from '" + file_ + "' failed:" + python_error(e));
     }
   }
 
@@ -448,6 +390,87 @@ class PythonPolicy final : public curio::Policy {
  private:
   std::string file_, class_, checkpoint_;
   curio::ParamTable params_;  // after the members it sets
+
+  // The class `class` of the module `file` (loaded once per process), checked to be a class
+  // with a choose() method; sets where_ and class_name_. Under the GIL.
+  py::object policy_class(const curio::PluginConfig& config, Interpreter& it) {
+    const std::string key = fs::absolute(file_).lexically_normal().string();
+    py::object module;
+    if (it.modules->contains(key)) {
+      module = (*it.modules)[py::str(key)];
+    } else {
+      module = load_module(key);
+      (*it.modules)[py::str(key)] = module;
+    }
+    if (!py::hasattr(module, class_.c_str())) {
+      std::string names;
+      for (const auto& kv : module.attr("__dict__").cast<py::dict>())
+        if (PyType_Check(kv.second.ptr()) &&
+            py::getattr(kv.second, "__module__", py::none()).equal(module.attr("__name__")))
+          names += (names.empty() ? "" : ", ") + kv.first.cast<std::string>();
+      throw config.error("class", "'" + file_ + "' defines no class '" + class_ + "'" +
+                                      (names.empty() ? "" : " (its classes: " + names + ")"));
+    }
+    const py::object cls = module.attr(class_.c_str());
+    const std::string cls_where = class_where(cls, key);
+    if (!PyType_Check(cls.ptr()))
+      throw config.error("class", cls_where + ": '" + class_ + "' is not a class");
+    if (!py::hasattr(cls, "choose") || !PyCallable_Check(cls.attr("choose").ptr()))
+      throw config.error(
+          "class", cls_where + ": class '" + class_ + "' has no choose(self, state, rng) method");
+    where_ = cls_where;
+    class_name_ = class_;
+    return cls;
+  }
+
+  // Every key besides the plug-in's own, for the class's constructor: a quoted scalar as
+  // str, anything else as YAML reads it.
+  static py::dict constructor_params(const curio::PluginConfig& config) {
+    py::dict params;
+    const py::object yaml_load = yaml_loader();
+    for (const auto& [name, value] : config.values)
+      if (name != "file" && name != "class" && name != "checkpoint")
+        params[py::str(name)] = value.quoted ? py::str(value.text) : typed(value.text, yaml_load);
+    return params;
+  }
+
+  // The instance's methods (each optional but choose) and its traits.
+  void bind_methods(const curio::PluginConfig& config) {
+    const auto method = [&](const char* name) {
+      return py::hasattr(object_, name) ? object_.attr(name) : py::object();
+    };
+    choose_ = method("choose");
+    begin_episode_ = method("begin_episode");
+    begin_image_ = method("begin_image");
+    observe_ = method("observe");
+    end_episode_ = method("end_episode");
+    training_stats_ = method("training_stats");
+    save_state_ = method("save_state");
+    load_state_ = method("load_state");
+    traits_.asks_one_hop = py::bool_(py::getattr(object_, "asks_one_hop", py::bool_(true)));
+    traits_.trainable = py::bool_(py::getattr(object_, "trainable", py::bool_(false)));
+    traits_.batch_trainable = false;
+    if (traits_.trainable && (!save_state_ || !load_state_))
+      throw config.error("class", where_ +
+                                      ": a trainable class needs save_state() and "
+                                      "load_state() (curio-train checkpoints them)");
+  }
+
+  // params.checkpoint, through the bounded reads (docs/reliability.md): a FIFO would block
+  // for ever, /dev/zero grow without limit, a directory read as 0 bytes.
+  void load_checkpoint(const curio::PluginConfig& config) {
+    std::string bytes;
+    try {
+      bytes = curio::read_regular_file(checkpoint_, curio::kMaxCheckpointBytes, "checkpoint",
+                                       "a checkpoint");
+    } catch (const curio::Error& e) {
+      throw config.error("checkpoint", e.what());
+    }
+    if (!load_state_)
+      throw config.error("checkpoint",
+                         where_ + ": class '" + class_ + "' has no load_state(self, data) method");
+    load_state_(py::bytes(bytes));
+  }
 
   // Runs `body` under the GIL; a Python exception becomes a C++ one carrying its traceback
   // (the host turns it into the fold's failure).

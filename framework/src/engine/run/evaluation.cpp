@@ -201,6 +201,13 @@ void check_results_writable(const fs::path& out, const RunOptions& options) {
                 "' is not writable");
 }
 
+/// Configures each plug-in once, so that a bad parameter is reported once, not per fold.
+void check_plugins_configure(const BoundExperiment& bound, const EvaluationData& data) {
+  for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
+  bound.oracle->make_oracle(0);
+  for (const auto& p : bound.policies) p.make_policy(0);
+}
+
 /// run.json: what the results are computed from (configuration, code, inputs).
 nlohmann::ordered_json run_record_of(const Experiment& e, const BoundExperiment& bound,
                                      const RunOptions& options) {
@@ -532,10 +539,7 @@ int run_experiment(const Experiment& e, const RunOptions& options) {
   EvaluationData data;
   collective(group, root, "preparing the datasets", [&] { data = materialize_datasets(e); });
   collective(group, !root, "preparing the datasets", [&] { data = materialize_datasets(e); });
-  // Check once that each plug-in configures, so a bad parameter is not reported per fold.
-  for (const auto& d : data.datasets) bound.vision->make_vision(0, *d.schema);
-  bound.oracle->make_oracle(0);
-  for (const auto& p : bound.policies) p.make_policy(0);
+  check_plugins_configure(bound, data);
 
   nlohmann::ordered_json run_record = run_record_of(e, bound, options);
   std::optional<Dataset> pretrain_source;
