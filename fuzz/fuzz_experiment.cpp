@@ -1,16 +1,20 @@
 // SPDX-License-Identifier: MIT
 // Fuzzes curio::load_experiment (curio/engine/config/experiment.hpp): YAML parsing, `extends:`,
-// `--set` overrides and validation.
+// `--set` overrides and validation; and for every file it accepts, that the typed configuration
+// the manifest records (resolved_config) reads back as an experiment file to itself.
 //
 // Input: the experiment file, optionally followed by a line "---set---" and then one
 // "key=value" override per line. table1.yaml sits beside the file, so `extends: table1.yaml`
 // (what the repository's own experiments do) resolves.
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include <curio/core/yaml_reader.hpp>
 #include <curio/engine/config/experiment.hpp>
 #include <curio/engine/host/plugin_params.hpp>
+#include <curio/engine/results/manifest.hpp>
 
 #include "fuzz_util.hpp"
 
@@ -46,8 +50,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   const auto path = experiment_dir() / "fuzz.yaml";
   curio::fuzz::write_file(path, yaml);
-  curio::fuzz::expect_curio_errors("load_experiment", [&] {
+  curio::Experiment loaded;
+  const bool accepted = curio::fuzz::expect_curio_errors("load_experiment", [&] {
     curio::Experiment e = curio::load_experiment(path.string(), overrides);
+    loaded = e;
     // Every slot's params as an open plug-in takes them (the python policy): each value
     // typed, quoted-ness kept, lists and mappings written back as flow text.
     const std::vector<curio::ParamSpec> open = {
@@ -65,5 +71,22 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (curio::yaml_flow_text(YAML::Load(again)) != again) __builtin_trap();
       }
   });
+  if (!accepted) return 0;
+  // What the manifest records must be a file curio accepts, and one that means the same.
+  const nlohmann::ordered_json config = curio::resolved_config(loaded);
+  YAML::Emitter written;
+  written << curio::config_yaml(config);
+  const auto again = experiment_dir() / "fuzz_resolved.yaml";
+  curio::fuzz::write_file(again, written.c_str());
+  curio::Experiment back;
+  try {
+    back = curio::load_experiment(again.string(), {});
+  } catch (const curio::Error& e) {
+    std::fprintf(stderr, "curio-fuzz: FINDING: the resolved configuration is refused: %s\n",
+                 e.what());
+    std::abort();
+  }
+  curio::fuzz::check(curio::resolved_config(back) == config,
+                     "the resolved configuration does not read back to itself");
   return 0;
 }
