@@ -26,6 +26,13 @@ void FeatureVisualSystem::set_extractor(std::unique_ptr<FeatureExtractor> extrac
   datasets_.clear();
 }
 
+nn::HeadsOptions FeatureVisualSystem::default_heads_options() {
+  nn::HeadsOptions o;
+  o.batch_size = 32;
+  o.float_products = true;
+  return o;
+}
+
 std::vector<ParamSpec> FeatureVisualSystem::param_specs() const { return params_.specs(); }
 
 void FeatureVisualSystem::declare_params() {

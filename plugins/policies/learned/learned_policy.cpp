@@ -252,6 +252,12 @@ class LearnedPolicy final : public Policy {
 
  private:
   enum class OutputInit { random, zero_value, zero };
+  // The loss's defaults but the discount: 0.5 (0.99 learns far slower; docs/learned_policy.md).
+  static LossOptions default_loss() {
+    LossOptions l;
+    l.gamma = 0.5;
+    return l;
+  }
   struct EpisodeSums {
     ImageLoss loss;
     double target_entropy = 0.0, one_hop = 0.0;
@@ -374,7 +380,7 @@ class LearnedPolicy final : public Policy {
   std::string checkpoint_;
   bool random_init_ = false;
   NetConfig net_config_;
-  LossOptions loss_{0.5, 0.5, 0.01, 0.1};  // gamma, value_weight, entropy_weight, epsilon
+  LossOptions loss_ = default_loss();
   double learning_rate_ = 0.003, grad_clip_ = 5.0;
   bool reward_per_entry_ = true, skip_refused_ = false;
   OutputInit output_init_ = OutputInit::random;

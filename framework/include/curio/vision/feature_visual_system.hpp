@@ -68,7 +68,8 @@ class FeatureVisualSystem : public VisualSystem {
   nn::AttributeHeads heads_;
   /// The plug-in's defaults: minibatches of 32 and single-precision products (the sweeps
   /// named in the param docs chose them on validation data).
-  nn::HeadsOptions heads_options_{64, 0.0, 32, true, true};
+  static nn::HeadsOptions default_heads_options();
+  nn::HeadsOptions heads_options_ = default_heads_options();
   FeatureOptions options_;
   ParamTable params_;  // points into heads_options_ and options_
   std::string plugin_name_;
