@@ -75,12 +75,7 @@ class ParamTable {
 
   /// Text as written (ParamType::string); `required`: no default, the experiment must give it.
   ParamTable& text(std::string name, std::string* member, std::string doc, bool required = false) {
-    return add(
-        {std::move(name), ParamType::string, "", required, std::move(doc)},
-        [member] { return *member; },
-        [member](const PluginConfig& c, const std::string& key) {
-          *member = c.has(key) ? c.get_string(key) : std::string();
-        });
+    return text_param(ParamType::string, std::move(name), member, std::move(doc), required);
   }
 
   /// One of a fixed set of words (ParamType::string), each standing for a value of the member
@@ -119,12 +114,7 @@ class ParamTable {
   /// A file, resolved by the host against the experiment file's folder; `required`: no
   /// default, the experiment must name one.
   ParamTable& path(std::string name, std::string* member, std::string doc, bool required = false) {
-    return add(
-        {std::move(name), ParamType::path, "", required, std::move(doc)},
-        [member] { return *member; },
-        [member](const PluginConfig& c, const std::string& key) {
-          *member = c.has(key) ? c.get_string(key) : std::string();
-        });
+    return text_param(ParamType::path, std::move(name), member, std::move(doc), required);
   }
 
   /// Any key not declared is accepted (kAnyOtherParam) and left in PluginConfig::values for
@@ -158,6 +148,16 @@ class ParamTable {
     std::function<std::string()> default_text;
     std::function<void(const PluginConfig&, const std::string&)> set;
   };
+
+  // A string or path param: its text as given ("" when a required one is not there yet).
+  ParamTable& text_param(ParamType type, std::string name, std::string* member, std::string doc,
+                         bool required) {
+    return add(
+        {std::move(name), type, "", required, std::move(doc)}, [member] { return *member; },
+        [member](const PluginConfig& c, const std::string& key) {
+          *member = c.has(key) ? c.get_string(key) : std::string();
+        });
+  }
 
   ParamTable& add(ParamSpec spec, std::function<std::string()> default_text,
                   std::function<void(const PluginConfig&, const std::string&)> set) {

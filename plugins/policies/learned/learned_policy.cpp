@@ -152,51 +152,14 @@ class LearnedPolicy final : public Policy {
     if (!image_open_) open_image(s);
     RoundOutputs& r = view_.forward_target(*state_.net, *s.memory);
     RoundAction act;
-    if (!training_ && verify_below_ > 0 && vision_to_verify(s, r, act)) {
-      r.action = act;
-      return {act.slot / concepts_, act.slot % concepts_, act.reference};
-    }
-    if (!training_ && skip_refused_ && refused_.size() > 0 && unrefused_greedy(s, r, act)) {
-      r.action = act;
-      return {act.slot / concepts_, act.slot % concepts_, act.reference};
-    }
-    if (!training_) {
+    if (training_) {
+      act = behaviour_action(r, rng);
+    } else if (!(verify_below_ > 0 && vision_to_verify(s, r, act)) &&
+               !(skip_refused_ && refused_.size() > 0 && unrefused_greedy(s, r, act))) {
       act = greedy_action(*state_.net, r, objects_, concepts_);
-      r.action = act;
-      return {act.slot / concepts_, act.slot % concepts_, act.reference};
-    }
-    // Training: the behaviour policy mu, pi mixed with epsilon uniform, at each draw.
-    const double eps = loss_.epsilon;
-    if (eps > 0 && rng.uniform() < eps) {
-      int pick = rng.below(r.num_choosable);
-      for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
-        if (r.choosable[q] && pick-- == 0) {
-          act.slot = q;
-          break;
-        }
-    } else {
-      act.slot = nn::sample_categorical(r.pi, rng);
-    }
-    const int target = act.slot / concepts_;
-    if (objects_ > 1) {
-      state_.net->forward_reference(act.slot);
-      if (eps > 0 && rng.uniform() < eps) {
-        act.use_reference = rng.uniform() < 0.5;
-      } else {
-        act.use_reference = nn::sample_bernoulli(r.p_use, rng);
-      }
-      if (act.use_reference) {
-        int ci;
-        if (eps > 0 && rng.uniform() < eps) {
-          ci = rng.below(objects_ - 1);
-        } else {
-          ci = nn::sample_categorical(r.rho, rng);
-        }
-        act.reference = PolicyNetwork::candidate_object(ci, target);
-      }
     }
     r.action = act;
-    return {target, act.slot % concepts_, act.reference};
+    return {act.slot / concepts_, act.slot % concepts_, act.reference};
   }
 
   void observe(const RoundOutcome& outcome) override {
@@ -286,6 +249,37 @@ class LearnedPolicy final : public Policy {
     objects_ = view_.objects();
     concepts_ = view_.concepts();
     image_open_ = true;
+  }
+
+  // Training: an action of the behaviour policy mu, pi mixed with epsilon uniform at each
+  // draw (target slot, whether to use a reference, which one).
+  RoundAction behaviour_action(RoundOutputs& r, Rng& rng) {
+    const double eps = loss_.epsilon;
+    RoundAction act;
+    if (eps > 0 && rng.uniform() < eps) {
+      int pick = rng.below(r.num_choosable);
+      for (int q = 0; q < static_cast<int>(r.choosable.size()); ++q)
+        if (r.choosable[q] && pick-- == 0) {
+          act.slot = q;
+          break;
+        }
+    } else {
+      act.slot = nn::sample_categorical(r.pi, rng);
+    }
+    if (objects_ > 1) {
+      state_.net->forward_reference(act.slot);
+      if (eps > 0 && rng.uniform() < eps) {
+        act.use_reference = rng.uniform() < 0.5;
+      } else {
+        act.use_reference = nn::sample_bernoulli(r.p_use, rng);
+      }
+      if (act.use_reference) {
+        const int ci = eps > 0 && rng.uniform() < eps ? rng.below(objects_ - 1)
+                                                      : nn::sample_categorical(r.rho, rng);
+        act.reference = PolicyNetwork::candidate_object(ci, act.slot / concepts_);
+      }
+    }
+    return act;
   }
 
   // The greedy action among the questions not refused on this image: slots by decreasing
